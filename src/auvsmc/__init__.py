@@ -1,0 +1,76 @@
+"""auvsmc: sliding-mode trajectory tracking of an AUV in the horizontal plane.
+
+Reproduces the adaptive sliding-mode controller of "A novel adaptive sliding mode controller
+design for tracking problem of an AUV in the horizontal plane" (Int. J. Dynamics and Control,
+DOI 10.1007/s40435-018-0457-4) with its baselines, test conditions, metrics and figures.
+
+Examples
+--------
+>>> import auvsmc
+>>> res = auvsmc.simulate(auvsmc.paper_scenario(), auvsmc.controller("asmc"), seed=0)
+>>> res.status
+'ok'
+"""
+
+from auvsmc.coefficients import HydrodynamicCoefficients, PlantCoefficients, plant_coefficients
+from auvsmc.controllers import (
+    CONTROLLERS,
+    AdaptiveSMC,
+    BartoszewiczSMC,
+    BoundaryLayerSMC,
+    SlidingModeController,
+    controller,
+    controller_names,
+)
+from auvsmc.engine import simulate
+from auvsmc.result import SimulationResult
+from auvsmc.scenario import (
+    ChannelNoise,
+    ConstantTerm,
+    InitialState,
+    Noise,
+    OceanCurrent,
+    ParameterVariation,
+    Reference,
+    RudderLimits,
+    Scenario,
+    SineDisturbance,
+    SinusoidTerm,
+    SmoothRampTerm,
+    SmoothStepTerm,
+    StepDisturbance,
+    paper_scenario,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CONTROLLERS",
+    "AdaptiveSMC",
+    "BartoszewiczSMC",
+    "BoundaryLayerSMC",
+    "ChannelNoise",
+    "ConstantTerm",
+    "HydrodynamicCoefficients",
+    "InitialState",
+    "Noise",
+    "OceanCurrent",
+    "ParameterVariation",
+    "PlantCoefficients",
+    "Reference",
+    "RudderLimits",
+    "Scenario",
+    "SimulationResult",
+    "SineDisturbance",
+    "SinusoidTerm",
+    "SlidingModeController",
+    "SmoothRampTerm",
+    "SmoothStepTerm",
+    "StepDisturbance",
+    "__version__",
+    "controller",
+    "controller_names",
+    "paper_scenario",
+    "plant_coefficients",
+    "simulate",
+]

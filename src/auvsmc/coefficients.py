@@ -1,0 +1,167 @@
+"""Plant coefficients of the horizontal-plane AUV model (SPEC §1, paper eqs. (1)-(4), Table 1).
+
+Two sources give the matrices ``A = [a_ij]`` and ``B = [b_ij]`` of eqs. (3)-(4):
+
+* ``printed`` (default): the matrices printed under eq. (7) of the paper.
+* ``table1``: derived from the normalized hydrodynamic coefficients of Table 1 through
+  eqs. (1)-(2) with the drag terms d1 = d2 = 0 (Remark 1).
+
+The derivation is one compiled function, :func:`matrices_from_hydrodynamic`, shared by the
+static derivation here and by the time-varying plant (variation of the Table-1 coefficients).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from auvsmc._jit import jit
+
+__all__ = [
+    "HYDRODYNAMIC_NAMES",
+    "MATRIX_NAMES",
+    "TABLE1",
+    "HydrodynamicCoefficients",
+    "PlantCoefficients",
+    "matrices_from_hydrodynamic",
+    "plant_coefficients",
+]
+
+#: Order of the eight plant coefficients in every packed array.
+MATRIX_NAMES = ("a11", "a12", "a21", "a22", "b11", "b12", "b21", "b22")
+
+#: Order of the fifteen Table-1 quantities in every packed array.
+HYDRODYNAMIC_NAMES = (
+    "m", "Iz", "xG", "Yvdot", "Yrdot", "Nvdot", "Nrdot",
+    "Yv", "Yr", "Nv", "Nr", "Yds", "Ydb", "Nds", "Ndb",
+)  # fmt: skip
+
+
+@jit
+def matrices_from_hydrodynamic(h: NDArray[np.float64], out: NDArray[np.float64]) -> None:
+    """Solve eqs. (1)-(2) for the accelerations: ``A = M^-1 F``, ``B = M^-1 G``.
+
+    Parameters
+    ----------
+    h : ndarray, shape (15,)
+        Hydrodynamic quantities in the order of :data:`HYDRODYNAMIC_NAMES` (normalized).
+    out : ndarray, shape (8,)
+        Receives ``a11, a12, a21, a22, b11, b12, b21, b22``.
+
+    Notes
+    -----
+    ``M = [[m - Yv', m xG - Yr'], [m xG - Nv', Iz - Nr']]``,
+    ``F = [[Yv, Yr - m], [Nv, Nr - m xG]]``, ``G = [[Yds, Ydb], [Nds, Ndb]]``; the drag terms
+    d1, d2 of (1)-(2) are dropped (Remark 1).
+    """
+    m, iz, xg = h[0], h[1], h[2]
+    m11 = m - h[3]
+    m12 = m * xg - h[4]
+    m21 = m * xg - h[5]
+    m22 = iz - h[6]
+    det = m11 * m22 - m12 * m21
+    i11 = m22 / det
+    i12 = -m12 / det
+    i21 = -m21 / det
+    i22 = m11 / det
+    f11, f12, f21, f22 = h[7], h[8] - m, h[9], h[10] - m * xg
+    g11, g12, g21, g22 = h[11], h[12], h[13], h[14]
+    out[0] = i11 * f11 + i12 * f21
+    out[1] = i11 * f12 + i12 * f22
+    out[2] = i21 * f11 + i22 * f21
+    out[3] = i21 * f12 + i22 * f22
+    out[4] = i11 * g11 + i12 * g21
+    out[5] = i11 * g12 + i12 * g22
+    out[6] = i21 * g11 + i22 * g21
+    out[7] = i21 * g12 + i22 * g22
+
+
+class HydrodynamicCoefficients(BaseModel):
+    """Normalized mass and hydrodynamic coefficients of the vehicle (paper Table 1).
+
+    The defaults are the values of Table 1. ``Yvdot`` stands for Y_v-dot (added mass), and
+    so on; ``Yds``/``Ydb`` are the stern/bow rudder sway-force derivatives.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    m: float = Field(0.0358, gt=0, description="mass (normalized)")
+    Iz: float = Field(0.0022, gt=0, description="yaw moment of inertia (normalized)")
+    xG: float = Field(-0.0014, description="x coordinate of the centre of gravity")
+    Yvdot: float = -0.0343
+    Yrdot: float = -0.00178
+    Nvdot: float = -0.00178
+    Nrdot: float = -0.0004
+    Yv: float = -0.107
+    Yr: float = 0.01187
+    Nv: float = -0.00769
+    Nr: float = -0.0039
+    Yds: float = 0.01241
+    Ydb: float = 0.01241
+    Nds: float = -0.0047
+    Ndb: float = 0.0035
+
+    def as_array(self) -> NDArray[np.float64]:
+        """The fifteen values in the order of :data:`HYDRODYNAMIC_NAMES`."""
+        return np.array([getattr(self, name) for name in HYDRODYNAMIC_NAMES], dtype=np.float64)
+
+    def to_plant(self) -> PlantCoefficients:
+        """Derive ``A`` and ``B`` through eqs. (1)-(2) (d1 = d2 = 0)."""
+        out = np.empty(8)
+        matrices_from_hydrodynamic(self.as_array(), out)
+        return PlantCoefficients(A=((out[0], out[1]), (out[2], out[3])),
+                                 B=((out[4], out[5]), (out[6], out[7])))
+
+
+#: Table 1 of the paper.
+TABLE1 = HydrodynamicCoefficients()
+
+Matrix2 = tuple[tuple[float, float], tuple[float, float]]
+
+
+class PlantCoefficients(BaseModel):
+    """The matrices of eqs. (3)-(4): ``[v', r'] = u A [v, r] + u^2 B [delta_s, delta_b]``.
+
+    Defaults are the matrices printed in the paper (SPEC §1, source ``printed``).
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    A: Matrix2 = ((-1.4776, -0.3083), (-1.8673, -1.2682))
+    B: Matrix2 = ((0.2271, 0.1454), (-1.9159, 1.2112))
+
+    def as_array(self) -> NDArray[np.float64]:
+        """The eight values in the order of :data:`MATRIX_NAMES`."""
+        return np.array([*self.A[0], *self.A[1], *self.B[0], *self.B[1]], dtype=np.float64)
+
+    @property
+    def b_determinant(self) -> float:
+        """``b11 b22 - b12 b21``; the control matrix B_n of eq. (18) is singular if it is 0."""
+        return self.B[0][0] * self.B[1][1] - self.B[0][1] * self.B[1][0]
+
+
+CoefficientSource = Literal["printed", "table1"]
+
+
+def plant_coefficients(source: CoefficientSource = "printed") -> PlantCoefficients:
+    """The plant coefficients of one of the two sources of SPEC §1.
+
+    Parameters
+    ----------
+    source : {"printed", "table1"}
+        ``printed`` (default): the matrices printed in the paper; ``table1``: derived from
+        Table 1 through eqs. (1)-(2).
+
+    Examples
+    --------
+    >>> round(plant_coefficients("table1").A[1][0], 4)
+    -1.9745
+    """
+    if source == "printed":
+        return PlantCoefficients()
+    if source == "table1":
+        return TABLE1.to_plant()
+    raise ValueError(f"coefficients: must be 'printed' or 'table1', got {source!r}")

@@ -1,0 +1,258 @@
+"""Sliding-mode controllers: validated parameter models and the registry of named controllers.
+
+Every controller shares the surfaces and equivalent control of SPEC §2 and differs only in its
+reaching term ``R(S)`` (:mod:`auvsmc.laws`). A controller is an immutable, validated model of
+its parameters (the paper's values are the defaults) plus, for stateful laws, the initial state.
+
+Plug-in protocol (plain Python): subclass :class:`SlidingModeController`, set ``state_names``,
+and override :meth:`~SlidingModeController.reach` (and :meth:`~SlidingModeController.rate` for
+a law with state). Such a controller runs through the interpreted engine path.
+
+Examples
+--------
+>>> ctrl = controller("blc", phi=0.05)
+>>> ctrl.k, ctrl.phi
+((8.0, 8.0), 0.05)
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, ClassVar, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
+
+from auvsmc.kernel import ADAPT_CONTINUOUS, ADAPT_EULER
+from auvsmc.laws import LAW_ASMC, LAW_BARTOSZEWICZ, LAW_BLC, reaching_term, state_rate
+
+__all__ = [
+    "CONTROLLERS",
+    "AdaptiveSMC",
+    "BartoszewiczSMC",
+    "BoundaryLayerSMC",
+    "SlidingModeController",
+    "controller",
+    "controller_names",
+]
+
+
+def _per_channel(value: Any) -> Any:
+    """Accept a scalar for a per-channel parameter: the same value on both channels."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return (value, value)
+    return value
+
+
+PositivePair = Annotated[
+    tuple[Annotated[float, Field(gt=0)], Annotated[float, Field(gt=0)]],
+    BeforeValidator(_per_channel),
+]
+NonNegativePair = Annotated[
+    tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(ge=0)]],
+    BeforeValidator(_per_channel),
+]
+
+
+class SlidingModeController(BaseModel):
+    """Base of every controller: the surfaces of eqs. (19)-(20) and the plug-in protocol.
+
+    Parameters
+    ----------
+    lam : float or (float, float)
+        Surface slopes ``lam1, lam2`` of eq. (19) (> 0). Default 5 on both channels.
+    label : str
+        Name shown in tables and plots; empty means the registry name.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    #: Registry name of the controller.
+    name: ClassVar[str] = "custom"
+    #: Compiled law id, or ``None`` for a plain-Python law.
+    law_id: ClassVar[int | None] = None
+    #: Names of the controller-state signals (logged as columns), e.g. the adaptive gains.
+    state_names: ClassVar[tuple[str, ...]] = ()
+
+    lam: PositivePair = Field((5.0, 5.0), description="surface slopes lam1, lam2 (> 0)")
+    label: str = Field("", description="name shown in tables and plots (default: registry name)")
+
+    @property
+    def display_name(self) -> str:
+        """``label`` if set, else the registry name."""
+        return self.label or self.name
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        """Packed parameters passed to the law kernels (layout: :mod:`auvsmc.laws`)."""
+        return np.zeros(0)
+
+    def initial_state(self) -> NDArray[np.float64]:
+        """Controller state at t = 0 (one entry per name in ``state_names``)."""
+        return np.zeros(len(self.state_names))
+
+    @property
+    def adaptation_mode(self) -> int:
+        """How the controller state is integrated (kernel constant)."""
+        return ADAPT_EULER
+
+    def reach(
+        self, s: NDArray[np.float64], state: NDArray[np.float64], out: NDArray[np.float64]
+    ) -> None:
+        """Write the reaching term ``R(S)`` (acceleration space, 2 entries) into ``out``."""
+        if self.law_id is None:
+            raise NotImplementedError(f"{type(self).__name__} must implement reach()")
+        reaching_term(self.law_id, s, state, self.law_parameters(), out)
+
+    def rate(
+        self, s: NDArray[np.float64], state: NDArray[np.float64], out: NDArray[np.float64]
+    ) -> None:
+        """Write the time derivative of the controller state into ``out`` (nothing if static)."""
+        if self.law_id is not None:
+            state_rate(self.law_id, s, state, self.law_parameters(), out)
+
+    def settings(self) -> dict[str, Any]:
+        """Name and every parameter, enough to rebuild the controller."""
+        return {"controller": self.name, **self.model_dump(mode="json")}
+
+
+class AdaptiveSMC(SlidingModeController):
+    """The paper's adaptive SMC with its continuous reaching law, eqs. (26), (28), (29).
+
+    ``R_i = -Khat_i (s_i + eps) / (beta_i + exp(-alpha_i ||S||))`` and
+    ``Khat_i' = omega (s_i + eps)^2 / (beta_i + exp(-alpha_i ||S||))``.
+
+    There is no sign function. The equilibrium of ``S' = R(S)`` is ``S = -eps``, not 0, so the
+    tracking errors settle near ``-eps / lam`` (about -0.01 with the defaults); Khat never
+    decreases.
+
+    Parameters
+    ----------
+    eps : float
+        Offset epsilon (> 0), default 0.05.
+    omega : float
+        Adaptation gain omega (> 0), default 3.
+    alpha : (float, float)
+        alpha1, alpha2 (> 0), default (0.05, 1.0) (the paper prints the second as "alpha1").
+    beta : (float, float)
+        beta1, beta2 (> 0), default (0.1, 0.2).
+    k_hat0 : (float, float)
+        Khat(0) (>= 0), default (0, 0) [choice].
+    norm : {"euclidean", "channel"}
+        ``||S||`` in the exponent: the Euclidean norm of S (eqs. (26), (29)) [choice], or the
+        channel's own ``|s_i|`` (eqs. (27)-(28)).
+    adaptation : {"euler", "continuous"}
+        Khat by forward Euler at the sample time, ``Khat_{k+1} = Khat_k + Ts Khat'(S_k)``
+        [choice]; or integrated with the plant by RK4 (S from each stage state).
+    """
+
+    name: ClassVar[str] = "asmc"
+    law_id: ClassVar[int | None] = LAW_ASMC
+    state_names: ClassVar[tuple[str, ...]] = ("k_hat_1", "k_hat_2")
+
+    eps: float = Field(0.05, gt=0, description="offset epsilon (> 0)")
+    omega: float = Field(3.0, gt=0, description="adaptation gain (> 0)")
+    alpha: PositivePair = Field((0.05, 1.0), description="alpha1, alpha2 (> 0)")
+    beta: PositivePair = Field((0.1, 0.2), description="beta1, beta2 (> 0)")
+    k_hat0: NonNegativePair = Field((0.0, 0.0), description="initial adaptive gains (>= 0)")
+    norm: Literal["euclidean", "channel"] = "euclidean"
+    adaptation: Literal["euler", "continuous"] = "euler"
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([self.eps, self.omega, *self.alpha, *self.beta,
+                         0.0 if self.norm == "euclidean" else 1.0])
+
+    def initial_state(self) -> NDArray[np.float64]:
+        return np.array(self.k_hat0, dtype=np.float64)
+
+    @property
+    def adaptation_mode(self) -> int:
+        return ADAPT_EULER if self.adaptation == "euler" else ADAPT_CONTINUOUS
+
+
+class BoundaryLayerSMC(SlidingModeController):
+    """Boundary-layer SMC, eqs. (23)-(24): ``R_i = -k_i sat(s_i / Phi)``.
+
+    Parameters
+    ----------
+    k : (float, float)
+        Gains k1, k2 (>= 0), default (8, 8).
+    phi : float
+        Boundary-layer thickness Phi (> 0), default 0.1.
+    """
+
+    name: ClassVar[str] = "blc"
+    law_id: ClassVar[int | None] = LAW_BLC
+
+    k: NonNegativePair = Field((8.0, 8.0), description="gains k1, k2 (>= 0)")
+    phi: float = Field(0.1, gt=0, description="boundary-layer thickness (> 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k, self.phi])
+
+
+class BartoszewiczSMC(SlidingModeController):
+    """Bartoszewicz (2015) reaching law, eqs. (37)-(38).
+
+    ``R_i = -k1 s0 / (s0 + |s_i|) s_i - k2 sgn(s_i)``, with ``sgn(0) = 0``; ``|R_i| <= k1 s0 + k2``.
+    Defaults are the paper's case 1; :data:`CONTROLLERS` also names case 2.
+
+    Parameters
+    ----------
+    k1 : float or (float, float)
+        Proportional gain (>= 0), case 1: 6, case 2: 15.
+    k2 : float or (float, float)
+        Sign-term gain (>= 0), case 1: 1, case 2: 0.2.
+    s0 : float or (float, float)
+        Scale s0 (> 0), case 1: 0.1, case 2: 1.
+    """
+
+    name: ClassVar[str] = "bartoszewicz"
+    law_id: ClassVar[int | None] = LAW_BARTOSZEWICZ
+
+    k1: NonNegativePair = Field((6.0, 6.0), description="proportional gain (>= 0)")
+    k2: NonNegativePair = Field((1.0, 1.0), description="sign-term gain (>= 0)")
+    s0: PositivePair = Field((0.1, 0.1), description="scale s0 (> 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k1, *self.k2, *self.s0])
+
+
+#: Registered controllers: name -> (model class, defaults that differ from the class's).
+CONTROLLERS: dict[str, tuple[type[SlidingModeController], dict[str, Any]]] = {
+    "asmc": (AdaptiveSMC, {}),
+    "blc": (BoundaryLayerSMC, {}),
+    "bartoszewicz-1": (BartoszewiczSMC, {"k1": 6.0, "k2": 1.0, "s0": 0.1,
+                                         "label": "bartoszewicz-1"}),
+    "bartoszewicz-2": (BartoszewiczSMC, {"k1": 15.0, "k2": 0.2, "s0": 1.0,
+                                         "label": "bartoszewicz-2"}),
+}
+
+
+def controller_names() -> list[str]:
+    """Names accepted by :func:`controller`."""
+    return list(CONTROLLERS)
+
+
+def controller(name: str, **params: Any) -> SlidingModeController:
+    """Build a registered controller with the paper's parameters, overriding some.
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`controller_names` (``asmc``, ``blc``, ``bartoszewicz-1``,
+        ``bartoszewicz-2``).
+    **params
+        Parameters of the controller model; unknown names are an error.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name or an invalid parameter (the message names it and its range).
+    """
+    try:
+        cls, defaults = CONTROLLERS[name]
+    except KeyError:
+        raise ValueError(
+            f"controller: unknown name {name!r}; allowed: {', '.join(CONTROLLERS)}"
+        ) from None
+    return cls(**{**defaults, **params})

@@ -1,0 +1,280 @@
+"""Performance metrics of a run (SPEC §6); windows and tolerances are parameters.
+
+Every function takes a :class:`~auvsmc.result.SimulationResult` (or its signals) and returns
+floats. A window that the run does not cover (e.g. a failed run that stopped early) gives NaN.
+Frequencies are in cycles per normalized time unit ("Hz" of the normalized time).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.signal import periodogram
+
+from auvsmc.result import SimulationResult
+
+__all__ = [
+    "adaptive_gain",
+    "chattering_index",
+    "control_effort",
+    "convergence_time",
+    "high_frequency_amplitude",
+    "high_frequency_share",
+    "iae",
+    "ise",
+    "itae",
+    "noise_sensitivity",
+    "reaching_time",
+    "rms",
+    "summary",
+]
+
+_ERRORS = {"y": "e_y", "psi": "e_psi"}
+_RUDDERS = ("delta_s", "delta_b")
+
+
+def _window(res: SimulationResult, window: tuple[float, float] | None) -> NDArray[np.bool_]:
+    t = res["t"]
+    if window is None:
+        return np.ones(t.shape, dtype=bool)
+    lo, hi = window
+    if lo > hi:
+        raise ValueError(f"window: start must not exceed end, got {window}")
+    return (t >= lo - 1e-9) & (t <= hi + 1e-9)
+
+
+def _covers(res: SimulationResult, window: tuple[float, float] | None) -> bool:
+    if window is None:
+        return True
+    return len(res) > 0 and res.duration >= window[1] - 1e-9
+
+
+def _error(res: SimulationResult, channel: str) -> NDArray[np.float64]:
+    try:
+        return res[_ERRORS[channel]]
+    except KeyError:
+        raise ValueError(f"channel: must be 'y' or 'psi', got {channel!r}") from None
+
+
+def _integral(t: NDArray[np.float64], f: NDArray[np.float64]) -> float:
+    return float(np.trapezoid(f, t)) if t.size > 1 else 0.0
+
+
+def iae(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:
+    """Integral of ``|e|`` over ``window`` (default the whole run), trapezoidal rule."""
+    if not _covers(res, window):
+        return math.nan
+    m = _window(res, window)
+    return _integral(res["t"][m], np.abs(_error(res, channel)[m]))
+
+
+def ise(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:
+    """Integral of ``e^2`` over ``window``."""
+    if not _covers(res, window):
+        return math.nan
+    m = _window(res, window)
+    return _integral(res["t"][m], _error(res, channel)[m] ** 2)
+
+
+def itae(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:
+    """Integral of ``t |e|`` over ``window``."""
+    if not _covers(res, window):
+        return math.nan
+    m = _window(res, window)
+    t = res["t"][m]
+    return _integral(t, t * np.abs(_error(res, channel)[m]))
+
+
+def rms(res: SimulationResult, channel: str, window: tuple[float, float] = (15.0, 20.0)) -> float:
+    """Root-mean-square error over the steady window (default ``[15, 20]``)."""
+    if not _covers(res, window):
+        return math.nan
+    e = _error(res, channel)[_window(res, window)]
+    return float(np.sqrt(np.mean(e**2))) if e.size else math.nan
+
+
+def convergence_time(
+    res: SimulationResult, channel: str, tol: float = 0.05, until: float = 5.0
+) -> float:
+    """Smallest ``t`` with ``|e(tau)| <= tol`` for every sample ``tau`` in ``[t, until)``.
+
+    ``until`` is the disturbance onset (5 in the paper). Returns ``inf`` if the error is not
+    within ``tol`` at the last sample before ``until`` (never converged), NaN if the run
+    stopped before ``until``.
+    """
+    if tol <= 0:
+        raise ValueError(f"tol: must be > 0, got {tol}")
+    if not _covers(res, (0.0, until)):
+        return math.nan
+    t = res["t"]
+    before = t < until - 1e-9
+    e = np.abs(_error(res, channel)[before])
+    outside = np.flatnonzero(e > tol)
+    if outside.size == 0:
+        return 0.0
+    last = int(outside[-1])
+    if last + 1 >= e.size:
+        return math.inf
+    return float(t[last + 1])
+
+
+def reaching_time(res: SimulationResult, index: int, tol: float = 1e-3) -> float:
+    """First ``t`` at which ``s_i`` changes sign from ``s_i(0)``, or ``|s_i| <= tol``.
+
+    ``index`` is 1 or 2; returns ``inf`` if neither happens.
+    """
+    if index not in (1, 2):
+        raise ValueError(f"index: must be 1 or 2, got {index}")
+    s = res[f"s_{index}"]
+    if s.size == 0:
+        return math.nan
+    sign0 = np.sign(s[0])
+    hit = (np.abs(s) <= tol) | (np.sign(s) != sign0)
+    idx = np.flatnonzero(hit)
+    return float(res["t"][idx[0]]) if idx.size else math.inf
+
+
+def control_effort(res: SimulationResult, rudder: str) -> dict[str, float]:
+    """``{"effort": int delta^2 dt, "max_abs": max |delta|, "max_rate": max |delta'|}``.
+
+    The rudder is held on each sample interval, so the integral is the sum of
+    ``delta_k^2 Ts``; the rate is the finite difference over ``Ts``.
+    """
+    d = _rudder(res, rudder)
+    t = res["t"]
+    if d.size < 2:
+        return {"effort": math.nan, "max_abs": math.nan, "max_rate": math.nan}
+    ts = float(t[1] - t[0])
+    return {
+        "effort": float(np.sum(d[:-1] ** 2) * ts),
+        "max_abs": float(np.max(np.abs(d))),
+        "max_rate": float(np.max(np.abs(np.diff(d))) / ts),
+    }
+
+
+def _rudder(res: SimulationResult, rudder: str) -> NDArray[np.float64]:
+    if rudder not in _RUDDERS:
+        raise ValueError(f"rudder: must be 'delta_s' or 'delta_b', got {rudder!r}")
+    return res[rudder]
+
+
+def chattering_index(
+    res: SimulationResult, rudder: str, window: tuple[float, float] = (12.0, 20.0)
+) -> float:
+    """Total variation of the rudder per unit time over ``window``.
+
+    ``sum |delta_{k+1} - delta_k| / (window length)`` (rad per normalized time).
+    """
+    if not _covers(res, window):
+        return math.nan
+    d = _rudder(res, rudder)[_window(res, window)]
+    return float(np.sum(np.abs(np.diff(d))) / (window[1] - window[0]))
+
+
+def _spectrum(
+    res: SimulationResult, rudder: str, window: tuple[float, float]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float] | None:
+    # Hann-windowed periodogram of the mean-removed rudder: without a taper, leakage of the
+    # large slow tracking component (0.16 Hz) would swamp the band above the cutoff.
+    if not _covers(res, window):
+        return None
+    m = _window(res, window)
+    d = _rudder(res, rudder)[m]
+    t = res["t"][m]
+    if d.size < 4:
+        return None
+    fs = 1.0 / float(t[1] - t[0])
+    freqs, power = periodogram(d - d.mean(), fs=fs, window="hann", detrend=False)
+    return freqs, power, float(freqs[1] - freqs[0])
+
+
+def high_frequency_share(
+    res: SimulationResult,
+    rudder: str,
+    window: tuple[float, float] = (12.0, 20.0),
+    cutoff: float = 1.0,
+) -> float:
+    """Share of the rudder's mean-removed power above ``cutoff`` over ``window``.
+
+    Hann-windowed periodogram; ``cutoff`` in cycles per normalized time (default 1).
+    """
+    spec = _spectrum(res, rudder, window)
+    if spec is None:
+        return math.nan
+    freqs, power, _ = spec
+    total = float(power.sum())
+    return float(power[freqs > cutoff].sum() / total) if total > 0 else 0.0
+
+
+def high_frequency_amplitude(
+    res: SimulationResult,
+    rudder: str,
+    window: tuple[float, float] = (12.0, 20.0),
+    cutoff: float = 1.0,
+) -> float:
+    """RMS of the rudder's content above ``cutoff`` over ``window`` (rad): the chattering amplitude.
+
+    The square root of the periodogram's power above the cutoff (same spectrum as
+    :func:`high_frequency_share`); a smooth rudder following the 0.16 Hz reference gives ~0.
+    """
+    spec = _spectrum(res, rudder, window)
+    if spec is None:
+        return math.nan
+    freqs, power, df = spec
+    return float(np.sqrt(power[freqs > cutoff].sum() * df))
+
+
+def noise_sensitivity(
+    noisy: SimulationResult,
+    clean: SimulationResult,
+    rudder: str,
+    window: tuple[float, float] = (12.0, 20.0),
+) -> float:
+    """Chattering index with noise divided by the chattering index without (same scenario)."""
+    base = chattering_index(clean, rudder, window)
+    return chattering_index(noisy, rudder, window) / base if base > 0 else math.inf
+
+
+def adaptive_gain(res: SimulationResult, index: int) -> dict[str, float]:
+    """Final and maximum ``Khat_i``; NaN for controllers without adaptive gains."""
+    name = f"k_hat_{index}"
+    if name not in res.signals or len(res) == 0:
+        return {"final": math.nan, "max": math.nan}
+    k = res[name]
+    return {"final": float(k[-1]), "max": float(np.max(k))}
+
+
+def summary(
+    res: SimulationResult,
+    steady_window: tuple[float, float] = (15.0, 20.0),
+    chattering_window: tuple[float, float] = (12.0, 20.0),
+    tol: float = 0.05,
+    until: float = 5.0,
+    cutoff: float = 1.0,
+) -> dict[str, Any]:
+    """Every SPEC §6 metric of one run as one flat row (the noise sensitivity needs two runs)."""
+    row: dict[str, Any] = {"status": res.status}
+    for ch in ("y", "psi"):
+        row[f"iae_{ch}"] = iae(res, ch)
+        row[f"ise_{ch}"] = ise(res, ch)
+        row[f"itae_{ch}"] = itae(res, ch)
+        row[f"rms_{ch}"] = rms(res, ch, steady_window)
+        row[f"convergence_time_{ch}"] = convergence_time(res, ch, tol, until)
+    for i in (1, 2):
+        row[f"reaching_time_s{i}"] = reaching_time(res, i)
+    for rudder in _RUDDERS:
+        short = rudder.split("_")[1]
+        for key, value in control_effort(res, rudder).items():
+            row[f"{key}_{short}"] = value
+        row[f"chattering_{short}"] = chattering_index(res, rudder, chattering_window)
+        row[f"hf_share_{short}"] = high_frequency_share(res, rudder, chattering_window, cutoff)
+        row[f"hf_amplitude_{short}"] = high_frequency_amplitude(res, rudder, chattering_window,
+                                                                cutoff)
+    for i in (1, 2):
+        gain = adaptive_gain(res, i)
+        row[f"k_hat_{i}_final"] = gain["final"]
+        row[f"k_hat_{i}_max"] = gain["max"]
+    return row

@@ -1,0 +1,115 @@
+"""Sliding surfaces and equivalent control, shared by every controller (SPEC §2).
+
+With the measured state and the desired outputs ``N_d = [y_d, psi_d]``:
+
+* ``s1 = (y' - y_d') + lam1 e1``, ``s2 = (r - psi_d') + lam2 e2`` (eqs. (19)-(20)),
+  with ``y' = u sin psi + v cos psi`` (eq. (7));
+* ``N_r'' = [y_d'' - lam1 (y' - y_d'), psi_d'' - lam2 (r - psi_d')]`` (eq. (21));
+* ``delta = B_n^-1 (N_r'' - A_n [v, r] + R(S))`` (eqs. (13), (23)), with ``A_n``, ``B_n`` of
+  eq. (18) built from the *nominal* coefficients, so that on the exact nominal plant
+  ``S' = R(S)``: every controller of auvsmc differs only in its reaching term ``R``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from auvsmc._jit import jit
+
+__all__ = ["control_from_reaching", "sliding_variables"]
+
+
+@jit
+def sliding_variables(
+    v: float,
+    r: float,
+    psi: float,
+    y: float,
+    ref: NDArray[np.float64],
+    lam: NDArray[np.float64],
+    u: float,
+    out: NDArray[np.float64],
+) -> float:
+    """Sliding variables ``S = [s1, s2]`` of eqs. (19)-(20).
+
+    Parameters
+    ----------
+    v, r, psi, y : float
+        Measured sway velocity, yaw rate, heading (rad) and cross-track position.
+    ref : ndarray, shape (6,)
+        ``[y_d, y_d', y_d'', psi_d, psi_d', psi_d'']``.
+    lam : ndarray, shape (2,)
+        Surface slopes ``lam1, lam2`` (> 0).
+    u : float
+        Surge speed.
+    out : ndarray, shape (2,)
+        Receives ``[s1, s2]``.
+
+    Returns
+    -------
+    float
+        The cross-track rate ``y' = u sin psi + v cos psi`` (eq. (7)) used for ``s1``.
+    """
+    y_dot = u * math.sin(psi) + v * math.cos(psi)
+    out[0] = (y_dot - ref[1]) + lam[0] * (y - ref[0])
+    out[1] = (r - ref[4]) + lam[1] * (psi - ref[3])
+    return y_dot
+
+
+@jit
+def control_from_reaching(
+    v: float,
+    r: float,
+    psi: float,
+    y_dot: float,
+    ref: NDArray[np.float64],
+    lam: NDArray[np.float64],
+    coef: NDArray[np.float64],
+    u: float,
+    reach: NDArray[np.float64],
+    out: NDArray[np.float64],
+) -> None:
+    """Rudder angles ``delta = B_n^-1 (N_r'' - A_n [v, r] + R)`` (eqs. (13), (18), (21), (23)).
+
+    Parameters
+    ----------
+    v, r, psi : float
+        Measured sway velocity, yaw rate and heading (rad).
+    y_dot : float
+        ``u sin psi + v cos psi`` as returned by :func:`sliding_variables`.
+    ref : ndarray, shape (6,)
+        Desired outputs and derivatives.
+    lam : ndarray, shape (2,)
+        Surface slopes.
+    coef : ndarray, shape (8,)
+        Nominal ``a11 .. b22`` (the controller never sees the varied plant).
+    u : float
+        Surge speed.
+    reach : ndarray, shape (2,)
+        Reaching term ``R(S)`` in acceleration space.
+    out : ndarray, shape (2,)
+        Receives ``[delta_s, delta_b]`` (rad).
+
+    Notes
+    -----
+    ``det B_n = u^4 cos(psi) (b11 b22 - b12 b21)``: the caller checks ``|cos psi|`` first.
+    """
+    sn, cs = math.sin(psi), math.cos(psi)
+    uu = u * u
+    # N_r'' (21)
+    nr1 = ref[2] - lam[0] * (y_dot - ref[1])
+    nr2 = ref[5] - lam[1] * (r - ref[4])
+    # A_n [v, r] (18)
+    an1 = (coef[0] * u * cs - r * sn) * v + (u * cs + coef[1] * u * cs) * r
+    an2 = coef[2] * u * v + coef[3] * u * r
+    w1 = nr1 - an1 + reach[0]
+    w2 = nr2 - an2 + reach[1]
+    # B_n^-1 w, B_n = [[b11 u^2 c, b12 u^2 c], [b21 u^2, b22 u^2]] (18)
+    b11, b12 = coef[4] * uu * cs, coef[5] * uu * cs
+    b21, b22 = coef[6] * uu, coef[7] * uu
+    det = b11 * b22 - b12 * b21
+    out[0] = (b22 * w1 - b12 * w2) / det
+    out[1] = (-b21 * w1 + b11 * w2) / det
