@@ -251,7 +251,7 @@ class StepDisturbance(_Model):
 
 
 class SineDisturbance(_Model):
-    """``amplitude sin(omega t + phase)`` on ``start <= t < stop``; entry, channels as for a step."""
+    """``amplitude sin(omega t + phase)`` on ``start <= t < stop``; entry, channels: as a step."""
 
     kind: Literal["sine"] = "sine"
     amplitude: float = 0.5
