@@ -48,6 +48,7 @@ __all__ = [
     "OceanCurrent",
     "PackedScenario",
     "ParameterVariation",
+    "RandomDisturbance",
     "Reference",
     "RudderLimits",
     "Scenario",
@@ -245,9 +246,9 @@ class StepDisturbance(_Model):
     entry: Entry = "acceleration"
     channels: tuple[float, float] = (1.0, 1.0)
 
-    def row(self) -> list[float]:
-        return [DIST_STEP, _ENTRIES[self.entry], self.amplitude, self.start, self.stop,
-                0.0, 0.0, *self.channels]
+    def rows(self) -> list[list[float]]:
+        return [[DIST_STEP, _ENTRIES[self.entry], self.amplitude, self.start, self.stop,
+                 0.0, 0.0, *self.channels]]
 
 
 class SineDisturbance(_Model):
@@ -262,12 +263,42 @@ class SineDisturbance(_Model):
     entry: Entry = "acceleration"
     channels: tuple[float, float] = (1.0, 1.0)
 
-    def row(self) -> list[float]:
-        return [DIST_SINE, _ENTRIES[self.entry], self.amplitude, self.start, self.stop,
-                self.omega, self.phase, *self.channels]
+    def rows(self) -> list[list[float]]:
+        return [[DIST_SINE, _ENTRIES[self.entry], self.amplitude, self.start, self.stop,
+                 self.omega, self.phase, *self.channels]]
 
 
-Disturbance = Annotated[StepDisturbance | SineDisturbance, Field(discriminator="kind")]
+class RandomDisturbance(_Model):
+    """Band-limited random disturbance: a random-phase multisine, seeded.
+
+    ``std sqrt(2 / n) sum_j sin(omega_j t + phi_j)`` with ``omega_j`` uniform on
+    ``(0, bandwidth]`` and ``phi_j`` uniform on ``[0, 2 pi)``, drawn from ``seed``: a smooth,
+    approximately Gaussian signal of standard deviation ``std`` with no content above
+    ``bandwidth``, active on ``start <= t < stop``. Entry and channels as for a step.
+    """
+
+    kind: Literal["random"] = "random"
+    std: float = Field(0.5, ge=0, description="standard deviation (>= 0)")
+    bandwidth: float = Field(5.0, gt=0, description="highest angular frequency (> 0)")
+    components: int = Field(32, ge=1, le=1024, description="number of sinusoids (1..1024)")
+    seed: int = Field(0, ge=0, description="seed of the frequencies and phases (>= 0)")
+    start: float = 0.0
+    stop: float = math.inf
+    entry: Entry = "acceleration"
+    channels: tuple[float, float] = (1.0, 1.0)
+
+    def rows(self) -> list[list[float]]:
+        rng = np.random.default_rng(self.seed)
+        omegas = rng.uniform(0.0, self.bandwidth, self.components)
+        phases = rng.uniform(0.0, 2.0 * math.pi, self.components)
+        amp = self.std * math.sqrt(2.0 / self.components)
+        return [[DIST_SINE, _ENTRIES[self.entry], amp, self.start, self.stop, w, ph,
+                 *self.channels] for w, ph in zip(omegas, phases, strict=True)]
+
+
+Disturbance = Annotated[
+    StepDisturbance | SineDisturbance | RandomDisturbance, Field(discriminator="kind")
+]
 
 
 class OceanCurrent(_Model):
@@ -359,7 +390,7 @@ class PackedScenario:
         self.ref_terms = sc.reference.terms()
         self.ref_grid = np.empty((self.n_samples, 6))
         reference_grid(self.ref_terms, self.ts, self.ref_grid)
-        rows = [d.row() for d in sc.disturbances]
+        rows = [row for d in sc.disturbances for row in d.rows()]
         self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
         current = sc.current or OceanCurrent()
         self.current = np.array([current.x, current.y])
@@ -498,7 +529,7 @@ def paper_scenario(
     duration, ts, n_sub
         T, Ts and RK4 steps per sample.
     **fields
-        Any other :class:`Scenario` field.
+        Any :class:`Scenario` field; it replaces what the switches above set.
 
     Examples
     --------
@@ -506,13 +537,13 @@ def paper_scenario(
     >>> sc.n_steps, sc.noise is None
     (20000, True)
     """
-    return Scenario(
-        coefficients=coefficients,
-        noise=Noise() if noise else None,
-        disturbances=(StepDisturbance(),) if disturbance else (),
-        variation=ParameterVariation() if variation else None,
-        duration=duration,
-        ts=ts,
-        n_sub=n_sub,
-        **fields,
-    )
+    base: dict[str, Any] = {
+        "coefficients": coefficients,
+        "noise": Noise() if noise else None,
+        "disturbances": (StepDisturbance(),) if disturbance else (),
+        "variation": ParameterVariation() if variation else None,
+        "duration": duration,
+        "ts": ts,
+        "n_sub": n_sub,
+    }
+    return Scenario(**{**base, **fields})
