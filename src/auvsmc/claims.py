@@ -148,8 +148,7 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
     checks = []
     for i in (1, 2):
         kmax = float(a[f"k_hat_{i}_max"])
-        for label, bound in (("BLC k", 8.0), ("case 1 k1", 6.0), ("case 2 k1", 15.0)):
-            checks.append(kmax < bound)
+        checks += [kmax < bound for bound in (8.0, 6.0, 15.0)]
         claim.evidence.append(f"max Khat_{i} = {_fmt(kmax)} over the run (below 8: "
                               f"{kmax < 8}, below 6: {kmax < 6}, below 15: {kmax < 15})")
     claim.evidence.append("Khat never decreases, so a longer run can only raise these values")
@@ -168,8 +167,11 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
     claim.evidence.append(
         "chattering index of delta_b with noise (rad per unit time): "
         + ", ".join(f"{n} {_fmt(float(noisy[n]['chattering_b']))}" for n in noisy))
-    claim.evidence.append(f"proposed least affected: {least}; Bartoszewicz case 1 below BLC: "
-                          f"{bart_below}")
+    lowest = min(noisy, key=lambda n: float(noisy[n]["chattering_b"]))
+    claim.evidence.append(f"by the SPEC ratio: proposed least affected: {least}; Bartoszewicz "
+                          f"case 1 below BLC: {bart_below}")
+    claim.evidence.append(f"(in absolute terms, the lowest chattering index with noise is "
+                          f"{lowest}'s; the ratio decides the verdict)")
     claim.verdict = _verdict([least, bart_below])
     claims.append(claim)
     return claims

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import sys
 import time
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -28,14 +28,14 @@ app = typer.Typer(
 console = Console(stderr=True)
 
 
-class ControllerName(str, Enum):
+class ControllerName(StrEnum):
     asmc = "asmc"
     blc = "blc"
     bartoszewicz_1 = "bartoszewicz-1"
     bartoszewicz_2 = "bartoszewicz-2"
 
 
-class CoefficientChoice(str, Enum):
+class CoefficientChoice(StrEnum):
     printed = "printed"
     table1 = "table1"
 
@@ -100,8 +100,8 @@ def simulate(
     result = run(scenario, make_controller(controller.value), seed=seed)
     out.parent.mkdir(parents=True, exist_ok=True)
     result.save(out)
-    console.print(f"{result.status}: {result.message}; wrote {len(result)} samples to {out}",
-                  highlight=False)
+    console.print(f"{result.message}; wrote {len(result)} samples to {out}", highlight=False,
+                  soft_wrap=True)
     if not result.ok:
         raise typer.Exit(1)
 

@@ -135,7 +135,7 @@ def simulate(
     status = STATUS_CODES[int(code)]
     m = int(last) + 1
     t = np.arange(m) * p.ts
-    signals: dict[str, NDArray[np.float64]] = {"t": t}
+    signals: dict[str, NDArray[np.float64]] = {"t": t.astype(np.float64)}
     for i, name in enumerate(STATE_NAMES):
         signals[name] = out_x[:m, i]
     signals["y_m"] = out_x[:m, 4] + noise[:m, 4]
@@ -177,7 +177,12 @@ def simulate(
         )
     return SimulationResult(
         signals=signals, status=status, message=message, scenario=scenario,
-        controller=controller, seed=sequence.entropy, spawn_key=tuple(sequence.spawn_key),
+        controller=controller, seed=_entropy(sequence), spawn_key=tuple(sequence.spawn_key),
         engine="python" if use_python else "compiled", failure_time=failure_time,
         failure_state=failure_state,
     )
+
+
+def _entropy(sequence: np.random.SeedSequence) -> int | None:
+    entropy = sequence.entropy
+    return int(entropy) if isinstance(entropy, int | np.integer) else None
