@@ -79,12 +79,13 @@ def test_bad_arguments_exit_2_with_one_line(
 def test_failed_run_writes_samples_and_exits_1(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    # Ts = 0.2 is far too coarse for BLC (k Ts / Phi = 16): the sampled loop diverges.
-    out = tmp_path / "diverged.csv"
+    # Ts = 0.2 is far too coarse for BLC (k Ts / Phi = 16): the sampled loop goes unstable and
+    # the heading swings through +-pi/2, where B_n is singular.
+    out = tmp_path / "failed.csv"
     code = main(["simulate", "--controller", "blc", "--out", str(out), "--dt", "0.2"])
     err = capsys.readouterr().err
     assert code == 1
-    assert "diverged at t =" in err
+    assert "singular at t =" in err or "diverged at t =" in err
     df = pd.read_csv(out)
     assert 1 < len(df) < 101  # the samples before the failure, not the full 20 s
     assert df["t"].iloc[-1] < 20.0

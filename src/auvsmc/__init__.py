@@ -12,6 +12,7 @@ Examples
 'ok'
 """
 
+from auvsmc.batch import simulate_many
 from auvsmc.coefficients import HydrodynamicCoefficients, PlantCoefficients, plant_coefficients
 from auvsmc.controllers import (
     CONTROLLERS,
@@ -75,4 +76,5 @@ __all__ = [
     "paper_scenario",
     "plant_coefficients",
     "simulate",
+    "simulate_many",
 ]

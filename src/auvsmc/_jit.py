@@ -15,10 +15,15 @@ from typing import Any
 
 import numba
 
-__all__ = ["interpreted", "jit"]
+__all__ = ["interpreted", "jit", "jit_inline"]
 
 #: Decorator for every kernel: nopython mode, no GIL, cached on disk.
 jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+
+#: Decorator for the small plant functions evaluated at every RK4 stage: inlined by numba into
+#: their caller (measured: a separately compiled call costs about 0.15 us here, five times the
+#: work it does).
+jit_inline = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 
 _INTERPRETED: dict[int, Callable[..., Any]] = {}
 

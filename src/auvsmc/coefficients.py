@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
-from auvsmc._jit import jit
+from auvsmc._jit import jit_inline
 
 __all__ = [
     "HYDRODYNAMIC_NAMES",
@@ -40,7 +40,7 @@ HYDRODYNAMIC_NAMES = (
 )  # fmt: skip
 
 
-@jit
+@jit_inline
 def matrices_from_hydrodynamic(h: NDArray[np.float64], out: NDArray[np.float64]) -> None:
     """Solve eqs. (1)-(2) for the accelerations: ``A = M^-1 F``, ``B = M^-1 G``.
 

@@ -4,9 +4,11 @@ Every controller shares the surfaces and equivalent control of SPEC §2 and diff
 reaching term ``R(S)`` (:mod:`auvsmc.laws`). A controller is an immutable, validated model of
 its parameters (the paper's values are the defaults) plus, for stateful laws, the initial state.
 
-Plug-in protocol (plain Python): subclass :class:`SlidingModeController`, set ``state_names``,
-and override :meth:`~SlidingModeController.reach` (and :meth:`~SlidingModeController.rate` for
-a law with state). Such a controller runs through the interpreted engine path.
+Plug-in protocol (plain Python): subclass :class:`SlidingModeController`, set ``state_names``
+(at most two entries) and :meth:`~SlidingModeController.initial_state`, and override
+:meth:`~SlidingModeController.reach` (and :meth:`~SlidingModeController.rate` for a law with
+state); both take ``s = (s1, s2)`` and ``state = (c0, c1)`` and return a pair. Such a controller
+runs through the interpreted engine path.
 
 Examples
 --------
@@ -24,7 +26,15 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
 
 from auvsmc.kernel import ADAPT_CONTINUOUS, ADAPT_EULER
-from auvsmc.laws import LAW_ASMC, LAW_BARTOSZEWICZ, LAW_BLC, reaching_term, state_rate
+from auvsmc.laws import (
+    LAW_ASMC,
+    LAW_BARTOSZEWICZ,
+    LAW_BLC,
+    N_PARAMS,
+    Params,
+    reaching_term,
+    state_rate,
+)
 
 __all__ = [
     "CONTROLLERS",
@@ -95,20 +105,31 @@ class SlidingModeController(BaseModel):
         """How the controller state is integrated (kernel constant)."""
         return ADAPT_EULER
 
-    def reach(
-        self, s: NDArray[np.float64], state: NDArray[np.float64], out: NDArray[np.float64]
-    ) -> None:
-        """Write the reaching term ``R(S)`` (acceleration space, 2 entries) into ``out``."""
+    def reach(self, s: tuple[float, float], state: tuple[float, float]) -> tuple[float, float]:
+        """The reaching term ``R(S) = (R1, R2)`` (acceleration space).
+
+        Parameters
+        ----------
+        s : (float, float)
+            Sliding variables ``s1, s2``.
+        state : (float, float)
+            Controller state (the entries named by ``state_names``; 0 where there are fewer).
+        """
         if self.law_id is None:
             raise NotImplementedError(f"{type(self).__name__} must implement reach()")
-        reaching_term(self.law_id, s, state, self.law_parameters(), out)
+        return reaching_term(self.law_id, s[0], s[1], state[0], state[1], self._params())
 
-    def rate(
-        self, s: NDArray[np.float64], state: NDArray[np.float64], out: NDArray[np.float64]
-    ) -> None:
-        """Write the time derivative of the controller state into ``out`` (nothing if static)."""
-        if self.law_id is not None:
-            state_rate(self.law_id, s, state, self.law_parameters(), out)
+    def rate(self, s: tuple[float, float], state: tuple[float, float]) -> tuple[float, float]:
+        """Time derivative of the controller state (``(0, 0)`` for a static law)."""
+        if self.law_id is None:
+            return 0.0, 0.0
+        return state_rate(self.law_id, s[0], s[1], state[0], state[1], self._params())
+
+    def _params(self) -> Params:
+        padded = [0.0] * N_PARAMS
+        values = [float(x) for x in self.law_parameters()]
+        padded[: len(values)] = values
+        return tuple(padded)  # type: ignore[return-value]
 
     def settings(self) -> dict[str, Any]:
         """Name and every parameter, enough to rebuild the controller."""
@@ -194,7 +215,8 @@ class BartoszewiczSMC(SlidingModeController):
     """Bartoszewicz (2015) reaching law, eqs. (37)-(38).
 
     ``R_i = -k1 s0 / (s0 + |s_i|) s_i - k2 sgn(s_i)``, with ``sgn(0) = 0``; ``|R_i| <= k1 s0 + k2``.
-    Defaults are the paper's case 1; :data:`CONTROLLERS` also names case 2.
+    Defaults are the paper's case 1 (registry name ``bartoszewicz-1``); the registry's
+    ``bartoszewicz-2`` is the same model with case 2's values and that label.
 
     Parameters
     ----------
@@ -206,7 +228,7 @@ class BartoszewiczSMC(SlidingModeController):
         Scale s0 (> 0), case 1: 0.1, case 2: 1.
     """
 
-    name: ClassVar[str] = "bartoszewicz"
+    name: ClassVar[str] = "bartoszewicz-1"
     law_id: ClassVar[int | None] = LAW_BARTOSZEWICZ
 
     k1: NonNegativePair = Field((6.0, 6.0), description="proportional gain (>= 0)")
@@ -221,8 +243,7 @@ class BartoszewiczSMC(SlidingModeController):
 CONTROLLERS: dict[str, tuple[type[SlidingModeController], dict[str, Any]]] = {
     "asmc": (AdaptiveSMC, {}),
     "blc": (BoundaryLayerSMC, {}),
-    "bartoszewicz-1": (BartoszewiczSMC, {"k1": 6.0, "k2": 1.0, "s0": 0.1,
-                                         "label": "bartoszewicz-1"}),
+    "bartoszewicz-1": (BartoszewiczSMC, {}),
     "bartoszewicz-2": (BartoszewiczSMC, {"k1": 15.0, "k2": 0.2, "s0": 1.0,
                                          "label": "bartoszewicz-2"}),
 }

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from auvsmc._jit import interpreted
 from auvsmc.controllers import SlidingModeController
 from auvsmc.kernel import STATUS_CODES, closed_loop
+from auvsmc.laws import N_PARAMS, N_STATE
 from auvsmc.plant import STATE_NAMES
 from auvsmc.result import SimulationResult
 from auvsmc.scenario import PackedScenario, Scenario
@@ -54,13 +55,22 @@ def _python_kernel(ctrl: SlidingModeController) -> Any:
     if ctrl.law_id is not None:
         return interpreted(closed_loop)
 
-    def reach(law: int, s: Any, state: Any, p: Any, out: Any) -> None:
-        ctrl.reach(s, state, out)
+    def reach(law: int, s1: float, s2: float, c0: float, c1: float, p: Any) -> Any:
+        return ctrl.reach((s1, s2), (c0, c1))
 
-    def rate(law: int, s: Any, state: Any, p: Any, out: Any) -> None:
-        ctrl.rate(s, state, out)
+    def rate(law: int, s1: float, s2: float, c0: float, c1: float, p: Any) -> Any:
+        return ctrl.rate((s1, s2), (c0, c1))
 
     return interpreted(closed_loop, reaching_term=reach, state_rate=rate)
+
+
+def _padded_parameters(ctrl: SlidingModeController) -> NDArray[np.float64]:
+    params = np.asarray(ctrl.law_parameters(), dtype=np.float64)
+    if params.size > N_PARAMS:
+        raise ValueError(f"law_parameters: at most {N_PARAMS} values, got {params.size}")
+    out = np.zeros(N_PARAMS)
+    out[: params.size] = params
+    return out
 
 
 def simulate(
@@ -113,8 +123,12 @@ def simulate(
     sequence = _seed_sequence(seed)
     p = scenario.packed
     n = p.n_samples
-    state0 = controller.initial_state()
+    state0 = np.asarray(controller.initial_state(), dtype=np.float64)
     n_state = state0.shape[0]
+    if n_state != len(controller.state_names) or n_state > N_STATE:
+        raise ValueError(
+            f"{type(controller).__name__}: initial_state() must have one entry per state name "
+            f"and at most {N_STATE}, got {n_state} for {controller.state_names}")
     noise = measurement_noise(p, sequence)
     out_x = np.empty((n, 5))
     out_s = np.empty((n, 2))
@@ -122,15 +136,12 @@ def simulate(
     out_state = np.empty((n, n_state))
     out_d = np.empty((n, 2))
     kernel = _python_kernel(controller) if use_python else closed_loop
-    osc_index, amp, off, osc_omega, osc_phase = p.var_tables
     code, last = kernel(
         -1 if controller.law_id is None else controller.law_id,
-        controller.law_parameters(), state0, controller.adaptation_mode,
-        np.asarray(controller.lam, dtype=np.float64), p.coef_nominal, p.u,
-        p.var_mode, p.var_base, osc_index, amp, off, osc_omega, osc_phase,
-        p.ref_terms, p.ref_grid, p.dist_terms, p.current, noise, p.x0, p.ts, p.n_sub,
-        p.delta_max, p.rate_max, p.singular_tol, p.divergence_bound,
-        out_x, out_s, out_delta, out_state, out_d,
+        _padded_parameters(controller), state0, controller.adaptation_mode,
+        np.asarray(controller.lam, dtype=np.float64), p.coef_nominal, p.u, p.table, p.n_sub,
+        p.current, noise, p.x0, p.ts, p.delta_max, p.rate_max, p.singular_tol,
+        p.divergence_bound, out_x, out_s, out_delta, out_state, out_d,
     )
     status = STATUS_CODES[int(code)]
     m = int(last) + 1
@@ -160,11 +171,16 @@ def simulate(
     elif status == "singular":
         failure_time = float(t[-1])
         failure_state = {name: float(out_x[last, i]) for i, name in enumerate(STATE_NAMES)}
-        cos_psi = math.cos(float(signals["psi_m"][-1]))
+        psi_m = signals["psi_m"]
+        cos_psi = math.cos(float(psi_m[-1]))
+        if abs(cos_psi) < p.singular_tol:
+            reason = f"|cos psi_m| = {abs(cos_psi):.6g} < {p.singular_tol:g}"
+        else:
+            reason = (f"cos psi_m changed sign since t = {failure_time - p.ts:g} (psi_m "
+                      f"{float(psi_m[-2]):.6g} -> {float(psi_m[-1]):.6g} crossed +-pi/2)")
         message = (
-            f"{label}: singular at t = {failure_time:g}: |cos psi_m| = {abs(cos_psi):.3g} < "
-            f"{p.singular_tol:g}, so B_n (eq. 18) cannot be inverted; state "
-            + ", ".join(f"{k}={v:.4g}" for k, v in failure_state.items())
+            f"{label}: singular at t = {failure_time:g}: {reason}, so B_n (eq. 18) cannot be "
+            "inverted; state " + ", ".join(f"{k}={v:.4g}" for k, v in failure_state.items())
         )
     else:
         failure_time = float((last + 1) * p.ts)

@@ -9,7 +9,8 @@ At each controller instant ``t_k = k Ts``:
 
 1. log the true state ``x_k``; measure ``m_k = x_k + noise_k``;
 2. compute ``S_k`` from ``m_k`` and the desired outputs; stop with status ``singular`` if
-   ``|cos psi_m| < tol`` (B_n of eq. (18) is singular);
+   ``|cos psi_m| < tol`` or if ``cos psi_m`` changed sign since ``t_k-1`` (B_n of eq. (18) is
+   singular at ``cos psi = 0``);
 3. ``R_k = R(S_k, c_k)``; ``delta_k = B_n^-1 (N_r'' - A_n [v, r] + R_k)``, then rudder
    saturation and rate limit; ``delta_k`` is held on ``[t_k, t_k+1)``;
 4. the controller state (e.g. Khat) moves by forward Euler, ``c_{k+1} = c_k + Ts c'(S_k)``,
@@ -26,11 +27,11 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from auvsmc._jit import jit
-from auvsmc.laws import reaching_term, state_rate
-from auvsmc.plant import effective_coefficients, plant_derivative
-from auvsmc.signals import disturbance_accelerations, reference_at
-from auvsmc.surfaces import control_from_reaching, sliding_variables
+from auvsmc._jit import jit, jit_inline
+from auvsmc.laws import Params, reaching_term, state_rate
+from auvsmc.plant import plant_derivative
+from auvsmc.signals import TABLE_COEF, TABLE_DIST, TABLE_REF, disturbance_on_plant
+from auvsmc.surfaces import Coefficients, Reference, control_from_reaching, sliding_variables
 
 __all__ = ["ADAPT_CONTINUOUS", "ADAPT_EULER", "STATUS_CODES", "closed_loop"]
 
@@ -39,54 +40,74 @@ ADAPT_EULER = 0
 #: Controller state integrated with the plant, by RK4 at every stage.
 ADAPT_CONTINUOUS = 1
 
+# Classical RK4: stage nodes (in half steps) and weights 6 b_i.
+_RK_HALF_STEPS = (0, 1, 1, 2)
+_RK_WEIGHTS = (1.0, 2.0, 2.0, 1.0)
+
 STATUS_OK = 0
 STATUS_SINGULAR = 1
 STATUS_DIVERGED = 2
 #: Status code of the kernel -> status name of the result.
 STATUS_CODES = {STATUS_OK: "ok", STATUS_SINGULAR: "singular", STATUS_DIVERGED: "diverged"}
 
+# The integrated state is a 7-tuple (v, r, psi, x_n, y, c_0, c_1) and every inner-loop function
+# takes and returns plain numbers: numba keeps them in registers, whereas each array passed to
+# a function costs two atomic reference-count operations per call.
+State = tuple[float, float, float, float, float, float, float]
 
-@jit
+
+@jit_inline
+def _axpy(z: State, a: float, k: State) -> State:
+    return (z[0] + a * k[0], z[1] + a * k[1], z[2] + a * k[2], z[3] + a * k[3],
+            z[4] + a * k[4], z[5] + a * k[5], z[6] + a * k[6])
+
+
+@jit_inline
+def _coefficients(table: NDArray[np.float64], row: int) -> Coefficients:
+    c = TABLE_COEF
+    return (table[row, c], table[row, c + 1], table[row, c + 2], table[row, c + 3],
+            table[row, c + 4], table[row, c + 5], table[row, c + 6], table[row, c + 7])
+
+
+@jit_inline
+def _reference(table: NDArray[np.float64], row: int) -> Reference:
+    c = TABLE_REF
+    return (table[row, c], table[row, c + 1], table[row, c + 2], table[row, c + 3],
+            table[row, c + 4], table[row, c + 5])
+
+
+@jit_inline
 def _derivative(
-    t: float,
-    z: NDArray[np.float64],
-    delta: NDArray[np.float64],
-    noise_k: NDArray[np.float64],
+    table: NDArray[np.float64],
+    row: int,
+    z: State,
+    delta_s: float,
+    delta_b: float,
+    noise: tuple[float, float, float, float],
     law: int,
-    law_params: NDArray[np.float64],
-    n_state: int,
-    lam: NDArray[np.float64],
+    p: Params,
+    n_int: int,
+    lam1: float,
+    lam2: float,
     u: float,
-    var_mode: int,
-    var_base: NDArray[np.float64],
-    var_osc: NDArray[np.int64],
-    var_amp: NDArray[np.float64],
-    var_off: NDArray[np.float64],
-    osc_omega: NDArray[np.float64],
-    osc_phase: NDArray[np.float64],
-    ref_terms: NDArray[np.float64],
-    dist_terms: NDArray[np.float64],
-    current: NDArray[np.float64],
-    work: NDArray[np.float64],
-    out: NDArray[np.float64],
-) -> None:
-    # work layout: [0:8] coefficients, [8:10] disturbance, [10:16] reference, [16:18] S,
-    # [18:] scratch for the variation.
-    coef = work[0:8]
-    d_acc = work[8:10]
-    effective_coefficients(t, var_mode, var_base, var_osc, var_amp, var_off,
-                           osc_omega, osc_phase, work[18:], coef)
-    disturbance_accelerations(t, dist_terms, z[2], coef, u, d_acc)
-    plant_derivative(z, delta[0], delta[1], coef, u, d_acc, current, out)
-    if n_state > 0:
+    current_x: float,
+    current_y: float,
+) -> State:
+    """Closed-loop right-hand side at the node time of ``table[row]`` (rudders held)."""
+    coef = _coefficients(table, row)
+    d_v, d_r = disturbance_on_plant(table[row, TABLE_DIST], table[row, TABLE_DIST + 1],
+                                    table[row, TABLE_DIST + 2], table[row, TABLE_DIST + 3],
+                                    z[2])
+    v_dot, r_dot, psi_dot, x_dot, y_dot = plant_derivative(
+        z[0], z[1], z[2], delta_s, delta_b, coef, u, d_v, d_r, current_x, current_y)
+    c0_dot = c1_dot = 0.0
+    if n_int > 0:
         # Continuous adaptation: the law's state moves with S of the stage state, measured with
-        # the noise sample held since t_k.
-        ref = work[10:16]
-        s = work[16:18]
-        reference_at(t, ref_terms, ref)
-        sliding_variables(z[0] + noise_k[0], z[1] + noise_k[1], z[2] + noise_k[2],
-                          z[4] + noise_k[4], ref, lam, u, s)
-        state_rate(law, s, z[5:], law_params, out[5:])
+        # the noise sample held since t_k (noise on v, r, psi, y).
+        s1, s2, _ = sliding_variables(z[0] + noise[0], z[1] + noise[1], z[2] + noise[2],
+                                      z[4] + noise[3], _reference(table, row), lam1, lam2, u)
+        c0_dot, c1_dot = state_rate(law, s1, s2, z[5], z[6], p)
+    return (v_dot, r_dot, psi_dot, x_dot, y_dot, c0_dot, c1_dot)
 
 
 @jit
@@ -98,21 +119,12 @@ def closed_loop(
     lam: NDArray[np.float64],
     coef_nominal: NDArray[np.float64],
     u: float,
-    var_mode: int,
-    var_base: NDArray[np.float64],
-    var_osc: NDArray[np.int64],
-    var_amp: NDArray[np.float64],
-    var_off: NDArray[np.float64],
-    osc_omega: NDArray[np.float64],
-    osc_phase: NDArray[np.float64],
-    ref_terms: NDArray[np.float64],
-    ref_grid: NDArray[np.float64],
-    dist_terms: NDArray[np.float64],
+    table: NDArray[np.float64],
+    n_sub: int,
     current: NDArray[np.float64],
     noise: NDArray[np.float64],
     x0: NDArray[np.float64],
     ts: float,
-    n_sub: int,
     delta_max: NDArray[np.float64],
     rate_max: NDArray[np.float64],
     singular_tol: float,
@@ -128,21 +140,21 @@ def closed_loop(
     Parameters
     ----------
     law, law_params, state0
-        Reaching-law id, packed parameters and initial controller state (:mod:`auvsmc.laws`).
+        Reaching-law id, parameters (:data:`auvsmc.laws.N_PARAMS`, zero-padded) and initial
+        controller state (at most :data:`auvsmc.laws.N_STATE` entries).
     adapt_mode
         :data:`ADAPT_EULER` or :data:`ADAPT_CONTINUOUS`.
     lam, coef_nominal, u
         Surface slopes, nominal plant coefficients (controller model) and surge speed.
-    var_mode, var_base, var_osc, var_amp, var_off, osc_omega, osc_phase
-        True-plant coefficients and their variation (:func:`auvsmc.plant.effective_coefficients`).
-    ref_terms, ref_grid
-        Reference terms, and the reference evaluated at every ``t_k`` (shape (N+1, 6)).
-    dist_terms, current
-        Disturbance terms (:mod:`auvsmc.signals`) and ocean current ``[c_x, c_y]``.
+    table, n_sub
+        Time table of :func:`auvsmc.signals.time_table` (true-plant coefficients, disturbance,
+        reference at every RK4 node) and RK4 steps per sample.
+    current
+        Ocean current ``[c_x, c_y]``.
     noise
         Additive measurement noise on ``[v, r, psi, x_n, y]`` at every ``t_k``, shape (N+1, 5).
-    x0, ts, n_sub
-        Initial state, controller sample time and RK4 steps per sample.
+    x0, ts
+        Initial state and controller sample time.
     delta_max, rate_max
         Rudder magnitude and rate limits per rudder (``inf``: none).
     singular_tol, divergence_bound
@@ -160,95 +172,96 @@ def closed_loop(
     n = out_x.shape[0]
     n_state = state0.shape[0]
     n_int = n_state if adapt_mode == ADAPT_CONTINUOUS else 0
-    nz = 5 + n_int
     h = ts / n_sub
-    z = np.empty(nz)
-    z[:5] = x0
-    state = np.empty(n_state)
-    state[:] = state0
-    if n_int > 0:
-        z[5:] = state0
-    k1 = np.empty(nz)
-    k2 = np.empty(nz)
-    k3 = np.empty(nz)
-    k4 = np.empty(nz)
-    zs = np.empty(nz)
-    work = np.empty(18 + osc_omega.shape[0] + 15)
-    s = np.empty(2)
-    reach = np.empty(2)
-    cmd = np.empty(2)
-    delta = np.zeros(2)
-    rate = np.empty(n_state)
-    coef_k = np.empty(8)
+    per_step = 2 * n_sub
+    p = (law_params[0], law_params[1], law_params[2], law_params[3], law_params[4],
+         law_params[5], law_params[6], law_params[7], law_params[8], law_params[9],
+         law_params[10], law_params[11])
+    nominal = (coef_nominal[0], coef_nominal[1], coef_nominal[2], coef_nominal[3],
+               coef_nominal[4], coef_nominal[5], coef_nominal[6], coef_nominal[7])
+    lam1, lam2 = lam[0], lam[1]
+    current_x, current_y = current[0], current[1]
+    c0 = state0[0] if n_state > 0 else 0.0
+    c1 = state0[1] if n_state > 1 else 0.0
+    z = (x0[0], x0[1], x0[2], x0[3], x0[4], c0, c1)
+    delta_s = delta_b = 0.0  # rudders at rest before t = 0, for the rate limiter
+    cos_prev = 1.0 if math.cos(x0[2] + noise[0, 2]) >= 0.0 else -1.0
 
     for k in range(n):
-        t = k * ts
-        for i in range(5):
-            out_x[k, i] = z[i]
+        row = k * per_step
+        out_x[k, 0] = z[0]
+        out_x[k, 1] = z[1]
+        out_x[k, 2] = z[2]
+        out_x[k, 3] = z[3]
+        out_x[k, 4] = z[4]
         if n_int > 0:
-            state[:] = z[5:]
-        for i in range(n_state):
-            out_state[k, i] = state[i]
-        # Disturbance at t_k, for the log.
-        effective_coefficients(t, var_mode, var_base, var_osc, var_amp, var_off,
-                               osc_omega, osc_phase, work[18:], coef_k)
-        disturbance_accelerations(t, dist_terms, z[2], coef_k, u, out_d[k])
+            c0, c1 = z[5], z[6]
+        if n_state > 0:
+            out_state[k, 0] = c0
+        if n_state > 1:
+            out_state[k, 1] = c1
+        out_d[k, 0], out_d[k, 1] = disturbance_on_plant(
+            table[row, TABLE_DIST], table[row, TABLE_DIST + 1], table[row, TABLE_DIST + 2],
+            table[row, TABLE_DIST + 3], z[2])
 
         # Controller: measured state, surfaces, reaching term, equivalent control.
-        v_m = z[0] + noise[k, 0]
-        r_m = z[1] + noise[k, 1]
-        psi_m = z[2] + noise[k, 2]
-        y_m = z[4] + noise[k, 4]
-        ref = ref_grid[k]
-        y_dot = sliding_variables(v_m, r_m, psi_m, y_m, ref, lam, u, s)
-        out_s[k, 0] = s[0]
-        out_s[k, 1] = s[1]
-        if not abs(math.cos(psi_m)) >= singular_tol:
+        noise_k = (noise[k, 0], noise[k, 1], noise[k, 2], noise[k, 4])
+        v_m = z[0] + noise_k[0]
+        r_m = z[1] + noise_k[1]
+        psi_m = z[2] + noise_k[2]
+        y_m = z[4] + noise_k[3]
+        ref = _reference(table, row)
+        s1, s2, y_dot = sliding_variables(v_m, r_m, psi_m, y_m, ref, lam1, lam2, u)
+        out_s[k, 0] = s1
+        out_s[k, 1] = s2
+        cos_m = math.cos(psi_m)
+        # B_n is singular at cos psi = 0: stop near it, or when cos psi changed sign since the
+        # previous sample (the heading crossed +-pi/2 between two samples).
+        if not abs(cos_m) >= singular_tol or cos_m * cos_prev < 0.0:
             out_delta[k, 0] = math.nan
             out_delta[k, 1] = math.nan
             return STATUS_SINGULAR, k
-        reaching_term(law, s, state, law_params, reach)
-        control_from_reaching(v_m, r_m, psi_m, y_dot, ref, lam, coef_nominal, u, reach, cmd)
-        for i in range(2):
-            d = min(max(cmd[i], -delta_max[i]), delta_max[i])
-            step = rate_max[i] * ts
-            delta[i] = min(max(d, delta[i] - step), delta[i] + step)
-            out_delta[k, i] = delta[i]
+        cos_prev = cos_m
+        reach1, reach2 = reaching_term(law, s1, s2, c0, c1, p)
+        cmd_s, cmd_b = control_from_reaching(v_m, r_m, psi_m, y_dot, ref, lam1, lam2, nominal,
+                                             u, reach1, reach2)
+        # Saturation, then rate limit from the previous (held) rudder angle.
+        cmd_s = min(max(cmd_s, -delta_max[0]), delta_max[0])
+        cmd_b = min(max(cmd_b, -delta_max[1]), delta_max[1])
+        step_s, step_b = rate_max[0] * ts, rate_max[1] * ts
+        delta_s = min(max(cmd_s, delta_s - step_s), delta_s + step_s)
+        delta_b = min(max(cmd_b, delta_b - step_b), delta_b + step_b)
+        out_delta[k, 0] = delta_s
+        out_delta[k, 1] = delta_b
         if k == n - 1:
             break
         if n_int == 0 and n_state > 0:
-            state_rate(law, s, state, law_params, rate)
-            for i in range(n_state):
-                state[i] += ts * rate[i]
+            rate0, rate1 = state_rate(law, s1, s2, c0, c1, p)
+            c0 += ts * rate0
+            c1 += ts * rate1
 
-        # Plant: n_sub classical RK4 steps over [t_k, t_k+1].
-        noise_k = noise[k]
+        # Plant: n_sub classical RK4 steps over [t_k, t_k+1]. The four stages share one call
+        # site, so that the inlined right-hand side is compiled once.
         for j in range(n_sub):
-            tj = t + j * h
-            _derivative(tj, z, delta, noise_k, law, law_params, n_int, lam, u, var_mode,
-                        var_base, var_osc, var_amp, var_off, osc_omega, osc_phase, ref_terms,
-                        dist_terms, current, work, k1)
-            for i in range(nz):
-                zs[i] = z[i] + 0.5 * h * k1[i]
-            _derivative(tj + 0.5 * h, zs, delta, noise_k, law, law_params, n_int, lam, u,
-                        var_mode, var_base, var_osc, var_amp, var_off, osc_omega, osc_phase,
-                        ref_terms, dist_terms, current, work, k2)
-            for i in range(nz):
-                zs[i] = z[i] + 0.5 * h * k2[i]
-            _derivative(tj + 0.5 * h, zs, delta, noise_k, law, law_params, n_int, lam, u,
-                        var_mode, var_base, var_osc, var_amp, var_off, osc_omega, osc_phase,
-                        ref_terms, dist_terms, current, work, k3)
-            for i in range(nz):
-                zs[i] = z[i] + h * k3[i]
-            _derivative(tj + h, zs, delta, noise_k, law, law_params, n_int, lam, u, var_mode,
-                        var_base, var_osc, var_amp, var_off, osc_omega, osc_phase, ref_terms,
-                        dist_terms, current, work, k4)
-            for i in range(nz):
-                z[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        for i in range(nz):
-            if not abs(z[i]) <= divergence_bound:
-                # Keep the offending state one row past the last complete sample, for the message.
-                for q in range(5):
-                    out_x[k + 1, q] = z[q]
-                return STATUS_DIVERGED, k
+            zs = z
+            acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            for stage in range(4):
+                kst = _derivative(table, row + 2 * j + _RK_HALF_STEPS[stage], zs, delta_s,
+                                  delta_b, noise_k, law, p, n_int, lam1, lam2, u, current_x,
+                                  current_y)
+                acc = _axpy(acc, _RK_WEIGHTS[stage], kst)
+                if stage < 3:
+                    zs = _axpy(z, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst)
+            z = _axpy(z, h / 6.0, acc)
+        if not (abs(z[0]) <= divergence_bound and abs(z[1]) <= divergence_bound
+                and abs(z[2]) <= divergence_bound and abs(z[3]) <= divergence_bound
+                and abs(z[4]) <= divergence_bound and abs(z[5]) <= divergence_bound
+                and abs(z[6]) <= divergence_bound):
+            # Keep the offending state one row past the last complete sample, for the message.
+            out_x[k + 1, 0] = z[0]
+            out_x[k + 1, 1] = z[1]
+            out_x[k + 1, 2] = z[2]
+            out_x[k + 1, 3] = z[3]
+            out_x[k + 1, 4] = z[4]
+            return STATUS_DIVERGED, k
     return STATUS_OK, n - 1

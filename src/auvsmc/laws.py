@@ -1,30 +1,33 @@
 """Reaching laws ``R(S)`` in acceleration space (SPEC §3), compiled kernels.
 
-Every law is a pair of functions with one signature:
+Every law is a pair of pure functions of plain numbers:
 
-* ``reach(s, state, p, out)``: the reaching term ``R = [R1, R2]`` for sliding variables ``s``,
-  controller state ``state`` (e.g. the adaptive gains) and packed parameters ``p``;
-* ``rate(s, state, p, out)``: the time derivative of ``state`` (nothing for static laws).
+* ``reach(s1, s2, c0, c1, p) -> (R1, R2)``: the reaching term for sliding variables
+  ``s1, s2``, controller state ``c0, c1`` (e.g. the adaptive gains; 0 for static laws) and
+  parameters ``p`` (a tuple of :data:`N_PARAMS` floats, zero-padded);
+* ``rate(s1, s2, c0, c1, p) -> (c0', c1')``: the time derivative of the state.
 
-The loop calls them through :func:`reaching_term` and :func:`state_rate`, which dispatch on an
-integer law id (a compiled loop cannot take functions as arguments and still be cached on
-disk). The packed parameter layouts are built by the controller models in
-:mod:`auvsmc.controllers`, the only place that knows them.
+Plain numbers, not arrays: numba keeps them in registers, whereas every array passed to a
+function in the inner loop costs two atomic reference-count operations (measured: they made
+the loop five times slower). The loop calls the laws through :func:`reaching_term` and
+:func:`state_rate`, which dispatch on an integer law id (a compiled loop that took functions
+as arguments could not be cached on disk). The parameter layouts are built by the controller
+models in :mod:`auvsmc.controllers`, the only place that knows them.
 """
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
-from numpy.typing import NDArray
-
-from auvsmc._jit import jit
+from auvsmc._jit import jit_inline
 
 __all__ = [
     "LAW_ASMC",
     "LAW_BARTOSZEWICZ",
     "LAW_BLC",
+    "N_PARAMS",
+    "N_STATE",
+    "Params",
     "asmc_rate",
     "asmc_reach",
     "bartoszewicz_reach",
@@ -39,8 +42,15 @@ LAW_ASMC = 0
 LAW_BLC = 1
 LAW_BARTOSZEWICZ = 2
 
+#: Length of every law's parameter tuple (zero-padded).
+N_PARAMS = 12
+#: Most controller-state entries a law can have (one per channel).
+N_STATE = 2
 
-@jit
+Params = tuple[float, float, float, float, float, float, float, float, float, float, float, float]
+
+
+@jit_inline
 def sgn(z: float) -> float:
     """Sign function with ``sgn(0) = 0`` (SPEC §3)."""
     if z > 0.0:
@@ -50,7 +60,7 @@ def sgn(z: float) -> float:
     return 0.0
 
 
-@jit
+@jit_inline
 def sat(z: float) -> float:
     """Saturation of eq. (24): ``z`` for ``|z| <= 1``, ``sgn(z)`` otherwise."""
     if z > 1.0:
@@ -60,92 +70,76 @@ def sat(z: float) -> float:
     return z
 
 
-@jit
-def _asmc_denominators(s: NDArray[np.float64], p: NDArray[np.float64]) -> tuple[float, float]:
-    # p = [eps, omega, alpha1, alpha2, beta1, beta2, norm_mode]; norm_mode 0 = ||S||_2 (26),
-    # 1 = the channel's own |s_i| (27)-(28).
+@jit_inline
+def _asmc_denominators(s1: float, s2: float, p: Params) -> tuple[float, float]:
+    # p = (eps, omega, alpha1, alpha2, beta1, beta2, norm_mode, ...); norm_mode 0 = ||S||_2
+    # (eqs. (26), (29)), 1 = the channel's own |s_i| (eqs. (27)-(28)).
     if p[6] == 0.0:
-        n1 = n2 = math.sqrt(s[0] * s[0] + s[1] * s[1])
+        n1 = n2 = math.sqrt(s1 * s1 + s2 * s2)
     else:
-        n1, n2 = abs(s[0]), abs(s[1])
+        n1, n2 = abs(s1), abs(s2)
     return p[4] + math.exp(-p[2] * n1), p[5] + math.exp(-p[3] * n2)
 
 
-@jit
-def asmc_reach(
-    s: NDArray[np.float64], state: NDArray[np.float64], p: NDArray[np.float64],
-    out: NDArray[np.float64],
-) -> None:
+@jit_inline
+def asmc_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
     """Proposed adaptive reaching law, eqs. (26), (28).
 
-    ``R_i = -Khat_i (s_i + eps) / (beta_i + exp(-alpha_i ||S||))``; ``state`` = Khat.
+    ``R_i = -Khat_i (s_i + eps) / (beta_i + exp(-alpha_i ||S||))`` with ``Khat = (c0, c1)``.
     No sign function: the equilibrium of ``S' = R(S)`` is ``S = -eps``.
     """
-    den1, den2 = _asmc_denominators(s, p)
-    out[0] = -state[0] * (s[0] + p[0]) / den1
-    out[1] = -state[1] * (s[1] + p[0]) / den2
+    den1, den2 = _asmc_denominators(s1, s2, p)
+    return -c0 * (s1 + p[0]) / den1, -c1 * (s2 + p[0]) / den2
 
 
-@jit
-def asmc_rate(
-    s: NDArray[np.float64], state: NDArray[np.float64], p: NDArray[np.float64],
-    out: NDArray[np.float64],
-) -> None:
+@jit_inline
+def asmc_rate(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
     """Adaptation law, eq. (29): ``Khat_i' = omega (s_i + eps)^2 / (beta_i + exp(-alpha_i ||S||))``.
 
     The rate is never negative, so Khat never decreases.
     """
-    den1, den2 = _asmc_denominators(s, p)
-    out[0] = p[1] * (s[0] + p[0]) ** 2 / den1
-    out[1] = p[1] * (s[1] + p[0]) ** 2 / den2
+    den1, den2 = _asmc_denominators(s1, s2, p)
+    return p[1] * (s1 + p[0]) ** 2 / den1, p[1] * (s2 + p[0]) ** 2 / den2
 
 
-@jit
-def blc_reach(
-    s: NDArray[np.float64], state: NDArray[np.float64], p: NDArray[np.float64],
-    out: NDArray[np.float64],
-) -> None:
-    """Boundary-layer law, eqs. (23)-(24): ``R_i = -k_i sat(s_i / Phi)``; p = [k1, k2, Phi]."""
-    out[0] = -p[0] * sat(s[0] / p[2])
-    out[1] = -p[1] * sat(s[1] / p[2])
+@jit_inline
+def blc_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
+    """Boundary-layer law, eqs. (23)-(24): ``R_i = -k_i sat(s_i / Phi)``; p = (k1, k2, Phi)."""
+    return -p[0] * sat(s1 / p[2]), -p[1] * sat(s2 / p[2])
 
 
-@jit
+@jit_inline
 def bartoszewicz_reach(
-    s: NDArray[np.float64], state: NDArray[np.float64], p: NDArray[np.float64],
-    out: NDArray[np.float64],
-) -> None:
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
     """Bartoszewicz (2015) law, eq. (37): ``R_i = -k1 s0 / (s0 + |s_i|) s_i - k2 sgn(s_i)``.
 
-    p = [k1_1, k1_2, k2_1, k2_2, s0_1, s0_2] (per channel). ``|R_i| <= k1 s0 + k2``.
+    p = (k1_1, k1_2, k2_1, k2_2, s0_1, s0_2), per channel. ``|R_i| <= k1 s0 + k2``.
     """
-    for i in range(2):
-        k1, k2, s0 = p[i], p[2 + i], p[4 + i]
-        out[i] = -k1 * s0 / (s0 + abs(s[i])) * s[i] - k2 * sgn(s[i])
+    r1 = -p[0] * p[4] / (p[4] + abs(s1)) * s1 - p[2] * sgn(s1)
+    r2 = -p[1] * p[5] / (p[5] + abs(s2)) * s2 - p[3] * sgn(s2)
+    return r1, r2
 
 
-@jit
+@jit_inline
 def reaching_term(
-    law: int, s: NDArray[np.float64], state: NDArray[np.float64], p: NDArray[np.float64],
-    out: NDArray[np.float64],
-) -> None:
-    """Dispatch ``reach`` of the law with id ``law`` (one of the ``LAW_*`` constants)."""
+    law: int, s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """``reach`` of the law with id ``law`` (one of the ``LAW_*`` constants); NaN if unknown."""
     if law == LAW_ASMC:
-        asmc_reach(s, state, p, out)
-    elif law == LAW_BLC:
-        blc_reach(s, state, p, out)
-    elif law == LAW_BARTOSZEWICZ:
-        bartoszewicz_reach(s, state, p, out)
-    else:
-        out[0] = math.nan
-        out[1] = math.nan
+        return asmc_reach(s1, s2, c0, c1, p)
+    if law == LAW_BLC:
+        return blc_reach(s1, s2, c0, c1, p)
+    if law == LAW_BARTOSZEWICZ:
+        return bartoszewicz_reach(s1, s2, c0, c1, p)
+    return math.nan, math.nan
 
 
-@jit
+@jit_inline
 def state_rate(
-    law: int, s: NDArray[np.float64], state: NDArray[np.float64], p: NDArray[np.float64],
-    out: NDArray[np.float64],
-) -> None:
-    """Dispatch ``rate`` of the law with id ``law``; static laws have no state to move."""
+    law: int, s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """``rate`` of the law with id ``law``; static laws have no state to move."""
     if law == LAW_ASMC:
-        asmc_rate(s, state, p, out)
+        return asmc_rate(s1, s2, c0, c1, p)
+    return 0.0, 0.0

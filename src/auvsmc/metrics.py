@@ -7,12 +7,14 @@ Frequencies are in cycles per normalized time unit ("Hz" of the normalized time)
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.signal import periodogram
+from scipy.fft import rfft, rfftfreq
+from scipy.signal import get_window
 
 from auvsmc.result import SimulationResult
 
@@ -33,6 +35,10 @@ __all__ = [
 ]
 
 _ERRORS = {"y": "e_y", "psi": "e_psi"}
+#: Start of the steady window [15, T] of the RMS error (SPEC §6).
+STEADY_START = 15.0
+#: Start of the window [12, T] of the chattering measures (SPEC §6).
+CHATTERING_START = 12.0
 _RUDDERS = ("delta_s", "delta_b")
 
 
@@ -46,10 +52,27 @@ def _window(res: SimulationResult, window: tuple[float, float] | None) -> NDArra
     return (t >= lo - 1e-9) & (t <= hi + 1e-9)
 
 
+def _end(res: SimulationResult) -> float:
+    # T of SPEC §6: the scenario's duration (a failed run that stopped early then leaves the
+    # default windows uncovered, so they give NaN), else the last sample.
+    return res.scenario.duration if res.scenario is not None else res.duration
+
+
+def _steady(res: SimulationResult, window: tuple[float, float] | None) -> tuple[float, float]:
+    # A run shorter than the window's start gets an empty window at its start: NaN.
+    return window if window is not None else (STEADY_START, max(STEADY_START, _end(res)))
+
+
+def _chattering(res: SimulationResult, window: tuple[float, float] | None) -> tuple[float, float]:
+    if window is not None:
+        return window
+    return CHATTERING_START, max(CHATTERING_START, _end(res))
+
+
 def _covers(res: SimulationResult, window: tuple[float, float] | None) -> bool:
     if window is None:
         return True
-    return len(res) > 0 and res.duration >= window[1] - 1e-9
+    return len(res) > 0 and window[1] > window[0] and res.duration >= window[1] - 1e-9
 
 
 def _error(res: SimulationResult, channel: str) -> NDArray[np.float64]:
@@ -88,8 +111,11 @@ def itae(res: SimulationResult, channel: str, window: tuple[float, float] | None
     return _integral(t, t * np.abs(_error(res, channel)[m]))
 
 
-def rms(res: SimulationResult, channel: str, window: tuple[float, float] = (15.0, 20.0)) -> float:
-    """Root-mean-square error over the steady window (default ``[15, 20]``)."""
+def rms(
+    res: SimulationResult, channel: str, window: tuple[float, float] | None = None
+) -> float:
+    """Root-mean-square error over the steady window (default ``[15, T]``)."""
+    window = _steady(res, window)
     if not _covers(res, window):
         return math.nan
     e = _error(res, channel)[_window(res, window)]
@@ -162,76 +188,99 @@ def _rudder(res: SimulationResult, rudder: str) -> NDArray[np.float64]:
 
 
 def chattering_index(
-    res: SimulationResult, rudder: str, window: tuple[float, float] = (12.0, 20.0)
+    res: SimulationResult, rudder: str, window: tuple[float, float] | None = None
 ) -> float:
-    """Total variation of the rudder per unit time over ``window``.
+    """Total variation of the rudder per unit time over ``window`` (default ``[12, T]``).
 
     ``sum |delta_{k+1} - delta_k| / (window length)`` (rad per normalized time).
     """
+    window = _chattering(res, window)
     if not _covers(res, window):
         return math.nan
     d = _rudder(res, rudder)[_window(res, window)]
     return float(np.sum(np.abs(np.diff(d))) / (window[1] - window[0]))
 
 
+@functools.lru_cache(maxsize=8)
+def _hann(n: int) -> NDArray[np.float64]:
+    window = get_window("hann", n)
+    window.setflags(write=False)
+    return window
+
+
 def _spectrum(
-    res: SimulationResult, rudder: str, window: tuple[float, float]
+    res: SimulationResult, rudder: str, window: tuple[float, float] | None
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float] | None:
-    # Hann-windowed periodogram of the mean-removed rudder: without a taper, leakage of the
-    # large slow tracking component (0.16 Hz) would swamp the band above the cutoff.
+    """One-sided Hann-windowed periodogram (power spectral density) of the mean-removed rudder.
+
+    The same estimate as ``scipy.signal.periodogram(x, fs, window="hann", detrend=False)``
+    (a test checks it), computed with one real FFT: scipy's general routine costs four times
+    as much, which matters for batches of thousands of runs. Without a taper, leakage of the
+    large slow tracking component (0.16 Hz) would swamp the band above the cutoff.
+    Returns ``(freqs, psd, df)``.
+    """
+    window = _chattering(res, window)
     if not _covers(res, window):
         return None
     m = _window(res, window)
     d = _rudder(res, rudder)[m]
     t = res["t"][m]
-    if d.size < 4:
+    n = d.size
+    if n < 4:
         return None
     fs = 1.0 / float(t[1] - t[0])
-    freqs, power = periodogram(d - d.mean(), fs=fs, window="hann", detrend=False)
-    return freqs, power, float(freqs[1] - freqs[0])
+    w = _hann(n)
+    psd = np.abs(rfft((d - d.mean()) * w)) ** 2 / (fs * float(np.dot(w, w)))
+    # One-sided: double every bin but DC (and Nyquist for an even length).
+    psd[1 : n // 2 + 1 if n % 2 else n // 2] *= 2.0
+    freqs = rfftfreq(n, 1.0 / fs)
+    return freqs, psd, fs / n
+
+
+def _share_and_amplitude(
+    spec: tuple[NDArray[np.float64], NDArray[np.float64], float] | None, cutoff: float
+) -> tuple[float, float]:
+    if spec is None:
+        return math.nan, math.nan
+    freqs, psd, df = spec
+    total = float(psd.sum())
+    high = float(psd[freqs > cutoff].sum())
+    return (high / total if total > 0 else 0.0), math.sqrt(high * df)
 
 
 def high_frequency_share(
     res: SimulationResult,
     rudder: str,
-    window: tuple[float, float] = (12.0, 20.0),
+    window: tuple[float, float] | None = None,
     cutoff: float = 1.0,
 ) -> float:
-    """Share of the rudder's mean-removed power above ``cutoff`` over ``window``.
+    """Share of the rudder's mean-removed power above ``cutoff`` over ``window`` ([12, T]).
 
     Hann-windowed periodogram; ``cutoff`` in cycles per normalized time (default 1).
     """
-    spec = _spectrum(res, rudder, window)
-    if spec is None:
-        return math.nan
-    freqs, power, _ = spec
-    total = float(power.sum())
-    return float(power[freqs > cutoff].sum() / total) if total > 0 else 0.0
+    return _share_and_amplitude(_spectrum(res, rudder, window), cutoff)[0]
 
 
 def high_frequency_amplitude(
     res: SimulationResult,
     rudder: str,
-    window: tuple[float, float] = (12.0, 20.0),
+    window: tuple[float, float] | None = None,
     cutoff: float = 1.0,
 ) -> float:
-    """RMS of the rudder's content above ``cutoff`` over ``window`` (rad): the chattering amplitude.
+    """RMS of the rudder's content above ``cutoff`` over ``window`` ([12, T]), in rad.
 
-    The square root of the periodogram's power above the cutoff (same spectrum as
-    :func:`high_frequency_share`); a smooth rudder following the 0.16 Hz reference gives ~0.
+    This is the chattering amplitude: the square root of the periodogram's power above the
+    cutoff (the spectrum of :func:`high_frequency_share`). A smooth rudder following the
+    0.16 Hz reference has almost none.
     """
-    spec = _spectrum(res, rudder, window)
-    if spec is None:
-        return math.nan
-    freqs, power, df = spec
-    return float(np.sqrt(power[freqs > cutoff].sum() * df))
+    return _share_and_amplitude(_spectrum(res, rudder, window), cutoff)[1]
 
 
 def noise_sensitivity(
     noisy: SimulationResult,
     clean: SimulationResult,
     rudder: str,
-    window: tuple[float, float] = (12.0, 20.0),
+    window: tuple[float, float] | None = None,
 ) -> float:
     """Chattering index with noise divided by the chattering index without (same scenario)."""
     base = chattering_index(clean, rudder, window)
@@ -249,13 +298,16 @@ def adaptive_gain(res: SimulationResult, index: int) -> dict[str, float]:
 
 def summary(
     res: SimulationResult,
-    steady_window: tuple[float, float] = (15.0, 20.0),
-    chattering_window: tuple[float, float] = (12.0, 20.0),
+    steady_window: tuple[float, float] | None = None,
+    chattering_window: tuple[float, float] | None = None,
     tol: float = 0.05,
     until: float = 5.0,
     cutoff: float = 1.0,
 ) -> dict[str, Any]:
-    """Every SPEC §6 metric of one run as one flat row (the noise sensitivity needs two runs)."""
+    """Every SPEC §6 metric of one run as one flat row (the noise sensitivity needs two runs).
+
+    Windows default to ``[15, T]`` (RMS) and ``[12, T]`` (chattering).
+    """
     row: dict[str, Any] = {"status": res.status}
     for ch in ("y", "psi"):
         row[f"iae_{ch}"] = iae(res, ch)
@@ -270,9 +322,9 @@ def summary(
         for key, value in control_effort(res, rudder).items():
             row[f"{key}_{short}"] = value
         row[f"chattering_{short}"] = chattering_index(res, rudder, chattering_window)
-        row[f"hf_share_{short}"] = high_frequency_share(res, rudder, chattering_window, cutoff)
-        row[f"hf_amplitude_{short}"] = high_frequency_amplitude(res, rudder, chattering_window,
-                                                                cutoff)
+        share, amplitude = _share_and_amplitude(_spectrum(res, rudder, chattering_window), cutoff)
+        row[f"hf_share_{short}"] = share
+        row[f"hf_amplitude_{short}"] = amplitude
     for i in (1, 2):
         gain = adaptive_gain(res, i)
         row[f"k_hat_{i}_final"] = gain["final"]

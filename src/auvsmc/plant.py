@@ -12,8 +12,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from auvsmc._jit import jit
+from auvsmc._jit import jit_inline
 from auvsmc.coefficients import matrices_from_hydrodynamic
+from auvsmc.surfaces import Coefficients
 
 __all__ = [
     "STATE_NAMES",
@@ -32,50 +33,52 @@ VARY_MATRICES = 0
 VARY_HYDRODYNAMIC = 1
 
 
-@jit
+@jit_inline
 def plant_derivative(
-    x: NDArray[np.float64],
-    delta0: float,
-    delta1: float,
-    coef: NDArray[np.float64],
+    v: float,
+    r: float,
+    psi: float,
+    delta_s: float,
+    delta_b: float,
+    coef: Coefficients,
     u: float,
-    d_acc: NDArray[np.float64],
-    current: NDArray[np.float64],
-    out: NDArray[np.float64],
-) -> None:
+    d_v: float,
+    d_r: float,
+    current_x: float,
+    current_y: float,
+) -> tuple[float, float, float, float, float]:
     """Right-hand side of eqs. (3)-(7), with additive accelerations and an ocean current.
 
     Parameters
     ----------
-    x : ndarray, shape (>=5,)
-        State ``[v, r, psi, x_n, y]`` (only the first five entries are read).
-    delta0, delta1 : float
+    v, r, psi : float
+        Sway velocity, yaw rate and heading (rad); ``x_n`` and ``y`` do not enter.
+    delta_s, delta_b : float
         Stern and bow rudder angles (rad).
-    coef : ndarray, shape (8,)
+    coef : tuple of 8 float
         ``a11, a12, a21, a22, b11, b12, b21, b22`` at this instant.
     u : float
         Surge speed (normalized, 3 in the paper).
-    d_acc : ndarray, shape (2,)
-        Disturbance accelerations added to v' and r' (``d_v``, ``d_r`` of SPEC §1).
-    current : ndarray, shape (2,)
-        Ocean current velocity in the earth frame ``[c_x, c_y]``, added to the kinematics (6)-(7)
-        (v and r are relative to the water, so the dynamics (3)-(4) do not see it).
-    out : ndarray, shape (>=5,)
-        Receives ``[v', r', psi', x_n', y']``.
+    d_v, d_r : float
+        Disturbance accelerations added to v' and r' (SPEC §1).
+    current_x, current_y : float
+        Ocean current velocity in the earth frame, added to the kinematics (6)-(7) (v and r are
+        relative to the water, so the dynamics (3)-(4) do not see it).
+
+    Returns
+    -------
+    tuple of float
+        ``(v', r', psi', x_n', y')``.
     """
-    v, r, psi = x[0], x[1], x[2]
     uu = u * u
-    out[0] = coef[0] * u * v + coef[1] * u * r + coef[4] * uu * delta0 + coef[5] * uu * delta1
-    out[0] += d_acc[0]
-    out[1] = coef[2] * u * v + coef[3] * u * r + coef[6] * uu * delta0 + coef[7] * uu * delta1
-    out[1] += d_acc[1]
-    out[2] = r
+    v_dot = coef[0] * u * v + coef[1] * u * r + coef[4] * uu * delta_s + coef[5] * uu * delta_b
+    r_dot = coef[2] * u * v + coef[3] * u * r + coef[6] * uu * delta_s + coef[7] * uu * delta_b
     sn, cs = math.sin(psi), math.cos(psi)
-    out[3] = u * cs - v * sn + current[0]
-    out[4] = u * sn + v * cs + current[1]
+    return (v_dot + d_v, r_dot + d_r, r, u * cs - v * sn + current_x,
+            u * sn + v * cs + current_y)
 
 
-@jit
+@jit_inline
 def effective_coefficients(
     t: float,
     mode: int,

@@ -37,7 +37,8 @@ from auvsmc.signals import (
     REF_SINUSOID,
     REF_SMOOTH_RAMP,
     REF_SMOOTH_STEP,
-    reference_grid,
+    TABLE_REF,
+    time_table,
 )
 
 __all__ = [
@@ -365,6 +366,10 @@ class RudderLimits(_Model):
 # --- scenario --------------------------------------------------------------------------------
 
 
+#: Most RK4 steps in one run: the time table holds 2 rows of 18 floats per step (290 MB here).
+MAX_PLANT_STEPS = 1_000_000
+
+
 class PackedScenario:
     """A scenario as the arrays of the compiled loop (built once per scenario, read-only)."""
 
@@ -388,10 +393,15 @@ class PackedScenario:
             self.var_tables = variation.tables() if sc.variation else (
                 np.full(8, -1, dtype=np.int64), np.zeros(8), np.zeros(8), np.zeros(0), np.zeros(0))
         self.ref_terms = sc.reference.terms()
-        self.ref_grid = np.empty((self.n_samples, 6))
-        reference_grid(self.ref_terms, self.ts, self.ref_grid)
         rows = [row for d in sc.disturbances for row in d.rows()]
         self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
+        osc_index, amplitude, offset, osc_omega, osc_phase = self.var_tables
+        #: Coefficients, disturbance and reference at every RK4 node (see time_table).
+        self.table = time_table(sc.n_steps, self.ts, self.n_sub, self.u, self.var_mode,
+                                self.var_base, osc_index, amplitude, offset, osc_omega,
+                                osc_phase, self.dist_terms, self.ref_terms)
+        #: The reference at every controller instant t_k, shape (N+1, 6).
+        self.ref_grid = self.table[:: 2 * self.n_sub, TABLE_REF : TABLE_REF + 6]
         current = sc.current or OceanCurrent()
         self.current = np.array([current.x, current.y])
         self.x0 = sc.initial_state.as_array()
@@ -469,8 +479,10 @@ class Scenario(_Model):
             raise ValueError(
                 f"duration: must be an integer multiple of ts = {self.ts}, got {self.duration}"
             )
-        if round(steps) > 50_000_000:
-            raise ValueError(f"duration / ts: at most 5e7 samples, got {round(steps)}")
+        if round(steps) * self.n_sub > MAX_PLANT_STEPS:
+            raise ValueError(
+                f"duration / ts * n_sub: at most {MAX_PLANT_STEPS:.0e} RK4 steps, got "
+                f"{round(steps) * self.n_sub}")
         if self.variation is not None and self.variation.target == "table1" and not isinstance(
             self.coefficients, HydrodynamicCoefficients
         ) and self.coefficients != "table1":

@@ -28,7 +28,8 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from auvsmc._jit import jit
+from auvsmc._jit import jit, jit_inline
+from auvsmc.plant import effective_coefficients
 
 __all__ = [
     "DIST_SINE",
@@ -40,9 +41,15 @@ __all__ = [
     "REF_SINUSOID",
     "REF_SMOOTH_RAMP",
     "REF_SMOOTH_STEP",
-    "disturbance_accelerations",
+    "TABLE_COEF",
+    "TABLE_DIST",
+    "TABLE_REF",
+    "TABLE_WIDTH",
+    "disturbance_components",
+    "disturbance_on_plant",
     "reference_at",
     "reference_grid",
+    "time_table",
 ]
 
 REF_CONSTANT = 0
@@ -114,20 +121,16 @@ def reference_grid(terms: NDArray[np.float64], ts: float, out: NDArray[np.float6
         reference_at(k * ts, terms, out[k])
 
 
-@jit
-def disturbance_accelerations(
-    t: float,
-    terms: NDArray[np.float64],
-    psi: float,
-    coef: NDArray[np.float64],
-    u: float,
-    out: NDArray[np.float64],
-) -> None:
-    """Total disturbance as accelerations added to ``[v', r']`` at time ``t``.
+@jit_inline
+def disturbance_components(
+    t: float, terms: NDArray[np.float64], coef: NDArray[np.float64], u: float
+) -> tuple[float, float, float, float]:
+    """Disturbance at time ``t``: accelerations on ``[v', r']`` and the output-entry part.
 
-    A rudder-entry disturbance ``d`` acts as ``u^2 B d`` (eqs. (3)-(4)); an output-entry
-    disturbance ``[d_y, d_psi]`` on ``[y'', psi'']`` acts as ``v' += d_y / cos(psi)``,
-    ``r' += d_psi`` (from eqs. (16)-(17)).
+    A rudder-entry disturbance ``d`` acts as ``u^2 B d`` (eqs. (3)-(4)). An output-entry
+    disturbance ``[d_y, d_psi]`` on ``[y'', psi'']`` depends on the state: it acts as
+    ``v' += d_y / cos(psi)``, ``r' += d_psi`` (from eqs. (16)-(17)), which
+    :func:`disturbance_on_plant` applies.
 
     Parameters
     ----------
@@ -135,17 +138,16 @@ def disturbance_accelerations(
         Time.
     terms : ndarray, shape (n, 9)
         Disturbance terms (layout in the module docstring).
-    psi : float
-        Heading (rad), for the output entry.
     coef : ndarray, shape (8,)
-        Current plant coefficients, for the rudder entry.
+        Plant coefficients at ``t``, for the rudder entry.
     u : float
         Surge speed.
-    out : ndarray, shape (2,)
-        Receives ``[d_v, d_r]``.
+
+    Returns
+    -------
+    (acc_v, acc_r, out_y, out_psi) : tuple of float
     """
-    out[0] = 0.0
-    out[1] = 0.0
+    acc_v = acc_r = out_y = out_psi = 0.0
     for j in range(terms.shape[0]):
         if t < terms[j, 3] or t >= terms[j, 4]:
             continue
@@ -157,11 +159,80 @@ def disturbance_accelerations(
         d2 = terms[j, 8] * value
         entry = int(terms[j, 1])
         if entry == ENTRY_ACCELERATION:
-            out[0] += d1
-            out[1] += d2
+            acc_v += d1
+            acc_r += d2
         elif entry == ENTRY_RUDDER:
-            out[0] += u * u * (coef[4] * d1 + coef[5] * d2)
-            out[1] += u * u * (coef[6] * d1 + coef[7] * d2)
+            acc_v += u * u * (coef[4] * d1 + coef[5] * d2)
+            acc_r += u * u * (coef[6] * d1 + coef[7] * d2)
         else:
-            out[0] += d1 / math.cos(psi)
-            out[1] += d2
+            out_y += d1
+            out_psi += d2
+    return acc_v, acc_r, out_y, out_psi
+
+
+@jit_inline
+def disturbance_on_plant(
+    acc_v: float, acc_r: float, out_y: float, out_psi: float, psi: float
+) -> tuple[float, float]:
+    """``(d_v, d_r)`` added to ``v', r'`` from :func:`disturbance_components` at heading psi."""
+    if out_y != 0.0:
+        acc_v += out_y / math.cos(psi)
+    return acc_v, acc_r + out_psi
+
+
+#: Columns of the time table: coefficients, disturbance components, reference.
+TABLE_COEF = 0
+TABLE_DIST = 8
+TABLE_REF = 12
+TABLE_WIDTH = 18
+
+
+@jit
+def time_table(
+    n_steps: int,
+    ts: float,
+    n_sub: int,
+    u: float,
+    var_mode: int,
+    var_base: NDArray[np.float64],
+    osc_index: NDArray[np.int64],
+    amplitude: NDArray[np.float64],
+    offset: NDArray[np.float64],
+    osc_omega: NDArray[np.float64],
+    osc_phase: NDArray[np.float64],
+    dist_terms: NDArray[np.float64],
+    ref_terms: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Every time-dependent input of the loop, evaluated at every RK4 node time.
+
+    Row ``k (2 n_sub) + q`` holds time ``t_k + q h / 2`` (``h = Ts / n_sub``,
+    ``q = 0 .. 2 n_sub - 1``); the last row holds ``t_N``. Columns: the eight plant coefficients
+    under variation (:func:`auvsmc.plant.effective_coefficients`), the four disturbance
+    components (:func:`disturbance_components`) and the reference with its derivatives
+    (:func:`reference_at`). None of these depends on the state, so the loop reads them instead
+    of evaluating them at every stage of every run.
+
+    Returns
+    -------
+    ndarray, shape (2 n_sub N + 1, TABLE_WIDTH)
+    """
+    per_step = 2 * n_sub
+    half = 0.5 * ts / n_sub
+    table = np.empty((n_steps * per_step + 1, TABLE_WIDTH))
+    scratch = np.empty(osc_omega.shape[0] + 15)
+    coef = np.empty(8)
+    ref = np.empty(6)
+    for row in range(table.shape[0]):
+        k, q = divmod(row, per_step)
+        t = k * ts + q * half
+        effective_coefficients(t, var_mode, var_base, osc_index, amplitude, offset, osc_omega,
+                               osc_phase, scratch, coef)
+        reference_at(t, ref_terms, ref)
+        d = disturbance_components(t, dist_terms, coef, u)
+        for i in range(8):
+            table[row, TABLE_COEF + i] = coef[i]
+        for i in range(4):
+            table[row, TABLE_DIST + i] = d[i]
+        for i in range(6):
+            table[row, TABLE_REF + i] = ref[i]
+    return table

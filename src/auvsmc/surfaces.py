@@ -14,64 +14,65 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from numpy.typing import NDArray
+from auvsmc._jit import jit_inline
 
-from auvsmc._jit import jit
-
-__all__ = ["control_from_reaching", "sliding_variables"]
+__all__ = ["Coefficients", "Reference", "control_from_reaching", "sliding_variables"]
 
 
-@jit
+Reference = tuple[float, float, float, float, float, float]
+Coefficients = tuple[float, float, float, float, float, float, float, float]
+
+
+@jit_inline
 def sliding_variables(
     v: float,
     r: float,
     psi: float,
     y: float,
-    ref: NDArray[np.float64],
-    lam: NDArray[np.float64],
+    ref: Reference,
+    lam1: float,
+    lam2: float,
     u: float,
-    out: NDArray[np.float64],
-) -> float:
-    """Sliding variables ``S = [s1, s2]`` of eqs. (19)-(20).
+) -> tuple[float, float, float]:
+    """Sliding variables ``s1, s2`` of eqs. (19)-(20).
 
     Parameters
     ----------
     v, r, psi, y : float
         Measured sway velocity, yaw rate, heading (rad) and cross-track position.
-    ref : ndarray, shape (6,)
-        ``[y_d, y_d', y_d'', psi_d, psi_d', psi_d'']``.
-    lam : ndarray, shape (2,)
-        Surface slopes ``lam1, lam2`` (> 0).
+    ref : tuple of 6 float
+        ``(y_d, y_d', y_d'', psi_d, psi_d', psi_d'')``.
+    lam1, lam2 : float
+        Surface slopes (> 0).
     u : float
         Surge speed.
-    out : ndarray, shape (2,)
-        Receives ``[s1, s2]``.
 
     Returns
     -------
-    float
-        The cross-track rate ``y' = u sin psi + v cos psi`` (eq. (7)) used for ``s1``.
+    (s1, s2, y_dot) : tuple of float
+        The sliding variables and the cross-track rate ``y' = u sin psi + v cos psi`` (eq. (7))
+        used for ``s1``.
     """
     y_dot = u * math.sin(psi) + v * math.cos(psi)
-    out[0] = (y_dot - ref[1]) + lam[0] * (y - ref[0])
-    out[1] = (r - ref[4]) + lam[1] * (psi - ref[3])
-    return y_dot
+    s1 = (y_dot - ref[1]) + lam1 * (y - ref[0])
+    s2 = (r - ref[4]) + lam2 * (psi - ref[3])
+    return s1, s2, y_dot
 
 
-@jit
+@jit_inline
 def control_from_reaching(
     v: float,
     r: float,
     psi: float,
     y_dot: float,
-    ref: NDArray[np.float64],
-    lam: NDArray[np.float64],
-    coef: NDArray[np.float64],
+    ref: Reference,
+    lam1: float,
+    lam2: float,
+    coef: Coefficients,
     u: float,
-    reach: NDArray[np.float64],
-    out: NDArray[np.float64],
-) -> None:
+    reach1: float,
+    reach2: float,
+) -> tuple[float, float]:
     """Rudder angles ``delta = B_n^-1 (N_r'' - A_n [v, r] + R)`` (eqs. (13), (18), (21), (23)).
 
     Parameters
@@ -80,18 +81,21 @@ def control_from_reaching(
         Measured sway velocity, yaw rate and heading (rad).
     y_dot : float
         ``u sin psi + v cos psi`` as returned by :func:`sliding_variables`.
-    ref : ndarray, shape (6,)
+    ref : tuple of 6 float
         Desired outputs and derivatives.
-    lam : ndarray, shape (2,)
+    lam1, lam2 : float
         Surface slopes.
-    coef : ndarray, shape (8,)
+    coef : tuple of 8 float
         Nominal ``a11 .. b22`` (the controller never sees the varied plant).
     u : float
         Surge speed.
-    reach : ndarray, shape (2,)
+    reach1, reach2 : float
         Reaching term ``R(S)`` in acceleration space.
-    out : ndarray, shape (2,)
-        Receives ``[delta_s, delta_b]`` (rad).
+
+    Returns
+    -------
+    (delta_s, delta_b) : tuple of float
+        Rudder angles (rad).
 
     Notes
     -----
@@ -100,16 +104,15 @@ def control_from_reaching(
     sn, cs = math.sin(psi), math.cos(psi)
     uu = u * u
     # N_r'' (21)
-    nr1 = ref[2] - lam[0] * (y_dot - ref[1])
-    nr2 = ref[5] - lam[1] * (r - ref[4])
+    nr1 = ref[2] - lam1 * (y_dot - ref[1])
+    nr2 = ref[5] - lam2 * (r - ref[4])
     # A_n [v, r] (18)
     an1 = (coef[0] * u * cs - r * sn) * v + (u * cs + coef[1] * u * cs) * r
     an2 = coef[2] * u * v + coef[3] * u * r
-    w1 = nr1 - an1 + reach[0]
-    w2 = nr2 - an2 + reach[1]
+    w1 = nr1 - an1 + reach1
+    w2 = nr2 - an2 + reach2
     # B_n^-1 w, B_n = [[b11 u^2 c, b12 u^2 c], [b21 u^2, b22 u^2]] (18)
     b11, b12 = coef[4] * uu * cs, coef[5] * uu * cs
     b21, b22 = coef[6] * uu, coef[7] * uu
     det = b11 * b22 - b12 * b21
-    out[0] = (b22 * w1 - b12 * w2) / det
-    out[1] = (-b21 * w1 + b11 * w2) / det
+    return (b22 * w1 - b12 * w2) / det, (-b21 * w1 + b11 * w2) / det
