@@ -13,7 +13,7 @@ from typing import Any
 import pandas as pd
 
 from auvsmc.controllers import SlidingModeController
-from auvsmc.engine import simulate
+from auvsmc.engine import Workspace, simulate
 from auvsmc.metrics import summary
 from auvsmc.result import SimulationResult
 from auvsmc.scenario import Scenario
@@ -46,6 +46,19 @@ def _seeds(seeds: int | Iterable[int]) -> list[int]:
     if not out or min(out) < 0:
         raise ValueError("seeds: give at least one seed, each a non-negative integer")
     return out
+
+
+def _mp_context() -> multiprocessing.context.BaseContext:
+    """Where available, a fork server that has imported auvsmc: workers start in milliseconds.
+
+    Forking this (possibly multi-threaded) process directly would be unsafe; the fork server
+    is a fresh single-threaded process. Elsewhere, "spawn": a clean interpreter per worker.
+    """
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(["auvsmc.batch", "auvsmc._preload"])
+        return context
+    return multiprocessing.get_context("spawn")
 
 
 @contextlib.contextmanager
@@ -93,9 +106,10 @@ def _run_specs(
     controllers: list[SlidingModeController],
 ) -> list[tuple[int, dict[str, Any], SimulationResult | None]]:
     out = []
+    workspace = None if trajectories else Workspace()
     for run, si, ci, seed in specs:
         ctrl = controllers[ci]
-        res = simulate(scenarios[si], ctrl, seed=seed)
+        res = simulate(scenarios[si], ctrl, seed=seed, workspace=workspace)
         row: dict[str, Any] = {"run": run, "scenario": si, "controller": ctrl.display_name,
                                "seed": seed}
         row.update(summary(res))
@@ -135,8 +149,9 @@ def simulate_many(
 
     Notes
     -----
-    Worker processes are started with the ``spawn`` method, so a script that calls this with
-    ``workers != 1`` must guard its entry point with ``if __name__ == "__main__":``.
+    Worker processes come from a fork server (``spawn`` where there is none), so a script that
+    calls this with ``workers != 1`` should guard its entry point with
+    ``if __name__ == "__main__":``, as for any multiprocessing code.
 
     Returns
     -------
@@ -169,10 +184,8 @@ def simulate_many(
         for chunk in chunks:
             results += _run_chunk(chunk, trajectories, scenario_list, controller_list)
     else:
-        # "spawn": a clean interpreter per worker (forking a process that holds threads is
-        # unsafe); each worker loads the compiled kernel from numba's on-disk cache.
         # Workers are single-threaded: BLAS threads would only spin against each other.
-        context = multiprocessing.get_context("spawn")
+        context = _mp_context()
         with _environment(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1"), \
                 ProcessPoolExecutor(n_workers, mp_context=context, initializer=_init_worker,
                                     initargs=(scenario_list, controller_list)) as pool:

@@ -16,7 +16,7 @@ from auvsmc.plant import STATE_NAMES
 from auvsmc.result import SimulationResult
 from auvsmc.scenario import PackedScenario, Scenario
 
-__all__ = ["measurement_noise", "simulate"]
+__all__ = ["Workspace", "measurement_noise", "simulate"]
 
 Engine = Literal["auto", "compiled", "python"]
 SeedLike = int | np.random.SeedSequence | None
@@ -31,14 +31,25 @@ def _seed_sequence(seed: SeedLike) -> np.random.SeedSequence:
 
 
 def measurement_noise(packed: PackedScenario, seed: SeedLike) -> NDArray[np.float64]:
-    """Noise samples on ``[v, r, psi, x_n, y]`` at every ``t_k``, shape (N+1, 5).
+    """Noise samples on ``[v, r, psi, x_n, y]`` at every ``t_k``, shape (N+1, 5) (F-ordered).
 
     Channel i draws from its own child ``SeedSequence`` (spawn order: v, r, psi, x_n, y), so
     adding noise on one channel never changes another channel's samples.
     """
-    noise = np.zeros((packed.n_samples, 5))
+    # One contiguous row per channel (drawn and scaled in place), returned transposed.
+    noise = np.zeros((5, packed.n_samples))
     if not packed.noise_std.any():
-        return noise
+        return noise.T
+    parent = _seed_sequence(seed)
+    for i, std in enumerate(packed.noise_std):
+        if std > 0.0:
+            # The child of spawn index i, built directly: spawn() would depend on how many
+            # children the caller's SeedSequence had already given.
+            child = np.random.SeedSequence(parent.entropy, spawn_key=(*parent.spawn_key, i),
+                                           pool_size=parent.pool_size)
+            np.random.default_rng(child).standard_normal(packed.n_samples, out=noise[i])
+            noise[i] *= std
+    return noise.T
     parent = _seed_sequence(seed)
     for i, std in enumerate(packed.noise_std):
         if std > 0.0:
@@ -55,13 +66,12 @@ def _python_kernel(ctrl: SlidingModeController) -> Any:
     if ctrl.law_id is not None:
         return interpreted(closed_loop)
 
-    def reach(law: int, s1: float, s2: float, c0: float, c1: float, p: Any) -> Any:
-        return ctrl.reach((s1, s2), (c0, c1))
+    def terms(law: int, s1: float, s2: float, c0: float, c1: float, p: Any) -> Any:
+        r1, r2 = ctrl.reach((s1, s2), (c0, c1))
+        d0, d1 = ctrl.rate((s1, s2), (c0, c1))
+        return r1, r2, d0, d1
 
-    def rate(law: int, s1: float, s2: float, c0: float, c1: float, p: Any) -> Any:
-        return ctrl.rate((s1, s2), (c0, c1))
-
-    return interpreted(closed_loop, reaching_term=reach, state_rate=rate)
+    return interpreted(closed_loop, law_terms=terms)
 
 
 def _padded_parameters(ctrl: SlidingModeController) -> NDArray[np.float64]:
@@ -73,12 +83,31 @@ def _padded_parameters(ctrl: SlidingModeController) -> NDArray[np.float64]:
     return out
 
 
+class Workspace:
+    """Output arrays reused across runs of one length (batch runs that keep only metrics).
+
+    Reusing them saves the page faults of fresh allocations (about a tenth of a run); the
+    signals of a result computed into a workspace are overwritten by the next run.
+    """
+
+    def __init__(self) -> None:
+        self.arrays: dict[tuple[int, int], tuple[NDArray[np.float64], ...]] = {}
+
+    def get(self, n: int, n_state: int) -> tuple[NDArray[np.float64], ...]:
+        key = (n, n_state)
+        if key not in self.arrays:
+            self.arrays[key] = (np.empty((n, 5)), np.empty((n, 2)), np.empty((n, 2)),
+                                np.empty((n, n_state)), np.empty((n, 2)))
+        return self.arrays[key]
+
+
 def simulate(
     scenario: Scenario,
     controller: SlidingModeController,
     seed: SeedLike = None,
     *,
     engine: Engine = "auto",
+    workspace: Workspace | None = None,
 ) -> SimulationResult:
     """Run ``controller`` on ``scenario`` and return every signal of SPEC §5.
 
@@ -94,6 +123,9 @@ def simulate(
     engine : {"auto", "compiled", "python"}
         ``compiled``: the numba loop (built-in laws only); ``python``: the same loop run by the
         interpreter (any law, slower); ``auto``: compiled when possible.
+    workspace : Workspace, optional
+        Reuse these output arrays (the result's signals then live only until the next run
+        with the same workspace); default: fresh arrays.
 
     Returns
     -------
@@ -130,16 +162,13 @@ def simulate(
             f"{type(controller).__name__}: initial_state() must have one entry per state name "
             f"and at most {N_STATE}, got {n_state} for {controller.state_names}")
     noise = measurement_noise(p, sequence)
-    out_x = np.empty((n, 5))
-    out_s = np.empty((n, 2))
-    out_delta = np.empty((n, 2))
-    out_state = np.empty((n, n_state))
-    out_d = np.empty((n, 2))
+    out_x, out_s, out_delta, out_state, out_d = (workspace or Workspace()).get(n, n_state)
     kernel = _python_kernel(controller) if use_python else closed_loop
     code, last = kernel(
         -1 if controller.law_id is None else controller.law_id,
         _padded_parameters(controller), state0, controller.adaptation_mode,
-        np.asarray(controller.lam, dtype=np.float64), p.coef_nominal, p.u, p.table, p.n_sub,
+        np.asarray(controller.lam, dtype=np.float64), p.coef_nominal, p.u, p.table, p.ref_table,
+        p.n_sub,
         p.current, noise, p.x0, p.ts, p.delta_max, p.rate_max, p.singular_tol,
         p.divergence_bound, out_x, out_s, out_delta, out_state, out_d,
     )

@@ -28,9 +28,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import jit, jit_inline
-from auvsmc.laws import Params, reaching_term, state_rate
+from auvsmc.laws import Params, law_terms
 from auvsmc.plant import plant_derivative
-from auvsmc.signals import TABLE_COEF, TABLE_DIST, TABLE_REF, disturbance_on_plant
+from auvsmc.signals import TABLE_COEF, TABLE_DIST, disturbance_on_plant
 from auvsmc.surfaces import Coefficients, Reference, control_from_reaching, sliding_variables
 
 __all__ = ["ADAPT_CONTINUOUS", "ADAPT_EULER", "STATUS_CODES", "closed_loop"]
@@ -70,15 +70,15 @@ def _coefficients(table: NDArray[np.float64], row: int) -> Coefficients:
 
 
 @jit_inline
-def _reference(table: NDArray[np.float64], row: int) -> Reference:
-    c = TABLE_REF
-    return (table[row, c], table[row, c + 1], table[row, c + 2], table[row, c + 3],
-            table[row, c + 4], table[row, c + 5])
+def _reference(ref_table: NDArray[np.float64], row: int) -> Reference:
+    return (ref_table[row, 0], ref_table[row, 1], ref_table[row, 2], ref_table[row, 3],
+            ref_table[row, 4], ref_table[row, 5])
 
 
 @jit_inline
 def _derivative(
     table: NDArray[np.float64],
+    ref_table: NDArray[np.float64],
     row: int,
     z: State,
     delta_s: float,
@@ -105,8 +105,8 @@ def _derivative(
         # Continuous adaptation: the law's state moves with S of the stage state, measured with
         # the noise sample held since t_k (noise on v, r, psi, y).
         s1, s2, _ = sliding_variables(z[0] + noise[0], z[1] + noise[1], z[2] + noise[2],
-                                      z[4] + noise[3], _reference(table, row), lam1, lam2, u)
-        c0_dot, c1_dot = state_rate(law, s1, s2, z[5], z[6], p)
+                                      z[4] + noise[3], _reference(ref_table, row), lam1, lam2, u)
+        _, _, c0_dot, c1_dot = law_terms(law, s1, s2, z[5], z[6], p)
     return (v_dot, r_dot, psi_dot, x_dot, y_dot, c0_dot, c1_dot)
 
 
@@ -120,6 +120,7 @@ def closed_loop(
     coef_nominal: NDArray[np.float64],
     u: float,
     table: NDArray[np.float64],
+    ref_table: NDArray[np.float64],
     n_sub: int,
     current: NDArray[np.float64],
     noise: NDArray[np.float64],
@@ -146,9 +147,9 @@ def closed_loop(
         :data:`ADAPT_EULER` or :data:`ADAPT_CONTINUOUS`.
     lam, coef_nominal, u
         Surface slopes, nominal plant coefficients (controller model) and surge speed.
-    table, n_sub
-        Time table of :func:`auvsmc.signals.time_table` (true-plant coefficients, disturbance,
-        reference at every RK4 node) and RK4 steps per sample.
+    table, ref_table, n_sub
+        Time tables of :func:`auvsmc.signals.time_tables` (true-plant coefficients and
+        disturbance; reference) at every RK4 node, and RK4 steps per sample.
     current
         Ocean current ``[c_x, c_y]``.
     noise
@@ -210,7 +211,7 @@ def closed_loop(
         r_m = z[1] + noise_k[1]
         psi_m = z[2] + noise_k[2]
         y_m = z[4] + noise_k[3]
-        ref = _reference(table, row)
+        ref = _reference(ref_table, row)
         s1, s2, y_dot = sliding_variables(v_m, r_m, psi_m, y_m, ref, lam1, lam2, u)
         out_s[k, 0] = s1
         out_s[k, 1] = s2
@@ -222,7 +223,7 @@ def closed_loop(
             out_delta[k, 1] = math.nan
             return STATUS_SINGULAR, k
         cos_prev = cos_m
-        reach1, reach2 = reaching_term(law, s1, s2, c0, c1, p)
+        reach1, reach2, rate0, rate1 = law_terms(law, s1, s2, c0, c1, p)
         cmd_s, cmd_b = control_from_reaching(v_m, r_m, psi_m, y_dot, ref, lam1, lam2, nominal,
                                              u, reach1, reach2)
         # Saturation, then rate limit from the previous (held) rudder angle.
@@ -236,7 +237,6 @@ def closed_loop(
         if k == n - 1:
             break
         if n_int == 0 and n_state > 0:
-            rate0, rate1 = state_rate(law, s1, s2, c0, c1, p)
             c0 += ts * rate0
             c1 += ts * rate1
 
@@ -246,9 +246,9 @@ def closed_loop(
             zs = z
             acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             for stage in range(4):
-                kst = _derivative(table, row + 2 * j + _RK_HALF_STEPS[stage], zs, delta_s,
-                                  delta_b, noise_k, law, p, n_int, lam1, lam2, u, current_x,
-                                  current_y)
+                kst = _derivative(table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], zs,
+                                  delta_s, delta_b, noise_k, law, p, n_int, lam1, lam2, u,
+                                  current_x, current_y)
                 acc = _axpy(acc, _RK_WEIGHTS[stage], kst)
                 if stage < 3:
                     zs = _axpy(z, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst)

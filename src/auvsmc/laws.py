@@ -28,10 +28,12 @@ __all__ = [
     "N_PARAMS",
     "N_STATE",
     "Params",
+    "asmc_law",
     "asmc_rate",
     "asmc_reach",
     "bartoszewicz_reach",
     "blc_reach",
+    "law_terms",
     "reaching_term",
     "sat",
     "sgn",
@@ -82,24 +84,34 @@ def _asmc_denominators(s1: float, s2: float, p: Params) -> tuple[float, float]:
 
 
 @jit_inline
-def asmc_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
-    """Proposed adaptive reaching law, eqs. (26), (28).
+def asmc_law(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float, float, float]:
+    """Proposed adaptive law, eqs. (26), (28), (29): ``(R1, R2, Khat_1', Khat_2')``.
 
-    ``R_i = -Khat_i (s_i + eps) / (beta_i + exp(-alpha_i ||S||))`` with ``Khat = (c0, c1)``.
-    No sign function: the equilibrium of ``S' = R(S)`` is ``S = -eps``.
+    ``R_i = -Khat_i (s_i + eps) / (beta_i + exp(-alpha_i ||S||))`` and
+    ``Khat_i' = omega (s_i + eps)^2 / (beta_i + exp(-alpha_i ||S||))``, ``Khat = (c0, c1)``.
+    No sign function: the equilibrium of ``S' = R(S)`` is ``S = -eps``; the rate is never
+    negative, so Khat never decreases. One function for both, so that the loop evaluates the
+    exponentials once.
     """
     den1, den2 = _asmc_denominators(s1, s2, p)
-    return -c0 * (s1 + p[0]) / den1, -c1 * (s2 + p[0]) / den2
+    e1, e2 = s1 + p[0], s2 + p[0]
+    return -c0 * e1 / den1, -c1 * e2 / den2, p[1] * e1**2 / den1, p[1] * e2**2 / den2
+
+
+@jit_inline
+def asmc_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
+    """The reaching term of :func:`asmc_law` (eqs. (26), (28))."""
+    r1, r2, _, _ = asmc_law(s1, s2, c0, c1, p)
+    return r1, r2
 
 
 @jit_inline
 def asmc_rate(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
-    """Adaptation law, eq. (29): ``Khat_i' = omega (s_i + eps)^2 / (beta_i + exp(-alpha_i ||S||))``.
-
-    The rate is never negative, so Khat never decreases.
-    """
-    den1, den2 = _asmc_denominators(s1, s2, p)
-    return p[1] * (s1 + p[0]) ** 2 / den1, p[1] * (s2 + p[0]) ** 2 / den2
+    """The adaptation law of :func:`asmc_law` (eq. (29)), never negative."""
+    _, _, k1, k2 = asmc_law(s1, s2, c0, c1, p)
+    return k1, k2
 
 
 @jit_inline
@@ -122,24 +134,37 @@ def bartoszewicz_reach(
 
 
 @jit_inline
+def law_terms(
+    law: int, s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float, float, float]:
+    """``(R1, R2, c0', c1')`` of the law with id ``law`` (a ``LAW_*`` constant); NaN if unknown.
+
+    The loop's single entry point to the laws; static laws have no state to move.
+    """
+    if law == LAW_ASMC:
+        return asmc_law(s1, s2, c0, c1, p)
+    if law == LAW_BLC:
+        r1, r2 = blc_reach(s1, s2, c0, c1, p)
+        return r1, r2, 0.0, 0.0
+    if law == LAW_BARTOSZEWICZ:
+        r1, r2 = bartoszewicz_reach(s1, s2, c0, c1, p)
+        return r1, r2, 0.0, 0.0
+    return math.nan, math.nan, 0.0, 0.0
+
+
+@jit_inline
 def reaching_term(
     law: int, s1: float, s2: float, c0: float, c1: float, p: Params
 ) -> tuple[float, float]:
-    """``reach`` of the law with id ``law`` (one of the ``LAW_*`` constants); NaN if unknown."""
-    if law == LAW_ASMC:
-        return asmc_reach(s1, s2, c0, c1, p)
-    if law == LAW_BLC:
-        return blc_reach(s1, s2, c0, c1, p)
-    if law == LAW_BARTOSZEWICZ:
-        return bartoszewicz_reach(s1, s2, c0, c1, p)
-    return math.nan, math.nan
+    """``reach`` of the law with id ``law``: the first half of :func:`law_terms`."""
+    r1, r2, _, _ = law_terms(law, s1, s2, c0, c1, p)
+    return r1, r2
 
 
 @jit_inline
 def state_rate(
     law: int, s1: float, s2: float, c0: float, c1: float, p: Params
 ) -> tuple[float, float]:
-    """``rate`` of the law with id ``law``; static laws have no state to move."""
-    if law == LAW_ASMC:
-        return asmc_rate(s1, s2, c0, c1, p)
-    return 0.0, 0.0
+    """``rate`` of the law with id ``law``: the second half of :func:`law_terms`."""
+    _, _, d0, d1 = law_terms(law, s1, s2, c0, c1, p)
+    return d0, d1

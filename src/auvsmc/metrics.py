@@ -42,14 +42,16 @@ CHATTERING_START = 12.0
 _RUDDERS = ("delta_s", "delta_b")
 
 
-def _window(res: SimulationResult, window: tuple[float, float] | None) -> NDArray[np.bool_]:
+def _window(res: SimulationResult, window: tuple[float, float] | None) -> slice:
+    # The samples with lo <= t <= hi (to 1e-9), as a slice: views, not copies, of the signals.
     t = res["t"]
     if window is None:
-        return np.ones(t.shape, dtype=bool)
+        return slice(0, t.size)
     lo, hi = window
     if lo > hi:
         raise ValueError(f"window: start must not exceed end, got {window}")
-    return (t >= lo - 1e-9) & (t <= hi + 1e-9)
+    return slice(int(np.searchsorted(t, lo - 1e-9, "left")),
+                 int(np.searchsorted(t, hi + 1e-9, "right")))
 
 
 def _end(res: SimulationResult) -> float:
@@ -83,7 +85,8 @@ def _error(res: SimulationResult, channel: str) -> NDArray[np.float64]:
 
 
 def _integral(t: NDArray[np.float64], f: NDArray[np.float64]) -> float:
-    return float(np.trapezoid(f, t)) if t.size > 1 else 0.0
+    # Samples are on the uniform grid t_k = k Ts: the trapezoidal rule with a constant step.
+    return float(np.trapezoid(f, dx=float(t[1] - t[0]))) if t.size > 1 else 0.0
 
 
 def iae(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:

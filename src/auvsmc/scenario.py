@@ -37,8 +37,7 @@ from auvsmc.signals import (
     REF_SINUSOID,
     REF_SMOOTH_RAMP,
     REF_SMOOTH_STEP,
-    TABLE_REF,
-    time_table,
+    time_tables,
 )
 
 __all__ = [
@@ -366,7 +365,7 @@ class RudderLimits(_Model):
 # --- scenario --------------------------------------------------------------------------------
 
 
-#: Most RK4 steps in one run: the time table holds 2 rows of 18 floats per step (290 MB here).
+#: Most RK4 steps in one run: the time tables hold 2 rows of 18 floats per step (290 MB here).
 MAX_PLANT_STEPS = 1_000_000
 
 
@@ -396,12 +395,12 @@ class PackedScenario:
         rows = [row for d in sc.disturbances for row in d.rows()]
         self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
         osc_index, amplitude, offset, osc_omega, osc_phase = self.var_tables
-        #: Coefficients, disturbance and reference at every RK4 node (see time_table).
-        self.table = time_table(sc.n_steps, self.ts, self.n_sub, self.u, self.var_mode,
-                                self.var_base, osc_index, amplitude, offset, osc_omega,
-                                osc_phase, self.dist_terms, self.ref_terms)
+        #: Coefficients and disturbance, and the reference, at every RK4 node (time_tables).
+        self.table, self.ref_table = time_tables(
+            sc.n_steps, self.ts, self.n_sub, self.u, self.var_mode, self.var_base, osc_index,
+            amplitude, offset, osc_omega, osc_phase, self.dist_terms, self.ref_terms)
         #: The reference at every controller instant t_k, shape (N+1, 6).
-        self.ref_grid = self.table[:: 2 * self.n_sub, TABLE_REF : TABLE_REF + 6]
+        self.ref_grid = self.ref_table[:: 2 * self.n_sub]
         current = sc.current or OceanCurrent()
         self.current = np.array([current.x, current.y])
         self.x0 = sc.initial_state.as_array()

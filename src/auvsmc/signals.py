@@ -43,13 +43,12 @@ __all__ = [
     "REF_SMOOTH_STEP",
     "TABLE_COEF",
     "TABLE_DIST",
-    "TABLE_REF",
     "TABLE_WIDTH",
     "disturbance_components",
     "disturbance_on_plant",
     "reference_at",
     "reference_grid",
-    "time_table",
+    "time_tables",
 ]
 
 REF_CONSTANT = 0
@@ -180,15 +179,14 @@ def disturbance_on_plant(
     return acc_v, acc_r + out_psi
 
 
-#: Columns of the time table: coefficients, disturbance components, reference.
+#: Columns of the plant time table: coefficients, then disturbance components.
 TABLE_COEF = 0
 TABLE_DIST = 8
-TABLE_REF = 12
-TABLE_WIDTH = 18
+TABLE_WIDTH = 12
 
 
 @jit
-def time_table(
+def time_tables(
     n_steps: int,
     ts: float,
     n_sub: int,
@@ -202,37 +200,39 @@ def time_table(
     osc_phase: NDArray[np.float64],
     dist_terms: NDArray[np.float64],
     ref_terms: NDArray[np.float64],
-) -> NDArray[np.float64]:
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Every time-dependent input of the loop, evaluated at every RK4 node time.
 
     Row ``k (2 n_sub) + q`` holds time ``t_k + q h / 2`` (``h = Ts / n_sub``,
-    ``q = 0 .. 2 n_sub - 1``); the last row holds ``t_N``. Columns: the eight plant coefficients
-    under variation (:func:`auvsmc.plant.effective_coefficients`), the four disturbance
-    components (:func:`disturbance_components`) and the reference with its derivatives
-    (:func:`reference_at`). None of these depends on the state, so the loop reads them instead
-    of evaluating them at every stage of every run.
+    ``q = 0 .. 2 n_sub - 1``); the last row holds ``t_N``. None of these inputs depends on the
+    state, so the loop reads them instead of evaluating them at every stage of every run.
 
     Returns
     -------
-    ndarray, shape (2 n_sub N + 1, TABLE_WIDTH)
+    plant : ndarray, shape (2 n_sub N + 1, TABLE_WIDTH)
+        The eight plant coefficients under variation
+        (:func:`auvsmc.plant.effective_coefficients`) and the four disturbance components
+        (:func:`disturbance_components`).
+    reference : ndarray, shape (2 n_sub N + 1, 6)
+        The reference with its derivatives (:func:`reference_at`); kept apart because the
+        loop reads it at the samples only (and at every node only for continuous adaptation).
     """
     per_step = 2 * n_sub
     half = 0.5 * ts / n_sub
-    table = np.empty((n_steps * per_step + 1, TABLE_WIDTH))
+    rows = n_steps * per_step + 1
+    plant = np.empty((rows, TABLE_WIDTH))
+    reference = np.empty((rows, 6))
     scratch = np.empty(osc_omega.shape[0] + 15)
     coef = np.empty(8)
-    ref = np.empty(6)
-    for row in range(table.shape[0]):
+    for row in range(rows):
         k, q = divmod(row, per_step)
         t = k * ts + q * half
         effective_coefficients(t, var_mode, var_base, osc_index, amplitude, offset, osc_omega,
                                osc_phase, scratch, coef)
-        reference_at(t, ref_terms, ref)
+        reference_at(t, ref_terms, reference[row])
         d = disturbance_components(t, dist_terms, coef, u)
         for i in range(8):
-            table[row, TABLE_COEF + i] = coef[i]
+            plant[row, TABLE_COEF + i] = coef[i]
         for i in range(4):
-            table[row, TABLE_DIST + i] = d[i]
-        for i in range(6):
-            table[row, TABLE_REF + i] = ref[i]
-    return table
+            plant[row, TABLE_DIST + i] = d[i]
+    return plant, reference

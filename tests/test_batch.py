@@ -1,0 +1,97 @@
+"""simulate_many: one row per run, independent of the number of workers, failures kept."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import auvsmc
+from auvsmc.engine import measurement_noise
+from auvsmc.metrics import summary
+
+SHORT = auvsmc.paper_scenario(duration=1.0)
+
+
+def test_rows_match_single_runs() -> None:
+    controllers = [auvsmc.controller("asmc"), auvsmc.controller("bartoszewicz-2")]
+    scenarios = [SHORT, auvsmc.paper_scenario(duration=1.0, noise=False)]
+    frame = auvsmc.simulate_many(scenarios, controllers, seeds=[3, 5], workers=1)
+    assert len(frame) == 2 * 2 * 2
+    assert list(frame["run"]) == list(range(8))
+    expected = [(si, c.display_name, seed) for si in (0, 1) for c in controllers
+                for seed in (3, 5)]
+    assert list(zip(frame["scenario"], frame["controller"], frame["seed"], strict=True)) == expected
+    for row in frame.itertuples():
+        single = summary(auvsmc.simulate(scenarios[row.scenario],
+                                         controllers[0 if row.controller == "asmc" else 1],
+                                         seed=row.seed))
+        for key, value in single.items():
+            got = getattr(row, key)
+            assert got == value or (isinstance(value, float) and math.isnan(value)
+                                    and math.isnan(got)), key
+
+
+def test_bit_identical_whatever_the_workers() -> None:
+    ctrl = auvsmc.controller("blc")
+    serial = auvsmc.simulate_many(SHORT, ctrl, seeds=12, workers=1, chunk_size=5)
+    parallel = auvsmc.simulate_many(SHORT, ctrl, seeds=12, workers=2, chunk_size=5)
+    pd.testing.assert_frame_equal(serial, parallel, check_exact=True)
+    assert serial["iae_y"].nunique() == 12  # the seeds really differ
+
+
+def test_failed_runs_are_rows() -> None:
+    bad = auvsmc.paper_scenario(duration=1.0, noise=False,
+                                initial_state=auvsmc.InitialState(psi=1.5707))
+    frame = auvsmc.simulate_many([SHORT, bad], auvsmc.controller("asmc"), seeds=2, workers=1)
+    assert list(frame["status"]) == ["ok", "ok", "singular", "singular"]
+    assert frame.loc[frame["status"] == "singular", "failure_time"].eq(0.0).all()
+    assert frame.loc[frame["status"] == "singular", "message"].str.contains("singular").all()
+
+
+def test_trajectories_on_request() -> None:
+    frame = auvsmc.simulate_many(SHORT, auvsmc.controller("asmc"), seeds=2, workers=1,
+                                 trajectories=True)
+    results = list(frame["result"])
+    assert all(isinstance(r, auvsmc.SimulationResult) for r in results)
+    # Each kept result owns its arrays (no shared workspace).
+    assert not np.array_equal(results[0].y_m, results[1].y_m)
+    again = auvsmc.simulate(SHORT, auvsmc.controller("asmc"), seed=1)
+    np.testing.assert_array_equal(results[1].delta_b, again.delta_b)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "fragment"),
+    [({"seeds": 0}, "seeds"), ({"seeds": [-1]}, "seeds"), ({"workers": 0}, "workers"),
+     ({"chunk_size": 0}, "chunk_size")],
+)
+def test_bad_arguments(kwargs: dict, fragment: str) -> None:
+    with pytest.raises(ValueError, match=fragment):
+        auvsmc.simulate_many(SHORT, auvsmc.controller("blc"), **kwargs)
+
+
+def test_bad_objects() -> None:
+    with pytest.raises(ValueError, match="controllers"):
+        auvsmc.simulate_many(SHORT, [], seeds=1)
+    with pytest.raises(TypeError, match="scenarios"):
+        auvsmc.simulate_many(["paper"], auvsmc.controller("blc"), seeds=1)  # type: ignore[list-item]
+
+
+def test_handwritten_baseline_agrees() -> None:
+    # The benchmark's baseline, written by hand without auvsmc's kernels, runs the same paper
+    # run: both must agree to rounding, or the speed comparison would compare different work.
+    sys.path.insert(0, str(Path(__file__).parents[1] / "benchmarks"))
+    from handwritten import simulate_handwritten
+
+    sc = auvsmc.paper_scenario(duration=5.0)
+    for name in ("asmc", "blc"):
+        res = auvsmc.simulate(sc, auvsmc.controller(name), seed=4)
+        noise = measurement_noise(sc.packed, 4)
+        hand = simulate_handwritten(name, noise[:, 4], noise[:, 2])
+        np.testing.assert_allclose(hand["x"][:, 4], res.y, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(hand["delta"][:, 1], res.delta_b, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(hand["d"][:, 0], res.d_v, rtol=0, atol=0)
