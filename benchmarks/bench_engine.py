@@ -36,6 +36,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 import auvsmc
+from auvsmc.batch import CHUNK_SIZE
 from auvsmc.engine import measurement_noise
 from auvsmc.laws import law_terms
 from auvsmc.plant import effective_coefficients, plant_derivative
@@ -120,7 +121,9 @@ def batch_rate(n_runs: int, workers: int) -> tuple[float, float]:
     sc = auvsmc.paper_scenario()
     ctrl = auvsmc.controller("asmc")
     start = time.perf_counter()
-    frame = auvsmc.simulate_many(sc, ctrl, seeds=n_runs, workers=workers)
+    # Small batches get small chunks, so that every worker has work.
+    chunk = min(CHUNK_SIZE, max(1, n_runs // (2 * workers)))
+    frame = auvsmc.simulate_many(sc, ctrl, seeds=n_runs, workers=workers, chunk_size=chunk)
     elapsed = time.perf_counter() - start
     assert len(frame) == n_runs and (frame["status"] == "ok").all()
     return n_runs / elapsed, elapsed
