@@ -50,16 +50,6 @@ def measurement_noise(packed: PackedScenario, seed: SeedLike) -> NDArray[np.floa
             np.random.default_rng(child).standard_normal(packed.n_samples, out=noise[i])
             noise[i] *= std
     return noise.T
-    parent = _seed_sequence(seed)
-    for i, std in enumerate(packed.noise_std):
-        if std > 0.0:
-            # The child of spawn index i, built directly: spawn() would depend on how many
-            # children the caller's SeedSequence had already given.
-            child = np.random.SeedSequence(parent.entropy, spawn_key=(*parent.spawn_key, i),
-                                           pool_size=parent.pool_size)
-            noise[:, i] = np.random.default_rng(child).standard_normal(packed.n_samples)
-            noise[:, i] *= std
-    return noise
 
 
 def _python_kernel(ctrl: SlidingModeController) -> Any:

@@ -47,7 +47,6 @@ __all__ = [
     "disturbance_components",
     "disturbance_on_plant",
     "reference_at",
-    "reference_grid",
     "time_tables",
 ]
 
@@ -111,13 +110,6 @@ def reference_at(t: float, terms: NDArray[np.float64], out: NDArray[np.float64])
                     out[base] += p0 * p2 * z**4 * (2.5 - 3.0 * z + z * z)
                     out[base + 1] += p0 * z**3 * (10.0 - 15.0 * z + 6.0 * z * z)
                     out[base + 2] += p0 * 30.0 * z * z * (1.0 - z) ** 2 / p2
-
-
-@jit
-def reference_grid(terms: NDArray[np.float64], ts: float, out: NDArray[np.float64]) -> None:
-    """Evaluate :func:`reference_at` at ``t_k = k ts`` into ``out[k]`` (shape (N+1, 6))."""
-    for k in range(out.shape[0]):
-        reference_at(k * ts, terms, out[k])
 
 
 @jit_inline
