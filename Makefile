@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 reproduce: $(STAMP)
-	$(BIN)/auvsmc reproduce --out results
+	$(BIN)/auvsmc reproduce --out results --force
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -4,6 +4,7 @@ the compiled and interpreted paths, and input validation."""
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -20,6 +21,7 @@ from auvsmc import (
     ParameterVariation,
     Reference,
     RudderLimits,
+    SamplingWarning,
     Scenario,
     SineDisturbance,
     SlidingModeController,
@@ -737,3 +739,17 @@ def test_settings_repeat_the_run(name: str) -> None:
 def test_settings_name_accepted_by_registry(name: str) -> None:
     params = dict(controller(name).settings())
     assert controller(params.pop("controller"), **params) == controller(name)
+
+
+def test_sampling_warnings_name_the_discrete_loop_gain() -> None:
+    # BLC: k Ts / Phi = 8 * 0.02 / 0.1 = 1.6 >= 1 warns; the paper's Ts = 1e-3 (0.08) does not.
+    coarse = paper_scenario(duration=0.2, ts=0.02)
+    with pytest.warns(SamplingWarning, match=r"k Ts / Phi = 1\.6"):
+        simulate(coarse, controller("blc"), seed=0)
+    # Bartoszewicz case 2: k1 Ts = 15 * 0.1 = 1.5 >= 1.
+    with pytest.warns(SamplingWarning, match=r"k1 Ts = 1\.5"):
+        simulate(paper_scenario(duration=0.2, ts=0.1), controller("bartoszewicz-2"), seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        simulate(paper_scenario(duration=0.2), controller("blc"), seed=0)
+        simulate(coarse, controller("asmc"), seed=0)  # no known limit for the adaptive law

@@ -9,12 +9,21 @@ to the limit), so ``u^2 B delta`` is ~1e-300 and invisible.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from auvsmc import InitialState, RudderLimits, Scenario, controller, plant_coefficients, simulate
+from auvsmc import (
+    InitialState,
+    RudderLimits,
+    SamplingWarning,
+    Scenario,
+    controller,
+    plant_coefficients,
+    simulate,
+)
 
 U = 3.0
 X0 = np.array([0.3, -0.2, 0.1])  # v, r, psi
@@ -33,7 +42,11 @@ def _run(ts: float, duration: float, n_sub: int):
         initial_state=InitialState(v=X0[0], r=X0[1], psi=X0[2], x_n=0.0, y=0.0),
         rudders=RudderLimits(max_angle=(1e-300, 1e-300)),
     )
-    res = simulate(sc, controller("blc"), seed=0)
+    # The rudders are pinned, so the controller (and its warning that this Ts is too coarse
+    # for it) does not matter here.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SamplingWarning)
+        res = simulate(sc, controller("blc"), seed=0)
     assert res.status == "ok"
     assert np.max(np.abs(res.delta_s)) <= 1e-300
     assert np.max(np.abs(res.delta_b)) <= 1e-300
@@ -74,7 +87,8 @@ def test_kinematics_integrated_with_the_plant() -> None:
         initial_state=InitialState(v=0.0, r=0.0, psi=psi0, x_n=1.0, y=-1.0),
         rudders=RudderLimits(max_angle=(1e-300, 1e-300)),
     )
-    res = simulate(sc, controller("blc"), seed=0)
+    with pytest.warns(SamplingWarning):
+        res = simulate(sc, controller("blc"), seed=0)
     np.testing.assert_allclose(res.x_n, 1.0 + U * math.cos(psi0) * res.t, atol=1e-12)
     np.testing.assert_allclose(res.y, -1.0 + U * math.sin(psi0) * res.t, atol=1e-12)
     np.testing.assert_allclose(res.v, 0.0, atol=1e-250)  # only the 1e-300 rudders act

@@ -1,20 +1,28 @@
-"""Command-line interface: ``auvsmc reproduce`` and ``auvsmc simulate`` (a thin layer over the API).
+"""Command-line interface, a thin layer over the API.
 
-Bad arguments exit with code 2 and a one-line message; a run that ends ``singular`` or
-``diverged`` still writes its samples and exits with code 1.
+``reproduce`` (the paper), ``simulate`` (one paper run), and for scenario files ``init``,
+``validate``, ``run`` and ``compare``. Bad arguments exit with code 2 and a one-line message;
+an invalid scenario file exits with code 2 and every error, one per line; output files are
+never overwritten without ``--force``; a run that ends ``singular`` or ``diverged`` still
+writes its samples and exits with code 1.
 """
 
 from __future__ import annotations
 
 import sys
 import time
+import warnings
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from pydantic import ValidationError
 from rich.console import Console
+from rich.table import Table
+
+from auvsmc.config import ConfigError
+from auvsmc.io import OutputExistsError
 
 __all__ = ["app", "main"]
 
@@ -57,13 +65,14 @@ def _one_line(exc: ValidationError) -> str:
 def reproduce(
     out: Annotated[Path, typer.Option(help="Output directory.")] = Path("results"),
     seed: Annotated[int, typer.Option(min=0, help="Noise seed.")] = 0,
+    force: Annotated[bool, typer.Option(help="Overwrite an earlier reproduction.")] = False,
 ) -> None:
     """Reproduce the paper: figures 2-10, metrics.csv and claims.md in OUT."""
     from auvsmc.reproduce import reproduce as run
 
     start = time.perf_counter()
     with console.status("starting (the first run compiles the simulation kernel)") as status:
-        result = run(out, seed=seed, progress=lambda msg: status.update(msg))
+        result = run(out, seed=seed, progress=lambda msg: status.update(msg), force=force)
     for claim in result.claims:
         console.print(f"  {claim.id} ({claim.figure}): [bold]{claim.verdict}[/bold]")
     console.print(f"wrote {len(result.files)} files to {out} in "
@@ -82,14 +91,16 @@ def simulate(
     dt: Annotated[float, typer.Option(help="Controller sample time Ts.")] = 1e-3,
     coefficients: Annotated[CoefficientChoice, typer.Option(
         help="Plant coefficient source.")] = CoefficientChoice.printed,
+    force: Annotated[bool, typer.Option(help="Overwrite an existing output file.")] = False,
 ) -> None:
     """Run one controller on the paper scenario and write every signal (SPEC §5 names)."""
     from auvsmc.controllers import controller as make_controller
-    from auvsmc.engine import simulate as run
+    from auvsmc.io import check_new
     from auvsmc.scenario import paper_scenario
 
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise UserError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
+    check_new(out, force)
     if duration <= 0 or dt <= 0:
         raise UserError(f"--duration and --dt: must be > 0, got {duration:g} and {dt:g}")
     try:
@@ -97,12 +108,156 @@ def simulate(
                                   coefficients=coefficients.value, duration=duration, ts=dt)
     except ValidationError as exc:
         raise UserError(_one_line(exc)) from None
-    result = run(scenario, make_controller(controller.value), seed=seed)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    result = _simulate_reporting(scenario, make_controller(controller.value), seed)
     result.save(out)
     console.print(f"{result.message}; wrote {len(result)} samples to {out}", highlight=False,
                   soft_wrap=True)
     if not result.ok:
+        raise typer.Exit(1)
+
+
+def _simulate_reporting(scenario: Any, ctrl: Any, seed: int) -> Any:
+    """Run one simulation; print its sampling warnings as warnings, not tracebacks."""
+    from auvsmc.controllers import SamplingWarning
+    from auvsmc.engine import simulate as run
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", SamplingWarning)
+        result = run(scenario, ctrl, seed=seed)
+    for warning in caught:
+        console.print(f"warning: {warning.message}", highlight=False, soft_wrap=True,
+                      style="yellow")
+    return result
+
+
+#: Metrics shown in the terminal table (every metric goes to the files).
+_SHOWN = {
+    "status": "status", "rms_y": "RMS e_y", "rms_psi": "RMS e_psi",
+    "convergence_time_y": "t_conv y", "convergence_time_psi": "t_conv psi",
+    "iae_y": "IAE y", "iae_psi": "IAE psi", "max_abs_b": "max |d_b|",
+    "chattering_b": "TV/t d_b", "hf_amplitude_b": "chatter amp d_b", "k_hat_1_max": "max Khat1",
+}
+
+
+def _metrics_table(frame: Any, title: str) -> Table:
+    table = Table(title=title)
+    table.add_column("controller")
+    for label in _SHOWN.values():
+        table.add_column(label, justify="right")
+    for label, row in frame.iterrows():
+        cells = [row[key] if key == "status" else f"{row[key]:.4g}" for key in _SHOWN]
+        table.add_row(str(label), *cells)
+    return table
+
+
+@app.command()
+def init(
+    file: Annotated[Path, typer.Argument(help="Scenario file to write (.toml).")],
+    force: Annotated[bool, typer.Option(help="Overwrite an existing file.")] = False,
+) -> None:
+    """Write the paper scenario and its four controllers as a commented scenario file."""
+    from auvsmc.config import paper_file
+    from auvsmc.io import check_new, write_atomic
+
+    write_atomic(check_new(file, force), paper_file())
+    console.print(f"wrote {file}: the paper scenario; edit it, then `auvsmc validate {file}`",
+                  highlight=False)
+
+
+@app.command()
+def validate(
+    file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
+) -> None:
+    """Check a scenario file: exit 0 and a summary, or exit 2 and every error."""
+    from auvsmc.config import load
+
+    spec = load(file)
+    sc = spec.scenario
+    parts = [("variation", sc.variation is not None), ("disturbances", bool(sc.disturbances)),
+             ("current", sc.current is not None), ("noise", sc.noise is not None)]
+    console.print(f"{file}: valid", highlight=False)
+    console.print(f"  T = {sc.duration:g}, Ts = {sc.ts:g}, n_sub = {sc.n_sub}, seed {spec.seed}; "
+                  + ", ".join(f"{name} {'on' if on else 'off'}" for name, on in parts),
+                  highlight=False)
+    console.print("  controllers: " + (", ".join(spec.controllers) or "none"), highlight=False)
+    for ctrl in spec.controllers.values():
+        for reason in ctrl.sampling_warnings(sc.ts):
+            console.print(f"warning: {reason}", highlight=False, style="yellow")
+
+
+@app.command(name="run")
+def run_file(
+    file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
+    out: Annotated[Path, typer.Option(help="Output file, .csv or .parquet.")],
+    controller: Annotated[str | None, typer.Option(
+        help="Controller section of the file (default: the first).")] = None,
+    force: Annotated[bool, typer.Option(help="Overwrite an existing output file.")] = False,
+) -> None:
+    """Run one controller of a scenario file and write every signal (SPEC §5 names)."""
+    import pandas as pd
+
+    from auvsmc.config import load
+    from auvsmc.io import check_new
+    from auvsmc.metrics import summary
+
+    if out.suffix.lower() not in (".csv", ".parquet"):
+        raise UserError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
+    check_new(out, force)
+    spec = load(file)
+    ctrl = spec.controller(controller)
+    result = _simulate_reporting(spec.scenario, ctrl, spec.seed)
+    result.save(out)
+    frame = pd.DataFrame([summary(result)], index=[ctrl.display_name])
+    console.print(_metrics_table(frame, f"{file}: {ctrl.display_name}"))
+    console.print(f"{result.message}; wrote {len(result)} samples to {out}", highlight=False,
+                  soft_wrap=True)
+    if not result.ok:
+        raise typer.Exit(1)
+
+
+@app.command()
+def compare(
+    file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
+    out: Annotated[Path, typer.Option(help="Output directory.")],
+    controllers: Annotated[str | None, typer.Option(
+        help="Comma-separated controller sections (default: all of the file).")] = None,
+    force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
+) -> None:
+    """Run several controllers on a scenario file: metrics (terminal, CSV, Markdown, JSON)
+    and plots (outputs, rudders, sliding variables, adaptive gains, path)."""
+    import pandas as pd
+
+    from auvsmc.config import load
+    from auvsmc.io import check_new, write_atomic
+    from auvsmc.metrics import summary
+    from auvsmc.plotting import comparison_figures, save_figure
+
+    spec = load(file)
+    names = ([n.strip() for n in controllers.split(",") if n.strip()] if controllers
+             else list(spec.controllers))
+    chosen = {name: spec.controller(name) for name in names}
+    outputs = [out / f"metrics.{ext}" for ext in ("csv", "md", "json")]
+    for path in outputs:
+        check_new(path, force)
+    results = {}
+    for name, ctrl in chosen.items():
+        with console.status(f"simulating {name}"):
+            results[name] = _simulate_reporting(spec.scenario, ctrl, spec.seed)
+    frame = pd.DataFrame([summary(r) for r in results.values()], index=list(results))
+    frame.index.name = "controller"
+    console.print(_metrics_table(frame, f"{file}"))
+    write_atomic(outputs[0], frame.to_csv())
+    write_atomic(outputs[1], frame.to_markdown(floatfmt=".4g") + "\n")
+    write_atomic(outputs[2], frame.reset_index().to_json(orient="records", indent=2))
+    written = list(outputs)
+    with console.status("drawing figures"):
+        for stem, fig in comparison_figures(results).items():
+            written += save_figure(fig, out, stem)
+    console.print(f"wrote {len(written)} files to {out}", highlight=False)
+    failed = [r.message for r in results.values() if not r.ok]
+    for message in failed:
+        console.print(message, highlight=False, soft_wrap=True)
+    if failed:
         raise typer.Exit(1)
 
 
@@ -113,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
     """
     try:
         code = app(args=argv, standalone_mode=False)
-    except UserError as exc:
+    except (UserError, ConfigError, OutputExistsError) as exc:
         typer.echo(f"auvsmc: error: {exc}", err=True)
         return 2
     except typer.Abort:

@@ -86,7 +86,7 @@ class HydrodynamicCoefficients(BaseModel):
     so on; ``Yds``/``Ydb`` are the stern/bow rudder sway-force derivatives.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     m: float = Field(0.0358, gt=0, description="mass (normalized)")
     Iz: float = Field(0.0022, gt=0, description="yaw moment of inertia (normalized)")
@@ -128,7 +128,7 @@ class PlantCoefficients(BaseModel):
     Defaults are the matrices printed in the paper (SPEC §1, source ``printed``).
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     A: Matrix2 = ((-1.4776, -0.3083), (-1.8673, -1.2682))
     B: Matrix2 = ((0.2271, 0.1454), (-1.9159, 1.2112))

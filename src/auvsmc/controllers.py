@@ -41,10 +41,15 @@ __all__ = [
     "AdaptiveSMC",
     "BartoszewiczSMC",
     "BoundaryLayerSMC",
+    "SamplingWarning",
     "SlidingModeController",
     "controller",
     "controller_names",
 ]
+
+
+class SamplingWarning(UserWarning):
+    """The controller sample time is too coarse for the law (see ``sampling_warnings``)."""
 
 
 def _per_channel(value: Any) -> Any:
@@ -75,7 +80,7 @@ class SlidingModeController(BaseModel):
         Name shown in tables and plots; empty means the registry name.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     #: Registry name of the controller.
     name: ClassVar[str] = "custom"
@@ -130,6 +135,14 @@ class SlidingModeController(BaseModel):
         values = [float(x) for x in self.law_parameters()]
         padded[: len(values)] = values
         return tuple(padded)  # type: ignore[return-value]
+
+    def sampling_warnings(self, ts: float) -> list[str]:
+        """Reasons why the sample time ``ts`` is too coarse for this law (empty: none known).
+
+        Above these limits the sampled loop chatters or diverges for reasons of the
+        discretisation, not of the law.
+        """
+        return []
 
     def settings(self) -> dict[str, Any]:
         """Name and every parameter, enough to rebuild the controller."""
@@ -210,6 +223,16 @@ class BoundaryLayerSMC(SlidingModeController):
     def law_parameters(self) -> NDArray[np.float64]:
         return np.array([*self.k, self.phi])
 
+    def sampling_warnings(self, ts: float) -> list[str]:
+        # Inside the layer R = -k s / Phi: the sampled loop s_{k+1} = (1 - k Ts / Phi) s_k
+        # oscillates for k Ts / Phi >= 1 (and diverges for >= 2).
+        gain = max(self.k) * ts / self.phi
+        if gain < 1.0:
+            return []
+        return [f"{self.display_name}: discrete loop gain k Ts / Phi = {gain:.3g} >= 1 "
+                f"(Ts = {ts:g}): chattering inside the boundary layer is then an artefact of "
+                f"the sampling; use Ts < {self.phi / max(self.k):.3g}"]
+
 
 class BartoszewiczSMC(SlidingModeController):
     """Bartoszewicz (2015) reaching law, eqs. (37)-(38).
@@ -237,6 +260,16 @@ class BartoszewiczSMC(SlidingModeController):
 
     def law_parameters(self) -> NDArray[np.float64]:
         return np.array([*self.k1, *self.k2, *self.s0])
+
+    def sampling_warnings(self, ts: float) -> list[str]:
+        # Near s = 0 the proportional term is R = -k1 s: the sampled loop oscillates for
+        # k1 Ts >= 1.
+        gain = max(self.k1) * ts
+        if gain < 1.0:
+            return []
+        return [f"{self.display_name}: discrete loop gain k1 Ts = {gain:.3g} >= 1 (Ts = {ts:g})"
+                f": chattering is then an artefact of the sampling; use Ts < "
+                f"{1.0 / max(self.k1):.3g}"]
 
 
 #: Registered controllers: name -> (model class, defaults that differ from the class's).

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted
-from auvsmc.controllers import SlidingModeController
+from auvsmc.controllers import SamplingWarning, SlidingModeController
 from auvsmc.kernel import STATUS_CODES, closed_loop
 from auvsmc.laws import N_PARAMS, N_STATE
 from auvsmc.plant import STATE_NAMES
@@ -117,6 +118,11 @@ def simulate(
         Reuse these output arrays (the result's signals then live only until the next run
         with the same workspace); default: fresh arrays.
 
+    Warns
+    -----
+    SamplingWarning
+        If ``scenario.ts`` is too coarse for the law (e.g. BLC with ``k Ts / Phi >= 1``).
+
     Returns
     -------
     SimulationResult
@@ -141,6 +147,8 @@ def simulate(
         raise ValueError(
             f"engine: 'compiled' needs a built-in law; {type(controller).__name__} is plain "
             "Python, use engine='python' or 'auto'")
+    for reason in controller.sampling_warnings(scenario.ts):
+        warnings.warn(reason, SamplingWarning, stacklevel=2)
     use_python = engine == "python" or controller.law_id is None
     sequence = _seed_sequence(seed)
     p = scenario.packed

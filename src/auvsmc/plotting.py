@@ -29,9 +29,10 @@ from matplotlib.ticker import MaxNLocator
 from numpy.typing import NDArray
 
 from auvsmc.controllers import SlidingModeController, controller
+from auvsmc.io import write_atomic
 from auvsmc.result import SimulationResult
 
-__all__ = ["FIGURES", "paper_figures", "save_figure"]
+__all__ = ["COMPARISON_FIGURES", "FIGURES", "comparison_figures", "paper_figures", "save_figure"]
 
 #: Figure id -> one-line caption (the paper's Figs. 2-10; every run with parameter variation,
 #: the step disturbance and measurement noise).
@@ -67,6 +68,10 @@ _AXIS_LABELS = {
     "delta_b": "δ_b (rad)",
     "delta_s": "δ_s (rad)",
     "k_hat": r"$\hat{K}_1$, $\hat{K}_2$ (normalized)",
+    "s_1": "$s_1$ (normalized)",
+    "s_2": "$s_2$ (rad per unit time)",
+    "k_hat_1": r"$\hat{K}_1$ (normalized)",
+    "k_hat_2": r"$\hat{K}_2$ (normalized)",
 }
 _TIME_LABEL = "t (normalized)"
 _DESIRED = {"psi": "psi_d", "y": "y_d"}
@@ -243,7 +248,7 @@ def _rudder_figure(results: Mapping[str, SimulationResult], rows: Sequence[tuple
     Rows of the same signal share the y axis, so that their amplitudes compare at a glance.
     """
     runs = [results[name] for name, _ in rows]
-    figsize = _TWO_ROWS if len(rows) <= 2 else _THREE_ROWS
+    figsize = _TWO_ROWS if len(rows) <= 2 else (8.0, 1.9 * len(rows) + 1.8)
     fig = _new_figure(figsize, title, runs)
     same_signal = len({signal for _, signal in rows}) == 1
     axes = fig.subplots(len(rows), 1, sharex=True, sharey=same_signal, squeeze=False)[:, 0]
@@ -350,6 +355,84 @@ def paper_figures(results: Mapping[str, SimulationResult]) -> dict[str, Figure]:
     return figures
 
 
+#: Figures of a comparison (``auvsmc compare``): id -> caption.
+COMPARISON_FIGURES: dict[str, str] = {
+    "outputs": "Heading psi and sway position y vs desired, every controller",
+    "delta_s": "Stern rudder delta_s, one panel per controller",
+    "delta_b": "Bow rudder delta_b, one panel per controller",
+    "sliding": "Sliding variables s_1, s_2",
+    "gains": "Adaptive gains Khat_1, Khat_2 (controllers that have them)",
+    "path": "Path in the horizontal plane: y against x_n, and the desired y_d",
+}
+
+
+def _overlay_figure(results: Mapping[str, SimulationResult], signals: Sequence[str],
+                    title: str) -> Figure:
+    """One panel per signal, every run overlaid (fine lines)."""
+    runs = list(results.values())
+    fig = _new_figure(_TWO_ROWS, title, runs)
+    axes = fig.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0]
+    handles: dict[str, Line2D] = {}
+    for i, (ax, signal) in enumerate(zip(axes, signals, strict=True)):
+        for name, res in results.items():
+            if signal not in res.signals:
+                continue
+            (line,) = ax.plot(res.t, res[signal], color=_COLORS.get(name),
+                              linewidth=_LW_CHATTER, label=_label(name, res))
+            handles.setdefault(name, line)
+            _mark_failure(ax, res)
+        ax.set_xlim(0.0, _time_span(runs))
+        _finish_axes(ax, _AXIS_LABELS[signal], xlabel=i == len(signals) - 1)
+    _figure_legend(fig, list(handles.values()))
+    return fig
+
+
+def _path_figure(results: Mapping[str, SimulationResult], title: str) -> Figure:
+    """The vehicle's path y(x_n) of each run, and the desired y_d along the first run's x_n."""
+    runs = list(results.values())
+    fig = _new_figure(_ONE_PANEL, title, runs)
+    ax = fig.subplots()
+    handles = []
+    for name, res in results.items():
+        (line,) = ax.plot(res["x_n"], res["y"], color=_COLORS.get(name), linewidth=_LW_OUTPUT,
+                          label=_label(name, res))
+        handles.append(line)
+    longest = max(runs, key=len)
+    (desired,) = ax.plot(longest["x_n"], longest["y_d"], color="black", linestyle="--",
+                         linewidth=1.1, label="desired y_d", zorder=10)
+    ax.grid(True, linewidth=0.4, alpha=0.5)
+    ax.set_xlabel("x_n (normalized)")
+    ax.set_ylabel(_AXIS_LABELS["y"])
+    _figure_legend(fig, [desired, *handles])
+    return fig
+
+
+def comparison_figures(results: Mapping[str, SimulationResult]) -> dict[str, Figure]:
+    """Figures comparing any set of runs (``auvsmc compare``), keyed as in
+    :data:`COMPARISON_FIGURES`; ``gains`` only if a run has adaptive gains.
+
+    Parameters
+    ----------
+    results : mapping of str to SimulationResult
+        Runs keyed by controller label (registry names get the paper's colours).
+    """
+    if not results:
+        raise ValueError("results: give at least one run")
+    names = tuple(results)
+    figures = {
+        "outputs": _outputs_figure(results, _Spec("outputs", names, "ψ and y vs desired")),
+        "delta_s": _rudder_figure(results, [(n, "delta_s") for n in names],
+                                  "Stern rudder δ_s"),
+        "delta_b": _rudder_figure(results, [(n, "delta_b") for n in names], "Bow rudder δ_b"),
+        "sliding": _overlay_figure(results, ("s_1", "s_2"), "Sliding variables"),
+    }
+    adaptive = {n: r for n, r in results.items() if "k_hat_1" in r.signals}
+    if adaptive:
+        figures["gains"] = _overlay_figure(adaptive, ("k_hat_1", "k_hat_2"), "Adaptive gains")
+    figures["path"] = _path_figure(results, "Path in the horizontal plane")
+    return figures
+
+
 def save_figure(fig: Figure, directory: Path, stem: str,
                 formats: Sequence[str] = ("png", "svg"), *, dpi: int = _DPI) -> list[Path]:
     """Write ``fig`` as ``directory/stem.<format>`` for each format.
@@ -387,7 +470,9 @@ def save_figure(fig: Figure, directory: Path, stem: str,
     directory.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
     for ext in exts:
-        path = directory / f"{stem}.{ext}"
-        fig.savefig(path, format=ext, dpi=dpi)
-        paths.append(path)
+
+        def draw(tmp: Path, ext: str = ext) -> None:
+            fig.savefig(tmp, format=ext, dpi=dpi)
+
+        paths.append(write_atomic(directory / f"{stem}.{ext}", draw))
     return paths

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,11 +13,12 @@ import pandas as pd
 from auvsmc.claims import CHATTER_AMPLITUDE, Claim, evaluate_claims, to_markdown
 from auvsmc.controllers import controller
 from auvsmc.engine import simulate
+from auvsmc.io import check_new, write_atomic
 from auvsmc.metrics import noise_sensitivity, summary
 from auvsmc.result import SimulationResult
 from auvsmc.scenario import paper_scenario
 
-__all__ = ["PAPER_CONTROLLERS", "Reproduction", "reproduce", "write_atomic"]
+__all__ = ["PAPER_CONTROLLERS", "Reproduction", "reproduce"]
 
 #: The four controllers of the paper, in the order of its figures.
 PAPER_CONTROLLERS = ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2")
@@ -36,25 +35,12 @@ class Reproduction:
     files: list[Path]
 
 
-def write_atomic(path: Path, data: str | bytes) -> Path:
-    """Write ``data`` to ``path`` through a temporary file and a rename (never half-written)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data.encode() if isinstance(data, str) else data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
 def reproduce(
     out: str | Path = "results",
     seed: int = 0,
     figures: bool = True,
     progress: Callable[[str], None] | None = None,
+    force: bool = True,
 ) -> Reproduction:
     """Reproduce the paper: 8 runs, ``metrics.csv``, figures 2-10 and ``claims.md`` in ``out``.
 
@@ -71,12 +57,17 @@ def reproduce(
         Write the figures (PNG and SVG).
     progress : callable, optional
         Called with a short description before each step.
+    force : bool
+        Overwrite the files of an earlier reproduction in ``out``; if false, an existing
+        ``metrics.csv`` or ``claims.md`` is an error (:class:`~auvsmc.io.OutputExistsError`).
 
     Returns
     -------
     Reproduction
     """
     out = Path(out)
+    for name in ("metrics.csv", "claims.md", "claims.json"):
+        check_new(out / name, force)
     out.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda _msg: None)
     noisy: dict[str, SimulationResult] = {}

@@ -13,6 +13,8 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
+from auvsmc.io import check_new, write_atomic
+
 if TYPE_CHECKING:
     from auvsmc.controllers import SlidingModeController
     from auvsmc.scenario import Scenario
@@ -106,31 +108,34 @@ class SimulationResult:
         return pd.DataFrame(self.signals)
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write the signals as CSV (full float precision)."""
-        path = Path(path)
-        self.to_dataframe().to_csv(path, index=False, float_format="%.17g")
-        return path
+        """Write the signals as CSV (full float precision), atomically."""
+        frame = self.to_dataframe()
+        return write_atomic(path, lambda tmp: frame.to_csv(tmp, index=False,
+                                                           float_format="%.17g"))
 
     def to_parquet(self, path: str | Path) -> Path:
-        """Write the signals as Parquet; status, message and settings go to the file metadata."""
+        """Write the signals as Parquet, atomically; status, message and settings go to the
+        file metadata (key ``auvsmc``)."""
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        path = Path(path)
         table = pa.Table.from_pandas(self.to_dataframe(), preserve_index=False)
         meta = {**(table.schema.metadata or {}),
                 b"auvsmc": json.dumps(self.metadata()).encode()}
-        pq.write_table(table.replace_schema_metadata(meta), path)
-        return path
+        table = table.replace_schema_metadata(meta)
+        return write_atomic(path, lambda tmp: pq.write_table(table, tmp))
 
-    def save(self, path: str | Path) -> Path:
-        """Write to ``.csv`` or ``.parquet`` by the file's extension."""
+    def save(self, path: str | Path, force: bool = True) -> Path:
+        """Write to ``.csv`` or ``.parquet`` by the file's extension.
+
+        With ``force=False`` an existing file is an error
+        (:class:`~auvsmc.io.OutputExistsError`).
+        """
         suffix = Path(path).suffix.lower()
-        if suffix == ".csv":
-            return self.to_csv(path)
-        if suffix == ".parquet":
-            return self.to_parquet(path)
-        raise ValueError(f"path: must end in .csv or .parquet, got {str(path)!r}")
+        if suffix not in (".csv", ".parquet"):
+            raise ValueError(f"path: must end in .csv or .parquet, got {str(path)!r}")
+        check_new(path, force)
+        return self.to_csv(path) if suffix == ".csv" else self.to_parquet(path)
 
     @property
     def settings(self) -> dict[str, Any]:

@@ -16,7 +16,7 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from auvsmc.coefficients import (
     HYDRODYNAMIC_NAMES,
@@ -62,7 +62,27 @@ __all__ = [
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    # NaN and infinity are rejected except where a field says so (limits and end times).
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+
+def _not_nan(value: float) -> float:
+    if math.isnan(value):
+        raise ValueError("must be a number, not NaN")
+    return value
+
+
+def _false_is_off(value: Any) -> Any:
+    # In a scenario file (TOML has no null), `false` switches a part off.
+    return None if value is False else value
+
+
+#: A float that may be infinite (no limit, never ends) but not NaN.
+MaybeInfinite = Annotated[float, Field(allow_inf_nan=True), AfterValidator(_not_nan)]
+#: A positive float that may be infinite.
+PositiveOrInfinite = Annotated[float, Field(gt=0, allow_inf_nan=True), AfterValidator(_not_nan)]
+#: Marks an optional part that ``false`` switches off.
+Off = BeforeValidator(_false_is_off)
 
 
 # --- reference -------------------------------------------------------------------------------
@@ -181,8 +201,10 @@ class ParameterVariation(_Model):
     omega: float = Field(0.5, ge=0, description="angular frequency (rad per normalized time)")
     phase: float = 0.0
     offset: float = Field(0.0, description="relative constant offset")
-    coefficients: tuple[str, ...] | None = None
-    per_coefficient: dict[str, CoefficientVariation] = Field(default_factory=dict)
+    coefficients: tuple[str, ...] | None = Field(
+        None, description="names of the coefficients to vary (not set: all)")
+    per_coefficient: dict[str, CoefficientVariation] = Field(
+        default_factory=dict, description="name -> its own variation")
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -242,7 +264,7 @@ class StepDisturbance(_Model):
     kind: Literal["step"] = "step"
     amplitude: float = 0.5
     start: float = 5.0
-    stop: float = 10.0
+    stop: MaybeInfinite = 10.0
     entry: Entry = "acceleration"
     channels: tuple[float, float] = (1.0, 1.0)
 
@@ -259,7 +281,7 @@ class SineDisturbance(_Model):
     omega: float = Field(1.0, description="angular frequency (rad per normalized time)")
     phase: float = 0.0
     start: float = 0.0
-    stop: float = math.inf
+    stop: MaybeInfinite = math.inf
     entry: Entry = "acceleration"
     channels: tuple[float, float] = (1.0, 1.0)
 
@@ -283,7 +305,7 @@ class RandomDisturbance(_Model):
     components: int = Field(32, ge=1, le=1024, description="number of sinusoids (1..1024)")
     seed: int = Field(0, ge=0, description="seed of the frequencies and phases (>= 0)")
     start: float = 0.0
-    stop: float = math.inf
+    stop: MaybeInfinite = math.inf
     entry: Entry = "acceleration"
     channels: tuple[float, float] = (1.0, 1.0)
 
@@ -335,11 +357,11 @@ class ChannelNoise(_Model):
 class Noise(_Model):
     """Measurement noise per channel; default the paper's 40 dB on y and psi, v and r clean."""
 
-    v: ChannelNoise | None = None
-    r: ChannelNoise | None = None
-    psi: ChannelNoise | None = ChannelNoise(snr_db=40.0)
-    x_n: ChannelNoise | None = None
-    y: ChannelNoise | None = ChannelNoise(snr_db=40.0)
+    v: Annotated[ChannelNoise | None, Off] = None
+    r: Annotated[ChannelNoise | None, Off] = None
+    psi: Annotated[ChannelNoise | None, Off] = ChannelNoise(snr_db=40.0)
+    x_n: Annotated[ChannelNoise | None, Off] = None
+    y: Annotated[ChannelNoise | None, Off] = ChannelNoise(snr_db=40.0)
 
     @model_validator(mode="after")
     def _snr_needs_reference(self) -> Noise:
@@ -356,10 +378,8 @@ class Noise(_Model):
 class RudderLimits(_Model):
     """Rudder magnitude and rate limits (rad, rad per normalized time); ``inf``: none."""
 
-    max_angle: tuple[Annotated[float, Field(gt=0)], Annotated[float, Field(gt=0)]] = (
-        math.inf, math.inf)
-    max_rate: tuple[Annotated[float, Field(gt=0)], Annotated[float, Field(gt=0)]] = (
-        math.inf, math.inf)
+    max_angle: tuple[PositiveOrInfinite, PositiveOrInfinite] = (math.inf, math.inf)
+    max_rate: tuple[PositiveOrInfinite, PositiveOrInfinite] = (math.inf, math.inf)
 
 
 # --- scenario --------------------------------------------------------------------------------
@@ -460,10 +480,10 @@ class Scenario(_Model):
     surge_speed: float = Field(3.0, gt=0, description="surge speed u (> 0)")
     reference: Reference = Reference()
     initial_state: InitialState = InitialState()
-    variation: ParameterVariation | None = ParameterVariation()
+    variation: Annotated[ParameterVariation | None, Off] = ParameterVariation()
     disturbances: tuple[Disturbance, ...] = (StepDisturbance(),)
-    current: OceanCurrent | None = None
-    noise: Noise | None = Noise()
+    current: Annotated[OceanCurrent | None, Off] = None
+    noise: Annotated[Noise | None, Off] = Noise()
     rudders: RudderLimits = RudderLimits()
     duration: float = Field(20.0, gt=0, description="duration T (> 0)")
     ts: float = Field(1e-3, gt=0, description="controller sample time Ts (> 0)")

@@ -1,0 +1,349 @@
+"""Scenario files (TOML): one file describes a scenario, the noise seed and the controllers to run.
+
+The file's keys are the fields of :class:`~auvsmc.scenario.Scenario` (every knob of SPEC
+§1-§4), plus ``seed`` and a ``[controllers.NAME]`` section per controller, whose keys are that
+controller's parameters. ``NAME`` is a registry name (``asmc``, ``blc``, ``bartoszewicz-1``,
+``bartoszewicz-2``) or any label with a ``law = "<registry name>"`` key, so that variants of
+one law can be compared (``[controllers.blc-thin]``, ``law = "blc"``, ``phi = 0.02``). TOML has
+no null: ``false`` switches an optional part off (``noise = false``, ``variation = false``).
+
+The pydantic models are the single source of truth for defaults and ranges: a missing key takes
+the model's default, and :func:`paper_file` writes the paper scenario from the models.
+Validation reports every error at once, each with its field path (``noise.y.snr_db``), the bad
+value and what is allowed; unknown keys get a "did you mean" hint.
+"""
+
+from __future__ import annotations
+
+import difflib
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import tomlkit
+from pydantic import BaseModel, ValidationError
+
+from auvsmc.controllers import CONTROLLERS, SlidingModeController, controller
+from auvsmc.scenario import Off, Scenario, paper_scenario
+
+__all__ = ["ConfigError", "ScenarioFile", "load", "loads", "paper_file"]
+
+
+class ConfigError(ValueError):
+    """A scenario file that is not valid; ``errors`` lists every problem, one line each."""
+
+    def __init__(self, errors: list[str], source: str = "") -> None:
+        self.errors = errors
+        self.source = source
+        where = f"{source}: " if source else ""
+        super().__init__(f"{where}{len(errors)} error{'s' if len(errors) != 1 else ''}:\n"
+                         + "\n".join(f"  {e}" for e in errors))
+
+
+@dataclass(frozen=True)
+class ScenarioFile:
+    """A validated scenario file: the scenario, the seed and the controllers, by label."""
+
+    scenario: Scenario
+    seed: int = 0
+    controllers: dict[str, SlidingModeController] = field(default_factory=dict)
+
+    def controller(self, name: str | None = None) -> SlidingModeController:
+        """The controller labelled ``name``, or the only/first one of the file."""
+        if not self.controllers:
+            raise ConfigError(["controllers: the file names no controller; add a "
+                               "[controllers.asmc] section (or blc, bartoszewicz-1, ...)"])
+        if name is None:
+            return next(iter(self.controllers.values()))
+        try:
+            return self.controllers[name]
+        except KeyError:
+            raise ConfigError([f"controller {name!r}: not in the file; the file has "
+                               f"{', '.join(self.controllers)}"]) from None
+
+
+# --- validation --------------------------------------------------------------------------------
+
+_TOP_KEYS = ("seed", "controllers")
+
+
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _keys_at(model: type[BaseModel], loc: tuple[Any, ...]) -> list[str]:
+    """Field names allowed at ``loc`` inside ``model`` (every branch of unions), for hints."""
+    schema = model.model_json_schema()
+    defs = schema.get("$defs", {})
+
+    def resolve(node: dict[str, Any]) -> list[dict[str, Any]]:
+        if "$ref" in node:
+            return resolve(defs[node["$ref"].split("/")[-1]])
+        branches = node.get("anyOf") or node.get("oneOf")
+        if branches:
+            return [n for b in branches for n in resolve(b)]
+        return [node]
+
+    nodes = [schema]
+    for part in loc:
+        nxt: list[dict[str, Any]] = []
+        for node in nodes:
+            for n in resolve(node):
+                if isinstance(part, int):
+                    items = n.get("items")
+                    prefix = n.get("prefixItems")
+                    if prefix and part < len(prefix):
+                        nxt.append(prefix[part])
+                    elif isinstance(items, dict):
+                        nxt.append(items)
+                elif part in n.get("properties", {}):
+                    nxt.append(n["properties"][part])
+                elif isinstance(n.get("additionalProperties"), dict):
+                    nxt.append(n["additionalProperties"])
+        nodes = nxt
+    names: list[str] = []
+    for node in nodes:
+        for n in resolve(node):
+            names += [k for k in n.get("properties", {}) if k not in names]
+    return names
+
+
+def _branch_names(model: type[BaseModel]) -> tuple[set[str], set[str]]:
+    """Model class names and discriminator tags that pydantic puts in union error paths."""
+    defs = model.model_json_schema().get("$defs", {})
+    tags = set()
+    for node in defs.values():
+        kind = node.get("properties", {}).get("kind", {})
+        tag = kind.get("const", kind.get("default"))
+        if isinstance(tag, str):
+            tags.add(tag)
+    return set(defs), tags
+
+
+def _user_errors(model: type[BaseModel], raw: list[Any]) -> list[tuple[tuple[Any, ...], Any]]:
+    """Errors with paths of the user's document, keeping one branch per union.
+
+    pydantic's error paths name the union branch tried: a model class ("PlantCoefficients"),
+    a discriminator tag ("step") or a validator wrapper ("function-after[...]"). For a field
+    that accepts several shapes (a name or a table), it reports every branch it tried; the
+    branch without unknown keys is the one the user meant.
+    """
+    classes, tags = _branch_names(model)
+    cleaned: list[tuple[tuple[Any, ...], str | None, tuple[Any, ...] | None, Any]] = []
+    for err in raw:
+        parts: list[Any] = []
+        branch: str | None = None
+        prefix: tuple[Any, ...] | None = None
+        for part in err["loc"]:
+            text = str(part)
+            is_branch = not isinstance(part, int) and (
+                text in classes or "[" in text
+                or (text in tags and bool(parts) and isinstance(parts[-1], int)))
+            if is_branch:
+                if branch is None:
+                    branch, prefix = text, tuple(parts)
+                continue
+            parts.append(part)
+        cleaned.append((tuple(parts), branch, prefix, err))
+    # For each union: which branches were tried, and whether each met an unknown key.
+    tried: dict[tuple[Any, ...], dict[str, bool]] = {}
+    for _, branch, prefix, err in cleaned:
+        if branch is not None and prefix is not None:
+            seen = tried.setdefault(prefix, {})
+            seen[branch] = seen.get(branch, False) or err["type"] == "extra_forbidden"
+    best = {prefix: min(b for b, extra in seen.items() if not extra)
+            for prefix, seen in tried.items() if len(seen) > 1 and not all(seen.values())}
+    out: list[tuple[tuple[Any, ...], Any]] = []
+    for loc, branch, prefix, err in cleaned:
+        if branch is None and loc in best and err["type"] == "literal_error":
+            continue  # "should be 'printed' or 'table1'" when the user gave a table
+        if branch is not None and prefix in best and best[prefix] != branch:
+            continue
+        out.append((loc, err))
+    return out
+
+
+def _format(loc: tuple[Any, ...], err: Mapping[str, Any], prefix: tuple[Any, ...],
+            model: type[BaseModel]) -> str:
+    path = ".".join(str(p) for p in (*prefix, *loc))
+    msg = str(err["msg"]).removeprefix("Value error, ")
+    if err["type"] == "extra_forbidden":
+        allowed = _keys_at(model, loc[:-1])
+        hint = difflib.get_close_matches(str(loc[-1]), allowed, n=1, cutoff=0.6)
+        tail = f"; did you mean {hint[0]!r}?" if hint else ""
+        return f"{path}: unknown key{tail} (allowed here: {', '.join(allowed) or 'none'})"
+    if err["type"] == "missing":
+        return f"{path}: required"
+    if err["type"] == "value_error":
+        # A check across fields names its own field ("coefficients: ..."): no "got" of the
+        # whole table.
+        head, sep, rest = msg.partition(": ")
+        if sep and head.replace(".", "").replace("_", "").isalnum():
+            return f"{path + '.' if path else ''}{head}: {rest}"
+        return f"{path or '(file)'}: {msg}"
+    return f"{path or '(file)'}: {msg} (got {_shown(err['input'])})"
+
+
+def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController], list[str]]:
+    errors: list[str] = []
+    built: dict[str, SlidingModeController] = {}
+    if not isinstance(sections, Mapping):
+        return built, [f"controllers: must be a table of [controllers.NAME] sections (got "
+                       f"{_shown(sections)})"]
+    for label, params in sections.items():
+        if not isinstance(params, Mapping):
+            errors.append(f"controllers.{label}: must be a table of parameters "
+                          f"(got {_shown(params)})")
+            continue
+        params = dict(params)
+        law = params.pop("law", label)
+        if law not in CONTROLLERS:
+            hint = difflib.get_close_matches(str(law), list(CONTROLLERS), n=1)
+            where = f"controllers.{label}.law" if "law" in dict(sections[label]) else \
+                f"controllers.{label}"
+            errors.append(f"{where}: unknown controller {law!r}"
+                          + (f"; did you mean {hint[0]!r}?" if hint else "")
+                          + f" (allowed: {', '.join(CONTROLLERS)})")
+            continue
+        if label != law:
+            params.setdefault("label", label)
+        try:
+            built[label] = controller(law, **params)
+        except ValidationError as exc:
+            cls = CONTROLLERS[law][0]
+            errors += [_format(loc, e, ("controllers", label), cls)
+                       for loc, e in _user_errors(cls, exc.errors())]
+    return built, errors
+
+
+def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
+    """Validate a parsed scenario document; raise :class:`ConfigError` with every error."""
+    if not isinstance(document, Mapping):
+        raise ConfigError([f"(file): must be a TOML table, got {_shown(document)}"], source)
+    body = {k: v for k, v in document.items() if k not in _TOP_KEYS}
+    errors: list[str] = []
+    seed = document.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        errors.append(f"seed: must be a non-negative integer (got {_shown(seed)})")
+    controllers, ctrl_errors = _controller_errors(document.get("controllers", {}))
+    scenario = None
+    try:
+        scenario = Scenario.model_validate(body)
+    except ValidationError as exc:
+        errors += [_format(loc, e, (), Scenario) for loc, e in _user_errors(Scenario, exc.errors())]
+    errors += ctrl_errors
+    if errors or scenario is None:
+        raise ConfigError(errors, source)
+    return ScenarioFile(scenario=scenario, seed=int(seed), controllers=controllers)
+
+
+def loads(text: str, source: str = "") -> ScenarioFile:
+    """Parse and validate a scenario file's text."""
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError([f"not valid TOML: {exc}"], source) from None
+    return validate(document, source)
+
+
+def load(path: str | Path) -> ScenarioFile:
+    """Read, parse and validate a scenario file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError([f"cannot read the file: {exc}"], str(path)) from None
+    return loads(text, str(path))
+
+
+# --- writing -----------------------------------------------------------------------------------
+
+
+def _plain(value: Any) -> Any:
+    """Model dump -> TOML-compatible values (tuples to lists; None never reaches here)."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items() if v is not None}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _toml_value(model: BaseModel, key: str) -> Any:
+    """A model field as a TOML item (scalar or array) or table (nested model, terms)."""
+    sub = getattr(model, key)
+    if isinstance(sub, BaseModel):
+        return _table(sub)
+    if isinstance(sub, tuple) and sub and isinstance(sub[0], BaseModel):
+        aot = tomlkit.aot()
+        for part in sub:
+            aot.append(_table(part))
+        return aot
+    item = tomlkit.item(_plain(model.model_dump(mode="python", include={key})[key]))
+    note = type(model).model_fields[key].description
+    if note:
+        item.comment(note)
+    return item
+
+
+def _table(model: BaseModel) -> Any:
+    """A TOML table of a model's fields, each commented with its description.
+
+    Plain values come first and tables after them, as TOML requires; a part that is off
+    (``None``) becomes a comment.
+    """
+    table = tomlkit.table()
+    later = []
+    for key, info in type(model).model_fields.items():
+        sub = getattr(model, key)
+        if sub is None:
+            if Off in info.metadata:
+                table.add(tomlkit.comment(f"{key} = false  (off: give a [{key}] table to "
+                                          "switch it on)"))
+            else:
+                table.add(tomlkit.comment(f"{key}: not set ({info.description or 'default'})"))
+            continue
+        if isinstance(sub, dict) and not sub:
+            continue
+        value = _toml_value(model, key)
+        if isinstance(value, tomlkit.items.Table | tomlkit.items.AoT):
+            later.append((key, value))
+        else:
+            table.add(key, value)
+    for key, value in later:
+        table.add(key, value)
+    return table
+
+
+def paper_file(seed: int = 0) -> str:
+    """The paper scenario and its four controllers as a commented TOML scenario file.
+
+    Written from the models' defaults (no hand-kept template): loading it gives exactly
+    :func:`auvsmc.paper_scenario` and the registry's controllers, so ``auvsmc run`` on it
+    reproduces the runs of ``auvsmc reproduce``.
+    """
+    doc = tomlkit.document()
+    doc.add(tomlkit.comment("auvsmc scenario file: the paper's scenario (SPEC §4) and its four "
+                            "controllers (SPEC §3)."))
+    doc.add(tomlkit.comment("Every key is optional: a missing key takes the default written "
+                            "here. `false` switches an optional part off (noise = false)."))
+    doc.add(tomlkit.comment("Check a file with `auvsmc validate FILE`."))
+    doc.add(tomlkit.nl())
+    doc.add("seed", tomlkit.item(seed).comment("noise seed (same seed, same run)"))
+    body = _table(paper_scenario())
+    for key, value in body.value.body:
+        if key is None:
+            doc.add(value)
+        else:
+            doc.add(key.key, value)
+    controllers = tomlkit.table(is_super_table=True)
+    for name, (cls, defaults) in CONTROLLERS.items():
+        table = _table(cls(**defaults))
+        if "label" in table:
+            del table["label"]
+        controllers.add(name, table)
+    doc.add(tomlkit.nl())
+    doc.add("controllers", controllers)
+    return tomlkit.dumps(doc)
