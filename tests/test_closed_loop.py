@@ -753,3 +753,68 @@ def test_sampling_warnings_name_the_discrete_loop_gain() -> None:
         warnings.simplefilter("error")
         simulate(paper_scenario(duration=0.2), controller("blc"), seed=0)
         simulate(coarse, controller("asmc"), seed=0)  # no known limit for the adaptive law
+
+
+def test_copied_scenario_recomputes_its_tables() -> None:
+    import pickle
+
+    sc = paper_scenario(duration=1.0)
+    simulate(sc, controller("blc"), seed=0)
+    short = sc.model_copy(update={"duration": 0.5, "noise": None})
+    res = simulate(short, controller("blc"), seed=0)
+    assert len(res) == 501
+    np.testing.assert_array_equal(res.y_m, res.y)  # the copy has no noise
+    assert len(pickle.dumps(sc)) < 20_000  # the cached tables stay behind
+
+
+def test_subclass_of_a_builtin_law_runs_its_own_reach() -> None:
+    class Silent(BoundaryLayerSMC):
+        def reach(self, s, state):  # type: ignore[no-untyped-def]
+            return 0.0, 0.0
+
+    sc = paper_scenario(duration=0.5, noise=False)
+    own = simulate(sc, Silent(), seed=0)
+    blc = simulate(sc, controller("blc"), seed=0)
+    assert own.engine == "python"
+    assert not np.allclose(own.delta_s, blc.delta_s)
+    with pytest.raises(ValueError, match="compiled"):
+        simulate(sc, Silent(), engine="compiled")
+
+
+def test_one_state_plug_in_keeps_its_second_slot_still() -> None:
+    class Counter(SlidingModeController):
+        state_names = ("count",)
+
+        def reach(self, s, state):  # type: ignore[no-untyped-def]
+            assert state[1] == 0.0
+            return -5.0 * s[0], -5.0 * s[1]
+
+        def rate(self, s, state):  # type: ignore[no-untyped-def]
+            return 1.0, 1.0
+
+    res = simulate(paper_scenario(duration=0.2, noise=False), Counter(), seed=0)
+    assert res.ok
+    assert res["count"][-1] == pytest.approx(0.2, rel=1e-9)  # c_k = k Ts (forward Euler)
+
+
+def test_failed_run_metrics_are_nan_not_flattering() -> None:
+    from auvsmc.metrics import control_effort, iae
+
+    sc = paper_scenario(duration=2.0, noise=False, initial_state=InitialState(psi=1.5707))
+    res = simulate(sc, controller("blc"), seed=0)
+    assert res.status == "singular"
+    assert math.isnan(iae(res, "y"))
+    effort = control_effort(res, "delta_s")
+    assert all(math.isnan(v) for v in effort.values())  # one sample: no effort to measure
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "fragment"),
+    [({"duration": 1e-10}, "at least one sample"),
+     ({"noise": {"x_n": {"std": 0.1}}}, "does not measure x_n"),
+     ({"disturbances": ({"kind": "step"}, {"kind": "step", "start": 9, "stop": 9})},
+      "after start")],
+)
+def test_more_bad_scenarios(kwargs: dict, fragment: str) -> None:
+    with pytest.raises(ValueError, match=fragment):
+        Scenario(**kwargs)

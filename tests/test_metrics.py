@@ -75,14 +75,25 @@ def test_convergence_time_needs_the_whole_interval_to_disturbance() -> None:
         return e
 
     res = make(20.0, e_y=profile)
-    assert mt.convergence_time(res, "y") == pytest.approx(3.5, abs=1e-9)
+    assert mt.convergence_time(res, "y", until=5.0) == pytest.approx(3.5, abs=1e-9)
+    # Without a scenario there is no disturbance onset: the window runs to T, and the
+    # excursion after t = 5 means the error never settles.
+    assert mt.convergence_time(res, "y") == math.inf
+    # With the paper scenario, t_dist is its step's start (5); without disturbances, T.
+    paper = SimulationResult(signals=res.signals, status="ok", message="",
+                             scenario=Scenario(duration=20.0))
+    assert mt.disturbance_onset(paper) == 5.0
+    assert mt.convergence_time(paper, "y") == pytest.approx(3.5, abs=1e-9)
+    calm = SimulationResult(signals=res.signals, status="ok", message="",
+                            scenario=Scenario(duration=20.0, disturbances=()))
+    assert mt.disturbance_onset(calm) == 20.0
     # Always inside: 0.
     assert mt.convergence_time(make(20.0, e_y=0.01), "y") == 0.0
     # Outside right before the onset: never converged.
     never = make(20.0, e_y=lambda t: np.where(t > 4.9, 1.0, 0.0))
     assert mt.convergence_time(never, "y") == math.inf
     # A run that stopped before the onset: NaN.
-    assert math.isnan(mt.convergence_time(make(4.0, e_y=0.0), "y"))
+    assert math.isnan(mt.convergence_time(make(4.0, e_y=0.0), "y", until=5.0))
 
 
 def test_reaching_time() -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import gc
 import multiprocessing
+import numbers
 import os
 from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -38,11 +39,12 @@ def _as_list(value: Any, kind: type, name: str) -> list[Any]:
 
 
 def _seeds(seeds: int | Iterable[int]) -> list[int]:
-    if isinstance(seeds, int):
+    if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool):
+        seeds = int(seeds)
         if seeds < 1:
             raise ValueError(f"seeds: a count must be >= 1, got {seeds}")
         return list(range(seeds))
-    out = [int(s) for s in seeds]
+    out = [int(s) for s in seeds]  # type: ignore[union-attr]
     if not out or min(out) < 0:
         raise ValueError("seeds: give at least one seed, each a non-negative integer")
     return out
@@ -88,7 +90,6 @@ def _run_chunk(
 ) -> list[tuple[int, dict[str, Any], SimulationResult | None]]:
     scenarios = scenarios if scenarios is not None else _WORKER["scenarios"]
     controllers = controllers if controllers is not None else _WORKER["controllers"]
-    out = []
     # Runs make no reference cycles; the cyclic collector's passes over the many short-lived
     # objects only cost time (about 8 % of a chunk), so it pauses for the chunk.
     was_enabled = gc.isenabled()

@@ -53,8 +53,16 @@ def measurement_noise(packed: PackedScenario, seed: SeedLike) -> NDArray[np.floa
     return noise.T
 
 
+def _has_own_law(ctrl: SlidingModeController) -> bool:
+    """True if the controller's class writes its own ``reach`` or ``rate`` (a plug-in), even
+    when it derives from a built-in law."""
+    cls = type(ctrl)
+    return (ctrl.law_id is None or cls.reach is not SlidingModeController.reach
+            or cls.rate is not SlidingModeController.rate)
+
+
 def _python_kernel(ctrl: SlidingModeController) -> Any:
-    if ctrl.law_id is not None:
+    if not _has_own_law(ctrl):
         return interpreted(closed_loop)
 
     def terms(law: int, s1: float, s2: float, c0: float, c1: float, p: Any) -> Any:
@@ -143,13 +151,14 @@ def simulate(
             f"controller: expected a SlidingModeController, got {type(controller).__name__}")
     if engine not in ("auto", "compiled", "python"):
         raise ValueError(f"engine: must be 'auto', 'compiled' or 'python', got {engine!r}")
-    if engine == "compiled" and controller.law_id is None:
+    own_law = _has_own_law(controller)
+    if engine == "compiled" and own_law:
         raise ValueError(
-            f"engine: 'compiled' needs a built-in law; {type(controller).__name__} is plain "
-            "Python, use engine='python' or 'auto'")
+            f"engine: 'compiled' needs a built-in law; {type(controller).__name__} writes its "
+            "own reach/rate in plain Python, use engine='python' or 'auto'")
     for reason in controller.sampling_warnings(scenario.ts):
         warnings.warn(reason, SamplingWarning, stacklevel=2)
-    use_python = engine == "python" or controller.law_id is None
+    use_python = engine == "python" or own_law
     sequence = _seed_sequence(seed)
     p = scenario.packed
     n = p.n_samples

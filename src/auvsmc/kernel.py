@@ -16,7 +16,8 @@ At each controller instant ``t_k = k Ts``:
 4. the controller state (e.g. Khat) moves by forward Euler, ``c_{k+1} = c_k + Ts c'(S_k)``,
    or, in continuous mode, is integrated with the plant from the stage states;
 5. the plant is integrated over ``[t_k, t_k+1]`` by ``n_sub`` classical RK4 steps; parameter
-   variation and disturbances are evaluated at every stage time. A non-finite state, or one
+   variation and disturbances enter at every stage time (read from the scenario's time tables,
+   :func:`auvsmc.signals.time_tables`, evaluated once per scenario). A non-finite state, or one
    beyond the divergence bound, stops the run with status ``diverged``.
 """
 
@@ -107,6 +108,8 @@ def _derivative(
         s1, s2, _ = sliding_variables(z[0] + noise[0], z[1] + noise[1], z[2] + noise[2],
                                       z[4] + noise[3], _reference(ref_table, row), lam1, lam2, u)
         _, _, c0_dot, c1_dot = law_terms(law, s1, s2, z[5], z[6], p)
+        if n_int < 2:
+            c1_dot = 0.0
     return (v_dot, r_dot, psi_dot, x_dot, y_dot, c0_dot, c1_dot)
 
 
@@ -238,7 +241,8 @@ def closed_loop(
             break
         if n_int == 0 and n_state > 0:
             c0 += ts * rate0
-            c1 += ts * rate1
+            if n_state > 1:
+                c1 += ts * rate1
 
         # Plant: n_sub classical RK4 steps over [t_k, t_k+1]. The four stages share one call
         # site, so that the inlined right-hand side is compiled once.

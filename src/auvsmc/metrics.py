@@ -23,6 +23,7 @@ __all__ = [
     "chattering_index",
     "control_effort",
     "convergence_time",
+    "disturbance_onset",
     "high_frequency_amplitude",
     "high_frequency_share",
     "iae",
@@ -89,8 +90,15 @@ def _integral(t: NDArray[np.float64], f: NDArray[np.float64]) -> float:
     return float(np.trapezoid(f, dx=float(t[1] - t[0]))) if t.size > 1 else 0.0
 
 
+def _whole(res: SimulationResult, window: tuple[float, float] | None) -> tuple[float, float]:
+    # [0, T]: a failed run that stopped early does not cover it, so its integrals are NaN
+    # (a run cut short would otherwise rank as better).
+    return window if window is not None else (0.0, _end(res))
+
+
 def iae(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:
-    """Integral of ``|e|`` over ``window`` (default the whole run), trapezoidal rule."""
+    """Integral of ``|e|`` over ``window`` (default ``[0, T]``), trapezoidal rule."""
+    window = _whole(res, window)
     if not _covers(res, window):
         return math.nan
     m = _window(res, window)
@@ -98,7 +106,8 @@ def iae(res: SimulationResult, channel: str, window: tuple[float, float] | None 
 
 
 def ise(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:
-    """Integral of ``e^2`` over ``window``."""
+    """Integral of ``e^2`` over ``window`` (default ``[0, T]``)."""
+    window = _whole(res, window)
     if not _covers(res, window):
         return math.nan
     m = _window(res, window)
@@ -106,7 +115,8 @@ def ise(res: SimulationResult, channel: str, window: tuple[float, float] | None 
 
 
 def itae(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:
-    """Integral of ``t |e|`` over ``window``."""
+    """Integral of ``t |e|`` over ``window`` (default ``[0, T]``)."""
+    window = _whole(res, window)
     if not _covers(res, window):
         return math.nan
     m = _window(res, window)
@@ -126,14 +136,17 @@ def rms(
 
 
 def convergence_time(
-    res: SimulationResult, channel: str, tol: float = 0.05, until: float = 5.0
+    res: SimulationResult, channel: str, tol: float = 0.05, until: float | None = None
 ) -> float:
     """Smallest ``t`` with ``|e(tau)| <= tol`` for every sample ``tau`` in ``[t, until)``.
 
-    ``until`` is the disturbance onset (5 in the paper). Returns ``inf`` if the error is not
+    ``until`` defaults to the disturbance onset t_dist (the earliest disturbance start of the
+    run's scenario: 5 in the paper), or T if there is none. Returns ``inf`` if the error is not
     within ``tol`` at the last sample before ``until`` (never converged), NaN if the run
     stopped before ``until``.
     """
+    if until is None:
+        until = disturbance_onset(res)
     if tol <= 0:
         raise ValueError(f"tol: must be > 0, got {tol}")
     if not _covers(res, (0.0, until)):
@@ -148,6 +161,13 @@ def convergence_time(
     if last + 1 >= e.size:
         return math.inf
     return float(t[last + 1])
+
+
+def disturbance_onset(res: SimulationResult) -> float:
+    """t_dist of SPEC §6: the earliest disturbance start of the run's scenario, else T."""
+    sc = res.scenario
+    starts = [d.start for d in sc.disturbances] if sc is not None else []
+    return min(starts) if starts else _end(res)
 
 
 def reaching_time(res: SimulationResult, index: int, tol: float = 1e-3) -> float:
@@ -174,6 +194,9 @@ def control_effort(res: SimulationResult, rudder: str) -> dict[str, float]:
     """
     d = _rudder(res, rudder)
     t = res["t"]
+    if res.status == "singular":
+        # The failing sample has no rudder command (NaN): leave it out.
+        d, t = d[:-1], t[:-1]
     if d.size < 2:
         return {"effort": math.nan, "max_abs": math.nan, "max_rate": math.nan}
     ts = float(t[1] - t[0])
@@ -287,6 +310,8 @@ def noise_sensitivity(
 ) -> float:
     """Chattering index with noise divided by the chattering index without (same scenario)."""
     base = chattering_index(clean, rudder, window)
+    if math.isnan(base):
+        return math.nan
     return chattering_index(noisy, rudder, window) / base if base > 0 else math.inf
 
 
@@ -304,7 +329,7 @@ def summary(
     steady_window: tuple[float, float] | None = None,
     chattering_window: tuple[float, float] | None = None,
     tol: float = 0.05,
-    until: float = 5.0,
+    until: float | None = None,
     cutoff: float = 1.0,
 ) -> dict[str, Any]:
     """Every SPEC §6 metric of one run as one flat row (the noise sensitivity needs two runs).

@@ -11,6 +11,7 @@ those layouts besides the kernels.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from functools import cached_property
 from typing import Annotated, Any, Literal
 
@@ -253,7 +254,18 @@ _ENTRIES = {"acceleration": ENTRY_ACCELERATION, "rudder": ENTRY_RUDDER, "output"
 Entry = Literal["acceleration", "rudder", "output"]
 
 
-class StepDisturbance(_Model):
+class _Windowed(_Model):
+    """A disturbance active on ``start <= t < stop``."""
+
+    @model_validator(mode="after")
+    def _window(self) -> _Windowed:
+        start, stop = getattr(self, "start"), getattr(self, "stop")  # noqa: B009
+        if not start < stop:
+            raise ValueError(f"stop: must be after start = {start:g}, got {stop:g}")
+        return self
+
+
+class StepDisturbance(_Windowed):
     """A step of ``amplitude`` on ``start <= t < stop``.
 
     ``entry``: ``acceleration`` (added to v', r'), ``rudder`` (added to delta_s, delta_b) or
@@ -273,7 +285,7 @@ class StepDisturbance(_Model):
                  0.0, 0.0, *self.channels]]
 
 
-class SineDisturbance(_Model):
+class SineDisturbance(_Windowed):
     """``amplitude sin(omega t + phase)`` on ``start <= t < stop``; entry, channels: as a step."""
 
     kind: Literal["sine"] = "sine"
@@ -290,7 +302,7 @@ class SineDisturbance(_Model):
                  self.omega, self.phase, *self.channels]]
 
 
-class RandomDisturbance(_Model):
+class RandomDisturbance(_Windowed):
     """Band-limited random disturbance: a random-phase multisine, seeded.
 
     ``std sqrt(2 / n) sum_j sin(omega_j t + phi_j)`` with ``omega_j`` uniform on
@@ -365,7 +377,10 @@ class Noise(_Model):
 
     @model_validator(mode="after")
     def _snr_needs_reference(self) -> Noise:
-        for name in ("v", "r", "x_n"):
+        if self.x_n is not None:
+            raise ValueError("x_n: the controller does not measure x_n (eqs. (19)-(21) use v, r, "
+                             "psi and y), so noise on it would change nothing; remove it")
+        for name in ("v", "r"):
             channel = getattr(self, name)
             if channel is not None and channel.snr_db is not None:
                 raise ValueError(
@@ -437,6 +452,9 @@ class PackedScenario:
             else:
                 col = {"psi": 3, "y": 0}[name]
                 mean_square = float(np.mean(self.ref_grid[:, col] ** 2))
+                if mean_square == 0.0:
+                    raise ValueError(f"noise.{name}.snr_db: the reference of {name} is 0 over "
+                                     f"the run, so an SNR defines no noise; give noise.{name}.std")
                 self.noise_std[i] = math.sqrt(mean_square / 10.0 ** (channel.snr_db / 10.0))
         self.singular_tol = float(sc.singular_tol)
         self.divergence_bound = float(sc.divergence_bound)
@@ -494,6 +512,9 @@ class Scenario(_Model):
     @model_validator(mode="after")
     def _consistent(self) -> Scenario:
         steps = self.duration / self.ts
+        if round(steps) < 1:
+            raise ValueError(f"duration: must be at least one sample time ts = {self.ts}, got "
+                             f"{self.duration}")
         if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
             raise ValueError(
                 f"duration: must be an integer multiple of ts = {self.ts}, got {self.duration}"
@@ -530,8 +551,21 @@ class Scenario(_Model):
 
     @cached_property
     def packed(self) -> PackedScenario:
-        """The arrays of the compiled loop (computed once)."""
+        """The arrays of the compiled loop (computed once per scenario object)."""
         return PackedScenario(self)
+
+    # The cache is not part of the scenario: a copy (which may change fields) recomputes it,
+    # and a pickle (e.g. sent to a worker process) does not carry megabytes of tables.
+    def model_copy(self, *, update: Mapping[str, Any] | None = None,
+                   deep: bool = False) -> Scenario:
+        copy = super().model_copy(update=update, deep=deep)
+        copy.__dict__.pop("packed", None)
+        return copy
+
+    def __getstate__(self) -> dict[Any, Any]:
+        state = super().__getstate__()
+        state["__dict__"] = {k: v for k, v in state["__dict__"].items() if k != "packed"}
+        return state
 
     def settings(self) -> dict[str, Any]:
         """Every field, as plain data (JSON-compatible)."""
