@@ -33,7 +33,8 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
 )
-console = Console(stderr=True)
+# Wide enough for the metrics table when the output is not a terminal (a log, a pipe).
+console = Console(stderr=True, width=None if sys.stderr.isatty() else 120)
 
 
 class ControllerName(StrEnum):
@@ -132,20 +133,20 @@ def _simulate_reporting(scenario: Any, ctrl: Any, seed: int) -> Any:
 
 #: Metrics shown in the terminal table (every metric goes to the files).
 _SHOWN = {
-    "status": "status", "rms_y": "RMS e_y", "rms_psi": "RMS e_psi",
-    "convergence_time_y": "t_conv y", "convergence_time_psi": "t_conv psi",
-    "iae_y": "IAE y", "iae_psi": "IAE psi", "max_abs_b": "max |d_b|",
-    "chattering_b": "TV/t d_b", "hf_amplitude_b": "chatter amp d_b", "k_hat_1_max": "max Khat1",
+    "status": "status", "rms_y": "rms e_y", "rms_psi": "rms e_ψ",
+    "convergence_time_y": "conv y", "convergence_time_psi": "conv ψ",
+    "hf_amplitude_s": "chat δs", "hf_amplitude_b": "chat δb", "max_abs_b": "max|δb|",
 }
 
 
 def _metrics_table(frame: Any, title: str) -> Table:
-    table = Table(title=title)
-    table.add_column("controller")
+    table = Table(title=title, caption="conv: convergence time; chat: chattering amplitude "
+                  "(rad); all metrics in the output files")
+    table.add_column("controller", overflow="fold", min_width=14)
     for label in _SHOWN.values():
-        table.add_column(label, justify="right")
+        table.add_column(label, justify="right", no_wrap=True)
     for label, row in frame.iterrows():
-        cells = [row[key] if key == "status" else f"{row[key]:.4g}" for key in _SHOWN]
+        cells = [row[key] if key == "status" else f"{row[key]:.3g}" for key in _SHOWN]
         table.add_row(str(label), *cells)
     return table
 
@@ -178,8 +179,9 @@ def validate(
     console.print(f"{file}: valid", highlight=False)
     console.print(f"  T = {sc.duration:g}, Ts = {sc.ts:g}, n_sub = {sc.n_sub}, seed {spec.seed}; "
                   + ", ".join(f"{name} {'on' if on else 'off'}" for name, on in parts),
-                  highlight=False)
-    console.print("  controllers: " + (", ".join(spec.controllers) or "none"), highlight=False)
+                  highlight=False, soft_wrap=True)
+    console.print("  controllers: " + (", ".join(spec.controllers) or "none"), highlight=False,
+                  soft_wrap=True)
     for ctrl in spec.controllers.values():
         for reason in ctrl.sampling_warnings(sc.ts):
             console.print(f"warning: {reason}", highlight=False, style="yellow")

@@ -61,6 +61,9 @@ _COLORS = {
     "bartoszewicz-1": "tab:orange",
     "bartoszewicz-2": "tab:red",
 }
+# Colours for other labels (variants in a comparison), in order.
+_EXTRA_COLORS = ("tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray",
+                 "navy", "darkgoldenrod", "teal", "crimson")
 # Axis labels of the plotted signals.
 _AXIS_LABELS = {
     "psi": "ψ (rad)",
@@ -194,7 +197,8 @@ def _window(res: SimulationResult, name: str, t_end: float | None) -> tuple[
 
 
 def _outputs_panel(ax: Axes, signal: str, results: Mapping[str, SimulationResult],
-                   names: Sequence[str], t_end: float | None) -> list[Line2D]:
+                   names: Sequence[str], t_end: float | None,
+                   colors: Mapping[str, str] = _COLORS) -> list[Line2D]:
     """Draw ``signal`` of each run and its desired value (dashed, on top) on ``ax``.
 
     The first name is drawn last among the runs (the proposed controller on top of the
@@ -204,7 +208,7 @@ def _outputs_panel(ax: Axes, signal: str, results: Mapping[str, SimulationResult
     for z, name in enumerate(reversed(names)):
         res = results[name]
         t, x = _window(res, signal, t_end)
-        (line,) = ax.plot(t, x, color=_COLORS.get(name), linewidth=_LW_OUTPUT,
+        (line,) = ax.plot(t, x, color=colors.get(name), linewidth=_LW_OUTPUT,
                           label=_label(name, res), zorder=2 + z)
         handles.insert(0, line)
         _mark_failure(ax, res)
@@ -216,7 +220,7 @@ def _outputs_panel(ax: Axes, signal: str, results: Mapping[str, SimulationResult
 
 
 def _outputs_figure(results: Mapping[str, SimulationResult], spec: _Spec,
-                    zoom: float | None = _ZOOM) -> Figure:
+                    zoom: float | None = _ZOOM, colors: Mapping[str, str] = _COLORS) -> Figure:
     """ψ (top) and y (bottom) vs desired over the whole run; with ``zoom``, a right column
     repeats them on ``0 <= t <= zoom``."""
     runs = [results[n] for n in spec.names]
@@ -227,11 +231,11 @@ def _outputs_figure(results: Mapping[str, SimulationResult], spec: _Spec,
     span = _time_span(runs)
     handles: list[Line2D] = []
     for row, signal in enumerate(("psi", "y")):
-        handles = _outputs_panel(axes[row, 0], signal, results, spec.names, None)
+        handles = _outputs_panel(axes[row, 0], signal, results, spec.names, None, colors)
         axes[row, 0].set_xlim(0.0, span)
         _finish_axes(axes[row, 0], _AXIS_LABELS[signal], xlabel=row == 1)
         if zoom:
-            _outputs_panel(axes[row, 1], signal, results, spec.names, zoom)
+            _outputs_panel(axes[row, 1], signal, results, spec.names, zoom, colors)
             axes[row, 1].set_xlim(0.0, zoom)
             _finish_axes(axes[row, 1], None, xlabel=row == 1)
     if zoom:
@@ -242,7 +246,7 @@ def _outputs_figure(results: Mapping[str, SimulationResult], spec: _Spec,
 
 
 def _rudder_figure(results: Mapping[str, SimulationResult], rows: Sequence[tuple[str, str]],
-                   title: str) -> Figure:
+                   title: str, colors: Mapping[str, str] = _COLORS) -> Figure:
     """One stacked panel per ``(controller, signal)`` row, fine lines to show chattering.
 
     Rows of the same signal share the y axis, so that their amplitudes compare at a glance.
@@ -255,7 +259,7 @@ def _rudder_figure(results: Mapping[str, SimulationResult], rows: Sequence[tuple
     handles: dict[str, Line2D] = {}
     for i, (ax, (name, signal)) in enumerate(zip(axes, rows, strict=True)):
         res = results[name]
-        (line,) = ax.plot(res.t, res[signal], color=_COLORS.get(name), linewidth=_LW_CHATTER,
+        (line,) = ax.plot(res.t, res[signal], color=colors.get(name), linewidth=_LW_CHATTER,
                           label=_label(name, res))
         handles.setdefault(name, line)
         _mark_failure(ax, res)
@@ -367,7 +371,7 @@ COMPARISON_FIGURES: dict[str, str] = {
 
 
 def _overlay_figure(results: Mapping[str, SimulationResult], signals: Sequence[str],
-                    title: str) -> Figure:
+                    title: str, colors: Mapping[str, str]) -> Figure:
     """One panel per signal, every run overlaid (fine lines)."""
     runs = list(results.values())
     fig = _new_figure(_TWO_ROWS, title, runs)
@@ -377,7 +381,7 @@ def _overlay_figure(results: Mapping[str, SimulationResult], signals: Sequence[s
         for name, res in results.items():
             if signal not in res.signals:
                 continue
-            (line,) = ax.plot(res.t, res[signal], color=_COLORS.get(name),
+            (line,) = ax.plot(res.t, res[signal], color=colors.get(name),
                               linewidth=_LW_CHATTER, label=_label(name, res))
             handles.setdefault(name, line)
             _mark_failure(ax, res)
@@ -387,14 +391,15 @@ def _overlay_figure(results: Mapping[str, SimulationResult], signals: Sequence[s
     return fig
 
 
-def _path_figure(results: Mapping[str, SimulationResult], title: str) -> Figure:
+def _path_figure(results: Mapping[str, SimulationResult], title: str,
+                 colors: Mapping[str, str]) -> Figure:
     """The vehicle's path y(x_n) of each run, and the desired y_d along the first run's x_n."""
     runs = list(results.values())
     fig = _new_figure(_ONE_PANEL, title, runs)
     ax = fig.subplots()
     handles = []
     for name, res in results.items():
-        (line,) = ax.plot(res["x_n"], res["y"], color=_COLORS.get(name), linewidth=_LW_OUTPUT,
+        (line,) = ax.plot(res["x_n"], res["y"], color=colors.get(name), linewidth=_LW_OUTPUT,
                           label=_label(name, res))
         handles.append(line)
     longest = max(runs, key=len)
@@ -419,17 +424,23 @@ def comparison_figures(results: Mapping[str, SimulationResult]) -> dict[str, Fig
     if not results:
         raise ValueError("results: give at least one run")
     names = tuple(results)
+    # Paper controllers keep their colours; other labels take the unused ones in order.
+    spare = iter(c for c in _EXTRA_COLORS if c not in _COLORS.values())
+    colors = {n: _COLORS[n] if n in _COLORS else next(spare, "0.3") for n in names}
     figures = {
-        "outputs": _outputs_figure(results, _Spec("outputs", names, "ψ and y vs desired")),
+        "outputs": _outputs_figure(results, _Spec("outputs", names, "ψ and y vs desired"),
+                                   colors=colors),
         "delta_s": _rudder_figure(results, [(n, "delta_s") for n in names],
-                                  "Stern rudder δ_s"),
-        "delta_b": _rudder_figure(results, [(n, "delta_b") for n in names], "Bow rudder δ_b"),
-        "sliding": _overlay_figure(results, ("s_1", "s_2"), "Sliding variables"),
+                                  "Stern rudder δ_s", colors),
+        "delta_b": _rudder_figure(results, [(n, "delta_b") for n in names], "Bow rudder δ_b",
+                                  colors),
+        "sliding": _overlay_figure(results, ("s_1", "s_2"), "Sliding variables", colors),
     }
     adaptive = {n: r for n, r in results.items() if "k_hat_1" in r.signals}
     if adaptive:
-        figures["gains"] = _overlay_figure(adaptive, ("k_hat_1", "k_hat_2"), "Adaptive gains")
-    figures["path"] = _path_figure(results, "Path in the horizontal plane")
+        figures["gains"] = _overlay_figure(adaptive, ("k_hat_1", "k_hat_2"), "Adaptive gains",
+                                           colors)
+    figures["path"] = _path_figure(results, "Path in the horizontal plane", colors)
     return figures
 
 
