@@ -4,7 +4,8 @@ Everything is specialised to the paper scenario (SPEC §4): scalars only, one ``
 parameter variation per RK4 stage, the 0.5 step disturbance on v' and r', noise on y and psi.
 It records the same signals as ``auvsmc.simulate`` (state, S, rudders, Khat, disturbance), so
 that it does the same work, and it is written independently of auvsmc's kernels: the test
-``tests/test_benchmarks.py`` checks that both agree to rounding.
+``tests/test_batch.py::test_handwritten_baseline_agrees`` checks that both agree to
+rounding.
 """
 
 from __future__ import annotations

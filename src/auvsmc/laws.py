@@ -1,18 +1,17 @@
 """Reaching laws ``R(S)`` in acceleration space (SPEC §3), compiled kernels.
 
-Every law is a pair of pure functions of plain numbers:
-
-* ``reach(s1, s2, c0, c1, p) -> (R1, R2)``: the reaching term for sliding variables
-  ``s1, s2``, controller state ``c0, c1`` (e.g. the adaptive gains; 0 for static laws) and
-  parameters ``p`` (a tuple of :data:`N_PARAMS` floats, zero-padded);
-* ``rate(s1, s2, c0, c1, p) -> (c0', c1')``: the time derivative of the state.
+Every law is a pure function of plain numbers, ``law(s1, s2, c0, c1, p)``, of the sliding
+variables ``s1, s2``, the controller state ``c0, c1`` (e.g. the adaptive gains; 0 for static
+laws) and the parameters ``p`` (a tuple of :data:`N_PARAMS` floats, zero-padded), returning the
+reaching term ``(R1, R2)`` (static laws) or ``(R1, R2, c0', c1')`` with the state's rate.
 
 Plain numbers, not arrays: numba keeps them in registers, whereas every array passed to a
 function in the inner loop costs two atomic reference-count operations (measured: they made
-the loop five times slower). The loop calls the laws through :func:`reaching_term` and
-:func:`state_rate`, which dispatch on an integer law id (a compiled loop that took functions
-as arguments could not be cached on disk). The parameter layouts are built by the controller
-models in :mod:`auvsmc.controllers`, the only place that knows them.
+the loop five times slower). The loop calls the laws through :func:`law_terms`, which
+dispatches on an integer law id (a compiled loop that took functions as arguments could not
+be cached on disk) and returns the reaching term and the state rate together;
+:func:`reaching_term` and :func:`state_rate` are its two halves. The parameter layouts are
+built by the controller models in :mod:`auvsmc.controllers`, the only place that knows them.
 """
 
 from __future__ import annotations

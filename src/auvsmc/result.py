@@ -19,16 +19,7 @@ if TYPE_CHECKING:
     from auvsmc.controllers import SlidingModeController
     from auvsmc.scenario import Scenario
 
-__all__ = ["SIGNAL_ORDER", "SimulationResult"]
-
-#: Column order of every exported table (SPEC §5); controller-state columns (``k_hat_1``,
-#: ``k_hat_2`` for the adaptive SMC) stand between ``delta_b`` and ``d_v``.
-SIGNAL_ORDER = (
-    "t", "v", "r", "psi", "x_n", "y", "y_m", "psi_m", "y_d", "psi_d", "e_y", "e_psi",
-    "s_1", "s_2", "delta_s", "delta_b",
-)  # fmt: skip
-_TAIL = ("d_v", "d_r")
-
+__all__ = ["SimulationResult"]
 
 @dataclass(frozen=True)
 class SimulationResult:
@@ -37,7 +28,8 @@ class SimulationResult:
     Attributes
     ----------
     signals : dict of str to ndarray
-        Sampled signals at ``t_k = k Ts`` by their SPEC §5 names; also reachable as
+        Sampled signals at ``t_k = k Ts`` by their SPEC §5 names, in the order of SPEC §5
+        (controller-state signals such as ``k_hat_1`` between ``delta_b`` and ``d_v``); also reachable as
         ``result["y"]`` or ``result.y``. ``delta_s``, ``delta_b`` are held on ``[t_k, t_k+1)``.
     status : str
         ``ok``, ``singular`` (B_n of eq. (18) not invertible) or ``diverged``.

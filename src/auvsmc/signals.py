@@ -1,8 +1,9 @@
 """Time signals evaluated inside the simulation loop: desired outputs and disturbances.
 
-Both are described by small tables of *terms* (one row a term) built by the scenario models,
-so that the compiled loop can evaluate any combination without Python callbacks. The layouts
-are fixed here and nowhere else.
+Both are described by small tables of *terms* (one row a term) built by the scenario models;
+:func:`time_tables` evaluates them (with the parameter variation) once per scenario at every
+RK4 node time, and the compiled loop reads those tables. The layouts are fixed here and
+nowhere else.
 
 Reference term row ``[channel, kind, p0, p1, p2, p3]``, channel 0 = y_d, 1 = psi_d:
 
