@@ -29,8 +29,9 @@ class SimulationResult:
     ----------
     signals : dict of str to ndarray
         Sampled signals at ``t_k = k Ts`` by their SPEC §5 names, in the order of SPEC §5
-        (controller-state signals such as ``k_hat_1`` between ``delta_b`` and ``d_v``); also reachable as
-        ``result["y"]`` or ``result.y``. ``delta_s``, ``delta_b`` are held on ``[t_k, t_k+1)``.
+        (controller-state signals such as ``k_hat_1`` between ``delta_b`` and ``d_v``); also
+        reachable as ``result["y"]`` or ``result.y``. ``delta_s``, ``delta_b`` are held on
+        ``[t_k, t_k+1)``.
     status : str
         ``ok``, ``singular`` (B_n of eq. (18) not invertible) or ``diverged``.
     message : str
