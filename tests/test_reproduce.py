@@ -10,7 +10,14 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from auvsmc.claims import CHATTER_AMPLITUDE, FAILS, HOLDS, PARTLY, evaluate_claims
+from auvsmc.claims import (
+    CHATTER_AMPLITUDE,
+    FAILS,
+    HOLDS,
+    NOT_MEASURED,
+    PARTLY,
+    evaluate_claims,
+)
 from auvsmc.reproduce import PAPER_CONTROLLERS, reproduce
 
 
@@ -67,7 +74,8 @@ def test_claim_numbers_match_metrics(reproduction) -> None:  # type: ignore[no-u
 
 
 def _rows(**over: float) -> tuple[dict, dict]:
-    base = {"convergence_time_y": 0.5, "convergence_time_psi": 0.5, "hf_amplitude_s": 0.01,
+    base = {"status": "ok", "convergence_time_y": 0.5, "convergence_time_psi": 0.5,
+            "hf_amplitude_s": 0.01,
             "hf_amplitude_b": 0.01, "k_hat_1_max": math.nan, "k_hat_2_max": math.nan,
             "noise_sensitivity_b": 2.0, "chattering_b": 1.0}
     noisy = {n: dict(base) for n in PAPER_CONTROLLERS}
@@ -96,6 +104,12 @@ def test_verdicts_follow_the_numbers() -> None:
     assert evaluate_claims(noisy, clean)[5].verdict == HOLDS
     noisy, clean = _rows(asmc__k_hat_1_max=7.0, asmc__k_hat_2_max=4.0)
     assert evaluate_claims(noisy, clean)[5].verdict == PARTLY
+    # A deciding run that stopped early: not measured, and said so.
+    noisy, clean = _rows(asmc__k_hat_1_max=3.0, asmc__k_hat_2_max=4.0)
+    clean["asmc"]["status"] = "singular"
+    c6 = evaluate_claims(noisy, clean)[5]
+    assert c6.verdict == NOT_MEASURED and "asmc (without noise: singular)" in c6.evidence[0]
+    assert evaluate_claims(noisy, clean)[3].verdict == FAILS  # C4 does not use asmc
 
 
 def test_reproduce_cli_within_budget(tmp_path: Path) -> None:

@@ -1,8 +1,9 @@
 """The paper's claims C1-C7 (SPEC §7), each decided from measured numbers.
 
-Each claim gets a verdict, ``holds``, ``partly`` or ``does not hold``, and the numbers that
-decide it. Nothing here is tuned until a claim holds: the thresholds below are fixed,
-documented choices, and the report prints them with every verdict.
+Each claim gets a verdict, ``holds``, ``partly`` or ``does not hold`` (``not measured`` if a
+run that decides it stopped early), and the numbers that decide it. Nothing here is tuned
+until a claim holds: the thresholds below are fixed, documented choices, and the report prints
+them with every verdict.
 
 Chattering is judged by the *chattering amplitude*: the RMS of a rudder's content above
 1 cycle per unit time over the window [12, 20] (:func:`auvsmc.metrics.high_frequency_amplitude`).
@@ -17,7 +18,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["CHATTER_AMPLITUDE", "HIGH_AMPLITUDE_RATIO", "Claim", "evaluate_claims", "to_markdown"]
+from auvsmc.controllers import BartoszewiczSMC, BoundaryLayerSMC, controller
+
+__all__ = ["CHATTER_AMPLITUDE", "HIGH_AMPLITUDE_RATIO", "NOT_MEASURED", "Claim", "evaluate_claims",
+           "to_markdown"]
 
 #: A rudder chatters when its RMS content above 1 cycle per unit time exceeds this (rad).
 CHATTER_AMPLITUDE = 0.05
@@ -25,6 +29,15 @@ CHATTER_AMPLITUDE = 0.05
 HIGH_AMPLITUDE_RATIO = 5.0
 
 HOLDS, PARTLY, FAILS = "holds", "partly", "does not hold"
+#: Verdict when a run that decides the claim did not reach the end of the scenario.
+NOT_MEASURED = "not measured"
+
+#: The runs that decide each claim.
+_DECIDED_BY = {
+    "C1": ("asmc", "bartoszewicz-1"), "C2": ("blc", "asmc", "bartoszewicz-1"),
+    "C3": ("blc", "asmc"), "C4": ("bartoszewicz-1",), "C5": ("bartoszewicz-1", "bartoszewicz-2"),
+    "C6": ("asmc",), "C7": ("asmc", "blc", "bartoszewicz-1"),
+}
 
 Row = Mapping[str, Any]
 
@@ -143,14 +156,21 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
     claims.append(claim)
 
     # C6 -- the adaptive gains stay below the fixed gains of the other methods.
+    # The fixed gains of the other controllers, as the registry (the paper) sets them.
+    blc, case1, case2 = (controller(n) for n in ("blc", "bartoszewicz-1", "bartoszewicz-2"))
+    assert isinstance(blc, BoundaryLayerSMC) and isinstance(case1, BartoszewiczSMC)
+    assert isinstance(case2, BartoszewiczSMC)
+    bounds = {"BLC k": max(blc.k), "case 1 k1": max(case1.k1), "case 2 k1": max(case2.k1)}
     claim = Claim("C6", "Fig. 9", "The proposed controller's adaptive gains stay below BLC's "
-                  "(8) and case 1/2's k1 (6, 15).")
+                  f"({bounds['BLC k']:g}) and case 1/2's k1 ({bounds['case 1 k1']:g}, "
+                  f"{bounds['case 2 k1']:g}).")
     checks = []
     for i in (1, 2):
         kmax = float(a[f"k_hat_{i}_max"])
-        checks += [kmax < bound for bound in (8.0, 6.0, 15.0)]
-        claim.evidence.append(f"max Khat_{i} = {_fmt(kmax)} over the run (below 8: "
-                              f"{kmax < 8}, below 6: {kmax < 6}, below 15: {kmax < 15})")
+        checks += [kmax < bound for bound in bounds.values()]
+        claim.evidence.append(f"max Khat_{i} = {_fmt(kmax)} over the run ("
+                              + ", ".join(f"below {name} = {b:g}: {kmax < b}"
+                                          for name, b in bounds.items()) + ")")
     claim.evidence.append("Khat never decreases, so a longer run can only raise these values")
     claim.verdict = _verdict(checks)
     claims.append(claim)
@@ -174,6 +194,15 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
                           f"{lowest}'s; the ratio decides the verdict)")
     claim.verdict = _verdict([least, bart_below])
     claims.append(claim)
+
+    for claim in claims:
+        failed = [f"{n} ({which}: {rows[n]['status']})" for n in _DECIDED_BY[claim.id]
+                  for which, rows in (("with noise", noisy), ("without noise", clean))
+                  if rows[n]["status"] != "ok"]
+        if failed:
+            claim.verdict = NOT_MEASURED
+            claim.evidence.insert(0, "a run that decides this claim stopped early: "
+                                  + ", ".join(failed))
     return claims
 
 

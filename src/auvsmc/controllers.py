@@ -130,11 +130,18 @@ class SlidingModeController(BaseModel):
             return 0.0, 0.0
         return state_rate(self.law_id, s[0], s[1], state[0], state[1], self._params())
 
+    def padded_parameters(self) -> NDArray[np.float64]:
+        """``law_parameters()`` zero-padded to the :data:`~auvsmc.laws.N_PARAMS` of the loop."""
+        params = np.asarray(self.law_parameters(), dtype=np.float64)
+        if params.size > N_PARAMS:
+            raise ValueError(f"{type(self).__name__}.law_parameters: at most {N_PARAMS} values, "
+                             f"got {params.size}")
+        out = np.zeros(N_PARAMS)
+        out[: params.size] = params
+        return out
+
     def _params(self) -> Params:
-        padded = [0.0] * N_PARAMS
-        values = [float(x) for x in self.law_parameters()]
-        padded[: len(values)] = values
-        return tuple(padded)  # type: ignore[return-value]
+        return tuple(float(x) for x in self.padded_parameters())  # type: ignore[return-value]
 
     def sampling_warnings(self, ts: float) -> list[str]:
         """Reasons why the sample time ``ts`` is too coarse for this law (empty: none known).

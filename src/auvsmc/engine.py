@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 from auvsmc._jit import interpreted
 from auvsmc.controllers import SamplingWarning, SlidingModeController
 from auvsmc.kernel import STATUS_CODES, closed_loop
-from auvsmc.laws import N_PARAMS, N_STATE
+from auvsmc.laws import N_STATE
 from auvsmc.plant import STATE_NAMES
 from auvsmc.result import SimulationResult
 from auvsmc.scenario import PackedScenario, Scenario
@@ -71,15 +71,6 @@ def _python_kernel(ctrl: SlidingModeController) -> Any:
         return r1, r2, d0, d1
 
     return interpreted(closed_loop, law_terms=terms)
-
-
-def _padded_parameters(ctrl: SlidingModeController) -> NDArray[np.float64]:
-    params = np.asarray(ctrl.law_parameters(), dtype=np.float64)
-    if params.size > N_PARAMS:
-        raise ValueError(f"law_parameters: at most {N_PARAMS} values, got {params.size}")
-    out = np.zeros(N_PARAMS)
-    out[: params.size] = params
-    return out
 
 
 class Workspace:
@@ -173,7 +164,7 @@ def simulate(
     kernel = _python_kernel(controller) if use_python else closed_loop
     code, last = kernel(
         -1 if controller.law_id is None else controller.law_id,
-        _padded_parameters(controller), state0, controller.adaptation_mode,
+        controller.padded_parameters(), state0, controller.adaptation_mode,
         np.asarray(controller.lam, dtype=np.float64), p.coef_nominal, p.u, p.table, p.ref_table,
         p.n_sub,
         p.current, noise, p.x0, p.ts, p.delta_max, p.rate_max, p.singular_tol,

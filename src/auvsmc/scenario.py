@@ -423,8 +423,7 @@ class PackedScenario:
         else:
             self.var_mode = VARY_MATRICES
             self.var_base = self.coef_nominal
-            variation = sc.variation or ParameterVariation(amplitude=0.0, offset=0.0)
-            self.var_tables = variation.tables() if sc.variation else (
+            self.var_tables = sc.variation.tables() if sc.variation else (
                 np.full(8, -1, dtype=np.int64), np.zeros(8), np.zeros(8), np.zeros(0), np.zeros(0))
         self.ref_terms = sc.reference.terms()
         rows = [row for d in sc.disturbances for row in d.rows()]
