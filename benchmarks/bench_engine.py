@@ -40,7 +40,12 @@ from auvsmc.batch import CHUNK_SIZE
 from auvsmc.engine import measurement_noise
 from auvsmc.laws import law_terms
 from auvsmc.plant import effective_coefficients, plant_derivative
-from auvsmc.signals import disturbance_components, disturbance_on_plant, reference_at
+from auvsmc.signals import (
+    current_at,
+    disturbance_components,
+    disturbance_on_plant,
+    reference_at,
+)
 from auvsmc.surfaces import control_from_reaching, sliding_variables
 from handwritten import simulate_handwritten
 
@@ -83,8 +88,8 @@ def closed_loop_rhs(scenario: auvsmc.Scenario, ctrl: auvsmc.SlidingModeControlle
                                osc_ph, scratch, coef)
         acc_v, acc_r, out_y, out_psi = disturbance_components(t, p.dist_terms, coef, p.u)
         dv, dr = disturbance_on_plant(acc_v, acc_r, out_y, out_psi, psi)
-        dx = plant_derivative(v, r, psi, ds, db, tuple(coef), p.u, dv, dr, p.current[0],
-                              p.current[1])
+        cx, cy = current_at(t, p.current)
+        dx = plant_derivative(v, r, psi, ds, db, tuple(coef), p.u, dv, dr, cx, cy)
         return np.array([*dx, d0, d1]) if stateful else np.array(dx)
 
     z0 = np.concatenate([p.x0, ctrl.initial_state()])

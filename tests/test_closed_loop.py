@@ -818,3 +818,20 @@ def test_failed_run_metrics_are_nan_not_flattering() -> None:
 def test_more_bad_scenarios(kwargs: dict, fragment: str) -> None:
     with pytest.raises(ValueError, match=fragment):
         Scenario(**kwargs)
+
+
+def test_slowly_varying_current_moves_the_vehicle_with_the_water() -> None:
+    # Rudders pinned at ~0, v = r = 0 and psi held: x_n' = u cos psi0 + c_x(t), y' = u sin psi0
+    # + c_y(t) with c_y = 0.1 + 0.3 sin(0.5 t): y(t) = y0 + (u sin psi0 + 0.1) t
+    # + 0.3 (1 - cos 0.5 t) / 0.5 in closed form.
+    psi0, u = 0.3, 3.0
+    current = OceanCurrent(x=-0.2, y=0.1, amplitude_y=0.3, omega=0.5)
+    sc = Scenario(variation=None, disturbances=(), noise=None, duration=2.0, current=current,
+                  initial_state=InitialState(v=0.0, r=0.0, psi=psi0, x_n=0.0, y=0.5),
+                  rudders=RudderLimits(max_angle=(1e-300, 1e-300)))
+    res = simulate(sc, controller("blc"), seed=0)
+    t = res.t
+    np.testing.assert_allclose(res.x_n, (u * math.cos(psi0) - 0.2) * t, atol=1e-12)
+    expected_y = 0.5 + (u * math.sin(psi0) + 0.1) * t + 0.3 * (1 - np.cos(0.5 * t)) / 0.5
+    np.testing.assert_allclose(res.y, expected_y, atol=1e-12)
+    np.testing.assert_allclose(res.v, 0.0, atol=1e-250)  # the dynamics do not see the water

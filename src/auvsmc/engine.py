@@ -166,8 +166,7 @@ def simulate(
         -1 if controller.law_id is None else controller.law_id,
         controller.padded_parameters(), state0, controller.adaptation_mode,
         np.asarray(controller.lam, dtype=np.float64), p.coef_nominal, p.u, p.table, p.ref_table,
-        p.n_sub,
-        p.current, noise, p.x0, p.ts, p.delta_max, p.rate_max, p.singular_tol,
+        p.n_sub, noise, p.x0, p.ts, p.delta_max, p.rate_max, p.singular_tol,
         p.divergence_bound, out_x, out_s, out_delta, out_state, out_d,
     )
     status = STATUS_CODES[int(code)]

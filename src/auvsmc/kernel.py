@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from auvsmc._jit import jit, jit_inline
 from auvsmc.laws import Params, law_terms
 from auvsmc.plant import plant_derivative
-from auvsmc.signals import TABLE_COEF, TABLE_DIST, disturbance_on_plant
+from auvsmc.signals import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
 from auvsmc.surfaces import Coefficients, Reference, control_from_reaching, sliding_variables
 
 __all__ = ["ADAPT_CONTINUOUS", "ADAPT_EULER", "STATUS_CODES", "closed_loop"]
@@ -91,8 +91,6 @@ def _derivative(
     lam1: float,
     lam2: float,
     u: float,
-    current_x: float,
-    current_y: float,
 ) -> State:
     """Closed-loop right-hand side at the node time of ``table[row]`` (rudders held)."""
     coef = _coefficients(table, row)
@@ -100,7 +98,8 @@ def _derivative(
                                     table[row, TABLE_DIST + 2], table[row, TABLE_DIST + 3],
                                     z[2])
     v_dot, r_dot, psi_dot, x_dot, y_dot = plant_derivative(
-        z[0], z[1], z[2], delta_s, delta_b, coef, u, d_v, d_r, current_x, current_y)
+        z[0], z[1], z[2], delta_s, delta_b, coef, u, d_v, d_r, table[row, TABLE_CURRENT],
+        table[row, TABLE_CURRENT + 1])
     c0_dot = c1_dot = 0.0
     if n_int > 0:
         # Continuous adaptation: the law's state moves with S of the stage state, measured with
@@ -125,7 +124,6 @@ def closed_loop(
     table: NDArray[np.float64],
     ref_table: NDArray[np.float64],
     n_sub: int,
-    current: NDArray[np.float64],
     noise: NDArray[np.float64],
     x0: NDArray[np.float64],
     ts: float,
@@ -151,10 +149,8 @@ def closed_loop(
     lam, coef_nominal, u
         Surface slopes, nominal plant coefficients (controller model) and surge speed.
     table, ref_table, n_sub
-        Time tables of :func:`auvsmc.signals.time_tables` (true-plant coefficients and
-        disturbance; reference) at every RK4 node, and RK4 steps per sample.
-    current
-        Ocean current ``[c_x, c_y]``.
+        Time tables of :func:`auvsmc.signals.time_tables` (true-plant coefficients,
+        disturbance and ocean current; reference) at every RK4 node, and RK4 steps per sample.
     noise
         Additive measurement noise on ``[v, r, psi, x_n, y]`` at every ``t_k``, shape (N+1, 5).
     x0, ts
@@ -184,7 +180,6 @@ def closed_loop(
     nominal = (coef_nominal[0], coef_nominal[1], coef_nominal[2], coef_nominal[3],
                coef_nominal[4], coef_nominal[5], coef_nominal[6], coef_nominal[7])
     lam1, lam2 = lam[0], lam[1]
-    current_x, current_y = current[0], current[1]
     c0 = state0[0] if n_state > 0 else 0.0
     c1 = state0[1] if n_state > 1 else 0.0
     z = (x0[0], x0[1], x0[2], x0[3], x0[4], c0, c1)
@@ -251,8 +246,7 @@ def closed_loop(
             acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             for stage in range(4):
                 kst = _derivative(table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], zs,
-                                  delta_s, delta_b, noise_k, law, p, n_int, lam1, lam2, u,
-                                  current_x, current_y)
+                                  delta_s, delta_b, noise_k, law, p, n_int, lam1, lam2, u)
                 acc = _axpy(acc, _RK_WEIGHTS[stage], kst)
                 if stage < 3:
                     zs = _axpy(z, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst)

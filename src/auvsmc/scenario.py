@@ -336,14 +336,24 @@ Disturbance = Annotated[
 
 
 class OceanCurrent(_Model):
-    """A constant ocean current in the earth frame (normalized velocity).
+    """An ocean current in the earth frame (normalized velocity), constant or slowly varying:
+    ``[x, y] + [amplitude_x, amplitude_y] sin(omega t + phase)``.
 
-    It enters the kinematics (6)-(7); v and r are relative to the water, so the dynamics do
+    v and r are the sway and yaw velocities relative to the water, so the current enters
+    through the kinematics (6)-(7) (the vehicle moves with the water), the dynamics (3)-(4) do
     not see it, and the controller's ``y' = u sin psi + v cos psi`` misses it.
     """
 
-    x: float = 0.0
-    y: float = 0.0
+    x: float = Field(0.0, description="constant part, along x_n")
+    y: float = Field(0.0, description="constant part, across (along y)")
+    amplitude_x: float = 0.0
+    amplitude_y: float = 0.0
+    omega: float = Field(0.0, ge=0, description="angular frequency of the variation (>= 0)")
+    phase: float = 0.0
+
+    def as_array(self) -> NDArray[np.float64]:
+        return np.array([self.x, self.y, self.amplitude_x, self.amplitude_y, self.omega,
+                         self.phase])
 
 
 # --- measurement -----------------------------------------------------------------------------
@@ -430,13 +440,13 @@ class PackedScenario:
         self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
         osc_index, amplitude, offset, osc_omega, osc_phase = self.var_tables
         #: Coefficients and disturbance, and the reference, at every RK4 node (time_tables).
+        self.current = (sc.current or OceanCurrent()).as_array()
         self.table, self.ref_table = time_tables(
             sc.n_steps, self.ts, self.n_sub, self.u, self.var_mode, self.var_base, osc_index,
-            amplitude, offset, osc_omega, osc_phase, self.dist_terms, self.ref_terms)
+            amplitude, offset, osc_omega, osc_phase, self.dist_terms, self.ref_terms,
+            self.current)
         #: The reference at every controller instant t_k, shape (N+1, 6).
         self.ref_grid = self.ref_table[:: 2 * self.n_sub]
-        current = sc.current or OceanCurrent()
-        self.current = np.array([current.x, current.y])
         self.x0 = sc.initial_state.as_array()
         self.delta_max = np.array(sc.rudders.max_angle, dtype=np.float64)
         self.rate_max = np.array(sc.rudders.max_rate, dtype=np.float64)

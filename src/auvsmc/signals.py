@@ -43,8 +43,10 @@ __all__ = [
     "REF_SMOOTH_RAMP",
     "REF_SMOOTH_STEP",
     "TABLE_COEF",
+    "TABLE_CURRENT",
     "TABLE_DIST",
     "TABLE_WIDTH",
+    "current_at",
     "disturbance_components",
     "disturbance_on_plant",
     "reference_at",
@@ -172,10 +174,21 @@ def disturbance_on_plant(
     return acc_v, acc_r + out_psi
 
 
-#: Columns of the plant time table: coefficients, then disturbance components.
+@jit_inline
+def current_at(t: float, current: NDArray[np.float64]) -> tuple[float, float]:
+    """Ocean current ``(c_x, c_y)`` at ``t``: ``[x, y] + [a_x, a_y] sin(omega t + phase)``.
+
+    ``current`` holds ``[x, y, a_x, a_y, omega, phase]``; ``omega = 0``: constant.
+    """
+    wave = math.sin(current[4] * t + current[5])
+    return current[0] + current[2] * wave, current[1] + current[3] * wave
+
+
+#: Columns of the plant time table: coefficients, disturbance components, ocean current.
 TABLE_COEF = 0
 TABLE_DIST = 8
-TABLE_WIDTH = 12
+TABLE_CURRENT = 12
+TABLE_WIDTH = 14
 
 
 @jit
@@ -193,6 +206,7 @@ def time_tables(
     osc_phase: NDArray[np.float64],
     dist_terms: NDArray[np.float64],
     ref_terms: NDArray[np.float64],
+    current: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Every time-dependent input of the loop, evaluated at every RK4 node time.
 
@@ -204,8 +218,8 @@ def time_tables(
     -------
     plant : ndarray, shape (2 n_sub N + 1, TABLE_WIDTH)
         The eight plant coefficients under variation
-        (:func:`auvsmc.plant.effective_coefficients`) and the four disturbance components
-        (:func:`disturbance_components`).
+        (:func:`auvsmc.plant.effective_coefficients`), the four disturbance components
+        (:func:`disturbance_components`) and the ocean current (:func:`current_at`).
     reference : ndarray, shape (2 n_sub N + 1, 6)
         The reference with its derivatives (:func:`reference_at`); kept apart because the
         loop reads it at the samples only (and at every node only for continuous adaptation).
@@ -228,4 +242,5 @@ def time_tables(
             plant[row, TABLE_COEF + i] = coef[i]
         for i in range(4):
             plant[row, TABLE_DIST + i] = d[i]
+        plant[row, TABLE_CURRENT], plant[row, TABLE_CURRENT + 1] = current_at(t, current)
     return plant, reference
