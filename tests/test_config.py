@@ -61,6 +61,9 @@ BROKEN = [
     ("ts = = 1\n", "not valid TOML"),
     ("coefficients = { A = [[1, 2]], B = [[1, 0], [0, 1]] }\n", "coefficients.A.1: required"),
     ('[[reference.y]]\nkind = "sine"\n', "reference.y.0: Input tag 'sine'"),
+    # Found by the property test below: an SNR on a reference that is 0 defines no noise.
+    ('[[reference.y]]\nkind = "constant"\nvalue = 0.0\n',
+     "noise.y.snr_db: the reference y_d is 0 over the run"),
 ]
 
 

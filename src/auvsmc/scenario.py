@@ -38,6 +38,7 @@ from auvsmc.signals import (
     REF_SINUSOID,
     REF_SMOOTH_RAMP,
     REF_SMOOTH_STEP,
+    reference_mean_square,
     time_tables,
 )
 
@@ -459,11 +460,7 @@ class PackedScenario:
             if channel.std is not None:
                 self.noise_std[i] = channel.std
             else:
-                col = {"psi": 3, "y": 0}[name]
-                mean_square = float(np.mean(self.ref_grid[:, col] ** 2))
-                if mean_square == 0.0:
-                    raise ValueError(f"noise.{name}.snr_db: the reference of {name} is 0 over "
-                                     f"the run, so an SNR defines no noise; give noise.{name}.std")
+                mean_square = sc.reference_power[name]
                 self.noise_std[i] = math.sqrt(mean_square / 10.0 ** (channel.snr_db / 10.0))
         self.singular_tol = float(sc.singular_tol)
         self.divergence_bound = float(sc.divergence_bound)
@@ -539,9 +536,25 @@ class Scenario(_Model):
                 "variation.target: 'table1' varies the Table-1 quantities, so coefficients "
                 "must be 'table1' or a HydrodynamicCoefficients set"
             )
+        snr_channels = [name for name in ("y", "psi") if self.noise is not None
+                        and getattr(self.noise, name) is not None
+                        and getattr(self.noise, name).snr_db is not None]
+        if snr_channels:
+            power = self.reference_power
+            for name in snr_channels:
+                if power[name] == 0.0:
+                    raise ValueError(
+                        f"noise.{name}.snr_db: the reference {name}_d is 0 over the run, so an "
+                        f"SNR defines no noise; give noise.{name}.std instead")
         if self.plant_coefficients.b_determinant == 0.0:
             raise ValueError("coefficients: b11 b22 - b12 b21 = 0, the rudders cannot steer")
         return self
+
+    @property
+    def reference_power(self) -> dict[str, float]:
+        """Mean square of ``y_d`` and ``psi_d`` over the sample grid (the power of an SNR)."""
+        ms_y, ms_psi = reference_mean_square(self.reference.terms(), self.ts, self.n_steps + 1)
+        return {"y": ms_y, "psi": ms_psi}
 
     @property
     def n_steps(self) -> int:

@@ -50,6 +50,7 @@ __all__ = [
     "disturbance_components",
     "disturbance_on_plant",
     "reference_at",
+    "reference_mean_square",
     "time_tables",
 ]
 
@@ -66,7 +67,7 @@ ENTRY_RUDDER = 1
 ENTRY_OUTPUT = 2
 
 
-@jit
+@jit_inline
 def reference_at(t: float, terms: NDArray[np.float64], out: NDArray[np.float64]) -> None:
     """Desired outputs and their first two derivatives at time ``t``.
 
@@ -113,6 +114,21 @@ def reference_at(t: float, terms: NDArray[np.float64], out: NDArray[np.float64])
                     out[base] += p0 * p2 * z**4 * (2.5 - 3.0 * z + z * z)
                     out[base + 1] += p0 * z**3 * (10.0 - 15.0 * z + 6.0 * z * z)
                     out[base + 2] += p0 * 30.0 * z * z * (1.0 - z) ** 2 / p2
+
+
+@jit
+def reference_mean_square(
+    terms: NDArray[np.float64], ts: float, n_samples: int
+) -> tuple[float, float]:
+    """Mean squares of ``y_d`` and ``psi_d`` over the sample grid ``t_k = k ts`` (N+1 samples),
+    the signal power of an SNR (SPEC §4)."""
+    ref = np.empty(6)
+    sum_y = sum_psi = 0.0
+    for k in range(n_samples):
+        reference_at(k * ts, terms, ref)
+        sum_y += ref[0] * ref[0]
+        sum_psi += ref[3] * ref[3]
+    return sum_y / n_samples, sum_psi / n_samples
 
 
 @jit_inline
