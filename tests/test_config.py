@@ -234,3 +234,23 @@ def test_nan_never_passes_validation() -> None:
             config.loads(text)
     assert math.isinf(config.loads("[rudders]\nmax_angle = [inf, 1.0]\n")
                       .scenario.rudders.max_angle[0])
+
+
+def test_metric_windows_from_the_file(tmp_path: Path) -> None:
+    file = tmp_path / "short.toml"
+    file.write_text("duration = 8.0\n[metrics]\nsteady_start = 6.0\nchattering_start = 4.0\n"
+                    "tolerance = 0.1\n[controllers.blc]\n")
+    spec = config.load(file)
+    res = auvsmc.simulate(spec.scenario, spec.controller(), seed=spec.seed)
+    row = spec.metrics.summary(res)
+    from auvsmc import metrics as mt
+
+    assert row["rms_y"] == mt.rms(res, "y", (6.0, 8.0))
+    assert row["chattering_b"] == mt.chattering_index(res, "delta_b", (4.0, 8.0))
+    assert row["convergence_time_y"] == mt.convergence_time(res, "y", tol=0.1)
+    assert math.isnan(mt.summary(res)["rms_y"])  # the SPEC default window [15, T] is empty
+    out = tmp_path / "cmp"
+    assert main(["compare", str(file), "--out", str(out)]) == 0
+    assert pd.read_csv(out / "metrics.csv")["rms_y"].notna().all()
+    with pytest.raises(config.ConfigError, match=r"metrics\.tolerance: Input should be greater"):
+        config.loads("[metrics]\ntolerance = 0\n")

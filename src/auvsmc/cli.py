@@ -200,7 +200,6 @@ def run_file(
 
     from auvsmc.config import load
     from auvsmc.io import check_new
-    from auvsmc.metrics import summary
 
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise UserError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
@@ -209,7 +208,7 @@ def run_file(
     ctrl = spec.controller(controller)
     result = _simulate_reporting(spec.scenario, ctrl, spec.seed)
     result.save(out)
-    frame = pd.DataFrame([summary(result)], index=[ctrl.display_name])
+    frame = pd.DataFrame([spec.metrics.summary(result)], index=[ctrl.display_name])
     console.print(_metrics_table(frame, f"{file}: {ctrl.display_name}"))
     console.print(f"{result.message}; wrote {len(result)} samples to {out}", highlight=False,
                   soft_wrap=True)
@@ -231,7 +230,6 @@ def compare(
 
     from auvsmc.config import load
     from auvsmc.io import check_new, write_atomic
-    from auvsmc.metrics import summary
     from auvsmc.plotting import comparison_figures, save_figure
 
     spec = load(file)
@@ -245,7 +243,8 @@ def compare(
     for name, ctrl in chosen.items():
         with console.status(f"simulating {name}"):
             results[name] = _simulate_reporting(spec.scenario, ctrl, spec.seed)
-    frame = pd.DataFrame([summary(r) for r in results.values()], index=list(results))
+    frame = pd.DataFrame([spec.metrics.summary(r) for r in results.values()],
+                         index=list(results))
     frame.index.name = "controller"
     console.print(_metrics_table(frame, f"{file}"))
     write_atomic(outputs[0], frame.to_csv())

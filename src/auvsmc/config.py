@@ -1,11 +1,12 @@
 """Scenario files (TOML): one file describes a scenario, the noise seed and the controllers to run.
 
 The file's keys are the fields of :class:`~auvsmc.scenario.Scenario` (every knob of SPEC
-§1-§4), plus ``seed`` and a ``[controllers.NAME]`` section per controller, whose keys are that
-controller's parameters. ``NAME`` is a registry name (``asmc``, ``blc``, ``bartoszewicz-1``,
-``bartoszewicz-2``) or any label with a ``law = "<registry name>"`` key, so that variants of
-one law can be compared (``[controllers.blc-thin]``, ``law = "blc"``, ``phi = 0.02``). TOML has
-no null: ``false`` switches an optional part off (``noise = false``, ``variation = false``).
+§1-§4), plus ``seed``, a ``[metrics]`` section (windows and tolerances of SPEC §6) and a
+``[controllers.NAME]`` section per controller, whose keys are that controller's parameters.
+``NAME`` is a registry name (``asmc``, ``blc``, ``bartoszewicz-1``, ``bartoszewicz-2``) or any
+label with a ``law = "<registry name>"`` key, so that variants of one law can be compared
+(``[controllers.blc-thin]``, ``law = "blc"``, ``phi = 0.02``). TOML has no null: ``false``
+switches an optional part off (``noise = false``, ``variation = false``).
 
 The pydantic models are the single source of truth for defaults and ranges: a missing key takes
 the model's default, and :func:`paper_file` writes the paper scenario from the models.
@@ -23,12 +24,14 @@ from pathlib import Path
 from typing import Any
 
 import tomlkit
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from auvsmc.controllers import CONTROLLERS, SlidingModeController, controller
+from auvsmc.metrics import CHATTERING_START, STEADY_START, summary
+from auvsmc.result import SimulationResult
 from auvsmc.scenario import Off, Scenario, paper_scenario
 
-__all__ = ["ConfigError", "ScenarioFile", "load", "loads", "paper_file"]
+__all__ = ["ConfigError", "MetricSettings", "ScenarioFile", "load", "loads", "paper_file"]
 
 
 class ConfigError(ValueError):
@@ -42,13 +45,42 @@ class ConfigError(ValueError):
                          + "\n".join(f"  {e}" for e in errors))
 
 
+class MetricSettings(BaseModel):
+    """The ``[metrics]`` section: windows and tolerances of the SPEC §6 metrics.
+
+    The defaults are SPEC §6's: RMS over ``[15, T]``, chattering over ``[12, T]``, convergence
+    within 0.05 before the disturbance onset, power above 1 cycle per unit time. A run shorter
+    than a window's start gives NaN for that metric, so short scenarios set their own starts.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    steady_start: float = Field(STEADY_START, ge=0, description="start of the RMS window")
+    chattering_start: float = Field(CHATTERING_START, ge=0,
+                                    description="start of the chattering window")
+    tolerance: float = Field(0.05, gt=0, description="convergence tolerance |e| <= tol")
+    cutoff: float = Field(1.0, gt=0, description="chattering band: above this frequency")
+    disturbance_onset: float | None = Field(
+        None, ge=0, description="end of the convergence window; not set: the scenario's")
+
+    def summary(self, result: SimulationResult) -> dict[str, Any]:
+        """:func:`auvsmc.metrics.summary` of a run with these settings."""
+        end = max(result.scenario.duration if result.scenario else result.duration, 0.0)
+        return summary(result, steady_window=(self.steady_start, max(self.steady_start, end)),
+                       chattering_window=(self.chattering_start,
+                                          max(self.chattering_start, end)),
+                       tol=self.tolerance, until=self.disturbance_onset, cutoff=self.cutoff)
+
+
 @dataclass(frozen=True)
 class ScenarioFile:
-    """A validated scenario file: the scenario, the seed and the controllers, by label."""
+    """A validated scenario file: the scenario, the seed, the controllers (by label) and the
+    metric settings."""
 
     scenario: Scenario
     seed: int = 0
     controllers: dict[str, SlidingModeController] = field(default_factory=dict)
+    metrics: MetricSettings = field(default_factory=MetricSettings)
 
     def controller(self, name: str | None = None) -> SlidingModeController:
         """The controller labelled ``name``, or the only/first one of the file."""
@@ -66,7 +98,7 @@ class ScenarioFile:
 
 # --- validation --------------------------------------------------------------------------------
 
-_TOP_KEYS = ("seed", "controllers")
+_TOP_KEYS = ("seed", "controllers", "metrics")
 
 
 def _shown(value: Any) -> str:
@@ -229,6 +261,12 @@ def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         errors.append(f"seed: must be a non-negative integer (got {_shown(seed)})")
     controllers, ctrl_errors = _controller_errors(document.get("controllers", {}))
+    metrics = MetricSettings()
+    try:
+        metrics = MetricSettings.model_validate(document.get("metrics", {}))
+    except ValidationError as exc:
+        errors += [_format(loc, e, ("metrics",), MetricSettings)
+                   for loc, e in _user_errors(MetricSettings, exc.errors())]
     scenario = None
     try:
         scenario = Scenario.model_validate(body)
@@ -237,7 +275,8 @@ def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
     errors += ctrl_errors
     if errors or scenario is None:
         raise ConfigError(errors, source)
-    return ScenarioFile(scenario=scenario, seed=int(seed), controllers=controllers)
+    return ScenarioFile(scenario=scenario, seed=int(seed), controllers=controllers,
+                        metrics=metrics)
 
 
 def loads(text: str, source: str = "") -> ScenarioFile:
@@ -338,6 +377,9 @@ def paper_file(seed: int = 0) -> str:
             doc.add(value)
         else:
             doc.add(key.key, value)
+    doc.add(tomlkit.nl())
+    metrics = _table(MetricSettings())
+    doc.add("metrics", metrics)
     controllers = tomlkit.table(is_super_table=True)
     for name, (cls, defaults) in CONTROLLERS.items():
         table = _table(cls(**defaults))
