@@ -23,7 +23,7 @@ def test_paper_file_is_the_paper_scenario() -> None:
     spec = config.loads(config.paper_file(seed=3))
     assert spec.scenario == auvsmc.paper_scenario()
     assert spec.seed == 3
-    assert list(spec.controllers) == auvsmc.controller_names()
+    assert list(spec.controllers) == ["asmc", "blc", "bartoszewicz-1", "bartoszewicz-2"]
     for name, ctrl in spec.controllers.items():
         assert ctrl == auvsmc.controller(name)
         assert ctrl.display_name == name

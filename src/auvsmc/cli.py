@@ -22,6 +22,7 @@ from rich.console import Console
 from rich.table import Table
 
 from auvsmc.config import ConfigError
+from auvsmc.controllers import CONTROLLERS
 from auvsmc.io import OutputExistsError
 
 __all__ = ["app", "main"]
@@ -37,11 +38,9 @@ app = typer.Typer(
 console = Console(stderr=True, width=None if sys.stderr.isatty() else 120)
 
 
-class ControllerName(StrEnum):
-    asmc = "asmc"
-    blc = "blc"
-    bartoszewicz_1 = "bartoszewicz-1"
-    bartoszewicz_2 = "bartoszewicz-2"
+#: The registered controllers, as the choices of ``--controller``.
+ControllerName = StrEnum(  # type: ignore[misc]
+    "ControllerName", [(name.replace("-", "_"), name) for name in CONTROLLERS])
 
 
 class CoefficientChoice(StrEnum):
@@ -149,6 +148,23 @@ def _metrics_table(frame: Any, title: str) -> Table:
         cells = [row[key] if key == "status" else f"{row[key]:.3g}" for key in _SHOWN]
         table.add_row(str(label), *cells)
     return table
+
+
+@app.command(name="controllers")
+def list_controllers() -> None:
+    """List every registered controller with its parameters and defaults."""
+    table = Table(title="auvsmc controllers (defaults are the paper's where it gives them)")
+    table.add_column("name", no_wrap=True)
+    table.add_column("law")
+    table.add_column("parameters (default)")
+    for name, (cls, defaults) in CONTROLLERS.items():
+        ctrl = cls(**defaults)
+        params = ", ".join(
+            f"{key}={value}" for key, value in ctrl.model_dump(mode="json").items()
+            if key != "label")
+        law = (cls.__doc__ or "").strip().splitlines()[0]
+        table.add_row(name, law, params)
+    Console(width=None if sys.stdout.isatty() else 160).print(table)
 
 
 @app.command()

@@ -26,7 +26,12 @@ from typing import Any
 import tomlkit
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from auvsmc.controllers import CONTROLLERS, SlidingModeController, controller
+from auvsmc.controllers import (
+    CONTROLLERS,
+    PAPER_CONTROLLERS,
+    SlidingModeController,
+    controller,
+)
 from auvsmc.metrics import CHATTERING_START, STEADY_START, summary
 from auvsmc.result import SimulationResult
 from auvsmc.scenario import Off, Scenario, paper_scenario
@@ -381,7 +386,8 @@ def paper_file(seed: int = 0) -> str:
     metrics = _table(MetricSettings())
     doc.add("metrics", metrics)
     controllers = tomlkit.table(is_super_table=True)
-    for name, (cls, defaults) in CONTROLLERS.items():
+    for name in PAPER_CONTROLLERS:
+        cls, defaults = CONTROLLERS[name]
         table = _table(cls(**defaults))
         if "label" in table:
             del table["label"]

@@ -19,17 +19,23 @@ Examples
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from auvsmc.kernel import ADAPT_CONTINUOUS, ADAPT_EULER
 from auvsmc.laws import (
     LAW_ASMC,
     LAW_BARTOSZEWICZ,
     LAW_BLC,
+    LAW_CONSTANT_PROPORTIONAL,
+    LAW_CONSTANT_RATE,
+    LAW_EXPONENTIAL,
+    LAW_POWER_RATE,
+    LAW_SUPER_TWISTING,
     N_PARAMS,
     Params,
     reaching_term,
@@ -38,11 +44,17 @@ from auvsmc.laws import (
 
 __all__ = [
     "CONTROLLERS",
+    "PAPER_CONTROLLERS",
     "AdaptiveSMC",
     "BartoszewiczSMC",
     "BoundaryLayerSMC",
+    "ConstantProportionalSMC",
+    "ConstantRateSMC",
+    "ExponentialSMC",
+    "PowerRateSMC",
     "SamplingWarning",
     "SlidingModeController",
+    "SuperTwistingSMC",
     "controller",
     "controller_names",
 ]
@@ -184,6 +196,11 @@ class AdaptiveSMC(SlidingModeController):
     adaptation : {"euler", "continuous"}
         Khat by forward Euler at the sample time, ``Khat_{k+1} = Khat_k + Ts Khat'(S_k)``
         [choice]; or integrated with the plant by RK4 (S from each stage state).
+    sigma, dead_zone, k_max : float
+        Options against the drift of Khat under noise (S never settles at -eps, so the paper's
+        Khat grows for ever): leakage ``Khat' -= sigma Khat``, no adaptation while
+        ``||S + eps|| <= dead_zone``, no growth beyond ``k_max``. Off by default (0, 0, inf):
+        the paper's law.
     """
 
     name: ClassVar[str] = "asmc"
@@ -197,10 +214,21 @@ class AdaptiveSMC(SlidingModeController):
     k_hat0: NonNegativePair = Field((0.0, 0.0), description="initial adaptive gains (>= 0)")
     norm: Literal["euclidean", "channel"] = "euclidean"
     adaptation: Literal["euler", "continuous"] = "euler"
+    sigma: float = Field(0.0, ge=0, description="sigma-modification leakage (>= 0; 0: off)")
+    dead_zone: float = Field(0.0, ge=0, description="no adaptation while ||S + eps|| <= this")
+    k_max: float = Field(math.inf, gt=0, allow_inf_nan=True,
+                         description="projection bound on Khat (> 0; inf: off)")
+
+    @model_validator(mode="after")
+    def _k_max_is_a_number(self) -> AdaptiveSMC:
+        if math.isnan(self.k_max):
+            raise ValueError("k_max: must be a number > 0 or inf, not NaN")
+        return self
 
     def law_parameters(self) -> NDArray[np.float64]:
         return np.array([self.eps, self.omega, *self.alpha, *self.beta,
-                         0.0 if self.norm == "euclidean" else 1.0])
+                         0.0 if self.norm == "euclidean" else 1.0, self.sigma, self.dead_zone,
+                         self.k_max])
 
     def initial_state(self) -> NDArray[np.float64]:
         return np.array(self.k_hat0, dtype=np.float64)
@@ -279,6 +307,129 @@ class BartoszewiczSMC(SlidingModeController):
                 f"{1.0 / max(self.k1):.3g}"]
 
 
+class ConstantRateSMC(SlidingModeController):
+    """Gao-Hung constant-rate reaching law (Hung, Gao & Hung 1993): ``R_i = -k_i sgn(s_i)``.
+
+    Parameters
+    ----------
+    k : float or (float, float)
+        Reaching rate (>= 0), default 5.
+    """
+
+    name: ClassVar[str] = "constant-rate"
+    law_id: ClassVar[int | None] = LAW_CONSTANT_RATE
+
+    k: NonNegativePair = Field((5.0, 5.0), description="reaching rate (>= 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k])
+
+
+class ConstantProportionalSMC(SlidingModeController):
+    """Gao-Hung constant-plus-proportional reaching law: ``R_i = -k_i sgn(s_i) - q_i s_i``.
+
+    Parameters
+    ----------
+    k : float or (float, float)
+        Constant rate (>= 0), default 1.
+    q : float or (float, float)
+        Proportional rate (>= 0), default 10.
+    """
+
+    name: ClassVar[str] = "constant-proportional"
+    law_id: ClassVar[int | None] = LAW_CONSTANT_PROPORTIONAL
+
+    k: NonNegativePair = Field((1.0, 1.0), description="constant rate (>= 0)")
+    q: NonNegativePair = Field((10.0, 10.0), description="proportional rate (>= 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k, *self.q])
+
+    def sampling_warnings(self, ts: float) -> list[str]:
+        gain = max(self.q) * ts
+        if gain < 1.0:
+            return []
+        return [f"{self.display_name}: discrete loop gain q Ts = {gain:.3g} >= 1 (Ts = {ts:g})"]
+
+
+class PowerRateSMC(SlidingModeController):
+    """Gao-Hung power-rate reaching law: ``R_i = -k_i |s_i|^a sgn(s_i)`` with ``0 < a < 1``.
+
+    Parameters
+    ----------
+    k : float or (float, float)
+        Gain (>= 0), default 5.
+    a : float
+        Power (0 < a < 1), default 0.5.
+    """
+
+    name: ClassVar[str] = "power-rate"
+    law_id: ClassVar[int | None] = LAW_POWER_RATE
+
+    k: NonNegativePair = Field((5.0, 5.0), description="gain (>= 0)")
+    a: float = Field(0.5, gt=0, lt=1, description="power (0 < a < 1)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k, self.a])
+
+
+class ExponentialSMC(SlidingModeController):
+    """Exponential reaching law (Fallaha, Saad, Kanaan & Al-Haddad 2011).
+
+    ``R_i = -k_i / N(s_i) sgn(s_i)``, ``N(s) = delta0 + (1 - delta0) exp(-alpha |s|^q)``: the
+    gain is ``k`` on the surface (small chattering) and rises to ``k / delta0`` far from it
+    (fast reaching).
+
+    Parameters
+    ----------
+    k : float or (float, float)
+        Gain on the surface (>= 0), default 1.
+    delta0 : float
+        ``0 < delta0 < 1``, default 0.2.
+    alpha : float
+        Rate of the exponential (> 0), default 5.
+    q : float
+        Power of ``|s|`` (> 0), default 1.
+    """
+
+    name: ClassVar[str] = "exponential"
+    law_id: ClassVar[int | None] = LAW_EXPONENTIAL
+
+    k: NonNegativePair = Field((1.0, 1.0), description="gain on the surface (>= 0)")
+    delta0: float = Field(0.2, gt=0, lt=1, description="0 < delta0 < 1")
+    alpha: float = Field(5.0, gt=0, description="rate of the exponential (> 0)")
+    q: float = Field(1.0, gt=0, description="power of |s| (> 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k, self.delta0, self.alpha, self.q])
+
+
+class SuperTwistingSMC(SlidingModeController):
+    """Super-twisting algorithm (Levant 1993), a second-order sliding mode.
+
+    ``R_i = -k1_i |s_i|^(1/2) sgn(s_i) + w_i``, ``w_i' = -k2_i sgn(s_i)``: R is continuous (the
+    sign acts on the integral state w only), and s and s' reach 0 in finite time for a
+    disturbance of bounded rate. The integral states are logged as ``w_1``, ``w_2``.
+
+    Parameters
+    ----------
+    k1 : float or (float, float)
+        Gain of the square-root term (> 0), default 3.
+    k2 : float or (float, float)
+        Gain of the integral term (> 0), default 4.
+    """
+
+    name: ClassVar[str] = "super-twisting"
+    law_id: ClassVar[int | None] = LAW_SUPER_TWISTING
+    state_names: ClassVar[tuple[str, ...]] = ("w_1", "w_2")
+
+    k1: PositivePair = Field((3.0, 3.0), description="square-root gain (> 0)")
+    k2: PositivePair = Field((4.0, 4.0), description="integral gain (> 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k1, *self.k2])
+
+
 #: Registered controllers: name -> (model class, defaults that differ from the class's).
 CONTROLLERS: dict[str, tuple[type[SlidingModeController], dict[str, Any]]] = {
     "asmc": (AdaptiveSMC, {}),
@@ -286,7 +437,16 @@ CONTROLLERS: dict[str, tuple[type[SlidingModeController], dict[str, Any]]] = {
     "bartoszewicz-1": (BartoszewiczSMC, {}),
     "bartoszewicz-2": (BartoszewiczSMC, {"k1": 15.0, "k2": 0.2, "s0": 1.0,
                                          "label": "bartoszewicz-2"}),
+    "constant-rate": (ConstantRateSMC, {}),
+    "constant-proportional": (ConstantProportionalSMC, {}),
+    "power-rate": (PowerRateSMC, {}),
+    "exponential": (ExponentialSMC, {}),
+    "super-twisting": (SuperTwistingSMC, {}),
 }
+
+
+#: The four controllers of the paper, in the order of its figures.
+PAPER_CONTROLLERS = ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2")
 
 
 def controller_names() -> list[str]:

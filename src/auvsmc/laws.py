@@ -24,6 +24,11 @@ __all__ = [
     "LAW_ASMC",
     "LAW_BARTOSZEWICZ",
     "LAW_BLC",
+    "LAW_CONSTANT_PROPORTIONAL",
+    "LAW_CONSTANT_RATE",
+    "LAW_EXPONENTIAL",
+    "LAW_POWER_RATE",
+    "LAW_SUPER_TWISTING",
     "N_PARAMS",
     "N_STATE",
     "Params",
@@ -32,16 +37,26 @@ __all__ = [
     "asmc_reach",
     "bartoszewicz_reach",
     "blc_reach",
+    "constant_proportional_reach",
+    "constant_rate_reach",
+    "exponential_reach",
     "law_terms",
+    "power_rate_reach",
     "reaching_term",
     "sat",
     "sgn",
     "state_rate",
+    "super_twisting_law",
 ]
 
 LAW_ASMC = 0
 LAW_BLC = 1
 LAW_BARTOSZEWICZ = 2
+LAW_CONSTANT_RATE = 3
+LAW_CONSTANT_PROPORTIONAL = 4
+LAW_POWER_RATE = 5
+LAW_EXPONENTIAL = 6
+LAW_SUPER_TWISTING = 7
 
 #: Length of every law's parameter tuple (zero-padded).
 N_PARAMS = 12
@@ -91,12 +106,31 @@ def asmc_law(
     ``R_i = -Khat_i (s_i + eps) / (beta_i + exp(-alpha_i ||S||))`` and
     ``Khat_i' = omega (s_i + eps)^2 / (beta_i + exp(-alpha_i ||S||))``, ``Khat = (c0, c1)``.
     No sign function: the equilibrium of ``S' = R(S)`` is ``S = -eps``; the rate is never
-    negative, so Khat never decreases. One function for both, so that the loop evaluates the
-    exponentials once.
+    negative, so Khat never decreases (with the paper's law; the options below change that).
+    One function for both, so that the loop evaluates the exponentials once.
+
+    p = (eps, omega, alpha1, alpha2, beta1, beta2, norm_mode, sigma, dead_zone, k_max).
+    Under measurement noise S never settles at -eps, so Khat grows without bound (drift);
+    sigma-modification (Ioannou) adds a leakage ``-sigma Khat``, a dead zone stops adaptation
+    while ``||S + eps|| <= dead_zone``, a projection stops growth at ``k_max``.
     """
     den1, den2 = _asmc_denominators(s1, s2, p)
     e1, e2 = s1 + p[0], s2 + p[0]
-    return -c0 * e1 / den1, -c1 * e2 / den2, p[1] * e1**2 / den1, p[1] * e2**2 / den2
+    k1 = p[1] * e1**2 / den1
+    k2 = p[1] * e2**2 / den2
+    # Options against drift of Khat under noise (all off by default, the paper's law):
+    # p[8] dead zone: no adaptation while ||S + eps|| <= p[8];
+    # p[7] sigma-modification (leakage): Khat' -= sigma Khat;
+    # p[9] projection: no growth once Khat >= p[9].
+    if p[8] > 0.0 and math.sqrt(e1 * e1 + e2 * e2) <= p[8]:
+        k1 = k2 = 0.0
+    k1 -= p[7] * c0
+    k2 -= p[7] * c1
+    if c0 >= p[9] and k1 > 0.0:
+        k1 = 0.0
+    if c1 >= p[9] and k2 > 0.0:
+        k2 = 0.0
+    return -c0 * e1 / den1, -c1 * e2 / den2, k1, k2
 
 
 @jit_inline
@@ -133,6 +167,55 @@ def bartoszewicz_reach(
 
 
 @jit_inline
+def constant_rate_reach(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """Gao-Hung constant-rate law (Hung, Gao, Hung 1993): ``R_i = -k_i sgn(s_i)``; p = (k1, k2)."""
+    return -p[0] * sgn(s1), -p[1] * sgn(s2)
+
+
+@jit_inline
+def constant_proportional_reach(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """Gao-Hung constant-plus-proportional law: ``R_i = -k_i sgn(s_i) - q_i s_i``;
+    p = (k1, k2, q1, q2)."""
+    return -p[0] * sgn(s1) - p[2] * s1, -p[1] * sgn(s2) - p[3] * s2
+
+
+@jit_inline
+def power_rate_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
+    """Gao-Hung power-rate law: ``R_i = -k_i |s_i|^a sgn(s_i)``, ``0 < a < 1``;
+    p = (k1, k2, a)."""
+    return -p[0] * abs(s1) ** p[2] * sgn(s1), -p[1] * abs(s2) ** p[2] * sgn(s2)
+
+
+@jit_inline
+def exponential_reach(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """Exponential reaching law (Fallaha et al. 2011): ``R_i = -k_i / N(s_i) sgn(s_i)`` with
+    ``N(s) = delta0 + (1 - delta0) exp(-alpha |s|^q)``: a gain that grows from ``k`` on the
+    surface to ``k / delta0`` far from it. p = (k1, k2, delta0, alpha, q)."""
+    n1 = p[2] + (1.0 - p[2]) * math.exp(-p[3] * abs(s1) ** p[4])
+    n2 = p[2] + (1.0 - p[2]) * math.exp(-p[3] * abs(s2) ** p[4])
+    return -p[0] / n1 * sgn(s1), -p[1] / n2 * sgn(s2)
+
+
+@jit_inline
+def super_twisting_law(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float, float, float]:
+    """Super-twisting algorithm (Levant 1993), second-order sliding mode:
+    ``R_i = -k1_i |s_i|^(1/2) sgn(s_i) + w_i`` with the integral state ``w_i' = -k2_i sgn(s_i)``
+    (``(c0, c1) = (w_1, w_2)``); continuous R, the sign acts on w' only.
+    p = (k1_1, k1_2, k2_1, k2_2)."""
+    r1 = -p[0] * math.sqrt(abs(s1)) * sgn(s1) + c0
+    r2 = -p[1] * math.sqrt(abs(s2)) * sgn(s2) + c1
+    return r1, r2, -p[2] * sgn(s1), -p[3] * sgn(s2)
+
+
+@jit_inline
 def law_terms(
     law: int, s1: float, s2: float, c0: float, c1: float, p: Params
 ) -> tuple[float, float, float, float]:
@@ -148,6 +231,20 @@ def law_terms(
     if law == LAW_BARTOSZEWICZ:
         r1, r2 = bartoszewicz_reach(s1, s2, c0, c1, p)
         return r1, r2, 0.0, 0.0
+    if law == LAW_CONSTANT_RATE:
+        r1, r2 = constant_rate_reach(s1, s2, c0, c1, p)
+        return r1, r2, 0.0, 0.0
+    if law == LAW_CONSTANT_PROPORTIONAL:
+        r1, r2 = constant_proportional_reach(s1, s2, c0, c1, p)
+        return r1, r2, 0.0, 0.0
+    if law == LAW_POWER_RATE:
+        r1, r2 = power_rate_reach(s1, s2, c0, c1, p)
+        return r1, r2, 0.0, 0.0
+    if law == LAW_EXPONENTIAL:
+        r1, r2 = exponential_reach(s1, s2, c0, c1, p)
+        return r1, r2, 0.0, 0.0
+    if law == LAW_SUPER_TWISTING:
+        return super_twisting_law(s1, s2, c0, c1, p)
     return math.nan, math.nan, 0.0, 0.0
 
 

@@ -11,7 +11,7 @@ from typing import Any
 import pandas as pd
 
 from auvsmc.claims import CHATTER_AMPLITUDE, Claim, evaluate_claims, to_markdown
-from auvsmc.controllers import controller
+from auvsmc.controllers import PAPER_CONTROLLERS, controller
 from auvsmc.engine import simulate
 from auvsmc.io import check_new, write_atomic
 from auvsmc.metrics import noise_sensitivity, summary
@@ -20,8 +20,6 @@ from auvsmc.scenario import paper_scenario
 
 __all__ = ["PAPER_CONTROLLERS", "Reproduction", "reproduce"]
 
-#: The four controllers of the paper, in the order of its figures.
-PAPER_CONTROLLERS = ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2")
 
 
 @dataclass
