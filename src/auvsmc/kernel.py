@@ -34,7 +34,7 @@ from auvsmc.plant import plant_derivative
 from auvsmc.signals import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
 from auvsmc.surfaces import Coefficients, Reference, control_from_reaching, sliding_variables
 
-__all__ = ["ADAPT_CONTINUOUS", "ADAPT_EULER", "STATUS_CODES", "closed_loop"]
+__all__ = ["ADAPT_CONTINUOUS", "ADAPT_EULER", "STATUS_CODES", "closed_loop", "controller_step"]
 
 #: Controller state integrated by forward Euler at the sample time (SPEC §3 default).
 ADAPT_EULER = 0
@@ -110,6 +110,61 @@ def _derivative(
         if n_int < 2:
             c1_dot = 0.0
     return (v_dot, r_dot, psi_dot, x_dot, y_dot, c0_dot, c1_dot)
+
+
+@jit_inline
+def controller_step(
+    law: int,
+    p: Params,
+    lam1: float,
+    lam2: float,
+    nominal: Coefficients,
+    u: float,
+    v_m: float,
+    r_m: float,
+    psi_m: float,
+    y_m: float,
+    ref: Reference,
+    c0: float,
+    c1: float,
+    delta_s: float,
+    delta_b: float,
+    max_s: float,
+    max_b: float,
+    rate_s: float,
+    rate_b: float,
+    ts: float,
+    singular_tol: float,
+    cos_prev: float,
+) -> tuple[bool, float, float, float, float, float, float, float]:
+    """One controller sample: surfaces, singularity check, reaching law, equivalent control,
+    rudder saturation and rate limit (shared by the simulation loop and
+    :class:`auvsmc.realtime.RealTimeController`).
+
+    Parameters are the measured ``v, r, psi, y``, the reference tuple, the controller state
+    ``c0, c1``, the previously applied rudders, the rudder limits, ``Ts``, the singularity
+    tolerance and the sign of ``cos psi_m`` at the previous sample.
+
+    Returns
+    -------
+    (ok, s1, s2, delta_s, delta_b, c0', c1', cos_psi_m)
+        ``ok`` is false when B_n is singular: ``|cos psi_m| < singular_tol``, or ``cos psi_m``
+        changed sign since the previous sample (the heading crossed +-pi/2 in between); the
+        rudders are then NaN.
+    """
+    s1, s2, y_dot = sliding_variables(v_m, r_m, psi_m, y_m, ref, lam1, lam2, u)
+    cos_m = math.cos(psi_m)
+    if not abs(cos_m) >= singular_tol or cos_m * cos_prev < 0.0:
+        return False, s1, s2, math.nan, math.nan, 0.0, 0.0, cos_m
+    reach1, reach2, rate0, rate1 = law_terms(law, s1, s2, c0, c1, p)
+    cmd_s, cmd_b = control_from_reaching(v_m, r_m, psi_m, y_dot, ref, lam1, lam2, nominal, u,
+                                         reach1, reach2)
+    # Saturation, then rate limit from the previous (held) rudder angle.
+    cmd_s = min(max(cmd_s, -max_s), max_s)
+    cmd_b = min(max(cmd_b, -max_b), max_b)
+    delta_s = min(max(cmd_s, delta_s - rate_s * ts), delta_s + rate_s * ts)
+    delta_b = min(max(cmd_b, delta_b - rate_b * ts), delta_b + rate_b * ts)
+    return True, s1, s2, delta_s, delta_b, rate0, rate1, cos_m
 
 
 @jit
@@ -209,27 +264,16 @@ def closed_loop(
         r_m = z[1] + noise_k[1]
         psi_m = z[2] + noise_k[2]
         y_m = z[4] + noise_k[3]
-        ref = _reference(ref_table, row)
-        s1, s2, y_dot = sliding_variables(v_m, r_m, psi_m, y_m, ref, lam1, lam2, u)
+        ok, s1, s2, delta_s, delta_b, rate0, rate1, cos_prev = controller_step(
+            law, p, lam1, lam2, nominal, u, v_m, r_m, psi_m, y_m, _reference(ref_table, row),
+            c0, c1, delta_s, delta_b, delta_max[0], delta_max[1], rate_max[0], rate_max[1], ts,
+            singular_tol, cos_prev)
         out_s[k, 0] = s1
         out_s[k, 1] = s2
-        cos_m = math.cos(psi_m)
-        # B_n is singular at cos psi = 0: stop near it, or when cos psi changed sign since the
-        # previous sample (the heading crossed +-pi/2 between two samples).
-        if not abs(cos_m) >= singular_tol or cos_m * cos_prev < 0.0:
+        if not ok:
             out_delta[k, 0] = math.nan
             out_delta[k, 1] = math.nan
             return STATUS_SINGULAR, k
-        cos_prev = cos_m
-        reach1, reach2, rate0, rate1 = law_terms(law, s1, s2, c0, c1, p)
-        cmd_s, cmd_b = control_from_reaching(v_m, r_m, psi_m, y_dot, ref, lam1, lam2, nominal,
-                                             u, reach1, reach2)
-        # Saturation, then rate limit from the previous (held) rudder angle.
-        cmd_s = min(max(cmd_s, -delta_max[0]), delta_max[0])
-        cmd_b = min(max(cmd_b, -delta_max[1]), delta_max[1])
-        step_s, step_b = rate_max[0] * ts, rate_max[1] * ts
-        delta_s = min(max(cmd_s, delta_s - step_s), delta_s + step_s)
-        delta_b = min(max(cmd_b, delta_b - step_b), delta_b + step_b)
         out_delta[k, 0] = delta_s
         out_delta[k, 1] = delta_b
         if k == n - 1:

@@ -1,0 +1,81 @@
+"""The real-time controller: the simulation's own step, driven by an outside loop."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from auvsmc import SlidingModeController, controller, paper_scenario, simulate
+from auvsmc.plant import plant_derivative
+from auvsmc.realtime import RealTimeController, SingularControlError
+
+
+def _loop(rt: RealTimeController, n: int, x0: list[float]) -> tuple[np.ndarray, np.ndarray]:
+    """A caller's fixed-rate loop: the nominal plant by RK4 (written here), rudders held."""
+    ts = rt.ts
+    x = np.array(x0, dtype=float)
+    deltas, states = [], []
+
+    def f(x: np.ndarray, d: tuple[float, float]) -> np.ndarray:
+        return np.array(plant_derivative(x[0], x[1], x[2], d[0], d[1], rt.coefficients, 3.0,
+                                         0.0, 0.0, 0.0, 0.0))
+
+    for k in range(n):
+        t = k * ts
+        ref = (2 * math.sin(t), 2 * math.cos(t), -2 * math.sin(t),
+               math.sin(t), math.cos(t), -math.sin(t))
+        d = rt.step(t, (x[0], x[1], x[2], x[4]), ref)
+        deltas.append(d)
+        states.append(x.copy())
+        k1 = f(x, d)
+        k2 = f(x + 0.5 * ts * k1, d)
+        k3 = f(x + 0.5 * ts * k2, d)
+        k4 = f(x + ts * k3, d)
+        x = x + ts / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return np.array(deltas), np.array(states)
+
+
+@pytest.mark.parametrize("name", ["asmc", "blc", "bartoszewicz-2", "super-twisting"])
+def test_outside_loop_reproduces_the_simulation(name: str) -> None:
+    sc = paper_scenario(noise=False, disturbance=False, variation=False, duration=1.0)
+    res = simulate(sc, controller(name), seed=0)
+    rt = RealTimeController(controller(name), ts=sc.ts)
+    x0 = [0.0, 0.0, -math.pi / 6, 0.0, 0.8]
+    deltas, states = _loop(rt, len(res), x0)
+    np.testing.assert_allclose(deltas[:, 0], res.delta_s, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(deltas[:, 1], res.delta_b, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(states[:, 4], res.y, rtol=0, atol=1e-12)
+    rt.reset()
+    assert rt.state == tuple(controller(name).initial_state())
+
+
+def test_plug_in_law_and_limits() -> None:
+    class Linear(SlidingModeController):
+        def reach(self, s, state):  # type: ignore[no-untyped-def]
+            return -10.0 * s[0], -10.0 * s[1]
+
+    rt = RealTimeController(Linear(), ts=1e-3, max_angle=(0.5, 0.5), max_rate=(100.0, 100.0))
+    d = rt.step(0.0, (0.0, 0.0, 0.1, 1.0), (0, 0, 0, 0, 0, 0))
+    assert all(abs(v) <= 0.1 + 1e-12 for v in d)  # rate limit from rest: 100 * 1e-3
+    assert rt.sliding_variables[0] == pytest.approx(3 * math.sin(0.1) + 5.0)
+
+
+def test_singular_measurement_raises() -> None:
+    rt = RealTimeController(controller("blc"), ts=1e-3)
+    with pytest.raises(SingularControlError, match="singular"):
+        rt.step(0.0, (0.0, 0.0, math.pi / 2, 0.0), (0, 0, 0, 0, 0, 0))
+
+
+@pytest.mark.parametrize(("kwargs", "fragment"), [
+    ({"ts": 0}, "ts"), ({"ts": float("nan")}, "ts"), ({"ts": 1e-3, "max_angle": (0, 1)},
+                                                        "max_angle")])
+def test_bad_arguments(kwargs: dict, fragment: str) -> None:
+    with pytest.raises(ValueError, match=fragment):
+        RealTimeController(controller("blc"), **kwargs)
+
+
+def test_continuous_adaptation_is_refused() -> None:
+    with pytest.raises(ValueError, match="euler"):
+        RealTimeController(controller("asmc", adaptation="continuous"), ts=1e-3)
