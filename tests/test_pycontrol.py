@@ -1,0 +1,57 @@
+"""python-control interfaces: the plant nlsys and its linearisation; the sampled closed loop."""
+
+from __future__ import annotations
+
+import math
+
+import control
+import numpy as np
+import pytest
+
+from auvsmc import controller, paper_scenario, simulate
+from auvsmc.pycontrol import closed_loop_system, plant_jacobian, plant_system
+
+
+def test_linearisation_at_straight_line_motion_matches_the_analytic_jacobian() -> None:
+    # Forward differences with a small step: their error is about eps * |f''| (3e-8 here).
+    lin = control.linearize(plant_system(), np.zeros(5), np.zeros(2), eps=1e-8)
+    jx, ju = plant_jacobian(psi=0.0)
+    np.testing.assert_allclose(lin.A, jx, atol=1e-6)
+    np.testing.assert_allclose(lin.B, ju, atol=1e-6)
+    # Hand values at psi = 0: y' = u psi + v to first order, psi' = r.
+    assert jx[4, 2] == 3.0 and jx[4, 0] == 1.0 and jx[2, 1] == 1.0
+    assert jx[0, 0] == pytest.approx(3.0 * -1.4776)
+
+
+def test_jacobian_away_from_zero() -> None:
+    x0 = np.array([0.2, -0.1, 0.6, 0.0, 0.3])
+    lin = control.linearize(plant_system(coefficients="table1"), x0, np.array([0.05, -0.02]),
+                            eps=1e-8)
+    jx, ju = plant_jacobian(psi=0.6, v=0.2, r=-0.1, coefficients="table1")
+    np.testing.assert_allclose(lin.A, jx, atol=1e-6)
+    np.testing.assert_allclose(lin.B, ju, atol=1e-6)
+
+
+@pytest.mark.parametrize("name", ["asmc", "blc"])
+def test_discrete_closed_loop_is_the_simulation(name: str) -> None:
+    sc = paper_scenario(noise=False, disturbance=False, variation=False, duration=0.5)
+    res = simulate(sc, controller(name), seed=0)
+    sys = closed_loop_system(controller(name), ts=sc.ts)
+    t = res.t
+    ref = np.vstack([2 * np.sin(t), 2 * np.cos(t), -2 * np.sin(t),
+                     np.sin(t), np.cos(t), -np.sin(t)])
+    x0 = [0.0, 0.0, -math.pi / 6, 0.0, 0.8, 0.0, 0.0, 0.0, 0.0, 0.0]
+    out = control.input_output_response(sys, t, ref, X0=x0)
+    np.testing.assert_allclose(out.states[4], res.y, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(out.states[2], res.psi, rtol=0, atol=1e-12)
+    # The held rudders at k + 1 are the rudders computed at k.
+    np.testing.assert_allclose(out.states[8][1:], res.delta_b[:-1], rtol=0, atol=1e-9)
+    if name == "asmc":
+        np.testing.assert_allclose(out.states[5], res.k_hat_1, rtol=0, atol=1e-12)
+
+
+def test_discrete_system_refuses_what_it_cannot_do() -> None:
+    with pytest.raises(ValueError, match="euler"):
+        closed_loop_system(controller("asmc", adaptation="continuous"), ts=1e-3)
+    with pytest.raises(ValueError, match="ts"):
+        closed_loop_system(controller("blc"), ts=0.0)
