@@ -34,7 +34,14 @@ from auvsmc.plant import plant_derivative
 from auvsmc.signals import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
 from auvsmc.surfaces import Coefficients, Reference, control_from_reaching, sliding_variables
 
-__all__ = ["ADAPT_CONTINUOUS", "ADAPT_EULER", "STATUS_CODES", "closed_loop", "controller_step"]
+__all__ = [
+    "ADAPT_CONTINUOUS",
+    "ADAPT_EULER",
+    "STATUS_CODES",
+    "closed_loop",
+    "controller_step",
+    "integrate_sample",
+]
 
 #: Controller state integrated by forward Euler at the sample time (SPEC §3 default).
 ADAPT_EULER = 0
@@ -110,6 +117,43 @@ def _derivative(
         if n_int < 2:
             c1_dot = 0.0
     return (v_dot, r_dot, psi_dot, x_dot, y_dot, c0_dot, c1_dot)
+
+
+@jit_inline
+def integrate_sample(
+    table: NDArray[np.float64],
+    ref_table: NDArray[np.float64],
+    row: int,
+    z: State,
+    n_sub: int,
+    h: float,
+    delta_s: float,
+    delta_b: float,
+    noise: tuple[float, float, float, float],
+    law: int,
+    p: Params,
+    n_int: int,
+    lam1: float,
+    lam2: float,
+    u: float,
+) -> State:
+    """The plant (and a continuously integrated controller state) over one sample.
+
+    ``n_sub`` classical RK4 steps of size ``h`` from the node ``row`` of the time tables, the
+    rudders held (zero-order hold). The four stages share one call site, so that the inlined
+    right-hand side is compiled once.
+    """
+    for j in range(n_sub):
+        zs = z
+        acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        for stage in range(4):
+            kst = _derivative(table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], zs,
+                              delta_s, delta_b, noise, law, p, n_int, lam1, lam2, u)
+            acc = _axpy(acc, _RK_WEIGHTS[stage], kst)
+            if stage < 3:
+                zs = _axpy(z, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst)
+        z = _axpy(z, h / 6.0, acc)
+    return z
 
 
 @jit_inline
@@ -283,18 +327,8 @@ def closed_loop(
             if n_state > 1:
                 c1 += ts * rate1
 
-        # Plant: n_sub classical RK4 steps over [t_k, t_k+1]. The four stages share one call
-        # site, so that the inlined right-hand side is compiled once.
-        for j in range(n_sub):
-            zs = z
-            acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-            for stage in range(4):
-                kst = _derivative(table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], zs,
-                                  delta_s, delta_b, noise_k, law, p, n_int, lam1, lam2, u)
-                acc = _axpy(acc, _RK_WEIGHTS[stage], kst)
-                if stage < 3:
-                    zs = _axpy(z, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst)
-            z = _axpy(z, h / 6.0, acc)
+        z = integrate_sample(table, ref_table, row, z, n_sub, h, delta_s, delta_b, noise_k, law,
+                             p, n_int, lam1, lam2, u)
         if not (abs(z[0]) <= divergence_bound and abs(z[1]) <= divergence_bound
                 and abs(z[2]) <= divergence_bound and abs(z[3]) <= divergence_bound
                 and abs(z[4]) <= divergence_bound and abs(z[5]) <= divergence_bound
