@@ -105,3 +105,13 @@ def test_anti_drift_defaults_are_the_paper() -> None:
     assert (ctrl.sigma, ctrl.dead_zone, ctrl.k_max) == (0.0, 0.0, float("inf"))
     with pytest.raises(ValueError, match="k_max"):
         auvsmc.AdaptiveSMC(k_max=float("nan"))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_every_law_runs_from_the_cli(name: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / f"{name}.csv"
+    assert main(["simulate", "--controller", name, "--duration", "0.5", "--out", str(out)]) == 0
+    import pandas as pd
+
+    frame = pd.read_csv(out)
+    assert len(frame) == 501 and frame.notna().all().all()
