@@ -225,27 +225,28 @@ def law_terms(
     """
     if law == LAW_ASMC:
         return asmc_law(s1, s2, c0, c1, p)
-    if law == LAW_BLC:
-        r1, r2 = blc_reach(s1, s2, c0, c1, p)
-        return r1, r2, 0.0, 0.0
-    if law == LAW_BARTOSZEWICZ:
-        r1, r2 = bartoszewicz_reach(s1, s2, c0, c1, p)
-        return r1, r2, 0.0, 0.0
-    if law == LAW_CONSTANT_RATE:
-        r1, r2 = constant_rate_reach(s1, s2, c0, c1, p)
-        return r1, r2, 0.0, 0.0
-    if law == LAW_CONSTANT_PROPORTIONAL:
-        r1, r2 = constant_proportional_reach(s1, s2, c0, c1, p)
-        return r1, r2, 0.0, 0.0
-    if law == LAW_POWER_RATE:
-        r1, r2 = power_rate_reach(s1, s2, c0, c1, p)
-        return r1, r2, 0.0, 0.0
-    if law == LAW_EXPONENTIAL:
-        r1, r2 = exponential_reach(s1, s2, c0, c1, p)
-        return r1, r2, 0.0, 0.0
     if law == LAW_SUPER_TWISTING:
         return super_twisting_law(s1, s2, c0, c1, p)
-    return math.nan, math.nan, 0.0, 0.0
+    r1, r2 = _static_reach(law, s1, s2, p)
+    return r1, r2, 0.0, 0.0
+
+
+@jit_inline
+def _static_reach(law: int, s1: float, s2: float, p: Params) -> tuple[float, float]:
+    # The laws without state; NaN for an unknown id.
+    if law == LAW_BLC:
+        return blc_reach(s1, s2, 0.0, 0.0, p)
+    if law == LAW_BARTOSZEWICZ:
+        return bartoszewicz_reach(s1, s2, 0.0, 0.0, p)
+    if law == LAW_CONSTANT_RATE:
+        return constant_rate_reach(s1, s2, 0.0, 0.0, p)
+    if law == LAW_CONSTANT_PROPORTIONAL:
+        return constant_proportional_reach(s1, s2, 0.0, 0.0, p)
+    if law == LAW_POWER_RATE:
+        return power_rate_reach(s1, s2, 0.0, 0.0, p)
+    if law == LAW_EXPONENTIAL:
+        return exponential_reach(s1, s2, 0.0, 0.0, p)
+    return math.nan, math.nan
 
 
 @jit_inline
