@@ -254,3 +254,35 @@ def test_metric_windows_from_the_file(tmp_path: Path) -> None:
     assert pd.read_csv(out / "metrics.csv")["rms_y"].notna().all()
     with pytest.raises(config.ConfigError, match=r"metrics\.tolerance: Input should be greater"):
         config.loads("[metrics]\ntolerance = 0\n")
+
+
+def test_odd_inputs_give_exit_2_not_tracebacks(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    ok = tmp_path / "ok.toml"
+    ok.write_text("duration = 0.2\n[controllers.blc]\n")
+    (tmp_path / "d.csv").mkdir()
+    assert main(["run", str(ok), "--out", str(tmp_path / "d.csv"), "--force"]) == 2
+    odd_law = tmp_path / "law.toml"
+    odd_law.write_text("[controllers.x]\nlaw = [1]\n")
+    assert main(["validate", str(odd_law)]) == 2
+    assert "controllers.x.law: must be a registry name" in capsys.readouterr().err
+    empty = tmp_path / "none.toml"
+    empty.write_text("duration = 0.2\n")
+    assert main(["compare", str(empty), "--out", str(tmp_path / "cmp")]) == 2
+    assert not (tmp_path / "cmp" / "metrics.csv").exists()
+    marked = tmp_path / "marked.toml"
+    marked.write_text('duration = 0.2\n[controllers."a[/b]"]\nlaw = "blc"\n')
+    assert main(["validate", str(marked)]) == 0
+    assert "a[/b]" in capsys.readouterr().err
+
+
+def test_compare_does_not_overwrite_figures(tmp_path: Path) -> None:
+    file = tmp_path / "s.toml"
+    file.write_text("duration = 0.2\n[controllers.blc]\n")
+    out = tmp_path / "cmp"
+    assert main(["compare", str(file), "--out", str(out)]) == 0
+    for metrics in out.glob("metrics.*"):
+        metrics.unlink()
+    before = (out / "outputs.png").stat().st_mtime_ns
+    assert main(["compare", str(file), "--out", str(out)]) == 2
+    assert (out / "outputs.png").stat().st_mtime_ns == before

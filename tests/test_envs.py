@@ -71,3 +71,13 @@ def test_bad_arguments() -> None:
         HorizontalPlaneTrackingEnv(max_angle=0.0)
     with pytest.raises(TypeError, match="env"):
         ControllerPolicy(auvsmc.controller("blc"), gym.make("CartPole-v1"))
+
+
+def test_step_after_the_end_is_refused() -> None:
+    env = HorizontalPlaneTrackingEnv(auvsmc.paper_scenario(duration=0.003))
+    env.reset(seed=0)
+    truncated = False
+    while not truncated:
+        _, _, _, truncated, _ = env.step(np.zeros(2))
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(2))

@@ -115,3 +115,10 @@ def test_every_law_runs_from_the_cli(name: str, tmp_path) -> None:  # type: igno
 
     frame = pd.read_csv(out)
     assert len(frame) == 501 and frame.notna().all().all()
+
+
+def test_leakage_too_strong_for_the_sample_time_is_warned() -> None:
+    assert controller("asmc", sigma=1500.0).sampling_warnings(1e-3)
+    assert not controller("asmc", sigma=0.5).sampling_warnings(1e-3)
+    with pytest.warns(auvsmc.SamplingWarning, match="sigma Ts"):
+        simulate(paper_scenario(duration=0.05), controller("asmc", sigma=1500.0), seed=0)

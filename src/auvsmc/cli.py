@@ -19,6 +19,7 @@ from typing import Annotated, Any
 import typer
 from pydantic import ValidationError
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from auvsmc.config import ConfigError
@@ -36,6 +37,11 @@ app = typer.Typer(
 )
 # Wide enough for the metrics table when the output is not a terminal (a log, a pipe).
 console = Console(stderr=True, width=None if sys.stderr.isatty() else 120)
+
+
+def say(text: str, style: str | None = None) -> None:
+    """Print a line that may hold user text (file names, labels): never read as markup."""
+    console.print(text, markup=False, highlight=False, soft_wrap=True, style=style)
 
 
 #: The registered controllers, as the choices of ``--controller``.
@@ -75,7 +81,7 @@ def reproduce(
         result = run(out, seed=seed, progress=lambda msg: status.update(msg), force=force)
     for claim in result.claims:
         console.print(f"  {claim.id} ({claim.figure}): [bold]{claim.verdict}[/bold]")
-    console.print(f"wrote {len(result.files)} files to {out} in "
+    say(f"wrote {len(result.files)} files to {out} in "
                   f"{time.perf_counter() - start:.1f} s")
 
 
@@ -110,8 +116,7 @@ def simulate(
         raise UserError(_one_line(exc)) from None
     result = _simulate_reporting(scenario, make_controller(controller.value), seed)
     result.save(out)
-    console.print(f"{result.message}; wrote {len(result)} samples to {out}", highlight=False,
-                  soft_wrap=True)
+    say(f"{result.message}; wrote {len(result)} samples to {out}")
     if not result.ok:
         raise typer.Exit(1)
 
@@ -125,8 +130,7 @@ def _simulate_reporting(scenario: Any, ctrl: Any, seed: int) -> Any:
         warnings.simplefilter("always", SamplingWarning)
         result = run(scenario, ctrl, seed=seed)
     for warning in caught:
-        console.print(f"warning: {warning.message}", highlight=False, soft_wrap=True,
-                      style="yellow")
+        say(f"warning: {warning.message}", style="yellow")
     return result
 
 
@@ -139,14 +143,14 @@ _SHOWN = {
 
 
 def _metrics_table(frame: Any, title: str) -> Table:
-    table = Table(title=title, caption="conv: convergence time; chat: chattering amplitude "
-                  "(rad); all metrics in the output files")
+    table = Table(title=escape(title), caption="conv: convergence time; chat: chattering "
+                  "amplitude (rad); all metrics in the output files")
     table.add_column("controller", overflow="fold", min_width=14)
     for label in _SHOWN.values():
         table.add_column(label, justify="right", no_wrap=True)
     for label, row in frame.iterrows():
         cells = [row[key] if key == "status" else f"{row[key]:.3g}" for key in _SHOWN]
-        table.add_row(str(label), *cells)
+        table.add_row(escape(str(label)), *cells)
     return table
 
 
@@ -177,8 +181,7 @@ def init(
     from auvsmc.io import check_new, write_atomic
 
     write_atomic(check_new(file, force), paper_file())
-    console.print(f"wrote {file}: the paper scenario; edit it, then `auvsmc validate {file}`",
-                  highlight=False)
+    say(f"wrote {file}: the paper scenario; edit it, then `auvsmc validate {file}`")
 
 
 @app.command()
@@ -192,15 +195,13 @@ def validate(
     sc = spec.scenario
     parts = [("variation", sc.variation is not None), ("disturbances", bool(sc.disturbances)),
              ("current", sc.current is not None), ("noise", sc.noise is not None)]
-    console.print(f"{file}: valid", highlight=False)
-    console.print(f"  T = {sc.duration:g}, Ts = {sc.ts:g}, n_sub = {sc.n_sub}, seed {spec.seed}; "
-                  + ", ".join(f"{name} {'on' if on else 'off'}" for name, on in parts),
-                  highlight=False, soft_wrap=True)
-    console.print("  controllers: " + (", ".join(spec.controllers) or "none"), highlight=False,
-                  soft_wrap=True)
+    say(f"{file}: valid")
+    say(f"  T = {sc.duration:g}, Ts = {sc.ts:g}, n_sub = {sc.n_sub}, seed {spec.seed}; "
+        + ", ".join(f"{name} {'on' if on else 'off'}" for name, on in parts))
+    say("  controllers: " + (", ".join(spec.controllers) or "none"))
     for ctrl in spec.controllers.values():
         for reason in ctrl.sampling_warnings(sc.ts):
-            console.print(f"warning: {reason}", highlight=False, style="yellow")
+            say(f"warning: {reason}", style="yellow")
 
 
 @app.command(name="run")
@@ -226,8 +227,7 @@ def run_file(
     result.save(out)
     frame = pd.DataFrame([spec.metrics.summary(result)], index=[ctrl.display_name])
     console.print(_metrics_table(frame, f"{file}: {ctrl.display_name}"))
-    console.print(f"{result.message}; wrote {len(result)} samples to {out}", highlight=False,
-                  soft_wrap=True)
+    say(f"{result.message}; wrote {len(result)} samples to {out}")
     if not result.ok:
         raise typer.Exit(1)
 
@@ -246,18 +246,21 @@ def compare(
 
     from auvsmc.config import load
     from auvsmc.io import check_new, write_atomic
-    from auvsmc.plotting import comparison_figures, save_figure
+    from auvsmc.plotting import COMPARISON_FIGURES, comparison_figures, save_figure
 
     spec = load(file)
     names = ([n.strip() for n in controllers.split(",") if n.strip()] if controllers
              else list(spec.controllers))
+    if not names:
+        spec.controller()  # raises: the file names no controller
     chosen = {name: spec.controller(name) for name in names}
     outputs = [out / f"metrics.{ext}" for ext in ("csv", "md", "json")]
-    for path in outputs:
+    figures = [out / f"{stem}.{ext}" for stem in COMPARISON_FIGURES for ext in ("png", "svg")]
+    for path in (*outputs, *figures):
         check_new(path, force)
     results = {}
     for name, ctrl in chosen.items():
-        with console.status(f"simulating {name}"):
+        with console.status(f"simulating {escape(name)}"):
             results[name] = _simulate_reporting(spec.scenario, ctrl, spec.seed)
     frame = pd.DataFrame([spec.metrics.summary(r) for r in results.values()],
                          index=list(results))
@@ -270,10 +273,10 @@ def compare(
     with console.status("drawing figures"):
         for stem, fig in comparison_figures(results).items():
             written += save_figure(fig, out, stem)
-    console.print(f"wrote {len(written)} files to {out}", highlight=False)
+    say(f"wrote {len(written)} files to {out}")
     failed = [r.message for r in results.values() if not r.ok]
     for message in failed:
-        console.print(message, highlight=False, soft_wrap=True)
+        say(message)
     if failed:
         raise typer.Exit(1)
 
@@ -286,6 +289,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         code = app(args=argv, standalone_mode=False)
     except (UserError, ConfigError, OutputExistsError) as exc:
+        typer.echo(f"auvsmc: error: {exc}", err=True)
+        return 2
+    except OSError as exc:  # an output path that cannot be written (a directory, no access)
         typer.echo(f"auvsmc: error: {exc}", err=True)
         return 2
     except typer.Abort:

@@ -237,6 +237,10 @@ def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController],
             continue
         params = dict(params)
         law = params.pop("law", label)
+        if not isinstance(law, str):
+            errors.append(f"controllers.{label}.law: must be a registry name, a string (got "
+                          f"{_shown(law)})")
+            continue
         if law not in CONTROLLERS:
             hint = difflib.get_close_matches(str(law), list(CONTROLLERS), n=1)
             where = f"controllers.{label}.law" if "law" in dict(sections[label]) else \

@@ -237,6 +237,15 @@ class AdaptiveSMC(SlidingModeController):
     def adaptation_mode(self) -> int:
         return ADAPT_EULER if self.adaptation == "euler" else ADAPT_CONTINUOUS
 
+    def sampling_warnings(self, ts: float) -> list[str]:
+        # The leakage by forward Euler: Khat_{k+1} = (1 - sigma Ts) Khat_k + ...; for
+        # sigma Ts >= 1 Khat changes sign (and diverges beyond 2).
+        if self.adaptation == "euler" and self.sigma * ts >= 1.0:
+            return [f"{self.display_name}: sigma Ts = {self.sigma * ts:.3g} >= 1 (Ts = {ts:g}): "
+                    f"the Euler step of the leakage makes Khat change sign; use sigma < "
+                    f"{1.0 / ts:.3g}"]
+        return []
+
 
 class BoundaryLayerSMC(SlidingModeController):
     """Boundary-layer SMC, eqs. (23)-(24): ``R_i = -k_i sat(s_i / Phi)``.

@@ -139,6 +139,9 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         """Hold the rudders ``action * max_angle`` for one sample time; integrate the plant."""
         act = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0) * self.max_angle
         p = self._packed
+        if self._k >= p.n_samples - 1:
+            raise RuntimeError("the episode is over (truncated at the scenario's end); call "
+                               "reset()")
         _plant_sample(p.table, p.ref_table, self._k * 2 * p.n_sub, self._x, p.n_sub,
                       p.ts / p.n_sub, float(act[0]), float(act[1]), p.u)
         self._k += 1
@@ -189,6 +192,8 @@ class ControllerPolicy:
         try:
             rudders = self._rt.step(info["t"], (v, r, psi, y), info["reference"])
             self._last = np.clip(np.array(rudders) / self._scale, -1.0, 1.0)
+            # What the environment will apply: the next rate limit starts from it.
+            self._rt.hold(*(self._last * self._scale))
         except SingularControlError:
             pass
         return self._last

@@ -142,7 +142,7 @@ def asmc_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[f
 
 @jit_inline
 def asmc_rate(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
-    """The adaptation law of :func:`asmc_law` (eq. (29)), never negative."""
+    """The adaptation law of :func:`asmc_law` (eq. (29)); never negative unless ``sigma > 0``."""
     _, _, k1, k2 = asmc_law(s1, s2, c0, c1, p)
     return k1, k2
 

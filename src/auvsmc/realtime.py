@@ -180,6 +180,12 @@ class RealTimeController:
         self._memory[: self._n_state] = initial
         self._memory[4] = 0.0  # sign of cos psi unknown before the first sample
 
+    def hold(self, delta_s: float, delta_b: float) -> None:
+        """Tell the controller the rudder angles actually applied (e.g. limited by the
+        actuator): the rate limit of the next step starts from them."""
+        self._memory[2] = delta_s
+        self._memory[3] = delta_b
+
     @property
     def state(self) -> tuple[float, ...]:
         """The controller state (e.g. Khat) for the next step."""

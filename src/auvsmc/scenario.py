@@ -528,7 +528,7 @@ class Scenario(_Model):
         if round(steps) * self.n_sub > MAX_PLANT_STEPS:
             raise ValueError(
                 f"duration / ts * n_sub: at most {MAX_PLANT_STEPS:.0e} RK4 steps, got "
-                f"{round(steps) * self.n_sub}")
+                f"{steps * self.n_sub:.3g}")
         if self.variation is not None and self.variation.target == "table1" and not isinstance(
             self.coefficients, HydrodynamicCoefficients
         ) and self.coefficients != "table1":
