@@ -55,3 +55,15 @@ def test_discrete_system_refuses_what_it_cannot_do() -> None:
         closed_loop_system(controller("asmc", adaptation="continuous"), ts=1e-3)
     with pytest.raises(ValueError, match="ts"):
         closed_loop_system(controller("blc"), ts=0.0)
+
+
+def test_discrete_system_refuses_a_plug_in_law() -> None:
+    from auvsmc import BoundaryLayerSMC
+
+    class Silent(BoundaryLayerSMC):
+        def reach(self, s, state):  # type: ignore[no-untyped-def]
+            return 0.0, 0.0
+
+    # Silently running the compiled BLC instead of the subclass's law would be wrong.
+    with pytest.raises(ValueError, match="built-in laws only"):
+        closed_loop_system(Silent(), ts=1e-3)

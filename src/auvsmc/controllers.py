@@ -152,6 +152,22 @@ class SlidingModeController(BaseModel):
         out[: params.size] = params
         return out
 
+    @property
+    def has_own_law(self) -> bool:
+        """True if this class writes its own ``reach`` or ``rate`` in Python (a plug-in), even
+        when it derives from a built-in law: it then runs through the interpreted loop."""
+        cls = type(self)
+        return (self.law_id is None or cls.reach is not SlidingModeController.reach
+                or cls.rate is not SlidingModeController.rate)
+
+    def plugin_law_terms(self, law: int, s1: float, s2: float, c0: float, c1: float,
+                         p: Any) -> tuple[float, float, float, float]:
+        """This controller's ``reach`` and ``rate`` in the signature of
+        :func:`auvsmc.laws.law_terms`, to rebind it in an interpreted kernel."""
+        r1, r2 = self.reach((s1, s2), (c0, c1))
+        d0, d1 = self.rate((s1, s2), (c0, c1))
+        return r1, r2, d0, d1
+
     def _params(self) -> Params:
         return tuple(float(x) for x in self.padded_parameters())  # type: ignore[return-value]
 

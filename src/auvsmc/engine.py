@@ -53,24 +53,10 @@ def measurement_noise(packed: PackedScenario, seed: SeedLike) -> NDArray[np.floa
     return noise.T
 
 
-def _has_own_law(ctrl: SlidingModeController) -> bool:
-    """True if the controller's class writes its own ``reach`` or ``rate`` (a plug-in), even
-    when it derives from a built-in law."""
-    cls = type(ctrl)
-    return (ctrl.law_id is None or cls.reach is not SlidingModeController.reach
-            or cls.rate is not SlidingModeController.rate)
-
-
 def _python_kernel(ctrl: SlidingModeController) -> Any:
-    if not _has_own_law(ctrl):
+    if not ctrl.has_own_law:
         return interpreted(closed_loop)
-
-    def terms(law: int, s1: float, s2: float, c0: float, c1: float, p: Any) -> Any:
-        r1, r2 = ctrl.reach((s1, s2), (c0, c1))
-        d0, d1 = ctrl.rate((s1, s2), (c0, c1))
-        return r1, r2, d0, d1
-
-    return interpreted(closed_loop, law_terms=terms)
+    return interpreted(closed_loop, law_terms=ctrl.plugin_law_terms)
 
 
 class Workspace:
@@ -142,7 +128,7 @@ def simulate(
             f"controller: expected a SlidingModeController, got {type(controller).__name__}")
     if engine not in ("auto", "compiled", "python"):
         raise ValueError(f"engine: must be 'auto', 'compiled' or 'python', got {engine!r}")
-    own_law = _has_own_law(controller)
+    own_law = controller.has_own_law
     if engine == "compiled" and own_law:
         raise ValueError(
             f"engine: 'compiled' needs a built-in law; {type(controller).__name__} writes its "

@@ -144,8 +144,9 @@ def closed_loop_system(controller: SlidingModeController, ts: float,
                p: Any) -> NDArray[np.float64]:
         return np.array([z[4], z[2], z[7], z[8]])
 
-    if controller.law_id is None:
-        raise ValueError("controller: the discrete system runs built-in laws only")
+    if controller.has_own_law:
+        raise ValueError("controller: the discrete system runs built-in laws only (this one "
+                         "writes its own reach/rate)")
     return control.nlsys(
         update, output, dt=ts, name=name, inputs=list(REFERENCE_INPUTS),
         outputs=["y", "psi", "delta_s", "delta_b"],

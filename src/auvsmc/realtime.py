@@ -157,17 +157,8 @@ class RealTimeController:
         self._memory = np.zeros(7)
         self._kernel: Any = _step
         self._law = -1 if controller.law_id is None else controller.law_id
-        cls = type(controller)
-        if controller.law_id is None or cls.reach is not SlidingModeController.reach \
-                or cls.rate is not SlidingModeController.rate:
-            ctrl = controller
-
-            def terms(law: int, s1: float, s2: float, c0: float, c1: float, p: Any) -> Any:
-                r1, r2 = ctrl.reach((s1, s2), (c0, c1))
-                d0, d1 = ctrl.rate((s1, s2), (c0, c1))
-                return r1, r2, d0, d1
-
-            self._kernel = interpreted(_step, law_terms=terms)
+        if controller.has_own_law:
+            self._kernel = interpreted(_step, law_terms=controller.plugin_law_terms)
         self.reset()
 
     def reset(self, state: Sequence[float] | None = None) -> None:
