@@ -19,7 +19,7 @@ from auvsmc.metrics import summary
 from auvsmc.result import SimulationResult
 from auvsmc.scenario import Scenario
 
-__all__ = ["simulate_many"]
+__all__ = ["simulate_many", "worker_pool"]
 
 #: Runs per task sent to a worker: large enough that task overhead is small against the
 #: few-millisecond runs, small enough to balance the load.
@@ -58,7 +58,7 @@ def _mp_context() -> multiprocessing.context.BaseContext:
     """
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(["auvsmc.batch", "auvsmc._preload"])
+        context.set_forkserver_preload(["auvsmc.batch", "auvsmc.study", "auvsmc._preload"])
         return context
     return multiprocessing.get_context("spawn")
 
@@ -76,6 +76,17 @@ def _environment(**values: str) -> Iterator[None]:
                 os.environ.pop(key, None)
             else:
                 os.environ[key] = old
+
+
+@contextlib.contextmanager
+def worker_pool(workers: int, initializer: Any = None,
+                initargs: tuple[Any, ...] = ()) -> Iterator[ProcessPoolExecutor]:
+    """A pool of ``workers`` single-threaded processes that have imported auvsmc."""
+    # Workers are single-threaded: BLAS threads would only spin against each other.
+    with _environment(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1"), \
+            ProcessPoolExecutor(workers, mp_context=_mp_context(), initializer=initializer,
+                                initargs=initargs) as pool:
+        yield pool
 
 
 def _init_worker(scenarios: list[Scenario], controllers: list[SlidingModeController]) -> None:
@@ -185,11 +196,7 @@ def simulate_many(
         for chunk in chunks:
             results += _run_chunk(chunk, trajectories, scenario_list, controller_list)
     else:
-        # Workers are single-threaded: BLAS threads would only spin against each other.
-        context = _mp_context()
-        with _environment(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1"), \
-                ProcessPoolExecutor(n_workers, mp_context=context, initializer=_init_worker,
-                                    initargs=(scenario_list, controller_list)) as pool:
+        with worker_pool(n_workers, _init_worker, (scenario_list, controller_list)) as pool:
             for part in pool.map(_run_chunk, chunks, [trajectories] * len(chunks)):
                 results += part
     results.sort(key=lambda item: item[0])

@@ -20,7 +20,9 @@ import typer
 from pydantic import ValidationError
 from rich.console import Console
 from rich.markup import escape
+from rich.progress import ProgressColumn, Task
 from rich.table import Table
+from rich.text import Text
 
 from auvsmc.config import ConfigError
 from auvsmc.controllers import CONTROLLERS
@@ -281,11 +283,257 @@ def compare(
         raise typer.Exit(1)
 
 
+def _is_address(text: str) -> bool:
+    return text == "local" or "://" in text or (":" in text and not text.startswith("-"))
+
+
+def _dask_flag(argv: list[str]) -> list[str]:
+    """``--dask`` alone means a local cluster: give it the value ``local`` (click options take
+    a value or none, not an optional one)."""
+    out = []
+    for i, arg in enumerate(argv):
+        out.append(arg)
+        if arg == "--dask" and (i + 1 == len(argv) or not _is_address(argv[i + 1])):
+            out.append("local")
+    return out
+
+
+# --- studies -----------------------------------------------------------------------------------
+
+
+class _RateColumn(ProgressColumn):
+    """Runs per second of a progress task."""
+
+    def render(self, task: Task) -> Text:
+        speed = task.speed
+        return Text(f"{speed:,.0f} runs/s" if speed else "… runs/s", style="progress.data.speed")
+
+
+_STUDY_SHOWN = {"rms_y": "rms e_y", "rms_psi": "rms e_ψ", "chattering_s": "chat. δs",
+                "chattering_b": "chat. δb", "hf_amplitude_b": "hf amp δb"}
+
+
+def _study_table(frame: Any, title: str) -> Table:
+    table = Table(title=escape(title), caption="median over finished runs; chat.: chattering "
+                  "index (total variation / time); report: `auvsmc report`")
+    table.add_column("controller", overflow="fold", min_width=14)
+    table.add_column("runs", justify="right")
+    table.add_column("failed", justify="right")
+    for label in _STUDY_SHOWN.values():
+        table.add_column(label, justify="right", no_wrap=True)
+    for ctrl, group in frame.groupby("controller", sort=False):
+        ok = group[group["status"] == "ok"]
+        cells = [f"{ok[key].median():.3g}" if len(ok) else "–" for key in _STUDY_SHOWN]
+        failed = 1.0 - len(ok) / len(group)
+        table.add_row(escape(str(ctrl)), str(len(group)), f"{100 * failed:.1f} %", *cells)
+    return table
+
+
+def _samples(text: str | None, runs: int) -> list[int]:
+    """``--trajectories 0-9,42`` as sample indices."""
+    if not text:
+        return []
+    out: list[int] = []
+    for part in text.split(","):
+        first, sep, last = part.strip().partition("-")
+        try:
+            lo = int(first)
+            hi = int(last) if sep else lo
+        except ValueError:
+            raise UserError(f"--trajectories: expected sample numbers such as 0-9,42, got "
+                            f"{part!r}") from None
+        if not 0 <= lo <= hi < runs:
+            raise UserError(f"--trajectories: samples must be in 0..{runs - 1}, got {part!r}")
+        out += range(lo, hi + 1)
+    return sorted(set(out))
+
+
+def _study_command(file: Path, out: Path, runs: int | None, seed: int | None,
+                   sets: list[str], controllers: str | None, workers: int | None,
+                   dask: str | None, chunk_size: int, resume: bool, force: bool,
+                   trajectories: str | None, trajectory_store: Path | None,
+                   need_axes: bool) -> None:
+    """Shared body of ``montecarlo`` and ``sweep``."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    from auvsmc.config import load
+    from auvsmc.storage import StudyMismatchError, read_results
+    from auvsmc.study import Study, dask_executor, run_study
+    from auvsmc.studyspec import parse_set
+
+    if resume and force:
+        raise UserError("--resume and --force: give one (continue the study, or start again)")
+    if workers is not None and workers < 1:
+        raise UserError(f"--workers: must be >= 1, got {workers}")
+    if chunk_size < 1:
+        raise UserError(f"--chunk-size: must be >= 1, got {chunk_size}")
+    spec = load(file)
+    doc = spec.document()
+    try:
+        axes = [parse_set(text, doc, spec.controllers) for text in sets]
+        labels = ([n.strip() for n in controllers.split(",") if n.strip()] if controllers
+                  else None)
+        study = Study(spec, runs=runs, seed=seed, axes=axes, controllers=labels)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    if need_axes and not study.axes:
+        raise UserError("sweep: no axis; give --set PATH=V1,V2,... (or a [sweep] section)")
+    samples = _samples(trajectories, study.runs)
+    if samples and trajectory_store is None:
+        raise UserError("--trajectories: give the store with --trajectory-store PATH.zarr")
+    for reason in study.sampling_warnings():
+        say(f"warning: {reason}", style="yellow")
+    say(f"{file}: {study.n_runs:,} runs = {study.n_points} grid point(s) x {study.runs:,} "
+        f"sample(s) x {len(study.labels)} controller(s); study seed {study.seed}")
+    state = {"done": 0, "total": study.n_runs}
+    columns = (TextColumn("[progress.description]{task.description}"), BarColumn(),
+               MofNCompleteColumn(), _RateColumn(), TimeElapsedColumn(), TextColumn("left"),
+               TimeRemainingColumn())
+    start = time.perf_counter()
+    with Progress(*columns, console=console, transient=False) as bar:
+        task = bar.add_task("runs", total=study.n_runs)
+
+        def progress(done: int, total: int) -> None:
+            state.update(done=done, total=total)
+            bar.update(task, completed=done, total=total)
+
+        options: dict[str, Any] = {
+            "workers": workers, "chunk_size": chunk_size, "resume": resume, "force": force,
+            "trajectories": trajectory_store, "trajectory_samples": samples,
+            "progress": progress}
+        try:
+            if dask is not None:
+                bar.update(task, description="starting Dask")
+                with dask_executor(None if dask == "local" else dask, workers) as executor:
+                    bar.update(task, description="runs")
+                    outcome = run_study(study, out, executor=executor, **options)
+            else:
+                outcome = run_study(study, out, **options)
+        except (StudyMismatchError, ImportError, ValueError) as exc:
+            raise UserError(str(exc)) from None
+        except KeyboardInterrupt:
+            bar.stop()
+            say(f"interrupted: {state['done']:,} of {state['total']:,} runs are stored in {out}"
+                "; run the same command with --resume to finish")
+            raise typer.Exit(130) from None
+        except Exception as exc:
+            bar.stop()
+            say(f"stopped: {type(exc).__name__}: {exc}", style="red")
+            say(f"{state['done']:,} of {state['total']:,} runs are stored in {out}; run the "
+                "same command with --resume to finish")
+            raise typer.Exit(1) from None
+    elapsed = time.perf_counter() - start
+    frame = read_results(out)
+    console.print(_study_table(frame, f"{file}: {len(frame):,} runs"))
+    rate = outcome.computed / elapsed if elapsed > 0 else 0.0
+    say(f"computed {outcome.computed:,} runs in {elapsed:.1f} s ({rate:,.0f} runs/s); "
+        f"{outcome.done:,} of {outcome.total:,} are in {out}")
+
+
+_FILE = Annotated[Path, typer.Argument(help="Scenario file (.toml) with its [uncertainty].")]
+_OUT = Annotated[Path, typer.Option(help="Results: a Parquet dataset directory.")]
+_SEED = Annotated[int | None, typer.Option(min=0, help="Study seed (default: [study] seed, "
+                                                     "else the file's seed).")]
+_CONTROLLERS = Annotated[str | None, typer.Option(
+    help="Comma-separated controller sections (default: all of the file).")]
+_WORKERS = Annotated[int | None, typer.Option(help="Worker processes (default: every core).")]
+_DASK = Annotated[str | None, typer.Option(
+    help="Run on Dask: alone, a local cluster; with tcp://HOST:PORT, that cluster "
+         "(pip install 'auvsmc[dask]').")]
+_CHUNK = Annotated[int, typer.Option(help="Runs per task.")]
+_RESUME = Annotated[bool, typer.Option(help="Continue the study in OUT: run only what is "
+                                            "missing.")]
+_FORCE = Annotated[bool, typer.Option(help="Replace existing results.")]
+_TRAJ = Annotated[str | None, typer.Option(
+    "--trajectories", help="Samples whose full signals to keep, e.g. 0-9,42.")]
+_STORE = Annotated[Path | None, typer.Option(help="Zarr store of the trajectories (.zarr).")]
+
+
+@app.command()
+def montecarlo(
+    file: _FILE,
+    out: _OUT,
+    runs: Annotated[int | None, typer.Option(
+        min=1, help="Monte Carlo samples (default: [study] runs).")] = None,
+    seed: _SEED = None,
+    controllers: _CONTROLLERS = None,
+    workers: _WORKERS = None,
+    dask: _DASK = None,
+    chunk_size: _CHUNK = 250,
+    resume: _RESUME = False,
+    force: _FORCE = False,
+    trajectories: _TRAJ = None,
+    trajectory_store: _STORE = None,
+) -> None:
+    """Monte Carlo study: the file's controllers on RUNS samples of its [uncertainty] and
+    noise; one row per run, stored chunk by chunk (Ctrl-C, then --resume, loses nothing)."""
+    from auvsmc.config import load
+
+    if runs is None and load(file).study.runs is None:
+        raise UserError("--runs: give the number of samples (or [study] runs in the file)")
+    _study_command(file, out, runs, seed, [], controllers, workers, dask, chunk_size, resume,
+                   force, trajectories, trajectory_store, need_axes=False)
+
+
+@app.command()
+def sweep(
+    file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
+    out: _OUT,
+    set_: Annotated[list[str] | None, typer.Option(
+        "--set", help="PATH=V1,V2,... (repeatable; full grid). PATH1,PATH2=... sets several "
+                      "fields to the same value.")] = None,
+    runs: Annotated[int | None, typer.Option(
+        min=1, help="Monte Carlo samples per grid point (default: [study] runs, else 1).")
+    ] = None,
+    seed: _SEED = None,
+    controllers: _CONTROLLERS = None,
+    workers: _WORKERS = None,
+    dask: _DASK = None,
+    chunk_size: _CHUNK = 250,
+    resume: _RESUME = False,
+    force: _FORCE = False,
+    trajectories: _TRAJ = None,
+    trajectory_store: _STORE = None,
+) -> None:
+    """Sweep: the file's controllers on a full grid of field values (times RUNS Monte Carlo
+    samples); one row per run, stored chunk by chunk."""
+    _study_command(file, out, runs, seed, list(set_ or []), controllers, workers, dask,
+                   chunk_size, resume, force, trajectories, trajectory_store, need_axes=True)
+
+
+@app.command()
+def report(
+    results: Annotated[Path, typer.Argument(help="Results of montecarlo or sweep.")],
+    out: Annotated[Path, typer.Option(help="Output directory.")],
+    violin: Annotated[bool, typer.Option(help="Violin plots instead of box plots.")] = False,
+    force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
+) -> None:
+    """Report of a study: statistics and failure rates per controller and grid point, box
+    plots, the noise-sensitivity curve (when an SNR is swept) and a Markdown summary."""
+    from auvsmc.report import write_report
+    from auvsmc.storage import StudyMismatchError
+
+    try:
+        with console.status("writing the report"):
+            written = write_report(results, out, force=force, violin=violin)
+    except (StudyMismatchError, ValueError) as exc:
+        raise UserError(str(exc)) from None
+    say(f"wrote {len(written)} files to {out} (start with {out / 'summary.md'})")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``auvsmc`` console script; returns the exit code.
 
     Usage errors are reported on one line (exit code 2) instead of click's usage block.
     """
+    argv = _dask_flag(list(sys.argv[1:] if argv is None else argv))
     try:
         code = app(args=argv, standalone_mode=False)
     except (UserError, ConfigError, OutputExistsError) as exc:

@@ -32,9 +32,19 @@ from auvsmc.controllers import (
     SlidingModeController,
     controller,
 )
+from auvsmc.distributions import Distribution
+from auvsmc.fieldpaths import document as document_of
 from auvsmc.metrics import CHATTERING_START, STEADY_START, summary
 from auvsmc.result import SimulationResult
 from auvsmc.scenario import Off, Scenario, paper_scenario
+from auvsmc.studyspec import (
+    StudySettings,
+    SweepAxis,
+    parse_settings,
+    parse_sweep,
+    parse_uncertainty,
+)
+from auvsmc.validation import format_error, shown, user_errors
 
 __all__ = ["ConfigError", "MetricSettings", "ScenarioFile", "load", "loads", "paper_file"]
 
@@ -86,6 +96,16 @@ class ScenarioFile:
     seed: int = 0
     controllers: dict[str, SlidingModeController] = field(default_factory=dict)
     metrics: MetricSettings = field(default_factory=MetricSettings)
+    #: ``[uncertainty]``: field path -> distribution (:mod:`auvsmc.studyspec`).
+    uncertainty: dict[str, Distribution] = field(default_factory=dict)
+    #: ``[sweep]``: the grid axes.
+    sweep: tuple[SweepAxis, ...] = ()
+    #: ``[study]``: runs and study seed.
+    study: StudySettings = field(default_factory=StudySettings)
+
+    def document(self) -> dict[str, Any]:
+        """The full document (every field with its default) that field paths address."""
+        return document_of(self.scenario, self.controllers)
 
     def controller(self, name: str | None = None) -> SlidingModeController:
         """The controller labelled ``name``, or the only/first one of the file."""
@@ -103,125 +123,7 @@ class ScenarioFile:
 
 # --- validation --------------------------------------------------------------------------------
 
-_TOP_KEYS = ("seed", "controllers", "metrics")
-
-
-def _shown(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _keys_at(model: type[BaseModel], loc: tuple[Any, ...]) -> list[str]:
-    """Field names allowed at ``loc`` inside ``model`` (every branch of unions), for hints."""
-    schema = model.model_json_schema()
-    defs = schema.get("$defs", {})
-
-    def resolve(node: dict[str, Any]) -> list[dict[str, Any]]:
-        if "$ref" in node:
-            return resolve(defs[node["$ref"].split("/")[-1]])
-        branches = node.get("anyOf") or node.get("oneOf")
-        if branches:
-            return [n for b in branches for n in resolve(b)]
-        return [node]
-
-    nodes = [schema]
-    for part in loc:
-        nxt: list[dict[str, Any]] = []
-        for node in nodes:
-            for n in resolve(node):
-                if isinstance(part, int):
-                    items = n.get("items")
-                    prefix = n.get("prefixItems")
-                    if prefix and part < len(prefix):
-                        nxt.append(prefix[part])
-                    elif isinstance(items, dict):
-                        nxt.append(items)
-                elif part in n.get("properties", {}):
-                    nxt.append(n["properties"][part])
-                elif isinstance(n.get("additionalProperties"), dict):
-                    nxt.append(n["additionalProperties"])
-        nodes = nxt
-    names: list[str] = []
-    for node in nodes:
-        for n in resolve(node):
-            names += [k for k in n.get("properties", {}) if k not in names]
-    return names
-
-
-def _branch_names(model: type[BaseModel]) -> tuple[set[str], set[str]]:
-    """Model class names and discriminator tags that pydantic puts in union error paths."""
-    defs = model.model_json_schema().get("$defs", {})
-    tags = set()
-    for node in defs.values():
-        kind = node.get("properties", {}).get("kind", {})
-        tag = kind.get("const", kind.get("default"))
-        if isinstance(tag, str):
-            tags.add(tag)
-    return set(defs), tags
-
-
-def _user_errors(model: type[BaseModel], raw: list[Any]) -> list[tuple[tuple[Any, ...], Any]]:
-    """Errors with paths of the user's document, keeping one branch per union.
-
-    pydantic's error paths name the union branch tried: a model class ("PlantCoefficients"),
-    a discriminator tag ("step") or a validator wrapper ("function-after[...]"). For a field
-    that accepts several shapes (a name or a table), it reports every branch it tried; the
-    branch without unknown keys is the one the user meant.
-    """
-    classes, tags = _branch_names(model)
-    cleaned: list[tuple[tuple[Any, ...], str | None, tuple[Any, ...] | None, Any]] = []
-    for err in raw:
-        parts: list[Any] = []
-        branch: str | None = None
-        prefix: tuple[Any, ...] | None = None
-        for part in err["loc"]:
-            text = str(part)
-            is_branch = not isinstance(part, int) and (
-                text in classes or "[" in text
-                or (text in tags and bool(parts) and isinstance(parts[-1], int)))
-            if is_branch:
-                if branch is None:
-                    branch, prefix = text, tuple(parts)
-                continue
-            parts.append(part)
-        cleaned.append((tuple(parts), branch, prefix, err))
-    # For each union: which branches were tried, and whether each met an unknown key.
-    tried: dict[tuple[Any, ...], dict[str, bool]] = {}
-    for _, branch, prefix, err in cleaned:
-        if branch is not None and prefix is not None:
-            seen = tried.setdefault(prefix, {})
-            seen[branch] = seen.get(branch, False) or err["type"] == "extra_forbidden"
-    best = {prefix: min(b for b, extra in seen.items() if not extra)
-            for prefix, seen in tried.items() if len(seen) > 1 and not all(seen.values())}
-    out: list[tuple[tuple[Any, ...], Any]] = []
-    for loc, branch, prefix, err in cleaned:
-        if branch is None and loc in best and err["type"] == "literal_error":
-            continue  # "should be 'printed' or 'table1'" when the user gave a table
-        if branch is not None and prefix in best and best[prefix] != branch:
-            continue
-        out.append((loc, err))
-    return out
-
-
-def _format(loc: tuple[Any, ...], err: Mapping[str, Any], prefix: tuple[Any, ...],
-            model: type[BaseModel]) -> str:
-    path = ".".join(str(p) for p in (*prefix, *loc))
-    msg = str(err["msg"]).removeprefix("Value error, ")
-    if err["type"] == "extra_forbidden":
-        allowed = _keys_at(model, loc[:-1])
-        hint = difflib.get_close_matches(str(loc[-1]), allowed, n=1, cutoff=0.6)
-        tail = f"; did you mean {hint[0]!r}?" if hint else ""
-        return f"{path}: unknown key{tail} (allowed here: {', '.join(allowed) or 'none'})"
-    if err["type"] == "missing":
-        return f"{path}: required"
-    if err["type"] == "value_error":
-        # A check across fields names its own field ("coefficients: ..."): no "got" of the
-        # whole table.
-        head, sep, rest = msg.partition(": ")
-        if sep and head.replace(".", "").replace("_", "").isalnum():
-            return f"{path + '.' if path else ''}{head}: {rest}"
-        return f"{path or '(file)'}: {msg}"
-    return f"{path or '(file)'}: {msg} (got {_shown(err['input'])})"
+_TOP_KEYS = ("seed", "controllers", "metrics", "study", "uncertainty", "sweep")
 
 
 def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController], list[str]]:
@@ -229,17 +131,17 @@ def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController],
     built: dict[str, SlidingModeController] = {}
     if not isinstance(sections, Mapping):
         return built, [f"controllers: must be a table of [controllers.NAME] sections (got "
-                       f"{_shown(sections)})"]
+                       f"{shown(sections)})"]
     for label, params in sections.items():
         if not isinstance(params, Mapping):
             errors.append(f"controllers.{label}: must be a table of parameters "
-                          f"(got {_shown(params)})")
+                          f"(got {shown(params)})")
             continue
         params = dict(params)
         law = params.pop("law", label)
         if not isinstance(law, str):
             errors.append(f"controllers.{label}.law: must be a registry name, a string (got "
-                          f"{_shown(law)})")
+                          f"{shown(law)})")
             continue
         if law not in CONTROLLERS:
             hint = difflib.get_close_matches(str(law), list(CONTROLLERS), n=1)
@@ -255,37 +157,51 @@ def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController],
             built[label] = controller(law, **params)
         except ValidationError as exc:
             cls = CONTROLLERS[law][0]
-            errors += [_format(loc, e, ("controllers", label), cls)
-                       for loc, e in _user_errors(cls, exc.errors())]
+            errors += [format_error(loc, e, ("controllers", label), cls)
+                       for loc, e in user_errors(cls, exc.errors())]
     return built, errors
 
 
 def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
     """Validate a parsed scenario document; raise :class:`ConfigError` with every error."""
     if not isinstance(document, Mapping):
-        raise ConfigError([f"(file): must be a TOML table, got {_shown(document)}"], source)
+        raise ConfigError([f"(file): must be a TOML table, got {shown(document)}"], source)
     body = {k: v for k, v in document.items() if k not in _TOP_KEYS}
     errors: list[str] = []
     seed = document.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        errors.append(f"seed: must be a non-negative integer (got {_shown(seed)})")
+        errors.append(f"seed: must be a non-negative integer (got {shown(seed)})")
     controllers, ctrl_errors = _controller_errors(document.get("controllers", {}))
     metrics = MetricSettings()
     try:
         metrics = MetricSettings.model_validate(document.get("metrics", {}))
     except ValidationError as exc:
-        errors += [_format(loc, e, ("metrics",), MetricSettings)
-                   for loc, e in _user_errors(MetricSettings, exc.errors())]
+        errors += [format_error(loc, e, ("metrics",), MetricSettings)
+                   for loc, e in user_errors(MetricSettings, exc.errors())]
     scenario = None
     try:
         scenario = Scenario.model_validate(body)
     except ValidationError as exc:
-        errors += [_format(loc, e, (), Scenario) for loc, e in _user_errors(Scenario, exc.errors())]
+        errors += [format_error(loc, e, (), Scenario)
+                   for loc, e in user_errors(Scenario, exc.errors())]
     errors += ctrl_errors
-    if errors or scenario is None:
+    study, study_errors = parse_settings(document.get("study", {}))
+    errors += study_errors
+    if scenario is None or ctrl_errors:
+        raise ConfigError(errors, source)
+    # The paths of the study sections address the validated document: checked after it.
+    doc = document_of(scenario, controllers)
+    uncertainty, uncertainty_errors = parse_uncertainty(document.get("uncertainty", {}), doc)
+    sweep, sweep_errors = parse_sweep(document.get("sweep", {}), doc, controllers)
+    errors += uncertainty_errors + sweep_errors
+    drawn_and_swept = set(uncertainty) & {p for axis in sweep for p in axis.paths}
+    errors += [f"sweep.{path}: is also in [uncertainty]; a field is either swept or drawn"
+               for path in sorted(drawn_and_swept)]
+    if errors:
         raise ConfigError(errors, source)
     return ScenarioFile(scenario=scenario, seed=int(seed), controllers=controllers,
-                        metrics=metrics)
+                        metrics=metrics, uncertainty=uncertainty, sweep=tuple(sweep),
+                        study=study)
 
 
 def loads(text: str, source: str = "") -> ScenarioFile:

@@ -324,6 +324,20 @@ def adaptive_gain(res: SimulationResult, index: int) -> dict[str, float]:
     return {"final": float(k[-1]), "max": float(np.max(k))}
 
 
+def summary_columns() -> tuple[str, ...]:
+    """The keys of :func:`summary`, in its order (the columns of a study's results)."""
+    names = ["status"]
+    for ch in ("y", "psi"):
+        names += [f"iae_{ch}", f"ise_{ch}", f"itae_{ch}", f"rms_{ch}", f"convergence_time_{ch}"]
+    names += ["reaching_time_s1", "reaching_time_s2"]
+    for rudder in _RUDDERS:
+        short = rudder.split("_")[1]
+        names += [f"effort_{short}", f"max_abs_{short}", f"max_rate_{short}",
+                  f"chattering_{short}", f"hf_share_{short}", f"hf_amplitude_{short}"]
+    names += ["k_hat_1_final", "k_hat_1_max", "k_hat_2_final", "k_hat_2_max"]
+    return tuple(names)
+
+
 def summary(
     res: SimulationResult,
     steady_window: tuple[float, float] | None = None,

@@ -32,7 +32,8 @@ from auvsmc.controllers import SlidingModeController, controller
 from auvsmc.io import write_atomic
 from auvsmc.result import SimulationResult
 
-__all__ = ["COMPARISON_FIGURES", "FIGURES", "comparison_figures", "paper_figures", "save_figure"]
+__all__ = ["COMPARISON_FIGURES", "FIGURES", "comparison_figures", "controller_colors",
+           "paper_figures", "save_figure"]
 
 #: Figure id -> one-line caption (the paper's Figs. 2-10; every run with parameter variation,
 #: the step disturbance and measurement noise).
@@ -120,6 +121,13 @@ _SPECS: dict[str, _Spec] = {
 
 
 # --- small helpers ---------------------------------------------------------------------------
+
+
+def controller_colors(names: Sequence[str]) -> dict[str, str]:
+    """A colour per controller label: the paper's controllers keep theirs, other labels take
+    the unused ones in order."""
+    spare = iter(c for c in _EXTRA_COLORS if c not in _COLORS.values())
+    return {n: _COLORS[n] if n in _COLORS else next(spare, "0.3") for n in names}
 
 
 def _label(name: str, res: SimulationResult) -> str:
@@ -424,9 +432,7 @@ def comparison_figures(results: Mapping[str, SimulationResult]) -> dict[str, Fig
     if not results:
         raise ValueError("results: give at least one run")
     names = tuple(results)
-    # Paper controllers keep their colours; other labels take the unused ones in order.
-    spare = iter(c for c in _EXTRA_COLORS if c not in _COLORS.values())
-    colors = {n: _COLORS[n] if n in _COLORS else next(spare, "0.3") for n in names}
+    colors = controller_colors(names)
     figures = {
         "outputs": _outputs_figure(results, _Spec("outputs", names, "ψ and y vs desired"),
                                    colors=colors),

@@ -550,9 +550,12 @@ class Scenario(_Model):
             raise ValueError("coefficients: b11 b22 - b12 b21 = 0, the rudders cannot steer")
         return self
 
-    @property
+    @cached_property
     def reference_power(self) -> dict[str, float]:
-        """Mean square of ``y_d`` and ``psi_d`` over the sample grid (the power of an SNR)."""
+        """Mean square of ``y_d`` and ``psi_d`` over the sample grid (the power of an SNR).
+
+        Computed once per scenario object: validation checks it and packing reuses it.
+        """
         ms_y, ms_psi = reference_mean_square(self.reference.terms(), self.ts, self.n_steps + 1)
         return {"y": ms_y, "psi": ms_psi}
 
@@ -576,17 +579,21 @@ class Scenario(_Model):
         """The arrays of the compiled loop (computed once per scenario object)."""
         return PackedScenario(self)
 
-    # The cache is not part of the scenario: a copy (which may change fields) recomputes it,
-    # and a pickle (e.g. sent to a worker process) does not carry megabytes of tables.
+    # The caches are not part of the scenario: a copy (which may change fields) recomputes
+    # them, and a pickle (e.g. sent to a worker process) does not carry megabytes of tables.
+    _CACHES = ("packed", "reference_power")
+
     def model_copy(self, *, update: Mapping[str, Any] | None = None,
                    deep: bool = False) -> Scenario:
         copy = super().model_copy(update=update, deep=deep)
-        copy.__dict__.pop("packed", None)
+        for name in self._CACHES:
+            copy.__dict__.pop(name, None)
         return copy
 
     def __getstate__(self) -> dict[Any, Any]:
         state = super().__getstate__()
-        state["__dict__"] = {k: v for k, v in state["__dict__"].items() if k != "packed"}
+        state["__dict__"] = {k: v for k, v in state["__dict__"].items()
+                             if k not in self._CACHES}
         return state
 
     def settings(self) -> dict[str, Any]:
