@@ -24,9 +24,11 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_engine.py
+	$(BIN)/python benchmarks/bench_study.py
 
 bench-quick: $(STAMP)
 	$(BIN)/python benchmarks/bench_engine.py --quick
+	$(BIN)/python benchmarks/bench_study.py --quick
 
 clean:
 	rm -rf $(VENV) results .pytest_cache .mypy_cache .ruff_cache

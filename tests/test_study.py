@@ -281,10 +281,6 @@ def test_failed_runs_are_rows_with_their_status(tmp_path):
 # --- nothing lost ------------------------------------------------------------------------------
 
 
-class _Interrupt(Exception):
-    pass
-
-
 def _interrupt_after(chunks):
     calls = []
 
@@ -367,5 +363,5 @@ def test_trajectories_of_selected_samples_go_to_one_store(tmp_path):
     np.testing.assert_array_equal(stored["y"].values, res["y"])
     np.testing.assert_array_equal(stored["delta_b"].values, res["delta_b"])
     assert str(stored["controller"].values) == row["controller"]
-    with pytest.raises(ValueError, match="samples: must be in 0..3"):
+    with pytest.raises(ValueError, match=r"samples: must be in 0\.\.3"):
         run_study(study, tmp_path / "x.parquet", trajectories=store, trajectory_samples=[9])

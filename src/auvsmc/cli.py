@@ -388,6 +388,9 @@ def _study_command(file: Path, out: Path, runs: int | None, seed: int | None,
     samples = _samples(trajectories, study.runs)
     if samples and trajectory_store is None:
         raise UserError("--trajectories: give the store with --trajectory-store PATH.zarr")
+    if out.exists() and not (resume or force):
+        raise OutputExistsError(f"{out} exists; use --resume to continue that study or "
+                                "--force to start again")
     for reason in study.sampling_warnings():
         say(f"warning: {reason}", style="yellow")
     say(f"{file}: {study.n_runs:,} runs = {study.n_points} grid point(s) x {study.runs:,} "
@@ -418,6 +421,8 @@ def _study_command(file: Path, out: Path, runs: int | None, seed: int | None,
                 outcome = run_study(study, out, **options)
         except (StudyMismatchError, ImportError, ValueError) as exc:
             raise UserError(str(exc)) from None
+        except OutputExistsError:
+            raise
         except KeyboardInterrupt:
             bar.stop()
             say(f"interrupted: {state['done']:,} of {state['total']:,} runs are stored in {out}"

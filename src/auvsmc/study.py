@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import gc
 import hashlib
+import importlib
 import itertools
 import json
 import math
@@ -554,15 +555,23 @@ def dask_executor(address: str | None = None, workers: int | None = None
         If dask.distributed is not installed (``pip install 'auvsmc[dask]'``).
     """
     try:
+        import dask
         from distributed import Client, LocalCluster
     except ImportError:
         raise ImportError("--dask needs dask.distributed: pip install 'auvsmc[dask]'") from None
     with contextlib.ExitStack() as stack:
         if address is None:
-            cluster = stack.enter_context(LocalCluster(
-                n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                processes=True, dashboard_address=None))
+            # The workers' statistical profiler samples every thread's stack every 10 ms;
+            # measured here, it costs about a tenth of the throughput of these short tasks.
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                cluster = stack.enter_context(LocalCluster(
+                    n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                    processes=True, dashboard_address=None))
             client = stack.enter_context(Client(cluster))
         else:
             client = stack.enter_context(Client(address))
+        # Every worker imports auvsmc and loads the compiled kernel now, as the fork server
+        # of the process pool does, so that the first chunks do not pay for it (and a worker
+        # that cannot import auvsmc fails here, with its error).
+        client.run(importlib.import_module, "auvsmc._preload")
         yield client.get_executor()

@@ -1,0 +1,90 @@
+"""Study benchmark: 10,000 paper runs on the local process pool and on a local Dask cluster.
+
+Every number is measured in this run, on the same study (the paper scenario, SPEC §4, with
+its four controllers, 2,500 noise samples each), with the same number of workers:
+
+* ``simulate_many``: the batch API without storage (the baseline of the study overhead);
+* ``run_study`` on the default process pool: chunks stored to a Parquet dataset as they finish;
+* ``run_study`` on a local ``dask.distributed`` cluster (``--dask``), its start-up counted
+  separately.
+
+Ratios: study / simulate_many (what storing and resumability cost) and Dask / process pool
+(the Dask overhead). The tables must also be identical; the script checks it.
+
+Usage: ``python benchmarks/bench_study.py [--quick] [--workers N]`` (``--quick``: 200 runs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pandas as pd
+
+import auvsmc
+from auvsmc.config import loads, paper_file
+from auvsmc.storage import read_results
+from auvsmc.study import Study, dask_executor, run_study
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="200 runs (CI smoke test)")
+    parser.add_argument("--workers", type=int, default=2, help="workers of both pools")
+    args = parser.parse_args()
+    samples = 50 if args.quick else 2500
+    chunk = 25 if args.quick else 250  # quick: still several chunks per worker
+    spec = loads(paper_file())
+    study = Study(spec, runs=samples)
+    workers = args.workers
+    print(f"# auvsmc {auvsmc.__version__} study benchmark, {datetime.date.today()}, "
+          f"{platform.processor() or platform.machine()}, Python {platform.python_version()}")
+    print(f"{study.n_runs:,} runs of the paper scenario (4 controllers x {samples:,} noise "
+          f"samples), {workers} workers\n")
+    with tempfile.TemporaryDirectory() as tmp:
+        # Warm the kernel cache of this machine (first-use compilation is not the subject).
+        auvsmc.simulate_many(spec.scenario, list(spec.controllers.values()), seeds=2,
+                             workers=1)
+        start = time.perf_counter()
+        auvsmc.simulate_many(spec.scenario, list(spec.controllers.values()),
+                             seeds=range(samples), workers=workers, chunk_size=chunk)
+        t_batch = time.perf_counter() - start
+
+        start = time.perf_counter()
+        run_study(study, Path(tmp) / "pool.parquet", workers=workers, chunk_size=chunk)
+        t_pool = time.perf_counter() - start
+
+        start = time.perf_counter()
+        with dask_executor(workers=workers) as executor:
+            t_up = time.perf_counter() - start
+            start = time.perf_counter()
+            run_study(study, Path(tmp) / "dask.parquet", executor=executor, chunk_size=chunk,
+                      max_pending=2 * workers)
+            t_dask = time.perf_counter() - start
+        pool = read_results(Path(tmp) / "pool.parquet")
+        dask = read_results(Path(tmp) / "dask.parquet")
+        pd.testing.assert_frame_equal(pool, dask)
+
+    n = study.n_runs
+    rows = [
+        ("simulate_many (no storage)", t_batch, "1.00"),
+        ("run_study, process pool", t_pool, f"{t_pool / t_batch:.2f}"),
+        ("run_study, local Dask", t_dask, f"{t_dask / t_batch:.2f}"),
+    ]
+    print("| path | time (s) | runs/s | time / simulate_many |")
+    print("|---|---:|---:|---:|")
+    for name, seconds, ratio in rows:
+        print(f"| {name} | {seconds:.1f} | {n / seconds:,.0f} | {ratio} |")
+    print(f"\nDask overhead: {t_dask / t_pool:.2f}x the process pool "
+          f"(plus {t_up:.1f} s to start the cluster)")
+    print("tables of the process pool and of Dask: identical")
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
