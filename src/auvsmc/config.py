@@ -6,7 +6,8 @@ The file's keys are the fields of :class:`~auvsmc.scenario.Scenario` (every knob
 ``NAME`` is a registry name (``asmc``, ``blc``, ``bartoszewicz-1``, ``bartoszewicz-2``) or any
 label with a ``law = "<registry name>"`` key, so that variants of one law can be compared
 (``[controllers.blc-thin]``, ``law = "blc"``, ``phi = 0.02``). TOML has no null: ``false``
-switches an optional part off (``noise = false``, ``variation = false``).
+switches an optional part off (``noise = false``, ``variation = false``). The study sections
+``[study]``, ``[uncertainty]`` and ``[sweep]`` are described in :mod:`auvsmc.studyspec`.
 
 The pydantic models are the single source of truth for defaults and ranges: a missing key takes
 the model's default, and :func:`paper_file` writes the paper scenario from the models.

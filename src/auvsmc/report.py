@@ -207,7 +207,7 @@ def _noise_figure(curve: pd.DataFrame) -> Figure:
         _log_scale(ax, drawn)
         ax.set_title(titles[metric], fontsize=10)
         ax.grid(True, alpha=0.3)
-        ax.invert_xaxis()  # more noise to the right
+    axes[0].invert_xaxis()  # more noise to the right (the axes share x: invert once)
     for ax in axes[2:]:
         ax.set_xlabel("SNR (dB); noise grows to the right")
     fig.suptitle("Noise sensitivity: median over Monte Carlo samples, 25-75 % band")
@@ -233,7 +233,7 @@ def _markdown(path: Path, manifest: dict[str, Any], frame: pd.DataFrame, stats: 
         f"**incomplete**: {total - done} runs missing; continue it with `--resume`")
     lines += [f"- runs: {done} of {total} ({state})",
               f"- study seed: {definition['seed']}; controllers: "
-              f"{', '.join(definition['controllers'])}",
+              f"{', '.join(label for label, _ in definition['controllers'])}",
               f"- grid points: {len(point_labels)}"]
     adapter: TypeAdapter[Any] = TypeAdapter(Distribution)
     for path_name, dist in definition["uncertainty"].items():

@@ -209,8 +209,9 @@ class Study:
         ``--resume`` continues only the same study; ``runs`` is not in it (it may grow)."""
         return {
             "document": self.doc,
-            "controllers": {label: type(self.spec.controllers[label]).__qualname__
-                            for label in self.labels},
+            # A list, not a table: the manifest's keys are sorted, the controllers' order kept.
+            "controllers": [[label, type(self.spec.controllers[label]).__qualname__]
+                            for label in self.labels],
             "uncertainty": {path: dist.model_dump() for path, dist in self.uncertainty.items()},
             "axes": [{"paths": list(a.paths), "values": list(a.values)} for a in self.axes],
             "metrics": self.spec.metrics.model_dump(),
