@@ -1,10 +1,11 @@
 """Command-line interface, a thin layer over the API.
 
-``reproduce`` (the paper), ``simulate`` (one paper run), and for scenario files ``init``,
-``validate``, ``run`` and ``compare``. Bad arguments exit with code 2 and a one-line message;
-an invalid scenario file exits with code 2 and every error, one per line; output files are
-never overwritten without ``--force``; a run that ends ``singular`` or ``diverged`` still
-writes its samples and exits with code 1.
+``reproduce`` (the paper), ``simulate`` (one paper run), for scenario files ``init``,
+``validate``, ``run`` and ``compare``, and for studies ``montecarlo``, ``sweep`` and ``report``
+(an interrupted study exits with code 130 and continues with ``--resume``). Bad arguments
+exit with code 2 and a one-line message; an invalid scenario file exits with code 2 and every
+error, one per line; output files are never overwritten without ``--force``; a run that ends
+``singular`` or ``diverged`` still writes its samples and exits with code 1.
 """
 
 from __future__ import annotations
