@@ -19,7 +19,7 @@ from auvsmc.metrics import summary
 from auvsmc.result import SimulationResult
 from auvsmc.scenario import Scenario
 
-__all__ = ["simulate_many", "worker_pool"]
+__all__ = ["gc_paused", "simulate_many", "worker_pool"]
 
 #: Runs per task sent to a worker: large enough that task overhead is small against the
 #: few-millisecond runs, small enough to balance the load.
@@ -79,6 +79,22 @@ def _environment(**values: str) -> Iterator[None]:
 
 
 @contextlib.contextmanager
+def gc_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector for a chunk of runs.
+
+    Runs make no reference cycles; the collector's passes over their many short-lived objects
+    only cost time (about 8 % of a chunk).
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+@contextlib.contextmanager
 def worker_pool(workers: int, initializer: Any = None,
                 initargs: tuple[Any, ...] = ()) -> Iterator[ProcessPoolExecutor]:
     """A pool of ``workers`` single-threaded processes that have imported auvsmc."""
@@ -101,16 +117,8 @@ def _run_chunk(
 ) -> list[tuple[int, dict[str, Any], SimulationResult | None]]:
     scenarios = scenarios if scenarios is not None else _WORKER["scenarios"]
     controllers = controllers if controllers is not None else _WORKER["controllers"]
-    # Runs make no reference cycles; the cyclic collector's passes over the many short-lived
-    # objects only cost time (about 8 % of a chunk), so it pauses for the chunk.
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        out = _run_specs(specs, trajectories, scenarios, controllers)
-    finally:
-        if was_enabled:
-            gc.enable()
-    return out
+    with gc_paused():
+        return _run_specs(specs, trajectories, scenarios, controllers)
 
 
 def _run_specs(

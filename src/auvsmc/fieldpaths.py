@@ -27,7 +27,7 @@ from auvsmc.coefficients import (
 from auvsmc.controllers import SlidingModeController
 from auvsmc.scenario import Scenario
 
-__all__ = ["PathError", "assign", "document", "is_number", "lookup", "split"]
+__all__ = ["PathError", "assign", "controller_label", "document", "is_number", "lookup", "split"]
 
 
 class PathError(ValueError):
@@ -72,6 +72,19 @@ def split(path: str) -> tuple[str | int, ...]:
         name = str(parts[1])
         parts = ["coefficients", name[0].upper(), int(name[1]) - 1, int(name[2]) - 1]
     return tuple(parts)
+
+
+def controller_label(path: str) -> str | None:
+    """The controller a path belongs to (``controllers.blc.phi`` -> ``"blc"``); ``None`` for a
+    scenario field.
+
+    Examples
+    --------
+    >>> controller_label("controllers.blc.k.1"), controller_label("noise.y.snr_db")
+    ('blc', None)
+    """
+    parts = split(path)
+    return str(parts[1]) if parts[0] == "controllers" and len(parts) > 1 else None
 
 
 def _expand_coefficients(doc: dict[str, Any], parts: tuple[str | int, ...]) -> None:

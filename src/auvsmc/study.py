@@ -17,13 +17,13 @@ the results (:mod:`auvsmc.storage`) before it counts as done.
 from __future__ import annotations
 
 import contextlib
-import gc
 import hashlib
 import importlib
 import itertools
 import json
 import math
 import os
+import shutil
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
@@ -35,10 +35,12 @@ import numpy as np
 import pyarrow as pa
 from pydantic import ValidationError
 
+from auvsmc.batch import gc_paused, worker_pool
 from auvsmc.config import MetricSettings, ScenarioFile
 from auvsmc.controllers import SamplingWarning, SlidingModeController
 from auvsmc.engine import Workspace, simulate
-from auvsmc.fieldpaths import assign, lookup, split
+from auvsmc.fieldpaths import assign, controller_label, lookup
+from auvsmc.io import OutputExistsError
 from auvsmc.metrics import summary_columns
 from auvsmc.result import SimulationResult
 from auvsmc.scenario import Scenario
@@ -133,9 +135,6 @@ class Study:
             {path: value for axis, v in zip(self.axes, combo, strict=True)
              for path, value in axis_values(self.doc, axis, v).items()}
             for combo in itertools.product(*(axis.values for axis in self.axes))]
-        self.point_labels = [", ".join(f"{axis.key}={v}" for axis, v in
-                                       zip(self.axes, combo, strict=True)) or "nominal"
-                             for combo in itertools.product(*(a.values for a in self.axes))]
         self._int_paths = {path for path in self.uncertainty
                            if type(lookup(self.doc, path)) is int}
 
@@ -187,6 +186,12 @@ class Study:
         return list(self.uncertainty) + [p for axis in self.axes for p in axis.paths]
 
     @property
+    def owners(self) -> dict[str, str | None]:
+        """Each varied path (in column order) -> its controller's label, or ``None`` for a
+        scenario field."""
+        return {path: controller_label(path) for path in self.varied}
+
+    @property
     def text_columns(self) -> frozenset[str]:
         """Swept paths with a value that is not a number: stored as text (TOML/JSON)."""
         return frozenset(p for axis in self.axes for p in axis.paths
@@ -224,7 +229,8 @@ class Study:
         for point in self.points:
             ts = point.get("ts", self.spec.scenario.ts)
             for label in self.labels:
-                ctrl = _controller(self.spec.controllers[label], self.doc, label, point)
+                ctrl = _controller(self.spec.controllers[label], self.doc, label, point,
+                                   self.owners)
                 if isinstance(ctrl, SlidingModeController):
                     out += [w for w in ctrl.sampling_warnings(ts) if w not in out]
         return out
@@ -241,7 +247,8 @@ class ChunkContext:
     doc: Mapping[str, Any]
     controllers: Mapping[str, SlidingModeController]
     metrics: MetricSettings
-    columns: tuple[str, ...]
+    #: Varied path (in column order) -> its controller's label, or None (Study.owners).
+    owners: Mapping[str, str | None]
     text_columns: frozenset[str] = field(default_factory=frozenset)
     keep: frozenset[int] = field(default_factory=frozenset)
 
@@ -257,7 +264,7 @@ def _errors_text(exc: ValidationError, model: type[Any], prefix: tuple[str, ...]
 
 
 def _scenario(context: ChunkContext, values: Mapping[str, Any]) -> Scenario | str:
-    own = {p: v for p, v in values.items() if split(p)[0] != "controllers"}
+    own = {p: v for p, v in values.items() if context.owners[p] is None}
     key = (context.key, json.dumps(own, sort_keys=True, default=str))
     if key not in _SCENARIOS:
         if len(_SCENARIOS) >= 64:
@@ -271,9 +278,9 @@ def _scenario(context: ChunkContext, values: Mapping[str, Any]) -> Scenario | st
 
 
 def _controller(base: SlidingModeController, doc: Mapping[str, Any], label: str,
-                values: Mapping[str, Any]) -> SlidingModeController | str:
-    own = {p: v for p, v in values.items()
-           if split(p)[:2] == ("controllers", label)}
+                values: Mapping[str, Any], owners: Mapping[str, str | None]
+                ) -> SlidingModeController | str:
+    own = {p: v for p, v in values.items() if owners[p] == label}
     if not own:
         return base
     params = assign(doc, own)["controllers"][label]
@@ -300,17 +307,11 @@ def run_chunk(context: ChunkContext, specs: Sequence[RunSpec]
     rows: list[dict[str, Any]] = []
     kept: list[tuple[int, SimulationResult]] = []
     workspace = Workspace()
-    was_enabled = gc.isenabled()
-    gc.disable()  # runs make no reference cycles; the collector's passes only cost time
-    try:
-        with warnings.catch_warnings():
-            # Sampling warnings are reported once by the caller, not once per run.
-            warnings.simplefilter("ignore", SamplingWarning)
-            for spec in specs:
-                rows.append(_run_one(context, spec, workspace, kept))
-    finally:
-        if was_enabled:
-            gc.enable()
+    with gc_paused(), warnings.catch_warnings():
+        # Sampling warnings are reported once by the caller, not once per run.
+        warnings.simplefilter("ignore", SamplingWarning)
+        for spec in specs:
+            rows.append(_run_one(context, spec, workspace, kept))
     return rows, kept
 
 
@@ -318,10 +319,9 @@ def _run_one(context: ChunkContext, spec: RunSpec, workspace: Workspace,
              kept: list[tuple[int, SimulationResult]]) -> dict[str, Any]:
     head: dict[str, Any] = {"run": spec.run, "point": spec.point, "sample": spec.sample,
                             "controller": spec.controller, "noise_seed": spec.noise_seed}
-    for path in context.columns:
-        parts = split(path)
+    for path, owner in context.owners.items():
         value = spec.values[path]
-        if parts[0] == "controllers" and parts[1] != spec.controller:
+        if owner not in (None, spec.controller):
             head[path] = None  # another controller's parameter
         elif path in context.text_columns:
             head[path] = value if isinstance(value, str) else json.dumps(value)
@@ -329,7 +329,7 @@ def _run_one(context: ChunkContext, spec: RunSpec, workspace: Workspace,
             head[path] = float(value)
     scenario = _scenario(context, spec.values)
     ctrl = _controller(context.controllers[spec.controller], context.doc, spec.controller,
-                       spec.values)
+                       spec.values, context.owners)
     if isinstance(scenario, str) or isinstance(ctrl, str):
         reason = "; ".join(x for x in (scenario, ctrl) if isinstance(x, str))
         return {**head, **_failed_row("invalid", f"invalid values: {reason}")}
@@ -453,7 +453,7 @@ def run_study(
                          for c in range(n_ctrl)) - stored
     context = ChunkContext(_study_key(definition), study.doc,
                            {label: study.spec.controllers[label] for label in study.labels},
-                           study.spec.metrics, tuple(study.varied), study.text_columns, keep)
+                           study.spec.metrics, study.owners, study.text_columns, keep)
     outcome = StudyOutcome(Path(out), total, len(done & set(range(total))))
     if progress:
         progress(outcome.done, total)
@@ -476,8 +476,6 @@ def run_study(
             store_chunk(*run_chunk(context, study.specs(chunk)))
         return outcome
     if executor is None:
-        from auvsmc.batch import worker_pool
-
         n = min(workers or os.cpu_count() or 1, math.ceil(len(todo) / chunk_size))
         with worker_pool(n) as pool:
             _drive(pool, context, study, chunks, store_chunk, max_pending or 2 * n)
@@ -517,10 +515,6 @@ def _drive(executor: Executor, context: ChunkContext, study: Study,
 
 
 def _trajectory_store(study: Study, path: Path, resume: bool, force: bool) -> TrajectoryStore:
-    import shutil
-
-    from auvsmc.io import OutputExistsError
-
     if path.suffix != ".zarr":
         raise ValueError(f"trajectories: the store must be a .zarr path, got {str(path)!r}")
     if path.exists() and not resume:

@@ -32,8 +32,8 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from auvsmc.controllers import SlidingModeController
-from auvsmc.distributions import Choice, Distribution, Normal, TruncatedNormal, Uniform
-from auvsmc.fieldpaths import PathError, assign, is_number, lookup, split
+from auvsmc.distributions import Choice, Normal, TruncatedNormal, Uniform
+from auvsmc.fieldpaths import PathError, assign, controller_label, is_number, lookup, split
 from auvsmc.scenario import Scenario
 from auvsmc.validation import format_error, shown, user_errors
 
@@ -81,14 +81,6 @@ def _flatten(section: Mapping[str, Any], leaf: Any, prefix: str = "") -> list[tu
     return out
 
 
-def _controller_of(doc: Mapping[str, Any], path: str,
-                   controllers: Mapping[str, SlidingModeController]) -> str | None:
-    parts = split(path)
-    if parts[0] == "controllers" and len(parts) > 1 and str(parts[1]) in controllers:
-        return str(parts[1])
-    return None
-
-
 def check_values(doc: Mapping[str, Any], controllers: Mapping[str, SlidingModeController],
                  values: Mapping[str, Any], where: str) -> list[str]:
     """Errors of the scenario or controller that ``values`` (path -> value) would give.
@@ -97,7 +89,7 @@ def check_values(doc: Mapping[str, Any], controllers: Mapping[str, SlidingModeCo
     """
     updated = assign(doc, values)
     errors = []
-    labels = {_controller_of(doc, path, controllers) for path in values}
+    labels = {controller_label(path) for path in values}
     for label in sorted(label for label in labels if label is not None):
         cls = type(controllers[label])
         try:
@@ -177,8 +169,8 @@ def _axis_errors(doc: Mapping[str, Any], controllers: Mapping[str, SlidingModeCo
         if isinstance(value, float) and math.isnan(value):
             errors.append(f"{where}: NaN is not a value")
             continue
-        ints = {p: _as_int(doc, p, value) for p in axis.paths}
-        errors += check_values(doc, controllers, ints, f"{where} = {shown(value)}")
+        errors += check_values(doc, controllers, axis_values(doc, axis, value),
+                               f"{where} = {shown(value)}")
     return errors
 
 
@@ -255,7 +247,3 @@ def parse_settings(section: Any) -> tuple[StudySettings, list[str]]:
         return StudySettings(), [format_error(loc, e, ("study",), StudySettings)
                                  for loc, e in user_errors(StudySettings, exc.errors())]
 
-
-def distribution_text(dist: Distribution) -> str:
-    """A short description of a distribution, such as ``uniform(-0.8, -0.2)``."""
-    return dist.describe()
