@@ -36,17 +36,17 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 import auvsmc
-from auvsmc.batch import CHUNK_SIZE
-from auvsmc.engine import measurement_noise
-from auvsmc.laws import law_terms
-from auvsmc.plant import effective_coefficients, plant_derivative
-from auvsmc.signals import (
+from auvsmc.sim.batch import CHUNK_SIZE
+from auvsmc.sim.engine import measurement_noise
+from auvsmc.control.laws import law_terms
+from auvsmc.model.plant import effective_coefficients, plant_derivative
+from auvsmc.model.inputs import (
     current_at,
     disturbance_components,
     disturbance_on_plant,
     reference_at,
 )
-from auvsmc.surfaces import control_from_reaching, sliding_variables
+from auvsmc.control.surfaces import control_from_reaching, sliding_variables
 from handwritten import simulate_handwritten
 
 CONTROLLERS = ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2")

@@ -27,9 +27,9 @@ from pathlib import Path
 import pandas as pd
 
 import auvsmc
-from auvsmc.config import loads, paper_file
-from auvsmc.storage import read_results
-from auvsmc.study import Study, dask_executor, run_study
+from auvsmc.files.scenario_file import loads, paper_file
+from auvsmc.studies.storage import read_results
+from auvsmc.studies.study import Study, dask_executor, run_study
 
 
 def main() -> None:

@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 
 import auvsmc
-from auvsmc.engine import measurement_noise
-from auvsmc.metrics import summary
+from auvsmc.sim.engine import measurement_noise
+from auvsmc.sim.metrics import summary
 
 SHORT = auvsmc.paper_scenario(duration=1.0)
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from auvsmc.cli import main
+from auvsmc.cli.app import main
 
 SPEC_COLUMNS = ["t", "v", "r", "psi", "x_n", "y", "y_m", "psi_m", "y_d", "psi_d", "e_y",
                 "e_psi", "s_1", "s_2", "delta_s", "delta_b"]
@@ -93,7 +93,7 @@ def test_failed_run_writes_samples_and_exits_1(
 
 
 def test_console_script_help() -> None:
-    proc = subprocess.run([sys.executable, "-m", "auvsmc.cli", "--help"], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "auvsmc.cli.app", "--help"], capture_output=True,
                           text=True, check=False)
     assert proc.returncode == 0
     assert "reproduce" in proc.stdout and "simulate" in proc.stdout

@@ -33,8 +33,8 @@ from auvsmc import (
     plant_coefficients,
     simulate,
 )
-from auvsmc.coefficients import HYDRODYNAMIC_NAMES, TABLE1
-from auvsmc.engine import measurement_noise
+from auvsmc.model.coefficients import HYDRODYNAMIC_NAMES, TABLE1
+from auvsmc.sim.engine import measurement_noise
 
 U = 3.0
 LAM = 5.0
@@ -694,7 +694,7 @@ def test_python_engine_is_really_interpreted() -> None:
     import numba
 
     from auvsmc._jit import interpreted
-    from auvsmc.kernel import closed_loop
+    from auvsmc.sim.kernel import closed_loop
 
     fn = interpreted(closed_loop)
     seen: set[int] = set()
@@ -798,7 +798,7 @@ def test_one_state_plug_in_keeps_its_second_slot_still() -> None:
 
 
 def test_failed_run_metrics_are_nan_not_flattering() -> None:
-    from auvsmc.metrics import control_effort, iae
+    from auvsmc.sim.metrics import control_effort, iae
 
     sc = paper_scenario(duration=2.0, noise=False, initial_state=InitialState(psi=1.5707))
     res = simulate(sc, controller("blc"), seed=0)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from auvsmc import HydrodynamicCoefficients, PlantCoefficients, Scenario, plant_coefficients
-from auvsmc.coefficients import HYDRODYNAMIC_NAMES, MATRIX_NAMES, TABLE1
+from auvsmc.model.coefficients import HYDRODYNAMIC_NAMES, MATRIX_NAMES, TABLE1
 
 # The SPEC's printed numbers (§1).
 PRINTED_A = np.array([[-1.4776, -0.3083], [-1.8673, -1.2682]])

@@ -13,8 +13,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import auvsmc
-from auvsmc import config
-from auvsmc.cli import main
+from auvsmc.files import scenario_file as config
+from auvsmc.cli.app import main
 
 EXAMPLES = sorted((Path(__file__).parents[1] / "examples").glob("*.toml"))
 
@@ -243,7 +243,7 @@ def test_metric_windows_from_the_file(tmp_path: Path) -> None:
     spec = config.load(file)
     res = auvsmc.simulate(spec.scenario, spec.controller(), seed=spec.seed)
     row = spec.metrics.summary(res)
-    from auvsmc import metrics as mt
+    from auvsmc.sim import metrics as mt
 
     assert row["rms_y"] == mt.rms(res, "y", (6.0, 8.0))
     assert row["chattering_b"] == mt.chattering_index(res, "delta_b", (4.0, 8.0))

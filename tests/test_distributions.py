@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from auvsmc.distributions import Choice, Normal, TruncatedNormal, Uniform
+from auvsmc.files.distributions import Choice, Normal, TruncatedNormal, Uniform
 
 N = 4000
 

@@ -8,7 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import auvsmc
-from auvsmc.envs import ENV_ID, ControllerPolicy, HorizontalPlaneTrackingEnv
+from auvsmc.interfaces.envs import ENV_ID, ControllerPolicy, HorizontalPlaneTrackingEnv
 
 
 def test_registered_and_passes_the_checker() -> None:

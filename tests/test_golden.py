@@ -44,7 +44,7 @@ def test_paper_run_signals_are_bit_identical(name: str) -> None:
 
 
 def test_reproduce_tables_are_bit_identical(tmp_path) -> None:
-    from auvsmc.reproduce import reproduce
+    from auvsmc.paper.reproduce import reproduce
 
     reproduce(tmp_path, seed=0, figures=False)
     for file, expected in FILE_HASHES.items():

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from auvsmc import AdaptiveSMC, BartoszewiczSMC, BoundaryLayerSMC, controller
-from auvsmc.laws import (
+from auvsmc.control.laws import (
     LAW_ASMC,
     LAW_BARTOSZEWICZ,
     LAW_BLC,

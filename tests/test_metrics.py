@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from auvsmc import Scenario, SimulationResult
-from auvsmc import metrics as mt
+from auvsmc.sim import metrics as mt
 
 TS = 1e-3
 

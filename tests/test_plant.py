@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from auvsmc import HydrodynamicCoefficients, ParameterVariation, plant_coefficients
-from auvsmc.coefficients import HYDRODYNAMIC_NAMES, MATRIX_NAMES, TABLE1
-from auvsmc.plant import (
+from auvsmc.model.coefficients import HYDRODYNAMIC_NAMES, MATRIX_NAMES, TABLE1
+from auvsmc.model.plant import (
     VARY_HYDRODYNAMIC,
     VARY_MATRICES,
     effective_coefficients,

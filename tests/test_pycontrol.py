@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from auvsmc import controller, paper_scenario, simulate
-from auvsmc.pycontrol import closed_loop_system, plant_jacobian, plant_system
+from auvsmc.interfaces.pycontrol import closed_loop_system, plant_jacobian, plant_system
 
 
 def test_linearisation_at_straight_line_motion_matches_the_analytic_jacobian() -> None:

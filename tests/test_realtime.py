@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from auvsmc import SlidingModeController, controller, paper_scenario, simulate
-from auvsmc.plant import plant_derivative
-from auvsmc.realtime import RealTimeController, SingularControlError
+from auvsmc.model.plant import plant_derivative
+from auvsmc.interfaces.realtime import RealTimeController, SingularControlError
 
 
 def _loop(rt: RealTimeController, n: int, x0: list[float]) -> tuple[np.ndarray, np.ndarray]:

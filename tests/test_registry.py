@@ -7,7 +7,7 @@ import pytest
 
 import auvsmc
 from auvsmc import CONTROLLERS, controller, paper_scenario, simulate
-from auvsmc.cli import main
+from auvsmc.cli.app import main
 
 NAMES = list(CONTROLLERS)
 

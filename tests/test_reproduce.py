@@ -10,7 +10,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from auvsmc.claims import (
+from auvsmc.paper.claims import (
     CHATTER_AMPLITUDE,
     FAILS,
     HOLDS,
@@ -18,7 +18,7 @@ from auvsmc.claims import (
     PARTLY,
     evaluate_claims,
 )
-from auvsmc.reproduce import PAPER_CONTROLLERS, reproduce
+from auvsmc.paper.reproduce import PAPER_CONTROLLERS, reproduce
 
 
 @pytest.fixture(scope="module")
@@ -113,7 +113,7 @@ def test_verdicts_follow_the_numbers() -> None:
 
 
 def test_reproduce_cli_within_budget(tmp_path: Path) -> None:
-    from auvsmc.cli import main
+    from auvsmc.cli.app import main
 
     assert main(["reproduce", "--out", str(tmp_path), "--seed", "3"]) == 0
     assert (tmp_path / "fig10.png").is_file()

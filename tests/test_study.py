@@ -11,13 +11,13 @@ import pandas as pd
 import pytest
 
 from auvsmc import controller, simulate
-from auvsmc.config import ConfigError, loads
-from auvsmc.fieldpaths import PathError, assign, lookup, split
+from auvsmc.files.scenario_file import ConfigError, loads
+from auvsmc.files.fieldpaths import PathError, assign, lookup, split
 from auvsmc.io import OutputExistsError
-from auvsmc.metrics import summary, summary_columns
-from auvsmc.storage import ResultStore, StudyMismatchError, read_results, read_trajectories
-from auvsmc.study import Study, dask_executor, run_study
-from auvsmc.studyspec import parse_set
+from auvsmc.sim.metrics import summary, summary_columns
+from auvsmc.studies.storage import ResultStore, StudyMismatchError, read_results, read_trajectories
+from auvsmc.studies.study import Study, dask_executor, run_study
+from auvsmc.files.sections import parse_set
 
 BASE = """
 seed = 4

@@ -12,12 +12,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from auvsmc.cli import _dask_flag, main
-from auvsmc.config import loads
-from auvsmc.report import failures, noise_curve, statistics
-from auvsmc.storage import read_results
-from auvsmc.study import Study, run_study
-from auvsmc.studyspec import parse_set
+from auvsmc.cli.app import _dask_flag, main
+from auvsmc.files.scenario_file import loads
+from auvsmc.studies.report import failures, noise_curve, statistics
+from auvsmc.studies.storage import read_results
+from auvsmc.studies.study import Study, run_study
+from auvsmc.files.sections import parse_set
 
 FILE = """
 seed = 1
@@ -106,7 +106,7 @@ def test_study_usage_errors_exit_2_with_a_message(scenario_file, tmp_path, capsy
 
 
 def _cli(*args):
-    return subprocess.Popen([sys.executable, "-m", "auvsmc.cli", *args],
+    return subprocess.Popen([sys.executable, "-m", "auvsmc.cli.app", *args],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
 
@@ -223,7 +223,7 @@ def test_noise_curve_is_the_median_per_snr(sweep_results):
 
 @pytest.mark.parametrize("name", ["montecarlo.toml", "noise_sweep.toml"])
 def test_study_examples_run(name, tmp_path):
-    from auvsmc.config import load
+    from auvsmc.files.scenario_file import load
 
     spec = load(Path(__file__).parents[1] / "examples" / name)
     study = Study(spec, runs=2)

@@ -12,9 +12,9 @@ Examples
 'ok'
 """
 
-from auvsmc.batch import simulate_many
-from auvsmc.coefficients import HydrodynamicCoefficients, PlantCoefficients, plant_coefficients
-from auvsmc.controllers import (
+from auvsmc.sim.batch import simulate_many
+from auvsmc.model.coefficients import HydrodynamicCoefficients, PlantCoefficients, plant_coefficients
+from auvsmc.control.controllers import (
     CONTROLLERS,
     AdaptiveSMC,
     BartoszewiczSMC,
@@ -24,9 +24,9 @@ from auvsmc.controllers import (
     controller,
     controller_names,
 )
-from auvsmc.engine import simulate
-from auvsmc.result import SimulationResult
-from auvsmc.scenario import (
+from auvsmc.sim.engine import simulate
+from auvsmc.sim.result import SimulationResult
+from auvsmc.model.scenario import (
     ChannelNoise,
     ConstantTerm,
     InitialState,

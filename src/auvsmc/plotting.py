@@ -28,9 +28,9 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 from numpy.typing import NDArray
 
-from auvsmc.controllers import SlidingModeController, controller
+from auvsmc.control.controllers import SlidingModeController, controller
 from auvsmc.io import write_atomic
-from auvsmc.result import SimulationResult
+from auvsmc.sim.result import SimulationResult
 
 __all__ = ["COMPARISON_FIGURES", "FIGURES", "comparison_figures", "controller_colors",
            "paper_figures", "save_figure"]

@@ -1,0 +1,504 @@
+"""Sliding-mode controllers: validated parameter models and the registry of named controllers.
+
+Every controller shares the surfaces and equivalent control of SPEC §2 and differs only in its
+reaching term ``R(S)`` (:mod:`auvsmc.control.laws`). A controller is an immutable, validated model of
+its parameters (the paper's values are the defaults) plus, for stateful laws, the initial state.
+
+Plug-in protocol (plain Python): subclass :class:`SlidingModeController`, set ``state_names``
+(at most two entries) and :meth:`~SlidingModeController.initial_state`, and override
+:meth:`~SlidingModeController.reach` (and :meth:`~SlidingModeController.rate` for a law with
+state); both take ``s = (s1, s2)`` and ``state = (c0, c1)`` and return a pair. Such a controller
+runs through the interpreted engine path.
+
+Examples
+--------
+>>> ctrl = controller("blc", phi=0.05)
+>>> ctrl.k, ctrl.phi
+((8.0, 8.0), 0.05)
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, ClassVar, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+
+from auvsmc.sim.kernel import ADAPT_CONTINUOUS, ADAPT_EULER
+from auvsmc.control.laws import (
+    LAW_ASMC,
+    LAW_BARTOSZEWICZ,
+    LAW_BLC,
+    LAW_CONSTANT_PROPORTIONAL,
+    LAW_CONSTANT_RATE,
+    LAW_EXPONENTIAL,
+    LAW_POWER_RATE,
+    LAW_SUPER_TWISTING,
+    N_PARAMS,
+    Params,
+    reaching_term,
+    state_rate,
+)
+
+__all__ = [
+    "CONTROLLERS",
+    "PAPER_CONTROLLERS",
+    "AdaptiveSMC",
+    "BartoszewiczSMC",
+    "BoundaryLayerSMC",
+    "ConstantProportionalSMC",
+    "ConstantRateSMC",
+    "ExponentialSMC",
+    "PowerRateSMC",
+    "SamplingWarning",
+    "SlidingModeController",
+    "SuperTwistingSMC",
+    "controller",
+    "controller_names",
+]
+
+
+class SamplingWarning(UserWarning):
+    """The controller sample time is too coarse for the law (see ``sampling_warnings``)."""
+
+
+def _per_channel(value: Any) -> Any:
+    """Accept a scalar for a per-channel parameter: the same value on both channels."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return (value, value)
+    return value
+
+
+PositivePair = Annotated[
+    tuple[Annotated[float, Field(gt=0)], Annotated[float, Field(gt=0)]],
+    BeforeValidator(_per_channel),
+]
+NonNegativePair = Annotated[
+    tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(ge=0)]],
+    BeforeValidator(_per_channel),
+]
+
+
+class SlidingModeController(BaseModel):
+    """Base of every controller: the surfaces of eqs. (19)-(20) and the plug-in protocol.
+
+    Parameters
+    ----------
+    lam : float or (float, float)
+        Surface slopes ``lam1, lam2`` of eq. (19) (> 0). Default 5 on both channels.
+    label : str
+        Name shown in tables and plots; empty means the registry name.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    #: Registry name of the controller.
+    name: ClassVar[str] = "custom"
+    #: Compiled law id, or ``None`` for a plain-Python law.
+    law_id: ClassVar[int | None] = None
+    #: Names of the controller-state signals (logged as columns), e.g. the adaptive gains.
+    state_names: ClassVar[tuple[str, ...]] = ()
+
+    lam: PositivePair = Field((5.0, 5.0), description="surface slopes lam1, lam2 (> 0)")
+    label: str = Field("", description="name shown in tables and plots (default: registry name)")
+
+    @property
+    def display_name(self) -> str:
+        """``label`` if set, else the registry name."""
+        return self.label or self.name
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        """Packed parameters passed to the law kernels (layout: :mod:`auvsmc.control.laws`)."""
+        return np.zeros(0)
+
+    def initial_state(self) -> NDArray[np.float64]:
+        """Controller state at t = 0 (one entry per name in ``state_names``)."""
+        return np.zeros(len(self.state_names))
+
+    @property
+    def adaptation_mode(self) -> int:
+        """How the controller state is integrated (kernel constant)."""
+        return ADAPT_EULER
+
+    def reach(self, s: tuple[float, float], state: tuple[float, float]) -> tuple[float, float]:
+        """The reaching term ``R(S) = (R1, R2)`` (acceleration space).
+
+        Parameters
+        ----------
+        s : (float, float)
+            Sliding variables ``s1, s2``.
+        state : (float, float)
+            Controller state (the entries named by ``state_names``; 0 where there are fewer).
+        """
+        if self.law_id is None:
+            raise NotImplementedError(f"{type(self).__name__} must implement reach()")
+        return reaching_term(self.law_id, s[0], s[1], state[0], state[1], self._params())
+
+    def rate(self, s: tuple[float, float], state: tuple[float, float]) -> tuple[float, float]:
+        """Time derivative of the controller state (``(0, 0)`` for a static law)."""
+        if self.law_id is None:
+            return 0.0, 0.0
+        return state_rate(self.law_id, s[0], s[1], state[0], state[1], self._params())
+
+    def padded_parameters(self) -> NDArray[np.float64]:
+        """``law_parameters()`` zero-padded to the :data:`~auvsmc.control.laws.N_PARAMS` of the loop."""
+        params = np.asarray(self.law_parameters(), dtype=np.float64)
+        if params.size > N_PARAMS:
+            raise ValueError(f"{type(self).__name__}.law_parameters: at most {N_PARAMS} values, "
+                             f"got {params.size}")
+        out = np.zeros(N_PARAMS)
+        out[: params.size] = params
+        return out
+
+    @property
+    def has_own_law(self) -> bool:
+        """True if this class writes its own ``reach`` or ``rate`` in Python (a plug-in), even
+        when it derives from a built-in law: it then runs through the interpreted loop."""
+        cls = type(self)
+        return (self.law_id is None or cls.reach is not SlidingModeController.reach
+                or cls.rate is not SlidingModeController.rate)
+
+    def plugin_law_terms(self, law: int, s1: float, s2: float, c0: float, c1: float,
+                         p: Any) -> tuple[float, float, float, float]:
+        """This controller's ``reach`` and ``rate`` in the signature of
+        :func:`auvsmc.control.laws.law_terms`, to rebind it in an interpreted kernel."""
+        r1, r2 = self.reach((s1, s2), (c0, c1))
+        d0, d1 = self.rate((s1, s2), (c0, c1))
+        return r1, r2, d0, d1
+
+    def _params(self) -> Params:
+        return tuple(float(x) for x in self.padded_parameters())  # type: ignore[return-value]
+
+    def sampling_warnings(self, ts: float) -> list[str]:
+        """Reasons why the sample time ``ts`` is too coarse for this law (empty: none known).
+
+        Above these limits the sampled loop chatters or diverges for reasons of the
+        discretisation, not of the law.
+        """
+        return []
+
+    def settings(self) -> dict[str, Any]:
+        """Name and every parameter, enough to rebuild the controller."""
+        return {"controller": self.name, **self.model_dump(mode="json")}
+
+
+class AdaptiveSMC(SlidingModeController):
+    """The paper's adaptive SMC with its continuous reaching law, eqs. (26), (28), (29).
+
+    ``R_i = -Khat_i (s_i + eps) / (beta_i + exp(-alpha_i ||S||))`` and
+    ``Khat_i' = omega (s_i + eps)^2 / (beta_i + exp(-alpha_i ||S||))``.
+
+    There is no sign function. The equilibrium of ``S' = R(S)`` is ``S = -eps``, not 0, so the
+    tracking errors settle near ``-eps / lam`` (about -0.01 with the defaults); Khat never
+    decreases.
+
+    Parameters
+    ----------
+    eps : float
+        Offset epsilon (> 0), default 0.05.
+    omega : float
+        Adaptation gain omega (> 0), default 3.
+    alpha : (float, float)
+        alpha1, alpha2 (> 0), default (0.05, 1.0) (the paper prints the second as "alpha1").
+    beta : (float, float)
+        beta1, beta2 (> 0), default (0.1, 0.2).
+    k_hat0 : (float, float)
+        Khat(0) (>= 0), default (0, 0) [choice].
+    norm : {"euclidean", "channel"}
+        ``||S||`` in the exponent: the Euclidean norm of S (eqs. (26), (29)) [choice], or the
+        channel's own ``|s_i|`` (eqs. (27)-(28)).
+    adaptation : {"euler", "continuous"}
+        Khat by forward Euler at the sample time, ``Khat_{k+1} = Khat_k + Ts Khat'(S_k)``
+        [choice]; or integrated with the plant by RK4 (S from each stage state).
+    sigma, dead_zone, k_max : float
+        Options against the drift of Khat under noise (S never settles at -eps, so the paper's
+        Khat grows for ever): leakage ``Khat' -= sigma Khat``, no adaptation while
+        ``||S + eps|| <= dead_zone``, no growth beyond ``k_max``. Off by default (0, 0, inf):
+        the paper's law.
+    """
+
+    name: ClassVar[str] = "asmc"
+    law_id: ClassVar[int | None] = LAW_ASMC
+    state_names: ClassVar[tuple[str, ...]] = ("k_hat_1", "k_hat_2")
+
+    eps: float = Field(0.05, gt=0, description="offset epsilon (> 0)")
+    omega: float = Field(3.0, gt=0, description="adaptation gain (> 0)")
+    alpha: PositivePair = Field((0.05, 1.0), description="alpha1, alpha2 (> 0)")
+    beta: PositivePair = Field((0.1, 0.2), description="beta1, beta2 (> 0)")
+    k_hat0: NonNegativePair = Field((0.0, 0.0), description="initial adaptive gains (>= 0)")
+    norm: Literal["euclidean", "channel"] = "euclidean"
+    adaptation: Literal["euler", "continuous"] = "euler"
+    sigma: float = Field(0.0, ge=0, description="sigma-modification leakage (>= 0; 0: off)")
+    dead_zone: float = Field(0.0, ge=0, description="no adaptation while ||S + eps|| <= this")
+    k_max: float = Field(math.inf, gt=0, allow_inf_nan=True,
+                         description="projection bound on Khat (> 0; inf: off)")
+
+    @model_validator(mode="after")
+    def _k_max_is_a_number(self) -> AdaptiveSMC:
+        if math.isnan(self.k_max):
+            raise ValueError("k_max: must be a number > 0 or inf, not NaN")
+        return self
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([self.eps, self.omega, *self.alpha, *self.beta,
+                         0.0 if self.norm == "euclidean" else 1.0, self.sigma, self.dead_zone,
+                         self.k_max])
+
+    def initial_state(self) -> NDArray[np.float64]:
+        return np.array(self.k_hat0, dtype=np.float64)
+
+    @property
+    def adaptation_mode(self) -> int:
+        return ADAPT_EULER if self.adaptation == "euler" else ADAPT_CONTINUOUS
+
+    def sampling_warnings(self, ts: float) -> list[str]:
+        # The leakage by forward Euler: Khat_{k+1} = (1 - sigma Ts) Khat_k + ...; for
+        # sigma Ts >= 1 Khat changes sign (and diverges beyond 2).
+        if self.adaptation == "euler" and self.sigma * ts >= 1.0:
+            return [f"{self.display_name}: sigma Ts = {self.sigma * ts:.3g} >= 1 (Ts = {ts:g}): "
+                    f"the Euler step of the leakage makes Khat change sign; use sigma < "
+                    f"{1.0 / ts:.3g}"]
+        return []
+
+
+class BoundaryLayerSMC(SlidingModeController):
+    """Boundary-layer SMC, eqs. (23)-(24): ``R_i = -k_i sat(s_i / Phi)``.
+
+    Parameters
+    ----------
+    k : (float, float)
+        Gains k1, k2 (>= 0), default (8, 8).
+    phi : float
+        Boundary-layer thickness Phi (> 0), default 0.1.
+    """
+
+    name: ClassVar[str] = "blc"
+    law_id: ClassVar[int | None] = LAW_BLC
+
+    k: NonNegativePair = Field((8.0, 8.0), description="gains k1, k2 (>= 0)")
+    phi: float = Field(0.1, gt=0, description="boundary-layer thickness (> 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k, self.phi])
+
+    def sampling_warnings(self, ts: float) -> list[str]:
+        # Inside the layer R = -k s / Phi: the sampled loop s_{k+1} = (1 - k Ts / Phi) s_k
+        # oscillates for k Ts / Phi >= 1 (and diverges for >= 2).
+        gain = max(self.k) * ts / self.phi
+        if gain < 1.0:
+            return []
+        return [f"{self.display_name}: discrete loop gain k Ts / Phi = {gain:.3g} >= 1 "
+                f"(Ts = {ts:g}): chattering inside the boundary layer is then an artefact of "
+                f"the sampling; use Ts < {self.phi / max(self.k):.3g}"]
+
+
+class BartoszewiczSMC(SlidingModeController):
+    """Bartoszewicz (2015) reaching law, eqs. (37)-(38).
+
+    ``R_i = -k1 s0 / (s0 + |s_i|) s_i - k2 sgn(s_i)``, with ``sgn(0) = 0``; ``|R_i| <= k1 s0 + k2``.
+    Defaults are the paper's case 1 (registry name ``bartoszewicz-1``); the registry's
+    ``bartoszewicz-2`` is the same model with case 2's values and that label.
+
+    Parameters
+    ----------
+    k1 : float or (float, float)
+        Proportional gain (>= 0), case 1: 6, case 2: 15.
+    k2 : float or (float, float)
+        Sign-term gain (>= 0), case 1: 1, case 2: 0.2.
+    s0 : float or (float, float)
+        Scale s0 (> 0), case 1: 0.1, case 2: 1.
+    """
+
+    name: ClassVar[str] = "bartoszewicz-1"
+    law_id: ClassVar[int | None] = LAW_BARTOSZEWICZ
+
+    k1: NonNegativePair = Field((6.0, 6.0), description="proportional gain (>= 0)")
+    k2: NonNegativePair = Field((1.0, 1.0), description="sign-term gain (>= 0)")
+    s0: PositivePair = Field((0.1, 0.1), description="scale s0 (> 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k1, *self.k2, *self.s0])
+
+    def sampling_warnings(self, ts: float) -> list[str]:
+        # Near s = 0 the proportional term is R = -k1 s: the sampled loop oscillates for
+        # k1 Ts >= 1.
+        gain = max(self.k1) * ts
+        if gain < 1.0:
+            return []
+        return [f"{self.display_name}: discrete loop gain k1 Ts = {gain:.3g} >= 1 (Ts = {ts:g})"
+                f": chattering is then an artefact of the sampling; use Ts < "
+                f"{1.0 / max(self.k1):.3g}"]
+
+
+class ConstantRateSMC(SlidingModeController):
+    """Gao-Hung constant-rate reaching law (Hung, Gao & Hung 1993): ``R_i = -k_i sgn(s_i)``.
+
+    Parameters
+    ----------
+    k : float or (float, float)
+        Reaching rate (>= 0), default 5.
+    """
+
+    name: ClassVar[str] = "constant-rate"
+    law_id: ClassVar[int | None] = LAW_CONSTANT_RATE
+
+    k: NonNegativePair = Field((5.0, 5.0), description="reaching rate (>= 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k])
+
+
+class ConstantProportionalSMC(SlidingModeController):
+    """Gao-Hung constant-plus-proportional reaching law: ``R_i = -k_i sgn(s_i) - q_i s_i``.
+
+    Parameters
+    ----------
+    k : float or (float, float)
+        Constant rate (>= 0), default 1.
+    q : float or (float, float)
+        Proportional rate (>= 0), default 10.
+    """
+
+    name: ClassVar[str] = "constant-proportional"
+    law_id: ClassVar[int | None] = LAW_CONSTANT_PROPORTIONAL
+
+    k: NonNegativePair = Field((1.0, 1.0), description="constant rate (>= 0)")
+    q: NonNegativePair = Field((10.0, 10.0), description="proportional rate (>= 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k, *self.q])
+
+    def sampling_warnings(self, ts: float) -> list[str]:
+        gain = max(self.q) * ts
+        if gain < 1.0:
+            return []
+        return [f"{self.display_name}: discrete loop gain q Ts = {gain:.3g} >= 1 (Ts = {ts:g})"]
+
+
+class PowerRateSMC(SlidingModeController):
+    """Gao-Hung power-rate reaching law: ``R_i = -k_i |s_i|^a sgn(s_i)`` with ``0 < a < 1``.
+
+    Parameters
+    ----------
+    k : float or (float, float)
+        Gain (>= 0), default 5.
+    a : float
+        Power (0 < a < 1), default 0.5.
+    """
+
+    name: ClassVar[str] = "power-rate"
+    law_id: ClassVar[int | None] = LAW_POWER_RATE
+
+    k: NonNegativePair = Field((5.0, 5.0), description="gain (>= 0)")
+    a: float = Field(0.5, gt=0, lt=1, description="power (0 < a < 1)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k, self.a])
+
+
+class ExponentialSMC(SlidingModeController):
+    """Exponential reaching law (Fallaha, Saad, Kanaan & Al-Haddad 2011).
+
+    ``R_i = -k_i / N(s_i) sgn(s_i)``, ``N(s) = delta0 + (1 - delta0) exp(-alpha |s|^q)``: the
+    gain is ``k`` on the surface (small chattering) and rises to ``k / delta0`` far from it
+    (fast reaching).
+
+    Parameters
+    ----------
+    k : float or (float, float)
+        Gain on the surface (>= 0), default 1.
+    delta0 : float
+        ``0 < delta0 < 1``, default 0.2.
+    alpha : float
+        Rate of the exponential (> 0), default 5.
+    q : float
+        Power of ``|s|`` (> 0), default 1.
+    """
+
+    name: ClassVar[str] = "exponential"
+    law_id: ClassVar[int | None] = LAW_EXPONENTIAL
+
+    k: NonNegativePair = Field((1.0, 1.0), description="gain on the surface (>= 0)")
+    delta0: float = Field(0.2, gt=0, lt=1, description="0 < delta0 < 1")
+    alpha: float = Field(5.0, gt=0, description="rate of the exponential (> 0)")
+    q: float = Field(1.0, gt=0, description="power of |s| (> 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k, self.delta0, self.alpha, self.q])
+
+
+class SuperTwistingSMC(SlidingModeController):
+    """Super-twisting algorithm (Levant 1993), a second-order sliding mode.
+
+    ``R_i = -k1_i |s_i|^(1/2) sgn(s_i) + w_i``, ``w_i' = -k2_i sgn(s_i)``: R is continuous (the
+    sign acts on the integral state w only), and s and s' reach 0 in finite time for a
+    disturbance of bounded rate. The integral states are logged as ``w_1``, ``w_2``.
+
+    Parameters
+    ----------
+    k1 : float or (float, float)
+        Gain of the square-root term (> 0), default 3.
+    k2 : float or (float, float)
+        Gain of the integral term (> 0), default 4.
+    """
+
+    name: ClassVar[str] = "super-twisting"
+    law_id: ClassVar[int | None] = LAW_SUPER_TWISTING
+    state_names: ClassVar[tuple[str, ...]] = ("w_1", "w_2")
+
+    k1: PositivePair = Field((3.0, 3.0), description="square-root gain (> 0)")
+    k2: PositivePair = Field((4.0, 4.0), description="integral gain (> 0)")
+
+    def law_parameters(self) -> NDArray[np.float64]:
+        return np.array([*self.k1, *self.k2])
+
+
+#: Registered controllers: name -> (model class, defaults that differ from the class's).
+CONTROLLERS: dict[str, tuple[type[SlidingModeController], dict[str, Any]]] = {
+    "asmc": (AdaptiveSMC, {}),
+    "blc": (BoundaryLayerSMC, {}),
+    "bartoszewicz-1": (BartoszewiczSMC, {}),
+    "bartoszewicz-2": (BartoszewiczSMC, {"k1": 15.0, "k2": 0.2, "s0": 1.0,
+                                         "label": "bartoszewicz-2"}),
+    "constant-rate": (ConstantRateSMC, {}),
+    "constant-proportional": (ConstantProportionalSMC, {}),
+    "power-rate": (PowerRateSMC, {}),
+    "exponential": (ExponentialSMC, {}),
+    "super-twisting": (SuperTwistingSMC, {}),
+}
+
+
+#: The four controllers of the paper, in the order of its figures.
+PAPER_CONTROLLERS = ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2")
+
+
+def controller_names() -> list[str]:
+    """Names accepted by :func:`controller`."""
+    return list(CONTROLLERS)
+
+
+def controller(name: str, **params: Any) -> SlidingModeController:
+    """Build a registered controller with the paper's parameters, overriding some.
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`controller_names` (``asmc``, ``blc``, ``bartoszewicz-1``,
+        ``bartoszewicz-2``).
+    **params
+        Parameters of the controller model; unknown names are an error.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name or an invalid parameter (the message names it and its range).
+    """
+    try:
+        cls, defaults = CONTROLLERS[name]
+    except KeyError:
+        raise ValueError(
+            f"controller: unknown name {name!r}; allowed: {', '.join(CONTROLLERS)}"
+        ) from None
+    return cls(**{**defaults, **params})

@@ -1,0 +1,267 @@
+"""Reaching laws ``R(S)`` in acceleration space (SPEC §3), compiled kernels.
+
+Every law is a pure function of plain numbers, ``law(s1, s2, c0, c1, p)``, of the sliding
+variables ``s1, s2``, the controller state ``c0, c1`` (e.g. the adaptive gains; 0 for static
+laws) and the parameters ``p`` (a tuple of :data:`N_PARAMS` floats, zero-padded), returning the
+reaching term ``(R1, R2)`` (static laws) or ``(R1, R2, c0', c1')`` with the state's rate.
+
+Plain numbers, not arrays: numba keeps them in registers, whereas every array passed to a
+function in the inner loop costs two atomic reference-count operations (measured: they made
+the loop five times slower). The loop calls the laws through :func:`law_terms`, which
+dispatches on an integer law id (a compiled loop that took functions as arguments could not
+be cached on disk) and returns the reaching term and the state rate together;
+:func:`reaching_term` and :func:`state_rate` are its two halves. The parameter layouts are
+built by the controller models in :mod:`auvsmc.control.controllers`, the only place that knows them.
+"""
+
+from __future__ import annotations
+
+import math
+
+from auvsmc._jit import jit_inline
+
+__all__ = [
+    "LAW_ASMC",
+    "LAW_BARTOSZEWICZ",
+    "LAW_BLC",
+    "LAW_CONSTANT_PROPORTIONAL",
+    "LAW_CONSTANT_RATE",
+    "LAW_EXPONENTIAL",
+    "LAW_POWER_RATE",
+    "LAW_SUPER_TWISTING",
+    "N_PARAMS",
+    "N_STATE",
+    "Params",
+    "asmc_law",
+    "asmc_rate",
+    "asmc_reach",
+    "bartoszewicz_reach",
+    "blc_reach",
+    "constant_proportional_reach",
+    "constant_rate_reach",
+    "exponential_reach",
+    "law_terms",
+    "power_rate_reach",
+    "reaching_term",
+    "sat",
+    "sgn",
+    "state_rate",
+    "super_twisting_law",
+]
+
+LAW_ASMC = 0
+LAW_BLC = 1
+LAW_BARTOSZEWICZ = 2
+LAW_CONSTANT_RATE = 3
+LAW_CONSTANT_PROPORTIONAL = 4
+LAW_POWER_RATE = 5
+LAW_EXPONENTIAL = 6
+LAW_SUPER_TWISTING = 7
+
+#: Length of every law's parameter tuple (zero-padded).
+N_PARAMS = 12
+#: Most controller-state entries a law can have (one per channel).
+N_STATE = 2
+
+Params = tuple[float, float, float, float, float, float, float, float, float, float, float, float]
+
+
+@jit_inline
+def sgn(z: float) -> float:
+    """Sign function with ``sgn(0) = 0`` (SPEC §3)."""
+    if z > 0.0:
+        return 1.0
+    if z < 0.0:
+        return -1.0
+    return 0.0
+
+
+@jit_inline
+def sat(z: float) -> float:
+    """Saturation of eq. (24): ``z`` for ``|z| <= 1``, ``sgn(z)`` otherwise."""
+    if z > 1.0:
+        return 1.0
+    if z < -1.0:
+        return -1.0
+    return z
+
+
+@jit_inline
+def _asmc_denominators(s1: float, s2: float, p: Params) -> tuple[float, float]:
+    # p = (eps, omega, alpha1, alpha2, beta1, beta2, norm_mode, ...); norm_mode 0 = ||S||_2
+    # (eqs. (26), (29)), 1 = the channel's own |s_i| (eqs. (27)-(28)).
+    if p[6] == 0.0:
+        n1 = n2 = math.sqrt(s1 * s1 + s2 * s2)
+    else:
+        n1, n2 = abs(s1), abs(s2)
+    return p[4] + math.exp(-p[2] * n1), p[5] + math.exp(-p[3] * n2)
+
+
+@jit_inline
+def asmc_law(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float, float, float]:
+    """Proposed adaptive law, eqs. (26), (28), (29): ``(R1, R2, Khat_1', Khat_2')``.
+
+    ``R_i = -Khat_i (s_i + eps) / (beta_i + exp(-alpha_i ||S||))`` and
+    ``Khat_i' = omega (s_i + eps)^2 / (beta_i + exp(-alpha_i ||S||))``, ``Khat = (c0, c1)``.
+    No sign function: the equilibrium of ``S' = R(S)`` is ``S = -eps``; the rate is never
+    negative, so Khat never decreases (with the paper's law; the options below change that).
+    One function for both, so that the loop evaluates the exponentials once.
+
+    p = (eps, omega, alpha1, alpha2, beta1, beta2, norm_mode, sigma, dead_zone, k_max).
+    Under measurement noise S never settles at -eps, so Khat grows without bound (drift);
+    sigma-modification (Ioannou) adds a leakage ``-sigma Khat``, a dead zone stops adaptation
+    while ``||S + eps|| <= dead_zone``, a projection stops growth at ``k_max``.
+    """
+    den1, den2 = _asmc_denominators(s1, s2, p)
+    e1, e2 = s1 + p[0], s2 + p[0]
+    k1 = p[1] * e1**2 / den1
+    k2 = p[1] * e2**2 / den2
+    # Options against drift of Khat under noise (all off by default, the paper's law):
+    # p[8] dead zone: no adaptation while ||S + eps|| <= p[8];
+    # p[7] sigma-modification (leakage): Khat' -= sigma Khat;
+    # p[9] projection: no growth once Khat >= p[9].
+    if p[8] > 0.0 and math.sqrt(e1 * e1 + e2 * e2) <= p[8]:
+        k1 = k2 = 0.0
+    k1 -= p[7] * c0
+    k2 -= p[7] * c1
+    if c0 >= p[9] and k1 > 0.0:
+        k1 = 0.0
+    if c1 >= p[9] and k2 > 0.0:
+        k2 = 0.0
+    return -c0 * e1 / den1, -c1 * e2 / den2, k1, k2
+
+
+@jit_inline
+def asmc_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
+    """The reaching term of :func:`asmc_law` (eqs. (26), (28))."""
+    r1, r2, _, _ = asmc_law(s1, s2, c0, c1, p)
+    return r1, r2
+
+
+@jit_inline
+def asmc_rate(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
+    """The adaptation law of :func:`asmc_law` (eq. (29)); never negative unless ``sigma > 0``."""
+    _, _, k1, k2 = asmc_law(s1, s2, c0, c1, p)
+    return k1, k2
+
+
+@jit_inline
+def blc_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
+    """Boundary-layer law, eqs. (23)-(24): ``R_i = -k_i sat(s_i / Phi)``; p = (k1, k2, Phi)."""
+    return -p[0] * sat(s1 / p[2]), -p[1] * sat(s2 / p[2])
+
+
+@jit_inline
+def bartoszewicz_reach(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """Bartoszewicz (2015) law, eq. (37): ``R_i = -k1 s0 / (s0 + |s_i|) s_i - k2 sgn(s_i)``.
+
+    p = (k1_1, k1_2, k2_1, k2_2, s0_1, s0_2), per channel. ``|R_i| <= k1 s0 + k2``.
+    """
+    r1 = -p[0] * p[4] / (p[4] + abs(s1)) * s1 - p[2] * sgn(s1)
+    r2 = -p[1] * p[5] / (p[5] + abs(s2)) * s2 - p[3] * sgn(s2)
+    return r1, r2
+
+
+@jit_inline
+def constant_rate_reach(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """Gao-Hung constant-rate law (Hung, Gao, Hung 1993): ``R_i = -k_i sgn(s_i)``; p = (k1, k2)."""
+    return -p[0] * sgn(s1), -p[1] * sgn(s2)
+
+
+@jit_inline
+def constant_proportional_reach(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """Gao-Hung constant-plus-proportional law: ``R_i = -k_i sgn(s_i) - q_i s_i``;
+    p = (k1, k2, q1, q2)."""
+    return -p[0] * sgn(s1) - p[2] * s1, -p[1] * sgn(s2) - p[3] * s2
+
+
+@jit_inline
+def power_rate_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
+    """Gao-Hung power-rate law: ``R_i = -k_i |s_i|^a sgn(s_i)``, ``0 < a < 1``;
+    p = (k1, k2, a)."""
+    return -p[0] * abs(s1) ** p[2] * sgn(s1), -p[1] * abs(s2) ** p[2] * sgn(s2)
+
+
+@jit_inline
+def exponential_reach(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """Exponential reaching law (Fallaha et al. 2011): ``R_i = -k_i / N(s_i) sgn(s_i)`` with
+    ``N(s) = delta0 + (1 - delta0) exp(-alpha |s|^q)``: a gain that grows from ``k`` on the
+    surface to ``k / delta0`` far from it. p = (k1, k2, delta0, alpha, q)."""
+    n1 = p[2] + (1.0 - p[2]) * math.exp(-p[3] * abs(s1) ** p[4])
+    n2 = p[2] + (1.0 - p[2]) * math.exp(-p[3] * abs(s2) ** p[4])
+    return -p[0] / n1 * sgn(s1), -p[1] / n2 * sgn(s2)
+
+
+@jit_inline
+def super_twisting_law(
+    s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float, float, float]:
+    """Super-twisting algorithm (Levant 1993), second-order sliding mode:
+    ``R_i = -k1_i |s_i|^(1/2) sgn(s_i) + w_i`` with the integral state ``w_i' = -k2_i sgn(s_i)``
+    (``(c0, c1) = (w_1, w_2)``); continuous R, the sign acts on w' only.
+    p = (k1_1, k1_2, k2_1, k2_2)."""
+    r1 = -p[0] * math.sqrt(abs(s1)) * sgn(s1) + c0
+    r2 = -p[1] * math.sqrt(abs(s2)) * sgn(s2) + c1
+    return r1, r2, -p[2] * sgn(s1), -p[3] * sgn(s2)
+
+
+@jit_inline
+def law_terms(
+    law: int, s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float, float, float]:
+    """``(R1, R2, c0', c1')`` of the law with id ``law`` (a ``LAW_*`` constant); NaN if unknown.
+
+    The loop's single entry point to the laws; static laws have no state to move.
+    """
+    if law == LAW_ASMC:
+        return asmc_law(s1, s2, c0, c1, p)
+    if law == LAW_SUPER_TWISTING:
+        return super_twisting_law(s1, s2, c0, c1, p)
+    r1, r2 = _static_reach(law, s1, s2, p)
+    return r1, r2, 0.0, 0.0
+
+
+@jit_inline
+def _static_reach(law: int, s1: float, s2: float, p: Params) -> tuple[float, float]:
+    # The laws without state; NaN for an unknown id.
+    if law == LAW_BLC:
+        return blc_reach(s1, s2, 0.0, 0.0, p)
+    if law == LAW_BARTOSZEWICZ:
+        return bartoszewicz_reach(s1, s2, 0.0, 0.0, p)
+    if law == LAW_CONSTANT_RATE:
+        return constant_rate_reach(s1, s2, 0.0, 0.0, p)
+    if law == LAW_CONSTANT_PROPORTIONAL:
+        return constant_proportional_reach(s1, s2, 0.0, 0.0, p)
+    if law == LAW_POWER_RATE:
+        return power_rate_reach(s1, s2, 0.0, 0.0, p)
+    if law == LAW_EXPONENTIAL:
+        return exponential_reach(s1, s2, 0.0, 0.0, p)
+    return math.nan, math.nan
+
+
+@jit_inline
+def reaching_term(
+    law: int, s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """``reach`` of the law with id ``law``: the first half of :func:`law_terms`."""
+    r1, r2, _, _ = law_terms(law, s1, s2, c0, c1, p)
+    return r1, r2
+
+
+@jit_inline
+def state_rate(
+    law: int, s1: float, s2: float, c0: float, c1: float, p: Params
+) -> tuple[float, float]:
+    """``rate`` of the law with id ``law``: the second half of :func:`law_terms`."""
+    _, _, d0, d1 = law_terms(law, s1, s2, c0, c1, p)
+    return d0, d1

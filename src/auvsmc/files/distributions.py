@@ -1,0 +1,106 @@
+"""Distributions of uncertain values in a Monte Carlo study (the ``[uncertainty]`` section).
+
+Each is a small validated model, written in a scenario file as an inline table with a
+``dist`` key::
+
+    [uncertainty]
+    "initial_state.psi" = { dist = "uniform", low = -0.8, high = -0.2 }
+    "disturbances.0.amplitude" = { dist = "normal", mean = 0.5, std = 0.1 }
+    "controllers.blc.phi" = { dist = "truncnormal", mean = 0.05, std = 0.02, low = 0.01,
+                              high = 0.1 }
+    "noise.y.snr_db" = { dist = "choice", values = [30, 40, 50] }
+
+Draws come from a :class:`numpy.random.Generator` given by the study, so that a study is
+reproducible from one seed (see :mod:`auvsmc.studies.study`).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+from scipy import stats
+
+__all__ = ["Choice", "Distribution", "Normal", "TruncatedNormal", "Uniform"]
+
+
+class _Dist(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    def draw(self, rng: np.random.Generator) -> float:
+        """One value drawn with ``rng``."""
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        """A short text such as ``uniform(-0.8, -0.2)``, for reports."""
+        args = ", ".join(f"{v:g}" if isinstance(v, float) else str(v)
+                         for k, v in self.model_dump().items() if k != "dist")
+        return f"{self.model_dump()['dist']}({args})"
+
+
+class Uniform(_Dist):
+    """Uniform on ``[low, high)``."""
+
+    dist: Literal["uniform"] = "uniform"
+    low: float
+    high: float
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Uniform:
+        if not self.high > self.low:
+            raise ValueError(f"high: must be > low = {self.low:g}, got {self.high:g}")
+        return self
+
+    def draw(self, rng: np.random.Generator) -> float:
+        return float(rng.uniform(self.low, self.high))
+
+
+class Normal(_Dist):
+    """Normal with mean ``mean`` and standard deviation ``std``."""
+
+    dist: Literal["normal"] = "normal"
+    mean: float
+    std: float = Field(gt=0, description="standard deviation (> 0)")
+
+    def draw(self, rng: np.random.Generator) -> float:
+        return float(rng.normal(self.mean, self.std))
+
+
+class TruncatedNormal(_Dist):
+    """Normal with ``mean`` and ``std`` truncated to ``[low, high]`` (``scipy.stats.truncnorm``).
+
+    ``mean`` and ``std`` are those of the normal before truncation.
+    """
+
+    dist: Literal["truncnormal"] = "truncnormal"
+    mean: float
+    std: float = Field(gt=0, description="standard deviation before truncation (> 0)")
+    low: float
+    high: float
+
+    @model_validator(mode="after")
+    def _ordered(self) -> TruncatedNormal:
+        if not self.high > self.low:
+            raise ValueError(f"high: must be > low = {self.low:g}, got {self.high:g}")
+        return self
+
+    def draw(self, rng: np.random.Generator) -> float:
+        a = (self.low - self.mean) / self.std
+        b = (self.high - self.mean) / self.std
+        value = stats.truncnorm.rvs(a, b, loc=self.mean, scale=self.std, random_state=rng)
+        return float(value)
+
+
+class Choice(_Dist):
+    """One of ``values``, each equally likely."""
+
+    dist: Literal["choice"] = "choice"
+    values: tuple[float, ...] = Field(min_length=1, description="values to choose from")
+
+    def draw(self, rng: np.random.Generator) -> float:
+        return float(self.values[int(rng.integers(len(self.values)))])
+
+
+#: Any distribution of the ``[uncertainty]`` section, chosen by its ``dist`` key.
+Distribution = Annotated[Uniform | Normal | TruncatedNormal | Choice, Field(discriminator="dist")]

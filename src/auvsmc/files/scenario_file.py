@@ -1,0 +1,318 @@
+"""Scenario files (TOML): one file describes a scenario, the noise seed and the controllers to run.
+
+The file's keys are the fields of :class:`~auvsmc.model.scenario.Scenario` (every knob of SPEC
+§1-§4), plus ``seed``, a ``[metrics]`` section (windows and tolerances of SPEC §6) and a
+``[controllers.NAME]`` section per controller, whose keys are that controller's parameters.
+``NAME`` is a registry name (``asmc``, ``blc``, ``bartoszewicz-1``, ``bartoszewicz-2``) or any
+label with a ``law = "<registry name>"`` key, so that variants of one law can be compared
+(``[controllers.blc-thin]``, ``law = "blc"``, ``phi = 0.02``). TOML has no null: ``false``
+switches an optional part off (``noise = false``, ``variation = false``). The study sections
+``[study]``, ``[uncertainty]`` and ``[sweep]`` are described in :mod:`auvsmc.files.sections`.
+
+The pydantic models are the single source of truth for defaults and ranges: a missing key takes
+the model's default, and :func:`paper_file` writes the paper scenario from the models.
+Validation reports every error at once, each with its field path (``noise.y.snr_db``), the bad
+value and what is allowed; unknown keys get a "did you mean" hint.
+"""
+
+from __future__ import annotations
+
+import difflib
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import tomlkit
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from auvsmc.control.controllers import (
+    CONTROLLERS,
+    PAPER_CONTROLLERS,
+    SlidingModeController,
+    controller,
+)
+from auvsmc.files.distributions import Distribution
+from auvsmc.files.fieldpaths import document as document_of
+from auvsmc.sim.metrics import CHATTERING_START, STEADY_START, summary
+from auvsmc.sim.result import SimulationResult
+from auvsmc.model.scenario import Off, Scenario, paper_scenario
+from auvsmc.files.sections import (
+    StudySettings,
+    SweepAxis,
+    parse_settings,
+    parse_sweep,
+    parse_uncertainty,
+)
+from auvsmc.files.validation import format_error, shown, user_errors
+
+__all__ = ["ConfigError", "MetricSettings", "ScenarioFile", "load", "loads", "paper_file"]
+
+
+class ConfigError(ValueError):
+    """A scenario file that is not valid; ``errors`` lists every problem, one line each."""
+
+    def __init__(self, errors: list[str], source: str = "") -> None:
+        self.errors = errors
+        self.source = source
+        where = f"{source}: " if source else ""
+        super().__init__(f"{where}{len(errors)} error{'s' if len(errors) != 1 else ''}:\n"
+                         + "\n".join(f"  {e}" for e in errors))
+
+
+class MetricSettings(BaseModel):
+    """The ``[metrics]`` section: windows and tolerances of the SPEC §6 metrics.
+
+    The defaults are SPEC §6's: RMS over ``[15, T]``, chattering over ``[12, T]``, convergence
+    within 0.05 before the disturbance onset, power above 1 cycle per unit time. A run shorter
+    than a window's start gives NaN for that metric, so short scenarios set their own starts.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    steady_start: float = Field(STEADY_START, ge=0, description="start of the RMS window")
+    chattering_start: float = Field(CHATTERING_START, ge=0,
+                                    description="start of the chattering window")
+    tolerance: float = Field(0.05, gt=0, description="convergence tolerance |e| <= tol")
+    cutoff: float = Field(1.0, gt=0, description="chattering band: above this frequency")
+    disturbance_onset: float | None = Field(
+        None, ge=0, description="end of the convergence window; not set: the scenario's")
+
+    def summary(self, result: SimulationResult) -> dict[str, Any]:
+        """:func:`auvsmc.sim.metrics.summary` of a run with these settings."""
+        end = max(result.scenario.duration if result.scenario else result.duration, 0.0)
+        return summary(result, steady_window=(self.steady_start, max(self.steady_start, end)),
+                       chattering_window=(self.chattering_start,
+                                          max(self.chattering_start, end)),
+                       tol=self.tolerance, until=self.disturbance_onset, cutoff=self.cutoff)
+
+
+@dataclass(frozen=True)
+class ScenarioFile:
+    """A validated scenario file: the scenario, the seed, the controllers (by label) and the
+    metric settings."""
+
+    scenario: Scenario
+    seed: int = 0
+    controllers: dict[str, SlidingModeController] = field(default_factory=dict)
+    metrics: MetricSettings = field(default_factory=MetricSettings)
+    #: ``[uncertainty]``: field path -> distribution (:mod:`auvsmc.files.sections`).
+    uncertainty: dict[str, Distribution] = field(default_factory=dict)
+    #: ``[sweep]``: the grid axes.
+    sweep: tuple[SweepAxis, ...] = ()
+    #: ``[study]``: runs and study seed.
+    study: StudySettings = field(default_factory=StudySettings)
+
+    def document(self) -> dict[str, Any]:
+        """The full document (every field with its default) that field paths address."""
+        return document_of(self.scenario, self.controllers)
+
+    def controller(self, name: str | None = None) -> SlidingModeController:
+        """The controller labelled ``name``, or the only/first one of the file."""
+        if not self.controllers:
+            raise ConfigError(["controllers: the file names no controller; add a "
+                               "[controllers.asmc] section (or blc, bartoszewicz-1, ...)"])
+        if name is None:
+            return next(iter(self.controllers.values()))
+        try:
+            return self.controllers[name]
+        except KeyError:
+            raise ConfigError([f"controller {name!r}: not in the file; the file has "
+                               f"{', '.join(self.controllers)}"]) from None
+
+
+# --- validation --------------------------------------------------------------------------------
+
+_TOP_KEYS = ("seed", "controllers", "metrics", "study", "uncertainty", "sweep")
+
+
+def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController], list[str]]:
+    errors: list[str] = []
+    built: dict[str, SlidingModeController] = {}
+    if not isinstance(sections, Mapping):
+        return built, [f"controllers: must be a table of [controllers.NAME] sections (got "
+                       f"{shown(sections)})"]
+    for label, params in sections.items():
+        if not isinstance(params, Mapping):
+            errors.append(f"controllers.{label}: must be a table of parameters "
+                          f"(got {shown(params)})")
+            continue
+        params = dict(params)
+        law = params.pop("law", label)
+        if not isinstance(law, str):
+            errors.append(f"controllers.{label}.law: must be a registry name, a string (got "
+                          f"{shown(law)})")
+            continue
+        if law not in CONTROLLERS:
+            hint = difflib.get_close_matches(str(law), list(CONTROLLERS), n=1)
+            where = f"controllers.{label}.law" if "law" in dict(sections[label]) else \
+                f"controllers.{label}"
+            errors.append(f"{where}: unknown controller {law!r}"
+                          + (f"; did you mean {hint[0]!r}?" if hint else "")
+                          + f" (allowed: {', '.join(CONTROLLERS)})")
+            continue
+        if label != law:
+            params.setdefault("label", label)
+        try:
+            built[label] = controller(law, **params)
+        except ValidationError as exc:
+            cls = CONTROLLERS[law][0]
+            errors += [format_error(loc, e, ("controllers", label), cls)
+                       for loc, e in user_errors(cls, exc.errors())]
+    return built, errors
+
+
+def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
+    """Validate a parsed scenario document; raise :class:`ConfigError` with every error."""
+    if not isinstance(document, Mapping):
+        raise ConfigError([f"(file): must be a TOML table, got {shown(document)}"], source)
+    body = {k: v for k, v in document.items() if k not in _TOP_KEYS}
+    errors: list[str] = []
+    seed = document.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        errors.append(f"seed: must be a non-negative integer (got {shown(seed)})")
+    controllers, ctrl_errors = _controller_errors(document.get("controllers", {}))
+    metrics = MetricSettings()
+    try:
+        metrics = MetricSettings.model_validate(document.get("metrics", {}))
+    except ValidationError as exc:
+        errors += [format_error(loc, e, ("metrics",), MetricSettings)
+                   for loc, e in user_errors(MetricSettings, exc.errors())]
+    scenario = None
+    try:
+        scenario = Scenario.model_validate(body)
+    except ValidationError as exc:
+        errors += [format_error(loc, e, (), Scenario)
+                   for loc, e in user_errors(Scenario, exc.errors())]
+    errors += ctrl_errors
+    study, study_errors = parse_settings(document.get("study", {}))
+    errors += study_errors
+    if scenario is None or ctrl_errors:
+        raise ConfigError(errors, source)
+    # The paths of the study sections address the validated document: checked after it.
+    doc = document_of(scenario, controllers)
+    uncertainty, uncertainty_errors = parse_uncertainty(document.get("uncertainty", {}), doc)
+    sweep, sweep_errors = parse_sweep(document.get("sweep", {}), doc, controllers)
+    errors += uncertainty_errors + sweep_errors
+    drawn_and_swept = set(uncertainty) & {p for axis in sweep for p in axis.paths}
+    errors += [f"sweep.{path}: is also in [uncertainty]; a field is either swept or drawn"
+               for path in sorted(drawn_and_swept)]
+    if errors:
+        raise ConfigError(errors, source)
+    return ScenarioFile(scenario=scenario, seed=int(seed), controllers=controllers,
+                        metrics=metrics, uncertainty=uncertainty, sweep=tuple(sweep),
+                        study=study)
+
+
+def loads(text: str, source: str = "") -> ScenarioFile:
+    """Parse and validate a scenario file's text."""
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError([f"not valid TOML: {exc}"], source) from None
+    return validate(document, source)
+
+
+def load(path: str | Path) -> ScenarioFile:
+    """Read, parse and validate a scenario file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError([f"cannot read the file: {exc}"], str(path)) from None
+    return loads(text, str(path))
+
+
+# --- writing -----------------------------------------------------------------------------------
+
+
+def _plain(value: Any) -> Any:
+    """Model dump -> TOML-compatible values (tuples to lists; None never reaches here)."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items() if v is not None}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _toml_value(model: BaseModel, key: str) -> Any:
+    """A model field as a TOML item (scalar or array) or table (nested model, terms)."""
+    sub = getattr(model, key)
+    if isinstance(sub, BaseModel):
+        return _table(sub)
+    if isinstance(sub, tuple) and sub and isinstance(sub[0], BaseModel):
+        aot = tomlkit.aot()
+        for part in sub:
+            aot.append(_table(part))
+        return aot
+    item = tomlkit.item(_plain(model.model_dump(mode="python", include={key})[key]))
+    note = type(model).model_fields[key].description
+    if note:
+        item.comment(note)
+    return item
+
+
+def _table(model: BaseModel) -> Any:
+    """A TOML table of a model's fields, each commented with its description.
+
+    Plain values come first and tables after them, as TOML requires; a part that is off
+    (``None``) becomes a comment.
+    """
+    table = tomlkit.table()
+    later = []
+    for key, info in type(model).model_fields.items():
+        sub = getattr(model, key)
+        if sub is None:
+            if Off in info.metadata:
+                table.add(tomlkit.comment(f"{key} = false  (off: give a [{key}] table to "
+                                          "switch it on)"))
+            else:
+                table.add(tomlkit.comment(f"{key}: not set ({info.description or 'default'})"))
+            continue
+        if isinstance(sub, dict) and not sub:
+            continue
+        value = _toml_value(model, key)
+        if isinstance(value, tomlkit.items.Table | tomlkit.items.AoT):
+            later.append((key, value))
+        else:
+            table.add(key, value)
+    for key, value in later:
+        table.add(key, value)
+    return table
+
+
+def paper_file(seed: int = 0) -> str:
+    """The paper scenario and its four controllers as a commented TOML scenario file.
+
+    Written from the models' defaults (no hand-kept template): loading it gives exactly
+    :func:`auvsmc.paper_scenario` and the registry's controllers, so ``auvsmc run`` on it
+    reproduces the runs of ``auvsmc reproduce``.
+    """
+    doc = tomlkit.document()
+    doc.add(tomlkit.comment("auvsmc scenario file: the paper's scenario (SPEC §4) and its four "
+                            "controllers (SPEC §3)."))
+    doc.add(tomlkit.comment("Every key is optional: a missing key takes the default written "
+                            "here. `false` switches an optional part off (noise = false)."))
+    doc.add(tomlkit.comment("Check a file with `auvsmc validate FILE`."))
+    doc.add(tomlkit.nl())
+    doc.add("seed", tomlkit.item(seed).comment("noise seed (same seed, same run)"))
+    body = _table(paper_scenario())
+    for key, value in body.value.body:
+        if key is None:
+            doc.add(value)
+        else:
+            doc.add(key.key, value)
+    doc.add(tomlkit.nl())
+    metrics = _table(MetricSettings())
+    doc.add("metrics", metrics)
+    controllers = tomlkit.table(is_super_table=True)
+    for name in PAPER_CONTROLLERS:
+        cls, defaults = CONTROLLERS[name]
+        table = _table(cls(**defaults))
+        if "label" in table:
+            del table["label"]
+        controllers.add(name, table)
+    doc.add(tomlkit.nl())
+    doc.add("controllers", controllers)
+    return tomlkit.dumps(doc)

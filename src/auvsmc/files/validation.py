@@ -1,0 +1,135 @@
+"""Validation errors in the user's terms: field paths of their document, one line each.
+
+pydantic's error paths name the union branches it tried; these helpers keep the branch the user
+meant and format each error as ``path: what is wrong (got value)``, with a "did you mean" hint
+for unknown keys. Used by scenario files (:mod:`auvsmc.files.scenario_file`) and studies
+(:mod:`auvsmc.files.sections`).
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Mapping
+from typing import Any
+
+from pydantic import BaseModel
+
+__all__ = ["format_error", "keys_at", "shown", "user_errors"]
+
+
+def shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def keys_at(model: type[BaseModel], loc: tuple[Any, ...]) -> list[str]:
+    """Field names allowed at ``loc`` inside ``model`` (every branch of unions), for hints."""
+    schema = model.model_json_schema()
+    defs = schema.get("$defs", {})
+
+    def resolve(node: dict[str, Any]) -> list[dict[str, Any]]:
+        if "$ref" in node:
+            return resolve(defs[node["$ref"].split("/")[-1]])
+        branches = node.get("anyOf") or node.get("oneOf")
+        if branches:
+            return [n for b in branches for n in resolve(b)]
+        return [node]
+
+    nodes = [schema]
+    for part in loc:
+        nxt: list[dict[str, Any]] = []
+        for node in nodes:
+            for n in resolve(node):
+                if isinstance(part, int):
+                    items = n.get("items")
+                    prefix = n.get("prefixItems")
+                    if prefix and part < len(prefix):
+                        nxt.append(prefix[part])
+                    elif isinstance(items, dict):
+                        nxt.append(items)
+                elif part in n.get("properties", {}):
+                    nxt.append(n["properties"][part])
+                elif isinstance(n.get("additionalProperties"), dict):
+                    nxt.append(n["additionalProperties"])
+        nodes = nxt
+    names: list[str] = []
+    for node in nodes:
+        for n in resolve(node):
+            names += [k for k in n.get("properties", {}) if k not in names]
+    return names
+
+
+def branch_names(model: type[BaseModel]) -> tuple[set[str], set[str]]:
+    """Model class names and discriminator tags that pydantic puts in union error paths."""
+    defs = model.model_json_schema().get("$defs", {})
+    tags = set()
+    for node in defs.values():
+        kind = node.get("properties", {}).get("kind", {})
+        tag = kind.get("const", kind.get("default"))
+        if isinstance(tag, str):
+            tags.add(tag)
+    return set(defs), tags
+
+
+def user_errors(model: type[BaseModel], raw: list[Any]) -> list[tuple[tuple[Any, ...], Any]]:
+    """Errors with paths of the user's document, keeping one branch per union.
+
+    pydantic's error paths name the union branch tried: a model class ("PlantCoefficients"),
+    a discriminator tag ("step") or a validator wrapper ("function-after[...]"). For a field
+    that accepts several shapes (a name or a table), it reports every branch it tried; the
+    branch without unknown keys is the one the user meant.
+    """
+    classes, tags = branch_names(model)
+    cleaned: list[tuple[tuple[Any, ...], str | None, tuple[Any, ...] | None, Any]] = []
+    for err in raw:
+        parts: list[Any] = []
+        branch: str | None = None
+        prefix: tuple[Any, ...] | None = None
+        for part in err["loc"]:
+            text = str(part)
+            is_branch = not isinstance(part, int) and (
+                text in classes or "[" in text
+                or (text in tags and bool(parts) and isinstance(parts[-1], int)))
+            if is_branch:
+                if branch is None:
+                    branch, prefix = text, tuple(parts)
+                continue
+            parts.append(part)
+        cleaned.append((tuple(parts), branch, prefix, err))
+    # For each union: which branches were tried, and whether each met an unknown key.
+    tried: dict[tuple[Any, ...], dict[str, bool]] = {}
+    for _, branch, prefix, err in cleaned:
+        if branch is not None and prefix is not None:
+            seen = tried.setdefault(prefix, {})
+            seen[branch] = seen.get(branch, False) or err["type"] == "extra_forbidden"
+    best = {prefix: min(b for b, extra in seen.items() if not extra)
+            for prefix, seen in tried.items() if len(seen) > 1 and not all(seen.values())}
+    out: list[tuple[tuple[Any, ...], Any]] = []
+    for loc, branch, prefix, err in cleaned:
+        if branch is None and loc in best and err["type"] == "literal_error":
+            continue  # "should be 'printed' or 'table1'" when the user gave a table
+        if branch is not None and prefix in best and best[prefix] != branch:
+            continue
+        out.append((loc, err))
+    return out
+
+
+def format_error(loc: tuple[Any, ...], err: Mapping[str, Any], prefix: tuple[Any, ...],
+            model: type[BaseModel]) -> str:
+    path = ".".join(str(p) for p in (*prefix, *loc))
+    msg = str(err["msg"]).removeprefix("Value error, ")
+    if err["type"] == "extra_forbidden":
+        allowed = keys_at(model, loc[:-1])
+        hint = difflib.get_close_matches(str(loc[-1]), allowed, n=1, cutoff=0.6)
+        tail = f"; did you mean {hint[0]!r}?" if hint else ""
+        return f"{path}: unknown key{tail} (allowed here: {', '.join(allowed) or 'none'})"
+    if err["type"] == "missing":
+        return f"{path}: required"
+    if err["type"] == "value_error":
+        # A check across fields names its own field ("coefficients: ..."): no "got" of the
+        # whole table.
+        head, sep, rest = msg.partition(": ")
+        if sep and head.replace(".", "").replace("_", "").isalnum():
+            return f"{path + '.' if path else ''}{head}: {rest}"
+        return f"{path or '(file)'}: {msg}"
+    return f"{path or '(file)'}: {msg} (got {shown(err['input'])})"

@@ -1,0 +1,203 @@
+"""Gymnasium environment ``auvsmc/HorizontalPlaneTracking-v0`` (optional extra ``auvsmc[gym]``).
+
+Importing this module registers the environment. One step is one controller sample: the
+action (the two rudders, bounded: each in ``[-1, 1]`` times ``max_angle``) is held for ``Ts``
+while the plant of the scenario (with its parameter variation, disturbances, current) is
+integrated exactly as in :func:`auvsmc.simulate`. The observation is what a controller measures:
+``[e_y, e_psi, s_1, s_2, v, r, psi, x_n, y]`` from the noisy measurement.
+
+:class:`ControllerPolicy` runs any auvsmc controller as a policy, so a learned policy can be
+compared with the sliding-mode laws on the same episodes.
+
+Examples
+--------
+>>> import gymnasium as gym
+>>> import auvsmc.interfaces.envs
+>>> env = gym.make("auvsmc/HorizontalPlaneTracking-v0")
+>>> obs, info = env.reset(seed=0)
+>>> obs.shape, env.action_space.shape
+((9,), (2,))
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+
+from auvsmc._jit import jit
+from auvsmc.control.controllers import SlidingModeController
+from auvsmc.sim.engine import measurement_noise
+from auvsmc.sim.kernel import integrate_sample
+from auvsmc.interfaces.realtime import RealTimeController, SingularControlError
+from auvsmc.model.scenario import Scenario, paper_scenario
+from auvsmc.control.surfaces import sliding_variables
+
+__all__ = ["ControllerPolicy", "HorizontalPlaneTrackingEnv"]
+
+ENV_ID = "auvsmc/HorizontalPlaneTracking-v0"
+
+#: Observation components, in order.
+OBSERVATION = ("e_y", "e_psi", "s_1", "s_2", "v", "r", "psi", "x_n", "y")
+
+_NO_LAW = (0.0,) * 12
+
+
+@jit
+def _plant_sample(table: NDArray[np.float64], ref_table: NDArray[np.float64], row: int,
+                  x: NDArray[np.float64], n_sub: int, h: float, delta_s: float, delta_b: float,
+                  u: float) -> None:
+    # The simulation's own sample step (integrate_sample) without a controller state.
+    z = (x[0], x[1], x[2], x[3], x[4], 0.0, 0.0)
+    z = integrate_sample(table, ref_table, row, z, n_sub, h, delta_s, delta_b,
+                         (0.0, 0.0, 0.0, 0.0), -1, _NO_LAW, 0, 5.0, 5.0, u)
+    for i in range(5):
+        x[i] = z[i]
+
+
+Reward = Callable[[NDArray[np.float64], NDArray[np.float64]], float]
+
+
+class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
+    """Track ``[y_d, psi_d]`` with the two rudders, one controller sample per step.
+
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        The test condition (default: the paper's, with variation, disturbance and noise).
+    max_angle : float
+        Rudder angle (rad) of a full action: the action is normalized, ``[-1, 1]`` per rudder
+        as RL libraries expect, and the rudders are ``action * max_angle`` (default 20; the
+        paper's rudders reach about 17 rad in its normalized model).
+    lam : (float, float)
+        Surface slopes of the observed sliding variables (default the paper's 5, 5).
+    reward : callable or None
+        ``reward(observation, action) -> float``; default
+        ``-(e_y^2 + e_psi^2) - effort * (delta_s^2 + delta_b^2)``.
+    effort : float
+        Weight of the rudders in the default reward (1e-4).
+    """
+
+    metadata = {"render_modes": []}  # noqa: RUF012 - gymnasium's class attribute
+
+    def __init__(self, scenario: Scenario | None = None, max_angle: float = 20.0,
+                 lam: tuple[float, float] = (5.0, 5.0), reward: Reward | None = None,
+                 effort: float = 1e-4) -> None:
+        if not (math.isfinite(max_angle) and max_angle > 0):
+            raise ValueError(f"max_angle: must be a finite number > 0, got {max_angle!r}")
+        if effort < 0:
+            raise ValueError(f"effort: must be >= 0, got {effort!r}")
+        self.scenario = scenario if scenario is not None else paper_scenario()
+        self.max_angle = float(max_angle)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
+        # Finite bounds: an episode ends before a state passes the divergence bound, and the
+        # errors and sliding variables stay within lam + 1 times it.
+        self._bound = (max(lam) + 2.0) * self.scenario.divergence_bound
+        self.observation_space = gym.spaces.Box(-self._bound, self._bound,
+                                                shape=(len(OBSERVATION),), dtype=np.float64)
+        self.lam = (float(lam[0]), float(lam[1]))
+        self._reward = reward
+        self._effort = float(effort)
+        self._packed = self.scenario.packed
+        self._x = np.empty(5)
+        self._noise = measurement_noise(self._packed, 0)
+        self._k = 0
+
+    def _reference(self) -> tuple[float, float, float, float, float, float]:
+        r = self._packed.ref_grid[self._k]
+        return (float(r[0]), float(r[1]), float(r[2]), float(r[3]), float(r[4]), float(r[5]))
+
+    def _observe(self) -> NDArray[np.float64]:
+        n = self._noise[self._k]
+        v, r, psi, y = (self._x[0] + n[0], self._x[1] + n[1], self._x[2] + n[2],
+                        self._x[4] + n[4])
+        ref = self._reference()
+        s1, s2, _ = sliding_variables(v, r, psi, y, ref, self.lam[0], self.lam[1],
+                                      self._packed.u)
+        return np.array([y - ref[0], psi - ref[3], s1, s2, v, r, psi, self._x[3] + n[3], y])
+
+    def _info(self) -> dict[str, Any]:
+        return {"t": self._k * self._packed.ts, "reference": self._reference(),
+                "state": self._x.copy()}
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[NDArray[np.float64], dict[str, Any]]:
+        """Start an episode; ``seed`` draws the measurement noise as ``simulate(seed=...)``."""
+        super().reset(seed=seed)
+        noise_seed = seed if seed is not None else int(self.np_random.integers(2**63))
+        self._noise = measurement_noise(self._packed, noise_seed)
+        self._x[:] = self._packed.x0
+        self._k = 0
+        return self._observe(), self._info()
+
+    def step(self, action: NDArray[np.float64]) -> tuple[
+            NDArray[np.float64], float, bool, bool, dict[str, Any]]:
+        """Hold the rudders ``action * max_angle`` for one sample time; integrate the plant."""
+        act = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0) * self.max_angle
+        p = self._packed
+        if self._k >= p.n_samples - 1:
+            raise RuntimeError("the episode is over (truncated at the scenario's end); call "
+                               "reset()")
+        _plant_sample(p.table, p.ref_table, self._k * 2 * p.n_sub, self._x, p.n_sub,
+                      p.ts / p.n_sub, float(act[0]), float(act[1]), p.u)
+        self._k += 1
+        obs = self._observe()
+        failed = not np.all(np.abs(self._x) <= p.divergence_bound)
+        truncated = self._k >= p.n_samples - 1
+        if self._reward is not None:
+            reward = float(self._reward(obs, act))
+        else:
+            reward = -float(obs[0] ** 2 + obs[1] ** 2) - self._effort * float(act @ act)
+        if failed:
+            obs = np.clip(np.nan_to_num(obs, nan=0.0), -self._bound, self._bound)
+            reward = -1e6
+        return obs, reward, failed, truncated and not failed, self._info()
+
+
+class ControllerPolicy:
+    """Any auvsmc controller as a policy of :class:`HorizontalPlaneTrackingEnv`.
+
+    ``policy(observation, info) -> action``: the controller's step on the measured
+    ``v, r, psi, y`` of the observation and the reference in ``info``, as in the simulation,
+    normalized by the environment's ``max_angle`` (and clipped to it). A singular measurement
+    gives the previous action.
+    """
+
+    def __init__(self, controller: SlidingModeController,
+                 env: HorizontalPlaneTrackingEnv | gym.Env[Any, Any]) -> None:
+        base = env.unwrapped
+        if not isinstance(base, HorizontalPlaneTrackingEnv):
+            raise TypeError("env: expected an auvsmc HorizontalPlaneTrackingEnv")
+        sc = base.scenario
+        self._rt = RealTimeController(controller, ts=sc.ts, coefficients=sc.plant_coefficients,
+                                      surge_speed=sc.surge_speed,
+                                      max_angle=tuple(sc.rudders.max_angle),  # type: ignore[arg-type]
+                                      max_rate=tuple(sc.rudders.max_rate),  # type: ignore[arg-type]
+                                      singular_tol=sc.singular_tol)
+        self._last = np.zeros(2)
+        self._scale = base.max_angle
+
+    def reset(self) -> None:
+        """Start a new episode (controller state at its initial value)."""
+        self._rt.reset()
+        self._last = np.zeros(2)
+
+    def __call__(self, observation: NDArray[np.float64], info: dict[str, Any]
+                 ) -> NDArray[np.float64]:
+        v, r, psi, y = observation[4], observation[5], observation[6], observation[8]
+        try:
+            rudders = self._rt.step(info["t"], (v, r, psi, y), info["reference"])
+            self._last = np.clip(np.array(rudders) / self._scale, -1.0, 1.0)
+            # What the environment will apply: the next rate limit starts from it.
+            self._rt.hold(*(self._last * self._scale))
+        except SingularControlError:
+            pass
+        return self._last
+
+
+if ENV_ID not in gym.registry:
+    gym.register(id=ENV_ID, entry_point="auvsmc.interfaces.envs:HorizontalPlaneTrackingEnv")

@@ -1,0 +1,9 @@
+"""The vehicle and its test conditions (SPEC §1, §4): the lowest layer.
+
+Owns the plant coefficients (Table 1, eqs. (1)-(2)), the plant's equations of motion
+(eqs. (3)-(7), variation (39)), the time-dependent inputs (references, disturbances, ocean
+current and the time tables of the loop), and the validated :class:`Scenario` model with its
+packed, kernel-ready form.
+
+May import: :mod:`auvsmc._jit` and :mod:`auvsmc.io` only; nothing of the other layers.
+"""

@@ -1,0 +1,129 @@
+"""The plant: horizontal-plane AUV dynamics (SPEC §1, paper eqs. (3)-(7)) and parameter variation.
+
+State ``x = [v, r, psi, x_n, y]``: sway velocity, yaw rate, heading (rad), along-track and
+cross-track position; input ``delta = [delta_s, delta_b]``: stern and bow rudder (rad); surge
+speed ``u`` constant. All quantities are normalized (time in vehicle lengths travelled).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from auvsmc._jit import jit_inline
+from auvsmc.model.coefficients import matrices_from_hydrodynamic
+from auvsmc.control.surfaces import Coefficients
+
+__all__ = [
+    "STATE_NAMES",
+    "VARY_HYDRODYNAMIC",
+    "VARY_MATRICES",
+    "effective_coefficients",
+    "plant_derivative",
+]
+
+#: Names of the plant state components, in order.
+STATE_NAMES = ("v", "r", "psi", "x_n", "y")
+
+#: Variation applies to the eight matrix coefficients a_ij, b_ij.
+VARY_MATRICES = 0
+#: Variation applies to the fifteen Table-1 quantities; A and B are re-derived by eqs. (1)-(2).
+VARY_HYDRODYNAMIC = 1
+
+
+@jit_inline
+def plant_derivative(
+    v: float,
+    r: float,
+    psi: float,
+    delta_s: float,
+    delta_b: float,
+    coef: Coefficients,
+    u: float,
+    d_v: float,
+    d_r: float,
+    current_x: float,
+    current_y: float,
+) -> tuple[float, float, float, float, float]:
+    """Right-hand side of eqs. (3)-(7), with additive accelerations and an ocean current.
+
+    Parameters
+    ----------
+    v, r, psi : float
+        Sway velocity, yaw rate and heading (rad); ``x_n`` and ``y`` do not enter.
+    delta_s, delta_b : float
+        Stern and bow rudder angles (rad).
+    coef : tuple of 8 float
+        ``a11, a12, a21, a22, b11, b12, b21, b22`` at this instant.
+    u : float
+        Surge speed (normalized, 3 in the paper).
+    d_v, d_r : float
+        Disturbance accelerations added to v' and r' (SPEC §1).
+    current_x, current_y : float
+        Ocean current velocity in the earth frame, added to the kinematics (6)-(7) (v and r are
+        relative to the water, so the dynamics (3)-(4) do not see it).
+
+    Returns
+    -------
+    tuple of float
+        ``(v', r', psi', x_n', y')``.
+    """
+    uu = u * u
+    v_dot = coef[0] * u * v + coef[1] * u * r + coef[4] * uu * delta_s + coef[5] * uu * delta_b
+    r_dot = coef[2] * u * v + coef[3] * u * r + coef[6] * uu * delta_s + coef[7] * uu * delta_b
+    sn, cs = math.sin(psi), math.cos(psi)
+    return (v_dot + d_v, r_dot + d_r, r, u * cs - v * sn + current_x,
+            u * sn + v * cs + current_y)
+
+
+@jit_inline
+def effective_coefficients(
+    t: float,
+    mode: int,
+    base: NDArray[np.float64],
+    osc_index: NDArray[np.int64],
+    amplitude: NDArray[np.float64],
+    offset: NDArray[np.float64],
+    osc_omega: NDArray[np.float64],
+    osc_phase: NDArray[np.float64],
+    work: NDArray[np.float64],
+    out: NDArray[np.float64],
+) -> None:
+    """Plant coefficients at time ``t`` under the variation of eq. (39).
+
+    Each varied quantity is ``p_j(t) = p_j (1 + offset_j + amplitude_j sin(omega t + phase))``
+    (relative amplitude a/p and offset), its sinusoid being oscillator ``osc_index[j]``
+    (``-1``: no sinusoid). Quantities sharing an oscillator share one ``sin`` evaluation.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    mode : int
+        :data:`VARY_MATRICES` (``base`` holds a_ij, b_ij) or :data:`VARY_HYDRODYNAMIC`
+        (``base`` holds the Table-1 quantities, re-derived through eqs. (1)-(2)).
+    base : ndarray, shape (8,) or (15,)
+        Nominal values.
+    osc_index, amplitude, offset : ndarray, shape like ``base``
+        Per-quantity oscillator, relative amplitude and relative offset.
+    osc_omega, osc_phase : ndarray, shape (n_osc,)
+        Angular frequency (rad per normalized time) and phase (rad) of each oscillator.
+    work : ndarray, shape (>= n_osc + 15,)
+        Scratch space.
+    out : ndarray, shape (8,)
+        Receives the eight matrix coefficients.
+    """
+    n_osc = osc_omega.shape[0]
+    for i in range(n_osc):
+        work[i] = math.sin(osc_omega[i] * t + osc_phase[i])
+    n = base.shape[0]
+    target = out if mode == VARY_MATRICES else work[n_osc : n_osc + n]
+    for j in range(n):
+        factor = 1.0 + offset[j]
+        if osc_index[j] >= 0:
+            factor += amplitude[j] * work[osc_index[j]]
+        target[j] = base[j] * factor
+    if mode == VARY_HYDRODYNAMIC:
+        matrices_from_hydrodynamic(target, out)

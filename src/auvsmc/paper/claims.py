@@ -1,0 +1,221 @@
+"""The paper's claims C1-C7 (SPEC §7), each decided from measured numbers.
+
+Each claim gets a verdict, ``holds``, ``partly`` or ``does not hold`` (``not measured`` if a
+run that decides it stopped early), and the numbers that decide it. Nothing here is tuned
+until a claim holds: the thresholds below are fixed, documented choices, and the report prints
+them with every verdict.
+
+Chattering is judged by the *chattering amplitude*: the RMS of a rudder's content above
+1 cycle per unit time over the window [12, 20] (:func:`auvsmc.sim.metrics.high_frequency_amplitude`).
+A smooth rudder following the 0.16 Hz reference has almost none (about 0.01 rad here); a
+rudder "chatters" when it exceeds :data:`CHATTER_AMPLITUDE`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from auvsmc.control.controllers import BartoszewiczSMC, BoundaryLayerSMC, controller
+
+__all__ = ["CHATTER_AMPLITUDE", "HIGH_AMPLITUDE_RATIO", "NOT_MEASURED", "Claim", "evaluate_claims",
+           "to_markdown"]
+
+#: A rudder chatters when its RMS content above 1 cycle per unit time exceeds this (rad).
+CHATTER_AMPLITUDE = 0.05
+#: "High-amplitude" chattering: at least this many times the proposed controller's amplitude.
+HIGH_AMPLITUDE_RATIO = 5.0
+
+HOLDS, PARTLY, FAILS = "holds", "partly", "does not hold"
+#: Verdict when a run that decides the claim did not reach the end of the scenario.
+NOT_MEASURED = "not measured"
+
+#: The runs that decide each claim.
+_DECIDED_BY = {
+    "C1": ("asmc", "bartoszewicz-1"), "C2": ("blc", "asmc", "bartoszewicz-1"),
+    "C3": ("blc", "asmc"), "C4": ("bartoszewicz-1",), "C5": ("bartoszewicz-1", "bartoszewicz-2"),
+    "C6": ("asmc",), "C7": ("asmc", "blc", "bartoszewicz-1"),
+}
+
+Row = Mapping[str, Any]
+
+
+@dataclass
+class Claim:
+    """One claim of the paper with its verdict and the numbers that decide it."""
+
+    id: str
+    figure: str
+    statement: str
+    verdict: str = ""
+    evidence: list[str] = field(default_factory=list)
+
+
+def _verdict(checks: list[bool]) -> str:
+    if all(checks):
+        return HOLDS
+    return PARTLY if any(checks) else FAILS
+
+
+def _fmt(x: float) -> str:
+    return "inf" if math.isinf(x) else f"{x:.4g}"
+
+
+def _amp(row: Row, rudder: str) -> float:
+    return float(row[f"hf_amplitude_{rudder}"])
+
+
+def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[Claim]:
+    """Decide C1-C7 from metric rows.
+
+    Parameters
+    ----------
+    noisy, clean : mapping of controller name to metrics row
+        :func:`auvsmc.sim.metrics.summary` rows of the paper scenario with and without the 40 dB
+        noise (variation and disturbance on), for ``asmc``, ``blc``, ``bartoszewicz-1``,
+        ``bartoszewicz-2``. The noisy rows also carry ``noise_sensitivity_s``/``_b``.
+
+    Returns
+    -------
+    list of Claim
+    """
+    a, b, c1, c2 = (noisy[n] for n in ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2"))
+    claims: list[Claim] = []
+
+    # C1 -- faster convergence than case 1, per channel.
+    claim = Claim("C1", "Fig. 2", "The proposed controller converges faster than "
+                  "Bartoszewicz case 1 (per channel).")
+    checks = []
+    for ch in ("y", "psi"):
+        ta, tc = a[f"convergence_time_{ch}"], c1[f"convergence_time_{ch}"]
+        checks.append(ta < tc)
+        claim.evidence.append(f"{ch}: convergence time (|e| <= 0.05 until t = 5) proposed "
+                              f"{_fmt(ta)} vs case 1 {_fmt(tc)} -> {'yes' if ta < tc else 'no'}")
+    claim.verdict = _verdict(checks)
+    claims.append(claim)
+
+    # C2 -- BLC's y converges fastest.
+    claim = Claim("C2", "Fig. 3", "BLC's y converges faster than both the proposed controller "
+                  "and case 1.")
+    tb = b["convergence_time_y"]
+    checks = []
+    for label, row in (("proposed", a), ("case 1", c1)):
+        other = row["convergence_time_y"]
+        checks.append(tb < other)
+        claim.evidence.append(f"y convergence time: BLC {_fmt(tb)} vs {label} {_fmt(other)}")
+    claim.verdict = _verdict(checks)
+    claims.append(claim)
+
+    # C3 -- BLC chatters with high amplitude, the proposed controller does not.
+    claim = Claim("C3", "Fig. 4, 6", "BLC's rudders chatter with high amplitude; the proposed "
+                  "controller's do not.")
+    blc_high = []
+    asmc_smooth = []
+    for rud in ("s", "b"):
+        ab, aa = _amp(b, rud), _amp(a, rud)
+        blc_high.append(ab > CHATTER_AMPLITUDE and ab >= HIGH_AMPLITUDE_RATIO * aa)
+        asmc_smooth.append(aa <= CHATTER_AMPLITUDE)
+        claim.evidence.append(
+            f"delta_{rud} chattering amplitude (rad, with noise): BLC {_fmt(ab)}, proposed "
+            f"{_fmt(aa)} (ratio {_fmt(ab / aa if aa else math.inf)}); without noise: BLC "
+            f"{_fmt(_amp(clean['blc'], rud))}, proposed {_fmt(_amp(clean['asmc'], rud))}")
+    claim.evidence.append(f"criterion: chatters if amplitude > {CHATTER_AMPLITUDE} rad; high "
+                          f"amplitude if also >= {HIGH_AMPLITUDE_RATIO}x the proposed one's")
+    claim.verdict = _verdict([all(blc_high), all(asmc_smooth)])
+    claims.append(claim)
+
+    # C4 -- case 1 chatters because of its sign term (also without noise).
+    claim = Claim("C4", "Fig. 5", "Case 1's rudders chatter (sign term).")
+    checks = []
+    for rud in ("s", "b"):
+        an, ac = _amp(c1, rud), _amp(clean["bartoszewicz-1"], rud)
+        checks += [an > CHATTER_AMPLITUDE, ac > CHATTER_AMPLITUDE]
+        claim.evidence.append(f"delta_{rud} chattering amplitude (rad): with noise {_fmt(an)}, "
+                              f"without noise {_fmt(ac)} (threshold {CHATTER_AMPLITUDE})")
+    claim.verdict = _verdict(checks)
+    claims.append(claim)
+
+    # C5 -- case 2 converges faster than case 1, with lower chattering amplitude.
+    claim = Claim("C5", "Fig. 7, 8", "Case 2 converges faster than case 1, with lower "
+                  "chattering amplitude.")
+    checks = []
+    for ch in ("y", "psi"):
+        t2, t1 = c2[f"convergence_time_{ch}"], c1[f"convergence_time_{ch}"]
+        checks.append(t2 < t1)
+        claim.evidence.append(f"{ch} convergence time: case 2 {_fmt(t2)} vs case 1 {_fmt(t1)}")
+    for rud in ("s", "b"):
+        x2, x1 = _amp(c2, rud), _amp(c1, rud)
+        checks.append(x2 < x1)
+        claim.evidence.append(
+            f"delta_{rud} chattering amplitude (rad, with noise): case 2 {_fmt(x2)} vs case 1 "
+            f"{_fmt(x1)}; without noise: case 2 {_fmt(_amp(clean['bartoszewicz-2'], rud))} vs "
+            f"case 1 {_fmt(_amp(clean['bartoszewicz-1'], rud))}")
+    claim.verdict = _verdict(checks)
+    claims.append(claim)
+
+    # C6 -- the adaptive gains stay below the fixed gains of the other methods.
+    # The fixed gains of the other controllers, as the registry (the paper) sets them.
+    blc, case1, case2 = (controller(n) for n in ("blc", "bartoszewicz-1", "bartoszewicz-2"))
+    assert isinstance(blc, BoundaryLayerSMC) and isinstance(case1, BartoszewiczSMC)
+    assert isinstance(case2, BartoszewiczSMC)
+    bounds = {"BLC k": max(blc.k), "case 1 k1": max(case1.k1), "case 2 k1": max(case2.k1)}
+    claim = Claim("C6", "Fig. 9", "The proposed controller's adaptive gains stay below BLC's "
+                  f"({bounds['BLC k']:g}) and case 1/2's k1 ({bounds['case 1 k1']:g}, "
+                  f"{bounds['case 2 k1']:g}).")
+    checks = []
+    for i in (1, 2):
+        kmax = float(a[f"k_hat_{i}_max"])
+        checks += [kmax < bound for bound in bounds.values()]
+        claim.evidence.append(f"max Khat_{i} = {_fmt(kmax)} over the run ("
+                              + ", ".join(f"below {name} = {b:g}: {kmax < b}"
+                                          for name, b in bounds.items()) + ")")
+    claim.evidence.append("Khat never decreases, so a longer run can only raise these values")
+    claim.verdict = _verdict(checks)
+    claims.append(claim)
+
+    # C7 -- noise sensitivity of delta_b (Fig. 10): proposed least, Bartoszewicz below BLC.
+    claim = Claim("C7", "Fig. 10", "With noise, the proposed controller's rudders are the least "
+                  "affected, and Bartoszewicz's less than BLC's.")
+    ns = {n: float(noisy[n]["noise_sensitivity_b"]) for n in noisy}
+    least = ns["asmc"] < ns["blc"] and ns["asmc"] < ns["bartoszewicz-1"]
+    bart_below = ns["bartoszewicz-1"] < ns["blc"]
+    claim.evidence.append(
+        "noise sensitivity of delta_b (chattering index with noise / without, SPEC §6): "
+        + ", ".join(f"{n} {_fmt(v)}" for n, v in ns.items()))
+    claim.evidence.append(
+        "chattering index of delta_b with noise (rad per unit time): "
+        + ", ".join(f"{n} {_fmt(float(noisy[n]['chattering_b']))}" for n in noisy))
+    lowest = min(noisy, key=lambda n: float(noisy[n]["chattering_b"]))
+    claim.evidence.append(f"by the SPEC ratio: proposed least affected: {least}; Bartoszewicz "
+                          f"case 1 below BLC: {bart_below}")
+    claim.evidence.append(f"(in absolute terms, the lowest chattering index with noise is "
+                          f"{lowest}'s; the ratio decides the verdict)")
+    claim.verdict = _verdict([least, bart_below])
+    claims.append(claim)
+
+    for claim in claims:
+        failed = [f"{n} ({which}: {rows[n]['status']})" for n in _DECIDED_BY[claim.id]
+                  for which, rows in (("with noise", noisy), ("without noise", clean))
+                  if rows[n]["status"] != "ok"]
+        if failed:
+            claim.verdict = NOT_MEASURED
+            claim.evidence.insert(0, "a run that decides this claim stopped early: "
+                                  + ", ".join(failed))
+    return claims
+
+
+def to_markdown(claims: list[Claim], header: str = "") -> str:
+    """The claims report: one section per claim with its verdict and numbers."""
+    lines = ["# The paper's claims, measured", ""]
+    if header:
+        lines += [header, ""]
+    lines += ["| claim | figure | verdict |", "|---|---|---|"]
+    lines += [f"| {c.id} | {c.figure} | **{c.verdict}** |" for c in claims]
+    lines.append("")
+    for c in claims:
+        lines += [f"## {c.id} ({c.figure}): {c.verdict}", "", c.statement, ""]
+        lines += [f"- {e}" for e in c.evidence]
+        lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,114 @@
+"""The paper reproduction: runs, metrics, figures 2-10 and the claims report (SPEC §7-§8)."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from auvsmc.paper.claims import CHATTER_AMPLITUDE, Claim, evaluate_claims, to_markdown
+from auvsmc.control.controllers import PAPER_CONTROLLERS, controller
+from auvsmc.sim.engine import simulate
+from auvsmc.io import check_new, write_atomic
+from auvsmc.sim.metrics import noise_sensitivity, summary
+from auvsmc.sim.result import SimulationResult
+from auvsmc.model.scenario import paper_scenario
+
+__all__ = ["PAPER_CONTROLLERS", "Reproduction", "reproduce"]
+
+
+
+@dataclass
+class Reproduction:
+    """What :func:`reproduce` made: runs, metrics, claims and the files written."""
+
+    noisy: dict[str, SimulationResult]
+    clean: dict[str, SimulationResult]
+    metrics: pd.DataFrame
+    claims: list[Claim]
+    files: list[Path]
+
+
+def reproduce(
+    out: str | Path = "results",
+    seed: int = 0,
+    figures: bool = True,
+    progress: Callable[[str], None] | None = None,
+    force: bool = True,
+) -> Reproduction:
+    """Reproduce the paper: 8 runs, ``metrics.csv``, figures 2-10 and ``claims.md`` in ``out``.
+
+    Every controller runs the paper scenario (variation + disturbance + 40 dB noise, seed
+    ``seed``) and the same scenario without noise (for the noise sensitivity of SPEC §6).
+
+    Parameters
+    ----------
+    out : path
+        Output directory (created).
+    seed : int
+        Noise seed shared by the four noisy runs.
+    figures : bool
+        Write the figures (PNG and SVG).
+    progress : callable, optional
+        Called with a short description before each step.
+    force : bool
+        Overwrite the files of an earlier reproduction in ``out``; if false, an existing
+        ``metrics.csv`` or ``claims.md`` is an error (:class:`~auvsmc.io.OutputExistsError`).
+
+    Returns
+    -------
+    Reproduction
+    """
+    out = Path(out)
+    for name in ("metrics.csv", "claims.md", "claims.json"):
+        check_new(out / name, force)
+    out.mkdir(parents=True, exist_ok=True)
+    say = progress or (lambda _msg: None)
+    noisy: dict[str, SimulationResult] = {}
+    clean: dict[str, SimulationResult] = {}
+    scenarios = {True: paper_scenario(noise=True), False: paper_scenario(noise=False)}
+    for name in PAPER_CONTROLLERS:
+        for with_noise, store in ((True, noisy), (False, clean)):
+            say(f"simulating {name} ({'with' if with_noise else 'without'} noise)")
+            store[name] = simulate(scenarios[with_noise], controller(name), seed=seed)
+
+    rows: list[dict[str, Any]] = []
+    for name in PAPER_CONTROLLERS:
+        for with_noise, store in ((True, noisy), (False, clean)):
+            row: dict[str, Any] = {"controller": name, "noise": with_noise, "seed": seed}
+            row.update(summary(store[name]))
+            for rud, short in (("delta_s", "s"), ("delta_b", "b")):
+                row[f"noise_sensitivity_{short}"] = (
+                    noise_sensitivity(noisy[name], clean[name], rud) if with_noise else 1.0)
+            rows.append(row)
+    metrics = pd.DataFrame(rows)
+    files = [write_atomic(out / "metrics.csv", metrics.to_csv(index=False))]
+
+    by_name = {r["controller"]: r for r in rows if r["noise"]}
+    by_name_clean = {r["controller"]: r for r in rows if not r["noise"]}
+    claims = evaluate_claims(by_name, by_name_clean)
+    failed = [f"{r.controller.display_name}: {r.message}" for r in (*noisy.values(),
+              *clean.values()) if not r.ok and r.controller is not None]
+    header = (
+        f"Paper scenario (SPEC §4): variation + disturbance + 40 dB output noise, seed {seed}; "
+        f"noise-free runs for the noise sensitivity. Chattering amplitude threshold: "
+        f"{CHATTER_AMPLITUDE} rad (RMS above 1 cycle per unit time over [12, 20]). "
+        f"Convergence tolerance 0.05 before the disturbance onset t = 5."
+    )
+    if failed:
+        header += "\n\nFailed runs: " + "; ".join(failed)
+    files.append(write_atomic(out / "claims.md", to_markdown(claims, header)))
+    files.append(write_atomic(out / "claims.json", json.dumps(
+        [c.__dict__ for c in claims], indent=2)))
+
+    if figures:
+        from auvsmc.plotting import paper_figures, save_figure
+
+        say("drawing figures 2-10")
+        for stem, fig in paper_figures(noisy).items():
+            files += save_figure(fig, out, stem)
+    return Reproduction(noisy=noisy, clean=clean, metrics=metrics, claims=claims, files=files)

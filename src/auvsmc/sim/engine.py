@@ -1,0 +1,216 @@
+"""Running a controller on a scenario: :func:`simulate` (SPEC §4-§5)."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from auvsmc._jit import interpreted
+from auvsmc.control.controllers import SamplingWarning, SlidingModeController
+from auvsmc.sim.kernel import STATUS_CODES, closed_loop
+from auvsmc.control.laws import N_STATE
+from auvsmc.model.plant import STATE_NAMES
+from auvsmc.sim.result import SimulationResult
+from auvsmc.model.scenario import PackedScenario, Scenario
+
+__all__ = ["Workspace", "measurement_noise", "simulate"]
+
+Engine = Literal["auto", "compiled", "python"]
+SeedLike = int | np.random.SeedSequence | None
+
+
+def _seed_sequence(seed: SeedLike) -> np.random.SeedSequence:
+    if isinstance(seed, np.random.SeedSequence):
+        return seed
+    if seed is not None and (not isinstance(seed, int | np.integer) or seed < 0):
+        raise ValueError(f"seed: must be a non-negative integer or a SeedSequence, got {seed!r}")
+    return np.random.SeedSequence(seed)
+
+
+def measurement_noise(packed: PackedScenario, seed: SeedLike) -> NDArray[np.float64]:
+    """Noise samples on ``[v, r, psi, x_n, y]`` at every ``t_k``, shape (N+1, 5) (F-ordered).
+
+    Channel i draws from its own child ``SeedSequence`` (spawn order: v, r, psi, x_n, y), so
+    adding noise on one channel never changes another channel's samples.
+    """
+    # One contiguous row per channel (drawn and scaled in place), returned transposed.
+    noise = np.zeros((5, packed.n_samples))
+    if not packed.noise_std.any():
+        return noise.T
+    parent = _seed_sequence(seed)
+    for i, std in enumerate(packed.noise_std):
+        if std > 0.0:
+            # The child of spawn index i, built directly: spawn() would depend on how many
+            # children the caller's SeedSequence had already given.
+            child = np.random.SeedSequence(parent.entropy, spawn_key=(*parent.spawn_key, i),
+                                           pool_size=parent.pool_size)
+            np.random.default_rng(child).standard_normal(packed.n_samples, out=noise[i])
+            noise[i] *= std
+    return noise.T
+
+
+def _python_kernel(ctrl: SlidingModeController) -> Any:
+    if not ctrl.has_own_law:
+        return interpreted(closed_loop)
+    return interpreted(closed_loop, law_terms=ctrl.plugin_law_terms)
+
+
+class Workspace:
+    """Output arrays reused across runs of one length (batch runs that keep only metrics).
+
+    Reusing them saves the page faults of fresh allocations (about a tenth of a run); the
+    signals of a result computed into a workspace are overwritten by the next run.
+    """
+
+    def __init__(self) -> None:
+        self.arrays: dict[tuple[int, int], tuple[NDArray[np.float64], ...]] = {}
+
+    def get(self, n: int, n_state: int) -> tuple[NDArray[np.float64], ...]:
+        key = (n, n_state)
+        if key not in self.arrays:
+            self.arrays[key] = (np.empty((n, 5)), np.empty((n, 2)), np.empty((n, 2)),
+                                np.empty((n, n_state)), np.empty((n, 2)))
+        return self.arrays[key]
+
+
+def simulate(
+    scenario: Scenario,
+    controller: SlidingModeController,
+    seed: SeedLike = None,
+    *,
+    engine: Engine = "auto",
+    workspace: Workspace | None = None,
+) -> SimulationResult:
+    """Run ``controller`` on ``scenario`` and return every signal of SPEC §5.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Test condition (see :func:`auvsmc.paper_scenario`).
+    controller : SlidingModeController
+        A controller (see :func:`auvsmc.controller`).
+    seed : int or numpy.random.SeedSequence, optional
+        Seed of the measurement noise; the same seed gives the same run. ``None`` draws fresh
+        entropy, recorded in ``result.seed``.
+    engine : {"auto", "compiled", "python"}
+        ``compiled``: the numba loop (built-in laws only); ``python``: the same loop run by the
+        interpreter (any law, slower); ``auto``: compiled when possible.
+    workspace : Workspace, optional
+        Reuse these output arrays (the result's signals then live only until the next run
+        with the same workspace); default: fresh arrays.
+
+    Warns
+    -----
+    SamplingWarning
+        If ``scenario.ts`` is too coarse for the law (e.g. BLC with ``k Ts / Phi >= 1``).
+
+    Returns
+    -------
+    SimulationResult
+        Status ``ok``, or ``singular``/``diverged`` with the time, state and reason; the
+        samples computed before a failure are kept.
+
+    Examples
+    --------
+    >>> from auvsmc import controller, paper_scenario, simulate
+    >>> res = simulate(paper_scenario(), controller("asmc"), seed=1)
+    >>> res.status, len(res), round(float(res.t[-1]), 3)
+    ('ok', 20001, 20.0)
+    """
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
+    if not isinstance(controller, SlidingModeController):
+        raise TypeError(
+            f"controller: expected a SlidingModeController, got {type(controller).__name__}")
+    if engine not in ("auto", "compiled", "python"):
+        raise ValueError(f"engine: must be 'auto', 'compiled' or 'python', got {engine!r}")
+    own_law = controller.has_own_law
+    if engine == "compiled" and own_law:
+        raise ValueError(
+            f"engine: 'compiled' needs a built-in law; {type(controller).__name__} writes its "
+            "own reach/rate in plain Python, use engine='python' or 'auto'")
+    for reason in controller.sampling_warnings(scenario.ts):
+        warnings.warn(reason, SamplingWarning, stacklevel=2)
+    use_python = engine == "python" or own_law
+    sequence = _seed_sequence(seed)
+    p = scenario.packed
+    n = p.n_samples
+    state0 = np.asarray(controller.initial_state(), dtype=np.float64)
+    n_state = state0.shape[0]
+    if n_state != len(controller.state_names) or n_state > N_STATE:
+        raise ValueError(
+            f"{type(controller).__name__}: initial_state() must have one entry per state name "
+            f"and at most {N_STATE}, got {n_state} for {controller.state_names}")
+    noise = measurement_noise(p, sequence)
+    out_x, out_s, out_delta, out_state, out_d = (workspace or Workspace()).get(n, n_state)
+    kernel = _python_kernel(controller) if use_python else closed_loop
+    code, last = kernel(
+        -1 if controller.law_id is None else controller.law_id,
+        controller.padded_parameters(), state0, controller.adaptation_mode,
+        np.asarray(controller.lam, dtype=np.float64), p.coef_nominal, p.u, p.table, p.ref_table,
+        p.n_sub, noise, p.x0, p.ts, p.delta_max, p.rate_max, p.singular_tol,
+        p.divergence_bound, out_x, out_s, out_delta, out_state, out_d,
+    )
+    status = STATUS_CODES[int(code)]
+    m = int(last) + 1
+    t = np.arange(m) * p.ts
+    signals: dict[str, NDArray[np.float64]] = {"t": t.astype(np.float64)}
+    for i, name in enumerate(STATE_NAMES):
+        signals[name] = out_x[:m, i]
+    signals["y_m"] = out_x[:m, 4] + noise[:m, 4]
+    signals["psi_m"] = out_x[:m, 2] + noise[:m, 2]
+    signals["y_d"] = p.ref_grid[:m, 0]
+    signals["psi_d"] = p.ref_grid[:m, 3]
+    signals["e_y"] = signals["y"] - signals["y_d"]
+    signals["e_psi"] = signals["psi"] - signals["psi_d"]
+    signals["s_1"] = out_s[:m, 0]
+    signals["s_2"] = out_s[:m, 1]
+    signals["delta_s"] = out_delta[:m, 0]
+    signals["delta_b"] = out_delta[:m, 1]
+    for i, name in enumerate(controller.state_names):
+        signals[name] = out_state[:m, i]
+    signals["d_v"] = out_d[:m, 0]
+    signals["d_r"] = out_d[:m, 1]
+
+    failure_time = failure_state = None
+    label = controller.display_name
+    if status == "ok":
+        message = f"{label}: reached t = {t[-1]:g}"
+    elif status == "singular":
+        failure_time = float(t[-1])
+        failure_state = {name: float(out_x[last, i]) for i, name in enumerate(STATE_NAMES)}
+        psi_m = signals["psi_m"]
+        cos_psi = math.cos(float(psi_m[-1]))
+        if abs(cos_psi) < p.singular_tol:
+            reason = f"|cos psi_m| = {abs(cos_psi):.6g} < {p.singular_tol:g}"
+        else:
+            reason = (f"cos psi_m changed sign since t = {failure_time - p.ts:g} (psi_m "
+                      f"{float(psi_m[-2]):.6g} -> {float(psi_m[-1]):.6g} crossed +-pi/2)")
+        message = (
+            f"{label}: singular at t = {failure_time:g}: {reason}, so B_n (eq. 18) cannot be "
+            "inverted; state " + ", ".join(f"{k}={v:.4g}" for k, v in failure_state.items())
+        )
+    else:
+        failure_time = float((last + 1) * p.ts)
+        failure_state = {name: float(out_x[last + 1, i]) for i, name in enumerate(STATE_NAMES)}
+        message = (
+            f"{label}: diverged at t = {failure_time:g}: state not finite or beyond "
+            f"{p.divergence_bound:g}; state "
+            + ", ".join(f"{k}={v:.4g}" for k, v in failure_state.items())
+            + f"; samples up to t = {t[-1]:g} kept"
+        )
+    return SimulationResult(
+        signals=signals, status=status, message=message, scenario=scenario,
+        controller=controller, seed=_entropy(sequence), spawn_key=tuple(sequence.spawn_key),
+        engine="python" if use_python else "compiled", failure_time=failure_time,
+        failure_state=failure_state,
+    )
+
+
+def _entropy(sequence: np.random.SeedSequence) -> int | None:
+    entropy = sequence.entropy
+    return int(entropy) if isinstance(entropy, int | np.integer) else None

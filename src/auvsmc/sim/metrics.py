@@ -1,0 +1,374 @@
+"""Performance metrics of a run (SPEC §6); windows and tolerances are parameters.
+
+Every function takes a :class:`~auvsmc.sim.result.SimulationResult` (or its signals) and returns
+floats. A window that the run does not cover (e.g. a failed run that stopped early) gives NaN.
+Frequencies are in cycles per normalized time unit ("Hz" of the normalized time).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.fft import rfft, rfftfreq
+from scipy.signal import get_window
+
+from auvsmc.sim.result import SimulationResult
+
+__all__ = [
+    "adaptive_gain",
+    "chattering_index",
+    "control_effort",
+    "convergence_time",
+    "disturbance_onset",
+    "high_frequency_amplitude",
+    "high_frequency_share",
+    "iae",
+    "ise",
+    "itae",
+    "noise_sensitivity",
+    "reaching_time",
+    "rms",
+    "summary",
+]
+
+_ERRORS = {"y": "e_y", "psi": "e_psi"}
+#: Start of the steady window [15, T] of the RMS error (SPEC §6).
+STEADY_START = 15.0
+#: Start of the window [12, T] of the chattering measures (SPEC §6).
+CHATTERING_START = 12.0
+_RUDDERS = ("delta_s", "delta_b")
+
+
+def _window(res: SimulationResult, window: tuple[float, float] | None) -> slice:
+    # The samples with lo <= t <= hi (to 1e-9), as a slice: views, not copies, of the signals.
+    t = res["t"]
+    if window is None:
+        return slice(0, t.size)
+    lo, hi = window
+    if lo > hi:
+        raise ValueError(f"window: start must not exceed end, got {window}")
+    return slice(int(np.searchsorted(t, lo - 1e-9, "left")),
+                 int(np.searchsorted(t, hi + 1e-9, "right")))
+
+
+def _end(res: SimulationResult) -> float:
+    # T of SPEC §6: the scenario's duration (a failed run that stopped early then leaves the
+    # default windows uncovered, so they give NaN), else the last sample.
+    return res.scenario.duration if res.scenario is not None else res.duration
+
+
+def _steady(res: SimulationResult, window: tuple[float, float] | None) -> tuple[float, float]:
+    # A run shorter than the window's start gets an empty window at its start: NaN.
+    return window if window is not None else (STEADY_START, max(STEADY_START, _end(res)))
+
+
+def _chattering(res: SimulationResult, window: tuple[float, float] | None) -> tuple[float, float]:
+    if window is not None:
+        return window
+    return CHATTERING_START, max(CHATTERING_START, _end(res))
+
+
+def _covers(res: SimulationResult, window: tuple[float, float] | None) -> bool:
+    if window is None:
+        return True
+    return len(res) > 0 and window[1] > window[0] and res.duration >= window[1] - 1e-9
+
+
+def _error(res: SimulationResult, channel: str) -> NDArray[np.float64]:
+    try:
+        return res[_ERRORS[channel]]
+    except KeyError:
+        raise ValueError(f"channel: must be 'y' or 'psi', got {channel!r}") from None
+
+
+def _integral(t: NDArray[np.float64], f: NDArray[np.float64]) -> float:
+    # Samples are on the uniform grid t_k = k Ts: the trapezoidal rule with a constant step.
+    return float(np.trapezoid(f, dx=float(t[1] - t[0]))) if t.size > 1 else 0.0
+
+
+def _whole(res: SimulationResult, window: tuple[float, float] | None) -> tuple[float, float]:
+    # [0, T]: a failed run that stopped early does not cover it, so its integrals are NaN
+    # (a run cut short would otherwise rank as better).
+    return window if window is not None else (0.0, _end(res))
+
+
+def iae(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:
+    """Integral of ``|e|`` over ``window`` (default ``[0, T]``), trapezoidal rule."""
+    window = _whole(res, window)
+    if not _covers(res, window):
+        return math.nan
+    m = _window(res, window)
+    return _integral(res["t"][m], np.abs(_error(res, channel)[m]))
+
+
+def ise(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:
+    """Integral of ``e^2`` over ``window`` (default ``[0, T]``)."""
+    window = _whole(res, window)
+    if not _covers(res, window):
+        return math.nan
+    m = _window(res, window)
+    return _integral(res["t"][m], _error(res, channel)[m] ** 2)
+
+
+def itae(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:
+    """Integral of ``t |e|`` over ``window`` (default ``[0, T]``)."""
+    window = _whole(res, window)
+    if not _covers(res, window):
+        return math.nan
+    m = _window(res, window)
+    t = res["t"][m]
+    return _integral(t, t * np.abs(_error(res, channel)[m]))
+
+
+def rms(
+    res: SimulationResult, channel: str, window: tuple[float, float] | None = None
+) -> float:
+    """Root-mean-square error over the steady window (default ``[15, T]``)."""
+    window = _steady(res, window)
+    if not _covers(res, window):
+        return math.nan
+    e = _error(res, channel)[_window(res, window)]
+    return float(np.sqrt(np.mean(e**2))) if e.size else math.nan
+
+
+def convergence_time(
+    res: SimulationResult, channel: str, tol: float = 0.05, until: float | None = None
+) -> float:
+    """Smallest ``t`` with ``|e(tau)| <= tol`` for every sample ``tau`` in ``[t, until)``.
+
+    ``until`` defaults to the disturbance onset t_dist (the earliest disturbance start of the
+    run's scenario: 5 in the paper), or T if there is none. Returns ``inf`` if the error is not
+    within ``tol`` at the last sample before ``until`` (never converged), NaN if the run
+    stopped before ``until``.
+    """
+    if until is None:
+        until = disturbance_onset(res)
+    if tol <= 0:
+        raise ValueError(f"tol: must be > 0, got {tol}")
+    if not _covers(res, (0.0, until)):
+        return math.nan
+    t = res["t"]
+    before = t < until - 1e-9
+    e = np.abs(_error(res, channel)[before])
+    outside = np.flatnonzero(e > tol)
+    if outside.size == 0:
+        return 0.0
+    last = int(outside[-1])
+    if last + 1 >= e.size:
+        return math.inf
+    return float(t[last + 1])
+
+
+def disturbance_onset(res: SimulationResult) -> float:
+    """t_dist of SPEC §6: the earliest disturbance start of the run's scenario, else T."""
+    sc = res.scenario
+    starts = [d.start for d in sc.disturbances] if sc is not None else []
+    return min(starts) if starts else _end(res)
+
+
+def reaching_time(res: SimulationResult, index: int, tol: float = 1e-3) -> float:
+    """First ``t`` at which ``s_i`` changes sign from ``s_i(0)``, or ``|s_i| <= tol``.
+
+    ``index`` is 1 or 2; returns ``inf`` if neither happens.
+    """
+    if index not in (1, 2):
+        raise ValueError(f"index: must be 1 or 2, got {index}")
+    s = res[f"s_{index}"]
+    if s.size == 0:
+        return math.nan
+    sign0 = np.sign(s[0])
+    hit = (np.abs(s) <= tol) | (np.sign(s) != sign0)
+    idx = np.flatnonzero(hit)
+    return float(res["t"][idx[0]]) if idx.size else math.inf
+
+
+def control_effort(res: SimulationResult, rudder: str) -> dict[str, float]:
+    """``{"effort": int delta^2 dt, "max_abs": max |delta|, "max_rate": max |delta'|}``.
+
+    The rudder is held on each sample interval, so the integral is the sum of
+    ``delta_k^2 Ts``; the rate is the finite difference over ``Ts``.
+    """
+    d = _rudder(res, rudder)
+    t = res["t"]
+    if res.status == "singular":
+        # The failing sample has no rudder command (NaN): leave it out.
+        d, t = d[:-1], t[:-1]
+    if d.size < 2:
+        return {"effort": math.nan, "max_abs": math.nan, "max_rate": math.nan}
+    ts = float(t[1] - t[0])
+    return {
+        "effort": float(np.sum(d[:-1] ** 2) * ts),
+        "max_abs": float(np.max(np.abs(d))),
+        "max_rate": float(np.max(np.abs(np.diff(d))) / ts),
+    }
+
+
+def _rudder(res: SimulationResult, rudder: str) -> NDArray[np.float64]:
+    if rudder not in _RUDDERS:
+        raise ValueError(f"rudder: must be 'delta_s' or 'delta_b', got {rudder!r}")
+    return res[rudder]
+
+
+def chattering_index(
+    res: SimulationResult, rudder: str, window: tuple[float, float] | None = None
+) -> float:
+    """Total variation of the rudder per unit time over ``window`` (default ``[12, T]``).
+
+    ``sum |delta_{k+1} - delta_k| / (window length)`` (rad per normalized time).
+    """
+    window = _chattering(res, window)
+    if not _covers(res, window):
+        return math.nan
+    d = _rudder(res, rudder)[_window(res, window)]
+    return float(np.sum(np.abs(np.diff(d))) / (window[1] - window[0]))
+
+
+@functools.lru_cache(maxsize=8)
+def _hann(n: int) -> NDArray[np.float64]:
+    window = get_window("hann", n)
+    window.setflags(write=False)
+    return window
+
+
+def _spectrum(
+    res: SimulationResult, rudder: str, window: tuple[float, float] | None
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float] | None:
+    """One-sided Hann-windowed periodogram (power spectral density) of the mean-removed rudder.
+
+    The same estimate as ``scipy.signal.periodogram(x, fs, window="hann", detrend=False)``
+    (a test checks it), computed with one real FFT: scipy's general routine costs four times
+    as much, which matters for batches of thousands of runs. Without a taper, leakage of the
+    large slow tracking component (0.16 Hz) would swamp the band above the cutoff.
+    Returns ``(freqs, psd, df)``.
+    """
+    window = _chattering(res, window)
+    if not _covers(res, window):
+        return None
+    m = _window(res, window)
+    d = _rudder(res, rudder)[m]
+    t = res["t"][m]
+    n = d.size
+    if n < 4:
+        return None
+    fs = 1.0 / float(t[1] - t[0])
+    w = _hann(n)
+    psd = np.abs(rfft((d - d.mean()) * w)) ** 2 / (fs * float(np.dot(w, w)))
+    # One-sided: double every bin but DC (and Nyquist for an even length).
+    psd[1 : n // 2 + 1 if n % 2 else n // 2] *= 2.0
+    freqs = rfftfreq(n, 1.0 / fs)
+    return freqs, psd, fs / n
+
+
+def _share_and_amplitude(
+    spec: tuple[NDArray[np.float64], NDArray[np.float64], float] | None, cutoff: float
+) -> tuple[float, float]:
+    if spec is None:
+        return math.nan, math.nan
+    freqs, psd, df = spec
+    total = float(psd.sum())
+    high = float(psd[freqs > cutoff].sum())
+    return (high / total if total > 0 else 0.0), math.sqrt(high * df)
+
+
+def high_frequency_share(
+    res: SimulationResult,
+    rudder: str,
+    window: tuple[float, float] | None = None,
+    cutoff: float = 1.0,
+) -> float:
+    """Share of the rudder's mean-removed power above ``cutoff`` over ``window`` ([12, T]).
+
+    Hann-windowed periodogram; ``cutoff`` in cycles per normalized time (default 1).
+    """
+    return _share_and_amplitude(_spectrum(res, rudder, window), cutoff)[0]
+
+
+def high_frequency_amplitude(
+    res: SimulationResult,
+    rudder: str,
+    window: tuple[float, float] | None = None,
+    cutoff: float = 1.0,
+) -> float:
+    """RMS of the rudder's content above ``cutoff`` over ``window`` ([12, T]), in rad.
+
+    This is the chattering amplitude: the square root of the periodogram's power above the
+    cutoff (the spectrum of :func:`high_frequency_share`). A smooth rudder following the
+    0.16 Hz reference has almost none.
+    """
+    return _share_and_amplitude(_spectrum(res, rudder, window), cutoff)[1]
+
+
+def noise_sensitivity(
+    noisy: SimulationResult,
+    clean: SimulationResult,
+    rudder: str,
+    window: tuple[float, float] | None = None,
+) -> float:
+    """Chattering index with noise divided by the chattering index without (same scenario)."""
+    base = chattering_index(clean, rudder, window)
+    if math.isnan(base):
+        return math.nan
+    return chattering_index(noisy, rudder, window) / base if base > 0 else math.inf
+
+
+def adaptive_gain(res: SimulationResult, index: int) -> dict[str, float]:
+    """Final and maximum ``Khat_i``; NaN for controllers without adaptive gains."""
+    name = f"k_hat_{index}"
+    if name not in res.signals or len(res) == 0:
+        return {"final": math.nan, "max": math.nan}
+    k = res[name]
+    return {"final": float(k[-1]), "max": float(np.max(k))}
+
+
+def summary_columns() -> tuple[str, ...]:
+    """The keys of :func:`summary`, in its order (the columns of a study's results)."""
+    names = ["status"]
+    for ch in ("y", "psi"):
+        names += [f"iae_{ch}", f"ise_{ch}", f"itae_{ch}", f"rms_{ch}", f"convergence_time_{ch}"]
+    names += ["reaching_time_s1", "reaching_time_s2"]
+    for rudder in _RUDDERS:
+        short = rudder.split("_")[1]
+        names += [f"effort_{short}", f"max_abs_{short}", f"max_rate_{short}",
+                  f"chattering_{short}", f"hf_share_{short}", f"hf_amplitude_{short}"]
+    names += ["k_hat_1_final", "k_hat_1_max", "k_hat_2_final", "k_hat_2_max"]
+    return tuple(names)
+
+
+def summary(
+    res: SimulationResult,
+    steady_window: tuple[float, float] | None = None,
+    chattering_window: tuple[float, float] | None = None,
+    tol: float = 0.05,
+    until: float | None = None,
+    cutoff: float = 1.0,
+) -> dict[str, Any]:
+    """Every SPEC §6 metric of one run as one flat row (the noise sensitivity needs two runs).
+
+    Windows default to ``[15, T]`` (RMS) and ``[12, T]`` (chattering).
+    """
+    row: dict[str, Any] = {"status": res.status}
+    for ch in ("y", "psi"):
+        row[f"iae_{ch}"] = iae(res, ch)
+        row[f"ise_{ch}"] = ise(res, ch)
+        row[f"itae_{ch}"] = itae(res, ch)
+        row[f"rms_{ch}"] = rms(res, ch, steady_window)
+        row[f"convergence_time_{ch}"] = convergence_time(res, ch, tol, until)
+    for i in (1, 2):
+        row[f"reaching_time_s{i}"] = reaching_time(res, i)
+    for rudder in _RUDDERS:
+        short = rudder.split("_")[1]
+        for key, value in control_effort(res, rudder).items():
+            row[f"{key}_{short}"] = value
+        row[f"chattering_{short}"] = chattering_index(res, rudder, chattering_window)
+        share, amplitude = _share_and_amplitude(_spectrum(res, rudder, chattering_window), cutoff)
+        row[f"hf_share_{short}"] = share
+        row[f"hf_amplitude_{short}"] = amplitude
+    for i in (1, 2):
+        gain = adaptive_gain(res, i)
+        row[f"k_hat_{i}_final"] = gain["final"]
+        row[f"k_hat_{i}_max"] = gain["max"]
+    return row

@@ -1,0 +1,152 @@
+"""The result of one run: named signals (SPEC §5), status, message and the exact settings."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+from auvsmc.io import check_new, write_atomic
+
+if TYPE_CHECKING:
+    from auvsmc.control.controllers import SlidingModeController
+    from auvsmc.model.scenario import Scenario
+
+__all__ = ["SimulationResult"]
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """One simulation run.
+
+    Attributes
+    ----------
+    signals : dict of str to ndarray
+        Sampled signals at ``t_k = k Ts`` by their SPEC §5 names, in the order of SPEC §5
+        (controller-state signals such as ``k_hat_1`` between ``delta_b`` and ``d_v``); also
+        reachable as ``result["y"]`` or ``result.y``. ``delta_s``, ``delta_b`` are held on
+        ``[t_k, t_k+1)``.
+    status : str
+        ``ok``, ``singular`` (B_n of eq. (18) not invertible) or ``diverged``.
+    message : str
+        Human-readable outcome; for a failure, its time, state and reason.
+    scenario, controller : Scenario, SlidingModeController
+        The exact models that ran.
+    seed : int or None
+        Entropy of the noise ``SeedSequence`` (repeat the run with ``seed=result.seed``, or
+        ``SeedSequence(seed, spawn_key=spawn_key)`` for a spawned one).
+    spawn_key : tuple of int
+        Spawn key of that ``SeedSequence`` (empty unless it was spawned from another).
+    engine : str
+        ``compiled`` or ``python``.
+    failure_time : float or None
+        Time of the failure (``None`` if ``ok``).
+    failure_state : dict or None
+        State at the failure.
+    """
+
+    signals: dict[str, NDArray[np.float64]]
+    status: str
+    message: str
+    scenario: Scenario | None = None
+    controller: SlidingModeController | None = None
+    seed: int | None = None
+    spawn_key: tuple[int, ...] = ()
+    engine: str = ""
+    failure_time: float | None = None
+    failure_state: dict[str, float] | None = None
+
+    @property
+    def ok(self) -> bool:
+        """``True`` if the run reached the end of the scenario."""
+        return self.status == "ok"
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Signal names in export order."""
+        return tuple(self.signals)
+
+    def __getitem__(self, name: str) -> NDArray[np.float64]:
+        try:
+            return self.signals[name]
+        except KeyError:
+            raise KeyError(f"no signal {name!r}; signals: {', '.join(self.signals)}") from None
+
+    def __getattr__(self, name: str) -> NDArray[np.float64]:
+        signals = self.__dict__.get("signals")
+        if signals is not None and name in signals:
+            return signals[name]
+        raise AttributeError(name)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.signals)
+
+    def __len__(self) -> int:
+        return len(self.signals["t"])
+
+    @property
+    def duration(self) -> float:
+        """Time of the last sample."""
+        t = self.signals["t"]
+        return float(t[-1]) if len(t) else math.nan
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """All signals as columns (SPEC §5 names), one row per sample."""
+        return pd.DataFrame(self.signals)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the signals as CSV (full float precision), atomically."""
+        frame = self.to_dataframe()
+        return write_atomic(path, lambda tmp: frame.to_csv(tmp, index=False,
+                                                           float_format="%.17g"))
+
+    def to_parquet(self, path: str | Path) -> Path:
+        """Write the signals as Parquet, atomically; status, message and settings go to the
+        file metadata (key ``auvsmc``)."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.Table.from_pandas(self.to_dataframe(), preserve_index=False)
+        meta = {**(table.schema.metadata or {}),
+                b"auvsmc": json.dumps(self.metadata()).encode()}
+        table = table.replace_schema_metadata(meta)
+        return write_atomic(path, lambda tmp: pq.write_table(table, tmp))
+
+    def save(self, path: str | Path, force: bool = True) -> Path:
+        """Write to ``.csv`` or ``.parquet`` by the file's extension.
+
+        With ``force=False`` an existing file is an error
+        (:class:`~auvsmc.io.OutputExistsError`).
+        """
+        suffix = Path(path).suffix.lower()
+        if suffix not in (".csv", ".parquet"):
+            raise ValueError(f"path: must end in .csv or .parquet, got {str(path)!r}")
+        check_new(path, force)
+        return self.to_csv(path) if suffix == ".csv" else self.to_parquet(path)
+
+    @property
+    def settings(self) -> dict[str, Any]:
+        """Scenario, controller (name and parameters), seed and engine, as plain data."""
+        return {
+            "scenario": self.scenario.settings() if self.scenario is not None else None,
+            "controller": self.controller.settings() if self.controller is not None else None,
+            "seed": self.seed,
+            "spawn_key": list(self.spawn_key),
+            "engine": self.engine,
+        }
+
+    def metadata(self) -> dict[str, Any]:
+        """Status, message, failure and settings as plain data."""
+        return {"status": self.status, "message": self.message,
+                "failure_time": self.failure_time, "failure_state": self.failure_state,
+                "settings": self.settings}
+
+    def __repr__(self) -> str:
+        return (f"SimulationResult(status={self.status!r}, samples={len(self)}, "
+                f"duration={self.duration:g}, message={self.message!r})")
