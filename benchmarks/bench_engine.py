@@ -36,17 +36,17 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 import auvsmc
-from auvsmc.sim.batch import CHUNK_SIZE
-from auvsmc.sim.engine import measurement_noise
 from auvsmc.control.laws import law_terms
-from auvsmc.model.plant import effective_coefficients, plant_derivative
+from auvsmc.control.surfaces import control_from_reaching, sliding_variables
 from auvsmc.model.inputs import (
     current_at,
     disturbance_components,
     disturbance_on_plant,
     reference_at,
 )
-from auvsmc.control.surfaces import control_from_reaching, sliding_variables
+from auvsmc.model.plant import effective_coefficients, plant_derivative
+from auvsmc.sim.batch import CHUNK_SIZE
+from auvsmc.sim.engine import measurement_noise
 from handwritten import simulate_handwritten
 
 CONTROLLERS = ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2")
@@ -62,8 +62,9 @@ def median_time(fn: Callable[[], Any], repeats: int) -> float:
     return statistics.median(times)
 
 
-def closed_loop_rhs(scenario: auvsmc.Scenario, ctrl: auvsmc.SlidingModeController
-                    ) -> tuple[Callable[[float, np.ndarray], np.ndarray], np.ndarray]:
+def closed_loop_rhs(
+    scenario: auvsmc.Scenario, ctrl: auvsmc.SlidingModeController
+) -> tuple[Callable[[float, np.ndarray], np.ndarray], np.ndarray]:
     """Continuous-time closed loop (controller inside the RHS, no noise), for ODE solvers."""
     p = scenario.packed
     var_idx, var_amp, var_off, osc_w, osc_ph = p.var_tables
@@ -84,8 +85,9 @@ def closed_loop_rhs(scenario: auvsmc.Scenario, ctrl: auvsmc.SlidingModeControlle
         s1, s2, y_dot = sliding_variables(v, r, psi, y, rt, lam1, lam2, p.u)
         r1, r2, d0, d1 = law_terms(law, s1, s2, c0, c1, params)
         ds, db = control_from_reaching(v, r, psi, y_dot, rt, lam1, lam2, nominal, p.u, r1, r2)
-        effective_coefficients(t, p.var_mode, p.var_base, var_idx, var_amp, var_off, osc_w,
-                               osc_ph, scratch, coef)
+        effective_coefficients(
+            t, p.var_mode, p.var_base, var_idx, var_amp, var_off, osc_w, osc_ph, scratch, coef
+        )
         acc_v, acc_r, out_y, out_psi = disturbance_components(t, p.dist_terms, coef, p.u)
         dv, dr = disturbance_on_plant(acc_v, acc_r, out_y, out_psi, psi)
         cx, cy = current_at(t, p.current)
@@ -113,12 +115,19 @@ def time_control(scenario: auvsmc.Scenario, ctrl: auvsmc.SlidingModeController) 
     import control
 
     rhs, z0 = closed_loop_rhs(scenario, ctrl)
-    sys_ = control.nlsys(lambda t, x, u, params: rhs(t, x), None, inputs=0, outputs=None,
-                         states=len(z0), name="closed_loop")
+    sys_ = control.nlsys(
+        lambda t, x, u, params: rhs(t, x),
+        None,
+        inputs=0,
+        outputs=None,
+        states=len(z0),
+        name="closed_loop",
+    )
     t_grid = np.arange(scenario.n_steps + 1) * scenario.ts
     start = time.perf_counter()
-    control.input_output_response(sys_, t_grid, 0, X0=z0, solve_ivp_method="RK45",
-                                  solve_ivp_kwargs={"max_step": scenario.ts})
+    control.input_output_response(
+        sys_, t_grid, 0, X0=z0, solve_ivp_method="RK45", solve_ivp_kwargs={"max_step": scenario.ts}
+    )
     return time.perf_counter() - start
 
 
@@ -143,10 +152,14 @@ def main() -> None:
     repeats = 3 if quick else 31
     scenario = auvsmc.paper_scenario(duration=duration)
     clean = auvsmc.paper_scenario(duration=duration, noise=False)
-    print(f"# auvsmc engine benchmark, {datetime.date.today()}, {platform.machine()}, "
-          f"{platform.processor() or platform.platform()}, Python {platform.python_version()}")
-    print(f"# per run of {duration:g} s (Ts = 1e-3, RK4); medians of {repeats}; ratio = time / "
-          f"auvsmc compiled (same controller)\n")
+    print(
+        f"# auvsmc engine benchmark, {datetime.date.today()}, {platform.machine()}, "
+        f"{platform.processor() or platform.platform()}, Python {platform.python_version()}"
+    )
+    print(
+        f"# per run of {duration:g} s (Ts = 1e-3, RK4); medians of {repeats}; ratio = time / "
+        f"auvsmc compiled (same controller)\n"
+    )
     rows: list[tuple[str, str, float, float]] = []
     hand_ratio: dict[str, float] = {}
     for name in CONTROLLERS:
@@ -161,15 +174,17 @@ def main() -> None:
         hand_ratio[name] = t_auv / t_hand
         rows.append((name, "auvsmc compiled", t_auv, 1.0))
         rows.append((name, "hand-written numba loop", t_hand, t_hand / t_auv))
-        t_py = median_time(lambda ctrl=ctrl: auvsmc.simulate(scenario, ctrl, seed=1,
-                                                              engine="python"), 1)
+        t_py = median_time(
+            lambda ctrl=ctrl: auvsmc.simulate(scenario, ctrl, seed=1, engine="python"), 1
+        )
         rows.append((name, "auvsmc plain-Python path", t_py, t_py / t_auv))
         if name in ("asmc", "blc"):
             t_sp = time_scipy(clean, ctrl)
             rows.append((name, "scipy solve_ivp RK45, max_step=Ts, no noise", t_sp, t_sp / t_auv))
             t_ct = time_control(clean, ctrl)
-            rows.append((name, "python-control input_output_response, no noise", t_ct,
-                         t_ct / t_auv))
+            rows.append(
+                (name, "python-control input_output_response, no noise", t_ct, t_ct / t_auv)
+            )
     print("| controller | engine | time per run | ratio to auvsmc |")
     print("|---|---|---|---|")
     for name, engine, seconds, ratio in rows:
@@ -184,14 +199,18 @@ def main() -> None:
     print("|---|---|---|---|")
     for workers in (1, 2):
         rate, elapsed = batch_rate(n_batch, workers)
-        print(f"| {workers} worker{'s' if workers > 1 else ''} | {n_batch} | {elapsed:.1f} s | "
-              f"{rate:.0f} |")
+        print(
+            f"| {workers} worker{'s' if workers > 1 else ''} | {n_batch} | {elapsed:.1f} s | "
+            f"{rate:.0f} |"
+        )
     rate, elapsed = batch_rate(n_big, 2)
     print(f"| 2 workers | {n_big} | {elapsed:.1f} s | {rate:.0f} |")
     self_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     child_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    print(f"\npeak memory: this process {self_mb:.0f} MB, largest worker {child_mb:.0f} MB "
-          f"(2 workers: at most {self_mb + 2 * child_mb:.0f} MB together)")
+    print(
+        f"\npeak memory: this process {self_mb:.0f} MB, largest worker {child_mb:.0f} MB "
+        f"(2 workers: at most {self_mb + 2 * child_mb:.0f} MB together)"
+    )
 
 
 if __name__ == "__main__":

@@ -42,17 +42,25 @@ def main() -> None:
     spec = loads(paper_file())
     study = Study(spec, runs=samples)
     workers = args.workers
-    print(f"# auvsmc {auvsmc.__version__} study benchmark, {datetime.date.today()}, "
-          f"{platform.processor() or platform.machine()}, Python {platform.python_version()}")
-    print(f"{study.n_runs:,} runs of the paper scenario (4 controllers x {samples:,} noise "
-          f"samples), {workers} workers\n")
+    print(
+        f"# auvsmc {auvsmc.__version__} study benchmark, {datetime.date.today()}, "
+        f"{platform.processor() or platform.machine()}, Python {platform.python_version()}"
+    )
+    print(
+        f"{study.n_runs:,} runs of the paper scenario (4 controllers x {samples:,} noise "
+        f"samples), {workers} workers\n"
+    )
     with tempfile.TemporaryDirectory() as tmp:
         # Warm the kernel cache of this machine (first-use compilation is not the subject).
-        auvsmc.simulate_many(spec.scenario, list(spec.controllers.values()), seeds=2,
-                             workers=1)
+        auvsmc.simulate_many(spec.scenario, list(spec.controllers.values()), seeds=2, workers=1)
         start = time.perf_counter()
-        auvsmc.simulate_many(spec.scenario, list(spec.controllers.values()),
-                             seeds=range(samples), workers=workers, chunk_size=chunk)
+        auvsmc.simulate_many(
+            spec.scenario,
+            list(spec.controllers.values()),
+            seeds=range(samples),
+            workers=workers,
+            chunk_size=chunk,
+        )
         t_batch = time.perf_counter() - start
 
         start = time.perf_counter()
@@ -63,8 +71,13 @@ def main() -> None:
         with dask_executor(workers=workers) as executor:
             t_up = time.perf_counter() - start
             start = time.perf_counter()
-            run_study(study, Path(tmp) / "dask.parquet", executor=executor, chunk_size=chunk,
-                      max_pending=2 * workers)
+            run_study(
+                study,
+                Path(tmp) / "dask.parquet",
+                executor=executor,
+                chunk_size=chunk,
+                max_pending=2 * workers,
+            )
             t_dask = time.perf_counter() - start
         pool = read_results(Path(tmp) / "pool.parquet")
         dask = read_results(Path(tmp) / "dask.parquet")
@@ -80,8 +93,10 @@ def main() -> None:
     print("|---|---:|---:|---:|")
     for name, seconds, ratio in rows:
         print(f"| {name} | {seconds:.1f} | {n / seconds:,.0f} | {ratio} |")
-    print(f"\nDask overhead: {t_dask / t_pool:.2f}x the process pool "
-          f"(plus {t_up:.1f} s to start the cluster)")
+    print(
+        f"\nDask overhead: {t_dask / t_pool:.2f}x the process pool "
+        f"(plus {t_up:.1f} s to start the cluster)"
+    )
     print("tables of the process pool and of Dask: identical")
     sys.stdout.flush()
 

@@ -135,12 +135,18 @@ PARAMS = {
 }
 
 
-def simulate_handwritten(name: str, noise_y: NDArray[np.float64],
-                         noise_psi: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
+def simulate_handwritten(
+    name: str, noise_y: NDArray[np.float64], noise_psi: NDArray[np.float64]
+) -> dict[str, NDArray[np.float64]]:
     """Run the baseline for controller ``name`` with the given noise samples (N+1 each)."""
     law, p = PARAMS[name]
     n = noise_y.shape[0]
-    out = {"x": np.empty((n, 5)), "s": np.empty((n, 2)), "delta": np.empty((n, 2)),
-           "k": np.empty((n, 2)), "d": np.empty((n, 2))}
+    out = {
+        "x": np.empty((n, 5)),
+        "s": np.empty((n, 2)),
+        "delta": np.empty((n, 2)),
+        "k": np.empty((n, 2)),
+        "d": np.empty((n, 2)),
+    }
     run(law, p, noise_y, noise_psi, A, B, out["x"], out["s"], out["delta"], out["k"], out["d"])
     return out

@@ -23,17 +23,21 @@ def test_rows_match_single_runs() -> None:
     frame = auvsmc.simulate_many(scenarios, controllers, seeds=[3, 5], workers=1)
     assert len(frame) == 2 * 2 * 2
     assert list(frame["run"]) == list(range(8))
-    expected = [(si, c.display_name, seed) for si in (0, 1) for c in controllers
-                for seed in (3, 5)]
+    expected = [(si, c.display_name, seed) for si in (0, 1) for c in controllers for seed in (3, 5)]
     assert list(zip(frame["scenario"], frame["controller"], frame["seed"], strict=True)) == expected
     for row in frame.itertuples():
-        single = summary(auvsmc.simulate(scenarios[row.scenario],
-                                         controllers[0 if row.controller == "asmc" else 1],
-                                         seed=row.seed))
+        single = summary(
+            auvsmc.simulate(
+                scenarios[row.scenario],
+                controllers[0 if row.controller == "asmc" else 1],
+                seed=row.seed,
+            )
+        )
         for key, value in single.items():
             got = getattr(row, key)
-            assert got == value or (isinstance(value, float) and math.isnan(value)
-                                    and math.isnan(got)), key
+            assert got == value or (
+                isinstance(value, float) and math.isnan(value) and math.isnan(got)
+            ), key
 
 
 def test_bit_identical_whatever_the_workers() -> None:
@@ -45,8 +49,9 @@ def test_bit_identical_whatever_the_workers() -> None:
 
 
 def test_failed_runs_are_rows() -> None:
-    bad = auvsmc.paper_scenario(duration=1.0, noise=False,
-                                initial_state=auvsmc.InitialState(psi=1.5707))
+    bad = auvsmc.paper_scenario(
+        duration=1.0, noise=False, initial_state=auvsmc.InitialState(psi=1.5707)
+    )
     frame = auvsmc.simulate_many([SHORT, bad], auvsmc.controller("asmc"), seeds=2, workers=1)
     assert list(frame["status"]) == ["ok", "ok", "singular", "singular"]
     assert frame.loc[frame["status"] == "singular", "failure_time"].eq(0.0).all()
@@ -54,8 +59,9 @@ def test_failed_runs_are_rows() -> None:
 
 
 def test_trajectories_on_request() -> None:
-    frame = auvsmc.simulate_many(SHORT, auvsmc.controller("asmc"), seeds=2, workers=1,
-                                 trajectories=True)
+    frame = auvsmc.simulate_many(
+        SHORT, auvsmc.controller("asmc"), seeds=2, workers=1, trajectories=True
+    )
     results = list(frame["result"])
     assert all(isinstance(r, auvsmc.SimulationResult) for r in results)
     # Each kept result owns its arrays (no shared workspace).
@@ -66,8 +72,12 @@ def test_trajectories_on_request() -> None:
 
 @pytest.mark.parametrize(
     ("kwargs", "fragment"),
-    [({"seeds": 0}, "seeds"), ({"seeds": [-1]}, "seeds"), ({"workers": 0}, "workers"),
-     ({"chunk_size": 0}, "chunk_size")],
+    [
+        ({"seeds": 0}, "seeds"),
+        ({"seeds": [-1]}, "seeds"),
+        ({"workers": 0}, "workers"),
+        ({"chunk_size": 0}, "chunk_size"),
+    ],
 )
 def test_bad_arguments(kwargs: dict, fragment: str) -> None:
     with pytest.raises(ValueError, match=fragment):

@@ -11,8 +11,24 @@ import pytest
 
 from auvsmc.cli.app import main
 
-SPEC_COLUMNS = ["t", "v", "r", "psi", "x_n", "y", "y_m", "psi_m", "y_d", "psi_d", "e_y",
-                "e_psi", "s_1", "s_2", "delta_s", "delta_b"]
+SPEC_COLUMNS = [
+    "t",
+    "v",
+    "r",
+    "psi",
+    "x_n",
+    "y",
+    "y_m",
+    "psi_m",
+    "y_d",
+    "psi_d",
+    "e_y",
+    "e_psi",
+    "s_1",
+    "s_2",
+    "delta_s",
+    "delta_b",
+]
 
 
 def test_simulate_csv_has_spec_columns(tmp_path: Path) -> None:
@@ -27,9 +43,24 @@ def test_simulate_csv_has_spec_columns(tmp_path: Path) -> None:
 
 def test_simulate_parquet_switches(tmp_path: Path) -> None:
     out = tmp_path / "blc.parquet"
-    code = main(["simulate", "--controller", "blc", "--out", str(out), "--no-noise",
-                 "--no-disturbance", "--no-variation", "--duration", "1", "--dt", "0.002",
-                 "--coefficients", "table1"])
+    code = main(
+        [
+            "simulate",
+            "--controller",
+            "blc",
+            "--out",
+            str(out),
+            "--no-noise",
+            "--no-disturbance",
+            "--no-variation",
+            "--duration",
+            "1",
+            "--dt",
+            "0.002",
+            "--coefficients",
+            "table1",
+        ]
+    )
     assert code == 0
     df = pd.read_parquet(out)
     assert list(df.columns) == [*SPEC_COLUMNS, "d_v", "d_r"]
@@ -42,8 +73,22 @@ def test_simulate_seed_changes_noise(tmp_path: Path) -> None:
     frames = []
     for seed in ("1", "1", "2"):
         out = tmp_path / f"run{len(frames)}.csv"
-        assert main(["simulate", "--controller", "blc", "--out", str(out), "--seed", seed,
-                     "--duration", "0.5"]) == 0
+        assert (
+            main(
+                [
+                    "simulate",
+                    "--controller",
+                    "blc",
+                    "--out",
+                    str(out),
+                    "--seed",
+                    seed,
+                    "--duration",
+                    "0.5",
+                ]
+            )
+            == 0
+        )
         frames.append(pd.read_csv(out))
     assert frames[0].equals(frames[1])
     assert not frames[0]["y_m"].equals(frames[2]["y_m"])
@@ -55,15 +100,20 @@ def test_simulate_seed_changes_noise(tmp_path: Path) -> None:
         (["--controller", "nope", "--out", "x.csv"], "--controller"),
         (["--controller", "blc", "--out", "x.txt"], "--out"),
         (["--controller", "blc", "--out", "x.csv", "--dt", "-1"], "--dt"),
-        (["--controller", "blc", "--out", "x.csv", "--dt", "0.3", "--duration", "1"],
-         "integer multiple"),
+        (
+            ["--controller", "blc", "--out", "x.csv", "--dt", "0.3", "--duration", "1"],
+            "integer multiple",
+        ),
         (["--controller", "blc", "--out", "x.csv", "--seed", "-3"], "--seed"),
         (["--out", "x.csv"], "--controller"),
         (["--controller", "blc", "--out", "x.csv", "--coefficients", "fancy"], "--coefficients"),
     ],
 )
 def test_bad_arguments_exit_2_with_one_line(
-    args: list[str], fragment: str, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+    args: list[str],
+    fragment: str,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     monkeypatch.chdir(tmp_path)
@@ -93,7 +143,11 @@ def test_failed_run_writes_samples_and_exits_1(
 
 
 def test_console_script_help() -> None:
-    proc = subprocess.run([sys.executable, "-m", "auvsmc.cli.app", "--help"], capture_output=True,
-                          text=True, check=False)
+    proc = subprocess.run(
+        [sys.executable, "-m", "auvsmc.cli.app", "--help"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode == 0
     assert "reproduce" in proc.stdout and "simulate" in proc.stdout

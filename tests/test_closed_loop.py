@@ -43,8 +43,7 @@ BUILTIN = ["asmc", "blc", "bartoszewicz-1", "bartoszewicz-2"]
 
 def nominal(ts: float, duration: float, **fields) -> Scenario:
     """Exact nominal plant: no variation, no disturbance, no noise."""
-    return Scenario(variation=None, disturbances=(), noise=None, ts=ts, duration=duration,
-                    **fields)
+    return Scenario(variation=None, disturbances=(), noise=None, ts=ts, duration=duration, **fields)
 
 
 def sliding(res) -> np.ndarray:
@@ -65,8 +64,10 @@ def _asmc_ode_error(ctrl: AdaptiveSMC, ts: float, duration: float = 1.0) -> floa
         s, k = z[:2], z[2:]
         n = [math.hypot(s[0], s[1])] * 2 if ctrl.norm == "euclidean" else [abs(s[0]), abs(s[1])]
         den = [beta[i] + math.exp(-alpha[i] * n[i]) for i in range(2)]
-        return [*(-k[i] * (s[i] + eps) / den[i] for i in range(2)),
-                *(omega * (s[i] + eps) ** 2 / den[i] for i in range(2))]
+        return [
+            *(-k[i] * (s[i] + eps) / den[i] for i in range(2)),
+            *(omega * (s[i] + eps) ** 2 / den[i] for i in range(2)),
+        ]
 
     # The controller's law agrees with the hand-written right-hand side.
     z = np.array([0.3, -1.0, 0.5, 2.0])
@@ -84,10 +85,16 @@ def _asmc_ode_error(ctrl: AdaptiveSMC, ts: float, duration: float = 1.0) -> floa
     return max(err_s, err_k)
 
 
-@pytest.mark.parametrize("ctrl", [AdaptiveSMC(), AdaptiveSMC(norm="channel"),
-                                  AdaptiveSMC(k_hat0=(1.0, 2.0)),
-                                  AdaptiveSMC(adaptation="continuous")],
-                         ids=["euclidean", "channel", "k_hat0", "continuous"])
+@pytest.mark.parametrize(
+    "ctrl",
+    [
+        AdaptiveSMC(),
+        AdaptiveSMC(norm="channel"),
+        AdaptiveSMC(k_hat0=(1.0, 2.0)),
+        AdaptiveSMC(adaptation="continuous"),
+    ],
+    ids=["euclidean", "channel", "k_hat0", "continuous"],
+)
 def test_asmc_sliding_dynamics_follow_reaching_law(ctrl: AdaptiveSMC) -> None:
     fine = _asmc_ode_error(ctrl, 1e-4)
     coarse = _asmc_ode_error(ctrl, 1e-3)
@@ -112,8 +119,12 @@ def test_blc_sliding_dynamics_closed_form(k: tuple[float, float], phi: float) ->
     for ts in (1e-3, 1e-4):
         res = simulate(nominal(ts, 1.0), BoundaryLayerSMC(k=k, phi=phi))
         assert res.status == "ok"
-        expected = np.vstack([_blc_closed_form(res.t, res.s_1[0], k[0], phi),
-                              _blc_closed_form(res.t, res.s_2[0], k[1], phi)])
+        expected = np.vstack(
+            [
+                _blc_closed_form(res.t, res.s_1[0], k[0], phi),
+                _blc_closed_form(res.t, res.s_2[0], k[1], phi),
+            ]
+        )
         errors.append(np.max(np.abs(sliding(res) - expected)))
     coarse, fine = errors
     assert fine < 2e-3
@@ -152,8 +163,15 @@ def test_bartoszewicz_sliding_dynamics_before_reaching(name: str) -> None:
         assert res.status == "ok"
         worst = 0.0
         for s_sim in (res.s_1, res.s_2):
-            sol = solve_ivp(rhs, (0.0, duration), [s_sim[0]], events=hit_zero, dense_output=True,
-                            rtol=1e-10, atol=1e-12)
+            sol = solve_ivp(
+                rhs,
+                (0.0, duration),
+                [s_sim[0]],
+                events=hit_zero,
+                dense_output=True,
+                rtol=1e-10,
+                atol=1e-12,
+            )
             t_reach = sol.t_events[0][0]
             assert t_reach < duration - 0.1
             before = res.t < t_reach - 0.01  # the sign term is discontinuous at s = 0
@@ -172,8 +190,9 @@ def test_bartoszewicz_sliding_dynamics_before_reaching(name: str) -> None:
 
 
 def test_asmc_settles_at_minus_eps() -> None:
-    res = simulate(paper_scenario(noise=False, disturbance=False, variation=False),
-                   controller("asmc"))
+    res = simulate(
+        paper_scenario(noise=False, disturbance=False, variation=False), controller("asmc")
+    )
     assert res.status == "ok"
     tail = res.t >= 18.0 - 1e-9
     # S -> -eps (not 0): the equilibrium of S' = R(S).
@@ -328,8 +347,15 @@ def _independent_loop(law, khat0, coef_at, nominal_ab, dist_at, noise, x0, ts, n
         A, B = coef_at(t)
         v, r, psi = x[0], x[1], x[2]
         acc = U * A @ [v, r] + U**2 * B @ delta + dist_at(t, psi, B)
-        return np.array([acc[0], acc[1], r, U * math.cos(psi) - v * math.sin(psi) + CURRENT[0],
-                         U * math.sin(psi) + v * math.cos(psi) + CURRENT[1]])
+        return np.array(
+            [
+                acc[0],
+                acc[1],
+                r,
+                U * math.cos(psi) - v * math.sin(psi) + CURRENT[0],
+                U * math.sin(psi) + v * math.cos(psi) + CURRENT[1],
+            ]
+        )
 
     for k in range(n + 1):
         t = k * ts
@@ -341,10 +367,12 @@ def _independent_loop(law, khat0, coef_at, nominal_ab, dist_at, noise, x0, ts, n
         s = np.array([ydot - yd1 + LAM * (y - yd), r - pd1 + LAM * (psi - pd)])
         R, rate = law(s, khat)
         c, sn = math.cos(psi), math.sin(psi)
-        An = np.array([[A0[0, 0] * U * c - r * sn, U * c + A0[0, 1] * U * c],
-                       [A0[1, 0] * U, A0[1, 1] * U]])
-        Bn = np.array([[B0[0, 0] * U**2 * c, B0[0, 1] * U**2 * c],
-                       [B0[1, 0] * U**2, B0[1, 1] * U**2]])
+        An = np.array(
+            [[A0[0, 0] * U * c - r * sn, U * c + A0[0, 1] * U * c], [A0[1, 0] * U, A0[1, 1] * U]]
+        )
+        Bn = np.array(
+            [[B0[0, 0] * U**2 * c, B0[0, 1] * U**2 * c], [B0[1, 0] * U**2, B0[1, 1] * U**2]]
+        )
         Nr = np.array([yd2 - LAM * (ydot - yd1), pd2 - LAM * (r - pd1)])
         delta = np.linalg.solve(Bn, Nr - An @ [v, r] + R)
         log_s.append(s)
@@ -382,17 +410,24 @@ def test_loop_matches_independent_simulator(name: str, case: str) -> None:
     entry = case.split("-")[1]
     entry = {"acc": "acceleration", "rudder": "rudder", "output": "output"}[entry]
     table1 = case.startswith("table1")
-    disturbances = (StepDisturbance(amplitude=0.5, start=0.10025, stop=0.20025, entry=entry,
-                                    channels=(1.0, -0.5)),
-                    SineDisturbance(amplitude=0.3, omega=7.0, phase=0.2, start=0.05, entry=entry,
-                                    channels=(0.0, 1.0)))
+    disturbances = (
+        StepDisturbance(
+            amplitude=0.5, start=0.10025, stop=0.20025, entry=entry, channels=(1.0, -0.5)
+        ),
+        SineDisturbance(
+            amplitude=0.3, omega=7.0, phase=0.2, start=0.05, entry=entry, channels=(0.0, 1.0)
+        ),
+    )
     sc = Scenario(
         coefficients="table1" if table1 else "printed",
         variation=ParameterVariation(target="table1" if table1 else "matrices"),
         disturbances=disturbances,
-        noise=Noise(y=ChannelNoise(std=0.01), psi=ChannelNoise(snr_db=30.0),
-                    v=ChannelNoise(std=0.002)),
-        ts=ts, duration=duration, n_sub=n_sub,
+        noise=Noise(
+            y=ChannelNoise(std=0.01), psi=ChannelNoise(snr_db=30.0), v=ChannelNoise(std=0.002)
+        ),
+        ts=ts,
+        duration=duration,
+        n_sub=n_sub,
         initial_state=InitialState(v=0.1, r=-0.2, psi=-0.4, x_n=0.3, y=0.6),
         current=OceanCurrent(x=CURRENT[0], y=CURRENT[1]),
     )
@@ -427,17 +462,26 @@ def test_loop_matches_independent_simulator(name: str, case: str) -> None:
         return np.array([w[0] / math.cos(psi), w[1]])
 
     law = {"asmc": _asmc_law, "blc": _blc_law, "bartoszewicz-2": _bart2_law}[name]
-    x, s, d, k = _independent_loop(law, ctrl.initial_state(), coef_at, nominal_ab, dist_at,
-                                   noise, InitialState(v=0.1, r=-0.2, psi=-0.4, x_n=0.3,
-                                                       y=0.6).as_array(), ts, sc.n_steps, n_sub)
+    x, s, d, k = _independent_loop(
+        law,
+        ctrl.initial_state(),
+        coef_at,
+        nominal_ab,
+        dist_at,
+        noise,
+        InitialState(v=0.1, r=-0.2, psi=-0.4, x_n=0.3, y=0.6).as_array(),
+        ts,
+        sc.n_steps,
+        n_sub,
+    )
     got_x = np.column_stack([res.v, res.r, res.psi, res.x_n, res.y])
     np.testing.assert_allclose(got_x, x, rtol=0, atol=1e-9)
     np.testing.assert_allclose(sliding(res).T, s, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(np.column_stack([res.delta_s, res.delta_b]), d, rtol=1e-9,
-                               atol=1e-9)
+    np.testing.assert_allclose(np.column_stack([res.delta_s, res.delta_b]), d, rtol=1e-9, atol=1e-9)
     if name == "asmc":
-        np.testing.assert_allclose(np.column_stack([res.k_hat_1, res.k_hat_2]), k, rtol=0,
-                                   atol=1e-9)
+        np.testing.assert_allclose(
+            np.column_stack([res.k_hat_1, res.k_hat_2]), k, rtol=0, atol=1e-9
+        )
     # The logged disturbance is the acceleration-entry value at t_k.
     if entry == "acceleration":
         logged = np.array([dist_at(t, 0.0, None) for t in res.t])
@@ -503,11 +547,19 @@ def test_singular_during_run_keeps_samples(name: str) -> None:
         assert len(res[signal]) == n
     assert np.all(np.isfinite(res.delta_s[:-1])) and np.all(np.isfinite(res.delta_b[:-1]))
     assert res.failure_state == pytest.approx(
-        {"v": res.v[-1], "r": res.r[-1], "psi": res.psi[-1], "x_n": res.x_n[-1], "y": res.y[-1]})
+        {"v": res.v[-1], "r": res.r[-1], "psi": res.psi[-1], "x_n": res.x_n[-1], "y": res.y[-1]}
+    )
     # The same run up to just before the failure is identical to a run that stops there.
-    short = simulate(paper_scenario(noise=False, disturbance=False, variation=False,
-                                    singular_tol=tol, duration=round(res.failure_time - 0.1, 3)),
-                     controller(name))
+    short = simulate(
+        paper_scenario(
+            noise=False,
+            disturbance=False,
+            variation=False,
+            singular_tol=tol,
+            duration=round(res.failure_time - 0.1, 3),
+        ),
+        controller(name),
+    )
     assert short.status == "ok"
     np.testing.assert_array_equal(short.y, res.y[: len(short)])
 
@@ -516,8 +568,10 @@ def test_singular_during_run_keeps_samples(name: str) -> None:
 def test_singular_by_reference_driving_psi_to_half_pi(name: str) -> None:
     # A smooth heading reference from 0 to 2 rad (through pi/2), y_d a smooth ramp: the
     # controller tracks psi_d and the run stops where psi crosses pi/2.
-    ref = Reference(y=(SmoothRampTerm(slope=3.0, start=0.0, rise=2.0),),
-                    psi=(SmoothStepTerm(height=2.0, start=0.5, rise=3.0),))
+    ref = Reference(
+        y=(SmoothRampTerm(slope=3.0, start=0.0, rise=2.0),),
+        psi=(SmoothStepTerm(height=2.0, start=0.5, rise=3.0),),
+    )
     sc = nominal(1e-3, 5.0, reference=ref, initial_state=InitialState(psi=0.0, y=0.0))
     res = simulate(sc, controller(name))
     assert res.status == "singular", res.message
@@ -581,9 +635,11 @@ def _short_scenario() -> Scenario:
     return Scenario(disturbances=(StepDisturbance(start=0.2, stop=0.4),), duration=0.5)
 
 
-@pytest.mark.parametrize("ctrl", [controller(n) for n in BUILTIN]
-                         + [AdaptiveSMC(adaptation="continuous", norm="channel")],
-                         ids=[*BUILTIN, "asmc-continuous"])
+@pytest.mark.parametrize(
+    "ctrl",
+    [controller(n) for n in BUILTIN] + [AdaptiveSMC(adaptation="continuous", norm="channel")],
+    ids=[*BUILTIN, "asmc-continuous"],
+)
 def test_compiled_and_interpreted_agree(ctrl: SlidingModeController) -> None:
     sc = _short_scenario()
     rc = simulate(sc, ctrl, seed=5, engine="compiled")
@@ -615,13 +671,17 @@ class PythonASMC(SlidingModeController):
 
     def reach(self, s, state):
         n = math.hypot(s[0], s[1])
-        return tuple(-state[i] * (s[i] + 0.05) / (b + math.exp(-a * n))
-                     for i, (a, b) in enumerate([(0.05, 0.1), (1.0, 0.2)]))
+        return tuple(
+            -state[i] * (s[i] + 0.05) / (b + math.exp(-a * n))
+            for i, (a, b) in enumerate([(0.05, 0.1), (1.0, 0.2)])
+        )
 
     def rate(self, s, state):
         n = math.hypot(s[0], s[1])
-        return tuple(3.0 * (s[i] + 0.05) ** 2 / (b + math.exp(-a * n))
-                     for i, (a, b) in enumerate([(0.05, 0.1), (1.0, 0.2)]))
+        return tuple(
+            3.0 * (s[i] + 0.05) ** 2 / (b + math.exp(-a * n))
+            for i, (a, b) in enumerate([(0.05, 0.1), (1.0, 0.2)])
+        )
 
 
 @pytest.mark.parametrize(("user", "builtin"), [(PythonBLC(), "blc"), (PythonASMC(), "asmc")])
@@ -647,8 +707,28 @@ def test_plain_python_controller_without_reach_fails() -> None:
 
 def test_result_signals_and_grid() -> None:
     res = simulate(paper_scenario(duration=1.0), controller("asmc"), seed=0)
-    expected = ["t", "v", "r", "psi", "x_n", "y", "y_m", "psi_m", "y_d", "psi_d", "e_y", "e_psi",
-                "s_1", "s_2", "delta_s", "delta_b", "k_hat_1", "k_hat_2", "d_v", "d_r"]
+    expected = [
+        "t",
+        "v",
+        "r",
+        "psi",
+        "x_n",
+        "y",
+        "y_m",
+        "psi_m",
+        "y_d",
+        "psi_d",
+        "e_y",
+        "e_psi",
+        "s_1",
+        "s_2",
+        "delta_s",
+        "delta_b",
+        "k_hat_1",
+        "k_hat_2",
+        "d_v",
+        "d_r",
+    ]
     assert list(res.names) == expected
     assert len(res) == 1001
     np.testing.assert_allclose(res.t, np.arange(1001) * 1e-3, rtol=0, atol=1e-15)
@@ -810,10 +890,14 @@ def test_failed_run_metrics_are_nan_not_flattering() -> None:
 
 @pytest.mark.parametrize(
     ("kwargs", "fragment"),
-    [({"duration": 1e-10}, "at least one sample"),
-     ({"noise": {"x_n": {"std": 0.1}}}, "does not measure x_n"),
-     ({"disturbances": ({"kind": "step"}, {"kind": "step", "start": 9, "stop": 9})},
-      "after start")],
+    [
+        ({"duration": 1e-10}, "at least one sample"),
+        ({"noise": {"x_n": {"std": 0.1}}}, "does not measure x_n"),
+        (
+            {"disturbances": ({"kind": "step"}, {"kind": "step", "start": 9, "stop": 9})},
+            "after start",
+        ),
+    ],
 )
 def test_more_bad_scenarios(kwargs: dict, fragment: str) -> None:
     with pytest.raises(ValueError, match=fragment):
@@ -826,9 +910,15 @@ def test_slowly_varying_current_moves_the_vehicle_with_the_water() -> None:
     # + 0.3 (1 - cos 0.5 t) / 0.5 in closed form.
     psi0, u = 0.3, 3.0
     current = OceanCurrent(x=-0.2, y=0.1, amplitude_y=0.3, omega=0.5)
-    sc = Scenario(variation=None, disturbances=(), noise=None, duration=2.0, current=current,
-                  initial_state=InitialState(v=0.0, r=0.0, psi=psi0, x_n=0.0, y=0.5),
-                  rudders=RudderLimits(max_angle=(1e-300, 1e-300)))
+    sc = Scenario(
+        variation=None,
+        disturbances=(),
+        noise=None,
+        duration=2.0,
+        current=current,
+        initial_state=InitialState(v=0.0, r=0.0, psi=psi0, x_n=0.0, y=0.5),
+        rudders=RudderLimits(max_angle=(1e-300, 1e-300)),
+    )
     res = simulate(sc, controller("blc"), seed=0)
     t = res.t
     np.testing.assert_allclose(res.x_n, (u * math.cos(psi0) - 0.2) * t, atol=1e-12)

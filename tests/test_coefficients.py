@@ -77,8 +77,11 @@ def test_printed_source_is_the_paper_matrices() -> None:
 
 def test_sources_within_six_percent_and_a21_differs_most() -> None:
     A, B = as_matrices(plant_coefficients("table1"))
-    rel = np.abs(np.concatenate([A.ravel(), B.ravel()])
-                 / np.concatenate([PRINTED_A.ravel(), PRINTED_B.ravel()]) - 1.0)
+    rel = np.abs(
+        np.concatenate([A.ravel(), B.ravel()])
+        / np.concatenate([PRINTED_A.ravel(), PRINTED_B.ravel()])
+        - 1.0
+    )
     assert rel.max() < 0.06
     assert int(np.argmax(rel)) == MATRIX_NAMES.index("a21")
     # a21 really differs (about 5.7 %), so the two sources are distinct.
@@ -98,6 +101,7 @@ def test_unknown_source_rejected() -> None:
 def test_scenario_uses_chosen_source() -> None:
     A_ref, B_ref = numpy_derivation(T1)
     sc = Scenario(coefficients="table1")
-    np.testing.assert_allclose(sc.packed.coef_nominal, [*A_ref.ravel(), *B_ref.ravel()],
-                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        sc.packed.coef_nominal, [*A_ref.ravel(), *B_ref.ravel()], rtol=0, atol=1e-12
+    )
     assert Scenario().packed.coef_nominal.tolist() == [*PRINTED_A.ravel(), *PRINTED_B.ravel()]

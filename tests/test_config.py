@@ -13,8 +13,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import auvsmc
-from auvsmc.files import scenario_file as config
 from auvsmc.cli.app import main
+from auvsmc.files import scenario_file as config
 
 EXAMPLES = sorted((Path(__file__).parents[1] / "examples").glob("*.toml"))
 
@@ -50,10 +50,14 @@ BROKEN = [
     ("[controllers.blk]\n", "controllers.blk: unknown controller 'blk'; did you mean 'blc'?"),
     ("[controllers.blc]\nphi = -1\n", "controllers.blc.phi: Input should be greater than 0"),
     ('[controllers.fast]\nlaw = "asmcc"\n', "controllers.fast.law: unknown controller 'asmcc'"),
-    ('[[disturbances]]\nkind = "step"\nentry = "rudders"\n',
-     "disturbances.0.entry: Input should be 'acceleration', 'rudder' or 'output'"),
-    ('[[disturbances]]\nkind = "step"\namplitud = 1\n',
-     "disturbances.0.amplitud: unknown key; did you mean 'amplitude'?"),
+    (
+        '[[disturbances]]\nkind = "step"\nentry = "rudders"\n',
+        "disturbances.0.entry: Input should be 'acceleration', 'rudder' or 'output'",
+    ),
+    (
+        '[[disturbances]]\nkind = "step"\namplitud = 1\n',
+        "disturbances.0.amplitud: unknown key; did you mean 'amplitude'?",
+    ),
     ('[variation]\ntarget = "table1"\n', "variation.target: 'table1' varies the Table-1"),
     ('[variation]\ncoefficients = ["a13"]\n', "variation.coefficients: unknown coefficient 'a13'"),
     ("[noise.v]\nsnr_db = 30\n", "noise.v.snr_db: an SNR needs a reference signal"),
@@ -62,8 +66,10 @@ BROKEN = [
     ("coefficients = { A = [[1, 2]], B = [[1, 0], [0, 1]] }\n", "coefficients.A.1: required"),
     ('[[reference.y]]\nkind = "sine"\n', "reference.y.0: Input tag 'sine'"),
     # Found by the property test below: an SNR on a reference that is 0 defines no noise.
-    ('[[reference.y]]\nkind = "constant"\nvalue = 0.0\n',
-     "noise.y.snr_db: the reference y_d is 0 over the run"),
+    (
+        '[[reference.y]]\nkind = "constant"\nvalue = 0.0\n',
+        "noise.y.snr_db: the reference y_d is 0 over the run",
+    ),
 ]
 
 
@@ -85,8 +91,7 @@ def test_every_error_is_reported_at_once() -> None:
 
 def test_false_switches_parts_off() -> None:
     spec = config.loads("noise = false\nvariation = false\ndisturbances = []\n")
-    assert spec.scenario == auvsmc.paper_scenario(noise=False, variation=False,
-                                                  disturbance=False)
+    assert spec.scenario == auvsmc.paper_scenario(noise=False, variation=False, disturbance=False)
 
 
 def test_validate_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -130,8 +135,9 @@ def test_run_reports_failure_with_samples(tmp_path: Path) -> None:
 
 def test_compare_command(tmp_path: Path) -> None:
     file = tmp_path / "s.toml"
-    file.write_text('duration = 1.0\n[controllers.asmc]\n[controllers.blc-thin]\nlaw = "blc"\n'
-                    "phi = 0.05\n")
+    file.write_text(
+        'duration = 1.0\n[controllers.asmc]\n[controllers.blc-thin]\nlaw = "blc"\nphi = 0.05\n'
+    )
     out = tmp_path / "cmp"
     assert main(["compare", str(file), "--out", str(out)]) == 0
     frame = pd.read_csv(out / "metrics.csv", index_col="controller")
@@ -140,10 +146,10 @@ def test_compare_command(tmp_path: Path) -> None:
     assert len(pd.read_json(out / "metrics.json")) == 2
     for stem in ("outputs", "delta_s", "delta_b", "sliding", "gains", "path"):
         assert (out / f"{stem}.png").stat().st_size > 10_000
-    assert main(["compare", str(file), "--out", str(out), "--controllers", "blc-thin",
-                 "--force"]) == 0
-    assert main(["compare", str(file), "--out", str(out), "--controllers", "nope",
-                 "--force"]) == 2
+    assert (
+        main(["compare", str(file), "--out", str(out), "--controllers", "blc-thin", "--force"]) == 0
+    )
+    assert main(["compare", str(file), "--out", str(out), "--controllers", "nope", "--force"]) == 2
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
@@ -162,17 +168,53 @@ def test_examples_are_shipped() -> None:
 
 # --- property tests: random and corrupted documents give validation errors, never crashes ---
 
-KEYS = ["seed", "duration", "ts", "n_sub", "surge_speed", "coefficients", "noise", "variation",
-        "disturbances", "initial_state", "rudders", "current", "reference", "controllers",
-        "singular_tol", "divergence_bound", "psi", "y", "snr_db", "std", "kind", "amplitude",
-        "start", "stop", "phi", "k", "eps", "blc", "asmc", "max_angle", "x", "typo"]
+KEYS = [
+    "seed",
+    "duration",
+    "ts",
+    "n_sub",
+    "surge_speed",
+    "coefficients",
+    "noise",
+    "variation",
+    "disturbances",
+    "initial_state",
+    "rudders",
+    "current",
+    "reference",
+    "controllers",
+    "singular_tol",
+    "divergence_bound",
+    "psi",
+    "y",
+    "snr_db",
+    "std",
+    "kind",
+    "amplitude",
+    "start",
+    "stop",
+    "phi",
+    "k",
+    "eps",
+    "blc",
+    "asmc",
+    "max_angle",
+    "x",
+    "typo",
+]
 SCALARS = st.one_of(
-    st.booleans(), st.integers(-5, 50), st.floats(allow_nan=True, allow_infinity=True),
+    st.booleans(),
+    st.integers(-5, 50),
+    st.floats(allow_nan=True, allow_infinity=True),
     st.sampled_from(["printed", "table1", "step", "sine", "blc", "abc", ""]),
 )
-VALUES = st.recursive(SCALARS, lambda inner: st.one_of(
-    st.lists(inner, max_size=3), st.dictionaries(st.sampled_from(KEYS), inner, max_size=4)),
-    max_leaves=12)
+VALUES = st.recursive(
+    SCALARS,
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=3), st.dictionaries(st.sampled_from(KEYS), inner, max_size=4)
+    ),
+    max_leaves=12,
+)
 DOCUMENTS = st.dictionaries(st.sampled_from(KEYS), VALUES, max_size=6)
 
 
@@ -209,13 +251,21 @@ PAPER = config.paper_file()
 
 
 @settings(max_examples=150, deadline=None)
-@given(st.lists(st.tuples(st.integers(0, len(PAPER) - 1), st.integers(0, 8),
-                          st.text(alphabet='=[]"#.,x01-e \n', max_size=4)),
-                min_size=1, max_size=4))
+@given(
+    st.lists(
+        st.tuples(
+            st.integers(0, len(PAPER) - 1),
+            st.integers(0, 8),
+            st.text(alphabet='=[]"#.,x01-e \n', max_size=4),
+        ),
+        min_size=1,
+        max_size=4,
+    )
+)
 def test_corrupted_paper_files_only_give_validation_errors(edits: list) -> None:
     text = PAPER
     for pos, cut, insert in edits:
-        text = text[:pos] + insert + text[pos + cut:]
+        text = text[:pos] + insert + text[pos + cut :]
     try:
         spec = config.loads(text)
     except config.ConfigError as exc:
@@ -223,23 +273,31 @@ def test_corrupted_paper_files_only_give_validation_errors(edits: list) -> None:
         return
     sc = spec.scenario
     short = auvsmc.Scenario.model_validate(
-        {**sc.model_dump(), "duration": sc.ts * min(sc.n_steps, 200)})
+        {**sc.model_dump(), "duration": sc.ts * min(sc.n_steps, 200)}
+    )
     _check(config.ScenarioFile(short, spec.seed, spec.controllers))
 
 
 def test_nan_never_passes_validation() -> None:
-    for text in ("duration = nan\n", "[initial_state]\npsi = nan\n",
-                 "[controllers.asmc]\neps = nan\n", "[rudders]\nmax_angle = [nan, 1.0]\n"):
+    for text in (
+        "duration = nan\n",
+        "[initial_state]\npsi = nan\n",
+        "[controllers.asmc]\neps = nan\n",
+        "[rudders]\nmax_angle = [nan, 1.0]\n",
+    ):
         with pytest.raises(config.ConfigError):
             config.loads(text)
-    assert math.isinf(config.loads("[rudders]\nmax_angle = [inf, 1.0]\n")
-                      .scenario.rudders.max_angle[0])
+    assert math.isinf(
+        config.loads("[rudders]\nmax_angle = [inf, 1.0]\n").scenario.rudders.max_angle[0]
+    )
 
 
 def test_metric_windows_from_the_file(tmp_path: Path) -> None:
     file = tmp_path / "short.toml"
-    file.write_text("duration = 8.0\n[metrics]\nsteady_start = 6.0\nchattering_start = 4.0\n"
-                    "tolerance = 0.1\n[controllers.blc]\n")
+    file.write_text(
+        "duration = 8.0\n[metrics]\nsteady_start = 6.0\nchattering_start = 4.0\n"
+        "tolerance = 0.1\n[controllers.blc]\n"
+    )
     spec = config.load(file)
     res = auvsmc.simulate(spec.scenario, spec.controller(), seed=spec.seed)
     row = spec.metrics.summary(res)
@@ -256,8 +314,9 @@ def test_metric_windows_from_the_file(tmp_path: Path) -> None:
         config.loads("[metrics]\ntolerance = 0\n")
 
 
-def test_odd_inputs_give_exit_2_not_tracebacks(tmp_path: Path,
-                                               capsys: pytest.CaptureFixture[str]) -> None:
+def test_odd_inputs_give_exit_2_not_tracebacks(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     ok = tmp_path / "ok.toml"
     ok.write_text("duration = 0.2\n[controllers.blc]\n")
     (tmp_path / "d.csv").mkdir()

@@ -62,13 +62,16 @@ def test_same_generator_same_draws():
     assert _draws(dist, seed=7).tolist() == _draws(dist, seed=7).tolist()
 
 
-@pytest.mark.parametrize(("cls", "kwargs", "field"), [
-    (Uniform, {"low": 1.0, "high": 1.0}, "high"),
-    (Normal, {"mean": 0.0, "std": 0.0}, "std"),
-    (TruncatedNormal, {"mean": 0.0, "std": 1.0, "low": 2.0, "high": 1.0}, "high"),
-    (Choice, {"values": ()}, "values"),
-    (Normal, {"mean": math.nan, "std": 1.0}, "mean"),
-])
+@pytest.mark.parametrize(
+    ("cls", "kwargs", "field"),
+    [
+        (Uniform, {"low": 1.0, "high": 1.0}, "high"),
+        (Normal, {"mean": 0.0, "std": 0.0}, "std"),
+        (TruncatedNormal, {"mean": 0.0, "std": 1.0, "low": 2.0, "high": 1.0}, "high"),
+        (Choice, {"values": ()}, "values"),
+        (Normal, {"mean": math.nan, "std": 1.0}, "mean"),
+    ],
+)
 def test_bad_parameters_name_the_field(cls, kwargs, field):
     with pytest.raises(ValidationError, match=field):
         cls(**kwargs)

@@ -49,8 +49,9 @@ def test_controller_policy_reproduces_the_simulation(name: str) -> None:
         done = terminated or truncated
     assert not terminated
     np.testing.assert_allclose(np.array(ys), res.y, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(np.array(actions)[:, 1] * env.max_angle, res.delta_b[:-1],
-                               rtol=0, atol=1e-8)
+    np.testing.assert_allclose(
+        np.array(actions)[:, 1] * env.max_angle, res.delta_b[:-1], rtol=0, atol=1e-8
+    )
     # The default reward is the negative squared tracking error (measured) minus a tiny effort.
     assert all(r <= 0 for r in rewards)
 

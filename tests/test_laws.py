@@ -72,8 +72,9 @@ def test_sat_edges() -> None:
 
 @FAST
 @given(small, small, positive, positive, st.floats(min_value=1e-3, max_value=2.0))
-def test_blc_inside_and_outside_the_layer(s1: float, s2: float, k1: float, k2: float,
-                                          phi: float) -> None:
+def test_blc_inside_and_outside_the_layer(
+    s1: float, s2: float, k1: float, k2: float, phi: float
+) -> None:
     out = _reach(blc_reach, [s1, s2], [], [k1, k2, phi])
     for s, k, r in ((s1, k1, out[0]), (s2, k2, out[1])):
         if abs(s) <= phi:
@@ -92,10 +93,19 @@ def test_blc_paper_values() -> None:
 
 
 @FAST
-@given(small, small, positive, positive, positive, positive,
-       st.floats(min_value=1e-3, max_value=5.0), st.floats(min_value=1e-3, max_value=5.0))
-def test_bartoszewicz_bound_and_sign(s1: float, s2: float, k11: float, k12: float, k21: float,
-                                     k22: float, s01: float, s02: float) -> None:
+@given(
+    small,
+    small,
+    positive,
+    positive,
+    positive,
+    positive,
+    st.floats(min_value=1e-3, max_value=5.0),
+    st.floats(min_value=1e-3, max_value=5.0),
+)
+def test_bartoszewicz_bound_and_sign(
+    s1: float, s2: float, k11: float, k12: float, k21: float, k22: float, s01: float, s02: float
+) -> None:
     p = [k11, k12, k21, k22, s01, s02]
     out = _reach(bartoszewicz_reach, [s1, s2], [], p)
     for s, k1, k2, s0, r in ((s1, k11, k21, s01, out[0]), (s2, k12, k22, s02, out[1])):
@@ -132,8 +142,15 @@ def _asmc_by_hand(s, khat, eps, omega, alpha, beta, norm):
 
 
 @pytest.mark.parametrize("norm", ["euclidean", "channel"])
-@pytest.mark.parametrize(("s", "khat"), [([0.5, -3.6], [0.0, 0.0]), ([-0.3, 1.2], [2.0, 0.7]),
-                                         ([-0.05, -0.05], [1.0, 1.0]), ([4.0, 0.0], [0.3, 5.0])])
+@pytest.mark.parametrize(
+    ("s", "khat"),
+    [
+        ([0.5, -3.6], [0.0, 0.0]),
+        ([-0.3, 1.2], [2.0, 0.7]),
+        ([-0.05, -0.05], [1.0, 1.0]),
+        ([4.0, 0.0], [0.3, 5.0]),
+    ],
+)
 def test_asmc_against_hand_computation(norm: str, s: list[float], khat: list[float]) -> None:
     ctrl = AdaptiveSMC(norm=norm)
     p = ctrl.law_parameters()
@@ -145,10 +162,10 @@ def test_asmc_against_hand_computation(norm: str, s: list[float], khat: list[flo
     np.testing.assert_allclose(got, reach_ref, rtol=1e-13, atol=1e-300)
     got = state_rate(LAW_ASMC, s[0], s[1], khat[0], khat[1], _params(p))
     np.testing.assert_allclose(got, rate_ref, rtol=1e-13, atol=1e-300)
-    np.testing.assert_allclose(ctrl.reach(tuple(s), tuple(khat)), reach_ref, rtol=1e-13,
-                               atol=1e-300)
-    np.testing.assert_allclose(ctrl.rate(tuple(s), tuple(khat)), rate_ref, rtol=1e-13,
-                               atol=1e-300)
+    np.testing.assert_allclose(
+        ctrl.reach(tuple(s), tuple(khat)), reach_ref, rtol=1e-13, atol=1e-300
+    )
+    np.testing.assert_allclose(ctrl.rate(tuple(s), tuple(khat)), rate_ref, rtol=1e-13, atol=1e-300)
 
 
 def test_asmc_norm_options_differ() -> None:
@@ -168,8 +185,13 @@ def test_asmc_equilibrium_is_minus_eps() -> None:
 
 
 @FAST
-@given(small, small, st.floats(min_value=0.0, max_value=100.0),
-       st.floats(min_value=0.0, max_value=100.0), st.sampled_from(["euclidean", "channel"]))
+@given(
+    small,
+    small,
+    st.floats(min_value=0.0, max_value=100.0),
+    st.floats(min_value=0.0, max_value=100.0),
+    st.sampled_from(["euclidean", "channel"]),
+)
 def test_asmc_rate_nonnegative_and_reach_opposes_s_plus_eps(
     s1: float, s2: float, k1: float, k2: float, norm: str
 ) -> None:
@@ -189,8 +211,10 @@ def test_static_laws_have_no_state_rate() -> None:
     assert state_rate(LAW_BARTOSZEWICZ, 1.0, -1.0, 0.0, 0.0, _params(np.ones(6))) == (0.0, 0.0)
     assert BoundaryLayerSMC().rate((1.0, -1.0), (0.0, 0.0)) == (0.0, 0.0)
     # The dispatcher gives the law's own reaching term.
-    np.testing.assert_array_equal(reaching_term(LAW_BLC, 0.05, -3.0, 0.0, 0.0, p),
-                                  _reach(blc_reach, [0.05, -3.0], [], [8.0, 8.0, 0.1]))
+    np.testing.assert_array_equal(
+        reaching_term(LAW_BLC, 0.05, -3.0, 0.0, 0.0, p),
+        _reach(blc_reach, [0.05, -3.0], [], [8.0, 8.0, 0.1]),
+    )
 
 
 def test_unknown_law_id_gives_nan() -> None:
@@ -199,10 +223,12 @@ def test_unknown_law_id_gives_nan() -> None:
 
 def test_interpreted_and_compiled_laws_agree() -> None:
     rng = np.random.default_rng(3)
-    cases = [(asmc_reach, AdaptiveSMC().law_parameters()),
-             (asmc_rate, AdaptiveSMC(norm="channel").law_parameters()),
-             (blc_reach, BoundaryLayerSMC().law_parameters()),
-             (bartoszewicz_reach, controller("bartoszewicz-2").law_parameters())]
+    cases = [
+        (asmc_reach, AdaptiveSMC().law_parameters()),
+        (asmc_rate, AdaptiveSMC(norm="channel").law_parameters()),
+        (blc_reach, BoundaryLayerSMC().law_parameters()),
+        (bartoszewicz_reach, controller("bartoszewicz-2").law_parameters()),
+    ]
     for fn, p in cases:
         for _ in range(20):
             s = rng.normal(size=2) * 0.5

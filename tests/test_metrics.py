@@ -16,8 +16,7 @@ TS = 1e-3
 def make(t_end: float = 20.0, ts: float = TS, **signals) -> SimulationResult:
     n = round(t_end / ts)
     t = np.arange(n + 1) * ts
-    base = {name: np.zeros(n + 1) for name in
-            ("e_y", "e_psi", "s_1", "s_2", "delta_s", "delta_b")}
+    base = {name: np.zeros(n + 1) for name in ("e_y", "e_psi", "s_1", "s_2", "delta_s", "delta_b")}
     for name, value in signals.items():
         base[name] = np.broadcast_to(value(t) if callable(value) else value, t.shape).astype(float)
     return SimulationResult(signals={"t": t, **base}, status="ok", message="synthetic")
@@ -80,12 +79,17 @@ def test_convergence_time_needs_the_whole_interval_to_disturbance() -> None:
     # excursion after t = 5 means the error never settles.
     assert mt.convergence_time(res, "y") == math.inf
     # With the paper scenario, t_dist is its step's start (5); without disturbances, T.
-    paper = SimulationResult(signals=res.signals, status="ok", message="",
-                             scenario=Scenario(duration=20.0))
+    paper = SimulationResult(
+        signals=res.signals, status="ok", message="", scenario=Scenario(duration=20.0)
+    )
     assert mt.disturbance_onset(paper) == 5.0
     assert mt.convergence_time(paper, "y") == pytest.approx(3.5, abs=1e-9)
-    calm = SimulationResult(signals=res.signals, status="ok", message="",
-                            scenario=Scenario(duration=20.0, disturbances=()))
+    calm = SimulationResult(
+        signals=res.signals,
+        status="ok",
+        message="",
+        scenario=Scenario(duration=20.0, disturbances=()),
+    )
     assert mt.disturbance_onset(calm) == 20.0
     # Always inside: 0.
     assert mt.convergence_time(make(20.0, e_y=0.01), "y") == 0.0
@@ -142,7 +146,8 @@ def test_chattering_index_of_square_wave(amplitude: float, freq: float) -> None:
     assert mt.chattering_index(res, "delta_b") == pytest.approx(2.8 * amplitude * freq, rel=1e-9)
     # Other window: [0, 10] has 2 f 10 switches.
     assert mt.chattering_index(res, "delta_s", (0.0, 10.0)) == pytest.approx(
-        4 * amplitude * freq, rel=1e-9)
+        4 * amplitude * freq, rel=1e-9
+    )
 
 
 def test_chattering_index_of_smooth_signal() -> None:
@@ -150,8 +155,11 @@ def test_chattering_index_of_smooth_signal() -> None:
     res = make(20.0, delta_s=np.sin)
     a, b = 12.0, 20.0
     # Closed form of the total variation of sin on [a, b]: sum of |sin| jumps between extrema.
-    ext = [a] + [math.pi / 2 + k * math.pi for k in range(3, 7) if a < math.pi / 2 + k * math.pi
-                 < b] + [b]
+    ext = (
+        [a]
+        + [math.pi / 2 + k * math.pi for k in range(3, 7) if a < math.pi / 2 + k * math.pi < b]
+        + [b]
+    )
     tv = sum(abs(math.sin(ext[i + 1]) - math.sin(ext[i])) for i in range(len(ext) - 1))
     assert mt.chattering_index(res, "delta_s") == pytest.approx(tv / (b - a), rel=1e-6)
 
@@ -161,15 +169,15 @@ def test_high_frequency_share() -> None:
     assert mt.high_frequency_share(slow, "delta_s") < 1e-3
     assert mt.high_frequency_share(slow, "delta_b") > 0.999
     # Mixed: equal-amplitude 0.25 Hz and 5 Hz sines carry equal power: share ~ 1/2.
-    mixed = make(20.0, delta_s=lambda t: np.sin(2 * np.pi * 0.25 * t)
-                 + np.sin(2 * np.pi * 5.0 * t))
+    mixed = make(20.0, delta_s=lambda t: np.sin(2 * np.pi * 0.25 * t) + np.sin(2 * np.pi * 5.0 * t))
     assert mt.high_frequency_share(mixed, "delta_s") == pytest.approx(0.5, abs=0.01)
     # The constant part is removed: a constant plus a fast sine is all high frequency.
     offset = make(20.0, delta_s=lambda t: 5.0 + 0.01 * np.sin(2 * np.pi * 10.0 * t))
     assert mt.high_frequency_share(offset, "delta_s") > 0.999
     # High-frequency amplitude: RMS of the fast part, a / sqrt(2).
     assert mt.high_frequency_amplitude(slow, "delta_b") == pytest.approx(
-        0.01 / math.sqrt(2), rel=0.02)
+        0.01 / math.sqrt(2), rel=0.02
+    )
     assert mt.high_frequency_amplitude(slow, "delta_s") < 1e-3 * 0.7
 
 
@@ -186,8 +194,9 @@ def test_noise_sensitivity_and_adaptive_gain() -> None:
     assert all(math.isnan(v) for v in mt.adaptive_gain(res, 1).values())
     t = res.t
     k = np.minimum(t, 4.0)
-    with_gain = SimulationResult(signals={**res.signals, "k_hat_1": k, "k_hat_2": 2 * k},
-                                 status="ok", message="")
+    with_gain = SimulationResult(
+        signals={**res.signals, "k_hat_1": k, "k_hat_2": 2 * k}, status="ok", message=""
+    )
     assert mt.adaptive_gain(with_gain, 1) == {"final": 4.0, "max": 4.0}
     assert mt.adaptive_gain(with_gain, 2) == {"final": 8.0, "max": 8.0}
 
@@ -199,8 +208,9 @@ def test_windows_not_covered_give_nan() -> None:
     assert math.isnan(mt.high_frequency_share(short, "delta_s", (12.0, 20.0)))
     # A 20-s scenario that stopped at t = 10: the default windows [15, T], [12, T] are not
     # covered.
-    stopped = SimulationResult(signals=short.signals, status="diverged", message="",
-                               scenario=Scenario(duration=20.0))
+    stopped = SimulationResult(
+        signals=short.signals, status="diverged", message="", scenario=Scenario(duration=20.0)
+    )
     assert math.isnan(mt.rms(stopped, "y"))
     assert math.isnan(mt.chattering_index(stopped, "delta_s"))
     assert math.isnan(mt.high_frequency_amplitude(stopped, "delta_s"))
@@ -216,16 +226,25 @@ def test_summary_contains_every_metric() -> None:
     assert row["ise_psi"] == pytest.approx(0.0625 * 20.0, rel=1e-12)
     assert row["rms_psi"] == pytest.approx(0.25, rel=1e-12)
     assert row["convergence_time_psi"] == math.inf
-    for key in ("reaching_time_s1", "effort_s", "max_rate_b", "chattering_s", "hf_share_b",
-                "k_hat_1_final", "k_hat_2_max"):
+    for key in (
+        "reaching_time_s1",
+        "effort_s",
+        "max_rate_b",
+        "chattering_s",
+        "hf_share_b",
+        "k_hat_1_final",
+        "k_hat_2_max",
+    ):
         assert key in row
 
 
 def test_default_windows_end_at_the_run_duration() -> None:
     # A 30-s run: SPEC §6 RMS over [15, T] = [15, 30], chattering over [12, T] = [12, 30].
-    res = make(30.0, e_y=lambda t: np.where(t > 20.0, 1.0, 0.0),
-               delta_s=lambda t: np.where(np.sin(2 * np.pi * 2.0 * t + 0.1) >= 0, 0.1, -0.1)
-               * (t > 20.0))
+    res = make(
+        30.0,
+        e_y=lambda t: np.where(t > 20.0, 1.0, 0.0),
+        delta_s=lambda t: np.where(np.sin(2 * np.pi * 2.0 * t + 0.1) >= 0, 0.1, -0.1) * (t > 20.0),
+    )
     assert mt.rms(res, "y") == pytest.approx(math.sqrt(10.0 / 15.0), rel=1e-3)
     assert mt.chattering_index(res, "delta_s") > 0.0
 
@@ -235,8 +254,12 @@ def test_high_frequency_share_matches_scipy_periodogram() -> None:
     from scipy.signal import periodogram
 
     rng = np.random.default_rng(5)
-    res = make(20.0, delta_s=lambda t: np.sin(t) + 0.05 * rng.standard_normal(t.size)
-               + 0.5 * np.sin(2 * np.pi * 3.0 * t))
+    res = make(
+        20.0,
+        delta_s=lambda t: (
+            np.sin(t) + 0.05 * rng.standard_normal(t.size) + 0.5 * np.sin(2 * np.pi * 3.0 * t)
+        ),
+    )
     m = (res.t >= 12.0 - 1e-9) & (res.t <= 20.0 + 1e-9)
     d = res.delta_s[m]
     f, p = periodogram(d - d.mean(), fs=1.0 / TS, window="hann", detrend=False)
@@ -248,8 +271,12 @@ def test_high_frequency_share_matches_scipy_periodogram() -> None:
 
 
 def test_default_windows_on_a_short_scenario_give_nan() -> None:
-    short = SimulationResult(signals=make(10.0, e_y=1.0).signals, status="ok", message="",
-                             scenario=Scenario(duration=10.0))
+    short = SimulationResult(
+        signals=make(10.0, e_y=1.0).signals,
+        status="ok",
+        message="",
+        scenario=Scenario(duration=10.0),
+    )
     assert math.isnan(mt.rms(short, "y"))
     assert math.isnan(mt.chattering_index(short, "delta_s"))
     row = mt.summary(short)

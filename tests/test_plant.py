@@ -30,8 +30,16 @@ def _rhs(x, ds, db, coef, u, d_v, d_r, cx, cy) -> np.ndarray:
     params = list(inspect.signature(plant_derivative.py_func).parameters)
     if params[0] == "x":
         out = np.empty(5)
-        plant_derivative(np.asarray(x, dtype=float), ds, db, coef, u, np.array([d_v, d_r]),
-                         np.array([cx, cy]), out)
+        plant_derivative(
+            np.asarray(x, dtype=float),
+            ds,
+            db,
+            coef,
+            u,
+            np.array([d_v, d_r]),
+            np.array([cx, cy]),
+            out,
+        )
         return out
     return np.array(plant_derivative(x[0], x[1], x[2], ds, db, coef, u, d_v, d_r, cx, cy))
 
@@ -57,12 +65,14 @@ def test_plant_derivative_matches_equations_3_to_7(seed: int) -> None:
     np.testing.assert_allclose(out, expected, rtol=1e-13, atol=1e-14)
     # Without disturbance and current: the plain eqs. (3)-(7); the position never enters.
     out2 = _rhs([v, r, psi, x_n + 10.0, y - 5.0], ds, db, NOMINAL, u, 0.0, 0.0, 0.0, 0.0)
-    np.testing.assert_allclose(out2, np.array(expected) - [d_v, d_r, 0, cx, cy],
-                               rtol=1e-13, atol=1e-14)
+    np.testing.assert_allclose(
+        out2, np.array(expected) - [d_v, d_r, 0, cx, cy], rtol=1e-13, atol=1e-14
+    )
 
 
-def _coefficients_at(t: float, variation: ParameterVariation, mode: int,
-                     base: np.ndarray) -> np.ndarray:
+def _coefficients_at(
+    t: float, variation: ParameterVariation, mode: int, base: np.ndarray
+) -> np.ndarray:
     osc, amp, off, w, ph = variation.tables()
     work = np.empty(w.shape[0] + 15)
     out = np.empty(8)
@@ -74,13 +84,13 @@ def _coefficients_at(t: float, variation: ParameterVariation, mode: int,
 def test_paper_variation_of_matrices(t: float) -> None:
     # Eq. (39): every a_ij, b_ij times 1 + 0.5 sin(0.5 t).
     got = _coefficients_at(t, ParameterVariation(), VARY_MATRICES, NOMINAL)
-    np.testing.assert_allclose(got, NOMINAL * (1.0 + 0.5 * math.sin(0.5 * t)),
-                               rtol=1e-14, atol=0)
+    np.testing.assert_allclose(got, NOMINAL * (1.0 + 0.5 * math.sin(0.5 * t)), rtol=1e-14, atol=0)
 
 
 def test_variation_subset_phase_and_offset() -> None:
-    var = ParameterVariation(amplitude=0.2, omega=1.5, phase=0.3, offset=0.1,
-                             coefficients=("a21", "b12"))
+    var = ParameterVariation(
+        amplitude=0.2, omega=1.5, phase=0.3, offset=0.1, coefficients=("a21", "b12")
+    )
     t = 2.2
     expected = NOMINAL.copy()
     for name in ("a21", "b12"):
@@ -96,7 +106,8 @@ def test_table1_variation_rederives_matrices(t: float) -> None:
     var = ParameterVariation(target="table1")
     got = _coefficients_at(t, var, VARY_HYDRODYNAMIC, TABLE1.as_array())
     scaled = HydrodynamicCoefficients(
-        **{name: getattr(TABLE1, name) * factor for name in HYDRODYNAMIC_NAMES})
+        **{name: getattr(TABLE1, name) * factor for name in HYDRODYNAMIC_NAMES}
+    )
     np.testing.assert_allclose(got, scaled.to_plant().as_array(), rtol=1e-13, atol=1e-15)
     # Independent: eqs. (1)-(2) solved by numpy for the scaled Table 1.
     h = {name: getattr(TABLE1, name) * factor for name in HYDRODYNAMIC_NAMES}
@@ -109,8 +120,9 @@ def test_table1_variation_rederives_matrices(t: float) -> None:
 
 
 def test_table1_variation_at_zero_phase_is_nominal_table1() -> None:
-    got = _coefficients_at(0.0, ParameterVariation(target="table1"), VARY_HYDRODYNAMIC,
-                           TABLE1.as_array())
+    got = _coefficients_at(
+        0.0, ParameterVariation(target="table1"), VARY_HYDRODYNAMIC, TABLE1.as_array()
+    )
     np.testing.assert_allclose(got, plant_coefficients("table1").as_array(), rtol=1e-14)
 
 

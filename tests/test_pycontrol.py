@@ -25,8 +25,9 @@ def test_linearisation_at_straight_line_motion_matches_the_analytic_jacobian() -
 
 def test_jacobian_away_from_zero() -> None:
     x0 = np.array([0.2, -0.1, 0.6, 0.0, 0.3])
-    lin = control.linearize(plant_system(coefficients="table1"), x0, np.array([0.05, -0.02]),
-                            eps=1e-8)
+    lin = control.linearize(
+        plant_system(coefficients="table1"), x0, np.array([0.05, -0.02]), eps=1e-8
+    )
     jx, ju = plant_jacobian(psi=0.6, v=0.2, r=-0.1, coefficients="table1")
     np.testing.assert_allclose(lin.A, jx, atol=1e-6)
     np.testing.assert_allclose(lin.B, ju, atol=1e-6)
@@ -38,8 +39,9 @@ def test_discrete_closed_loop_is_the_simulation(name: str) -> None:
     res = simulate(sc, controller(name), seed=0)
     sys = closed_loop_system(controller(name), ts=sc.ts)
     t = res.t
-    ref = np.vstack([2 * np.sin(t), 2 * np.cos(t), -2 * np.sin(t),
-                     np.sin(t), np.cos(t), -np.sin(t)])
+    ref = np.vstack(
+        [2 * np.sin(t), 2 * np.cos(t), -2 * np.sin(t), np.sin(t), np.cos(t), -np.sin(t)]
+    )
     x0 = [0.0, 0.0, -math.pi / 6, 0.0, 0.8, 0.0, 0.0, 0.0, 0.0, 0.0]
     out = control.input_output_response(sys, t, ref, X0=x0)
     np.testing.assert_allclose(out.states[4], res.y, rtol=0, atol=1e-12)

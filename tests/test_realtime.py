@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from auvsmc import SlidingModeController, controller, paper_scenario, simulate
-from auvsmc.model.plant import plant_derivative
 from auvsmc.interfaces.realtime import RealTimeController, SingularControlError
+from auvsmc.model.plant import plant_derivative
 
 
 def _loop(rt: RealTimeController, n: int, x0: list[float]) -> tuple[np.ndarray, np.ndarray]:
@@ -19,13 +19,20 @@ def _loop(rt: RealTimeController, n: int, x0: list[float]) -> tuple[np.ndarray, 
     deltas, states = [], []
 
     def f(x: np.ndarray, d: tuple[float, float]) -> np.ndarray:
-        return np.array(plant_derivative(x[0], x[1], x[2], d[0], d[1], rt.coefficients, 3.0,
-                                         0.0, 0.0, 0.0, 0.0))
+        return np.array(
+            plant_derivative(x[0], x[1], x[2], d[0], d[1], rt.coefficients, 3.0, 0.0, 0.0, 0.0, 0.0)
+        )
 
     for k in range(n):
         t = k * ts
-        ref = (2 * math.sin(t), 2 * math.cos(t), -2 * math.sin(t),
-               math.sin(t), math.cos(t), -math.sin(t))
+        ref = (
+            2 * math.sin(t),
+            2 * math.cos(t),
+            -2 * math.sin(t),
+            math.sin(t),
+            math.cos(t),
+            -math.sin(t),
+        )
         d = rt.step(t, (x[0], x[1], x[2], x[4]), ref)
         deltas.append(d)
         states.append(x.copy())
@@ -68,9 +75,14 @@ def test_singular_measurement_raises() -> None:
         rt.step(0.0, (0.0, 0.0, math.pi / 2, 0.0), (0, 0, 0, 0, 0, 0))
 
 
-@pytest.mark.parametrize(("kwargs", "fragment"), [
-    ({"ts": 0}, "ts"), ({"ts": float("nan")}, "ts"), ({"ts": 1e-3, "max_angle": (0, 1)},
-                                                        "max_angle")])
+@pytest.mark.parametrize(
+    ("kwargs", "fragment"),
+    [
+        ({"ts": 0}, "ts"),
+        ({"ts": float("nan")}, "ts"),
+        ({"ts": 1e-3, "max_angle": (0, 1)}, "max_angle"),
+    ],
+)
 def test_bad_arguments(kwargs: dict, fragment: str) -> None:
     with pytest.raises(ValueError, match=fragment):
         RealTimeController(controller("blc"), **kwargs)

@@ -28,8 +28,12 @@ def test_sliding_dynamics_follow_the_reaching_law(name: str) -> None:
         crossed = np.flatnonzero(np.sign(s) != np.sign(s[0]))
         end = (crossed[0] - 2) if crossed.size else len(s) - 1
         assert end > 50, "the reaching phase is long enough to compare"
-        law = np.array([ctrl.reach((res.s_1[k], res.s_2[k]), (state[0][k], state[1][k]))[i]
-                        for k in range(end)])
+        law = np.array(
+            [
+                ctrl.reach((res.s_1[k], res.s_2[k]), (state[0][k], state[1][k]))[i]
+                for k in range(end)
+            ]
+        )
         slope = np.diff(s[: end + 1]) / ts
         scale = 1.0 + np.abs(law)
         assert np.max(np.abs(slope - law) / scale) < 2e-2, name

@@ -43,7 +43,8 @@ def test_metrics_one_row_per_controller_and_noise(reproduction) -> None:  # type
     df = pd.read_csv(out / "metrics.csv")
     assert len(df) == 8
     assert set(zip(df["controller"], df["noise"], strict=True)) == {
-        (c, n) for c in PAPER_CONTROLLERS for n in (True, False)}
+        (c, n) for c in PAPER_CONTROLLERS for n in (True, False)
+    }
     assert (df["status"] == "ok").all()
     # Noise sensitivity is 1 by definition for the noise-free rows.
     assert (df.loc[~df["noise"], "noise_sensitivity_b"] == 1.0).all()
@@ -74,10 +75,17 @@ def test_claim_numbers_match_metrics(reproduction) -> None:  # type: ignore[no-u
 
 
 def _rows(**over: float) -> tuple[dict, dict]:
-    base = {"status": "ok", "convergence_time_y": 0.5, "convergence_time_psi": 0.5,
-            "hf_amplitude_s": 0.01,
-            "hf_amplitude_b": 0.01, "k_hat_1_max": math.nan, "k_hat_2_max": math.nan,
-            "noise_sensitivity_b": 2.0, "chattering_b": 1.0}
+    base = {
+        "status": "ok",
+        "convergence_time_y": 0.5,
+        "convergence_time_psi": 0.5,
+        "hf_amplitude_s": 0.01,
+        "hf_amplitude_b": 0.01,
+        "k_hat_1_max": math.nan,
+        "k_hat_2_max": math.nan,
+        "noise_sensitivity_b": 2.0,
+        "chattering_b": 1.0,
+    }
     noisy = {n: dict(base) for n in PAPER_CONTROLLERS}
     clean = {n: dict(base) for n in PAPER_CONTROLLERS}
     for key, value in over.items():

@@ -38,7 +38,12 @@ def _exact(t: float) -> np.ndarray:
 
 def _run(ts: float, duration: float, n_sub: int):
     sc = Scenario(
-        variation=None, disturbances=(), noise=None, ts=ts, duration=duration, n_sub=n_sub,
+        variation=None,
+        disturbances=(),
+        noise=None,
+        ts=ts,
+        duration=duration,
+        n_sub=n_sub,
         initial_state=InitialState(v=X0[0], r=X0[1], psi=X0[2], x_n=0.0, y=0.0),
         rudders=RudderLimits(max_angle=(1e-300, 1e-300)),
     )
@@ -83,7 +88,11 @@ def test_kinematics_integrated_with_the_plant() -> None:
     # With v = r = 0 and psi = psi0 held, x_n and y move on a straight line at speed u.
     psi0 = 0.4
     sc = Scenario(
-        variation=None, disturbances=(), noise=None, ts=0.1, duration=2.0,
+        variation=None,
+        disturbances=(),
+        noise=None,
+        ts=0.1,
+        duration=2.0,
         initial_state=InitialState(v=0.0, r=0.0, psi=psi0, x_n=1.0, y=-1.0),
         rudders=RudderLimits(max_angle=(1e-300, 1e-300)),
     )

@@ -11,13 +11,13 @@ import pandas as pd
 import pytest
 
 from auvsmc import controller, simulate
-from auvsmc.files.scenario_file import ConfigError, loads
 from auvsmc.files.fieldpaths import PathError, assign, lookup, split
+from auvsmc.files.scenario_file import ConfigError, loads
+from auvsmc.files.sections import parse_set
 from auvsmc.io import OutputExistsError
 from auvsmc.sim.metrics import summary, summary_columns
 from auvsmc.studies.storage import ResultStore, StudyMismatchError, read_results, read_trajectories
 from auvsmc.studies.study import Study, dask_executor, run_study
-from auvsmc.files.sections import parse_set
 
 BASE = """
 seed = 4
@@ -29,11 +29,14 @@ chattering_start = 1.0
 [controllers.blc]
 """
 
-UNCERTAIN = BASE + """
+UNCERTAIN = (
+    BASE
+    + """
 [uncertainty]
 "initial_state.psi" = { dist = "uniform", low = -0.8, high = -0.2 }
 "controllers.blc.phi" = { dist = "choice", values = [0.05, 0.1, 0.2] }
 """
+)
 
 
 def _study(text=UNCERTAIN, **kwargs):
@@ -61,16 +64,19 @@ def test_lookup_reads_defaults_and_expands_a_named_coefficient_source():
     assert doc["coefficients"] == "printed"  # the original is untouched
 
 
-@pytest.mark.parametrize(("path", "message"), [
-    ("initial_state.psii", "did you mean 'initial_state.psi'"),
-    ("current.x", "current is off in the file"),
-    ("disturbances.3.amplitude", "is a list of 1"),
-    ("reference", "is a table of fields"),
-    ("duration.x", "is a value"),
-    ("seed", "study seed"),
-    ("coefficients.Yv", "coefficients = 'table1'"),
-    ("controllers.smc.k", "no such field"),
-])
+@pytest.mark.parametrize(
+    ("path", "message"),
+    [
+        ("initial_state.psii", "did you mean 'initial_state.psi'"),
+        ("current.x", "current is off in the file"),
+        ("disturbances.3.amplitude", "is a list of 1"),
+        ("reference", "is a table of fields"),
+        ("duration.x", "is a value"),
+        ("seed", "study seed"),
+        ("coefficients.Yv", "coefficients = 'table1'"),
+        ("controllers.smc.k", "no such field"),
+    ],
+)
 def test_lookup_errors_say_what_is_wrong(path, message):
     with pytest.raises(PathError, match=message):
         lookup(loads(BASE).document(), path)
@@ -80,7 +86,9 @@ def test_lookup_errors_say_what_is_wrong(path, message):
 
 
 def test_study_sections_parse():
-    spec = loads(UNCERTAIN + """
+    spec = loads(
+        UNCERTAIN
+        + """
 [study]
 runs = 7
 seed = 11
@@ -88,17 +96,22 @@ seed = 11
 "noise.y.snr_db,noise.psi.snr_db" = [50, 30]
 [sweep.controllers.asmc]
 omega = [1, 3]
-""")
+"""
+    )
     assert spec.study.runs == 7 and spec.study.seed == 11
     assert list(spec.uncertainty) == ["initial_state.psi", "controllers.blc.phi"]
-    assert [a.paths for a in spec.sweep] == [("noise.y.snr_db", "noise.psi.snr_db"),
-                                             ("controllers.asmc.omega",)]
+    assert [a.paths for a in spec.sweep] == [
+        ("noise.y.snr_db", "noise.psi.snr_db"),
+        ("controllers.asmc.omega",),
+    ]
     assert spec.sweep[1].values == (1.0, 3.0)
 
 
 def test_study_section_errors_are_all_reported_with_their_paths():
     with pytest.raises(ConfigError) as info:
-        loads(BASE + """
+        loads(
+            BASE
+            + """
 [study]
 runs = 0
 [uncertainty]
@@ -111,7 +124,8 @@ runs = 0
 [sweep]
 "controllers.blc.phi" = [0.1, -1]
 "ts" = []
-""")
+"""
+        )
     text = str(info.value)
     assert "study.runs: Input should be greater than or equal to 1" in text
     info.match("did you mean 'initial_state.psi'")
@@ -125,8 +139,10 @@ runs = 0
 def test_sweep_errors_after_a_valid_study_section():
     with pytest.raises(ConfigError) as info:
         loads(BASE + '[sweep]\n"controllers.blc.phi" = [0.1, -1]\n"ts" = []\n')
-    info.match(r"sweep.controllers.blc.phi = -1.0: controllers.blc.phi: Input should be greater "
-               "than 0")
+    info.match(
+        r"sweep.controllers.blc.phi = -1.0: controllers.blc.phi: Input should be greater "
+        "than 0"
+    )
     info.match("sweep.ts: must be a non-empty list")
 
 
@@ -145,7 +161,9 @@ def test_parse_set_reads_toml_values_and_checks_them():
     axis = parse_set("noise.y.snr_db,noise.psi.snr_db=60,40", doc, spec.controllers)
     assert axis.paths == ("noise.y.snr_db", "noise.psi.snr_db") and axis.values == (60.0, 40.0)
     assert parse_set("coefficients=printed,table1", doc, spec.controllers).values == (
-        "printed", "table1")
+        "printed",
+        "table1",
+    )
     with pytest.raises(ValueError, match="expected PATH=V1,V2"):
         parse_set("noise.y.snr_db", doc, spec.controllers)
     with pytest.raises(ValueError, match=r"--set noise.y.snr_dbb: no such field; did you mean"):
@@ -165,8 +183,9 @@ def test_run_ids_cover_the_grid_once():
     specs = study.specs(range(study.n_runs))
     keys = {(s.point, s.sample, s.controller) for s in specs}
     assert len(keys) == study.n_runs
-    assert all(study.run_id(s.point, s.sample, study.labels.index(s.controller)) == s.run
-               for s in specs)
+    assert all(
+        study.run_id(s.point, s.sample, study.labels.index(s.controller)) == s.run for s in specs
+    )
 
 
 def test_a_sample_is_the_same_everywhere_and_independent_of_the_run_count():
@@ -183,12 +202,16 @@ def test_a_sample_is_the_same_everywhere_and_independent_of_the_run_count():
 
 
 def test_integer_fields_get_integer_draws():
-    study = _study(BASE + """
+    study = _study(
+        BASE
+        + """
 [[disturbances]]
 kind = "random"
 [uncertainty]
 "disturbances.0.components" = { dist = "uniform", low = 2, high = 40 }
-""", runs=20)
+""",
+        runs=20,
+    )
     values = [study.sample(i)[1]["disturbances.0.components"] for i in range(20)]
     assert all(type(v) is int and 2 <= v <= 40 for v in values)
 
@@ -213,14 +236,20 @@ def test_a_row_is_the_run_it_describes(tmp_path):
     spec = loads(UNCERTAIN)
     for _, row in frame[frame["controller"] == "blc"].iterrows():
         sc = spec.scenario
-        scenario = sc.model_copy(update={"initial_state": sc.initial_state.model_copy(
-            update={"psi": row["initial_state.psi"]})})
+        scenario = sc.model_copy(
+            update={
+                "initial_state": sc.initial_state.model_copy(
+                    update={"psi": row["initial_state.psi"]}
+                )
+            }
+        )
         ctrl = controller("blc", phi=row["controllers.blc.phi"])
         res = simulate(scenario, ctrl, seed=int(row["noise_seed"]))
         expected = spec.metrics.summary(res)
         for key, value in expected.items():
-            assert row[key] == value or (isinstance(value, float) and math.isnan(value)
-                                         and math.isnan(row[key])), key
+            assert row[key] == value or (
+                isinstance(value, float) and math.isnan(value) and math.isnan(row[key])
+            ), key
     # another controller's parameter is empty, not a value that did not apply
     assert frame.loc[frame["controller"] == "asmc", "controllers.blc.phi"].isna().all()
 
@@ -256,11 +285,15 @@ def test_dask_local_cluster_gives_the_same_table(reference, tmp_path):
 
 
 def test_failed_runs_are_rows_with_their_status(tmp_path):
-    study = _study(BASE + """
+    study = _study(
+        BASE
+        + """
 [uncertainty]
 "controllers.blc.phi" = { dist = "normal", mean = 0.02, std = 0.05 }
 "initial_state.psi" = { dist = "choice", values = [-0.5, 1.5706] }
-""", runs=16)
+""",
+        runs=16,
+    )
     run_study(study, tmp_path / "f.parquet", workers=1)
     frame = read_results(tmp_path / "f.parquet")
     assert len(frame) == study.n_runs
@@ -269,8 +302,9 @@ def test_failed_runs_are_rows_with_their_status(tmp_path):
     invalid = frame[frame["status"] == "invalid"]
     assert (invalid["controller"] == "blc").all()
     assert (invalid["controllers.blc.phi"] <= 0).all()
-    assert invalid["message"].str.contains("controllers.blc.phi: Input should be greater "
-                                           "than 0").all()
+    assert (
+        invalid["message"].str.contains("controllers.blc.phi: Input should be greater than 0").all()
+    )
     assert invalid["rms_y"].isna().all()
     singular = frame[frame["status"] == "singular"]
     assert (singular["initial_state.psi"] == 1.5706).all()
@@ -288,6 +322,7 @@ def _interrupt_after(chunks):
         calls.append(done)
         if len(calls) > chunks:
             raise KeyboardInterrupt
+
     return progress
 
 
@@ -318,8 +353,11 @@ def test_resume_refuses_a_different_study(tmp_path):
     out = tmp_path / "m.parquet"
     run_study(_study(runs=2), out, workers=1)
     changed = _study(UNCERTAIN.replace("high = -0.2", "high = -0.1"), runs=2)
-    with pytest.raises(StudyMismatchError, match=r"uncertainty.initial_state.psi.high: -0.2 in "
-                                                 r"the results, -0.1 now"):
+    with pytest.raises(
+        StudyMismatchError,
+        match=r"uncertainty.initial_state.psi.high: -0.2 in "
+        r"the results, -0.1 now",
+    ):
         run_study(changed, out, resume=True)
     with pytest.raises(OutputExistsError, match="--resume"):
         run_study(changed, out)
@@ -343,21 +381,41 @@ def test_trajectories_of_selected_samples_go_to_one_store(tmp_path):
     study = _study(runs=4)
     out, store = tmp_path / "r.parquet", tmp_path / "t.zarr"
     with pytest.raises(KeyboardInterrupt):
-        run_study(study, out, workers=1, chunk_size=3, trajectories=store,
-                  trajectory_samples=[1, 3], progress=_interrupt_after(1))
-    run_study(study, out, workers=1, chunk_size=3, trajectories=store,
-              trajectory_samples=[1, 3], resume=True)
+        run_study(
+            study,
+            out,
+            workers=1,
+            chunk_size=3,
+            trajectories=store,
+            trajectory_samples=[1, 3],
+            progress=_interrupt_after(1),
+        )
+    run_study(
+        study,
+        out,
+        workers=1,
+        chunk_size=3,
+        trajectories=store,
+        trajectory_samples=[1, 3],
+        resume=True,
+    )
     ds = read_trajectories(store)
     frame = read_results(out)
     kept = frame[frame["sample"].isin([1, 3])]
     assert ds["run"].values.tolist() == kept["run"].tolist()  # each once, resume included
     row = kept.iloc[-1]
     spec = loads(UNCERTAIN)
-    ctrl = controller("blc", phi=row["controllers.blc.phi"]) if row["controller"] == "blc" \
+    ctrl = (
+        controller("blc", phi=row["controllers.blc.phi"])
+        if row["controller"] == "blc"
         else controller("asmc")
+    )
     sc = spec.scenario
-    scenario = sc.model_copy(update={"initial_state": sc.initial_state.model_copy(
-        update={"psi": row["initial_state.psi"]})})
+    scenario = sc.model_copy(
+        update={
+            "initial_state": sc.initial_state.model_copy(update={"psi": row["initial_state.psi"]})
+        }
+    )
     res = simulate(scenario, ctrl, seed=int(row["noise_seed"]))
     stored = ds.sel(run=row["run"])
     np.testing.assert_array_equal(stored["y"].values, res["y"])

@@ -14,10 +14,10 @@ import pytest
 
 from auvsmc.cli.app import _dask_flag, main
 from auvsmc.files.scenario_file import loads
+from auvsmc.files.sections import parse_set
 from auvsmc.studies.report import failures, noise_curve, statistics
 from auvsmc.studies.storage import read_results
 from auvsmc.studies.study import Study, run_study
-from auvsmc.files.sections import parse_set
 
 FILE = """
 seed = 1
@@ -41,8 +41,12 @@ def scenario_file(tmp_path):
 
 
 def test_dask_alone_means_a_local_cluster():
-    assert _dask_flag(["montecarlo", "f.toml", "--dask"]) == ["montecarlo", "f.toml", "--dask",
-                                                              "local"]
+    assert _dask_flag(["montecarlo", "f.toml", "--dask"]) == [
+        "montecarlo",
+        "f.toml",
+        "--dask",
+        "local",
+    ]
     assert _dask_flag(["--dask", "--runs", "3"]) == ["--dask", "local", "--runs", "3"]
     assert _dask_flag(["--dask", "tcp://10.0.0.1:8786"]) == ["--dask", "tcp://10.0.0.1:8786"]
     assert _dask_flag(["--dask", "f.toml"]) == ["--dask", "local", "f.toml"]
@@ -59,46 +63,96 @@ def test_montecarlo_sweep_and_report_from_the_command_line(scenario_file, tmp_pa
     # the same study again refuses to overwrite, and --resume has nothing to do
     assert main(["montecarlo", str(scenario_file), "--runs", "6", "--out", str(out)]) == 2
     assert "use --resume" in capsys.readouterr().err
-    assert main(["montecarlo", str(scenario_file), "--runs", "6", "--out", str(out),
-                 "--resume"]) == 0
+    assert (
+        main(["montecarlo", str(scenario_file), "--runs", "6", "--out", str(out), "--resume"]) == 0
+    )
     assert "computed 0 runs" in capsys.readouterr().err
 
     sweep = tmp_path / "sw.parquet"
-    assert main(["sweep", str(scenario_file), "--set", "noise.y.snr_db,noise.psi.snr_db=50,30",
-                 "--runs", "4", "--out", str(sweep), "--controllers", "blc",
-                 "--trajectories", "0-1", "--trajectory-store", str(tmp_path / "t.zarr")]) == 0
+    assert (
+        main(
+            [
+                "sweep",
+                str(scenario_file),
+                "--set",
+                "noise.y.snr_db,noise.psi.snr_db=50,30",
+                "--runs",
+                "4",
+                "--out",
+                str(sweep),
+                "--controllers",
+                "blc",
+                "--trajectories",
+                "0-1",
+                "--trajectory-store",
+                str(tmp_path / "t.zarr"),
+            ]
+        )
+        == 0
+    )
     frame = read_results(sweep)
     assert len(frame) == 8 and set(frame["noise.y.snr_db"]) == {50.0, 30.0}
     report = tmp_path / "report"
     assert main(["report", str(sweep), "--out", str(report)]) == 0
-    for name in ("summary.md", "statistics.csv", "failures.csv", "distributions.png",
-                 "noise_sensitivity.png", "noise_sensitivity.csv"):
+    for name in (
+        "summary.md",
+        "statistics.csv",
+        "failures.csv",
+        "distributions.png",
+        "noise_sensitivity.png",
+        "noise_sensitivity.csv",
+    ):
         assert (report / name).stat().st_size > 0, name
     text = (report / "summary.md").read_text()
     assert "runs: 8 of 8 (complete)" in text and "Noise sensitivity" in text
     assert main(["report", str(sweep), "--out", str(report)]) == 2  # no silent overwrite
 
 
-@pytest.mark.parametrize(("args", "message"), [
-    (["montecarlo", "{file}", "--out", "{out}"], "--runs: give the number of samples"),
-    (["sweep", "{file}", "--out", "{out}"], "sweep: no axis"),
-    (["sweep", "{file}", "--out", "{out}", "--set", "noise.y.snr=1"],
-     "--set noise.y.snr: no such field; did you mean 'noise.y.snr_db'?"),
-    (["sweep", "{file}", "--out", "{out}", "--set", "ts=0"], "ts: Input should be greater"),
-    (["montecarlo", "{file}", "--out", "{out}", "--runs", "2", "--controllers", "smc"],
-     "smc not in the file"),
-    (["montecarlo", "{file}", "--out", "{out}", "--runs", "2", "--resume", "--force"],
-     "give one"),
-    (["montecarlo", "{file}", "--out", "{out}", "--runs", "2", "--trajectories", "0"],
-     "--trajectory-store"),
-    (["montecarlo", "{file}", "--out", "{out}", "--runs", "2", "--trajectories", "5",
-      "--trajectory-store", "t.zarr"], "samples must be in 0..1"),
-    (["montecarlo", "{file}", "--out", "{out}", "--runs", "2", "--resume"],
-     "no results to resume"),
-    (["report", "{out}", "--out", "{out}"], "not the results of an auvsmc study"),
-])
-def test_study_usage_errors_exit_2_with_a_message(scenario_file, tmp_path, capsys, args,
-                                                  message):
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["montecarlo", "{file}", "--out", "{out}"], "--runs: give the number of samples"),
+        (["sweep", "{file}", "--out", "{out}"], "sweep: no axis"),
+        (
+            ["sweep", "{file}", "--out", "{out}", "--set", "noise.y.snr=1"],
+            "--set noise.y.snr: no such field; did you mean 'noise.y.snr_db'?",
+        ),
+        (["sweep", "{file}", "--out", "{out}", "--set", "ts=0"], "ts: Input should be greater"),
+        (
+            ["montecarlo", "{file}", "--out", "{out}", "--runs", "2", "--controllers", "smc"],
+            "smc not in the file",
+        ),
+        (
+            ["montecarlo", "{file}", "--out", "{out}", "--runs", "2", "--resume", "--force"],
+            "give one",
+        ),
+        (
+            ["montecarlo", "{file}", "--out", "{out}", "--runs", "2", "--trajectories", "0"],
+            "--trajectory-store",
+        ),
+        (
+            [
+                "montecarlo",
+                "{file}",
+                "--out",
+                "{out}",
+                "--runs",
+                "2",
+                "--trajectories",
+                "5",
+                "--trajectory-store",
+                "t.zarr",
+            ],
+            "samples must be in 0..1",
+        ),
+        (
+            ["montecarlo", "{file}", "--out", "{out}", "--runs", "2", "--resume"],
+            "no results to resume",
+        ),
+        (["report", "{out}", "--out", "{out}"], "not the results of an auvsmc study"),
+    ],
+)
+def test_study_usage_errors_exit_2_with_a_message(scenario_file, tmp_path, capsys, args, message):
     out = tmp_path / "none.parquet"
     argv = [a.format(file=scenario_file, out=out) for a in args]
     assert main(argv) == 2
@@ -106,9 +160,13 @@ def test_study_usage_errors_exit_2_with_a_message(scenario_file, tmp_path, capsy
 
 
 def _cli(*args):
-    return subprocess.Popen([sys.executable, "-m", "auvsmc.cli.app", *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "auvsmc.cli.app", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
 
 
 def _wait_for_parts(out: Path, n: int, proc, timeout=120.0):
@@ -138,8 +196,18 @@ def _uninterrupted(path, runs, out):
 def test_a_killed_study_resumed_equals_the_uninterrupted_one(long_file, tmp_path):
     """SIGKILL the study and its worker processes mid-way; --resume finishes it exactly."""
     out = tmp_path / "k.parquet"
-    args = ["montecarlo", str(long_file), "--runs", "150", "--out", str(out), "--workers", "2",
-            "--chunk-size", "10"]
+    args = [
+        "montecarlo",
+        str(long_file),
+        "--runs",
+        "150",
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--chunk-size",
+        "10",
+    ]
     proc = _cli(*args)
     _wait_for_parts(out, 2, proc)
     os.killpg(proc.pid, signal.SIGKILL)
@@ -156,8 +224,18 @@ def test_a_killed_study_resumed_equals_the_uninterrupted_one(long_file, tmp_path
 
 def test_ctrl_c_stops_with_code_130_and_keeps_what_finished(long_file, tmp_path):
     out = tmp_path / "c.parquet"
-    proc = _cli("montecarlo", str(long_file), "--runs", "150", "--out", str(out),
-                "--workers", "1", "--chunk-size", "10")
+    proc = _cli(
+        "montecarlo",
+        str(long_file),
+        "--runs",
+        "150",
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--chunk-size",
+        "10",
+    )
     _wait_for_parts(out, 1, proc)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
@@ -182,11 +260,15 @@ def sweep_results(tmp_path_factory):
 
 def test_statistics_are_those_of_the_finished_rows(sweep_results):
     stats = statistics(sweep_results)
-    rows = sweep_results[(sweep_results["point"] == 1) & (sweep_results["controller"] == "blc")
-                         & (sweep_results["status"] == "ok")]
+    rows = sweep_results[
+        (sweep_results["point"] == 1)
+        & (sweep_results["controller"] == "blc")
+        & (sweep_results["status"] == "ok")
+    ]
     assert len(rows) > 0
-    rec = stats[(stats["point"] == 1) & (stats["controller"] == "blc")
-                & (stats["metric"] == "rms_y")].iloc[0]
+    rec = stats[
+        (stats["point"] == 1) & (stats["controller"] == "blc") & (stats["metric"] == "rms_y")
+    ].iloc[0]
     values = rows["rms_y"].to_numpy()
     assert rec["n"] == len(values)
     assert rec["mean"] == pytest.approx(values.mean(), rel=1e-12)
@@ -199,8 +281,10 @@ def test_failure_rates_count_the_invalid_draws(sweep_results):
     # phi ~ N(0.05, 0.05): about 16 % of the draws are <= 0, so those blc runs are invalid
     table = failures(sweep_results)
     for _, rec in table.iterrows():
-        group = sweep_results[(sweep_results["point"] == rec["point"])
-                              & (sweep_results["controller"] == rec["controller"])]
+        group = sweep_results[
+            (sweep_results["point"] == rec["point"])
+            & (sweep_results["controller"] == rec["controller"])
+        ]
         assert rec["runs"] == len(group)
         assert rec["failure_rate"] == pytest.approx((group["status"] != "ok").mean())
     blc = sweep_results[sweep_results["controller"] == "blc"]
@@ -211,9 +295,11 @@ def test_noise_curve_is_the_median_per_snr(sweep_results):
     curve = noise_curve(sweep_results, "noise.y.snr_db")
     assert sorted(curve["snr_db"].unique()) == [30.0, 50.0]
     for _, rec in curve.iterrows():
-        rows = sweep_results[(sweep_results["controller"] == rec["controller"])
-                             & (sweep_results["noise.y.snr_db"] == rec["snr_db"])
-                             & (sweep_results["status"] == "ok")]
+        rows = sweep_results[
+            (sweep_results["controller"] == rec["controller"])
+            & (sweep_results["noise.y.snr_db"] == rec["snr_db"])
+            & (sweep_results["status"] == "ok")
+        ]
         assert rec["chattering_b_median"] == pytest.approx(np.median(rows["chattering_b"]))
     # more noise, more chattering: every controller chatters more at 30 dB than at 50 dB
     for ctrl, part in curve.groupby("controller"):

@@ -12,8 +12,6 @@ Examples
 'ok'
 """
 
-from auvsmc.sim.batch import simulate_many
-from auvsmc.model.coefficients import HydrodynamicCoefficients, PlantCoefficients, plant_coefficients
 from auvsmc.control.controllers import (
     CONTROLLERS,
     AdaptiveSMC,
@@ -24,8 +22,11 @@ from auvsmc.control.controllers import (
     controller,
     controller_names,
 )
-from auvsmc.sim.engine import simulate
-from auvsmc.sim.result import SimulationResult
+from auvsmc.model.coefficients import (
+    HydrodynamicCoefficients,
+    PlantCoefficients,
+    plant_coefficients,
+)
 from auvsmc.model.scenario import (
     ChannelNoise,
     ConstantTerm,
@@ -44,6 +45,9 @@ from auvsmc.model.scenario import (
     StepDisturbance,
     paper_scenario,
 )
+from auvsmc.sim.batch import simulate_many
+from auvsmc.sim.engine import simulate
+from auvsmc.sim.result import SimulationResult
 
 __version__ = "0.1.0"
 

@@ -32,8 +32,14 @@ from auvsmc.control.controllers import SlidingModeController, controller
 from auvsmc.io import write_atomic
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["COMPARISON_FIGURES", "FIGURES", "comparison_figures", "controller_colors",
-           "paper_figures", "save_figure"]
+__all__ = [
+    "COMPARISON_FIGURES",
+    "FIGURES",
+    "comparison_figures",
+    "controller_colors",
+    "paper_figures",
+    "save_figure",
+]
 
 #: Figure id -> one-line caption (the paper's Figs. 2-10; every run with parameter variation,
 #: the step disturbance and measurement noise).
@@ -63,8 +69,18 @@ _COLORS = {
     "bartoszewicz-2": "tab:red",
 }
 # Colours for other labels (variants in a comparison), in order.
-_EXTRA_COLORS = ("tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray",
-                 "navy", "darkgoldenrod", "teal", "crimson")
+_EXTRA_COLORS = (
+    "tab:purple",
+    "tab:brown",
+    "tab:pink",
+    "tab:olive",
+    "tab:cyan",
+    "tab:gray",
+    "navy",
+    "darkgoldenrod",
+    "teal",
+    "crimson",
+)
 # Axis labels of the plotted signals.
 _AXIS_LABELS = {
     "psi": "ψ (rad)",
@@ -82,41 +98,54 @@ _DESIRED = {"psi": "psi_d", "y": "y_d"}
 _DESIRED_LABEL = "desired (ψ_d, y_d)"
 
 _DPI = 150
-_WIDE = (11.0, 6.5)      # outputs with a zoom column
-_TWO_ROWS = (8.0, 6.0)   # two stacked panels
+_WIDE = (11.0, 6.5)  # outputs with a zoom column
+_TWO_ROWS = (8.0, 6.0)  # two stacked panels
 _THREE_ROWS = (8.0, 7.5)  # three stacked panels
 _ONE_PANEL = (8.0, 5.0)
-_LW_OUTPUT = 1.3         # tracked outputs
-_LW_CHATTER = 0.6        # rudders: fine, so that chattering is visible
-_ZOOM = 5.0              # zoom window [0, _ZOOM] of the output figures
+_LW_OUTPUT = 1.3  # tracked outputs
+_LW_CHATTER = 0.6  # rudders: fine, so that chattering is visible
+_ZOOM = 5.0  # zoom window [0, _ZOOM] of the output figures
 
 
 @dataclass(frozen=True)
 class _Spec:
     """One paper figure: its kind, the controllers it draws and its title."""
 
-    kind: str                 # "outputs", "rudders", "delta_b" or "gains"
+    kind: str  # "outputs", "rudders", "delta_b" or "gains"
     names: tuple[str, ...]
     title: str
 
 
 _SPECS: dict[str, _Spec] = {
-    "fig02": _Spec("outputs", ("asmc", "bartoszewicz-1"),
-                   "Fig. 2 — ψ and y: proposed ASMC vs Bartoszewicz case 1"),
+    "fig02": _Spec(
+        "outputs",
+        ("asmc", "bartoszewicz-1"),
+        "Fig. 2 — ψ and y: proposed ASMC vs Bartoszewicz case 1",
+    ),
     "fig03": _Spec("outputs", ("blc",), "Fig. 3 — ψ and y: boundary-layer SMC (BLC)"),
     "fig04": _Spec("rudders", ("asmc",), "Fig. 4 — rudders δ_b and δ_s: proposed ASMC"),
-    "fig05": _Spec("rudders", ("bartoszewicz-1",),
-                   "Fig. 5 — rudders δ_b and δ_s: Bartoszewicz case 1"),
-    "fig06": _Spec("rudders", ("blc",),
-                   "Fig. 6 — rudders δ_b and δ_s: boundary-layer SMC (BLC)"),
-    "fig07": _Spec("outputs", ("asmc", "bartoszewicz-2"),
-                   "Fig. 7 — ψ and y: proposed ASMC vs Bartoszewicz case 2"),
-    "fig08": _Spec("rudders", ("bartoszewicz-2",),
-                   "Fig. 8 — rudders δ_b and δ_s: Bartoszewicz case 2"),
-    "fig09": _Spec("gains", ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2"),
-                   "Fig. 9 — adaptive gains K̂₁, K̂₂ of the proposed ASMC"),
-    "fig10": _Spec("delta_b", ("asmc", "bartoszewicz-1", "blc"),
-                   "Fig. 10 — bow rudder δ_b: proposed ASMC, Bartoszewicz case 1, BLC"),
+    "fig05": _Spec(
+        "rudders", ("bartoszewicz-1",), "Fig. 5 — rudders δ_b and δ_s: Bartoszewicz case 1"
+    ),
+    "fig06": _Spec("rudders", ("blc",), "Fig. 6 — rudders δ_b and δ_s: boundary-layer SMC (BLC)"),
+    "fig07": _Spec(
+        "outputs",
+        ("asmc", "bartoszewicz-2"),
+        "Fig. 7 — ψ and y: proposed ASMC vs Bartoszewicz case 2",
+    ),
+    "fig08": _Spec(
+        "rudders", ("bartoszewicz-2",), "Fig. 8 — rudders δ_b and δ_s: Bartoszewicz case 2"
+    ),
+    "fig09": _Spec(
+        "gains",
+        ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2"),
+        "Fig. 9 — adaptive gains K̂₁, K̂₂ of the proposed ASMC",
+    ),
+    "fig10": _Spec(
+        "delta_b",
+        ("asmc", "bartoszewicz-1", "blc"),
+        "Fig. 10 — bow rudder δ_b: proposed ASMC, Bartoszewicz case 1, BLC",
+    ),
 }
 
 
@@ -144,10 +173,16 @@ def _conditions(res: SimulationResult) -> str:
     sc = res.scenario
     if sc is None:
         return ""
-    parts = [text for on, text in ((sc.variation is not None, "parameter variation"),
-                                   (bool(sc.disturbances), "disturbance"),
-                                   (sc.current is not None, "ocean current"),
-                                   (sc.noise is not None, "noise")) if on]
+    parts = [
+        text
+        for on, text in (
+            (sc.variation is not None, "parameter variation"),
+            (bool(sc.disturbances), "disturbance"),
+            (sc.current is not None, "ocean current"),
+            (sc.noise is not None, "noise"),
+        )
+        if on
+    ]
     return " + ".join(parts) or "nominal plant, no disturbance, no noise"
 
 
@@ -158,8 +193,9 @@ def _time_span(runs: Sequence[SimulationResult]) -> float:
     return max(ends, default=1.0)
 
 
-def _new_figure(figsize: tuple[float, float], title: str,
-                runs: Sequence[SimulationResult]) -> Figure:
+def _new_figure(
+    figsize: tuple[float, float], title: str, runs: Sequence[SimulationResult]
+) -> Figure:
     """An empty figure with constrained layout and a title naming the conditions."""
     fig = Figure(figsize=figsize, dpi=_DPI, layout="constrained")
     conditions = sorted({c for c in map(_conditions, runs) if c})
@@ -187,12 +223,17 @@ def _mark_failure(ax: Axes, res: SimulationResult) -> None:
 
 def _figure_legend(fig: Figure, handles: Sequence[Line2D], ncols: int | None = None) -> None:
     """One legend for the whole figure, below the panels, so that it hides no data."""
-    fig.legend(handles=list(handles), loc="outside lower center",
-               ncols=ncols or min(len(handles), 4), frameon=False)
+    fig.legend(
+        handles=list(handles),
+        loc="outside lower center",
+        ncols=ncols or min(len(handles), 4),
+        frameon=False,
+    )
 
 
-def _window(res: SimulationResult, name: str, t_end: float | None) -> tuple[
-        NDArray[np.float64], NDArray[np.float64]]:
+def _window(
+    res: SimulationResult, name: str, t_end: float | None
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Time and signal ``name`` of a run, up to ``t_end`` (all samples if ``None``)."""
     t, x = res.t, res[name]
     if t_end is None:
@@ -204,9 +245,14 @@ def _window(res: SimulationResult, name: str, t_end: float | None) -> tuple[
 # --- the three kinds of panels ---------------------------------------------------------------
 
 
-def _outputs_panel(ax: Axes, signal: str, results: Mapping[str, SimulationResult],
-                   names: Sequence[str], t_end: float | None,
-                   colors: Mapping[str, str] = _COLORS) -> list[Line2D]:
+def _outputs_panel(
+    ax: Axes,
+    signal: str,
+    results: Mapping[str, SimulationResult],
+    names: Sequence[str],
+    t_end: float | None,
+    colors: Mapping[str, str] = _COLORS,
+) -> list[Line2D]:
     """Draw ``signal`` of each run and its desired value (dashed, on top) on ``ax``.
 
     The first name is drawn last among the runs (the proposed controller on top of the
@@ -216,26 +262,42 @@ def _outputs_panel(ax: Axes, signal: str, results: Mapping[str, SimulationResult
     for z, name in enumerate(reversed(names)):
         res = results[name]
         t, x = _window(res, signal, t_end)
-        (line,) = ax.plot(t, x, color=colors.get(name), linewidth=_LW_OUTPUT,
-                          label=_label(name, res), zorder=2 + z)
+        (line,) = ax.plot(
+            t,
+            x,
+            color=colors.get(name),
+            linewidth=_LW_OUTPUT,
+            label=_label(name, res),
+            zorder=2 + z,
+        )
         handles.insert(0, line)
         _mark_failure(ax, res)
     longest = max((results[n] for n in names), key=len)
     t, xd = _window(longest, _DESIRED[signal], t_end)
-    (desired,) = ax.plot(t, xd, color="black", linestyle="--", linewidth=1.1,
-                         label=_DESIRED_LABEL, zorder=10)
+    (desired,) = ax.plot(
+        t, xd, color="black", linestyle="--", linewidth=1.1, label=_DESIRED_LABEL, zorder=10
+    )
     return [desired, *handles]
 
 
-def _outputs_figure(results: Mapping[str, SimulationResult], spec: _Spec,
-                    zoom: float | None = _ZOOM, colors: Mapping[str, str] = _COLORS) -> Figure:
+def _outputs_figure(
+    results: Mapping[str, SimulationResult],
+    spec: _Spec,
+    zoom: float | None = _ZOOM,
+    colors: Mapping[str, str] = _COLORS,
+) -> Figure:
     """ψ (top) and y (bottom) vs desired over the whole run; with ``zoom``, a right column
     repeats them on ``0 <= t <= zoom``."""
     runs = [results[n] for n in spec.names]
     fig = _new_figure(_WIDE if zoom else _TWO_ROWS, spec.title, runs)
     ncols = 2 if zoom else 1
-    axes = fig.subplots(2, ncols, squeeze=False, sharex="col",
-                        gridspec_kw={"width_ratios": [2, 1]} if zoom else None)
+    axes = fig.subplots(
+        2,
+        ncols,
+        squeeze=False,
+        sharex="col",
+        gridspec_kw={"width_ratios": [2, 1]} if zoom else None,
+    )
     span = _time_span(runs)
     handles: list[Line2D] = []
     for row, signal in enumerate(("psi", "y")):
@@ -253,8 +315,12 @@ def _outputs_figure(results: Mapping[str, SimulationResult], spec: _Spec,
     return fig
 
 
-def _rudder_figure(results: Mapping[str, SimulationResult], rows: Sequence[tuple[str, str]],
-                   title: str, colors: Mapping[str, str] = _COLORS) -> Figure:
+def _rudder_figure(
+    results: Mapping[str, SimulationResult],
+    rows: Sequence[tuple[str, str]],
+    title: str,
+    colors: Mapping[str, str] = _COLORS,
+) -> Figure:
     """One stacked panel per ``(controller, signal)`` row, fine lines to show chattering.
 
     Rows of the same signal share the y axis, so that their amplitudes compare at a glance.
@@ -267,8 +333,13 @@ def _rudder_figure(results: Mapping[str, SimulationResult], rows: Sequence[tuple
     handles: dict[str, Line2D] = {}
     for i, (ax, (name, signal)) in enumerate(zip(axes, rows, strict=True)):
         res = results[name]
-        (line,) = ax.plot(res.t, res[signal], color=colors.get(name), linewidth=_LW_CHATTER,
-                          label=_label(name, res))
+        (line,) = ax.plot(
+            res.t,
+            res[signal],
+            color=colors.get(name),
+            linewidth=_LW_CHATTER,
+            label=_label(name, res),
+        )
         handles.setdefault(name, line)
         _mark_failure(ax, res)
         ax.set_xlim(0.0, _time_span(runs))
@@ -283,8 +354,11 @@ def _gain_levels(results: Mapping[str, SimulationResult]) -> list[tuple[str, flo
     """Fixed gains of the comparison controllers: BLC ``k`` and Bartoszewicz ``k1``, as
     ``(controller, value, label)``."""
     levels: list[tuple[str, float, str]] = []
-    for name, attr, tex in (("blc", "k", "$k$"), ("bartoszewicz-1", "k1", "$k_1$"),
-                            ("bartoszewicz-2", "k1", "$k_1$")):
+    for name, attr, tex in (
+        ("blc", "k", "$k$"),
+        ("bartoszewicz-1", "k1", "$k_1$"),
+        ("bartoszewicz-2", "k1", "$k_1$"),
+    ):
         res = results.get(name)
         ctrl: SlidingModeController | None = res.controller if res is not None else None
         if ctrl is None:
@@ -303,15 +377,31 @@ def _gains_figure(results: Mapping[str, SimulationResult], spec: _Spec) -> Figur
     fig = _new_figure(_ONE_PANEL, spec.title, [res])
     ax = fig.subplots()
     handles: list[Line2D] = []
-    for signal, color, tex in (("k_hat_1", "tab:blue", r"$\hat{K}_1$"),
-                               ("k_hat_2", "tab:purple", r"$\hat{K}_2$")):
+    for signal, color, tex in (
+        ("k_hat_1", "tab:blue", r"$\hat{K}_1$"),
+        ("k_hat_2", "tab:purple", r"$\hat{K}_2$"),
+    ):
         if signal in res.signals:
-            (line,) = ax.plot(res.t, res[signal], color=color, linewidth=1.6,
-                              label=f"{tex} ({_label('asmc', res)})", zorder=5)
+            (line,) = ax.plot(
+                res.t,
+                res[signal],
+                color=color,
+                linewidth=1.6,
+                label=f"{tex} ({_label('asmc', res)})",
+                zorder=5,
+            )
             handles.append(line)
     for name, value, text in _gain_levels(results):
-        handles.append(ax.axhline(value, color=_COLORS.get(name, "0.35"), linewidth=1.1,
-                                  linestyle=(0, (6, 2, 1, 2)), label=text, zorder=1))
+        handles.append(
+            ax.axhline(
+                value,
+                color=_COLORS.get(name, "0.35"),
+                linewidth=1.1,
+                linestyle=(0, (6, 2, 1, 2)),
+                label=text,
+                zorder=1,
+            )
+        )
     _mark_failure(ax, res)
     ax.set_xlim(0.0, _time_span([res]))
     ax.set_ylim(bottom=0.0)
@@ -348,9 +438,11 @@ def paper_figures(results: Mapping[str, SimulationResult]) -> dict[str, Figure]:
     missing = [n for n in _LABELS if n not in results]
     if missing:
         need = {n: [f for f, s in _SPECS.items() if n in s.names] for n in missing}
-        raise ValueError("results: missing controller " + "; ".join(
-            f"{n!r} (needed by {', '.join(figs)})" for n, figs in need.items())
-            + f"; given: {', '.join(map(repr, results)) or 'none'}")
+        raise ValueError(
+            "results: missing controller "
+            + "; ".join(f"{n!r} (needed by {', '.join(figs)})" for n, figs in need.items())
+            + f"; given: {', '.join(map(repr, results)) or 'none'}"
+        )
     figures: dict[str, Figure] = {}
     for fig_id, spec in _SPECS.items():
         if spec.kind == "outputs":
@@ -358,10 +450,12 @@ def paper_figures(results: Mapping[str, SimulationResult]) -> dict[str, Figure]:
         elif spec.kind == "rudders":
             (name,) = spec.names
             figures[fig_id] = _rudder_figure(
-                results, [(name, "delta_b"), (name, "delta_s")], spec.title)
+                results, [(name, "delta_b"), (name, "delta_s")], spec.title
+            )
         elif spec.kind == "delta_b":
             figures[fig_id] = _rudder_figure(
-                results, [(name, "delta_b") for name in spec.names], spec.title)
+                results, [(name, "delta_b") for name in spec.names], spec.title
+            )
         else:
             figures[fig_id] = _gains_figure(results, spec)
     return figures
@@ -378,8 +472,12 @@ COMPARISON_FIGURES: dict[str, str] = {
 }
 
 
-def _overlay_figure(results: Mapping[str, SimulationResult], signals: Sequence[str],
-                    title: str, colors: Mapping[str, str]) -> Figure:
+def _overlay_figure(
+    results: Mapping[str, SimulationResult],
+    signals: Sequence[str],
+    title: str,
+    colors: Mapping[str, str],
+) -> Figure:
     """One panel per signal, every run overlaid (fine lines)."""
     runs = list(results.values())
     fig = _new_figure(_TWO_ROWS, title, runs)
@@ -389,8 +487,13 @@ def _overlay_figure(results: Mapping[str, SimulationResult], signals: Sequence[s
         for name, res in results.items():
             if signal not in res.signals:
                 continue
-            (line,) = ax.plot(res.t, res[signal], color=colors.get(name),
-                              linewidth=_LW_CHATTER, label=_label(name, res))
+            (line,) = ax.plot(
+                res.t,
+                res[signal],
+                color=colors.get(name),
+                linewidth=_LW_CHATTER,
+                label=_label(name, res),
+            )
             handles.setdefault(name, line)
             _mark_failure(ax, res)
         ax.set_xlim(0.0, _time_span(runs))
@@ -399,20 +502,33 @@ def _overlay_figure(results: Mapping[str, SimulationResult], signals: Sequence[s
     return fig
 
 
-def _path_figure(results: Mapping[str, SimulationResult], title: str,
-                 colors: Mapping[str, str]) -> Figure:
+def _path_figure(
+    results: Mapping[str, SimulationResult], title: str, colors: Mapping[str, str]
+) -> Figure:
     """The vehicle's path y(x_n) of each run, and the desired y_d along the first run's x_n."""
     runs = list(results.values())
     fig = _new_figure(_ONE_PANEL, title, runs)
     ax = fig.subplots()
     handles = []
     for name, res in results.items():
-        (line,) = ax.plot(res["x_n"], res["y"], color=colors.get(name), linewidth=_LW_OUTPUT,
-                          label=_label(name, res))
+        (line,) = ax.plot(
+            res["x_n"],
+            res["y"],
+            color=colors.get(name),
+            linewidth=_LW_OUTPUT,
+            label=_label(name, res),
+        )
         handles.append(line)
     longest = max(runs, key=len)
-    (desired,) = ax.plot(longest["x_n"], longest["y_d"], color="black", linestyle="--",
-                         linewidth=1.1, label="desired y_d", zorder=10)
+    (desired,) = ax.plot(
+        longest["x_n"],
+        longest["y_d"],
+        color="black",
+        linestyle="--",
+        linewidth=1.1,
+        label="desired y_d",
+        zorder=10,
+    )
     ax.grid(True, linewidth=0.4, alpha=0.5)
     ax.set_xlabel("x_n (normalized)")
     ax.set_ylabel(_AXIS_LABELS["y"])
@@ -434,24 +550,34 @@ def comparison_figures(results: Mapping[str, SimulationResult]) -> dict[str, Fig
     names = tuple(results)
     colors = controller_colors(names)
     figures = {
-        "outputs": _outputs_figure(results, _Spec("outputs", names, "ψ and y vs desired"),
-                                   colors=colors),
-        "delta_s": _rudder_figure(results, [(n, "delta_s") for n in names],
-                                  "Stern rudder δ_s", colors),
-        "delta_b": _rudder_figure(results, [(n, "delta_b") for n in names], "Bow rudder δ_b",
-                                  colors),
+        "outputs": _outputs_figure(
+            results, _Spec("outputs", names, "ψ and y vs desired"), colors=colors
+        ),
+        "delta_s": _rudder_figure(
+            results, [(n, "delta_s") for n in names], "Stern rudder δ_s", colors
+        ),
+        "delta_b": _rudder_figure(
+            results, [(n, "delta_b") for n in names], "Bow rudder δ_b", colors
+        ),
         "sliding": _overlay_figure(results, ("s_1", "s_2"), "Sliding variables", colors),
     }
     adaptive = {n: r for n, r in results.items() if "k_hat_1" in r.signals}
     if adaptive:
-        figures["gains"] = _overlay_figure(adaptive, ("k_hat_1", "k_hat_2"), "Adaptive gains",
-                                           colors)
+        figures["gains"] = _overlay_figure(
+            adaptive, ("k_hat_1", "k_hat_2"), "Adaptive gains", colors
+        )
     figures["path"] = _path_figure(results, "Path in the horizontal plane", colors)
     return figures
 
 
-def save_figure(fig: Figure, directory: Path, stem: str,
-                formats: Sequence[str] = ("png", "svg"), *, dpi: int = _DPI) -> list[Path]:
+def save_figure(
+    fig: Figure,
+    directory: Path,
+    stem: str,
+    formats: Sequence[str] = ("png", "svg"),
+    *,
+    dpi: int = _DPI,
+) -> list[Path]:
     """Write ``fig`` as ``directory/stem.<format>`` for each format.
 
     Parameters
@@ -481,8 +607,10 @@ def save_figure(fig: Figure, directory: Path, stem: str,
     exts = [f.lower().lstrip(".") for f in formats]
     bad = [f for f in exts if f not in supported]
     if bad:
-        raise ValueError(f"formats: cannot write {', '.join(map(repr, bad))}; "
-                         f"supported: {', '.join(sorted(supported))}")
+        raise ValueError(
+            f"formats: cannot write {', '.join(map(repr, bad))}; "
+            f"supported: {', '.join(sorted(supported))}"
+        )
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []

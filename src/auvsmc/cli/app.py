@@ -25,8 +25,8 @@ from rich.progress import ProgressColumn, Task
 from rich.table import Table
 from rich.text import Text
 
-from auvsmc.files.scenario_file import ConfigError
 from auvsmc.control.controllers import CONTROLLERS
+from auvsmc.files.scenario_file import ConfigError
 from auvsmc.io import OutputExistsError
 
 __all__ = ["app", "main"]
@@ -49,7 +49,8 @@ def say(text: str, style: str | None = None) -> None:
 
 #: The registered controllers, as the choices of ``--controller``.
 ControllerName = StrEnum(  # type: ignore[misc]
-    "ControllerName", [(name.replace("-", "_"), name) for name in CONTROLLERS])
+    "ControllerName", [(name.replace("-", "_"), name) for name in CONTROLLERS]
+)
 
 
 class CoefficientChoice(StrEnum):
@@ -84,8 +85,7 @@ def reproduce(
         result = run(out, seed=seed, progress=lambda msg: status.update(msg), force=force)
     for claim in result.claims:
         console.print(f"  {claim.id} ({claim.figure}): [bold]{claim.verdict}[/bold]")
-    say(f"wrote {len(result.files)} files to {out} in "
-                  f"{time.perf_counter() - start:.1f} s")
+    say(f"wrote {len(result.files)} files to {out} in {time.perf_counter() - start:.1f} s")
 
 
 @app.command()
@@ -98,8 +98,9 @@ def simulate(
     seed: Annotated[int, typer.Option(min=0, help="Noise seed.")] = 0,
     duration: Annotated[float, typer.Option(help="Duration T (normalized time).")] = 20.0,
     dt: Annotated[float, typer.Option(help="Controller sample time Ts.")] = 1e-3,
-    coefficients: Annotated[CoefficientChoice, typer.Option(
-        help="Plant coefficient source.")] = CoefficientChoice.printed,
+    coefficients: Annotated[
+        CoefficientChoice, typer.Option(help="Plant coefficient source.")
+    ] = CoefficientChoice.printed,
     force: Annotated[bool, typer.Option(help="Overwrite an existing output file.")] = False,
 ) -> None:
     """Run one controller on the paper scenario and write every signal (SPEC §5 names)."""
@@ -113,8 +114,14 @@ def simulate(
     if duration <= 0 or dt <= 0:
         raise UserError(f"--duration and --dt: must be > 0, got {duration:g} and {dt:g}")
     try:
-        scenario = paper_scenario(noise=noise, disturbance=disturbance, variation=variation,
-                                  coefficients=coefficients.value, duration=duration, ts=dt)
+        scenario = paper_scenario(
+            noise=noise,
+            disturbance=disturbance,
+            variation=variation,
+            coefficients=coefficients.value,
+            duration=duration,
+            ts=dt,
+        )
     except ValidationError as exc:
         raise UserError(_one_line(exc)) from None
     result = _simulate_reporting(scenario, make_controller(controller.value), seed)
@@ -139,15 +146,23 @@ def _simulate_reporting(scenario: Any, ctrl: Any, seed: int) -> Any:
 
 #: Metrics shown in the terminal table (every metric goes to the files).
 _SHOWN = {
-    "status": "status", "rms_y": "rms e_y", "rms_psi": "rms e_ψ",
-    "convergence_time_y": "conv y", "convergence_time_psi": "conv ψ",
-    "hf_amplitude_s": "chat δs", "hf_amplitude_b": "chat δb", "max_abs_b": "max|δb|",
+    "status": "status",
+    "rms_y": "rms e_y",
+    "rms_psi": "rms e_ψ",
+    "convergence_time_y": "conv y",
+    "convergence_time_psi": "conv ψ",
+    "hf_amplitude_s": "chat δs",
+    "hf_amplitude_b": "chat δb",
+    "max_abs_b": "max|δb|",
 }
 
 
 def _metrics_table(frame: Any, title: str) -> Table:
-    table = Table(title=escape(title), caption="conv: convergence time; chat: chattering "
-                  "amplitude (rad); all metrics in the output files")
+    table = Table(
+        title=escape(title),
+        caption="conv: convergence time; chat: chattering "
+        "amplitude (rad); all metrics in the output files",
+    )
     table.add_column("controller", overflow="fold", min_width=14)
     for label in _SHOWN.values():
         table.add_column(label, justify="right", no_wrap=True)
@@ -167,8 +182,10 @@ def list_controllers() -> None:
     for name, (cls, defaults) in CONTROLLERS.items():
         ctrl = cls(**defaults)
         params = ", ".join(
-            f"{key}={value}" for key, value in ctrl.model_dump(mode="json").items()
-            if key != "label")
+            f"{key}={value}"
+            for key, value in ctrl.model_dump(mode="json").items()
+            if key != "label"
+        )
         law = (cls.__doc__ or "").strip().splitlines()[0]
         table.add_row(name, law, params)
     Console(width=None if sys.stdout.isatty() else 160).print(table)
@@ -196,11 +213,17 @@ def validate(
 
     spec = load(file)
     sc = spec.scenario
-    parts = [("variation", sc.variation is not None), ("disturbances", bool(sc.disturbances)),
-             ("current", sc.current is not None), ("noise", sc.noise is not None)]
+    parts = [
+        ("variation", sc.variation is not None),
+        ("disturbances", bool(sc.disturbances)),
+        ("current", sc.current is not None),
+        ("noise", sc.noise is not None),
+    ]
     say(f"{file}: valid")
-    say(f"  T = {sc.duration:g}, Ts = {sc.ts:g}, n_sub = {sc.n_sub}, seed {spec.seed}; "
-        + ", ".join(f"{name} {'on' if on else 'off'}" for name, on in parts))
+    say(
+        f"  T = {sc.duration:g}, Ts = {sc.ts:g}, n_sub = {sc.n_sub}, seed {spec.seed}; "
+        + ", ".join(f"{name} {'on' if on else 'off'}" for name, on in parts)
+    )
     say("  controllers: " + (", ".join(spec.controllers) or "none"))
     for ctrl in spec.controllers.values():
         for reason in ctrl.sampling_warnings(sc.ts):
@@ -211,8 +234,9 @@ def validate(
 def run_file(
     file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
     out: Annotated[Path, typer.Option(help="Output file, .csv or .parquet.")],
-    controller: Annotated[str | None, typer.Option(
-        help="Controller section of the file (default: the first).")] = None,
+    controller: Annotated[
+        str | None, typer.Option(help="Controller section of the file (default: the first).")
+    ] = None,
     force: Annotated[bool, typer.Option(help="Overwrite an existing output file.")] = False,
 ) -> None:
     """Run one controller of a scenario file and write every signal (SPEC §5 names)."""
@@ -239,8 +263,10 @@ def run_file(
 def compare(
     file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
     out: Annotated[Path, typer.Option(help="Output directory.")],
-    controllers: Annotated[str | None, typer.Option(
-        help="Comma-separated controller sections (default: all of the file).")] = None,
+    controllers: Annotated[
+        str | None,
+        typer.Option(help="Comma-separated controller sections (default: all of the file)."),
+    ] = None,
     force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
 ) -> None:
     """Run several controllers on a scenario file: metrics (terminal, CSV, Markdown, JSON)
@@ -252,8 +278,11 @@ def compare(
     from auvsmc.plotting import COMPARISON_FIGURES, comparison_figures, save_figure
 
     spec = load(file)
-    names = ([n.strip() for n in controllers.split(",") if n.strip()] if controllers
-             else list(spec.controllers))
+    names = (
+        [n.strip() for n in controllers.split(",") if n.strip()]
+        if controllers
+        else list(spec.controllers)
+    )
     if not names:
         spec.controller()  # raises: the file names no controller
     chosen = {name: spec.controller(name) for name in names}
@@ -265,8 +294,7 @@ def compare(
     for name, ctrl in chosen.items():
         with console.status(f"simulating {escape(name)}"):
             results[name] = _simulate_reporting(spec.scenario, ctrl, spec.seed)
-    frame = pd.DataFrame([spec.metrics.summary(r) for r in results.values()],
-                         index=list(results))
+    frame = pd.DataFrame([spec.metrics.summary(r) for r in results.values()], index=list(results))
     frame.index.name = "controller"
     console.print(_metrics_table(frame, f"{file}"))
     write_atomic(outputs[0], frame.to_csv())
@@ -310,13 +338,21 @@ class _RateColumn(ProgressColumn):
         return Text(f"{speed:,.0f} runs/s" if speed else "… runs/s", style="progress.data.speed")
 
 
-_STUDY_SHOWN = {"rms_y": "rms e_y", "rms_psi": "rms e_ψ", "chattering_s": "chat. δs",
-                "chattering_b": "chat. δb", "hf_amplitude_b": "hf amp δb"}
+_STUDY_SHOWN = {
+    "rms_y": "rms e_y",
+    "rms_psi": "rms e_ψ",
+    "chattering_s": "chat. δs",
+    "chattering_b": "chat. δb",
+    "hf_amplitude_b": "hf amp δb",
+}
 
 
 def _study_table(frame: Any, title: str) -> Table:
-    table = Table(title=escape(title), caption="median over finished runs; chat.: chattering "
-                  "index (total variation / time); report: `auvsmc report`")
+    table = Table(
+        title=escape(title),
+        caption="median over finished runs; chat.: chattering "
+        "index (total variation / time); report: `auvsmc report`",
+    )
     table.add_column("controller", overflow="fold", min_width=14)
     table.add_column("runs", justify="right")
     table.add_column("failed", justify="right")
@@ -341,19 +377,31 @@ def _samples(text: str | None, runs: int) -> list[int]:
             lo = int(first)
             hi = int(last) if sep else lo
         except ValueError:
-            raise UserError(f"--trajectories: expected sample numbers such as 0-9,42, got "
-                            f"{part!r}") from None
+            raise UserError(
+                f"--trajectories: expected sample numbers such as 0-9,42, got {part!r}"
+            ) from None
         if not 0 <= lo <= hi < runs:
             raise UserError(f"--trajectories: samples must be in 0..{runs - 1}, got {part!r}")
         out += range(lo, hi + 1)
     return sorted(set(out))
 
 
-def _study_command(file: Path, out: Path, runs: int | None, seed: int | None,
-                   sets: list[str], controllers: str | None, workers: int | None,
-                   dask: str | None, chunk_size: int, resume: bool, force: bool,
-                   trajectories: str | None, trajectory_store: Path | None,
-                   need_axes: bool) -> None:
+def _study_command(
+    file: Path,
+    out: Path,
+    runs: int | None,
+    seed: int | None,
+    sets: list[str],
+    controllers: str | None,
+    workers: int | None,
+    dask: str | None,
+    chunk_size: int,
+    resume: bool,
+    force: bool,
+    trajectories: str | None,
+    trajectory_store: Path | None,
+    need_axes: bool,
+) -> None:
     """Shared body of ``montecarlo`` and ``sweep``."""
     from rich.progress import (
         BarColumn,
@@ -365,9 +413,9 @@ def _study_command(file: Path, out: Path, runs: int | None, seed: int | None,
     )
 
     from auvsmc.files.scenario_file import load
+    from auvsmc.files.sections import parse_set
     from auvsmc.studies.storage import StudyMismatchError, read_results
     from auvsmc.studies.study import Study, dask_executor, run_study
-    from auvsmc.files.sections import parse_set
 
     if resume and force:
         raise UserError("--resume and --force: give one (continue the study, or start again)")
@@ -379,8 +427,7 @@ def _study_command(file: Path, out: Path, runs: int | None, seed: int | None,
     doc = spec.document()
     try:
         axes = [parse_set(text, doc, spec.controllers) for text in sets]
-        labels = ([n.strip() for n in controllers.split(",") if n.strip()] if controllers
-                  else None)
+        labels = [n.strip() for n in controllers.split(",") if n.strip()] if controllers else None
         study = Study(spec, runs=runs, seed=seed, axes=axes, controllers=labels)
     except ValueError as exc:
         raise UserError(str(exc)) from None
@@ -390,16 +437,25 @@ def _study_command(file: Path, out: Path, runs: int | None, seed: int | None,
     if samples and trajectory_store is None:
         raise UserError("--trajectories: give the store with --trajectory-store PATH.zarr")
     if out.exists() and not (resume or force):
-        raise OutputExistsError(f"{out} exists; use --resume to continue that study or "
-                                "--force to start again")
+        raise OutputExistsError(
+            f"{out} exists; use --resume to continue that study or --force to start again"
+        )
     for reason in study.sampling_warnings():
         say(f"warning: {reason}", style="yellow")
-    say(f"{file}: {study.n_runs:,} runs = {study.n_points} grid point(s) x {study.runs:,} "
-        f"sample(s) x {len(study.labels)} controller(s); study seed {study.seed}")
+    say(
+        f"{file}: {study.n_runs:,} runs = {study.n_points} grid point(s) x {study.runs:,} "
+        f"sample(s) x {len(study.labels)} controller(s); study seed {study.seed}"
+    )
     state = {"done": 0, "total": study.n_runs}
-    columns = (TextColumn("[progress.description]{task.description}"), BarColumn(),
-               MofNCompleteColumn(), _RateColumn(), TimeElapsedColumn(), TextColumn("left"),
-               TimeRemainingColumn())
+    columns = (
+        TextColumn("[progress.description]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        _RateColumn(),
+        TimeElapsedColumn(),
+        TextColumn("left"),
+        TimeRemainingColumn(),
+    )
     start = time.perf_counter()
     with Progress(*columns, console=console, transient=False) as bar:
         task = bar.add_task("runs", total=study.n_runs)
@@ -409,9 +465,14 @@ def _study_command(file: Path, out: Path, runs: int | None, seed: int | None,
             bar.update(task, completed=done, total=total)
 
         options: dict[str, Any] = {
-            "workers": workers, "chunk_size": chunk_size, "resume": resume, "force": force,
-            "trajectories": trajectory_store, "trajectory_samples": samples,
-            "progress": progress}
+            "workers": workers,
+            "chunk_size": chunk_size,
+            "resume": resume,
+            "force": force,
+            "trajectories": trajectory_store,
+            "trajectory_samples": samples,
+            "progress": progress,
+        }
         try:
             if dask is not None:
                 bar.update(task, description="starting Dask")
@@ -426,39 +487,53 @@ def _study_command(file: Path, out: Path, runs: int | None, seed: int | None,
             raise
         except KeyboardInterrupt:
             bar.stop()
-            say(f"interrupted: {state['done']:,} of {state['total']:,} runs are stored in {out}"
-                "; run the same command with --resume to finish")
+            say(
+                f"interrupted: {state['done']:,} of {state['total']:,} runs are stored in {out}"
+                "; run the same command with --resume to finish"
+            )
             raise typer.Exit(130) from None
         except Exception as exc:
             bar.stop()
             say(f"stopped: {type(exc).__name__}: {exc}", style="red")
-            say(f"{state['done']:,} of {state['total']:,} runs are stored in {out}; run the "
-                "same command with --resume to finish")
+            say(
+                f"{state['done']:,} of {state['total']:,} runs are stored in {out}; run the "
+                "same command with --resume to finish"
+            )
             raise typer.Exit(1) from None
     elapsed = time.perf_counter() - start
     frame = read_results(out)
     console.print(_study_table(frame, f"{file}: {len(frame):,} runs"))
     rate = outcome.computed / elapsed if elapsed > 0 else 0.0
-    say(f"computed {outcome.computed:,} runs in {elapsed:.1f} s ({rate:,.0f} runs/s); "
-        f"{outcome.done:,} of {outcome.total:,} are in {out}")
+    say(
+        f"computed {outcome.computed:,} runs in {elapsed:.1f} s ({rate:,.0f} runs/s); "
+        f"{outcome.done:,} of {outcome.total:,} are in {out}"
+    )
 
 
 _FILE = Annotated[Path, typer.Argument(help="Scenario file (.toml) with its [uncertainty].")]
 _OUT = Annotated[Path, typer.Option(help="Results: a Parquet dataset directory.")]
-_SEED = Annotated[int | None, typer.Option(min=0, help="Study seed (default: [study] seed, "
-                                                     "else the file's seed).")]
-_CONTROLLERS = Annotated[str | None, typer.Option(
-    help="Comma-separated controller sections (default: all of the file).")]
+_SEED = Annotated[
+    int | None,
+    typer.Option(min=0, help="Study seed (default: [study] seed, else the file's seed)."),
+]
+_CONTROLLERS = Annotated[
+    str | None, typer.Option(help="Comma-separated controller sections (default: all of the file).")
+]
 _WORKERS = Annotated[int | None, typer.Option(help="Worker processes (default: every core).")]
-_DASK = Annotated[str | None, typer.Option(
-    help="Run on Dask: alone, a local cluster; with tcp://HOST:PORT, that cluster "
-         "(pip install 'auvsmc[dask]').")]
+_DASK = Annotated[
+    str | None,
+    typer.Option(
+        help="Run on Dask: alone, a local cluster; with tcp://HOST:PORT, that cluster "
+        "(pip install 'auvsmc[dask]')."
+    ),
+]
 _CHUNK = Annotated[int, typer.Option(help="Runs per task.")]
-_RESUME = Annotated[bool, typer.Option(help="Continue the study in OUT: run only what is "
-                                            "missing.")]
+_RESUME = Annotated[bool, typer.Option(help="Continue the study in OUT: run only what is missing.")]
 _FORCE = Annotated[bool, typer.Option(help="Replace existing results.")]
-_TRAJ = Annotated[str | None, typer.Option(
-    "--trajectories", help="Samples whose full signals to keep, e.g. 0-9,42.")]
+_TRAJ = Annotated[
+    str | None,
+    typer.Option("--trajectories", help="Samples whose full signals to keep, e.g. 0-9,42."),
+]
 _STORE = Annotated[Path | None, typer.Option(help="Zarr store of the trajectories (.zarr).")]
 
 
@@ -466,8 +541,9 @@ _STORE = Annotated[Path | None, typer.Option(help="Zarr store of the trajectorie
 def montecarlo(
     file: _FILE,
     out: _OUT,
-    runs: Annotated[int | None, typer.Option(
-        min=1, help="Monte Carlo samples (default: [study] runs).")] = None,
+    runs: Annotated[
+        int | None, typer.Option(min=1, help="Monte Carlo samples (default: [study] runs).")
+    ] = None,
     seed: _SEED = None,
     controllers: _CONTROLLERS = None,
     workers: _WORKERS = None,
@@ -484,19 +560,41 @@ def montecarlo(
 
     if runs is None and load(file).study.runs is None:
         raise UserError("--runs: give the number of samples (or [study] runs in the file)")
-    _study_command(file, out, runs, seed, [], controllers, workers, dask, chunk_size, resume,
-                   force, trajectories, trajectory_store, need_axes=False)
+    _study_command(
+        file,
+        out,
+        runs,
+        seed,
+        [],
+        controllers,
+        workers,
+        dask,
+        chunk_size,
+        resume,
+        force,
+        trajectories,
+        trajectory_store,
+        need_axes=False,
+    )
 
 
 @app.command()
 def sweep(
     file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
     out: _OUT,
-    set_: Annotated[list[str] | None, typer.Option(
-        "--set", help="PATH=V1,V2,... (repeatable; full grid). PATH1,PATH2=... sets several "
-                      "fields to the same value.")] = None,
-    runs: Annotated[int | None, typer.Option(
-        min=1, help="Monte Carlo samples per grid point (default: [study] runs, else 1).")
+    set_: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--set",
+            help="PATH=V1,V2,... (repeatable; full grid). PATH1,PATH2=... sets several "
+            "fields to the same value.",
+        ),
+    ] = None,
+    runs: Annotated[
+        int | None,
+        typer.Option(
+            min=1, help="Monte Carlo samples per grid point (default: [study] runs, else 1)."
+        ),
     ] = None,
     seed: _SEED = None,
     controllers: _CONTROLLERS = None,
@@ -510,8 +608,22 @@ def sweep(
 ) -> None:
     """Sweep: the file's controllers on a full grid of field values (times RUNS Monte Carlo
     samples); one row per run, stored chunk by chunk."""
-    _study_command(file, out, runs, seed, list(set_ or []), controllers, workers, dask,
-                   chunk_size, resume, force, trajectories, trajectory_store, need_axes=True)
+    _study_command(
+        file,
+        out,
+        runs,
+        seed,
+        list(set_ or []),
+        controllers,
+        workers,
+        dask,
+        chunk_size,
+        resume,
+        force,
+        trajectories,
+        trajectory_store,
+        need_axes=True,
+    )
 
 
 @app.command()

@@ -1,8 +1,9 @@
 """Sliding-mode controllers: validated parameter models and the registry of named controllers.
 
 Every controller shares the surfaces and equivalent control of SPEC §2 and differs only in its
-reaching term ``R(S)`` (:mod:`auvsmc.control.laws`). A controller is an immutable, validated model of
-its parameters (the paper's values are the defaults) plus, for stateful laws, the initial state.
+reaching term ``R(S)`` (:mod:`auvsmc.control.laws`). A controller is an immutable, validated
+model of its parameters (the paper's values are the defaults) plus, for stateful laws, the
+initial state.
 
 Plug-in protocol (plain Python): subclass :class:`SlidingModeController`, set ``state_names``
 (at most two entries) and :meth:`~SlidingModeController.initial_state`, and override
@@ -26,7 +27,6 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
-from auvsmc.sim.kernel import ADAPT_CONTINUOUS, ADAPT_EULER
 from auvsmc.control.laws import (
     LAW_ASMC,
     LAW_BARTOSZEWICZ,
@@ -41,6 +41,7 @@ from auvsmc.control.laws import (
     reaching_term,
     state_rate,
 )
+from auvsmc.sim.kernel import ADAPT_CONTINUOUS, ADAPT_EULER
 
 __all__ = [
     "CONTROLLERS",
@@ -143,11 +144,13 @@ class SlidingModeController(BaseModel):
         return state_rate(self.law_id, s[0], s[1], state[0], state[1], self._params())
 
     def padded_parameters(self) -> NDArray[np.float64]:
-        """``law_parameters()`` zero-padded to the :data:`~auvsmc.control.laws.N_PARAMS` of the loop."""
+        """``law_parameters()`` zero-padded to the loop's :data:`~auvsmc.control.laws.N_PARAMS`."""
         params = np.asarray(self.law_parameters(), dtype=np.float64)
         if params.size > N_PARAMS:
-            raise ValueError(f"{type(self).__name__}.law_parameters: at most {N_PARAMS} values, "
-                             f"got {params.size}")
+            raise ValueError(
+                f"{type(self).__name__}.law_parameters: at most {N_PARAMS} values, "
+                f"got {params.size}"
+            )
         out = np.zeros(N_PARAMS)
         out[: params.size] = params
         return out
@@ -157,11 +160,15 @@ class SlidingModeController(BaseModel):
         """True if this class writes its own ``reach`` or ``rate`` in Python (a plug-in), even
         when it derives from a built-in law: it then runs through the interpreted loop."""
         cls = type(self)
-        return (self.law_id is None or cls.reach is not SlidingModeController.reach
-                or cls.rate is not SlidingModeController.rate)
+        return (
+            self.law_id is None
+            or cls.reach is not SlidingModeController.reach
+            or cls.rate is not SlidingModeController.rate
+        )
 
-    def plugin_law_terms(self, law: int, s1: float, s2: float, c0: float, c1: float,
-                         p: Any) -> tuple[float, float, float, float]:
+    def plugin_law_terms(
+        self, law: int, s1: float, s2: float, c0: float, c1: float, p: Any
+    ) -> tuple[float, float, float, float]:
         """This controller's ``reach`` and ``rate`` in the signature of
         :func:`auvsmc.control.laws.law_terms`, to rebind it in an interpreted kernel."""
         r1, r2 = self.reach((s1, s2), (c0, c1))
@@ -232,8 +239,9 @@ class AdaptiveSMC(SlidingModeController):
     adaptation: Literal["euler", "continuous"] = "euler"
     sigma: float = Field(0.0, ge=0, description="sigma-modification leakage (>= 0; 0: off)")
     dead_zone: float = Field(0.0, ge=0, description="no adaptation while ||S + eps|| <= this")
-    k_max: float = Field(math.inf, gt=0, allow_inf_nan=True,
-                         description="projection bound on Khat (> 0; inf: off)")
+    k_max: float = Field(
+        math.inf, gt=0, allow_inf_nan=True, description="projection bound on Khat (> 0; inf: off)"
+    )
 
     @model_validator(mode="after")
     def _k_max_is_a_number(self) -> AdaptiveSMC:
@@ -242,9 +250,18 @@ class AdaptiveSMC(SlidingModeController):
         return self
 
     def law_parameters(self) -> NDArray[np.float64]:
-        return np.array([self.eps, self.omega, *self.alpha, *self.beta,
-                         0.0 if self.norm == "euclidean" else 1.0, self.sigma, self.dead_zone,
-                         self.k_max])
+        return np.array(
+            [
+                self.eps,
+                self.omega,
+                *self.alpha,
+                *self.beta,
+                0.0 if self.norm == "euclidean" else 1.0,
+                self.sigma,
+                self.dead_zone,
+                self.k_max,
+            ]
+        )
 
     def initial_state(self) -> NDArray[np.float64]:
         return np.array(self.k_hat0, dtype=np.float64)
@@ -257,9 +274,11 @@ class AdaptiveSMC(SlidingModeController):
         # The leakage by forward Euler: Khat_{k+1} = (1 - sigma Ts) Khat_k + ...; for
         # sigma Ts >= 1 Khat changes sign (and diverges beyond 2).
         if self.adaptation == "euler" and self.sigma * ts >= 1.0:
-            return [f"{self.display_name}: sigma Ts = {self.sigma * ts:.3g} >= 1 (Ts = {ts:g}): "
-                    f"the Euler step of the leakage makes Khat change sign; use sigma < "
-                    f"{1.0 / ts:.3g}"]
+            return [
+                f"{self.display_name}: sigma Ts = {self.sigma * ts:.3g} >= 1 (Ts = {ts:g}): "
+                f"the Euler step of the leakage makes Khat change sign; use sigma < "
+                f"{1.0 / ts:.3g}"
+            ]
         return []
 
 
@@ -289,9 +308,11 @@ class BoundaryLayerSMC(SlidingModeController):
         gain = max(self.k) * ts / self.phi
         if gain < 1.0:
             return []
-        return [f"{self.display_name}: discrete loop gain k Ts / Phi = {gain:.3g} >= 1 "
-                f"(Ts = {ts:g}): chattering inside the boundary layer is then an artefact of "
-                f"the sampling; use Ts < {self.phi / max(self.k):.3g}"]
+        return [
+            f"{self.display_name}: discrete loop gain k Ts / Phi = {gain:.3g} >= 1 "
+            f"(Ts = {ts:g}): chattering inside the boundary layer is then an artefact of "
+            f"the sampling; use Ts < {self.phi / max(self.k):.3g}"
+        ]
 
 
 class BartoszewiczSMC(SlidingModeController):
@@ -327,9 +348,11 @@ class BartoszewiczSMC(SlidingModeController):
         gain = max(self.k1) * ts
         if gain < 1.0:
             return []
-        return [f"{self.display_name}: discrete loop gain k1 Ts = {gain:.3g} >= 1 (Ts = {ts:g})"
-                f": chattering is then an artefact of the sampling; use Ts < "
-                f"{1.0 / max(self.k1):.3g}"]
+        return [
+            f"{self.display_name}: discrete loop gain k1 Ts = {gain:.3g} >= 1 (Ts = {ts:g})"
+            f": chattering is then an artefact of the sampling; use Ts < "
+            f"{1.0 / max(self.k1):.3g}"
+        ]
 
 
 class ConstantRateSMC(SlidingModeController):
@@ -460,8 +483,10 @@ CONTROLLERS: dict[str, tuple[type[SlidingModeController], dict[str, Any]]] = {
     "asmc": (AdaptiveSMC, {}),
     "blc": (BoundaryLayerSMC, {}),
     "bartoszewicz-1": (BartoszewiczSMC, {}),
-    "bartoszewicz-2": (BartoszewiczSMC, {"k1": 15.0, "k2": 0.2, "s0": 1.0,
-                                         "label": "bartoszewicz-2"}),
+    "bartoszewicz-2": (
+        BartoszewiczSMC,
+        {"k1": 15.0, "k2": 0.2, "s0": 1.0, "label": "bartoszewicz-2"},
+    ),
     "constant-rate": (ConstantRateSMC, {}),
     "constant-proportional": (ConstantProportionalSMC, {}),
     "power-rate": (PowerRateSMC, {}),

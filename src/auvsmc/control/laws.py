@@ -191,9 +191,7 @@ def power_rate_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> t
 
 
 @jit_inline
-def exponential_reach(
-    s1: float, s2: float, c0: float, c1: float, p: Params
-) -> tuple[float, float]:
+def exponential_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
     """Exponential reaching law (Fallaha et al. 2011): ``R_i = -k_i / N(s_i) sgn(s_i)`` with
     ``N(s) = delta0 + (1 - delta0) exp(-alpha |s|^q)``: a gain that grows from ``k`` on the
     surface to ``k / delta0`` far from it. p = (k1, k2, delta0, alpha, q)."""

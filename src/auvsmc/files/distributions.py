@@ -34,8 +34,11 @@ class _Dist(BaseModel):
 
     def describe(self) -> str:
         """A short text such as ``uniform(-0.8, -0.2)``, for reports."""
-        args = ", ".join(f"{v:g}" if isinstance(v, float) else str(v)
-                         for k, v in self.model_dump().items() if k != "dist")
+        args = ", ".join(
+            f"{v:g}" if isinstance(v, float) else str(v)
+            for k, v in self.model_dump().items()
+            if k != "dist"
+        )
         return f"{self.model_dump()['dist']}({args})"
 
 

@@ -17,6 +17,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+from auvsmc.control.controllers import SlidingModeController
 from auvsmc.model.coefficients import (
     HYDRODYNAMIC_NAMES,
     MATRIX_NAMES,
@@ -24,7 +25,6 @@ from auvsmc.model.coefficients import (
     HydrodynamicCoefficients,
     PlantCoefficients,
 )
-from auvsmc.control.controllers import SlidingModeController
 from auvsmc.model.scenario import Scenario
 
 __all__ = ["PathError", "assign", "controller_label", "document", "is_number", "lookup", "split"]
@@ -42,12 +42,14 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def document(scenario: Scenario,
-             controllers: Mapping[str, SlidingModeController]) -> dict[str, Any]:
+def document(
+    scenario: Scenario, controllers: Mapping[str, SlidingModeController]
+) -> dict[str, Any]:
     """The full document of a scenario file: every scenario field and every controller's."""
     doc = _plain(scenario.model_dump(mode="python"))
-    doc["controllers"] = {label: _plain(ctrl.model_dump(mode="python"))
-                          for label, ctrl in controllers.items()}
+    doc["controllers"] = {
+        label: _plain(ctrl.model_dump(mode="python")) for label, ctrl in controllers.items()
+    }
     return doc
 
 
@@ -65,8 +67,7 @@ def split(path: str) -> tuple[str | int, ...]:
     ('coefficients', 'B', 0, 1)
     """
     if not isinstance(path, str) or not path or any(not p for p in path.split(".")):
-        raise PathError(f"{path!r}: a path is dot-separated field names, such as "
-                        "'noise.y.snr_db'")
+        raise PathError(f"{path!r}: a path is dot-separated field names, such as 'noise.y.snr_db'")
     parts: list[str | int] = [int(p) if p.isdigit() else p for p in path.split(".")]
     if len(parts) == 2 and parts[0] == "coefficients" and parts[1] in MATRIX_NAMES:
         name = str(parts[1])
@@ -89,14 +90,15 @@ def controller_label(path: str) -> str | None:
 
 def _expand_coefficients(doc: dict[str, Any], parts: tuple[str | int, ...]) -> None:
     """Replace a named coefficient source by its values when a path goes inside it."""
-    if len(parts) < 2 or parts[0] != "coefficients" or not isinstance(doc.get("coefficients"),
-                                                                         str):
+    if len(parts) < 2 or parts[0] != "coefficients" or not isinstance(doc.get("coefficients"), str):
         return
     source = doc["coefficients"]
     if parts[1] in HYDRODYNAMIC_NAMES:
         if source != "table1":
-            raise PathError(f"{'.'.join(map(str, parts))}: a Table-1 quantity varies only with "
-                            "coefficients = 'table1' (the printed matrices have no Table 1)")
+            raise PathError(
+                f"{'.'.join(map(str, parts))}: a Table-1 quantity varies only with "
+                "coefficients = 'table1' (the printed matrices have no Table 1)"
+            )
         values: HydrodynamicCoefficients | PlantCoefficients = TABLE1
     else:
         values = PlantCoefficients() if source == "printed" else TABLE1.to_plant()
@@ -111,17 +113,20 @@ def _step(node: Any, part: str | int, done: tuple[str | int, ...]) -> Any:
             keys = [str(k) for k in node]
             hint = difflib.get_close_matches(str(part), keys, n=1, cutoff=0.6)
             tail = f"; did you mean {'.'.join(map(str, (*done, hint[0])))!r}?" if hint else ""
-            return PathError(f"{here}: no such field{tail} (fields of {where}: "
-                             f"{', '.join(keys) or 'none'})")
+            return PathError(
+                f"{here}: no such field{tail} (fields of {where}: {', '.join(keys) or 'none'})"
+            )
         return node[part]
     if isinstance(node, list):
         if not isinstance(part, int) or part >= len(node):
-            return PathError(f"{here}: {where} is a list of {len(node)}; give an index "
-                             f"0..{len(node) - 1}")
+            return PathError(
+                f"{here}: {where} is a list of {len(node)}; give an index 0..{len(node) - 1}"
+            )
         return node[part]
     if node is None:
-        return PathError(f"{here}: {where} is off in the file; switch it on (give its table) "
-                         "to vary its fields")
+        return PathError(
+            f"{here}: {where} is off in the file; switch it on (give its table) to vary its fields"
+        )
     return PathError(f"{here}: {where} is a value ({node!r}), it has no fields")
 
 
@@ -135,8 +140,10 @@ def lookup(doc: Mapping[str, Any], path: str) -> Any:
     """
     parts = split(path)
     if parts[0] == "seed":
-        raise PathError("seed: a study draws every run's noise seed from its own seed; set the "
-                        "study seed with --seed or [study] seed")
+        raise PathError(
+            "seed: a study draws every run's noise seed from its own seed; set the "
+            "study seed with --seed or [study] seed"
+        )
     work = dict(doc)
     _expand_coefficients(work, parts)
     node: Any = work
@@ -146,8 +153,10 @@ def lookup(doc: Mapping[str, Any], path: str) -> Any:
             raise node
     if isinstance(node, Mapping | list):
         inner = node if isinstance(node, Mapping) else range(len(node))
-        raise PathError(f"{path}: is a table of fields, not a value; name one of its fields "
-                        f"({', '.join(map(str, inner))})")
+        raise PathError(
+            f"{path}: is a table of fields, not a value; name one of its fields "
+            f"({', '.join(map(str, inner))})"
+        )
     return node
 
 
@@ -167,5 +176,8 @@ def assign(doc: Mapping[str, Any], values: Mapping[str, Any]) -> dict[str, Any]:
 
 def is_number(value: Any) -> bool:
     """True for an int or float that is not a bool and not NaN."""
-    return (isinstance(value, int | float) and not isinstance(value, bool)
-            and not (isinstance(value, float) and math.isnan(value)))
+    return (
+        isinstance(value, int | float)
+        and not isinstance(value, bool)
+        and not (isinstance(value, float) and math.isnan(value))
+    )

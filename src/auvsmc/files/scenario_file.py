@@ -35,9 +35,6 @@ from auvsmc.control.controllers import (
 )
 from auvsmc.files.distributions import Distribution
 from auvsmc.files.fieldpaths import document as document_of
-from auvsmc.sim.metrics import CHATTERING_START, STEADY_START, summary
-from auvsmc.sim.result import SimulationResult
-from auvsmc.model.scenario import Off, Scenario, paper_scenario
 from auvsmc.files.sections import (
     StudySettings,
     SweepAxis,
@@ -46,6 +43,9 @@ from auvsmc.files.sections import (
     parse_uncertainty,
 )
 from auvsmc.files.validation import format_error, shown, user_errors
+from auvsmc.model.scenario import Off, Scenario, paper_scenario
+from auvsmc.sim.metrics import CHATTERING_START, STEADY_START, summary
+from auvsmc.sim.result import SimulationResult
 
 __all__ = ["ConfigError", "MetricSettings", "ScenarioFile", "load", "loads", "paper_file"]
 
@@ -57,8 +57,10 @@ class ConfigError(ValueError):
         self.errors = errors
         self.source = source
         where = f"{source}: " if source else ""
-        super().__init__(f"{where}{len(errors)} error{'s' if len(errors) != 1 else ''}:\n"
-                         + "\n".join(f"  {e}" for e in errors))
+        super().__init__(
+            f"{where}{len(errors)} error{'s' if len(errors) != 1 else ''}:\n"
+            + "\n".join(f"  {e}" for e in errors)
+        )
 
 
 class MetricSettings(BaseModel):
@@ -72,20 +74,26 @@ class MetricSettings(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     steady_start: float = Field(STEADY_START, ge=0, description="start of the RMS window")
-    chattering_start: float = Field(CHATTERING_START, ge=0,
-                                    description="start of the chattering window")
+    chattering_start: float = Field(
+        CHATTERING_START, ge=0, description="start of the chattering window"
+    )
     tolerance: float = Field(0.05, gt=0, description="convergence tolerance |e| <= tol")
     cutoff: float = Field(1.0, gt=0, description="chattering band: above this frequency")
     disturbance_onset: float | None = Field(
-        None, ge=0, description="end of the convergence window; not set: the scenario's")
+        None, ge=0, description="end of the convergence window; not set: the scenario's"
+    )
 
     def summary(self, result: SimulationResult) -> dict[str, Any]:
         """:func:`auvsmc.sim.metrics.summary` of a run with these settings."""
         end = max(result.scenario.duration if result.scenario else result.duration, 0.0)
-        return summary(result, steady_window=(self.steady_start, max(self.steady_start, end)),
-                       chattering_window=(self.chattering_start,
-                                          max(self.chattering_start, end)),
-                       tol=self.tolerance, until=self.disturbance_onset, cutoff=self.cutoff)
+        return summary(
+            result,
+            steady_window=(self.steady_start, max(self.steady_start, end)),
+            chattering_window=(self.chattering_start, max(self.chattering_start, end)),
+            tol=self.tolerance,
+            until=self.disturbance_onset,
+            cutoff=self.cutoff,
+        )
 
 
 @dataclass(frozen=True)
@@ -111,15 +119,23 @@ class ScenarioFile:
     def controller(self, name: str | None = None) -> SlidingModeController:
         """The controller labelled ``name``, or the only/first one of the file."""
         if not self.controllers:
-            raise ConfigError(["controllers: the file names no controller; add a "
-                               "[controllers.asmc] section (or blc, bartoszewicz-1, ...)"])
+            raise ConfigError(
+                [
+                    "controllers: the file names no controller; add a "
+                    "[controllers.asmc] section (or blc, bartoszewicz-1, ...)"
+                ]
+            )
         if name is None:
             return next(iter(self.controllers.values()))
         try:
             return self.controllers[name]
         except KeyError:
-            raise ConfigError([f"controller {name!r}: not in the file; the file has "
-                               f"{', '.join(self.controllers)}"]) from None
+            raise ConfigError(
+                [
+                    f"controller {name!r}: not in the file; the file has "
+                    f"{', '.join(self.controllers)}"
+                ]
+            ) from None
 
 
 # --- validation --------------------------------------------------------------------------------
@@ -131,26 +147,34 @@ def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController],
     errors: list[str] = []
     built: dict[str, SlidingModeController] = {}
     if not isinstance(sections, Mapping):
-        return built, [f"controllers: must be a table of [controllers.NAME] sections (got "
-                       f"{shown(sections)})"]
+        return built, [
+            f"controllers: must be a table of [controllers.NAME] sections (got {shown(sections)})"
+        ]
     for label, params in sections.items():
         if not isinstance(params, Mapping):
-            errors.append(f"controllers.{label}: must be a table of parameters "
-                          f"(got {shown(params)})")
+            errors.append(
+                f"controllers.{label}: must be a table of parameters (got {shown(params)})"
+            )
             continue
         params = dict(params)
         law = params.pop("law", label)
         if not isinstance(law, str):
-            errors.append(f"controllers.{label}.law: must be a registry name, a string (got "
-                          f"{shown(law)})")
+            errors.append(
+                f"controllers.{label}.law: must be a registry name, a string (got {shown(law)})"
+            )
             continue
         if law not in CONTROLLERS:
             hint = difflib.get_close_matches(str(law), list(CONTROLLERS), n=1)
-            where = f"controllers.{label}.law" if "law" in dict(sections[label]) else \
-                f"controllers.{label}"
-            errors.append(f"{where}: unknown controller {law!r}"
-                          + (f"; did you mean {hint[0]!r}?" if hint else "")
-                          + f" (allowed: {', '.join(CONTROLLERS)})")
+            where = (
+                f"controllers.{label}.law"
+                if "law" in dict(sections[label])
+                else f"controllers.{label}"
+            )
+            errors.append(
+                f"{where}: unknown controller {law!r}"
+                + (f"; did you mean {hint[0]!r}?" if hint else "")
+                + f" (allowed: {', '.join(CONTROLLERS)})"
+            )
             continue
         if label != law:
             params.setdefault("label", label)
@@ -158,8 +182,10 @@ def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController],
             built[label] = controller(law, **params)
         except ValidationError as exc:
             cls = CONTROLLERS[law][0]
-            errors += [format_error(loc, e, ("controllers", label), cls)
-                       for loc, e in user_errors(cls, exc.errors())]
+            errors += [
+                format_error(loc, e, ("controllers", label), cls)
+                for loc, e in user_errors(cls, exc.errors())
+            ]
     return built, errors
 
 
@@ -177,14 +203,17 @@ def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
     try:
         metrics = MetricSettings.model_validate(document.get("metrics", {}))
     except ValidationError as exc:
-        errors += [format_error(loc, e, ("metrics",), MetricSettings)
-                   for loc, e in user_errors(MetricSettings, exc.errors())]
+        errors += [
+            format_error(loc, e, ("metrics",), MetricSettings)
+            for loc, e in user_errors(MetricSettings, exc.errors())
+        ]
     scenario = None
     try:
         scenario = Scenario.model_validate(body)
     except ValidationError as exc:
-        errors += [format_error(loc, e, (), Scenario)
-                   for loc, e in user_errors(Scenario, exc.errors())]
+        errors += [
+            format_error(loc, e, (), Scenario) for loc, e in user_errors(Scenario, exc.errors())
+        ]
     errors += ctrl_errors
     study, study_errors = parse_settings(document.get("study", {}))
     errors += study_errors
@@ -196,13 +225,21 @@ def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
     sweep, sweep_errors = parse_sweep(document.get("sweep", {}), doc, controllers)
     errors += uncertainty_errors + sweep_errors
     drawn_and_swept = set(uncertainty) & {p for axis in sweep for p in axis.paths}
-    errors += [f"sweep.{path}: is also in [uncertainty]; a field is either swept or drawn"
-               for path in sorted(drawn_and_swept)]
+    errors += [
+        f"sweep.{path}: is also in [uncertainty]; a field is either swept or drawn"
+        for path in sorted(drawn_and_swept)
+    ]
     if errors:
         raise ConfigError(errors, source)
-    return ScenarioFile(scenario=scenario, seed=int(seed), controllers=controllers,
-                        metrics=metrics, uncertainty=uncertainty, sweep=tuple(sweep),
-                        study=study)
+    return ScenarioFile(
+        scenario=scenario,
+        seed=int(seed),
+        controllers=controllers,
+        metrics=metrics,
+        uncertainty=uncertainty,
+        sweep=tuple(sweep),
+        study=study,
+    )
 
 
 def loads(text: str, source: str = "") -> ScenarioFile:
@@ -265,8 +302,9 @@ def _table(model: BaseModel) -> Any:
         sub = getattr(model, key)
         if sub is None:
             if Off in info.metadata:
-                table.add(tomlkit.comment(f"{key} = false  (off: give a [{key}] table to "
-                                          "switch it on)"))
+                table.add(
+                    tomlkit.comment(f"{key} = false  (off: give a [{key}] table to switch it on)")
+                )
             else:
                 table.add(tomlkit.comment(f"{key}: not set ({info.description or 'default'})"))
             continue
@@ -290,10 +328,18 @@ def paper_file(seed: int = 0) -> str:
     reproduces the runs of ``auvsmc reproduce``.
     """
     doc = tomlkit.document()
-    doc.add(tomlkit.comment("auvsmc scenario file: the paper's scenario (SPEC §4) and its four "
-                            "controllers (SPEC §3)."))
-    doc.add(tomlkit.comment("Every key is optional: a missing key takes the default written "
-                            "here. `false` switches an optional part off (noise = false)."))
+    doc.add(
+        tomlkit.comment(
+            "auvsmc scenario file: the paper's scenario (SPEC §4) and its four "
+            "controllers (SPEC §3)."
+        )
+    )
+    doc.add(
+        tomlkit.comment(
+            "Every key is optional: a missing key takes the default written "
+            "here. `false` switches an optional part off (noise = false)."
+        )
+    )
     doc.add(tomlkit.comment("Check a file with `auvsmc validate FILE`."))
     doc.add(tomlkit.nl())
     doc.add("seed", tomlkit.item(seed).comment("noise seed (same seed, same run)"))

@@ -34,8 +34,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.files.distributions import Choice, Normal, TruncatedNormal, Uniform
 from auvsmc.files.fieldpaths import PathError, assign, controller_label, is_number, lookup, split
-from auvsmc.model.scenario import Scenario
 from auvsmc.files.validation import format_error, shown, user_errors
+from auvsmc.model.scenario import Scenario
 
 __all__ = ["StudySettings", "SweepAxis", "parse_set", "parse_sweep", "parse_uncertainty"]
 
@@ -44,7 +44,11 @@ __all__ = ["StudySettings", "SweepAxis", "parse_set", "parse_sweep", "parse_unce
 STRUCTURAL = ("duration", "ts", "n_sub")
 
 _DISTRIBUTIONS: dict[str, type[BaseModel]] = {
-    "uniform": Uniform, "normal": Normal, "truncnormal": TruncatedNormal, "choice": Choice}
+    "uniform": Uniform,
+    "normal": Normal,
+    "truncnormal": TruncatedNormal,
+    "choice": Choice,
+}
 
 
 class StudySettings(BaseModel):
@@ -52,8 +56,9 @@ class StudySettings(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
-    runs: int | None = Field(None, ge=1, le=100_000_000,
-                             description="Monte Carlo samples per grid point (1..1e8)")
+    runs: int | None = Field(
+        None, ge=1, le=100_000_000, description="Monte Carlo samples per grid point (1..1e8)"
+    )
     seed: int | None = Field(None, ge=0, description="study seed (default: the file's seed)")
 
 
@@ -81,8 +86,12 @@ def _flatten(section: Mapping[str, Any], leaf: Any, prefix: str = "") -> list[tu
     return out
 
 
-def check_values(doc: Mapping[str, Any], controllers: Mapping[str, SlidingModeController],
-                 values: Mapping[str, Any], where: str) -> list[str]:
+def check_values(
+    doc: Mapping[str, Any],
+    controllers: Mapping[str, SlidingModeController],
+    values: Mapping[str, Any],
+    where: str,
+) -> list[str]:
     """Errors of the scenario or controller that ``values`` (path -> value) would give.
 
     Every message starts with ``where``.
@@ -95,42 +104,52 @@ def check_values(doc: Mapping[str, Any], controllers: Mapping[str, SlidingModeCo
         try:
             cls.model_validate(updated["controllers"][label])
         except ValidationError as exc:
-            errors += [f"{where}: " + format_error(loc, e, ("controllers", label), cls)
-                       for loc, e in user_errors(cls, exc.errors())]
+            errors += [
+                f"{where}: " + format_error(loc, e, ("controllers", label), cls)
+                for loc, e in user_errors(cls, exc.errors())
+            ]
     if None in labels:
         body = {k: v for k, v in updated.items() if k != "controllers"}
         try:
             Scenario.model_validate(body)
         except ValidationError as exc:
-            errors += [f"{where}: " + format_error(loc, e, (), Scenario)
-                       for loc, e in user_errors(Scenario, exc.errors())]
+            errors += [
+                f"{where}: " + format_error(loc, e, (), Scenario)
+                for loc, e in user_errors(Scenario, exc.errors())
+            ]
     return errors
 
 
 def parse_uncertainty(section: Any, doc: Mapping[str, Any]) -> tuple[dict[str, Any], list[str]]:
     """The ``[uncertainty]`` section as ``{path: distribution}``, and its errors."""
     if not isinstance(section, Mapping):
-        return {}, [f"uncertainty: must be a table of path = {{ dist = ... }} (got "
-                    f"{shown(section)})"]
+        return {}, [
+            f"uncertainty: must be a table of path = {{ dist = ... }} (got {shown(section)})"
+        ]
     out: dict[str, Any] = {}
     errors: list[str] = []
     for path, table in _flatten(section, lambda v: "dist" in v):
         where = f"uncertainty.{path}"
         if not isinstance(table, Mapping):
-            errors.append(f"{where}: must be a distribution table such as {{ dist = \"uniform\", "
-                          f"low = 0, high = 1 }} (got {shown(table)})")
+            errors.append(
+                f'{where}: must be a distribution table such as {{ dist = "uniform", '
+                f"low = 0, high = 1 }} (got {shown(table)})"
+            )
             continue
         kind = table.get("dist")
         cls = _DISTRIBUTIONS.get(kind) if isinstance(kind, str) else None
         if cls is None:
-            errors.append(f"{where}.dist: must be one of {', '.join(_DISTRIBUTIONS)} (got "
-                          f"{shown(kind)})")
+            errors.append(
+                f"{where}.dist: must be one of {', '.join(_DISTRIBUTIONS)} (got {shown(kind)})"
+            )
             continue
         try:
             dist = cls.model_validate(table)
         except ValidationError as exc:
-            errors += [format_error(loc, e, ("uncertainty", path), cls)
-                       for loc, e in user_errors(cls, exc.errors())]
+            errors += [
+                format_error(loc, e, ("uncertainty", path), cls)
+                for loc, e in user_errors(cls, exc.errors())
+            ]
             continue
         try:
             nominal = lookup(doc, path)
@@ -138,8 +157,10 @@ def parse_uncertainty(section: Any, doc: Mapping[str, Any]) -> tuple[dict[str, A
             errors.append(f"uncertainty.{exc}")
             continue
         if split(path)[0] in STRUCTURAL:
-            errors.append(f"{where}: {path} shapes the time grid; it can be swept ([sweep], "
-                          "--set) but not drawn")
+            errors.append(
+                f"{where}: {path} shapes the time grid; it can be swept ([sweep], "
+                "--set) but not drawn"
+            )
         elif not is_number(nominal):
             errors.append(f"{where}: only numbers can be drawn; {path} is {shown(nominal)}")
         else:
@@ -154,8 +175,12 @@ def _numbers_as_float(values: Sequence[Any]) -> tuple[Any, ...]:
     return tuple(values)
 
 
-def _axis_errors(doc: Mapping[str, Any], controllers: Mapping[str, SlidingModeController],
-                 axis: SweepAxis, prefix: str) -> list[str]:
+def _axis_errors(
+    doc: Mapping[str, Any],
+    controllers: Mapping[str, SlidingModeController],
+    axis: SweepAxis,
+    prefix: str,
+) -> list[str]:
     errors = []
     where = f"{prefix}{axis.key}"
     for path in axis.paths:
@@ -169,16 +194,21 @@ def _axis_errors(doc: Mapping[str, Any], controllers: Mapping[str, SlidingModeCo
         if isinstance(value, float) and math.isnan(value):
             errors.append(f"{where}: NaN is not a value")
             continue
-        errors += check_values(doc, controllers, axis_values(doc, axis, value),
-                               f"{where} = {shown(value)}")
+        errors += check_values(
+            doc, controllers, axis_values(doc, axis, value), f"{where} = {shown(value)}"
+        )
     return errors
 
 
 def _as_int(doc: Mapping[str, Any], path: str, value: Any) -> Any:
     """``value`` as an int where the field holds an int and the value is integral."""
     nominal = lookup(doc, path)
-    if isinstance(nominal, int) and not isinstance(nominal, bool) and isinstance(value, float) \
-            and value.is_integer():
+    if (
+        isinstance(nominal, int)
+        and not isinstance(nominal, bool)
+        and isinstance(value, float)
+        and value.is_integer()
+    ):
         return int(value)
     return value
 
@@ -188,9 +218,9 @@ def axis_values(doc: Mapping[str, Any], axis: SweepAxis, value: Any) -> dict[str
     return {path: _as_int(doc, path, value) for path in axis.paths}
 
 
-def parse_sweep(section: Any, doc: Mapping[str, Any],
-                controllers: Mapping[str, SlidingModeController]) -> tuple[list[SweepAxis],
-                                                                          list[str]]:
+def parse_sweep(
+    section: Any, doc: Mapping[str, Any], controllers: Mapping[str, SlidingModeController]
+) -> tuple[list[SweepAxis], list[str]]:
     """The ``[sweep]`` section as grid axes, and its errors."""
     if not isinstance(section, Mapping):
         return [], [f"sweep: must be a table of path = [values] (got {shown(section)})"]
@@ -218,8 +248,9 @@ def _literal(text: str) -> Any:
         return text
 
 
-def parse_set(text: str, doc: Mapping[str, Any],
-              controllers: Mapping[str, SlidingModeController]) -> SweepAxis:
+def parse_set(
+    text: str, doc: Mapping[str, Any], controllers: Mapping[str, SlidingModeController]
+) -> SweepAxis:
     """A ``--set PATH[,PATH...]=V1,V2,...`` option as a grid axis.
 
     Raises
@@ -229,8 +260,7 @@ def parse_set(text: str, doc: Mapping[str, Any],
     """
     key, sep, rest = text.partition("=")
     if not sep or not key.strip() or not rest.strip():
-        raise ValueError(f"--set {text!r}: expected PATH=V1,V2,... such as "
-                         "noise.y.snr_db=60,50,40")
+        raise ValueError(f"--set {text!r}: expected PATH=V1,V2,... such as noise.y.snr_db=60,50,40")
     values = [_literal(v.strip()) for v in rest.split(",") if v.strip()]
     axis = SweepAxis(tuple(p.strip() for p in key.split(",")), _numbers_as_float(values))
     errors = _axis_errors(doc, controllers, axis, "--set ")
@@ -244,6 +274,7 @@ def parse_settings(section: Any) -> tuple[StudySettings, list[str]]:
     try:
         return StudySettings.model_validate(section), []
     except ValidationError as exc:
-        return StudySettings(), [format_error(loc, e, ("study",), StudySettings)
-                                 for loc, e in user_errors(StudySettings, exc.errors())]
-
+        return StudySettings(), [
+            format_error(loc, e, ("study",), StudySettings)
+            for loc, e in user_errors(StudySettings, exc.errors())
+        ]

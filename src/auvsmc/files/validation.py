@@ -88,8 +88,10 @@ def user_errors(model: type[BaseModel], raw: list[Any]) -> list[tuple[tuple[Any,
         for part in err["loc"]:
             text = str(part)
             is_branch = not isinstance(part, int) and (
-                text in classes or "[" in text
-                or (text in tags and bool(parts) and isinstance(parts[-1], int)))
+                text in classes
+                or "[" in text
+                or (text in tags and bool(parts) and isinstance(parts[-1], int))
+            )
             if is_branch:
                 if branch is None:
                     branch, prefix = text, tuple(parts)
@@ -102,8 +104,11 @@ def user_errors(model: type[BaseModel], raw: list[Any]) -> list[tuple[tuple[Any,
         if branch is not None and prefix is not None:
             seen = tried.setdefault(prefix, {})
             seen[branch] = seen.get(branch, False) or err["type"] == "extra_forbidden"
-    best = {prefix: min(b for b, extra in seen.items() if not extra)
-            for prefix, seen in tried.items() if len(seen) > 1 and not all(seen.values())}
+    best = {
+        prefix: min(b for b, extra in seen.items() if not extra)
+        for prefix, seen in tried.items()
+        if len(seen) > 1 and not all(seen.values())
+    }
     out: list[tuple[tuple[Any, ...], Any]] = []
     for loc, branch, prefix, err in cleaned:
         if branch is None and loc in best and err["type"] == "literal_error":
@@ -114,8 +119,9 @@ def user_errors(model: type[BaseModel], raw: list[Any]) -> list[tuple[tuple[Any,
     return out
 
 
-def format_error(loc: tuple[Any, ...], err: Mapping[str, Any], prefix: tuple[Any, ...],
-            model: type[BaseModel]) -> str:
+def format_error(
+    loc: tuple[Any, ...], err: Mapping[str, Any], prefix: tuple[Any, ...], model: type[BaseModel]
+) -> str:
     path = ".".join(str(p) for p in (*prefix, *loc))
     msg = str(err["msg"]).removeprefix("Value error, ")
     if err["type"] == "extra_forbidden":

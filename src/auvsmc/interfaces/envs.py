@@ -31,11 +31,11 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import jit
 from auvsmc.control.controllers import SlidingModeController
-from auvsmc.sim.engine import measurement_noise
-from auvsmc.sim.kernel import integrate_sample
+from auvsmc.control.surfaces import sliding_variables
 from auvsmc.interfaces.realtime import RealTimeController, SingularControlError
 from auvsmc.model.scenario import Scenario, paper_scenario
-from auvsmc.control.surfaces import sliding_variables
+from auvsmc.sim.engine import measurement_noise
+from auvsmc.sim.kernel import integrate_sample
 
 __all__ = ["ControllerPolicy", "HorizontalPlaneTrackingEnv"]
 
@@ -48,13 +48,36 @@ _NO_LAW = (0.0,) * 12
 
 
 @jit
-def _plant_sample(table: NDArray[np.float64], ref_table: NDArray[np.float64], row: int,
-                  x: NDArray[np.float64], n_sub: int, h: float, delta_s: float, delta_b: float,
-                  u: float) -> None:
+def _plant_sample(
+    table: NDArray[np.float64],
+    ref_table: NDArray[np.float64],
+    row: int,
+    x: NDArray[np.float64],
+    n_sub: int,
+    h: float,
+    delta_s: float,
+    delta_b: float,
+    u: float,
+) -> None:
     # The simulation's own sample step (integrate_sample) without a controller state.
     z = (x[0], x[1], x[2], x[3], x[4], 0.0, 0.0)
-    z = integrate_sample(table, ref_table, row, z, n_sub, h, delta_s, delta_b,
-                         (0.0, 0.0, 0.0, 0.0), -1, _NO_LAW, 0, 5.0, 5.0, u)
+    z = integrate_sample(
+        table,
+        ref_table,
+        row,
+        z,
+        n_sub,
+        h,
+        delta_s,
+        delta_b,
+        (0.0, 0.0, 0.0, 0.0),
+        -1,
+        _NO_LAW,
+        0,
+        5.0,
+        5.0,
+        u,
+    )
     for i in range(5):
         x[i] = z[i]
 
@@ -84,9 +107,14 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
 
     metadata = {"render_modes": []}  # noqa: RUF012 - gymnasium's class attribute
 
-    def __init__(self, scenario: Scenario | None = None, max_angle: float = 20.0,
-                 lam: tuple[float, float] = (5.0, 5.0), reward: Reward | None = None,
-                 effort: float = 1e-4) -> None:
+    def __init__(
+        self,
+        scenario: Scenario | None = None,
+        max_angle: float = 20.0,
+        lam: tuple[float, float] = (5.0, 5.0),
+        reward: Reward | None = None,
+        effort: float = 1e-4,
+    ) -> None:
         if not (math.isfinite(max_angle) and max_angle > 0):
             raise ValueError(f"max_angle: must be a finite number > 0, got {max_angle!r}")
         if effort < 0:
@@ -97,8 +125,9 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         # Finite bounds: an episode ends before a state passes the divergence bound, and the
         # errors and sliding variables stay within lam + 1 times it.
         self._bound = (max(lam) + 2.0) * self.scenario.divergence_bound
-        self.observation_space = gym.spaces.Box(-self._bound, self._bound,
-                                                shape=(len(OBSERVATION),), dtype=np.float64)
+        self.observation_space = gym.spaces.Box(
+            -self._bound, self._bound, shape=(len(OBSERVATION),), dtype=np.float64
+        )
         self.lam = (float(lam[0]), float(lam[1]))
         self._reward = reward
         self._effort = float(effort)
@@ -113,19 +142,21 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
 
     def _observe(self) -> NDArray[np.float64]:
         n = self._noise[self._k]
-        v, r, psi, y = (self._x[0] + n[0], self._x[1] + n[1], self._x[2] + n[2],
-                        self._x[4] + n[4])
+        v, r, psi, y = (self._x[0] + n[0], self._x[1] + n[1], self._x[2] + n[2], self._x[4] + n[4])
         ref = self._reference()
-        s1, s2, _ = sliding_variables(v, r, psi, y, ref, self.lam[0], self.lam[1],
-                                      self._packed.u)
+        s1, s2, _ = sliding_variables(v, r, psi, y, ref, self.lam[0], self.lam[1], self._packed.u)
         return np.array([y - ref[0], psi - ref[3], s1, s2, v, r, psi, self._x[3] + n[3], y])
 
     def _info(self) -> dict[str, Any]:
-        return {"t": self._k * self._packed.ts, "reference": self._reference(),
-                "state": self._x.copy()}
+        return {
+            "t": self._k * self._packed.ts,
+            "reference": self._reference(),
+            "state": self._x.copy(),
+        }
 
-    def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[NDArray[np.float64], dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float64], dict[str, Any]]:
         """Start an episode; ``seed`` draws the measurement noise as ``simulate(seed=...)``."""
         super().reset(seed=seed)
         noise_seed = seed if seed is not None else int(self.np_random.integers(2**63))
@@ -134,16 +165,27 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         self._k = 0
         return self._observe(), self._info()
 
-    def step(self, action: NDArray[np.float64]) -> tuple[
-            NDArray[np.float64], float, bool, bool, dict[str, Any]]:
+    def step(
+        self, action: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], float, bool, bool, dict[str, Any]]:
         """Hold the rudders ``action * max_angle`` for one sample time; integrate the plant."""
         act = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0) * self.max_angle
         p = self._packed
         if self._k >= p.n_samples - 1:
-            raise RuntimeError("the episode is over (truncated at the scenario's end); call "
-                               "reset()")
-        _plant_sample(p.table, p.ref_table, self._k * 2 * p.n_sub, self._x, p.n_sub,
-                      p.ts / p.n_sub, float(act[0]), float(act[1]), p.u)
+            raise RuntimeError(
+                "the episode is over (truncated at the scenario's end); call reset()"
+            )
+        _plant_sample(
+            p.table,
+            p.ref_table,
+            self._k * 2 * p.n_sub,
+            self._x,
+            p.n_sub,
+            p.ts / p.n_sub,
+            float(act[0]),
+            float(act[1]),
+            p.u,
+        )
         self._k += 1
         obs = self._observe()
         failed = not np.all(np.abs(self._x) <= p.divergence_bound)
@@ -167,17 +209,22 @@ class ControllerPolicy:
     gives the previous action.
     """
 
-    def __init__(self, controller: SlidingModeController,
-                 env: HorizontalPlaneTrackingEnv | gym.Env[Any, Any]) -> None:
+    def __init__(
+        self, controller: SlidingModeController, env: HorizontalPlaneTrackingEnv | gym.Env[Any, Any]
+    ) -> None:
         base = env.unwrapped
         if not isinstance(base, HorizontalPlaneTrackingEnv):
             raise TypeError("env: expected an auvsmc HorizontalPlaneTrackingEnv")
         sc = base.scenario
-        self._rt = RealTimeController(controller, ts=sc.ts, coefficients=sc.plant_coefficients,
-                                      surge_speed=sc.surge_speed,
-                                      max_angle=tuple(sc.rudders.max_angle),  # type: ignore[arg-type]
-                                      max_rate=tuple(sc.rudders.max_rate),  # type: ignore[arg-type]
-                                      singular_tol=sc.singular_tol)
+        self._rt = RealTimeController(
+            controller,
+            ts=sc.ts,
+            coefficients=sc.plant_coefficients,
+            surge_speed=sc.surge_speed,
+            max_angle=tuple(sc.rudders.max_angle),  # type: ignore[arg-type]
+            max_rate=tuple(sc.rudders.max_rate),  # type: ignore[arg-type]
+            singular_tol=sc.singular_tol,
+        )
         self._last = np.zeros(2)
         self._scale = base.max_angle
 
@@ -186,8 +233,9 @@ class ControllerPolicy:
         self._rt.reset()
         self._last = np.zeros(2)
 
-    def __call__(self, observation: NDArray[np.float64], info: dict[str, Any]
-                 ) -> NDArray[np.float64]:
+    def __call__(
+        self, observation: NDArray[np.float64], info: dict[str, Any]
+    ) -> NDArray[np.float64]:
         v, r, psi, y = observation[4], observation[5], observation[6], observation[8]
         try:
             rudders = self._rt.step(info["t"], (v, r, psi, y), info["reference"])

@@ -43,10 +43,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted, jit
-from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
 from auvsmc.control.controllers import SlidingModeController
-from auvsmc.sim.kernel import ADAPT_EULER, controller_step
 from auvsmc.control.laws import N_STATE
+from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
+from auvsmc.sim.kernel import ADAPT_EULER, controller_step
 
 __all__ = ["RealTimeController", "SingularControlError"]
 
@@ -71,15 +71,55 @@ def _step(
     memory: NDArray[np.float64],
 ) -> bool:
     # memory = [c0, c1, delta_s, delta_b, cos_prev, s1, s2]: updated in place, nothing allocated.
-    p = (p_array[0], p_array[1], p_array[2], p_array[3], p_array[4], p_array[5], p_array[6],
-         p_array[7], p_array[8], p_array[9], p_array[10], p_array[11])
-    nominal = (nominal_array[0], nominal_array[1], nominal_array[2], nominal_array[3],
-               nominal_array[4], nominal_array[5], nominal_array[6], nominal_array[7])
+    p = (
+        p_array[0],
+        p_array[1],
+        p_array[2],
+        p_array[3],
+        p_array[4],
+        p_array[5],
+        p_array[6],
+        p_array[7],
+        p_array[8],
+        p_array[9],
+        p_array[10],
+        p_array[11],
+    )
+    nominal = (
+        nominal_array[0],
+        nominal_array[1],
+        nominal_array[2],
+        nominal_array[3],
+        nominal_array[4],
+        nominal_array[5],
+        nominal_array[6],
+        nominal_array[7],
+    )
     ref = (ref_array[0], ref_array[1], ref_array[2], ref_array[3], ref_array[4], ref_array[5])
     ok, s1, s2, delta_s, delta_b, rate0, rate1, cos_m = controller_step(
-        law, p, lam[0], lam[1], nominal, u, measurement[0], measurement[1], measurement[2],
-        measurement[3], ref, memory[0], memory[1], memory[2], memory[3], limits[0], limits[1],
-        limits[2], limits[3], ts, singular_tol, memory[4])
+        law,
+        p,
+        lam[0],
+        lam[1],
+        nominal,
+        u,
+        measurement[0],
+        measurement[1],
+        measurement[2],
+        measurement[3],
+        ref,
+        memory[0],
+        memory[1],
+        memory[2],
+        memory[3],
+        limits[0],
+        limits[1],
+        limits[2],
+        limits[3],
+        ts,
+        singular_tol,
+        memory[4],
+    )
     memory[5] = s1
     memory[6] = s2
     if not ok:
@@ -125,22 +165,31 @@ class RealTimeController:
         singular_tol: float = 1e-3,
     ) -> None:
         if not isinstance(controller, SlidingModeController):
-            raise TypeError(f"controller: expected a SlidingModeController, got "
-                            f"{type(controller).__name__}")
-        for name, value in (("ts", ts), ("surge_speed", surge_speed),
-                            ("singular_tol", singular_tol)):
+            raise TypeError(
+                f"controller: expected a SlidingModeController, got {type(controller).__name__}"
+            )
+        for name, value in (
+            ("ts", ts),
+            ("surge_speed", surge_speed),
+            ("singular_tol", singular_tol),
+        ):
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
         for name, pair in (("max_angle", max_angle), ("max_rate", max_rate)):
             if len(pair) != 2 or not all(v > 0 for v in pair):
                 raise ValueError(f"{name}: must be two numbers > 0 (inf: no limit), got {pair!r}")
         if controller.adaptation_mode != ADAPT_EULER:
-            raise ValueError("controller.adaptation: a real-time loop integrates the controller "
-                             "state by forward Euler at ts; use adaptation='euler'")
+            raise ValueError(
+                "controller.adaptation: a real-time loop integrates the controller "
+                "state by forward Euler at ts; use adaptation='euler'"
+            )
         self.controller = controller
         self.ts = float(ts)
-        plant = (coefficients if isinstance(coefficients, PlantCoefficients)
-                 else plant_coefficients(coefficients))
+        plant = (
+            coefficients
+            if isinstance(coefficients, PlantCoefficients)
+            else plant_coefficients(coefficients)
+        )
         #: The nominal coefficients as a tuple (a11 ... b22), for a caller's plant model.
         self.coefficients = tuple(float(c) for c in plant.as_array())
         self._nominal = plant.as_array()
@@ -165,8 +214,10 @@ class RealTimeController:
         """Start again: controller state at its initial value (or ``state``), rudders at rest."""
         initial = self.controller.initial_state() if state is None else np.asarray(state)
         if len(initial) != self._n_state:
-            raise ValueError(f"state: needs {self._n_state} entries "
-                             f"({', '.join(self.controller.state_names) or 'none'})")
+            raise ValueError(
+                f"state: needs {self._n_state} entries "
+                f"({', '.join(self.controller.state_names) or 'none'})"
+            )
         self._memory[:] = 0.0
         self._memory[: self._n_state] = initial
         self._memory[4] = 0.0  # sign of cos psi unknown before the first sample
@@ -187,8 +238,9 @@ class RealTimeController:
         """``(s1, s2)`` of the last step."""
         return float(self._memory[5]), float(self._memory[6])
 
-    def step(self, t: float, measurement: Sequence[float],
-             reference: Sequence[float]) -> tuple[float, float]:
+    def step(
+        self, t: float, measurement: Sequence[float], reference: Sequence[float]
+    ) -> tuple[float, float]:
         """One sample: rudder angles ``(delta_s, delta_b)`` to hold until the next one.
 
         Parameters
@@ -207,11 +259,23 @@ class RealTimeController:
         """
         self._measurement[:] = measurement
         self._ref[:] = reference
-        ok = self._kernel(self._law, self._params, self._lam, self._nominal, self._u,
-                          self._measurement, self._ref, self._limits, self.ts, self._tol,
-                          self._n_state, self._memory)
+        ok = self._kernel(
+            self._law,
+            self._params,
+            self._lam,
+            self._nominal,
+            self._u,
+            self._measurement,
+            self._ref,
+            self._limits,
+            self.ts,
+            self._tol,
+            self._n_state,
+            self._memory,
+        )
         if not ok:
             raise SingularControlError(
                 f"t = {t:g}: B_n (eq. 18) is singular at psi = {self._measurement[2]:.6g} "
-                f"(|cos psi| < {self._tol:g} or the heading crossed +-pi/2)")
+                f"(|cos psi| < {self._tol:g} or the heading crossed +-pi/2)"
+            )
         return float(self._memory[2]), float(self._memory[3])

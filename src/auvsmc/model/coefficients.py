@@ -110,15 +110,19 @@ class HydrodynamicCoefficients(BaseModel):
 
     def to_plant(self) -> PlantCoefficients:
         """Derive ``A`` and ``B`` through eqs. (1)-(2) (d1 = d2 = 0)."""
-        det = (self.m - self.Yvdot) * (self.Iz - self.Nrdot) - (
-            self.m * self.xG - self.Yrdot) * (self.m * self.xG - self.Nvdot)
+        det = (self.m - self.Yvdot) * (self.Iz - self.Nrdot) - (self.m * self.xG - self.Yrdot) * (
+            self.m * self.xG - self.Nvdot
+        )
         if det == 0.0:
-            raise ValueError("coefficients: the mass matrix M = [[m - Yvdot, m xG - Yrdot], "
-                             "[m xG - Nvdot, Iz - Nrdot]] of eqs. (1)-(2) is singular")
+            raise ValueError(
+                "coefficients: the mass matrix M = [[m - Yvdot, m xG - Yrdot], "
+                "[m xG - Nvdot, Iz - Nrdot]] of eqs. (1)-(2) is singular"
+            )
         out = np.empty(8)
         matrices_from_hydrodynamic(self.as_array(), out)
-        return PlantCoefficients(A=((out[0], out[1]), (out[2], out[3])),
-                                 B=((out[4], out[5]), (out[6], out[7])))
+        return PlantCoefficients(
+            A=((out[0], out[1]), (out[2], out[3])), B=((out[4], out[5]), (out[6], out[7]))
+        )
 
 
 #: Table 1 of the paper.

@@ -250,8 +250,9 @@ def time_tables(
     for row in range(rows):
         k, q = divmod(row, per_step)
         t = k * ts + q * half
-        effective_coefficients(t, var_mode, var_base, osc_index, amplitude, offset, osc_omega,
-                               osc_phase, scratch, coef)
+        effective_coefficients(
+            t, var_mode, var_base, osc_index, amplitude, offset, osc_omega, osc_phase, scratch, coef
+        )
         reference_at(t, ref_terms, reference[row])
         d = disturbance_components(t, dist_terms, coef, u)
         for i in range(8):

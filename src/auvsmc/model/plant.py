@@ -13,8 +13,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import jit_inline
-from auvsmc.model.coefficients import matrices_from_hydrodynamic
 from auvsmc.control.surfaces import Coefficients
+from auvsmc.model.coefficients import matrices_from_hydrodynamic
 
 __all__ = [
     "STATE_NAMES",
@@ -74,8 +74,7 @@ def plant_derivative(
     v_dot = coef[0] * u * v + coef[1] * u * r + coef[4] * uu * delta_s + coef[5] * uu * delta_b
     r_dot = coef[2] * u * v + coef[3] * u * r + coef[6] * uu * delta_s + coef[7] * uu * delta_b
     sn, cs = math.sin(psi), math.cos(psi)
-    return (v_dot + d_v, r_dot + d_r, r, u * cs - v * sn + current_x,
-            u * sn + v * cs + current_y)
+    return (v_dot + d_v, r_dot + d_r, r, u * cs - v * sn + current_x, u * sn + v * cs + current_y)
 
 
 @jit_inline

@@ -27,7 +27,6 @@ from auvsmc.model.coefficients import (
     PlantCoefficients,
     plant_coefficients,
 )
-from auvsmc.model.plant import STATE_NAMES, VARY_HYDRODYNAMIC, VARY_MATRICES
 from auvsmc.model.inputs import (
     DIST_SINE,
     DIST_STEP,
@@ -41,6 +40,7 @@ from auvsmc.model.inputs import (
     reference_mean_square,
     time_tables,
 )
+from auvsmc.model.plant import STATE_NAMES, VARY_HYDRODYNAMIC, VARY_MATRICES
 
 __all__ = [
     "ChannelNoise",
@@ -204,9 +204,11 @@ class ParameterVariation(_Model):
     phase: float = 0.0
     offset: float = Field(0.0, description="relative constant offset")
     coefficients: tuple[str, ...] | None = Field(
-        None, description="names of the coefficients to vary (not set: all)")
+        None, description="names of the coefficients to vary (not set: all)"
+    )
     per_coefficient: dict[str, CoefficientVariation] = Field(
-        default_factory=dict, description="name -> its own variation")
+        default_factory=dict, description="name -> its own variation"
+    )
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -223,11 +225,19 @@ class ParameterVariation(_Model):
                     )
         return self
 
-    def tables(self) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64],
-                              NDArray[np.float64], NDArray[np.float64]]:
+    def tables(
+        self,
+    ) -> tuple[
+        NDArray[np.int64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+    ]:
         """``(osc_index, amplitude, offset, osc_omega, osc_phase)`` for the kernel."""
-        default = CoefficientVariation(amplitude=self.amplitude, omega=self.omega,
-                                       phase=self.phase, offset=self.offset)
+        default = CoefficientVariation(
+            amplitude=self.amplitude, omega=self.omega, phase=self.phase, offset=self.offset
+        )
         chosen = set(self.names if self.coefficients is None else self.coefficients)
         oscillators: list[tuple[float, float]] = []
         index, amp, off = [], [], []
@@ -282,8 +292,18 @@ class StepDisturbance(_Windowed):
     channels: tuple[float, float] = (1.0, 1.0)
 
     def rows(self) -> list[list[float]]:
-        return [[DIST_STEP, _ENTRIES[self.entry], self.amplitude, self.start, self.stop,
-                 0.0, 0.0, *self.channels]]
+        return [
+            [
+                DIST_STEP,
+                _ENTRIES[self.entry],
+                self.amplitude,
+                self.start,
+                self.stop,
+                0.0,
+                0.0,
+                *self.channels,
+            ]
+        ]
 
 
 class SineDisturbance(_Windowed):
@@ -299,8 +319,18 @@ class SineDisturbance(_Windowed):
     channels: tuple[float, float] = (1.0, 1.0)
 
     def rows(self) -> list[list[float]]:
-        return [[DIST_SINE, _ENTRIES[self.entry], self.amplitude, self.start, self.stop,
-                 self.omega, self.phase, *self.channels]]
+        return [
+            [
+                DIST_SINE,
+                _ENTRIES[self.entry],
+                self.amplitude,
+                self.start,
+                self.stop,
+                self.omega,
+                self.phase,
+                *self.channels,
+            ]
+        ]
 
 
 class RandomDisturbance(_Windowed):
@@ -327,8 +357,10 @@ class RandomDisturbance(_Windowed):
         omegas = rng.uniform(0.0, self.bandwidth, self.components)
         phases = rng.uniform(0.0, 2.0 * math.pi, self.components)
         amp = self.std * math.sqrt(2.0 / self.components)
-        return [[DIST_SINE, _ENTRIES[self.entry], amp, self.start, self.stop, w, ph,
-                 *self.channels] for w, ph in zip(omegas, phases, strict=True)]
+        return [
+            [DIST_SINE, _ENTRIES[self.entry], amp, self.start, self.stop, w, ph, *self.channels]
+            for w, ph in zip(omegas, phases, strict=True)
+        ]
 
 
 Disturbance = Annotated[
@@ -353,8 +385,9 @@ class OceanCurrent(_Model):
     phase: float = 0.0
 
     def as_array(self) -> NDArray[np.float64]:
-        return np.array([self.x, self.y, self.amplitude_x, self.amplitude_y, self.omega,
-                         self.phase])
+        return np.array(
+            [self.x, self.y, self.amplitude_x, self.amplitude_y, self.omega, self.phase]
+        )
 
 
 # --- measurement -----------------------------------------------------------------------------
@@ -389,8 +422,10 @@ class Noise(_Model):
     @model_validator(mode="after")
     def _snr_needs_reference(self) -> Noise:
         if self.x_n is not None:
-            raise ValueError("x_n: the controller does not measure x_n (eqs. (19)-(21) use v, r, "
-                             "psi and y), so noise on it would change nothing; remove it")
+            raise ValueError(
+                "x_n: the controller does not measure x_n (eqs. (19)-(21) use v, r, "
+                "psi and y), so noise on it would change nothing; remove it"
+            )
         for name in ("v", "r"):
             channel = getattr(self, name)
             if channel is not None and channel.snr_db is not None:
@@ -428,14 +463,24 @@ class PackedScenario:
         if sc.variation is not None and sc.variation.target == "table1":
             self.var_mode = VARY_HYDRODYNAMIC
             hydro = sc.coefficients
-            self.var_base = (hydro if isinstance(hydro, HydrodynamicCoefficients)
-                             else HydrodynamicCoefficients()).as_array()
+            self.var_base = (
+                hydro if isinstance(hydro, HydrodynamicCoefficients) else HydrodynamicCoefficients()
+            ).as_array()
             self.var_tables = sc.variation.tables()
         else:
             self.var_mode = VARY_MATRICES
             self.var_base = self.coef_nominal
-            self.var_tables = sc.variation.tables() if sc.variation else (
-                np.full(8, -1, dtype=np.int64), np.zeros(8), np.zeros(8), np.zeros(0), np.zeros(0))
+            self.var_tables = (
+                sc.variation.tables()
+                if sc.variation
+                else (
+                    np.full(8, -1, dtype=np.int64),
+                    np.zeros(8),
+                    np.zeros(8),
+                    np.zeros(0),
+                    np.zeros(0),
+                )
+            )
         self.ref_terms = sc.reference.terms()
         rows = [row for d in sc.disturbances for row in d.rows()]
         self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
@@ -443,9 +488,21 @@ class PackedScenario:
         #: Coefficients and disturbance, and the reference, at every RK4 node (time_tables).
         self.current = (sc.current or OceanCurrent()).as_array()
         self.table, self.ref_table = time_tables(
-            sc.n_steps, self.ts, self.n_sub, self.u, self.var_mode, self.var_base, osc_index,
-            amplitude, offset, osc_omega, osc_phase, self.dist_terms, self.ref_terms,
-            self.current)
+            sc.n_steps,
+            self.ts,
+            self.n_sub,
+            self.u,
+            self.var_mode,
+            self.var_base,
+            osc_index,
+            amplitude,
+            offset,
+            osc_omega,
+            osc_phase,
+            self.dist_terms,
+            self.ref_terms,
+            self.current,
+        )
         #: The reference at every controller instant t_k, shape (N+1, 6).
         self.ref_grid = self.ref_table[:: 2 * self.n_sub]
         self.x0 = sc.initial_state.as_array()
@@ -519,8 +576,9 @@ class Scenario(_Model):
     def _consistent(self) -> Scenario:
         steps = self.duration / self.ts
         if round(steps) < 1:
-            raise ValueError(f"duration: must be at least one sample time ts = {self.ts}, got "
-                             f"{self.duration}")
+            raise ValueError(
+                f"duration: must be at least one sample time ts = {self.ts}, got {self.duration}"
+            )
         if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
             raise ValueError(
                 f"duration: must be an integer multiple of ts = {self.ts}, got {self.duration}"
@@ -528,24 +586,33 @@ class Scenario(_Model):
         if round(steps) * self.n_sub > MAX_PLANT_STEPS:
             raise ValueError(
                 f"duration / ts * n_sub: at most {MAX_PLANT_STEPS:.0e} RK4 steps, got "
-                f"{steps * self.n_sub:.3g}")
-        if self.variation is not None and self.variation.target == "table1" and not isinstance(
-            self.coefficients, HydrodynamicCoefficients
-        ) and self.coefficients != "table1":
+                f"{steps * self.n_sub:.3g}"
+            )
+        if (
+            self.variation is not None
+            and self.variation.target == "table1"
+            and not isinstance(self.coefficients, HydrodynamicCoefficients)
+            and self.coefficients != "table1"
+        ):
             raise ValueError(
                 "variation.target: 'table1' varies the Table-1 quantities, so coefficients "
                 "must be 'table1' or a HydrodynamicCoefficients set"
             )
-        snr_channels = [name for name in ("y", "psi") if self.noise is not None
-                        and getattr(self.noise, name) is not None
-                        and getattr(self.noise, name).snr_db is not None]
+        snr_channels = [
+            name
+            for name in ("y", "psi")
+            if self.noise is not None
+            and getattr(self.noise, name) is not None
+            and getattr(self.noise, name).snr_db is not None
+        ]
         if snr_channels:
             power = self.reference_power
             for name in snr_channels:
                 if power[name] == 0.0:
                     raise ValueError(
                         f"noise.{name}.snr_db: the reference {name}_d is 0 over the run, so an "
-                        f"SNR defines no noise; give noise.{name}.std instead")
+                        f"SNR defines no noise; give noise.{name}.std instead"
+                    )
         if self.plant_coefficients.b_determinant == 0.0:
             raise ValueError("coefficients: b11 b22 - b12 b21 = 0, the rudders cannot steer")
         return self
@@ -583,8 +650,9 @@ class Scenario(_Model):
     # them, and a pickle (e.g. sent to a worker process) does not carry megabytes of tables.
     _CACHES = ("packed", "reference_power")
 
-    def model_copy(self, *, update: Mapping[str, Any] | None = None,
-                   deep: bool = False) -> Scenario:
+    def model_copy(
+        self, *, update: Mapping[str, Any] | None = None, deep: bool = False
+    ) -> Scenario:
         copy = super().model_copy(update=update, deep=deep)
         for name in self._CACHES:
             copy.__dict__.pop(name, None)
@@ -592,8 +660,7 @@ class Scenario(_Model):
 
     def __getstate__(self) -> dict[Any, Any]:
         state = super().__getstate__()
-        state["__dict__"] = {k: v for k, v in state["__dict__"].items()
-                             if k not in self._CACHES}
+        state["__dict__"] = {k: v for k, v in state["__dict__"].items() if k not in self._CACHES}
         return state
 
     def settings(self) -> dict[str, Any]:

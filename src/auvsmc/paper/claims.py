@@ -5,10 +5,10 @@ run that decides it stopped early), and the numbers that decide it. Nothing here
 until a claim holds: the thresholds below are fixed, documented choices, and the report prints
 them with every verdict.
 
-Chattering is judged by the *chattering amplitude*: the RMS of a rudder's content above
-1 cycle per unit time over the window [12, 20] (:func:`auvsmc.sim.metrics.high_frequency_amplitude`).
-A smooth rudder following the 0.16 Hz reference has almost none (about 0.01 rad here); a
-rudder "chatters" when it exceeds :data:`CHATTER_AMPLITUDE`.
+Chattering is judged by the *chattering amplitude*: the RMS of a rudder's content above 1 cycle
+per unit time over the window [12, 20] (:func:`auvsmc.sim.metrics.high_frequency_amplitude`). A
+smooth rudder following the 0.16 Hz reference has almost none (about 0.01 rad here); a rudder
+"chatters" when it exceeds :data:`CHATTER_AMPLITUDE`.
 """
 
 from __future__ import annotations
@@ -20,8 +20,14 @@ from typing import Any
 
 from auvsmc.control.controllers import BartoszewiczSMC, BoundaryLayerSMC, controller
 
-__all__ = ["CHATTER_AMPLITUDE", "HIGH_AMPLITUDE_RATIO", "NOT_MEASURED", "Claim", "evaluate_claims",
-           "to_markdown"]
+__all__ = [
+    "CHATTER_AMPLITUDE",
+    "HIGH_AMPLITUDE_RATIO",
+    "NOT_MEASURED",
+    "Claim",
+    "evaluate_claims",
+    "to_markdown",
+]
 
 #: A rudder chatters when its RMS content above 1 cycle per unit time exceeds this (rad).
 CHATTER_AMPLITUDE = 0.05
@@ -34,9 +40,13 @@ NOT_MEASURED = "not measured"
 
 #: The runs that decide each claim.
 _DECIDED_BY = {
-    "C1": ("asmc", "bartoszewicz-1"), "C2": ("blc", "asmc", "bartoszewicz-1"),
-    "C3": ("blc", "asmc"), "C4": ("bartoszewicz-1",), "C5": ("bartoszewicz-1", "bartoszewicz-2"),
-    "C6": ("asmc",), "C7": ("asmc", "blc", "bartoszewicz-1"),
+    "C1": ("asmc", "bartoszewicz-1"),
+    "C2": ("blc", "asmc", "bartoszewicz-1"),
+    "C3": ("blc", "asmc"),
+    "C4": ("bartoszewicz-1",),
+    "C5": ("bartoszewicz-1", "bartoszewicz-2"),
+    "C6": ("asmc",),
+    "C7": ("asmc", "blc", "bartoszewicz-1"),
 }
 
 Row = Mapping[str, Any]
@@ -85,20 +95,26 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
     claims: list[Claim] = []
 
     # C1 -- faster convergence than case 1, per channel.
-    claim = Claim("C1", "Fig. 2", "The proposed controller converges faster than "
-                  "Bartoszewicz case 1 (per channel).")
+    claim = Claim(
+        "C1",
+        "Fig. 2",
+        "The proposed controller converges faster than Bartoszewicz case 1 (per channel).",
+    )
     checks = []
     for ch in ("y", "psi"):
         ta, tc = a[f"convergence_time_{ch}"], c1[f"convergence_time_{ch}"]
         checks.append(ta < tc)
-        claim.evidence.append(f"{ch}: convergence time (|e| <= 0.05 until t = 5) proposed "
-                              f"{_fmt(ta)} vs case 1 {_fmt(tc)} -> {'yes' if ta < tc else 'no'}")
+        claim.evidence.append(
+            f"{ch}: convergence time (|e| <= 0.05 until t = 5) proposed "
+            f"{_fmt(ta)} vs case 1 {_fmt(tc)} -> {'yes' if ta < tc else 'no'}"
+        )
     claim.verdict = _verdict(checks)
     claims.append(claim)
 
     # C2 -- BLC's y converges fastest.
-    claim = Claim("C2", "Fig. 3", "BLC's y converges faster than both the proposed controller "
-                  "and case 1.")
+    claim = Claim(
+        "C2", "Fig. 3", "BLC's y converges faster than both the proposed controller and case 1."
+    )
     tb = b["convergence_time_y"]
     checks = []
     for label, row in (("proposed", a), ("case 1", c1)):
@@ -109,8 +125,11 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
     claims.append(claim)
 
     # C3 -- BLC chatters with high amplitude, the proposed controller does not.
-    claim = Claim("C3", "Fig. 4, 6", "BLC's rudders chatter with high amplitude; the proposed "
-                  "controller's do not.")
+    claim = Claim(
+        "C3",
+        "Fig. 4, 6",
+        "BLC's rudders chatter with high amplitude; the proposed controller's do not.",
+    )
     blc_high = []
     asmc_smooth = []
     for rud in ("s", "b"):
@@ -120,9 +139,12 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
         claim.evidence.append(
             f"delta_{rud} chattering amplitude (rad, with noise): BLC {_fmt(ab)}, proposed "
             f"{_fmt(aa)} (ratio {_fmt(ab / aa if aa else math.inf)}); without noise: BLC "
-            f"{_fmt(_amp(clean['blc'], rud))}, proposed {_fmt(_amp(clean['asmc'], rud))}")
-    claim.evidence.append(f"criterion: chatters if amplitude > {CHATTER_AMPLITUDE} rad; high "
-                          f"amplitude if also >= {HIGH_AMPLITUDE_RATIO}x the proposed one's")
+            f"{_fmt(_amp(clean['blc'], rud))}, proposed {_fmt(_amp(clean['asmc'], rud))}"
+        )
+    claim.evidence.append(
+        f"criterion: chatters if amplitude > {CHATTER_AMPLITUDE} rad; high "
+        f"amplitude if also >= {HIGH_AMPLITUDE_RATIO}x the proposed one's"
+    )
     claim.verdict = _verdict([all(blc_high), all(asmc_smooth)])
     claims.append(claim)
 
@@ -132,14 +154,17 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
     for rud in ("s", "b"):
         an, ac = _amp(c1, rud), _amp(clean["bartoszewicz-1"], rud)
         checks += [an > CHATTER_AMPLITUDE, ac > CHATTER_AMPLITUDE]
-        claim.evidence.append(f"delta_{rud} chattering amplitude (rad): with noise {_fmt(an)}, "
-                              f"without noise {_fmt(ac)} (threshold {CHATTER_AMPLITUDE})")
+        claim.evidence.append(
+            f"delta_{rud} chattering amplitude (rad): with noise {_fmt(an)}, "
+            f"without noise {_fmt(ac)} (threshold {CHATTER_AMPLITUDE})"
+        )
     claim.verdict = _verdict(checks)
     claims.append(claim)
 
     # C5 -- case 2 converges faster than case 1, with lower chattering amplitude.
-    claim = Claim("C5", "Fig. 7, 8", "Case 2 converges faster than case 1, with lower "
-                  "chattering amplitude.")
+    claim = Claim(
+        "C5", "Fig. 7, 8", "Case 2 converges faster than case 1, with lower chattering amplitude."
+    )
     checks = []
     for ch in ("y", "psi"):
         t2, t1 = c2[f"convergence_time_{ch}"], c1[f"convergence_time_{ch}"]
@@ -151,7 +176,8 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
         claim.evidence.append(
             f"delta_{rud} chattering amplitude (rad, with noise): case 2 {_fmt(x2)} vs case 1 "
             f"{_fmt(x1)}; without noise: case 2 {_fmt(_amp(clean['bartoszewicz-2'], rud))} vs "
-            f"case 1 {_fmt(_amp(clean['bartoszewicz-1'], rud))}")
+            f"case 1 {_fmt(_amp(clean['bartoszewicz-1'], rud))}"
+        )
     claim.verdict = _verdict(checks)
     claims.append(claim)
 
@@ -161,48 +187,68 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
     assert isinstance(blc, BoundaryLayerSMC) and isinstance(case1, BartoszewiczSMC)
     assert isinstance(case2, BartoszewiczSMC)
     bounds = {"BLC k": max(blc.k), "case 1 k1": max(case1.k1), "case 2 k1": max(case2.k1)}
-    claim = Claim("C6", "Fig. 9", "The proposed controller's adaptive gains stay below BLC's "
-                  f"({bounds['BLC k']:g}) and case 1/2's k1 ({bounds['case 1 k1']:g}, "
-                  f"{bounds['case 2 k1']:g}).")
+    claim = Claim(
+        "C6",
+        "Fig. 9",
+        "The proposed controller's adaptive gains stay below BLC's "
+        f"({bounds['BLC k']:g}) and case 1/2's k1 ({bounds['case 1 k1']:g}, "
+        f"{bounds['case 2 k1']:g}).",
+    )
     checks = []
     for i in (1, 2):
         kmax = float(a[f"k_hat_{i}_max"])
         checks += [kmax < bound for bound in bounds.values()]
-        claim.evidence.append(f"max Khat_{i} = {_fmt(kmax)} over the run ("
-                              + ", ".join(f"below {name} = {b:g}: {kmax < b}"
-                                          for name, b in bounds.items()) + ")")
+        claim.evidence.append(
+            f"max Khat_{i} = {_fmt(kmax)} over the run ("
+            + ", ".join(f"below {name} = {b:g}: {kmax < b}" for name, b in bounds.items())
+            + ")"
+        )
     claim.evidence.append("Khat never decreases, so a longer run can only raise these values")
     claim.verdict = _verdict(checks)
     claims.append(claim)
 
     # C7 -- noise sensitivity of delta_b (Fig. 10): proposed least, Bartoszewicz below BLC.
-    claim = Claim("C7", "Fig. 10", "With noise, the proposed controller's rudders are the least "
-                  "affected, and Bartoszewicz's less than BLC's.")
+    claim = Claim(
+        "C7",
+        "Fig. 10",
+        "With noise, the proposed controller's rudders are the least "
+        "affected, and Bartoszewicz's less than BLC's.",
+    )
     ns = {n: float(noisy[n]["noise_sensitivity_b"]) for n in noisy}
     least = ns["asmc"] < ns["blc"] and ns["asmc"] < ns["bartoszewicz-1"]
     bart_below = ns["bartoszewicz-1"] < ns["blc"]
     claim.evidence.append(
         "noise sensitivity of delta_b (chattering index with noise / without, SPEC §6): "
-        + ", ".join(f"{n} {_fmt(v)}" for n, v in ns.items()))
+        + ", ".join(f"{n} {_fmt(v)}" for n, v in ns.items())
+    )
     claim.evidence.append(
         "chattering index of delta_b with noise (rad per unit time): "
-        + ", ".join(f"{n} {_fmt(float(noisy[n]['chattering_b']))}" for n in noisy))
+        + ", ".join(f"{n} {_fmt(float(noisy[n]['chattering_b']))}" for n in noisy)
+    )
     lowest = min(noisy, key=lambda n: float(noisy[n]["chattering_b"]))
-    claim.evidence.append(f"by the SPEC ratio: proposed least affected: {least}; Bartoszewicz "
-                          f"case 1 below BLC: {bart_below}")
-    claim.evidence.append(f"(in absolute terms, the lowest chattering index with noise is "
-                          f"{lowest}'s; the ratio decides the verdict)")
+    claim.evidence.append(
+        f"by the SPEC ratio: proposed least affected: {least}; Bartoszewicz "
+        f"case 1 below BLC: {bart_below}"
+    )
+    claim.evidence.append(
+        f"(in absolute terms, the lowest chattering index with noise is "
+        f"{lowest}'s; the ratio decides the verdict)"
+    )
     claim.verdict = _verdict([least, bart_below])
     claims.append(claim)
 
     for claim in claims:
-        failed = [f"{n} ({which}: {rows[n]['status']})" for n in _DECIDED_BY[claim.id]
-                  for which, rows in (("with noise", noisy), ("without noise", clean))
-                  if rows[n]["status"] != "ok"]
+        failed = [
+            f"{n} ({which}: {rows[n]['status']})"
+            for n in _DECIDED_BY[claim.id]
+            for which, rows in (("with noise", noisy), ("without noise", clean))
+            if rows[n]["status"] != "ok"
+        ]
         if failed:
             claim.verdict = NOT_MEASURED
-            claim.evidence.insert(0, "a run that decides this claim stopped early: "
-                                  + ", ".join(failed))
+            claim.evidence.insert(
+                0, "a run that decides this claim stopped early: " + ", ".join(failed)
+            )
     return claims
 
 

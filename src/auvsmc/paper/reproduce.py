@@ -10,16 +10,15 @@ from typing import Any
 
 import pandas as pd
 
-from auvsmc.paper.claims import CHATTER_AMPLITUDE, Claim, evaluate_claims, to_markdown
 from auvsmc.control.controllers import PAPER_CONTROLLERS, controller
-from auvsmc.sim.engine import simulate
 from auvsmc.io import check_new, write_atomic
+from auvsmc.model.scenario import paper_scenario
+from auvsmc.paper.claims import CHATTER_AMPLITUDE, Claim, evaluate_claims, to_markdown
+from auvsmc.sim.engine import simulate
 from auvsmc.sim.metrics import noise_sensitivity, summary
 from auvsmc.sim.result import SimulationResult
-from auvsmc.model.scenario import paper_scenario
 
 __all__ = ["PAPER_CONTROLLERS", "Reproduction", "reproduce"]
-
 
 
 @dataclass
@@ -83,7 +82,8 @@ def reproduce(
             row.update(summary(store[name]))
             for rud, short in (("delta_s", "s"), ("delta_b", "b")):
                 row[f"noise_sensitivity_{short}"] = (
-                    noise_sensitivity(noisy[name], clean[name], rud) if with_noise else 1.0)
+                    noise_sensitivity(noisy[name], clean[name], rud) if with_noise else 1.0
+                )
             rows.append(row)
     metrics = pd.DataFrame(rows)
     files = [write_atomic(out / "metrics.csv", metrics.to_csv(index=False))]
@@ -91,8 +91,11 @@ def reproduce(
     by_name = {r["controller"]: r for r in rows if r["noise"]}
     by_name_clean = {r["controller"]: r for r in rows if not r["noise"]}
     claims = evaluate_claims(by_name, by_name_clean)
-    failed = [f"{r.controller.display_name}: {r.message}" for r in (*noisy.values(),
-              *clean.values()) if not r.ok and r.controller is not None]
+    failed = [
+        f"{r.controller.display_name}: {r.message}"
+        for r in (*noisy.values(), *clean.values())
+        if not r.ok and r.controller is not None
+    ]
     header = (
         f"Paper scenario (SPEC §4): variation + disturbance + 40 dB output noise, seed {seed}; "
         f"noise-free runs for the noise sensitivity. Chattering amplitude threshold: "
@@ -102,8 +105,9 @@ def reproduce(
     if failed:
         header += "\n\nFailed runs: " + "; ".join(failed)
     files.append(write_atomic(out / "claims.md", to_markdown(claims, header)))
-    files.append(write_atomic(out / "claims.json", json.dumps(
-        [c.__dict__ for c in claims], indent=2)))
+    files.append(
+        write_atomic(out / "claims.json", json.dumps([c.__dict__ for c in claims], indent=2))
+    )
 
     if figures:
         from auvsmc.plotting import paper_figures, save_figure

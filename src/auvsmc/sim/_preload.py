@@ -3,7 +3,7 @@ once, so that every worker forked from the server starts with it (instead of eac
 from numba's cache)."""
 
 from auvsmc.control.controllers import controller
-from auvsmc.sim.engine import simulate
 from auvsmc.model.scenario import paper_scenario
+from auvsmc.sim.engine import simulate
 
 simulate(paper_scenario(duration=0.01), controller("asmc"), seed=0)

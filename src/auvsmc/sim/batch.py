@@ -14,10 +14,10 @@ from typing import Any
 import pandas as pd
 
 from auvsmc.control.controllers import SlidingModeController
+from auvsmc.model.scenario import Scenario
 from auvsmc.sim.engine import Workspace, simulate
 from auvsmc.sim.metrics import summary
 from auvsmc.sim.result import SimulationResult
-from auvsmc.model.scenario import Scenario
 
 __all__ = ["gc_paused", "simulate_many", "worker_pool"]
 
@@ -58,7 +58,9 @@ def _mp_context() -> multiprocessing.context.BaseContext:
     """
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(["auvsmc.sim.batch", "auvsmc.studies.study", "auvsmc.sim._preload"])
+        context.set_forkserver_preload(
+            ["auvsmc.sim.batch", "auvsmc.studies.study", "auvsmc.sim._preload"]
+        )
         return context
     return multiprocessing.get_context("spawn")
 
@@ -95,13 +97,17 @@ def gc_paused() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def worker_pool(workers: int, initializer: Any = None,
-                initargs: tuple[Any, ...] = ()) -> Iterator[ProcessPoolExecutor]:
+def worker_pool(
+    workers: int, initializer: Any = None, initargs: tuple[Any, ...] = ()
+) -> Iterator[ProcessPoolExecutor]:
     """A pool of ``workers`` single-threaded processes that have imported auvsmc."""
     # Workers are single-threaded: BLAS threads would only spin against each other.
-    with _environment(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1"), \
-            ProcessPoolExecutor(workers, mp_context=_mp_context(), initializer=initializer,
-                                initargs=initargs) as pool:
+    with (
+        _environment(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1"),
+        ProcessPoolExecutor(
+            workers, mp_context=_mp_context(), initializer=initializer, initargs=initargs
+        ) as pool,
+    ):
         yield pool
 
 
@@ -111,7 +117,8 @@ def _init_worker(scenarios: list[Scenario], controllers: list[SlidingModeControl
 
 
 def _run_chunk(
-    specs: Sequence[tuple[int, int, int, int]], trajectories: bool,
+    specs: Sequence[tuple[int, int, int, int]],
+    trajectories: bool,
     scenarios: list[Scenario] | None = None,
     controllers: list[SlidingModeController] | None = None,
 ) -> list[tuple[int, dict[str, Any], SimulationResult | None]]:
@@ -122,7 +129,9 @@ def _run_chunk(
 
 
 def _run_specs(
-    specs: Sequence[tuple[int, int, int, int]], trajectories: bool, scenarios: list[Scenario],
+    specs: Sequence[tuple[int, int, int, int]],
+    trajectories: bool,
+    scenarios: list[Scenario],
     controllers: list[SlidingModeController],
 ) -> list[tuple[int, dict[str, Any], SimulationResult | None]]:
     out = []
@@ -130,8 +139,12 @@ def _run_specs(
     for run, si, ci, seed in specs:
         ctrl = controllers[ci]
         res = simulate(scenarios[si], ctrl, seed=seed, workspace=workspace)
-        row: dict[str, Any] = {"run": run, "scenario": si, "controller": ctrl.display_name,
-                               "seed": seed}
+        row: dict[str, Any] = {
+            "run": run,
+            "scenario": si,
+            "controller": ctrl.display_name,
+            "seed": seed,
+        }
         row.update(summary(res))
         row["message"] = res.message
         row["failure_time"] = res.failure_time

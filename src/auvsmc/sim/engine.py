@@ -11,11 +11,11 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted
 from auvsmc.control.controllers import SamplingWarning, SlidingModeController
-from auvsmc.sim.kernel import STATUS_CODES, closed_loop
 from auvsmc.control.laws import N_STATE
 from auvsmc.model.plant import STATE_NAMES
-from auvsmc.sim.result import SimulationResult
 from auvsmc.model.scenario import PackedScenario, Scenario
+from auvsmc.sim.kernel import STATUS_CODES, closed_loop
+from auvsmc.sim.result import SimulationResult
 
 __all__ = ["Workspace", "measurement_noise", "simulate"]
 
@@ -46,8 +46,9 @@ def measurement_noise(packed: PackedScenario, seed: SeedLike) -> NDArray[np.floa
         if std > 0.0:
             # The child of spawn index i, built directly: spawn() would depend on how many
             # children the caller's SeedSequence had already given.
-            child = np.random.SeedSequence(parent.entropy, spawn_key=(*parent.spawn_key, i),
-                                           pool_size=parent.pool_size)
+            child = np.random.SeedSequence(
+                parent.entropy, spawn_key=(*parent.spawn_key, i), pool_size=parent.pool_size
+            )
             np.random.default_rng(child).standard_normal(packed.n_samples, out=noise[i])
             noise[i] *= std
     return noise.T
@@ -72,8 +73,13 @@ class Workspace:
     def get(self, n: int, n_state: int) -> tuple[NDArray[np.float64], ...]:
         key = (n, n_state)
         if key not in self.arrays:
-            self.arrays[key] = (np.empty((n, 5)), np.empty((n, 2)), np.empty((n, 2)),
-                                np.empty((n, n_state)), np.empty((n, 2)))
+            self.arrays[key] = (
+                np.empty((n, 5)),
+                np.empty((n, 2)),
+                np.empty((n, 2)),
+                np.empty((n, n_state)),
+                np.empty((n, 2)),
+            )
         return self.arrays[key]
 
 
@@ -125,14 +131,16 @@ def simulate(
         raise TypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
     if not isinstance(controller, SlidingModeController):
         raise TypeError(
-            f"controller: expected a SlidingModeController, got {type(controller).__name__}")
+            f"controller: expected a SlidingModeController, got {type(controller).__name__}"
+        )
     if engine not in ("auto", "compiled", "python"):
         raise ValueError(f"engine: must be 'auto', 'compiled' or 'python', got {engine!r}")
     own_law = controller.has_own_law
     if engine == "compiled" and own_law:
         raise ValueError(
             f"engine: 'compiled' needs a built-in law; {type(controller).__name__} writes its "
-            "own reach/rate in plain Python, use engine='python' or 'auto'")
+            "own reach/rate in plain Python, use engine='python' or 'auto'"
+        )
     for reason in controller.sampling_warnings(scenario.ts):
         warnings.warn(reason, SamplingWarning, stacklevel=2)
     use_python = engine == "python" or own_law
@@ -144,16 +152,34 @@ def simulate(
     if n_state != len(controller.state_names) or n_state > N_STATE:
         raise ValueError(
             f"{type(controller).__name__}: initial_state() must have one entry per state name "
-            f"and at most {N_STATE}, got {n_state} for {controller.state_names}")
+            f"and at most {N_STATE}, got {n_state} for {controller.state_names}"
+        )
     noise = measurement_noise(p, sequence)
     out_x, out_s, out_delta, out_state, out_d = (workspace or Workspace()).get(n, n_state)
     kernel = _python_kernel(controller) if use_python else closed_loop
     code, last = kernel(
         -1 if controller.law_id is None else controller.law_id,
-        controller.padded_parameters(), state0, controller.adaptation_mode,
-        np.asarray(controller.lam, dtype=np.float64), p.coef_nominal, p.u, p.table, p.ref_table,
-        p.n_sub, noise, p.x0, p.ts, p.delta_max, p.rate_max, p.singular_tol,
-        p.divergence_bound, out_x, out_s, out_delta, out_state, out_d,
+        controller.padded_parameters(),
+        state0,
+        controller.adaptation_mode,
+        np.asarray(controller.lam, dtype=np.float64),
+        p.coef_nominal,
+        p.u,
+        p.table,
+        p.ref_table,
+        p.n_sub,
+        noise,
+        p.x0,
+        p.ts,
+        p.delta_max,
+        p.rate_max,
+        p.singular_tol,
+        p.divergence_bound,
+        out_x,
+        out_s,
+        out_delta,
+        out_state,
+        out_d,
     )
     status = STATUS_CODES[int(code)]
     m = int(last) + 1
@@ -188,8 +214,10 @@ def simulate(
         if abs(cos_psi) < p.singular_tol:
             reason = f"|cos psi_m| = {abs(cos_psi):.6g} < {p.singular_tol:g}"
         else:
-            reason = (f"cos psi_m changed sign since t = {failure_time - p.ts:g} (psi_m "
-                      f"{float(psi_m[-2]):.6g} -> {float(psi_m[-1]):.6g} crossed +-pi/2)")
+            reason = (
+                f"cos psi_m changed sign since t = {failure_time - p.ts:g} (psi_m "
+                f"{float(psi_m[-2]):.6g} -> {float(psi_m[-1]):.6g} crossed +-pi/2)"
+            )
         message = (
             f"{label}: singular at t = {failure_time:g}: {reason}, so B_n (eq. 18) cannot be "
             "inverted; state " + ", ".join(f"{k}={v:.4g}" for k, v in failure_state.items())
@@ -204,9 +232,15 @@ def simulate(
             + f"; samples up to t = {t[-1]:g} kept"
         )
     return SimulationResult(
-        signals=signals, status=status, message=message, scenario=scenario,
-        controller=controller, seed=_entropy(sequence), spawn_key=tuple(sequence.spawn_key),
-        engine="python" if use_python else "compiled", failure_time=failure_time,
+        signals=signals,
+        status=status,
+        message=message,
+        scenario=scenario,
+        controller=controller,
+        seed=_entropy(sequence),
+        spawn_key=tuple(sequence.spawn_key),
+        engine="python" if use_python else "compiled",
+        failure_time=failure_time,
         failure_state=failure_state,
     )
 

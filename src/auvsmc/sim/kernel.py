@@ -30,9 +30,14 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import jit, jit_inline
 from auvsmc.control.laws import Params, law_terms
-from auvsmc.model.plant import plant_derivative
+from auvsmc.control.surfaces import (
+    Coefficients,
+    Reference,
+    control_from_reaching,
+    sliding_variables,
+)
 from auvsmc.model.inputs import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
-from auvsmc.control.surfaces import Coefficients, Reference, control_from_reaching, sliding_variables
+from auvsmc.model.plant import plant_derivative
 
 __all__ = [
     "ADAPT_CONTINUOUS",
@@ -66,21 +71,42 @@ State = tuple[float, float, float, float, float, float, float]
 
 @jit_inline
 def _axpy(z: State, a: float, k: State) -> State:
-    return (z[0] + a * k[0], z[1] + a * k[1], z[2] + a * k[2], z[3] + a * k[3],
-            z[4] + a * k[4], z[5] + a * k[5], z[6] + a * k[6])
+    return (
+        z[0] + a * k[0],
+        z[1] + a * k[1],
+        z[2] + a * k[2],
+        z[3] + a * k[3],
+        z[4] + a * k[4],
+        z[5] + a * k[5],
+        z[6] + a * k[6],
+    )
 
 
 @jit_inline
 def _coefficients(table: NDArray[np.float64], row: int) -> Coefficients:
     c = TABLE_COEF
-    return (table[row, c], table[row, c + 1], table[row, c + 2], table[row, c + 3],
-            table[row, c + 4], table[row, c + 5], table[row, c + 6], table[row, c + 7])
+    return (
+        table[row, c],
+        table[row, c + 1],
+        table[row, c + 2],
+        table[row, c + 3],
+        table[row, c + 4],
+        table[row, c + 5],
+        table[row, c + 6],
+        table[row, c + 7],
+    )
 
 
 @jit_inline
 def _reference(ref_table: NDArray[np.float64], row: int) -> Reference:
-    return (ref_table[row, 0], ref_table[row, 1], ref_table[row, 2], ref_table[row, 3],
-            ref_table[row, 4], ref_table[row, 5])
+    return (
+        ref_table[row, 0],
+        ref_table[row, 1],
+        ref_table[row, 2],
+        ref_table[row, 3],
+        ref_table[row, 4],
+        ref_table[row, 5],
+    )
 
 
 @jit_inline
@@ -101,18 +127,40 @@ def _derivative(
 ) -> State:
     """Closed-loop right-hand side at the node time of ``table[row]`` (rudders held)."""
     coef = _coefficients(table, row)
-    d_v, d_r = disturbance_on_plant(table[row, TABLE_DIST], table[row, TABLE_DIST + 1],
-                                    table[row, TABLE_DIST + 2], table[row, TABLE_DIST + 3],
-                                    z[2])
+    d_v, d_r = disturbance_on_plant(
+        table[row, TABLE_DIST],
+        table[row, TABLE_DIST + 1],
+        table[row, TABLE_DIST + 2],
+        table[row, TABLE_DIST + 3],
+        z[2],
+    )
     v_dot, r_dot, psi_dot, x_dot, y_dot = plant_derivative(
-        z[0], z[1], z[2], delta_s, delta_b, coef, u, d_v, d_r, table[row, TABLE_CURRENT],
-        table[row, TABLE_CURRENT + 1])
+        z[0],
+        z[1],
+        z[2],
+        delta_s,
+        delta_b,
+        coef,
+        u,
+        d_v,
+        d_r,
+        table[row, TABLE_CURRENT],
+        table[row, TABLE_CURRENT + 1],
+    )
     c0_dot = c1_dot = 0.0
     if n_int > 0:
         # Continuous adaptation: the law's state moves with S of the stage state, measured with
         # the noise sample held since t_k (noise on v, r, psi, y).
-        s1, s2, _ = sliding_variables(z[0] + noise[0], z[1] + noise[1], z[2] + noise[2],
-                                      z[4] + noise[3], _reference(ref_table, row), lam1, lam2, u)
+        s1, s2, _ = sliding_variables(
+            z[0] + noise[0],
+            z[1] + noise[1],
+            z[2] + noise[2],
+            z[4] + noise[3],
+            _reference(ref_table, row),
+            lam1,
+            lam2,
+            u,
+        )
         _, _, c0_dot, c1_dot = law_terms(law, s1, s2, z[5], z[6], p)
         if n_int < 2:
             c1_dot = 0.0
@@ -147,8 +195,21 @@ def integrate_sample(
         zs = z
         acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for stage in range(4):
-            kst = _derivative(table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], zs,
-                              delta_s, delta_b, noise, law, p, n_int, lam1, lam2, u)
+            kst = _derivative(
+                table,
+                ref_table,
+                row + 2 * j + _RK_HALF_STEPS[stage],
+                zs,
+                delta_s,
+                delta_b,
+                noise,
+                law,
+                p,
+                n_int,
+                lam1,
+                lam2,
+                u,
+            )
             acc = _axpy(acc, _RK_WEIGHTS[stage], kst)
             if stage < 3:
                 zs = _axpy(z, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst)
@@ -201,8 +262,9 @@ def controller_step(
     if not abs(cos_m) >= singular_tol or cos_m * cos_prev < 0.0:
         return False, s1, s2, math.nan, math.nan, 0.0, 0.0, cos_m
     reach1, reach2, rate0, rate1 = law_terms(law, s1, s2, c0, c1, p)
-    cmd_s, cmd_b = control_from_reaching(v_m, r_m, psi_m, y_dot, ref, lam1, lam2, nominal, u,
-                                         reach1, reach2)
+    cmd_s, cmd_b = control_from_reaching(
+        v_m, r_m, psi_m, y_dot, ref, lam1, lam2, nominal, u, reach1, reach2
+    )
     # Saturation, then rate limit from the previous (held) rudder angle.
     cmd_s = min(max(cmd_s, -max_s), max_s)
     cmd_b = min(max(cmd_b, -max_b), max_b)
@@ -273,11 +335,30 @@ def closed_loop(
     n_int = n_state if adapt_mode == ADAPT_CONTINUOUS else 0
     h = ts / n_sub
     per_step = 2 * n_sub
-    p = (law_params[0], law_params[1], law_params[2], law_params[3], law_params[4],
-         law_params[5], law_params[6], law_params[7], law_params[8], law_params[9],
-         law_params[10], law_params[11])
-    nominal = (coef_nominal[0], coef_nominal[1], coef_nominal[2], coef_nominal[3],
-               coef_nominal[4], coef_nominal[5], coef_nominal[6], coef_nominal[7])
+    p = (
+        law_params[0],
+        law_params[1],
+        law_params[2],
+        law_params[3],
+        law_params[4],
+        law_params[5],
+        law_params[6],
+        law_params[7],
+        law_params[8],
+        law_params[9],
+        law_params[10],
+        law_params[11],
+    )
+    nominal = (
+        coef_nominal[0],
+        coef_nominal[1],
+        coef_nominal[2],
+        coef_nominal[3],
+        coef_nominal[4],
+        coef_nominal[5],
+        coef_nominal[6],
+        coef_nominal[7],
+    )
     lam1, lam2 = lam[0], lam[1]
     c0 = state0[0] if n_state > 0 else 0.0
     c1 = state0[1] if n_state > 1 else 0.0
@@ -299,8 +380,12 @@ def closed_loop(
         if n_state > 1:
             out_state[k, 1] = c1
         out_d[k, 0], out_d[k, 1] = disturbance_on_plant(
-            table[row, TABLE_DIST], table[row, TABLE_DIST + 1], table[row, TABLE_DIST + 2],
-            table[row, TABLE_DIST + 3], z[2])
+            table[row, TABLE_DIST],
+            table[row, TABLE_DIST + 1],
+            table[row, TABLE_DIST + 2],
+            table[row, TABLE_DIST + 3],
+            z[2],
+        )
 
         # Controller: measured state, surfaces, reaching term, equivalent control.
         noise_k = (noise[k, 0], noise[k, 1], noise[k, 2], noise[k, 4])
@@ -309,9 +394,29 @@ def closed_loop(
         psi_m = z[2] + noise_k[2]
         y_m = z[4] + noise_k[3]
         ok, s1, s2, delta_s, delta_b, rate0, rate1, cos_prev = controller_step(
-            law, p, lam1, lam2, nominal, u, v_m, r_m, psi_m, y_m, _reference(ref_table, row),
-            c0, c1, delta_s, delta_b, delta_max[0], delta_max[1], rate_max[0], rate_max[1], ts,
-            singular_tol, cos_prev)
+            law,
+            p,
+            lam1,
+            lam2,
+            nominal,
+            u,
+            v_m,
+            r_m,
+            psi_m,
+            y_m,
+            _reference(ref_table, row),
+            c0,
+            c1,
+            delta_s,
+            delta_b,
+            delta_max[0],
+            delta_max[1],
+            rate_max[0],
+            rate_max[1],
+            ts,
+            singular_tol,
+            cos_prev,
+        )
         out_s[k, 0] = s1
         out_s[k, 1] = s2
         if not ok:
@@ -327,12 +432,32 @@ def closed_loop(
             if n_state > 1:
                 c1 += ts * rate1
 
-        z = integrate_sample(table, ref_table, row, z, n_sub, h, delta_s, delta_b, noise_k, law,
-                             p, n_int, lam1, lam2, u)
-        if not (abs(z[0]) <= divergence_bound and abs(z[1]) <= divergence_bound
-                and abs(z[2]) <= divergence_bound and abs(z[3]) <= divergence_bound
-                and abs(z[4]) <= divergence_bound and abs(z[5]) <= divergence_bound
-                and abs(z[6]) <= divergence_bound):
+        z = integrate_sample(
+            table,
+            ref_table,
+            row,
+            z,
+            n_sub,
+            h,
+            delta_s,
+            delta_b,
+            noise_k,
+            law,
+            p,
+            n_int,
+            lam1,
+            lam2,
+            u,
+        )
+        if not (
+            abs(z[0]) <= divergence_bound
+            and abs(z[1]) <= divergence_bound
+            and abs(z[2]) <= divergence_bound
+            and abs(z[3]) <= divergence_bound
+            and abs(z[4]) <= divergence_bound
+            and abs(z[5]) <= divergence_bound
+            and abs(z[6]) <= divergence_bound
+        ):
             # Keep the offending state one row past the last complete sample, for the message.
             out_x[k + 1, 0] = z[0]
             out_x[k + 1, 1] = z[1]

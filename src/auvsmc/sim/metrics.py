@@ -51,8 +51,9 @@ def _window(res: SimulationResult, window: tuple[float, float] | None) -> slice:
     lo, hi = window
     if lo > hi:
         raise ValueError(f"window: start must not exceed end, got {window}")
-    return slice(int(np.searchsorted(t, lo - 1e-9, "left")),
-                 int(np.searchsorted(t, hi + 1e-9, "right")))
+    return slice(
+        int(np.searchsorted(t, lo - 1e-9, "left")), int(np.searchsorted(t, hi + 1e-9, "right"))
+    )
 
 
 def _end(res: SimulationResult) -> float:
@@ -124,9 +125,7 @@ def itae(res: SimulationResult, channel: str, window: tuple[float, float] | None
     return _integral(t, t * np.abs(_error(res, channel)[m]))
 
 
-def rms(
-    res: SimulationResult, channel: str, window: tuple[float, float] | None = None
-) -> float:
+def rms(res: SimulationResult, channel: str, window: tuple[float, float] | None = None) -> float:
     """Root-mean-square error over the steady window (default ``[15, T]``)."""
     window = _steady(res, window)
     if not _covers(res, window):
@@ -332,8 +331,14 @@ def summary_columns() -> tuple[str, ...]:
     names += ["reaching_time_s1", "reaching_time_s2"]
     for rudder in _RUDDERS:
         short = rudder.split("_")[1]
-        names += [f"effort_{short}", f"max_abs_{short}", f"max_rate_{short}",
-                  f"chattering_{short}", f"hf_share_{short}", f"hf_amplitude_{short}"]
+        names += [
+            f"effort_{short}",
+            f"max_abs_{short}",
+            f"max_rate_{short}",
+            f"chattering_{short}",
+            f"hf_share_{short}",
+            f"hf_amplitude_{short}",
+        ]
     names += ["k_hat_1_final", "k_hat_1_max", "k_hat_2_final", "k_hat_2_max"]
     return tuple(names)
 

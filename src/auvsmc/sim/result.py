@@ -21,6 +21,7 @@ if TYPE_CHECKING:
 
 __all__ = ["SimulationResult"]
 
+
 @dataclass(frozen=True)
 class SimulationResult:
     """One simulation run.
@@ -103,8 +104,7 @@ class SimulationResult:
     def to_csv(self, path: str | Path) -> Path:
         """Write the signals as CSV (full float precision), atomically."""
         frame = self.to_dataframe()
-        return write_atomic(path, lambda tmp: frame.to_csv(tmp, index=False,
-                                                           float_format="%.17g"))
+        return write_atomic(path, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
 
     def to_parquet(self, path: str | Path) -> Path:
         """Write the signals as Parquet, atomically; status, message and settings go to the
@@ -113,8 +113,7 @@ class SimulationResult:
         import pyarrow.parquet as pq
 
         table = pa.Table.from_pandas(self.to_dataframe(), preserve_index=False)
-        meta = {**(table.schema.metadata or {}),
-                b"auvsmc": json.dumps(self.metadata()).encode()}
+        meta = {**(table.schema.metadata or {}), b"auvsmc": json.dumps(self.metadata()).encode()}
         table = table.replace_schema_metadata(meta)
         return write_atomic(path, lambda tmp: pq.write_table(table, tmp))
 
@@ -143,10 +142,16 @@ class SimulationResult:
 
     def metadata(self) -> dict[str, Any]:
         """Status, message, failure and settings as plain data."""
-        return {"status": self.status, "message": self.message,
-                "failure_time": self.failure_time, "failure_state": self.failure_state,
-                "settings": self.settings}
+        return {
+            "status": self.status,
+            "message": self.message,
+            "failure_time": self.failure_time,
+            "failure_state": self.failure_state,
+            "settings": self.settings,
+        }
 
     def __repr__(self) -> str:
-        return (f"SimulationResult(status={self.status!r}, samples={len(self)}, "
-                f"duration={self.duration:g}, message={self.message!r})")
+        return (
+            f"SimulationResult(status={self.status!r}, samples={len(self)}, "
+            f"duration={self.duration:g}, message={self.message!r})"
+        )

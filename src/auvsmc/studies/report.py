@@ -1,6 +1,7 @@
 """Reports of a study: statistics per controller and grid point, distributions, noise curve.
 
-:func:`write_report` reads a study's results (:func:`auvsmc.studies.storage.read_results`) and writes
+:func:`write_report` reads a study's results (:func:`auvsmc.studies.storage.read_results`) and
+writes
 
 - ``statistics.csv``: for every grid point, controller and metric, the number of finite values,
   the number of infinite ones (a convergence time of a run that never converges), and the
@@ -30,8 +31,8 @@ from pydantic import TypeAdapter
 
 from auvsmc.files.distributions import Distribution
 from auvsmc.io import check_new, write_atomic
-from auvsmc.sim.metrics import summary_columns
 from auvsmc.plotting import controller_colors, save_figure
+from auvsmc.sim.metrics import summary_columns
 from auvsmc.studies.storage import ResultStore, read_results
 
 __all__ = ["HEADLINE", "failures", "noise_curve", "statistics", "write_report"]
@@ -69,24 +70,40 @@ def statistics(frame: pd.DataFrame) -> pd.DataFrame:
             values = group[metric].to_numpy(dtype=float)
             finite = values[np.isfinite(values)]
             record: dict[str, Any] = {
-                "point": point, "controller": ctrl, "metric": metric, "n": finite.size,
-                "n_inf": int(np.isinf(values).sum())}
+                "point": point,
+                "controller": ctrl,
+                "metric": metric,
+                "n": finite.size,
+                "n_inf": int(np.isinf(values).sum()),
+            }
             if finite.size:
-                record.update(mean=finite.mean(), std=finite.std(ddof=1) if finite.size > 1
-                              else math.nan, min=finite.min(), max=finite.max())
-                for q, value in zip(_PERCENTILES, np.percentile(finite, _PERCENTILES),
-                                    strict=True):
+                record.update(
+                    mean=finite.mean(),
+                    std=finite.std(ddof=1) if finite.size > 1 else math.nan,
+                    min=finite.min(),
+                    max=finite.max(),
+                )
+                for q, value in zip(_PERCENTILES, np.percentile(finite, _PERCENTILES), strict=True):
                     record[f"p{q}"] = value
             records.append(record)
-    columns = ["point", "controller", "metric", "n", "n_inf", "mean", "std", "min",
-               *(f"p{q}" for q in _PERCENTILES), "max"]
+    columns = [
+        "point",
+        "controller",
+        "metric",
+        "n",
+        "n_inf",
+        "mean",
+        "std",
+        "min",
+        *(f"p{q}" for q in _PERCENTILES),
+        "max",
+    ]
     return pd.DataFrame.from_records(records, columns=columns)
 
 
 def failures(frame: pd.DataFrame) -> pd.DataFrame:
     """Per ``point`` and ``controller``: runs, runs per status, and the failure rate."""
-    counts = frame.groupby(["point", "controller"])["status"].value_counts().unstack(
-        fill_value=0)
+    counts = frame.groupby(["point", "controller"])["status"].value_counts().unstack(fill_value=0)
     for status in _STATUSES:
         if status not in counts:
             counts[status] = 0
@@ -100,8 +117,11 @@ def failures(frame: pd.DataFrame) -> pd.DataFrame:
 def _snr_column(frame: pd.DataFrame, axes: Sequence[dict[str, Any]]) -> str | None:
     for axis in axes:
         for path in axis["paths"]:
-            if path.endswith("snr_db") and path in frame and \
-                    pd.api.types.is_numeric_dtype(frame[path]):
+            if (
+                path.endswith("snr_db")
+                and path in frame
+                and pd.api.types.is_numeric_dtype(frame[path])
+            ):
                 return str(path)
     return None
 
@@ -116,10 +136,8 @@ def noise_curve(frame: pd.DataFrame, snr: str) -> pd.DataFrame:
         for metric in NOISE_METRICS:
             values = group[metric].to_numpy(dtype=float)
             values = values[np.isfinite(values)]
-            p25, p50, p75 = (np.percentile(values, (25, 50, 75)) if values.size
-                             else (math.nan,) * 3)
-            record.update({f"{metric}_p25": p25, f"{metric}_median": p50,
-                           f"{metric}_p75": p75})
+            p25, p50, p75 = np.percentile(values, (25, 50, 75)) if values.size else (math.nan,) * 3
+            record.update({f"{metric}_p25": p25, f"{metric}_median": p50, f"{metric}_p75": p75})
         records.append(record)
     return pd.DataFrame.from_records(records)
 
@@ -130,8 +148,9 @@ def _log_scale(ax: Any, values: Sequence[np.ndarray]) -> None:
         ax.set_yscale("log")
 
 
-def _distributions_figure(frame: pd.DataFrame, point_labels: Sequence[str], grid_title: str,
-                          violin: bool) -> Figure:
+def _distributions_figure(
+    frame: pd.DataFrame, point_labels: Sequence[str], grid_title: str, violin: bool
+) -> Figure:
     ok = frame[frame["status"] == "ok"]
     controllers = list(dict.fromkeys(frame["controller"]))
     points = sorted(frame["point"].unique())
@@ -157,28 +176,37 @@ def _distributions_figure(frame: pd.DataFrame, point_labels: Sequence[str], grid
                 continue
             drawn += data
             if violin:
-                parts = ax.violinplot(data, positions=positions, widths=width * 0.9,
-                                      showmedians=True)
+                parts = ax.violinplot(
+                    data, positions=positions, widths=width * 0.9, showmedians=True
+                )
                 for body in parts["bodies"]:
                     body.set_facecolor(colors[ctrl])
                     body.set_alpha(0.6)
             else:
-                ax.boxplot(data, positions=positions, widths=width * 0.8, patch_artist=True,
-                           manage_ticks=False,
-                           showfliers=True, flierprops={"markersize": 2},
-                           boxprops={"facecolor": colors[ctrl], "alpha": 0.7},
-                           medianprops={"color": "black"})
+                ax.boxplot(
+                    data,
+                    positions=positions,
+                    widths=width * 0.8,
+                    patch_artist=True,
+                    manage_ticks=False,
+                    showfliers=True,
+                    flierprops={"markersize": 2},
+                    boxprops={"facecolor": colors[ctrl], "alpha": 0.7},
+                    medianprops={"color": "black"},
+                )
         if not drawn:
-            ax.text(0.5, 0.5, "no finite values", transform=ax.transAxes, ha="center",
-                    color="0.4")
+            ax.text(0.5, 0.5, "no finite values", transform=ax.transAxes, ha="center", color="0.4")
         _log_scale(ax, drawn)
         ax.set_title(HEADLINE[metric], fontsize=9)
         ax.set_xticks(range(len(points)))
-        ax.set_xticklabels([point_labels[p] for p in points] if len(points) > 1 else [""],
-                           fontsize=8, rotation=20 if len(points) > 4 else 0)
+        ax.set_xticklabels(
+            [point_labels[p] for p in points] if len(points) > 1 else [""],
+            fontsize=8,
+            rotation=20 if len(points) > 4 else 0,
+        )
         ax.set_xlim(-0.6, len(points) - 0.4)
         ax.grid(True, axis="y", alpha=0.3)
-    for ax in axes[len(metrics):]:
+    for ax in axes[len(metrics) :]:
         ax.set_visible(False)
     handles = [Patch(color=colors[c], label=c) for c in controllers]
     fig.legend(handles=handles, loc="outside upper center", ncols=min(len(controllers), 5))
@@ -192,8 +220,12 @@ def _noise_figure(curve: pd.DataFrame) -> Figure:
     colors = controller_colors(controllers)
     fig = Figure(figsize=(10.0, 7.0), layout="constrained")
     axes = fig.subplots(2, 2, sharex=True).ravel()
-    titles = {"chattering_s": "chattering index δ_s", "chattering_b": "chattering index δ_b",
-              "rms_y": "RMS e_y (steady window)", "rms_psi": "RMS e_ψ (steady window)"}
+    titles = {
+        "chattering_s": "chattering index δ_s",
+        "chattering_b": "chattering index δ_b",
+        "rms_y": "RMS e_y (steady window)",
+        "rms_psi": "RMS e_ψ (steady window)",
+    }
     for ax, metric in zip(axes, NOISE_METRICS, strict=True):
         drawn = []
         for ctrl in controllers:
@@ -201,8 +233,14 @@ def _noise_figure(curve: pd.DataFrame) -> Figure:
             x = part["snr_db"].to_numpy(dtype=float)
             mid = part[f"{metric}_median"].to_numpy(dtype=float)
             ax.plot(x, mid, "o-", color=colors[ctrl], label=ctrl, linewidth=1.4, markersize=4)
-            ax.fill_between(x, part[f"{metric}_p25"], part[f"{metric}_p75"],
-                            color=colors[ctrl], alpha=0.2, linewidth=0)
+            ax.fill_between(
+                x,
+                part[f"{metric}_p25"],
+                part[f"{metric}_p75"],
+                color=colors[ctrl],
+                alpha=0.2,
+                linewidth=0,
+            )
             drawn.append(mid[np.isfinite(mid)])
         _log_scale(ax, drawn)
         ax.set_title(titles[metric], fontsize=10)
@@ -222,34 +260,55 @@ def _fmt(value: float) -> str:
     return f"{value:.3g}"
 
 
-def _markdown(path: Path, manifest: dict[str, Any], frame: pd.DataFrame, stats: pd.DataFrame,
-              fails: pd.DataFrame, point_labels: Sequence[str], snr: str | None,
-              figures: Sequence[str]) -> str:
+def _markdown(
+    path: Path,
+    manifest: dict[str, Any],
+    frame: pd.DataFrame,
+    stats: pd.DataFrame,
+    fails: pd.DataFrame,
+    point_labels: Sequence[str],
+    snr: str | None,
+    figures: Sequence[str],
+) -> str:
     definition = manifest["definition"]
     total = int(manifest.get("total_runs", len(frame)))
     done = len(frame)
     lines = [f"# Study report: {path.name}", ""]
-    state = "complete" if done >= total else (
-        f"**incomplete**: {total - done} runs missing; continue it with `--resume`")
-    lines += [f"- runs: {done} of {total} ({state})",
-              f"- study seed: {definition['seed']}; controllers: "
-              f"{', '.join(label for label, _ in definition['controllers'])}",
-              f"- grid points: {len(point_labels)}"]
+    state = (
+        "complete"
+        if done >= total
+        else (f"**incomplete**: {total - done} runs missing; continue it with `--resume`")
+    )
+    lines += [
+        f"- runs: {done} of {total} ({state})",
+        f"- study seed: {definition['seed']}; controllers: "
+        f"{', '.join(label for label, _ in definition['controllers'])}",
+        f"- grid points: {len(point_labels)}",
+    ]
     adapter: TypeAdapter[Any] = TypeAdapter(Distribution)
     for path_name, dist in definition["uncertainty"].items():
         lines.append(f"- drawn: `{path_name}` ~ {adapter.validate_python(dist).describe()}")
     for axis in definition["axes"]:
         values = ", ".join(str(v) for v in axis["values"])
         lines.append(f"- swept: `{','.join(axis['paths'])}` = {values}")
-    lines += ["", "Statistics cover the runs that finished (status `ok`); a run's failure is in "
-              "the failure rate, and infinite values (never converged) are counted apart.", ""]
+    lines += [
+        "",
+        "Statistics cover the runs that finished (status `ok`); a run's failure is in "
+        "the failure rate, and infinite values (never converged) are counted apart.",
+        "",
+    ]
     lines += ["## Failures", ""]
     table = fails.copy()
     table.insert(1, "grid point", [point_labels[p] for p in table["point"]])
     table["failure_rate"] = table["failure_rate"].map(lambda v: f"{100 * v:.1f} %")
     lines += [table.drop(columns=["point"]).to_markdown(index=False), ""]
-    lines += ["## Headline metrics", "", "mean ± std [5th, 95th percentile] over the finished "
-              "runs; n = finite values; ∞ = runs that never converged.", ""]
+    lines += [
+        "## Headline metrics",
+        "",
+        "mean ± std [5th, 95th percentile] over the finished "
+        "runs; n = finite values; ∞ = runs that never converged.",
+        "",
+    ]
     for point in sorted(stats["point"].unique()) if not stats.empty else []:
         part = stats[(stats["point"] == point) & stats["metric"].isin(list(HEADLINE))]
         if len(point_labels) > 1:
@@ -266,24 +325,31 @@ def _markdown(path: Path, manifest: dict[str, Any], frame: pd.DataFrame, stats: 
                 if r["n"] == 0:
                     cells[metric] = f"∞ in all {int(r['n_inf'])}" if r["n_inf"] else "–"
                     continue
-                cells[metric] = (f"{_fmt(r['mean'])} ± {_fmt(r['std'])} "
-                                 f"[{_fmt(r['p5'])}, {_fmt(r['p95'])}]{inf}")
+                cells[metric] = (
+                    f"{_fmt(r['mean'])} ± {_fmt(r['std'])} [{_fmt(r['p5'])}, {_fmt(r['p95'])}]{inf}"
+                )
             rows.append(cells)
         lines += [pd.DataFrame(rows).to_markdown(index=False), ""]
     lines += ["## Noise sensitivity", ""]
     if snr is None:
-        lines += ["This study sweeps no SNR. For the curve, sweep both noisy outputs, e.g. "
-                  "`--set noise.y.snr_db,noise.psi.snr_db=60,50,40,30,20`.", ""]
+        lines += [
+            "This study sweeps no SNR. For the curve, sweep both noisy outputs, e.g. "
+            "`--set noise.y.snr_db,noise.psi.snr_db=60,50,40,30,20`.",
+            "",
+        ]
     else:
-        lines += [f"Chattering index and RMS tracking error against `{snr}`: "
-                  "![noise sensitivity](noise_sensitivity.png) (data: `noise_sensitivity.csv`)",
-                  ""]
+        lines += [
+            f"Chattering index and RMS tracking error against `{snr}`: "
+            "![noise sensitivity](noise_sensitivity.png) (data: `noise_sensitivity.csv`)",
+            "",
+        ]
     lines += ["## Files", ""] + [f"- `{name}`" for name in figures] + [""]
     return "\n".join(lines)
 
 
-def write_report(results: str | Path, out: str | Path, force: bool = False,
-                 violin: bool = False) -> list[Path]:
+def write_report(
+    results: str | Path, out: str | Path, force: bool = False, violin: bool = False
+) -> list[Path]:
     """Write the report of the study in ``results`` to the directory ``out``.
 
     Returns
@@ -300,32 +366,44 @@ def write_report(results: str | Path, out: str | Path, force: bool = False,
     axes = definition["axes"]
     # Grid points in the order of the study (the first axis outermost).
     combos = list(itertools.product(*(axis["values"] for axis in axes)))
-    point_labels = [", ".join(f"{','.join(a['paths'])}={v}" for a, v in zip(axes, c,
-                                                                               strict=True))
-                    or "nominal" for c in combos]
-    short_labels = [", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in c)
-                    or "nominal" for c in combos]
+    point_labels = [
+        ", ".join(f"{','.join(a['paths'])}={v}" for a, v in zip(axes, c, strict=True)) or "nominal"
+        for c in combos
+    ]
+    short_labels = [
+        ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in c) or "nominal"
+        for c in combos
+    ]
     grid_title = "; ".join(",".join(a["paths"]) for a in axes)
     snr = _snr_column(frame, axes)
-    names = ["statistics.csv", "failures.csv", "summary.md", "distributions.png",
-             "distributions.svg"]
+    names = [
+        "statistics.csv",
+        "failures.csv",
+        "summary.md",
+        "distributions.png",
+        "distributions.svg",
+    ]
     if snr is not None:
         names += ["noise_sensitivity.csv", "noise_sensitivity.png", "noise_sensitivity.svg"]
     for name in names:
         check_new(out / name, force)
     stats = statistics(frame)
     fails = failures(frame)
-    written = [write_atomic(out / "statistics.csv", stats.to_csv(index=False)),
-               write_atomic(out / "failures.csv", fails.to_csv(index=False))]
+    written = [
+        write_atomic(out / "statistics.csv", stats.to_csv(index=False)),
+        write_atomic(out / "failures.csv", fails.to_csv(index=False)),
+    ]
     shown_points = sorted(frame["point"].unique())[:MAX_BOX_POINTS]
     box_frame = frame[frame["point"].isin(shown_points)]
-    written += save_figure(_distributions_figure(box_frame, short_labels, grid_title, violin),
-                           out, "distributions")
+    written += save_figure(
+        _distributions_figure(box_frame, short_labels, grid_title, violin), out, "distributions"
+    )
     if snr is not None:
         curve = noise_curve(frame, snr)
         written.append(write_atomic(out / "noise_sensitivity.csv", curve.to_csv(index=False)))
         written += save_figure(_noise_figure(curve), out, "noise_sensitivity")
-    text = _markdown(results, manifest, frame, stats, fails, point_labels, snr,
-                     [p.name for p in written])
+    text = _markdown(
+        results, manifest, frame, stats, fails, point_labels, snr, [p.name for p in written]
+    )
     written.append(write_atomic(out / "summary.md", text))
     return written

@@ -28,8 +28,13 @@ import pyarrow.parquet as pq
 from auvsmc.io import OutputExistsError
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["ResultStore", "StudyMismatchError", "TrajectoryStore", "read_results",
-           "read_trajectories"]
+__all__ = [
+    "ResultStore",
+    "StudyMismatchError",
+    "TrajectoryStore",
+    "read_results",
+    "read_trajectories",
+]
 
 MANIFEST = "_study.json"
 FORMAT = "auvsmc-study/1"
@@ -65,11 +70,11 @@ class ResultStore:
         try:
             data: dict[str, Any] = json.loads(self.manifest_path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
-            raise StudyMismatchError(f"{self.path}: not the results of an auvsmc study "
-                                     f"({exc})") from None
+            raise StudyMismatchError(
+                f"{self.path}: not the results of an auvsmc study ({exc})"
+            ) from None
         if data.get("format") != FORMAT:
-            raise StudyMismatchError(f"{self.path}: unknown results format "
-                                     f"{data.get('format')!r}")
+            raise StudyMismatchError(f"{self.path}: unknown results format {data.get('format')!r}")
         return data
 
     def _write_manifest(self, data: Mapping[str, Any]) -> None:
@@ -79,25 +84,43 @@ class ResultStore:
         os.replace(tmp, self.manifest_path)
 
     @classmethod
-    def create(cls, path: str | Path, definition: Mapping[str, Any], total: int,
-               columns: Sequence[str], force: bool = False) -> ResultStore:
+    def create(
+        cls,
+        path: str | Path,
+        definition: Mapping[str, Any],
+        total: int,
+        columns: Sequence[str],
+        force: bool = False,
+    ) -> ResultStore:
         """A new, empty results directory (an existing one only with ``force``)."""
         store = cls(path)
         if store.path.exists():
             if not force:
-                raise OutputExistsError(f"{store.path} exists; use --resume to continue that "
-                                        "study or --force to start again")
-            if store.path.is_dir() and not store.manifest_path.exists() and any(
-                    store.path.iterdir()):
-                raise OutputExistsError(f"{store.path} is a directory that holds no study; "
-                                        "not removing it")
+                raise OutputExistsError(
+                    f"{store.path} exists; use --resume to continue that "
+                    "study or --force to start again"
+                )
+            if (
+                store.path.is_dir()
+                and not store.manifest_path.exists()
+                and any(store.path.iterdir())
+            ):
+                raise OutputExistsError(
+                    f"{store.path} is a directory that holds no study; not removing it"
+                )
             if store.path.is_dir():
                 shutil.rmtree(store.path)
             else:
                 store.path.unlink()
         store.path.mkdir(parents=True)
-        store._write_manifest({"format": FORMAT, "definition": definition, "total_runs": total,
-                               "columns": list(columns)})
+        store._write_manifest(
+            {
+                "format": FORMAT,
+                "definition": definition,
+                "total_runs": total,
+                "columns": list(columns),
+            }
+        )
         return store
 
     @classmethod
@@ -105,8 +128,9 @@ class ResultStore:
         """An existing results directory of the same study (its run count may grow)."""
         store = cls(path)
         if not store.path.is_dir():
-            raise StudyMismatchError(f"{store.path}: no results to resume (start the study "
-                                     "without --resume)")
+            raise StudyMismatchError(
+                f"{store.path}: no results to resume (start the study without --resume)"
+            )
         data = store.manifest()
         stored = json.loads(json.dumps(data["definition"]))
         current = json.loads(json.dumps(definition))
@@ -114,7 +138,8 @@ class ResultStore:
         if differences:
             raise StudyMismatchError(
                 f"{store.path} holds a different study; --resume continues only the same one:\n"
-                + "\n".join(f"  {line}" for line in differences))
+                + "\n".join(f"  {line}" for line in differences)
+            )
         if data.get("total_runs") != total:
             store._write_manifest({**data, "total_runs": total})
         return store
@@ -206,7 +231,8 @@ class TrajectoryStore:
         rows = [row for row, _ in entries]
         ds = xr.Dataset(
             {name: (("run", "step"), values) for name, values in data.items()},
-            coords={"run": [int(r["run"]) for r in rows]})
+            coords={"run": [int(r["run"]) for r in rows]},
+        )
         for key in ("point", "sample", "noise_seed"):
             ds[key] = ("run", np.array([int(r[key]) for r in rows], dtype=np.int64))
         for key in ("controller", "status"):

@@ -35,18 +35,18 @@ import numpy as np
 import pyarrow as pa
 from pydantic import ValidationError
 
-from auvsmc.sim.batch import gc_paused, worker_pool
-from auvsmc.files.scenario_file import MetricSettings, ScenarioFile
 from auvsmc.control.controllers import SamplingWarning, SlidingModeController
-from auvsmc.sim.engine import Workspace, simulate
 from auvsmc.files.fieldpaths import assign, controller_label, lookup
-from auvsmc.io import OutputExistsError
-from auvsmc.sim.metrics import summary_columns
-from auvsmc.sim.result import SimulationResult
-from auvsmc.model.scenario import Scenario
-from auvsmc.studies.storage import ResultStore, TrajectoryStore
+from auvsmc.files.scenario_file import MetricSettings, ScenarioFile
 from auvsmc.files.sections import SweepAxis, axis_values
 from auvsmc.files.validation import format_error, user_errors
+from auvsmc.io import OutputExistsError
+from auvsmc.model.scenario import Scenario
+from auvsmc.sim.batch import gc_paused, worker_pool
+from auvsmc.sim.engine import Workspace, simulate
+from auvsmc.sim.metrics import summary_columns
+from auvsmc.sim.result import SimulationResult
+from auvsmc.studies.storage import ResultStore, TrajectoryStore
 
 __all__ = ["CHUNK_SIZE", "Study", "StudyOutcome", "dask_executor", "run_study"]
 
@@ -55,8 +55,25 @@ __all__ = ["CHUNK_SIZE", "Study", "StudyOutcome", "dask_executor", "run_study"]
 CHUNK_SIZE = 250
 
 #: Signals stored for a trajectory (SPEC §5), besides the controllers' own states and ``t``.
-TRAJECTORY_SIGNALS = ("v", "r", "psi", "x_n", "y", "y_m", "psi_m", "y_d", "psi_d", "e_y",
-                      "e_psi", "s_1", "s_2", "delta_s", "delta_b", "d_v", "d_r")
+TRAJECTORY_SIGNALS = (
+    "v",
+    "r",
+    "psi",
+    "x_n",
+    "y",
+    "y_m",
+    "psi_m",
+    "y_d",
+    "psi_d",
+    "e_y",
+    "e_psi",
+    "s_1",
+    "s_2",
+    "delta_s",
+    "delta_b",
+    "d_v",
+    "d_r",
+)
 
 #: Columns that identify a run, first in every row.
 KEY_COLUMNS = ("run", "point", "sample", "controller", "noise_seed")
@@ -98,9 +115,14 @@ class Study:
         For no controller, an unknown label, ``runs < 1``, or a field both swept and drawn.
     """
 
-    def __init__(self, spec: ScenarioFile, runs: int | None = None, seed: int | None = None,
-                 axes: Sequence[SweepAxis] = (), controllers: Sequence[str] | None = None
-                 ) -> None:
+    def __init__(
+        self,
+        spec: ScenarioFile,
+        runs: int | None = None,
+        seed: int | None = None,
+        axes: Sequence[SweepAxis] = (),
+        controllers: Sequence[str] | None = None,
+    ) -> None:
         self.spec = spec
         self.runs = int(runs if runs is not None else spec.study.runs or 1)
         if self.runs < 1:
@@ -111,12 +133,16 @@ class Study:
             raise ValueError(f"seed: must be a non-negative integer, got {self.seed}")
         labels = list(controllers) if controllers is not None else list(spec.controllers)
         if not labels:
-            raise ValueError("controllers: the study runs no controller; add a "
-                             "[controllers.asmc] section (or blc, bartoszewicz-1, ...)")
+            raise ValueError(
+                "controllers: the study runs no controller; add a "
+                "[controllers.asmc] section (or blc, bartoszewicz-1, ...)"
+            )
         unknown = [label for label in labels if label not in spec.controllers]
         if unknown:
-            raise ValueError(f"controllers: {', '.join(unknown)} not in the file; the file has "
-                             f"{', '.join(spec.controllers)}")
+            raise ValueError(
+                f"controllers: {', '.join(unknown)} not in the file; the file has "
+                f"{', '.join(spec.controllers)}"
+            )
         self.labels = tuple(dict.fromkeys(labels))
         merged = {axis.key: axis for axis in spec.sweep}
         merged.update({axis.key: axis for axis in axes})
@@ -127,16 +153,20 @@ class Study:
             raise ValueError(f"sweep: {', '.join(repeated)} on more than one axis")
         both = sorted(set(swept) & set(spec.uncertainty))
         if both:
-            raise ValueError(f"sweep: {', '.join(both)} also in [uncertainty]; a field is "
-                             "either swept or drawn")
+            raise ValueError(
+                f"sweep: {', '.join(both)} also in [uncertainty]; a field is either swept or drawn"
+            )
         self.uncertainty = dict(spec.uncertainty)
         self.doc = spec.document()
         self.points: list[dict[str, Any]] = [
-            {path: value for axis, v in zip(self.axes, combo, strict=True)
-             for path, value in axis_values(self.doc, axis, v).items()}
-            for combo in itertools.product(*(axis.values for axis in self.axes))]
-        self._int_paths = {path for path in self.uncertainty
-                           if type(lookup(self.doc, path)) is int}
+            {
+                path: value
+                for axis, v in zip(self.axes, combo, strict=True)
+                for path, value in axis_values(self.doc, axis, v).items()
+            }
+            for combo in itertools.product(*(axis.values for axis in self.axes))
+        ]
+        self._int_paths = {path for path in self.uncertainty if type(lookup(self.doc, path)) is int}
 
     # --- the plan ---------------------------------------------------------------------------
 
@@ -194,18 +224,28 @@ class Study:
     @property
     def text_columns(self) -> frozenset[str]:
         """Swept paths with a value that is not a number: stored as text (TOML/JSON)."""
-        return frozenset(p for axis in self.axes for p in axis.paths
-                         if not all(isinstance(v, float) for v in axis.values))
+        return frozenset(
+            p
+            for axis in self.axes
+            for p in axis.paths
+            if not all(isinstance(v, float) for v in axis.values)
+        )
 
     def schema(self) -> pa.Schema:
         """The Parquet schema of the results: fixed types, whatever a chunk holds."""
         text = self.text_columns
-        fields = [pa.field("run", pa.int64()), pa.field("point", pa.int64()),
-                  pa.field("sample", pa.int64()), pa.field("controller", pa.string()),
-                  pa.field("noise_seed", pa.int64())]
+        fields = [
+            pa.field("run", pa.int64()),
+            pa.field("point", pa.int64()),
+            pa.field("sample", pa.int64()),
+            pa.field("controller", pa.string()),
+            pa.field("noise_seed", pa.int64()),
+        ]
         fields += [pa.field(p, pa.string() if p in text else pa.float64()) for p in self.varied]
-        fields += [pa.field(name, pa.string() if name == "status" else pa.float64())
-                   for name in summary_columns()]
+        fields += [
+            pa.field(name, pa.string() if name == "status" else pa.float64())
+            for name in summary_columns()
+        ]
         fields += [pa.field("message", pa.string()), pa.field("failure_time", pa.float64())]
         return pa.schema(fields)
 
@@ -215,8 +255,9 @@ class Study:
         return {
             "document": self.doc,
             # A list, not a table: the manifest's keys are sorted, the controllers' order kept.
-            "controllers": [[label, type(self.spec.controllers[label]).__qualname__]
-                            for label in self.labels],
+            "controllers": [
+                [label, type(self.spec.controllers[label]).__qualname__] for label in self.labels
+            ],
             "uncertainty": {path: dist.model_dump() for path, dist in self.uncertainty.items()},
             "axes": [{"paths": list(a.paths), "values": list(a.values)} for a in self.axes],
             "metrics": self.spec.metrics.model_dump(),
@@ -229,8 +270,9 @@ class Study:
         for point in self.points:
             ts = point.get("ts", self.spec.scenario.ts)
             for label in self.labels:
-                ctrl = _controller(self.spec.controllers[label], self.doc, label, point,
-                                   self.owners)
+                ctrl = _controller(
+                    self.spec.controllers[label], self.doc, label, point, self.owners
+                )
                 if isinstance(ctrl, SlidingModeController):
                     out += [w for w in ctrl.sampling_warnings(ts) if w not in out]
         return out
@@ -259,8 +301,9 @@ _SCENARIOS: dict[tuple[str, str], Scenario | str] = {}
 
 
 def _errors_text(exc: ValidationError, model: type[Any], prefix: tuple[str, ...]) -> str:
-    return "; ".join(format_error(loc, e, prefix, model)
-                     for loc, e in user_errors(model, exc.errors()))
+    return "; ".join(
+        format_error(loc, e, prefix, model) for loc, e in user_errors(model, exc.errors())
+    )
 
 
 def _scenario(context: ChunkContext, values: Mapping[str, Any]) -> Scenario | str:
@@ -277,9 +320,13 @@ def _scenario(context: ChunkContext, values: Mapping[str, Any]) -> Scenario | st
     return _SCENARIOS[key]
 
 
-def _controller(base: SlidingModeController, doc: Mapping[str, Any], label: str,
-                values: Mapping[str, Any], owners: Mapping[str, str | None]
-                ) -> SlidingModeController | str:
+def _controller(
+    base: SlidingModeController,
+    doc: Mapping[str, Any],
+    label: str,
+    values: Mapping[str, Any],
+    owners: Mapping[str, str | None],
+) -> SlidingModeController | str:
     own = {p: v for p, v in values.items() if owners[p] == label}
     if not own:
         return base
@@ -296,8 +343,9 @@ def _failed_row(status: str, message: str) -> dict[str, Any]:
     return row
 
 
-def run_chunk(context: ChunkContext, specs: Sequence[RunSpec]
-              ) -> tuple[list[dict[str, Any]], list[tuple[int, SimulationResult]]]:
+def run_chunk(
+    context: ChunkContext, specs: Sequence[RunSpec]
+) -> tuple[list[dict[str, Any]], list[tuple[int, SimulationResult]]]:
     """Run a chunk of a study (in a worker): one row per run, and the results to keep.
 
     A run whose values make an invalid scenario or controller is a row with status
@@ -315,10 +363,19 @@ def run_chunk(context: ChunkContext, specs: Sequence[RunSpec]
     return rows, kept
 
 
-def _run_one(context: ChunkContext, spec: RunSpec, workspace: Workspace,
-             kept: list[tuple[int, SimulationResult]]) -> dict[str, Any]:
-    head: dict[str, Any] = {"run": spec.run, "point": spec.point, "sample": spec.sample,
-                            "controller": spec.controller, "noise_seed": spec.noise_seed}
+def _run_one(
+    context: ChunkContext,
+    spec: RunSpec,
+    workspace: Workspace,
+    kept: list[tuple[int, SimulationResult]],
+) -> dict[str, Any]:
+    head: dict[str, Any] = {
+        "run": spec.run,
+        "point": spec.point,
+        "sample": spec.sample,
+        "controller": spec.controller,
+        "noise_seed": spec.noise_seed,
+    }
     for path, owner in context.owners.items():
         value = spec.values[path]
         if owner not in (None, spec.controller):
@@ -328,23 +385,33 @@ def _run_one(context: ChunkContext, spec: RunSpec, workspace: Workspace,
         else:
             head[path] = float(value)
     scenario = _scenario(context, spec.values)
-    ctrl = _controller(context.controllers[spec.controller], context.doc, spec.controller,
-                       spec.values, context.owners)
+    ctrl = _controller(
+        context.controllers[spec.controller],
+        context.doc,
+        spec.controller,
+        spec.values,
+        context.owners,
+    )
     if isinstance(scenario, str) or isinstance(ctrl, str):
         reason = "; ".join(x for x in (scenario, ctrl) if isinstance(x, str))
         return {**head, **_failed_row("invalid", f"invalid values: {reason}")}
     keep = spec.run in context.keep
     try:
-        result = simulate(scenario, ctrl, seed=spec.noise_seed,
-                          workspace=None if keep else workspace)
+        result = simulate(
+            scenario, ctrl, seed=spec.noise_seed, workspace=None if keep else workspace
+        )
         metrics = context.metrics.summary(result)
     except Exception as exc:  # a study never stops for one run; the row says what happened
         return {**head, **_failed_row("error", f"{type(exc).__name__}: {exc}")}
     if keep:
         kept.append((spec.run, result))
     failure = result.failure_time
-    return {**head, **metrics, "message": result.message,
-            "failure_time": math.nan if failure is None else float(failure)}
+    return {
+        **head,
+        **metrics,
+        "message": result.message,
+        "failure_time": math.nan if failure is None else float(failure),
+    }
 
 
 # --- running ---------------------------------------------------------------------------------
@@ -430,8 +497,10 @@ def run_study(
     samples = {int(s) for s in trajectory_samples or ()}
     bad = sorted(s for s in samples if not 0 <= s < study.runs)
     if bad:
-        raise ValueError(f"trajectory samples: must be in 0..{study.runs - 1}, got "
-                         f"{', '.join(map(str, bad[:5]))}")
+        raise ValueError(
+            f"trajectory samples: must be in 0..{study.runs - 1}, got "
+            f"{', '.join(map(str, bad[:5]))}"
+        )
     if samples and trajectories is None:
         raise ValueError("trajectories: give a store (a .zarr path) for the kept trajectories")
     definition = study.definition()
@@ -449,17 +518,29 @@ def run_study(
         traj_store = _trajectory_store(study, Path(trajectories), resume, force)
         stored = traj_store.runs()
         n_ctrl = len(study.labels)
-        keep = frozenset(study.run_id(p, s, c) for s in samples for p in range(study.n_points)
-                         for c in range(n_ctrl)) - stored
-    context = ChunkContext(_study_key(definition), study.doc,
-                           {label: study.spec.controllers[label] for label in study.labels},
-                           study.spec.metrics, study.owners, study.text_columns, keep)
+        keep = (
+            frozenset(
+                study.run_id(p, s, c)
+                for s in samples
+                for p in range(study.n_points)
+                for c in range(n_ctrl)
+            )
+            - stored
+        )
+    context = ChunkContext(
+        _study_key(definition),
+        study.doc,
+        {label: study.spec.controllers[label] for label in study.labels},
+        study.spec.metrics,
+        study.owners,
+        study.text_columns,
+        keep,
+    )
     outcome = StudyOutcome(Path(out), total, len(done & set(range(total))))
     if progress:
         progress(outcome.done, total)
 
-    def store_chunk(rows: list[dict[str, Any]], kept: list[tuple[int, SimulationResult]]
-                    ) -> None:
+    def store_chunk(rows: list[dict[str, Any]], kept: list[tuple[int, SimulationResult]]) -> None:
         if traj_store is not None and kept:
             by_run = {row["run"]: row for row in rows}
             traj_store.write([(by_run[run], res) for run, res in kept])
@@ -480,16 +561,20 @@ def run_study(
         with worker_pool(n) as pool:
             _drive(pool, context, study, chunks, store_chunk, max_pending or 2 * n)
     else:
-        _drive(executor, context, study, chunks, store_chunk,
-               max_pending or 2 * (os.cpu_count() or 1))
+        _drive(
+            executor, context, study, chunks, store_chunk, max_pending or 2 * (os.cpu_count() or 1)
+        )
     return outcome
 
 
-def _drive(executor: Executor, context: ChunkContext, study: Study,
-           chunks: Iterator[list[int]],
-           store_chunk: Callable[[list[dict[str, Any]], list[tuple[int, SimulationResult]]],
-                                 None],
-           max_pending: int) -> None:
+def _drive(
+    executor: Executor,
+    context: ChunkContext,
+    study: Study,
+    chunks: Iterator[list[int]],
+    store_chunk: Callable[[list[dict[str, Any]], list[tuple[int, SimulationResult]]], None],
+    max_pending: int,
+) -> None:
     """Keep ``max_pending`` chunks in flight; store each as it finishes."""
     pending: set[Future[Any]] = set()
 
@@ -525,15 +610,18 @@ def _trajectory_store(study: Study, path: Path, resume: bool, force: bool) -> Tr
     for label in study.labels:
         states += [n for n in study.spec.controllers[label].state_names if n not in states]
     steps = max(
-        round(point.get("duration", study.spec.scenario.duration)
-              / point.get("ts", study.spec.scenario.ts)) + 1
-        for point in study.points)
+        round(
+            point.get("duration", study.spec.scenario.duration)
+            / point.get("ts", study.spec.scenario.ts)
+        )
+        + 1
+        for point in study.points
+    )
     return TrajectoryStore(path, (*TRAJECTORY_SIGNALS, *states), steps).open()
 
 
 @contextlib.contextmanager
-def dask_executor(address: str | None = None, workers: int | None = None
-                  ) -> Iterator[Executor]:
+def dask_executor(address: str | None = None, workers: int | None = None) -> Iterator[Executor]:
     """A :class:`concurrent.futures.Executor` on Dask: a new local cluster, or ``address``.
 
     Parameters
@@ -559,9 +647,14 @@ def dask_executor(address: str | None = None, workers: int | None = None
             # The workers' statistical profiler samples every thread's stack every 10 ms;
             # measured here, it costs about a tenth of the throughput of these short tasks.
             with dask.config.set({"distributed.worker.profile.enabled": False}):
-                cluster = stack.enter_context(LocalCluster(
-                    n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                    processes=True, dashboard_address=None))
+                cluster = stack.enter_context(
+                    LocalCluster(
+                        n_workers=workers or os.cpu_count() or 1,
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=None,
+                    )
+                )
             client = stack.enter_context(Client(cluster))
         else:
             client = stack.enter_context(Client(address))
