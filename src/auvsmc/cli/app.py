@@ -275,7 +275,8 @@ def compare(
 
     from auvsmc.files.scenario_file import load
     from auvsmc.io import check_new, write_atomic
-    from auvsmc.plotting import COMPARISON_FIGURES, comparison_figures, save_figure
+    from auvsmc.plotting import save_figure
+    from auvsmc.sim.figures import COMPARISON_FIGURES, comparison_figures
 
     spec = load(file)
     names = (

@@ -28,6 +28,8 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from auvsmc.control.laws import (
+    ADAPT_CONTINUOUS,
+    ADAPT_EULER,
     LAW_ASMC,
     LAW_BARTOSZEWICZ,
     LAW_BLC,
@@ -41,7 +43,6 @@ from auvsmc.control.laws import (
     reaching_term,
     state_rate,
 )
-from auvsmc.sim.kernel import ADAPT_CONTINUOUS, ADAPT_EULER
 
 __all__ = [
     "CONTROLLERS",

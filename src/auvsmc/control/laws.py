@@ -21,6 +21,8 @@ import math
 from auvsmc._jit import jit_inline
 
 __all__ = [
+    "ADAPT_CONTINUOUS",
+    "ADAPT_EULER",
     "LAW_ASMC",
     "LAW_BARTOSZEWICZ",
     "LAW_BLC",
@@ -48,6 +50,11 @@ __all__ = [
     "state_rate",
     "super_twisting_law",
 ]
+
+#: Controller state integrated by forward Euler at the sample time (SPEC §3 default).
+ADAPT_EULER = 0
+#: Controller state integrated with the plant, by RK4 at every stage.
+ADAPT_CONTINUOUS = 1
 
 LAW_ASMC = 0
 LAW_BLC = 1

@@ -15,12 +15,13 @@ from __future__ import annotations
 import math
 
 from auvsmc._jit import jit_inline
+from auvsmc.model.plant import CoefficientTuple
 
-__all__ = ["Coefficients", "Reference", "control_from_reaching", "sliding_variables"]
+__all__ = ["ReferenceSample", "control_from_reaching", "sliding_variables"]
 
-
-Reference = tuple[float, float, float, float, float, float]
-Coefficients = tuple[float, float, float, float, float, float, float, float]
+#: The desired outputs and their derivatives at one instant:
+#: ``(y_d, y_d', y_d'', psi_d, psi_d', psi_d'')``.
+ReferenceSample = tuple[float, float, float, float, float, float]
 
 
 @jit_inline
@@ -29,7 +30,7 @@ def sliding_variables(
     r: float,
     psi: float,
     y: float,
-    ref: Reference,
+    ref: ReferenceSample,
     lam1: float,
     lam2: float,
     u: float,
@@ -65,10 +66,10 @@ def control_from_reaching(
     r: float,
     psi: float,
     y_dot: float,
-    ref: Reference,
+    ref: ReferenceSample,
     lam1: float,
     lam2: float,
-    coef: Coefficients,
+    coef: CoefficientTuple,
     u: float,
     reach1: float,
     reach2: float,

@@ -16,10 +16,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc.control.controllers import SlidingModeController
-from auvsmc.control.surfaces import Coefficients
+from auvsmc.control.laws import ADAPT_EULER
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
-from auvsmc.model.plant import STATE_NAMES, plant_derivative
-from auvsmc.sim.kernel import ADAPT_EULER, controller_step
+from auvsmc.model.plant import STATE_NAMES, CoefficientTuple, plant_derivative
+from auvsmc.sim.kernel import controller_step
 
 __all__ = ["closed_loop_system", "plant_jacobian", "plant_system"]
 
@@ -37,7 +37,7 @@ def _control() -> Any:
     return control
 
 
-def _coefficients(coefficients: CoefficientSource | PlantCoefficients) -> Coefficients:
+def _coefficients(coefficients: CoefficientSource | PlantCoefficients) -> CoefficientTuple:
     plant = (
         coefficients
         if isinstance(coefficients, PlantCoefficients)

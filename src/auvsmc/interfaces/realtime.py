@@ -44,9 +44,9 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
-from auvsmc.control.laws import N_STATE
+from auvsmc.control.laws import ADAPT_EULER, N_STATE
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
-from auvsmc.sim.kernel import ADAPT_EULER, controller_step
+from auvsmc.sim.kernel import controller_step
 
 __all__ = ["RealTimeController", "SingularControlError"]
 

@@ -13,16 +13,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import jit_inline
-from auvsmc.control.surfaces import Coefficients
 from auvsmc.model.coefficients import matrices_from_hydrodynamic
 
 __all__ = [
     "STATE_NAMES",
     "VARY_HYDRODYNAMIC",
     "VARY_MATRICES",
+    "CoefficientTuple",
     "effective_coefficients",
     "plant_derivative",
 ]
+
+#: The eight plant coefficients as plain numbers, ``(a11, a12, a21, a22, b11, b12, b21, b22)``:
+#: the form the compiled loop passes around (numba keeps tuples in registers).
+CoefficientTuple = tuple[float, float, float, float, float, float, float, float]
 
 #: Names of the plant state components, in order.
 STATE_NAMES = ("v", "r", "psi", "x_n", "y")
@@ -40,7 +44,7 @@ def plant_derivative(
     psi: float,
     delta_s: float,
     delta_b: float,
-    coef: Coefficients,
+    coef: CoefficientTuple,
     u: float,
     d_v: float,
     d_r: float,

@@ -110,7 +110,8 @@ def reproduce(
     )
 
     if figures:
-        from auvsmc.plotting import paper_figures, save_figure
+        from auvsmc.paper.figures import paper_figures
+        from auvsmc.plotting import save_figure
 
         say("drawing figures 2-10")
         for stem, fig in paper_figures(noisy).items():

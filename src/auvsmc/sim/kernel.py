@@ -29,29 +29,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import jit, jit_inline
-from auvsmc.control.laws import Params, law_terms
-from auvsmc.control.surfaces import (
-    Coefficients,
-    Reference,
-    control_from_reaching,
-    sliding_variables,
-)
+from auvsmc.control.laws import ADAPT_CONTINUOUS, Params, law_terms
+from auvsmc.control.surfaces import ReferenceSample, control_from_reaching, sliding_variables
 from auvsmc.model.inputs import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
-from auvsmc.model.plant import plant_derivative
+from auvsmc.model.plant import CoefficientTuple, plant_derivative
 
 __all__ = [
-    "ADAPT_CONTINUOUS",
-    "ADAPT_EULER",
     "STATUS_CODES",
     "closed_loop",
     "controller_step",
     "integrate_sample",
 ]
 
-#: Controller state integrated by forward Euler at the sample time (SPEC §3 default).
-ADAPT_EULER = 0
-#: Controller state integrated with the plant, by RK4 at every stage.
-ADAPT_CONTINUOUS = 1
 
 # Classical RK4: stage nodes (in half steps) and weights 6 b_i.
 _RK_HALF_STEPS = (0, 1, 1, 2)
@@ -83,7 +72,7 @@ def _axpy(z: State, a: float, k: State) -> State:
 
 
 @jit_inline
-def _coefficients(table: NDArray[np.float64], row: int) -> Coefficients:
+def _coefficients(table: NDArray[np.float64], row: int) -> CoefficientTuple:
     c = TABLE_COEF
     return (
         table[row, c],
@@ -98,7 +87,7 @@ def _coefficients(table: NDArray[np.float64], row: int) -> Coefficients:
 
 
 @jit_inline
-def _reference(ref_table: NDArray[np.float64], row: int) -> Reference:
+def _reference(ref_table: NDArray[np.float64], row: int) -> ReferenceSample:
     return (
         ref_table[row, 0],
         ref_table[row, 1],
@@ -223,13 +212,13 @@ def controller_step(
     p: Params,
     lam1: float,
     lam2: float,
-    nominal: Coefficients,
+    nominal: CoefficientTuple,
     u: float,
     v_m: float,
     r_m: float,
     psi_m: float,
     y_m: float,
-    ref: Reference,
+    ref: ReferenceSample,
     c0: float,
     c1: float,
     delta_s: float,
@@ -306,7 +295,7 @@ def closed_loop(
         Reaching-law id, parameters (:data:`auvsmc.control.laws.N_PARAMS`, zero-padded) and initial
         controller state (at most :data:`auvsmc.control.laws.N_STATE` entries).
     adapt_mode
-        :data:`ADAPT_EULER` or :data:`ADAPT_CONTINUOUS`.
+        :data:`~auvsmc.control.laws.ADAPT_EULER` or :data:`~auvsmc.control.laws.ADAPT_CONTINUOUS`.
     lam, coef_nominal, u
         Surface slopes, nominal plant coefficients (controller model) and surge speed.
     table, ref_table, n_sub

@@ -13,12 +13,14 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
 from scipy.fft import rfft, rfftfreq
 from scipy.signal import get_window
 
 from auvsmc.sim.result import SimulationResult
 
 __all__ = [
+    "MetricSettings",
     "adaptive_gain",
     "chattering_index",
     "control_effort",
@@ -377,3 +379,36 @@ def summary(
         row[f"k_hat_{i}_final"] = gain["final"]
         row[f"k_hat_{i}_max"] = gain["max"]
     return row
+
+
+class MetricSettings(BaseModel):
+    """The ``[metrics]`` section: windows and tolerances of the SPEC §6 metrics.
+
+    The defaults are SPEC §6's: RMS over ``[15, T]``, chattering over ``[12, T]``, convergence
+    within 0.05 before the disturbance onset, power above 1 cycle per unit time. A run shorter
+    than a window's start gives NaN for that metric, so short scenarios set their own starts.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    steady_start: float = Field(STEADY_START, ge=0, description="start of the RMS window")
+    chattering_start: float = Field(
+        CHATTERING_START, ge=0, description="start of the chattering window"
+    )
+    tolerance: float = Field(0.05, gt=0, description="convergence tolerance |e| <= tol")
+    cutoff: float = Field(1.0, gt=0, description="chattering band: above this frequency")
+    disturbance_onset: float | None = Field(
+        None, ge=0, description="end of the convergence window; not set: the scenario's"
+    )
+
+    def summary(self, result: SimulationResult) -> dict[str, Any]:
+        """:func:`auvsmc.sim.metrics.summary` of a run with these settings."""
+        end = max(result.scenario.duration if result.scenario else result.duration, 0.0)
+        return summary(
+            result,
+            steady_window=(self.steady_start, max(self.steady_start, end)),
+            chattering_window=(self.chattering_start, max(self.chattering_start, end)),
+            tol=self.tolerance,
+            until=self.disturbance_onset,
+            cutoff=self.cutoff,
+        )

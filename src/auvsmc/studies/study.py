@@ -37,14 +37,14 @@ from pydantic import ValidationError
 
 from auvsmc.control.controllers import SamplingWarning, SlidingModeController
 from auvsmc.files.fieldpaths import assign, controller_label, lookup
-from auvsmc.files.scenario_file import MetricSettings, ScenarioFile
+from auvsmc.files.scenario_file import ScenarioFile
 from auvsmc.files.sections import SweepAxis, axis_values
 from auvsmc.files.validation import format_error, user_errors
 from auvsmc.io import OutputExistsError
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.batch import gc_paused, worker_pool
 from auvsmc.sim.engine import Workspace, simulate
-from auvsmc.sim.metrics import summary_columns
+from auvsmc.sim.metrics import MetricSettings, summary_columns
 from auvsmc.sim.result import SimulationResult
 from auvsmc.studies.storage import ResultStore, TrajectoryStore
 
