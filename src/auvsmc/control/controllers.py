@@ -1,15 +1,7 @@
-"""Sliding-mode controllers: validated parameter models and the registry of named controllers.
+"""The built-in controllers (SPEC §3 and the reaching-law library) and their registry.
 
-Every controller shares the surfaces and equivalent control of SPEC §2 and differs only in its
-reaching term ``R(S)`` (:mod:`auvsmc.control.laws`). A controller is an immutable, validated
-model of its parameters (the paper's values are the defaults) plus, for stateful laws, the
-initial state.
-
-Plug-in protocol (plain Python): subclass :class:`SlidingModeController`, set ``state_names``
-(at most two entries) and :meth:`~SlidingModeController.initial_state`, and override
-:meth:`~SlidingModeController.reach` (and :meth:`~SlidingModeController.rate` for a law with
-state); both take ``s = (s1, s2)`` and ``state = (c0, c1)`` and return a pair. Such a controller
-runs through the interpreted engine path.
+Each class is a validated model of one reaching law's parameters, the paper's values as
+defaults; :func:`controller` builds one by its registered name.
 
 Examples
 --------
@@ -21,12 +13,18 @@ Examples
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from auvsmc.control.base import (
+    NonNegativePair,
+    PositivePair,
+    SamplingWarning,
+    SlidingModeController,
+)
 from auvsmc.control.laws import (
     ADAPT_CONTINUOUS,
     ADAPT_EULER,
@@ -38,10 +36,6 @@ from auvsmc.control.laws import (
     LAW_EXPONENTIAL,
     LAW_POWER_RATE,
     LAW_SUPER_TWISTING,
-    N_PARAMS,
-    Params,
-    reaching_term,
-    state_rate,
 )
 
 __all__ = [
@@ -60,136 +54,6 @@ __all__ = [
     "controller",
     "controller_names",
 ]
-
-
-class SamplingWarning(UserWarning):
-    """The controller sample time is too coarse for the law (see ``sampling_warnings``)."""
-
-
-def _per_channel(value: Any) -> Any:
-    """Accept a scalar for a per-channel parameter: the same value on both channels."""
-    if isinstance(value, int | float) and not isinstance(value, bool):
-        return (value, value)
-    return value
-
-
-PositivePair = Annotated[
-    tuple[Annotated[float, Field(gt=0)], Annotated[float, Field(gt=0)]],
-    BeforeValidator(_per_channel),
-]
-NonNegativePair = Annotated[
-    tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(ge=0)]],
-    BeforeValidator(_per_channel),
-]
-
-
-class SlidingModeController(BaseModel):
-    """Base of every controller: the surfaces of eqs. (19)-(20) and the plug-in protocol.
-
-    Parameters
-    ----------
-    lam : float or (float, float)
-        Surface slopes ``lam1, lam2`` of eq. (19) (> 0). Default 5 on both channels.
-    label : str
-        Name shown in tables and plots; empty means the registry name.
-    """
-
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
-
-    #: Registry name of the controller.
-    name: ClassVar[str] = "custom"
-    #: Compiled law id, or ``None`` for a plain-Python law.
-    law_id: ClassVar[int | None] = None
-    #: Names of the controller-state signals (logged as columns), e.g. the adaptive gains.
-    state_names: ClassVar[tuple[str, ...]] = ()
-
-    lam: PositivePair = Field((5.0, 5.0), description="surface slopes lam1, lam2 (> 0)")
-    label: str = Field("", description="name shown in tables and plots (default: registry name)")
-
-    @property
-    def display_name(self) -> str:
-        """``label`` if set, else the registry name."""
-        return self.label or self.name
-
-    def law_parameters(self) -> NDArray[np.float64]:
-        """Packed parameters passed to the law kernels (layout: :mod:`auvsmc.control.laws`)."""
-        return np.zeros(0)
-
-    def initial_state(self) -> NDArray[np.float64]:
-        """Controller state at t = 0 (one entry per name in ``state_names``)."""
-        return np.zeros(len(self.state_names))
-
-    @property
-    def adaptation_mode(self) -> int:
-        """How the controller state is integrated (kernel constant)."""
-        return ADAPT_EULER
-
-    def reach(self, s: tuple[float, float], state: tuple[float, float]) -> tuple[float, float]:
-        """The reaching term ``R(S) = (R1, R2)`` (acceleration space).
-
-        Parameters
-        ----------
-        s : (float, float)
-            Sliding variables ``s1, s2``.
-        state : (float, float)
-            Controller state (the entries named by ``state_names``; 0 where there are fewer).
-        """
-        if self.law_id is None:
-            raise NotImplementedError(f"{type(self).__name__} must implement reach()")
-        return reaching_term(self.law_id, s[0], s[1], state[0], state[1], self._params())
-
-    def rate(self, s: tuple[float, float], state: tuple[float, float]) -> tuple[float, float]:
-        """Time derivative of the controller state (``(0, 0)`` for a static law)."""
-        if self.law_id is None:
-            return 0.0, 0.0
-        return state_rate(self.law_id, s[0], s[1], state[0], state[1], self._params())
-
-    def padded_parameters(self) -> NDArray[np.float64]:
-        """``law_parameters()`` zero-padded to the loop's :data:`~auvsmc.control.laws.N_PARAMS`."""
-        params = np.asarray(self.law_parameters(), dtype=np.float64)
-        if params.size > N_PARAMS:
-            raise ValueError(
-                f"{type(self).__name__}.law_parameters: at most {N_PARAMS} values, "
-                f"got {params.size}"
-            )
-        out = np.zeros(N_PARAMS)
-        out[: params.size] = params
-        return out
-
-    @property
-    def has_own_law(self) -> bool:
-        """True if this class writes its own ``reach`` or ``rate`` in Python (a plug-in), even
-        when it derives from a built-in law: it then runs through the interpreted loop."""
-        cls = type(self)
-        return (
-            self.law_id is None
-            or cls.reach is not SlidingModeController.reach
-            or cls.rate is not SlidingModeController.rate
-        )
-
-    def plugin_law_terms(
-        self, law: int, s1: float, s2: float, c0: float, c1: float, p: Any
-    ) -> tuple[float, float, float, float]:
-        """This controller's ``reach`` and ``rate`` in the signature of
-        :func:`auvsmc.control.laws.law_terms`, to rebind it in an interpreted kernel."""
-        r1, r2 = self.reach((s1, s2), (c0, c1))
-        d0, d1 = self.rate((s1, s2), (c0, c1))
-        return r1, r2, d0, d1
-
-    def _params(self) -> Params:
-        return tuple(float(x) for x in self.padded_parameters())  # type: ignore[return-value]
-
-    def sampling_warnings(self, ts: float) -> list[str]:
-        """Reasons why the sample time ``ts`` is too coarse for this law (empty: none known).
-
-        Above these limits the sampled loop chatters or diverges for reasons of the
-        discretisation, not of the law.
-        """
-        return []
-
-    def settings(self) -> dict[str, Any]:
-        """Name and every parameter, enough to rebuild the controller."""
-        return {"controller": self.name, **self.model_dump(mode="json")}
 
 
 class AdaptiveSMC(SlidingModeController):
