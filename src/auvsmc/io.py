@@ -1,21 +1,45 @@
-"""Safe output files: atomic writes (temporary file, then rename) and no silent overwrite.
+"""Safe output files: atomic writes (temporary file, then rename), no silent overwrite, and
+one writer per output directory.
 
-An interrupted command leaves either the old file or the complete new one, never half of one.
+An interrupted command leaves either the old file or the complete new one, never half of one;
+a second command that would write into a directory another one is writing is refused.
 """
 
 from __future__ import annotations
 
+import datetime
+import json
 import os
+import socket
 import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["OutputExistsError", "atomic_path", "check_new", "write_atomic"]
+import filelock
+
+__all__ = [
+    "WRITER_LOCK",
+    "DirectoryLockedError",
+    "OutputExistsError",
+    "atomic_path",
+    "check_new",
+    "exclusive_writer",
+    "write_atomic",
+]
+
+#: Name of the lock file that :func:`exclusive_writer` keeps inside a directory.
+WRITER_LOCK = "_writer.lock"
+# Who holds the lock (PID, host, start time, command), written once the lock is taken.
+_WRITER_INFO = "_writer.json"
 
 
 class OutputExistsError(FileExistsError):
     """An output file exists and overwriting was not allowed."""
+
+
+class DirectoryLockedError(RuntimeError):
+    """Another process is writing into the directory (see :func:`exclusive_writer`)."""
 
 
 def check_new(path: str | Path, force: bool = False) -> Path:
@@ -68,3 +92,57 @@ def write_atomic(path: str | Path, data: str | bytes | Callable[[Path], object])
         else:
             data(tmp)
     return path
+
+
+@contextmanager
+def exclusive_writer(directory: str | Path) -> Iterator[Path]:
+    """Hold the one-writer lock of ``directory`` (created if needed) for the ``with`` block.
+
+    The lock is an OS file lock (:mod:`filelock`) on ``directory/_writer.lock``: the operating
+    system releases it when its holder exits, however it exits (even ``kill -9``), so a lock
+    left by a dead process is simply taken over. Its holder (PID, host, start, command line) is
+    recorded beside it for the message of the next writer.
+
+    Raises
+    ------
+    DirectoryLockedError
+        If another process holds the lock; the message names its PID and host.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with exclusive_writer(tempfile.mkdtemp()) as held:
+    ...     held.name
+    '_writer.lock'
+    """
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    lock_path = directory / WRITER_LOCK
+    lock = filelock.FileLock(lock_path, timeout=0)
+    try:
+        lock.acquire()
+    except filelock.Timeout:
+        raise DirectoryLockedError(
+            f"{directory} is being written by {_holder(directory)}; wait for it to finish "
+            "or stop it, then run the command again"
+        ) from None
+    try:
+        info = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "since": datetime.datetime.now().isoformat(timespec="seconds"),
+        }
+        write_atomic(directory / _WRITER_INFO, json.dumps(info))
+        yield lock_path
+    finally:
+        (directory / _WRITER_INFO).unlink(missing_ok=True)
+        lock.release()
+
+
+def _holder(directory: Path) -> str:
+    """``PID n on HOST (since T)`` from the holder record, or ``another process``."""
+    try:
+        info = json.loads((directory / _WRITER_INFO).read_text())
+        return f"PID {info['pid']} on {info['host']} (since {info['since']})"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "another process"
