@@ -12,13 +12,20 @@ Examples
 'ok'
 """
 
+from importlib import metadata as _metadata
+
 from auvsmc.control.controllers import (
     CONTROLLERS,
     AdaptiveSMC,
     BartoszewiczSMC,
     BoundaryLayerSMC,
+    ConstantProportionalSMC,
+    ConstantRateSMC,
+    ExponentialSMC,
+    PowerRateSMC,
     SamplingWarning,
     SlidingModeController,
+    SuperTwistingSMC,
     controller,
     controller_names,
 )
@@ -49,7 +56,7 @@ from auvsmc.sim.batch import simulate_many
 from auvsmc.sim.engine import simulate
 from auvsmc.sim.result import SimulationResult
 
-__version__ = "0.1.0"
+__version__ = _metadata.version("auvsmc")
 
 __all__ = [
     "CONTROLLERS",
@@ -57,13 +64,17 @@ __all__ = [
     "BartoszewiczSMC",
     "BoundaryLayerSMC",
     "ChannelNoise",
+    "ConstantProportionalSMC",
+    "ConstantRateSMC",
     "ConstantTerm",
+    "ExponentialSMC",
     "HydrodynamicCoefficients",
     "InitialState",
     "Noise",
     "OceanCurrent",
     "ParameterVariation",
     "PlantCoefficients",
+    "PowerRateSMC",
     "RandomDisturbance",
     "Reference",
     "RudderLimits",
@@ -76,6 +87,7 @@ __all__ = [
     "SmoothRampTerm",
     "SmoothStepTerm",
     "StepDisturbance",
+    "SuperTwistingSMC",
     "__version__",
     "controller",
     "controller_names",

@@ -13,6 +13,8 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any, ClassVar, Literal
 
 import numpy as np
@@ -343,8 +345,8 @@ class SuperTwistingSMC(SlidingModeController):
         return np.array([*self.k1, *self.k2])
 
 
-#: Registered controllers: name -> (model class, defaults that differ from the class's).
-CONTROLLERS: dict[str, tuple[type[SlidingModeController], dict[str, Any]]] = {
+# The registry itself; read it through CONTROLLERS (read-only) or controller_names().
+_REGISTRY: dict[str, tuple[type[SlidingModeController], dict[str, Any]]] = {
     "asmc": (AdaptiveSMC, {}),
     "blc": (BoundaryLayerSMC, {}),
     "bartoszewicz-1": (BartoszewiczSMC, {}),
@@ -358,6 +360,11 @@ CONTROLLERS: dict[str, tuple[type[SlidingModeController], dict[str, Any]]] = {
     "exponential": (ExponentialSMC, {}),
     "super-twisting": (SuperTwistingSMC, {}),
 }
+#: Registered controllers, read-only: name -> (model class, defaults that differ from the
+#: class's). A mapping proxy, so that no caller can change the registry by accident.
+CONTROLLERS: Mapping[str, tuple[type[SlidingModeController], dict[str, Any]]] = MappingProxyType(
+    _REGISTRY
+)
 
 
 #: The four controllers of the paper, in the order of its figures.
