@@ -38,6 +38,7 @@ from auvsmc.control.laws import (
     LAW_EXPONENTIAL,
     LAW_POWER_RATE,
     LAW_SUPER_TWISTING,
+    pack_parameters,
 )
 
 __all__ = [
@@ -117,17 +118,18 @@ class AdaptiveSMC(SlidingModeController):
         return self
 
     def law_parameters(self) -> NDArray[np.float64]:
-        return np.array(
-            [
-                self.eps,
-                self.omega,
-                *self.alpha,
-                *self.beta,
-                0.0 if self.norm == "euclidean" else 1.0,
-                self.sigma,
-                self.dead_zone,
-                self.k_max,
-            ]
+        return pack_parameters(
+            LAW_ASMC,
+            eps=self.eps,
+            omega=self.omega,
+            alpha_1=self.alpha[0],
+            alpha_2=self.alpha[1],
+            beta_1=self.beta[0],
+            beta_2=self.beta[1],
+            norm_mode=0.0 if self.norm == "euclidean" else 1.0,
+            sigma=self.sigma,
+            dead_zone=self.dead_zone,
+            k_max=self.k_max,
         )
 
     def initial_state(self) -> NDArray[np.float64]:
@@ -167,7 +169,7 @@ class BoundaryLayerSMC(SlidingModeController):
     phi: float = Field(0.1, gt=0, description="boundary-layer thickness (> 0)")
 
     def law_parameters(self) -> NDArray[np.float64]:
-        return np.array([*self.k, self.phi])
+        return pack_parameters(LAW_BLC, k_1=self.k[0], k_2=self.k[1], phi=self.phi)
 
     def sampling_warnings(self, ts: float) -> list[str]:
         # Inside the layer R = -k s / Phi: the sampled loop s_{k+1} = (1 - k Ts / Phi) s_k
@@ -207,7 +209,15 @@ class BartoszewiczSMC(SlidingModeController):
     s0: PositivePair = Field((0.1, 0.1), description="scale s0 (> 0)")
 
     def law_parameters(self) -> NDArray[np.float64]:
-        return np.array([*self.k1, *self.k2, *self.s0])
+        return pack_parameters(
+            LAW_BARTOSZEWICZ,
+            k1_1=self.k1[0],
+            k1_2=self.k1[1],
+            k2_1=self.k2[0],
+            k2_2=self.k2[1],
+            s0_1=self.s0[0],
+            s0_2=self.s0[1],
+        )
 
     def sampling_warnings(self, ts: float) -> list[str]:
         # Near s = 0 the proportional term is R = -k1 s: the sampled loop oscillates for
@@ -237,7 +247,7 @@ class ConstantRateSMC(SlidingModeController):
     k: NonNegativePair = Field((5.0, 5.0), description="reaching rate (>= 0)")
 
     def law_parameters(self) -> NDArray[np.float64]:
-        return np.array([*self.k])
+        return pack_parameters(LAW_CONSTANT_RATE, k_1=self.k[0], k_2=self.k[1])
 
 
 class ConstantProportionalSMC(SlidingModeController):
@@ -258,7 +268,9 @@ class ConstantProportionalSMC(SlidingModeController):
     q: NonNegativePair = Field((10.0, 10.0), description="proportional rate (>= 0)")
 
     def law_parameters(self) -> NDArray[np.float64]:
-        return np.array([*self.k, *self.q])
+        return pack_parameters(
+            LAW_CONSTANT_PROPORTIONAL, k_1=self.k[0], k_2=self.k[1], q_1=self.q[0], q_2=self.q[1]
+        )
 
     def sampling_warnings(self, ts: float) -> list[str]:
         gain = max(self.q) * ts
@@ -285,7 +297,7 @@ class PowerRateSMC(SlidingModeController):
     a: float = Field(0.5, gt=0, lt=1, description="power (0 < a < 1)")
 
     def law_parameters(self) -> NDArray[np.float64]:
-        return np.array([*self.k, self.a])
+        return pack_parameters(LAW_POWER_RATE, k_1=self.k[0], k_2=self.k[1], a=self.a)
 
 
 class ExponentialSMC(SlidingModeController):
@@ -316,7 +328,14 @@ class ExponentialSMC(SlidingModeController):
     q: float = Field(1.0, gt=0, description="power of |s| (> 0)")
 
     def law_parameters(self) -> NDArray[np.float64]:
-        return np.array([*self.k, self.delta0, self.alpha, self.q])
+        return pack_parameters(
+            LAW_EXPONENTIAL,
+            k_1=self.k[0],
+            k_2=self.k[1],
+            delta0=self.delta0,
+            alpha=self.alpha,
+            q=self.q,
+        )
 
 
 class SuperTwistingSMC(SlidingModeController):
@@ -342,7 +361,9 @@ class SuperTwistingSMC(SlidingModeController):
     k2: PositivePair = Field((4.0, 4.0), description="integral gain (> 0)")
 
     def law_parameters(self) -> NDArray[np.float64]:
-        return np.array([*self.k1, *self.k2])
+        return pack_parameters(
+            LAW_SUPER_TWISTING, k1_1=self.k1[0], k1_2=self.k1[1], k2_1=self.k2[0], k2_2=self.k2[1]
+        )
 
 
 # The registry itself; read it through CONTROLLERS (read-only) or controller_names().
@@ -382,8 +403,9 @@ def controller(name: str, **params: Any) -> SlidingModeController:
     Parameters
     ----------
     name : str
-        One of :func:`controller_names` (``asmc``, ``blc``, ``bartoszewicz-1``,
-        ``bartoszewicz-2``).
+        One of :func:`controller_names`: the paper's ``asmc``, ``blc``, ``bartoszewicz-1``,
+        ``bartoszewicz-2``, and ``constant-rate``, ``constant-proportional``, ``power-rate``,
+        ``exponential``, ``super-twisting``.
     **params
         Parameters of the controller model; unknown names are an error.
 

@@ -10,13 +10,19 @@ function in the inner loop costs two atomic reference-count operations (measured
 the loop five times slower). The loop calls the laws through :func:`law_terms`, which
 dispatches on an integer law id (a compiled loop that took functions as arguments could not
 be cached on disk) and returns the reaching term and the state rate together;
-:func:`reaching_term` and :func:`state_rate` are its two halves. The parameter layouts are
-built by the controller models in :mod:`auvsmc.control.controllers`, the only place that knows them.
+:func:`reaching_term` and :func:`state_rate` are its two halves. The parameter layouts
+are named once, here (the ``*_`` position constants and :data:`PARAMETER_LAYOUT`): the laws
+read ``p[BLC_PHI]``, and the controller models of :mod:`auvsmc.control.controllers` pack their
+fields by the same names through :func:`pack_parameters`, so the two cannot drift apart.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+
+import numpy as np
+from numpy.typing import NDArray
 
 from auvsmc._jit import jit_inline
 
@@ -29,10 +35,13 @@ __all__ = [
     "LAW_CONSTANT_PROPORTIONAL",
     "LAW_CONSTANT_RATE",
     "LAW_EXPONENTIAL",
+    "LAW_NONE",
     "LAW_POWER_RATE",
     "LAW_SUPER_TWISTING",
+    "NO_PARAMS",
     "N_PARAMS",
     "N_STATE",
+    "PARAMETER_LAYOUT",
     "Params",
     "asmc_law",
     "asmc_rate",
@@ -43,6 +52,7 @@ __all__ = [
     "constant_rate_reach",
     "exponential_reach",
     "law_terms",
+    "pack_parameters",
     "power_rate_reach",
     "reaching_term",
     "sat",
@@ -64,6 +74,9 @@ LAW_CONSTANT_PROPORTIONAL = 4
 LAW_POWER_RATE = 5
 LAW_EXPONENTIAL = 6
 LAW_SUPER_TWISTING = 7
+#: No compiled law: a plain-Python plug-in (rebound in the interpreted loop), or no controller
+#: at all (the plant alone, e.g. the Gymnasium environment); ``law_terms`` gives NaN.
+LAW_NONE = -1
 
 #: Length of every law's parameter tuple (zero-padded).
 N_PARAMS = 12
@@ -71,6 +84,80 @@ N_PARAMS = 12
 N_STATE = 2
 
 Params = tuple[float, float, float, float, float, float, float, float, float, float, float, float]
+#: The parameters of no law (all zero), for a loop without a controller.
+NO_PARAMS: Params = (0.0,) * N_PARAMS  # type: ignore[assignment]
+
+# Parameter positions, one block per law (the index into ``p``). Numba freezes these module
+# globals as compile-time constants, so a named position costs nothing in the loop.
+ASMC_EPS, ASMC_OMEGA, ASMC_ALPHA_1, ASMC_ALPHA_2, ASMC_BETA_1, ASMC_BETA_2 = 0, 1, 2, 3, 4, 5
+ASMC_NORM_MODE, ASMC_SIGMA, ASMC_DEAD_ZONE, ASMC_K_MAX = 6, 7, 8, 9
+BLC_K_1, BLC_K_2, BLC_PHI = 0, 1, 2
+BART_K1_1, BART_K1_2, BART_K2_1, BART_K2_2, BART_S0_1, BART_S0_2 = 0, 1, 2, 3, 4, 5
+CR_K_1, CR_K_2 = 0, 1
+CP_K_1, CP_K_2, CP_Q_1, CP_Q_2 = 0, 1, 2, 3
+PR_K_1, PR_K_2, PR_A = 0, 1, 2
+EXP_K_1, EXP_K_2, EXP_DELTA0, EXP_ALPHA, EXP_Q = 0, 1, 2, 3, 4
+ST_K1_1, ST_K1_2, ST_K2_1, ST_K2_2 = 0, 1, 2, 3
+
+#: Law id -> parameter name -> position in ``p``: the one layout table, read by
+#: :func:`pack_parameters` (the controllers) and built from the constants the laws index with.
+PARAMETER_LAYOUT: Mapping[int, Mapping[str, int]] = {
+    LAW_ASMC: {
+        "eps": ASMC_EPS,
+        "omega": ASMC_OMEGA,
+        "alpha_1": ASMC_ALPHA_1,
+        "alpha_2": ASMC_ALPHA_2,
+        "beta_1": ASMC_BETA_1,
+        "beta_2": ASMC_BETA_2,
+        "norm_mode": ASMC_NORM_MODE,
+        "sigma": ASMC_SIGMA,
+        "dead_zone": ASMC_DEAD_ZONE,
+        "k_max": ASMC_K_MAX,
+    },
+    LAW_BLC: {"k_1": BLC_K_1, "k_2": BLC_K_2, "phi": BLC_PHI},
+    LAW_BARTOSZEWICZ: {
+        "k1_1": BART_K1_1,
+        "k1_2": BART_K1_2,
+        "k2_1": BART_K2_1,
+        "k2_2": BART_K2_2,
+        "s0_1": BART_S0_1,
+        "s0_2": BART_S0_2,
+    },
+    LAW_CONSTANT_RATE: {"k_1": CR_K_1, "k_2": CR_K_2},
+    LAW_CONSTANT_PROPORTIONAL: {"k_1": CP_K_1, "k_2": CP_K_2, "q_1": CP_Q_1, "q_2": CP_Q_2},
+    LAW_POWER_RATE: {"k_1": PR_K_1, "k_2": PR_K_2, "a": PR_A},
+    LAW_EXPONENTIAL: {
+        "k_1": EXP_K_1,
+        "k_2": EXP_K_2,
+        "delta0": EXP_DELTA0,
+        "alpha": EXP_ALPHA,
+        "q": EXP_Q,
+    },
+    LAW_SUPER_TWISTING: {"k1_1": ST_K1_1, "k1_2": ST_K1_2, "k2_1": ST_K2_1, "k2_2": ST_K2_2},
+}
+
+
+def pack_parameters(law: int, **values: float) -> NDArray[np.float64]:
+    """The parameter array of law ``law``, each value put at its named position.
+
+    Every name of the law's :data:`PARAMETER_LAYOUT` must be given, and no other: a controller
+    that packs a field the law does not read (or forgets one) fails here, not silently in the
+    loop.
+
+    Examples
+    --------
+    >>> pack_parameters(LAW_BLC, k_1=8.0, k_2=6.0, phi=0.1).tolist()
+    [8.0, 6.0, 0.1]
+    """
+    layout = PARAMETER_LAYOUT[law]
+    if set(values) != set(layout):
+        missing = sorted(set(layout) - set(values))
+        extra = sorted(set(values) - set(layout))
+        raise ValueError(f"law {law}: parameters missing {missing}, unknown {extra}")
+    out = np.zeros(len(layout))
+    for name, value in values.items():
+        out[layout[name]] = value
+    return out
 
 
 @jit_inline
@@ -95,13 +182,15 @@ def sat(z: float) -> float:
 
 @jit_inline
 def _asmc_denominators(s1: float, s2: float, p: Params) -> tuple[float, float]:
-    # p = (eps, omega, alpha1, alpha2, beta1, beta2, norm_mode, ...); norm_mode 0 = ||S||_2
-    # (eqs. (26), (29)), 1 = the channel's own |s_i| (eqs. (27)-(28)).
-    if p[6] == 0.0:
+    # norm_mode 0 = ||S||_2 (eqs. (26), (29)), 1 = the channel's own |s_i| (eqs. (27)-(28)).
+    if p[ASMC_NORM_MODE] == 0.0:
         n1 = n2 = math.sqrt(s1 * s1 + s2 * s2)
     else:
         n1, n2 = abs(s1), abs(s2)
-    return p[4] + math.exp(-p[2] * n1), p[5] + math.exp(-p[3] * n2)
+    return (
+        p[ASMC_BETA_1] + math.exp(-p[ASMC_ALPHA_1] * n1),
+        p[ASMC_BETA_2] + math.exp(-p[ASMC_ALPHA_2] * n2),
+    )
 
 
 @jit_inline
@@ -116,26 +205,28 @@ def asmc_law(
     negative, so Khat never decreases (with the paper's law; the options below change that).
     One function for both, so that the loop evaluates the exponentials once.
 
-    p = (eps, omega, alpha1, alpha2, beta1, beta2, norm_mode, sigma, dead_zone, k_max).
+    Parameters: the ``ASMC_*`` positions (eps, omega, alpha, beta, norm mode, sigma, dead zone,
+    k_max).
     Under measurement noise S never settles at -eps, so Khat grows without bound (drift);
     sigma-modification (Ioannou) adds a leakage ``-sigma Khat``, a dead zone stops adaptation
     while ``||S + eps|| <= dead_zone``, a projection stops growth at ``k_max``.
     """
     den1, den2 = _asmc_denominators(s1, s2, p)
-    e1, e2 = s1 + p[0], s2 + p[0]
-    k1 = p[1] * e1**2 / den1
-    k2 = p[1] * e2**2 / den2
+    e1, e2 = s1 + p[ASMC_EPS], s2 + p[ASMC_EPS]
+    k1 = p[ASMC_OMEGA] * e1**2 / den1
+    k2 = p[ASMC_OMEGA] * e2**2 / den2
     # Options against drift of Khat under noise (all off by default, the paper's law):
-    # p[8] dead zone: no adaptation while ||S + eps|| <= p[8];
-    # p[7] sigma-modification (leakage): Khat' -= sigma Khat;
-    # p[9] projection: no growth once Khat >= p[9].
-    if p[8] > 0.0 and math.sqrt(e1 * e1 + e2 * e2) <= p[8]:
+    # dead zone: no adaptation while ||S + eps|| <= dead_zone;
+    # sigma-modification (leakage): Khat' -= sigma Khat;
+    # projection: no growth once Khat >= k_max.
+    dead_zone = p[ASMC_DEAD_ZONE]
+    if dead_zone > 0.0 and math.sqrt(e1 * e1 + e2 * e2) <= dead_zone:
         k1 = k2 = 0.0
-    k1 -= p[7] * c0
-    k2 -= p[7] * c1
-    if c0 >= p[9] and k1 > 0.0:
+    k1 -= p[ASMC_SIGMA] * c0
+    k2 -= p[ASMC_SIGMA] * c1
+    if c0 >= p[ASMC_K_MAX] and k1 > 0.0:
         k1 = 0.0
-    if c1 >= p[9] and k2 > 0.0:
+    if c1 >= p[ASMC_K_MAX] and k2 > 0.0:
         k2 = 0.0
     return -c0 * e1 / den1, -c1 * e2 / den2, k1, k2
 
@@ -156,8 +247,8 @@ def asmc_rate(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[fl
 
 @jit_inline
 def blc_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
-    """Boundary-layer law, eqs. (23)-(24): ``R_i = -k_i sat(s_i / Phi)``; p = (k1, k2, Phi)."""
-    return -p[0] * sat(s1 / p[2]), -p[1] * sat(s2 / p[2])
+    """Boundary-layer law, eqs. (23)-(24): ``R_i = -k_i sat(s_i / Phi)`` (``BLC_*``)."""
+    return -p[BLC_K_1] * sat(s1 / p[BLC_PHI]), -p[BLC_K_2] * sat(s2 / p[BLC_PHI])
 
 
 @jit_inline
@@ -166,10 +257,11 @@ def bartoszewicz_reach(
 ) -> tuple[float, float]:
     """Bartoszewicz (2015) law, eq. (37): ``R_i = -k1 s0 / (s0 + |s_i|) s_i - k2 sgn(s_i)``.
 
-    p = (k1_1, k1_2, k2_1, k2_2, s0_1, s0_2), per channel. ``|R_i| <= k1 s0 + k2``.
+    Parameters per channel (``BART_*``). ``|R_i| <= k1 s0 + k2``.
     """
-    r1 = -p[0] * p[4] / (p[4] + abs(s1)) * s1 - p[2] * sgn(s1)
-    r2 = -p[1] * p[5] / (p[5] + abs(s2)) * s2 - p[3] * sgn(s2)
+    s0_1, s0_2 = p[BART_S0_1], p[BART_S0_2]
+    r1 = -p[BART_K1_1] * s0_1 / (s0_1 + abs(s1)) * s1 - p[BART_K2_1] * sgn(s1)
+    r2 = -p[BART_K1_2] * s0_2 / (s0_2 + abs(s2)) * s2 - p[BART_K2_2] * sgn(s2)
     return r1, r2
 
 
@@ -177,8 +269,8 @@ def bartoszewicz_reach(
 def constant_rate_reach(
     s1: float, s2: float, c0: float, c1: float, p: Params
 ) -> tuple[float, float]:
-    """Gao-Hung constant-rate law (Hung, Gao, Hung 1993): ``R_i = -k_i sgn(s_i)``; p = (k1, k2)."""
-    return -p[0] * sgn(s1), -p[1] * sgn(s2)
+    """Gao-Hung constant-rate law (Hung, Gao, Hung 1993): ``R_i = -k_i sgn(s_i)`` (``CR_*``)."""
+    return -p[CR_K_1] * sgn(s1), -p[CR_K_2] * sgn(s2)
 
 
 @jit_inline
@@ -186,25 +278,30 @@ def constant_proportional_reach(
     s1: float, s2: float, c0: float, c1: float, p: Params
 ) -> tuple[float, float]:
     """Gao-Hung constant-plus-proportional law: ``R_i = -k_i sgn(s_i) - q_i s_i``;
-    p = (k1, k2, q1, q2)."""
-    return -p[0] * sgn(s1) - p[2] * s1, -p[1] * sgn(s2) - p[3] * s2
+    parameters ``CP_*``."""
+    return (
+        -p[CP_K_1] * sgn(s1) - p[CP_Q_1] * s1,
+        -p[CP_K_2] * sgn(s2) - p[CP_Q_2] * s2,
+    )
 
 
 @jit_inline
 def power_rate_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
     """Gao-Hung power-rate law: ``R_i = -k_i |s_i|^a sgn(s_i)``, ``0 < a < 1``;
-    p = (k1, k2, a)."""
-    return -p[0] * abs(s1) ** p[2] * sgn(s1), -p[1] * abs(s2) ** p[2] * sgn(s2)
+    parameters ``PR_*``."""
+    a = p[PR_A]
+    return -p[PR_K_1] * abs(s1) ** a * sgn(s1), -p[PR_K_2] * abs(s2) ** a * sgn(s2)
 
 
 @jit_inline
 def exponential_reach(s1: float, s2: float, c0: float, c1: float, p: Params) -> tuple[float, float]:
     """Exponential reaching law (Fallaha et al. 2011): ``R_i = -k_i / N(s_i) sgn(s_i)`` with
     ``N(s) = delta0 + (1 - delta0) exp(-alpha |s|^q)``: a gain that grows from ``k`` on the
-    surface to ``k / delta0`` far from it. p = (k1, k2, delta0, alpha, q)."""
-    n1 = p[2] + (1.0 - p[2]) * math.exp(-p[3] * abs(s1) ** p[4])
-    n2 = p[2] + (1.0 - p[2]) * math.exp(-p[3] * abs(s2) ** p[4])
-    return -p[0] / n1 * sgn(s1), -p[1] / n2 * sgn(s2)
+    surface to ``k / delta0`` far from it. Parameters ``EXP_*``."""
+    d0, alpha, q = p[EXP_DELTA0], p[EXP_ALPHA], p[EXP_Q]
+    n1 = d0 + (1.0 - d0) * math.exp(-alpha * abs(s1) ** q)
+    n2 = d0 + (1.0 - d0) * math.exp(-alpha * abs(s2) ** q)
+    return -p[EXP_K_1] / n1 * sgn(s1), -p[EXP_K_2] / n2 * sgn(s2)
 
 
 @jit_inline
@@ -214,10 +311,10 @@ def super_twisting_law(
     """Super-twisting algorithm (Levant 1993), second-order sliding mode:
     ``R_i = -k1_i |s_i|^(1/2) sgn(s_i) + w_i`` with the integral state ``w_i' = -k2_i sgn(s_i)``
     (``(c0, c1) = (w_1, w_2)``); continuous R, the sign acts on w' only.
-    p = (k1_1, k1_2, k2_1, k2_2)."""
-    r1 = -p[0] * math.sqrt(abs(s1)) * sgn(s1) + c0
-    r2 = -p[1] * math.sqrt(abs(s2)) * sgn(s2) + c1
-    return r1, r2, -p[2] * sgn(s1), -p[3] * sgn(s2)
+    Parameters ``ST_*``."""
+    r1 = -p[ST_K1_1] * math.sqrt(abs(s1)) * sgn(s1) + c0
+    r2 = -p[ST_K1_2] * math.sqrt(abs(s2)) * sgn(s2) + c1
+    return r1, r2, -p[ST_K2_1] * sgn(s1), -p[ST_K2_2] * sgn(s2)
 
 
 @jit_inline

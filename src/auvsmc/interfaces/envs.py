@@ -29,22 +29,23 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from auvsmc._jit import jit
+from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.surfaces import sliding_variables
 from auvsmc.interfaces.realtime import RealTimeController, SingularControlError
 from auvsmc.model.scenario import Scenario, paper_scenario
 from auvsmc.sim.engine import measurement_noise
-from auvsmc.sim.kernel import integrate_sample
+from auvsmc.sim.kernel import integrate_sample, measure, plant_only
 
 __all__ = ["ControllerPolicy", "HorizontalPlaneTrackingEnv"]
 
 ENV_ID = "auvsmc/HorizontalPlaneTracking-v0"
 
+# The loop's measurement model (state + noise), on the environment's arrays.
+_measure = interpreted(measure)
+
 #: Observation components, in order.
 OBSERVATION = ("e_y", "e_psi", "s_1", "s_2", "v", "r", "psi", "x_n", "y")
-
-_NO_LAW = (0.0,) * 12
 
 
 @jit
@@ -59,24 +60,12 @@ def _plant_sample(
     delta_b: float,
     u: float,
 ) -> None:
-    # The simulation's own sample step (integrate_sample) without a controller state.
+    # The simulation's own sample step (integrate_sample) without a controller: no controller
+    # state, so the stages need no measurement noise.
     z = (x[0], x[1], x[2], x[3], x[4], 0.0, 0.0)
+    no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
     z = integrate_sample(
-        table,
-        ref_table,
-        row,
-        z,
-        n_sub,
-        h,
-        delta_s,
-        delta_b,
-        (0.0, 0.0, 0.0, 0.0),
-        -1,
-        _NO_LAW,
-        0,
-        5.0,
-        5.0,
-        u,
+        table, ref_table, row, z, n_sub, h, delta_s, delta_b, no_noise, plant_only(), u
     )
     for i in range(5):
         x[i] = z[i]
@@ -123,7 +112,8 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         self.max_angle = float(max_angle)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
         # Finite bounds: an episode ends before a state passes the divergence bound, and the
-        # errors and sliding variables stay within lam + 1 times it.
+        # errors and sliding variables stay within (lam + 2) times it (margin for the
+        # reference and the noise).
         self._bound = (max(lam) + 2.0) * self.scenario.divergence_bound
         self.observation_space = gym.spaces.Box(
             -self._bound, self._bound, shape=(len(OBSERVATION),), dtype=np.float64
@@ -142,7 +132,7 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
 
     def _observe(self) -> NDArray[np.float64]:
         n = self._noise[self._k]
-        v, r, psi, y = (self._x[0] + n[0], self._x[1] + n[1], self._x[2] + n[2], self._x[4] + n[4])
+        v, r, psi, y = (float(m) for m in _measure(self._x, n))
         ref = self._reference()
         s1, s2, _ = sliding_variables(v, r, psi, y, ref, self.lam[0], self.lam[1], self._packed.u)
         return np.array([y - ref[0], psi - ref[3], s1, s2, v, r, psi, self._x[3] + n[3], y])

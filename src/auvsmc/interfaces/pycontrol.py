@@ -16,10 +16,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc.control.controllers import SlidingModeController
-from auvsmc.control.laws import ADAPT_EULER
+from auvsmc.control.laws import ADAPT_EULER, LAW_NONE
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
 from auvsmc.model.plant import STATE_NAMES, CoefficientTuple, plant_derivative
-from auvsmc.sim.kernel import controller_step
+from auvsmc.sim.kernel import STATUS_OK, StageLaw, controller_step
 
 __all__ = ["closed_loop_system", "plant_jacobian", "plant_system"]
 
@@ -140,11 +140,10 @@ def closed_loop_system(
         raise ValueError(f"ts: must be > 0 and n_sub >= 1, got {ts!r} and {n_sub!r}")
     coef = _coefficients(coefficients)
     u = float(surge_speed)
-    law = controller.law_id if controller.law_id is not None else -1
-    params = controller._params()
-    lam1, lam2 = controller.lam
+    law = controller.law_id if controller.law_id is not None else LAW_NONE
+    stage_law = StageLaw(law, controller._params(), 0, *controller.lam)
     n_state = len(controller.state_names)
-    inf = math.inf
+    no_limits = (math.inf, math.inf, math.inf, math.inf)
     h = ts / n_sub
 
     def f(x: NDArray[np.float64], ds: float, db: float) -> NDArray[np.float64]:
@@ -154,31 +153,21 @@ def closed_loop_system(
         t: float, z: NDArray[np.float64], ref: NDArray[np.float64], p: Any
     ) -> NDArray[np.float64]:
         x = z[:5]
-        ok, _, _, ds, db, rate0, rate1, cos_m = controller_step(
-            law,
-            params,
-            lam1,
-            lam2,
+        code, _, _, ds, db, rate0, rate1, cos_m = controller_step(
+            stage_law,
             coef,
             u,
-            x[0],
-            x[1],
-            x[2],
-            x[4],
+            (x[0], x[1], x[2], x[4]),
             tuple(ref),
             z[5],
             z[6],
-            z[7],
-            z[8],
-            inf,
-            inf,
-            inf,
-            inf,
+            (z[7], z[8]),
+            no_limits,
             ts,
             1e-3,
             z[9],
         )
-        if not ok:
+        if code != STATUS_OK:
             return np.full(10, np.nan)
         for _ in range(n_sub):
             k1 = f(x, ds, db)

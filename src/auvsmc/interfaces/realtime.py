@@ -44,9 +44,16 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
-from auvsmc.control.laws import ADAPT_EULER, N_STATE
+from auvsmc.control.laws import ADAPT_EULER, LAW_NONE, N_STATE
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
-from auvsmc.sim.kernel import controller_step
+from auvsmc.sim.kernel import (
+    STATUS_OK,
+    STATUS_SINGULAR_COS,
+    StageLaw,
+    controller_step,
+    nominal_tuple,
+    params_tuple,
+)
 
 __all__ = ["RealTimeController", "SingularControlError"]
 
@@ -69,61 +76,28 @@ def _step(
     singular_tol: float,
     n_state: int,
     memory: NDArray[np.float64],
-) -> bool:
+) -> int:
     # memory = [c0, c1, delta_s, delta_b, cos_prev, s1, s2]: updated in place, nothing allocated.
-    p = (
-        p_array[0],
-        p_array[1],
-        p_array[2],
-        p_array[3],
-        p_array[4],
-        p_array[5],
-        p_array[6],
-        p_array[7],
-        p_array[8],
-        p_array[9],
-        p_array[10],
-        p_array[11],
-    )
-    nominal = (
-        nominal_array[0],
-        nominal_array[1],
-        nominal_array[2],
-        nominal_array[3],
-        nominal_array[4],
-        nominal_array[5],
-        nominal_array[6],
-        nominal_array[7],
-    )
+    stage_law = StageLaw(law, params_tuple(p_array), 0, lam[0], lam[1])
     ref = (ref_array[0], ref_array[1], ref_array[2], ref_array[3], ref_array[4], ref_array[5])
-    ok, s1, s2, delta_s, delta_b, rate0, rate1, cos_m = controller_step(
-        law,
-        p,
-        lam[0],
-        lam[1],
-        nominal,
+    code, s1, s2, delta_s, delta_b, rate0, rate1, cos_m = controller_step(
+        stage_law,
+        nominal_tuple(nominal_array),
         u,
-        measurement[0],
-        measurement[1],
-        measurement[2],
-        measurement[3],
+        (measurement[0], measurement[1], measurement[2], measurement[3]),
         ref,
         memory[0],
         memory[1],
-        memory[2],
-        memory[3],
-        limits[0],
-        limits[1],
-        limits[2],
-        limits[3],
+        (memory[2], memory[3]),
+        (limits[0], limits[1], limits[2], limits[3]),
         ts,
         singular_tol,
         memory[4],
     )
     memory[5] = s1
     memory[6] = s2
-    if not ok:
-        return False
+    if code != STATUS_OK:
+        return code
     memory[2] = delta_s
     memory[3] = delta_b
     memory[4] = cos_m
@@ -131,7 +105,7 @@ def _step(
         memory[0] += ts * rate0
     if n_state > 1:
         memory[1] += ts * rate1
-    return True
+    return code
 
 
 class RealTimeController:
@@ -205,7 +179,7 @@ class RealTimeController:
         self._ref = np.empty(6)
         self._memory = np.zeros(7)
         self._kernel: Any = _step
-        self._law = -1 if controller.law_id is None else controller.law_id
+        self._law = LAW_NONE if controller.law_id is None else controller.law_id
         if controller.has_own_law:
             self._kernel = interpreted(_step, law_terms=controller.plugin_law_terms)
         self.reset()
@@ -259,7 +233,7 @@ class RealTimeController:
         """
         self._measurement[:] = measurement
         self._ref[:] = reference
-        ok = self._kernel(
+        code = self._kernel(
             self._law,
             self._params,
             self._lam,
@@ -273,9 +247,14 @@ class RealTimeController:
             self._n_state,
             self._memory,
         )
-        if not ok:
+        if code != STATUS_OK:
+            reason = (
+                f"|cos psi| < {self._tol:g}"
+                if code == STATUS_SINGULAR_COS
+                else "the heading crossed +-pi/2 since the last step"
+            )
             raise SingularControlError(
                 f"t = {t:g}: B_n (eq. 18) is singular at psi = {self._measurement[2]:.6g} "
-                f"(|cos psi| < {self._tol:g} or the heading crossed +-pi/2)"
+                f"({reason})"
             )
         return float(self._memory[2]), float(self._memory[3])

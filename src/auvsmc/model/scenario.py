@@ -111,8 +111,10 @@ class PackedScenario:
         rows = [row for d in sc.disturbances for row in d.rows()]
         self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
         osc_index, amplitude, offset, osc_omega, osc_phase = self.var_tables
-        #: Coefficients and disturbance, and the reference, at every RK4 node (time_tables).
+        #: The ocean current's parameters (:meth:`OceanCurrent.as_array`; zero: none).
         self.current = (sc.current or OceanCurrent()).as_array()
+        #: True-plant coefficients, disturbance and current (``table``) and the reference
+        #: (``ref_table``) at every RK4 node (:func:`auvsmc.model.inputs.time_tables`).
         self.table, self.ref_table = time_tables(
             sc.n_steps,
             self.ts,

@@ -2,22 +2,37 @@
 
 from __future__ import annotations
 
-import math
 import warnings
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted
 from auvsmc.control.controllers import SamplingWarning, SlidingModeController
-from auvsmc.control.laws import N_STATE
+from auvsmc.control.laws import LAW_NONE, N_STATE
 from auvsmc.model.plant import STATE_NAMES
 from auvsmc.model.scenario import PackedScenario, Scenario
-from auvsmc.sim.kernel import STATUS_CODES, closed_loop
+from auvsmc.sim.kernel import (
+    STATUS_CODES,
+    STATUS_DIVERGED,
+    STATUS_OK,
+    STATUS_SINGULAR_COS,
+    LawInputs,
+    LimitInputs,
+    Outputs,
+    PlantInputs,
+    TimeInputs,
+    closed_loop,
+    measure,
+)
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["Workspace", "measurement_noise", "simulate"]
+__all__ = ["KernelInputs", "Workspace", "kernel_inputs", "measurement_noise", "simulate"]
+
+# The measurement model of the loop, run by numpy on whole signals (the same additions, so the
+# same bits as inside the kernel).
+_measure = interpreted(measure)
 
 Engine = Literal["auto", "compiled", "python"]
 SeedLike = int | np.random.SeedSequence | None
@@ -68,12 +83,13 @@ class Workspace:
     """
 
     def __init__(self) -> None:
-        self.arrays: dict[tuple[int, int], tuple[NDArray[np.float64], ...]] = {}
+        self.arrays: dict[tuple[int, int], Outputs] = {}
 
-    def get(self, n: int, n_state: int) -> tuple[NDArray[np.float64], ...]:
+    def get(self, n: int, n_state: int) -> Outputs:
+        """The output arrays of a run of ``n`` samples with ``n_state`` controller states."""
         key = (n, n_state)
         if key not in self.arrays:
-            self.arrays[key] = (
+            self.arrays[key] = Outputs(
                 np.empty((n, 5)),
                 np.empty((n, 2)),
                 np.empty((n, 2)),
@@ -127,6 +143,18 @@ def simulate(
     >>> res.status, len(res), round(float(res.t[-1]), 3)
     ('ok', 20001, 20.0)
     """
+    use_python = _check_run(scenario, controller, engine)
+    sequence = _seed_sequence(seed)
+    inputs = kernel_inputs(scenario, controller, sequence, workspace)
+    kernel = _python_kernel(controller) if use_python else closed_loop
+    code, last = kernel(*inputs)
+    return _assemble_result(
+        scenario, controller, sequence, inputs, int(code), int(last), use_python
+    )
+
+
+def _check_run(scenario: Scenario, controller: SlidingModeController, engine: Engine) -> bool:
+    """Validate the arguments of :func:`simulate`, warn about the sampling; True: interpreted."""
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
     if not isinstance(controller, SlidingModeController):
@@ -142,11 +170,29 @@ def simulate(
             "own reach/rate in plain Python, use engine='python' or 'auto'"
         )
     for reason in controller.sampling_warnings(scenario.ts):
-        warnings.warn(reason, SamplingWarning, stacklevel=2)
-    use_python = engine == "python" or own_law
-    sequence = _seed_sequence(seed)
+        warnings.warn(reason, SamplingWarning, stacklevel=3)
+    return engine == "python" or own_law
+
+
+class KernelInputs(NamedTuple):
+    """The five arguments of :func:`auvsmc.sim.kernel.closed_loop`, in its order."""
+
+    law: LawInputs
+    plant: PlantInputs
+    times: TimeInputs
+    limits: LimitInputs
+    out: Outputs
+
+
+def kernel_inputs(
+    scenario: Scenario,
+    controller: SlidingModeController,
+    sequence: np.random.SeedSequence,
+    workspace: Workspace | None = None,
+) -> KernelInputs:
+    """The kernel's inputs for one run: the controller, the packed scenario, the noise drawn
+    from ``sequence`` and the output arrays (of ``workspace`` if given)."""
     p = scenario.packed
-    n = p.n_samples
     state0 = np.asarray(controller.initial_state(), dtype=np.float64)
     n_state = state0.shape[0]
     if n_state != len(controller.state_names) or n_state > N_STATE:
@@ -154,86 +200,57 @@ def simulate(
             f"{type(controller).__name__}: initial_state() must have one entry per state name "
             f"and at most {N_STATE}, got {n_state} for {controller.state_names}"
         )
-    noise = measurement_noise(p, sequence)
-    out_x, out_s, out_delta, out_state, out_d = (workspace or Workspace()).get(n, n_state)
-    kernel = _python_kernel(controller) if use_python else closed_loop
-    code, last = kernel(
-        -1 if controller.law_id is None else controller.law_id,
+    law = LawInputs(
+        LAW_NONE if controller.law_id is None else int(controller.law_id),
         controller.padded_parameters(),
         state0,
-        controller.adaptation_mode,
+        int(controller.adaptation_mode),
         np.asarray(controller.lam, dtype=np.float64),
-        p.coef_nominal,
-        p.u,
-        p.table,
-        p.ref_table,
-        p.n_sub,
-        noise,
-        p.x0,
-        p.ts,
-        p.delta_max,
-        p.rate_max,
-        p.singular_tol,
-        p.divergence_bound,
-        out_x,
-        out_s,
-        out_delta,
-        out_state,
-        out_d,
     )
-    status = STATUS_CODES[int(code)]
-    m = int(last) + 1
-    t = np.arange(m) * p.ts
-    signals: dict[str, NDArray[np.float64]] = {"t": t.astype(np.float64)}
+    times = TimeInputs(p.table, p.ref_table, measurement_noise(p, sequence), p.ts, p.n_sub)
+    limits = LimitInputs(p.delta_max, p.rate_max, p.singular_tol, p.divergence_bound)
+    out = (workspace or Workspace()).get(p.n_samples, n_state)
+    return KernelInputs(law, PlantInputs(p.coef_nominal, p.u, p.x0), times, limits, out)
+
+
+def _assemble_result(
+    scenario: Scenario,
+    controller: SlidingModeController,
+    sequence: np.random.SeedSequence,
+    inputs: KernelInputs,
+    code: int,
+    last: int,
+    use_python: bool,
+) -> SimulationResult:
+    """The :class:`SimulationResult` of a finished kernel run: signals, status and message."""
+    p = scenario.packed
+    out, noise = inputs.out, inputs.times.noise
+    m = last + 1
+    t: NDArray[np.float64] = (np.arange(m) * p.ts).astype(np.float64)
+    signals: dict[str, NDArray[np.float64]] = {"t": t}
     for i, name in enumerate(STATE_NAMES):
-        signals[name] = out_x[:m, i]
-    signals["y_m"] = out_x[:m, 4] + noise[:m, 4]
-    signals["psi_m"] = out_x[:m, 2] + noise[:m, 2]
+        signals[name] = out.x[:m, i]
+    _, _, psi_m, y_m = _measure(out.x[:m].T, noise[:m].T)
+    signals["y_m"] = y_m
+    signals["psi_m"] = psi_m
     signals["y_d"] = p.ref_grid[:m, 0]
     signals["psi_d"] = p.ref_grid[:m, 3]
     signals["e_y"] = signals["y"] - signals["y_d"]
     signals["e_psi"] = signals["psi"] - signals["psi_d"]
-    signals["s_1"] = out_s[:m, 0]
-    signals["s_2"] = out_s[:m, 1]
-    signals["delta_s"] = out_delta[:m, 0]
-    signals["delta_b"] = out_delta[:m, 1]
+    signals["s_1"] = out.s[:m, 0]
+    signals["s_2"] = out.s[:m, 1]
+    signals["delta_s"] = out.delta[:m, 0]
+    signals["delta_b"] = out.delta[:m, 1]
     for i, name in enumerate(controller.state_names):
-        signals[name] = out_state[:m, i]
-    signals["d_v"] = out_d[:m, 0]
-    signals["d_r"] = out_d[:m, 1]
-
-    failure_time = failure_state = None
-    label = controller.display_name
-    if status == "ok":
-        message = f"{label}: reached t = {t[-1]:g}"
-    elif status == "singular":
-        failure_time = float(t[-1])
-        failure_state = {name: float(out_x[last, i]) for i, name in enumerate(STATE_NAMES)}
-        psi_m = signals["psi_m"]
-        cos_psi = math.cos(float(psi_m[-1]))
-        if abs(cos_psi) < p.singular_tol:
-            reason = f"|cos psi_m| = {abs(cos_psi):.6g} < {p.singular_tol:g}"
-        else:
-            reason = (
-                f"cos psi_m changed sign since t = {failure_time - p.ts:g} (psi_m "
-                f"{float(psi_m[-2]):.6g} -> {float(psi_m[-1]):.6g} crossed +-pi/2)"
-            )
-        message = (
-            f"{label}: singular at t = {failure_time:g}: {reason}, so B_n (eq. 18) cannot be "
-            "inverted; state " + ", ".join(f"{k}={v:.4g}" for k, v in failure_state.items())
-        )
-    else:
-        failure_time = float((last + 1) * p.ts)
-        failure_state = {name: float(out_x[last + 1, i]) for i, name in enumerate(STATE_NAMES)}
-        message = (
-            f"{label}: diverged at t = {failure_time:g}: state not finite or beyond "
-            f"{p.divergence_bound:g}; state "
-            + ", ".join(f"{k}={v:.4g}" for k, v in failure_state.items())
-            + f"; samples up to t = {t[-1]:g} kept"
-        )
+        signals[name] = out.state[:m, i]
+    signals["d_v"] = out.d[:m, 0]
+    signals["d_r"] = out.d[:m, 1]
+    failure_time, failure_state, message = _outcome(
+        controller.display_name, p, code, last, t, out.x, psi_m
+    )
     return SimulationResult(
         signals=signals,
-        status=status,
+        status=STATUS_CODES[code],
         message=message,
         scenario=scenario,
         controller=controller,
@@ -243,6 +260,48 @@ def simulate(
         failure_time=failure_time,
         failure_state=failure_state,
     )
+
+
+def _outcome(
+    label: str,
+    p: PackedScenario,
+    code: int,
+    last: int,
+    t: NDArray[np.float64],
+    x: NDArray[np.float64],
+    psi_m: NDArray[np.float64],
+) -> tuple[float | None, dict[str, float] | None, str]:
+    """``(failure_time, failure_state, message)`` of the kernel's status ``code``."""
+    if code == STATUS_OK:
+        return None, None, f"{label}: reached t = {t[-1]:g}"
+    if code == STATUS_DIVERGED:
+        failure_time = float((last + 1) * p.ts)
+        state = {name: float(x[last + 1, i]) for i, name in enumerate(STATE_NAMES)}
+        return (
+            failure_time,
+            state,
+            f"{label}: diverged at t = {failure_time:g}: state not finite or beyond "
+            f"{p.divergence_bound:g}; state {_listing(state)}; samples up to t = {t[-1]:g} kept",
+        )
+    failure_time = float(t[-1])
+    state = {name: float(x[last, i]) for i, name in enumerate(STATE_NAMES)}
+    if code == STATUS_SINGULAR_COS:
+        reason = f"|cos psi_m| < {p.singular_tol:g} at psi_m = {float(psi_m[-1]):.6g}"
+    else:
+        reason = (
+            f"cos psi_m changed sign since t = {failure_time - p.ts:g} (psi_m "
+            f"{float(psi_m[-2]):.6g} -> {float(psi_m[-1]):.6g} crossed +-pi/2)"
+        )
+    return (
+        failure_time,
+        state,
+        f"{label}: singular at t = {failure_time:g}: {reason}, so B_n (eq. 18) cannot be "
+        f"inverted; state {_listing(state)}",
+    )
+
+
+def _listing(state: dict[str, float]) -> str:
+    return ", ".join(f"{k}={v:.4g}" for k, v in state.items())
 
 
 def _entropy(sequence: np.random.SeedSequence) -> int | None:
