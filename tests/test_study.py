@@ -16,8 +16,9 @@ from auvsmc.files.scenario_file import ConfigError, loads
 from auvsmc.files.sections import parse_set
 from auvsmc.io import OutputExistsError
 from auvsmc.sim.metrics import summary, summary_columns
-from auvsmc.studies.storage import ResultStore, StudyMismatchError, read_results, read_trajectories
+from auvsmc.studies.storage import StudyMismatchError, read_results
 from auvsmc.studies.study import Study, dask_executor, run_study
+from auvsmc.studies.trajectories import read_trajectories
 
 BASE = """
 seed = 4
@@ -180,7 +181,7 @@ def test_run_ids_cover_the_grid_once():
     axis = parse_set("noise.y.snr_db=50,40,30", spec.document(), spec.controllers)
     study = Study(spec, runs=4, axes=[axis])
     assert study.n_runs == 3 * 4 * 2
-    specs = study.specs(range(study.n_runs))
+    specs = study.planned_runs(range(study.n_runs))
     keys = {(s.point, s.sample, s.controller) for s in specs}
     assert len(keys) == study.n_runs
     assert all(
@@ -193,7 +194,7 @@ def test_a_sample_is_the_same_everywhere_and_independent_of_the_run_count():
     axis = parse_set("noise.y.snr_db=50,30", spec.document(), spec.controllers)
     small, large = Study(spec, runs=3, axes=[axis]), Study(spec, runs=30, axes=[axis])
     assert small.sample(2) == large.sample(2)
-    specs = [s for s in large.specs(range(large.n_runs)) if s.sample == 5]
+    specs = [s for s in large.planned_runs(range(large.n_runs)) if s.sample == 5]
     assert len({s.noise_seed for s in specs}) == 1
     assert len({s.values["initial_state.psi"] for s in specs}) == 1
     assert {s.values["noise.y.snr_db"] for s in specs} == {50.0, 30.0}
@@ -369,8 +370,8 @@ def test_force_never_removes_a_directory_that_is_not_a_study(tmp_path):
     other = tmp_path / "data"
     other.mkdir()
     (other / "precious.txt").write_text("x")
-    with pytest.raises(OutputExistsError, match="holds no study"):
-        ResultStore.create(other, {}, 1, ["run"], force=True)
+    with pytest.raises(StudyMismatchError, match="holds no study"):
+        run_study(_study(runs=1), other, force=True)
     assert (other / "precious.txt").exists()
 
 

@@ -22,6 +22,7 @@ __all__ = [
     "WRITER_LOCK",
     "DirectoryLockedError",
     "OutputExistsError",
+    "apply_umask",
     "atomic_path",
     "check_new",
     "exclusive_writer",
@@ -56,6 +57,20 @@ def check_new(path: str | Path, force: bool = False) -> Path:
     return path
 
 
+def _umask() -> int:
+    """The process's umask (read by setting it and restoring it at once)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def apply_umask(path: Path, directory: bool = False) -> None:
+    """Give ``path`` the mode a plain ``open`` (or ``mkdir``) would: ``0o666`` (``0o777``)
+    less the umask. :mod:`tempfile` creates private (``0600``/``0700``) files, which
+    colleagues and web servers could not read once renamed into place."""
+    os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
+
+
 @contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """A temporary path beside ``path``; on success it is renamed to ``path``.
@@ -75,6 +90,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     os.close(fd)
     tmp = Path(name)
     try:
+        apply_umask(tmp)
         yield tmp
         os.replace(tmp, path)
     finally:

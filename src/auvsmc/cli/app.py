@@ -28,6 +28,7 @@ from rich.text import Text
 from auvsmc.control.controllers import CONTROLLERS
 from auvsmc.files.scenario_file import ConfigError
 from auvsmc.io import OutputExistsError
+from auvsmc.sim.batch import CHUNK_SIZE
 
 __all__ = ["app", "main"]
 
@@ -415,8 +416,9 @@ def _study_command(
 
     from auvsmc.files.scenario_file import load
     from auvsmc.files.sections import parse_set
+    from auvsmc.io import DirectoryLockedError
     from auvsmc.studies.storage import StudyMismatchError, read_results
-    from auvsmc.studies.study import Study, dask_executor, run_study
+    from auvsmc.studies.study import Study, check_study_run, dask_executor, run_study
 
     if resume and force:
         raise UserError("--resume and --force: give one (continue the study, or start again)")
@@ -437,10 +439,19 @@ def _study_command(
     samples = _samples(trajectories, study.runs)
     if samples and trajectory_store is None:
         raise UserError("--trajectories: give the store with --trajectory-store PATH.zarr")
-    if out.exists() and not (resume or force):
-        raise OutputExistsError(
-            f"{out} exists; use --resume to continue that study or --force to start again"
+    try:  # every refusal comes before the plan is printed
+        check_study_run(
+            study,
+            out,
+            workers=workers,
+            chunk_size=chunk_size,
+            resume=resume,
+            force=force,
+            trajectories=trajectory_store,
+            trajectory_samples=samples,
         )
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
     for reason in study.sampling_warnings():
         say(f"warning: {reason}", style="yellow")
     say(
@@ -482,7 +493,7 @@ def _study_command(
                     outcome = run_study(study, out, executor=executor, **options)
             else:
                 outcome = run_study(study, out, **options)
-        except (StudyMismatchError, ImportError, ValueError) as exc:
+        except (StudyMismatchError, ImportError, ValueError, DirectoryLockedError) as exc:
             raise UserError(str(exc)) from None
         except OutputExistsError:
             raise
@@ -549,7 +560,7 @@ def montecarlo(
     controllers: _CONTROLLERS = None,
     workers: _WORKERS = None,
     dask: _DASK = None,
-    chunk_size: _CHUNK = 250,
+    chunk_size: _CHUNK = CHUNK_SIZE,
     resume: _RESUME = False,
     force: _FORCE = False,
     trajectories: _TRAJ = None,
@@ -601,7 +612,7 @@ def sweep(
     controllers: _CONTROLLERS = None,
     workers: _WORKERS = None,
     dask: _DASK = None,
-    chunk_size: _CHUNK = 250,
+    chunk_size: _CHUNK = CHUNK_SIZE,
     resume: _RESUME = False,
     force: _FORCE = False,
     trajectories: _TRAJ = None,

@@ -34,11 +34,12 @@ class PathError(ValueError):
     """A field path that does not name a field of the scenario file."""
 
 
-def _plain(value: Any) -> Any:
+def _tuples_as_lists(value: Any) -> Any:
+    """Nested tuples as lists (``None`` kept: a part that is off stays in the document)."""
     if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
+        return {k: _tuples_as_lists(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
+        return [_tuples_as_lists(v) for v in value]
     return value
 
 
@@ -46,9 +47,10 @@ def document(
     scenario: Scenario, controllers: Mapping[str, SlidingModeController]
 ) -> dict[str, Any]:
     """The full document of a scenario file: every scenario field and every controller's."""
-    doc = _plain(scenario.model_dump(mode="python"))
+    doc = _tuples_as_lists(scenario.model_dump(mode="python"))
     doc["controllers"] = {
-        label: _plain(ctrl.model_dump(mode="python")) for label, ctrl in controllers.items()
+        label: _tuples_as_lists(ctrl.model_dump(mode="python"))
+        for label, ctrl in controllers.items()
     }
     return doc
 
@@ -102,7 +104,7 @@ def _expand_coefficients(doc: dict[str, Any], parts: tuple[str | int, ...]) -> N
         values: HydrodynamicCoefficients | PlantCoefficients = TABLE1
     else:
         values = PlantCoefficients() if source == "printed" else TABLE1.to_plant()
-    doc["coefficients"] = _plain(values.model_dump(mode="python"))
+    doc["coefficients"] = _tuples_as_lists(values.model_dump(mode="python"))
 
 
 def _step(node: Any, part: str | int, done: tuple[str | int, ...]) -> Any:

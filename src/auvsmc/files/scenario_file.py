@@ -230,12 +230,13 @@ def load(path: str | Path) -> ScenarioFile:
 # --- writing -----------------------------------------------------------------------------------
 
 
-def _plain(value: Any) -> Any:
-    """Model dump -> TOML-compatible values (tuples to lists; None never reaches here)."""
+def _toml_ready(value: Any) -> Any:
+    """Model dump -> TOML-compatible values: tuples as lists, ``None`` entries dropped (TOML has
+    no null)."""
     if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items() if v is not None}
+        return {k: _toml_ready(v) for k, v in value.items() if v is not None}
     if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
+        return [_toml_ready(v) for v in value]
     return value
 
 
@@ -249,7 +250,7 @@ def _toml_value(model: BaseModel, key: str) -> Any:
         for part in sub:
             aot.append(_table(part))
         return aot
-    item = tomlkit.item(_plain(model.model_dump(mode="python", include={key})[key]))
+    item = tomlkit.item(_toml_ready(model.model_dump(mode="python", include={key})[key]))
     note = type(model).model_fields[key].description
     if note:
         item.comment(note)

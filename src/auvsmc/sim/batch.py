@@ -1,31 +1,68 @@
-"""Many runs at once: :func:`simulate_many` (scenarios x controllers x seeds), one row per run."""
+"""Many runs at once: the chunked runner shared by every batch of runs, and
+:func:`simulate_many` (scenarios x controllers x seeds, one row per run) built on it.
+
+:func:`run_chunks` is the one place that splits runs into tasks, checks the worker and chunk
+counts (:func:`check_parallelism`), keeps a bounded number of tasks in flight on a process
+pool (or any :class:`concurrent.futures.Executor`) and hands each finished chunk to the caller;
+Monte Carlo studies (:mod:`auvsmc.studies.runner`) use it too. Worker processes die with
+their parent (:func:`die_with_parent`), so a killed command leaves no process behind.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import gc
 import multiprocessing
 import numbers
 import os
-from collections.abc import Iterable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
-from typing import Any
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from typing import Any, TypeVar
 
 import pandas as pd
 
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.engine import Workspace, simulate
-from auvsmc.sim.metrics import summary
+from auvsmc.sim.metrics import MetricSettings, summary
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["gc_paused", "simulate_many", "worker_pool"]
+__all__ = [
+    "CHUNK_SIZE",
+    "check_parallelism",
+    "die_with_parent",
+    "gc_paused",
+    "run_chunks",
+    "simulate_many",
+    "worker_pool",
+]
 
-#: Runs per task sent to a worker: large enough that task overhead is small against the
-#: few-millisecond runs, small enough to balance the load.
+#: Runs per task sent to a worker (the one default of every batch and study): large enough
+#: that task overhead is small against the few-millisecond runs, small enough that an
+#: interrupt loses little, the load balances and the progress bar moves.
 CHUNK_SIZE = 250
 
-_WORKER: dict[str, Any] = {}
+_Payload = TypeVar("_Payload")
+_Result = TypeVar("_Result")
+
+
+def check_parallelism(workers: int | None, chunk_size: int) -> None:
+    """Check a worker count (``None``: every core) and a chunk size.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument and its allowed range.
+    """
+    if workers is not None and (isinstance(workers, bool) or workers < 1):
+        raise ValueError(f"workers: must be >= 1 or None (all cores), got {workers}")
+    if isinstance(chunk_size, bool) or chunk_size < 1:
+        raise ValueError(f"chunk_size: must be >= 1, got {chunk_size}")
 
 
 def _as_list(value: Any, kind: type, name: str) -> list[Any]:
@@ -50,6 +87,41 @@ def _seeds(seeds: int | Iterable[int]) -> list[int]:
     return out
 
 
+# --- processes that die with their parent ------------------------------------------------------
+
+_PR_SET_PDEATHSIG = 1
+
+
+def die_with_parent() -> None:
+    """Make this process exit when its parent process dies (however the parent dies).
+
+    On Linux the kernel sends ``SIGKILL`` (``prctl(PR_SET_PDEATHSIG)``); elsewhere a daemon
+    thread watches the parent's PID. Called in every worker and in the fork server, so that a
+    ``kill -9`` of a command leaves none of its processes running.
+    """
+    parent = os.getppid()
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            libc = ctypes.CDLL(None, use_errno=True)
+            if libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
+                if os.getppid() != parent:  # the parent died before the call
+                    os._exit(1)
+                return
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(0.5)
+    os._exit(1)
+
+
+def _worker_start(initializer: Callable[..., object] | None, *initargs: Any) -> None:
+    die_with_parent()
+    if initializer is not None:
+        initializer(*initargs)
+
+
 def _mp_context() -> multiprocessing.context.BaseContext:
     """Where available, a fork server that has imported auvsmc: workers start in milliseconds.
 
@@ -59,7 +131,12 @@ def _mp_context() -> multiprocessing.context.BaseContext:
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload(
-            ["auvsmc.sim.batch", "auvsmc.studies.study", "auvsmc.sim._preload"]
+            [
+                "auvsmc.sim._forkserver",
+                "auvsmc.sim.batch",
+                "auvsmc.studies.chunks",
+                "auvsmc.sim._preload",
+            ]
         )
         return context
     return multiprocessing.get_context("spawn")
@@ -98,57 +175,120 @@ def gc_paused() -> Iterator[None]:
 
 @contextlib.contextmanager
 def worker_pool(
-    workers: int, initializer: Any = None, initargs: tuple[Any, ...] = ()
+    workers: int, initializer: Callable[..., object] | None = None, initargs: tuple[Any, ...] = ()
 ) -> Iterator[ProcessPoolExecutor]:
-    """A pool of ``workers`` single-threaded processes that have imported auvsmc."""
+    """A pool of ``workers`` single-threaded processes that have imported auvsmc and die with
+    this process."""
     # Workers are single-threaded: BLAS threads would only spin against each other.
     with (
         _environment(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1"),
         ProcessPoolExecutor(
-            workers, mp_context=_mp_context(), initializer=initializer, initargs=initargs
+            workers,
+            mp_context=_mp_context(),
+            initializer=_worker_start,
+            initargs=(initializer, *initargs),
         ) as pool,
     ):
         yield pool
 
 
-def _init_worker(scenarios: list[Scenario], controllers: list[SlidingModeController]) -> None:
-    _WORKER["scenarios"] = scenarios
-    _WORKER["controllers"] = controllers
+# --- the chunked runner ------------------------------------------------------------------------
+
+
+def run_chunks(
+    task: Callable[[Any, _Payload], _Result],
+    context: Any,
+    chunks: Sequence[_Payload] | Iterator[_Payload],
+    on_result: Callable[[_Result], None],
+    *,
+    n_chunks: int,
+    executor: Executor | None = None,
+    workers: int | None = None,
+    max_pending: int | None = None,
+) -> None:
+    """Run ``task(context, chunk)`` for every chunk and pass each result to ``on_result``.
+
+    ``executor=None`` runs on a local pool of ``workers`` processes (``None``: every core),
+    or in this process when ``workers == 1`` or there is one chunk. Results arrive in the
+    order chunks finish; ``max_pending`` chunks (default twice the workers) are in flight.
+    An exception (a failed task, ``KeyboardInterrupt``) cancels the pending chunks and
+    propagates; every result handed over before it stays handed over.
+    """
+    if n_chunks == 0:
+        return
+    if executor is None and (workers == 1 or n_chunks == 1):
+        for chunk in chunks:
+            on_result(task(context, chunk))
+        return
+    if executor is None:
+        n = min(workers or os.cpu_count() or 1, n_chunks)
+        with worker_pool(n) as pool:
+            _drive(pool, task, context, iter(chunks), on_result, max_pending or 2 * n)
+        return
+    cores = os.cpu_count() or 1
+    _drive(executor, task, context, iter(chunks), on_result, max_pending or 2 * cores)
+
+
+def _drive(
+    executor: Executor,
+    task: Callable[[Any, Any], Any],
+    context: Any,
+    chunks: Iterator[Any],
+    on_result: Callable[[Any], None],
+    max_pending: int,
+) -> None:
+    """Keep ``max_pending`` chunks in flight; hand each over as it finishes."""
+    pending: set[Future[Any]] = set()
+
+    def submit() -> bool:
+        chunk = next(chunks, None)
+        if chunk is None:
+            return False
+        pending.add(executor.submit(task, context, chunk))
+        return True
+
+    try:
+        while len(pending) < max_pending and submit():
+            pass
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for future in finished:
+                pending.discard(future)
+                on_result(future.result())
+                submit()
+    finally:
+        for future in pending:
+            future.cancel()
+
+
+# --- simulate_many ------------------------------------------------------------------------------
+
+#: One run of simulate_many: (run id, scenario index, controller index, seed).
+_Run = tuple[int, int, int, int]
+#: What every chunk of simulate_many needs: scenarios, controllers, windows, keep results.
+_Context = tuple[list[Scenario], list[SlidingModeController], MetricSettings | None, bool]
 
 
 def _run_chunk(
-    specs: Sequence[tuple[int, int, int, int]],
-    trajectories: bool,
-    scenarios: list[Scenario] | None = None,
-    controllers: list[SlidingModeController] | None = None,
+    context: _Context, runs: Sequence[_Run]
 ) -> list[tuple[int, dict[str, Any], SimulationResult | None]]:
-    scenarios = scenarios if scenarios is not None else _WORKER["scenarios"]
-    controllers = controllers if controllers is not None else _WORKER["controllers"]
-    with gc_paused():
-        return _run_specs(specs, trajectories, scenarios, controllers)
-
-
-def _run_specs(
-    specs: Sequence[tuple[int, int, int, int]],
-    trajectories: bool,
-    scenarios: list[Scenario],
-    controllers: list[SlidingModeController],
-) -> list[tuple[int, dict[str, Any], SimulationResult | None]]:
+    scenarios, controllers, metrics, trajectories = context
     out = []
     workspace = None if trajectories else Workspace()
-    for run, si, ci, seed in specs:
-        ctrl = controllers[ci]
-        res = simulate(scenarios[si], ctrl, seed=seed, workspace=workspace)
-        row: dict[str, Any] = {
-            "run": run,
-            "scenario": si,
-            "controller": ctrl.display_name,
-            "seed": seed,
-        }
-        row.update(summary(res))
-        row["message"] = res.message
-        row["failure_time"] = res.failure_time
-        out.append((run, row, res if trajectories else None))
+    with gc_paused():
+        for run, si, ci, seed in runs:
+            ctrl = controllers[ci]
+            res = simulate(scenarios[si], ctrl, seed=seed, workspace=workspace)
+            row: dict[str, Any] = {
+                "run": run,
+                "scenario": si,
+                "controller": ctrl.display_name,
+                "seed": seed,
+            }
+            row.update(summary(res) if metrics is None else metrics.summary(res))
+            row["message"] = res.message
+            row["failure_time"] = res.failure_time
+            out.append((run, row, res if trajectories else None))
     return out
 
 
@@ -159,6 +299,7 @@ def simulate_many(
     workers: int | None = None,
     trajectories: bool = False,
     chunk_size: int = CHUNK_SIZE,
+    metrics: MetricSettings | None = None,
 ) -> pd.DataFrame:
     """Run every scenario with every controller and every seed; one metrics row per run.
 
@@ -179,6 +320,10 @@ def simulate_many(
         (memory grows by about 3 MB per 20 s run).
     chunk_size : int
         Runs per task sent to a worker.
+    metrics : MetricSettings, optional
+        Metric windows and tolerances (a scenario file's ``[metrics]``); ``None``: SPEC §6's
+        defaults (RMS over ``[15, T]``, chattering over ``[12, T]``), which are empty for a
+        run shorter than 12 s: give ``MetricSettings(steady_start=..., chattering_start=...)``.
 
     Notes
     -----
@@ -197,11 +342,10 @@ def simulate_many(
     scenario_list = _as_list(scenarios, Scenario, "scenarios")
     controller_list = _as_list(controllers, SlidingModeController, "controllers")
     seed_list = _seeds(seeds)
-    if workers is not None and workers < 1:
-        raise ValueError(f"workers: must be >= 1 or None (all cores), got {workers}")
-    if chunk_size < 1:
-        raise ValueError(f"chunk_size: must be >= 1, got {chunk_size}")
-    specs = [
+    check_parallelism(workers, chunk_size)
+    if metrics is not None and not isinstance(metrics, MetricSettings):
+        raise TypeError(f"metrics: expected MetricSettings, got {type(metrics).__name__}")
+    runs: list[_Run] = [
         (i, si, ci, seed)
         for i, (si, ci, seed) in enumerate(
             (si, ci, seed)
@@ -210,16 +354,10 @@ def simulate_many(
             for seed in seed_list
         )
     ]
-    chunks = [specs[i : i + chunk_size] for i in range(0, len(specs), chunk_size)]
-    n_workers = min(workers or os.cpu_count() or 1, len(chunks))
+    chunks = [runs[i : i + chunk_size] for i in range(0, len(runs), chunk_size)]
     results: list[tuple[int, dict[str, Any], SimulationResult | None]] = []
-    if n_workers == 1:
-        for chunk in chunks:
-            results += _run_chunk(chunk, trajectories, scenario_list, controller_list)
-    else:
-        with worker_pool(n_workers, _init_worker, (scenario_list, controller_list)) as pool:
-            for part in pool.map(_run_chunk, chunks, [trajectories] * len(chunks)):
-                results += part
+    context: _Context = (scenario_list, controller_list, metrics, trajectories)
+    run_chunks(_run_chunk, context, chunks, results.extend, n_chunks=len(chunks), workers=workers)
     results.sort(key=lambda item: item[0])
     frame = pd.DataFrame([row for _, row, _ in results])
     if trajectories:

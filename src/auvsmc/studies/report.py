@@ -17,7 +17,6 @@ writes
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -27,12 +26,11 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
-from pydantic import TypeAdapter
 
-from auvsmc.files.distributions import Distribution
 from auvsmc.io import check_new, write_atomic
 from auvsmc.plotting import controller_colors, save_figure
 from auvsmc.sim.metrics import summary_columns
+from auvsmc.studies.definition import StudyDefinition
 from auvsmc.studies.storage import ResultStore, read_results
 
 __all__ = ["HEADLINE", "failures", "noise_curve", "statistics", "write_report"]
@@ -114,9 +112,9 @@ def failures(frame: pd.DataFrame) -> pd.DataFrame:
     return counts.reset_index()
 
 
-def _snr_column(frame: pd.DataFrame, axes: Sequence[dict[str, Any]]) -> str | None:
-    for axis in axes:
-        for path in axis["paths"]:
+def _snr_column(frame: pd.DataFrame, definition: StudyDefinition) -> str | None:
+    for axis in definition.axes:
+        for path in axis.paths:
             if (
                 path.endswith("snr_db")
                 and path in frame
@@ -263,6 +261,7 @@ def _fmt(value: float) -> str:
 def _markdown(
     path: Path,
     manifest: dict[str, Any],
+    definition: StudyDefinition,
     frame: pd.DataFrame,
     stats: pd.DataFrame,
     fails: pd.DataFrame,
@@ -270,7 +269,6 @@ def _markdown(
     snr: str | None,
     figures: Sequence[str],
 ) -> str:
-    definition = manifest["definition"]
     total = int(manifest.get("total_runs", len(frame)))
     done = len(frame)
     lines = [f"# Study report: {path.name}", ""]
@@ -281,17 +279,9 @@ def _markdown(
     )
     lines += [
         f"- runs: {done} of {total} ({state})",
-        f"- study seed: {definition['seed']}; controllers: "
-        f"{', '.join(label for label, _ in definition['controllers'])}",
+        f"- study seed: {definition.seed}; controllers: {', '.join(definition.labels)}",
         f"- grid points: {len(point_labels)}",
-    ]
-    adapter: TypeAdapter[Any] = TypeAdapter(Distribution)
-    for path_name, dist in definition["uncertainty"].items():
-        lines.append(f"- drawn: `{path_name}` ~ {adapter.validate_python(dist).describe()}")
-    for axis in definition["axes"]:
-        values = ", ".join(str(v) for v in axis["values"])
-        lines.append(f"- swept: `{','.join(axis['paths'])}` = {values}")
-    lines += [
+        *definition.describe(),
         "",
         "Statistics cover the runs that finished (status `ok`); a run's failure is in "
         "the failure rate, and infinite values (never converged) are counted apart.",
@@ -358,24 +348,16 @@ def write_report(
         The files written.
     """
     results, out = Path(results), Path(out)
-    manifest = ResultStore(results).manifest()
+    store = ResultStore(results)
+    manifest = store.manifest()
+    definition = store.definition()
     frame = read_results(results)
     if frame.empty:
         raise ValueError(f"{results}: no finished runs yet")
-    definition = manifest["definition"]
-    axes = definition["axes"]
-    # Grid points in the order of the study (the first axis outermost).
-    combos = list(itertools.product(*(axis["values"] for axis in axes)))
-    point_labels = [
-        ", ".join(f"{','.join(a['paths'])}={v}" for a, v in zip(axes, c, strict=True)) or "nominal"
-        for c in combos
-    ]
-    short_labels = [
-        ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in c) or "nominal"
-        for c in combos
-    ]
-    grid_title = "; ".join(",".join(a["paths"]) for a in axes)
-    snr = _snr_column(frame, axes)
+    point_labels = definition.point_labels()
+    short_labels = definition.point_labels(short=True)
+    grid_title = definition.grid_title
+    snr = _snr_column(frame, definition)
     names = [
         "statistics.csv",
         "failures.csv",
@@ -403,7 +385,15 @@ def write_report(
         written.append(write_atomic(out / "noise_sensitivity.csv", curve.to_csv(index=False)))
         written += save_figure(_noise_figure(curve), out, "noise_sensitivity")
     text = _markdown(
-        results, manifest, frame, stats, fails, point_labels, snr, [p.name for p in written]
+        results,
+        manifest,
+        definition,
+        frame,
+        stats,
+        fails,
+        point_labels,
+        snr,
+        [p.name for p in written],
     )
     written.append(write_atomic(out / "summary.md", text))
     return written

@@ -1,58 +1,51 @@
-"""Where a study's results live, so that nothing finished is ever lost.
+"""Where a study's results live, so that nothing finished is ever lost or mixed up.
 
 Results are a Parquet *dataset*: a directory (``RESULTS.parquet/``) with one file per finished
-chunk of runs, each written to a temporary name and renamed (a chunk is on disk whole or not at
-all), and ``_study.json``, the study's definition. ``pandas.read_parquet`` reads the directory
-as one table; :func:`read_results` also orders it by run. An interrupted study leaves a
-readable dataset, and a resumed one recomputes exactly the runs without a file.
+chunk of runs (:mod:`auvsmc.studies.parts`: each written atomically and recording its study,
+runs and checksum) and ``_study.json``, the manifest: the study's definition
+(:class:`~auvsmc.studies.definition.StudyDefinition`), its id, total runs, whether it is
+complete, and the provenance of the command. ``pandas.read_parquet`` reads the directory as
+one table; :func:`read_results` also checks it (the study's own parts only, no run twice, none
+missing from a complete study) and orders it by run.
 
-Trajectories of selected runs go to one Zarr store (format 2), a group per chunk written the
-same way; :func:`read_trajectories` returns them as one :class:`xarray.Dataset`.
+One process writes a results directory at a time (:func:`auvsmc.io.exclusive_writer`, held by
+:func:`auvsmc.studies.runner.run_study` for the whole run); ``--force`` replaces only a
+directory that holds a study and nothing else, and keeps the lock file while it clears it.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 import pyarrow as pa
-import pyarrow.parquet as pq
 
-from auvsmc.io import OutputExistsError
-from auvsmc.sim.result import SimulationResult
+from auvsmc.io import WRITER_LOCK, OutputExistsError, write_atomic
+from auvsmc.studies.definition import DefinitionError, StudyDefinition, differences
+from auvsmc.studies.parts import CORRUPT_SUFFIX, PartError, check_parts, move_aside
 
-__all__ = [
-    "ResultStore",
-    "StudyMismatchError",
-    "TrajectoryStore",
-    "read_results",
-    "read_trajectories",
-]
+__all__ = ["MANIFEST", "ResultStore", "StudyMismatchError", "read_results", "stored_runs"]
 
 MANIFEST = "_study.json"
-FORMAT = "auvsmc-study/1"
+FORMAT = "auvsmc-study/2"
+#: Formats that --force may replace (their manifest says they are a study's results).
+_KNOWN_FORMATS = ("auvsmc-study/1", FORMAT)
 
 
 class StudyMismatchError(ValueError):
-    """``--resume`` on results of a different study."""
+    """Results that are not the study asked for (another study, bad parts, no results)."""
 
 
-def _differences(old: Mapping[str, Any], new: Mapping[str, Any], prefix: str = "") -> list[str]:
-    out = []
-    for key in sorted(set(old) | set(new)):
-        a, b = old.get(key), new.get(key)
-        if isinstance(a, Mapping) and isinstance(b, Mapping):
-            out += _differences(a, b, f"{prefix}{key}.")
-        elif a != b:
-            out.append(f"{prefix}{key}: {json.dumps(a)} in the results, {json.dumps(b)} now")
-    return out
+def _is_own_file(name: str) -> bool:
+    """A file a study's results directory may hold (manifest, parts, lock, temporaries)."""
+    return (
+        name in (MANIFEST, WRITER_LOCK, "_writer.json")
+        or (name.startswith("part-") and (name.endswith(".parquet") or CORRUPT_SUFFIX in name))
+        or (name.startswith(".") and name.endswith(".tmp"))
+    )
 
 
 class ResultStore:
@@ -66,197 +59,207 @@ class ResultStore:
         return self.path / MANIFEST
 
     def manifest(self) -> dict[str, Any]:
-        """The stored manifest (definition, total runs, status)."""
+        """The stored manifest (format, definition, study id, total runs, status)."""
         try:
-            data: dict[str, Any] = json.loads(self.manifest_path.read_text(encoding="utf-8"))
+            data = json.loads(self.manifest_path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
             raise StudyMismatchError(
                 f"{self.path}: not the results of an auvsmc study ({exc})"
             ) from None
-        if data.get("format") != FORMAT:
-            raise StudyMismatchError(f"{self.path}: unknown results format {data.get('format')!r}")
+        if not isinstance(data, dict) or data.get("format") not in _KNOWN_FORMATS:
+            found = data.get("format") if isinstance(data, dict) else None
+            raise StudyMismatchError(f"{self.path}: unknown results format {found!r}")
+        if data["format"] != FORMAT:
+            raise StudyMismatchError(
+                f"{self.path}: results of an older auvsmc ({data['format']}); run the study "
+                "again with --force"
+            )
         return data
 
-    def _write_manifest(self, data: Mapping[str, Any]) -> None:
-        fd, tmp = tempfile.mkstemp(dir=self.path, prefix=".manifest.", suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            json.dump(data, handle, indent=2, sort_keys=True)
-        os.replace(tmp, self.manifest_path)
-
-    @classmethod
-    def create(
-        cls,
-        path: str | Path,
-        definition: Mapping[str, Any],
-        total: int,
-        columns: Sequence[str],
-        force: bool = False,
-    ) -> ResultStore:
-        """A new, empty results directory (an existing one only with ``force``)."""
-        store = cls(path)
-        if store.path.exists():
-            if not force:
-                raise OutputExistsError(
-                    f"{store.path} exists; use --resume to continue that "
-                    "study or --force to start again"
-                )
-            if (
-                store.path.is_dir()
-                and not store.manifest_path.exists()
-                and any(store.path.iterdir())
-            ):
-                raise OutputExistsError(
-                    f"{store.path} is a directory that holds no study; not removing it"
-                )
-            if store.path.is_dir():
-                shutil.rmtree(store.path)
-            else:
-                store.path.unlink()
-        store.path.mkdir(parents=True)
-        store._write_manifest(
-            {
-                "format": FORMAT,
-                "definition": definition,
-                "total_runs": total,
-                "columns": list(columns),
-            }
-        )
-        return store
-
-    @classmethod
-    def resume(cls, path: str | Path, definition: Mapping[str, Any], total: int) -> ResultStore:
-        """An existing results directory of the same study (its run count may grow)."""
-        store = cls(path)
-        if not store.path.is_dir():
-            raise StudyMismatchError(
-                f"{store.path}: no results to resume (start the study without --resume)"
-            )
-        data = store.manifest()
-        stored = json.loads(json.dumps(data["definition"]))
-        current = json.loads(json.dumps(definition))
-        differences = _differences(stored, current)
-        if differences:
-            raise StudyMismatchError(
-                f"{store.path} holds a different study; --resume continues only the same one:\n"
-                + "\n".join(f"  {line}" for line in differences)
-            )
-        if data.get("total_runs") != total:
-            store._write_manifest({**data, "total_runs": total})
-        return store
-
-    def parts(self) -> list[Path]:
-        return sorted(self.path.glob("part-*.parquet"))
-
-    def done(self) -> set[int]:
-        """Ids of the runs on disk."""
-        runs: set[int] = set()
-        for part in self.parts():
-            runs.update(pq.read_table(part, columns=["run"]).column("run").to_pylist())
-        return runs
-
-    def append(self, rows: Sequence[Mapping[str, Any]], schema: pa.Schema) -> Path:
-        """Write one finished chunk (atomically: whole or not at all)."""
-        table = pa.Table.from_pylist(list(rows), schema=schema)
-        runs = table.column("run")
-        first, last = pa.compute.min(runs).as_py(), pa.compute.max(runs).as_py()
-        target = self.path / f"part-{first:012d}-{last:012d}.parquet"
-        fd, tmp = tempfile.mkstemp(dir=self.path, prefix=".part.", suffix=".tmp")
-        os.close(fd)
+    def definition(self) -> StudyDefinition:
+        """The stored study definition (typed)."""
+        data = self.manifest()
         try:
-            pq.write_table(table, tmp)
-            os.replace(tmp, target)
-        finally:
-            Path(tmp).unlink(missing_ok=True)
-        return target
+            return StudyDefinition.from_json(data.get("definition"))
+        except DefinitionError as exc:
+            raise StudyMismatchError(f"{self.manifest_path}: {exc}") from None
+
+    def write_manifest(self, data: Mapping[str, Any]) -> None:
+        write_atomic(self.manifest_path, json.dumps(data, indent=2, sort_keys=True))
+
+    # --- checks before anything is written ----------------------------------------------------
+
+    @staticmethod
+    def check_target(
+        path: str | Path,
+        definition: StudyDefinition,
+        total: int,
+        *,
+        resume: bool = False,
+        force: bool = False,
+    ) -> None:
+        """Check that ``path`` may receive this study, writing nothing.
+
+        Raises
+        ------
+        OutputExistsError
+            ``path`` exists and neither ``resume`` nor ``force`` is given.
+        StudyMismatchError
+            ``force`` on something that is not a study's results (a file, a symlink, a
+            directory with other files), or ``resume`` on other results.
+        """
+        if not str(path).strip():
+            raise StudyMismatchError("out: an empty name; give the results directory")
+        path = Path(path)
+        if path.is_symlink():
+            raise StudyMismatchError(f"{path} is a symbolic link; give the directory itself")
+        if resume:
+            ResultStore(path)._check_resumable(definition, total)
+            return
+        if not path.exists() or (path.is_dir() and _holds_no_results(path)):
+            return
+        if not force:
+            raise OutputExistsError(
+                f"{path} exists; use --resume to continue that study or --force to start again"
+            )
+        ResultStore(path)._check_replaceable()
+
+    def _check_replaceable(self) -> None:
+        if not self.path.is_dir():
+            raise StudyMismatchError(
+                f"{self.path} is a file, not a study's results; --force replaces only results"
+            )
+        try:
+            data = json.loads(self.manifest_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            data = None
+        if not isinstance(data, dict) or data.get("format") not in _KNOWN_FORMATS:
+            raise StudyMismatchError(
+                f"{self.path} holds no study (no valid {MANIFEST}); --force replaces only a "
+                "study's results, so nothing was removed"
+            )
+        others = sorted(p.name for p in self.path.iterdir() if not _is_own_file(p.name))
+        if others:
+            raise StudyMismatchError(
+                f"{self.path} holds files that are not the study's ({', '.join(others[:5])}); "
+                "nothing was removed"
+            )
+
+    def _check_resumable(self, definition: StudyDefinition, total: int) -> None:
+        if not self.path.is_dir():
+            raise StudyMismatchError(
+                f"{self.path}: no results to resume (start the study without --resume)"
+            )
+        data = self.manifest()
+        if "definition" not in data:
+            raise StudyMismatchError(f"{self.manifest_path}: no definition; not resumable")
+        changed = differences(data["definition"], json.loads(json.dumps(definition.to_json())))
+        if changed:
+            raise StudyMismatchError(
+                f"{self.path} holds a different study; --resume continues only the same one:\n"
+                + "\n".join(f"  {line}" for line in changed)
+            )
+        stored_total = int(data.get("total_runs", 0))
+        if total < stored_total:
+            raise StudyMismatchError(
+                f"{self.path} holds a study of {stored_total:,} runs; --resume can keep or "
+                f"grow it, not shrink it to {total:,} (give at least the same --runs)"
+            )
+
+    # --- writing (under the writer lock) ------------------------------------------------------
+
+    def start(
+        self,
+        definition: StudyDefinition,
+        total: int,
+        provenance: Mapping[str, Any],
+        *,
+        resume: bool,
+    ) -> None:
+        """Write the manifest of a new (or replaced, or resumed) study; marks it incomplete."""
+        if not resume:
+            for entry in list(self.path.iterdir()):
+                if entry.name not in (WRITER_LOCK, "_writer.json") and _is_own_file(entry.name):
+                    entry.unlink()
+        data = {
+            "format": FORMAT,
+            "definition": definition.to_json(),
+            "study_id": definition.study_id,
+            "total_runs": total,
+            "columns": definition.schema().names,
+            "complete": False,
+            "provenance": dict(provenance),
+        }
+        self.write_manifest(data)
+
+    def finish(self) -> None:
+        """Mark the study complete (every run stored)."""
+        self.write_manifest({**self.manifest(), "complete": True})
+
+
+def _holds_no_results(path: Path) -> bool:
+    """A directory with nothing but a (stale) lock: what a refused first start leaves."""
+    return all(p.name in (WRITER_LOCK, "_writer.json") for p in path.iterdir())
 
 
 def read_results(path: str | Path) -> pd.DataFrame:
     """A study's results as one table, one row per finished run, ordered by ``run``.
 
     Works on a finished, interrupted or running study (it reads the chunks on disk).
+
+    Raises
+    ------
+    StudyMismatchError
+        For a part of another study, a duplicated or corrupt part (naming the file), or runs
+        missing from a study marked complete.
     """
     store = ResultStore(path)
     manifest = store.manifest()
-    parts = store.parts()
-    if not parts:
-        return pd.DataFrame(columns=manifest.get("columns", ["run"]))
-    table = pa.concat_tables([pq.read_table(p) for p in parts])
+    definition = store.definition()
+    total = int(manifest.get("total_runs", 0))
+    try:
+        found = check_parts(store.path, definition.study_id, total)
+    except PartError as exc:
+        raise StudyMismatchError(str(exc)) from None
+    if found.corrupt:
+        name, reason = next(iter(found.corrupt.items()))
+        raise StudyMismatchError(
+            f"{name}: corrupt part ({reason}); run the study again with --resume to recompute "
+            "its runs"
+        )
+    if manifest.get("complete") and len(found.runs) != total:
+        missing = sorted(set(range(total)) - found.runs)
+        raise StudyMismatchError(
+            f"{store.path}: {len(missing):,} runs missing from a complete study (run "
+            f"{missing[0]} first); a part was removed? rerun with --resume"
+        )
+    columns = manifest.get("columns", ["run"])
+    if not found.tables:
+        return pd.DataFrame(columns=columns)
+    table = pa.concat_tables(found.tables)
     frame = table.to_pandas()
     return frame.sort_values("run", kind="stable").reset_index(drop=True)
 
 
-class TrajectoryStore:
-    """Full signals of selected runs, one Zarr store (format 2) with a group per chunk.
+def stored_runs(
+    store: ResultStore, definition: StudyDefinition, total: int
+) -> tuple[set[int], list[str]]:
+    """Ids of the runs on disk, after moving corrupt parts aside (their runs are recomputed),
+    and a message per part moved.
 
-    Variables have dimensions ``(run, step)``; ``t`` is a variable too, so that grid points of
-    different ``ts`` or duration share the store. Steps after a failure, or after the end of a
-    shorter run, are NaN.
+    Raises
+    ------
+    StudyMismatchError
+        For a foreign or duplicated part.
     """
-
-    def __init__(self, path: str | Path, variables: Sequence[str], steps: int) -> None:
-        self.path = Path(path)
-        self.variables = tuple(variables)
-        self.steps = steps
-
-    def open(self) -> TrajectoryStore:
-        import zarr
-
-        zarr.open_group(str(self.path), mode="a", zarr_format=2)
-        return self
-
-    def runs(self) -> set[int]:
-        """Ids of the runs stored."""
-        import xarray as xr
-
-        out: set[int] = set()
-        for group in sorted(self.path.glob("part-*")):
-            ds = xr.open_zarr(group, consolidated=False)
-            out.update(int(r) for r in ds["run"].values)
-        return out
-
-    def write(self, entries: Sequence[tuple[Mapping[str, Any], SimulationResult]]) -> None:
-        """Store ``(row, result)`` pairs of one chunk (the row gives run, point, sample,
-        controller and status)."""
-        import xarray as xr
-
-        if not entries:
-            return
-        n = len(entries)
-        data = {name: np.full((n, self.steps), np.nan) for name in ("t", *self.variables)}
-        for i, (_, res) in enumerate(entries):
-            m = min(len(res), self.steps)
-            for name, values in data.items():
-                if name in res.signals:
-                    values[i, :m] = res.signals[name][:m]
-        rows = [row for row, _ in entries]
-        ds = xr.Dataset(
-            {name: (("run", "step"), values) for name, values in data.items()},
-            coords={"run": [int(r["run"]) for r in rows]},
+    try:
+        found = check_parts(store.path, definition.study_id, total)
+    except PartError as exc:
+        raise StudyMismatchError(str(exc)) from None
+    messages = []
+    for part, reason in found.corrupt.items():
+        moved = move_aside(part)
+        messages.append(
+            f"{part}: corrupt part ({reason}); moved aside to {moved.name}, its runs are recomputed"
         )
-        for key in ("point", "sample", "noise_seed"):
-            ds[key] = ("run", np.array([int(r[key]) for r in rows], dtype=np.int64))
-        for key in ("controller", "status"):
-            ds[key] = ("run", np.array([str(r[key]) for r in rows]))
-        first = int(rows[0]["run"])
-        target = self.path / f"part-{first:012d}"
-        tmp = Path(tempfile.mkdtemp(dir=self.path.parent, prefix=f".{self.path.name}."))
-        try:
-            ds.to_zarr(tmp / "group", mode="w", consolidated=False, zarr_format=2)
-            if target.exists():  # a chunk rerun after a crash between the two writes
-                shutil.rmtree(target)
-            os.replace(tmp / "group", target)
-        finally:
-            shutil.rmtree(tmp, ignore_errors=True)
-
-
-def read_trajectories(path: str | Path) -> Any:
-    """The trajectories of a study as one :class:`xarray.Dataset` with dimensions
-    ``(run, step)``, ordered by run."""
-    import xarray as xr
-
-    groups = sorted(Path(path).glob("part-*"))
-    if not groups:
-        raise FileNotFoundError(f"{path}: no stored trajectories")
-    parts = [xr.open_zarr(g, consolidated=False).load() for g in groups]
-    combined = xr.concat(parts, dim="run") if len(parts) > 1 else parts[0]
-    return combined.sortby("run")
+    return found.runs, messages

@@ -1,0 +1,209 @@
+"""The worker side of a study: run one chunk of planned runs, one row per run.
+
+:func:`run_chunk` is what a worker process executes (via :func:`auvsmc.sim.batch.run_chunks`):
+it builds each run's scenario and controller from the study's document and the run's varied
+values, runs it, and returns its metrics row (never raising for one run: an invalid value
+gives an ``invalid`` row, an unexpected error an ``error`` row). Scenarios are cached per
+process, bounded by the bytes of their tables (:data:`SCENARIO_CACHE_BYTES`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from collections import OrderedDict
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from auvsmc.control.controllers import SamplingWarning, SlidingModeController
+from auvsmc.files.fieldpaths import assign
+from auvsmc.files.validation import format_error, user_errors
+from auvsmc.model.scenario import Scenario
+from auvsmc.sim.batch import gc_paused
+from auvsmc.sim.engine import Workspace, simulate
+from auvsmc.sim.metrics import MetricSettings, summary_columns
+from auvsmc.sim.result import SimulationResult
+
+if TYPE_CHECKING:
+    from auvsmc.studies.plan import PlannedRun
+
+__all__ = ["SCENARIO_CACHE_BYTES", "ChunkContext", "controller_at", "run_chunk"]
+
+#: Most bytes of scenario tables a worker keeps between runs (the oldest go first). A
+#: scenario's tables take about 400 bytes per RK4 step: 8 MB for the paper's 20 000 steps.
+SCENARIO_CACHE_BYTES = 256 * 2**20
+#: Bytes per RK4 step of a scenario's tables before they are built (2 rows of 20 floats and
+#: the reference), used until the real size is known.
+_BYTES_PER_STEP = 400
+
+
+@dataclass(frozen=True)
+class ChunkContext:
+    """What every chunk of a study needs besides its planned runs (sent with each chunk)."""
+
+    study_id: str
+    doc: Mapping[str, Any]
+    controllers: Mapping[str, SlidingModeController]
+    metrics: MetricSettings
+    #: Varied path (in column order) -> its controller's label, or None (Study.owners).
+    owners: Mapping[str, str | None]
+    text_columns: frozenset[str] = field(default_factory=frozenset)
+    keep: frozenset[int] = field(default_factory=frozenset)
+
+
+#: Scenarios built by this process, by study id and scenario values (a worker process runs
+#: many chunks of one study; building a scenario's tables costs about a run).
+_SCENARIOS: OrderedDict[tuple[str, str], Scenario | str] = OrderedDict()
+
+
+def _scenario_bytes(scenario: Scenario | str) -> int:
+    """Bytes held by a cached scenario: its built tables, or an estimate before they exist."""
+    if isinstance(scenario, str):
+        return len(scenario)
+    packed = scenario.__dict__.get("packed")
+    if packed is None:
+        return _BYTES_PER_STEP * (scenario.n_steps + 1) * scenario.n_sub
+    return sum(v.nbytes for v in vars(packed).values() if isinstance(v, np.ndarray)) + sum(
+        x.nbytes
+        for v in vars(packed).values()
+        if isinstance(v, tuple)
+        for x in v
+        if isinstance(x, np.ndarray)
+    )
+
+
+def _evict(budget: int) -> None:
+    """Drop the oldest scenarios until the cache holds at most ``budget`` bytes."""
+    total = sum(_scenario_bytes(s) for s in _SCENARIOS.values())
+    while _SCENARIOS and total > budget:
+        _, oldest = _SCENARIOS.popitem(last=False)
+        total -= _scenario_bytes(oldest)
+
+
+def _errors_text(exc: ValidationError, model: type[Any], prefix: tuple[str, ...]) -> str:
+    return "; ".join(
+        format_error(loc, e, prefix, model) for loc, e in user_errors(model, exc.errors())
+    )
+
+
+def _scenario(context: ChunkContext, values: Mapping[str, Any]) -> Scenario | str:
+    own = {p: v for p, v in values.items() if context.owners[p] is None}
+    key = (context.study_id, json.dumps(own, sort_keys=True, default=str))
+    if key in _SCENARIOS:
+        _SCENARIOS.move_to_end(key)
+        return _SCENARIOS[key]
+    body = {k: v for k, v in assign(context.doc, own).items() if k != "controllers"}
+    built: Scenario | str
+    try:
+        built = Scenario.model_validate(body)
+    except ValidationError as exc:
+        built = _errors_text(exc, Scenario, ())
+    _evict(SCENARIO_CACHE_BYTES - _scenario_bytes(built))
+    _SCENARIOS[key] = built
+    return built
+
+
+def controller_at(
+    base: SlidingModeController,
+    doc: Mapping[str, Any],
+    label: str,
+    values: Mapping[str, Any],
+    owners: Mapping[str, str | None],
+) -> SlidingModeController | str:
+    """Controller ``label`` with the run's values of its own fields, or the validation error."""
+    own = {p: v for p, v in values.items() if owners[p] == label}
+    if not own:
+        return base
+    params = assign(doc, own)["controllers"][label]
+    try:
+        return type(base).model_validate(params)
+    except ValidationError as exc:
+        return _errors_text(exc, type(base), ("controllers", label))
+
+
+def _failed_row(status: str, message: str) -> dict[str, Any]:
+    row: dict[str, Any] = dict.fromkeys(summary_columns(), math.nan)
+    row.update(status=status, message=message, failure_time=math.nan)
+    return row
+
+
+def run_chunk(
+    context: ChunkContext, planned: Sequence[PlannedRun]
+) -> tuple[list[dict[str, Any]], list[tuple[int, SimulationResult]]]:
+    """Run a chunk of a study (in a worker): one row per run, and the results to keep.
+
+    A run whose values make an invalid scenario or controller is a row with status
+    ``invalid``; an unexpected error in a run is a row with status ``error``. Neither stops
+    the chunk.
+    """
+    rows: list[dict[str, Any]] = []
+    kept: list[tuple[int, SimulationResult]] = []
+    workspace = Workspace()
+    with gc_paused(), warnings.catch_warnings():
+        # Sampling warnings are reported once by the caller, not once per run.
+        warnings.simplefilter("ignore", SamplingWarning)
+        for item in planned:
+            rows.append(_run_one(context, item, workspace, kept))
+    return rows, kept
+
+
+def _key_row(context: ChunkContext, item: PlannedRun) -> dict[str, Any]:
+    """The key columns and varied values of a run's row."""
+    head: dict[str, Any] = {
+        "run": item.run,
+        "point": item.point,
+        "sample": item.sample,
+        "controller": item.controller,
+        "noise_seed": item.noise_seed,
+    }
+    for path, owner in context.owners.items():
+        value = item.values[path]
+        if owner not in (None, item.controller):
+            head[path] = None  # another controller's parameter
+        elif path in context.text_columns:
+            head[path] = value if isinstance(value, str) else json.dumps(value)
+        else:
+            head[path] = float(value)
+    return head
+
+
+def _run_one(
+    context: ChunkContext,
+    item: PlannedRun,
+    workspace: Workspace,
+    kept: list[tuple[int, SimulationResult]],
+) -> dict[str, Any]:
+    head = _key_row(context, item)
+    scenario = _scenario(context, item.values)
+    ctrl = controller_at(
+        context.controllers[item.controller],
+        context.doc,
+        item.controller,
+        item.values,
+        context.owners,
+    )
+    if isinstance(scenario, str) or isinstance(ctrl, str):
+        reason = "; ".join(x for x in (scenario, ctrl) if isinstance(x, str))
+        return {**head, **_failed_row("invalid", f"invalid values: {reason}")}
+    keep = item.run in context.keep
+    try:
+        result = simulate(
+            scenario, ctrl, seed=item.noise_seed, workspace=None if keep else workspace
+        )
+        metrics = context.metrics.summary(result)
+    except Exception as exc:  # a study never stops for one run; the row says what happened
+        return {**head, **_failed_row("error", f"{type(exc).__name__}: {exc}")}
+    if keep:
+        kept.append((item.run, result))
+    failure = result.failure_time
+    return {
+        **head,
+        **metrics,
+        "message": result.message,
+        "failure_time": math.nan if failure is None else float(failure),
+    }

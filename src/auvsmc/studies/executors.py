@@ -1,0 +1,60 @@
+"""Executors for studies besides the default local process pool: Dask.
+
+:func:`dask_executor` gives a :class:`concurrent.futures.Executor` on a Dask cluster (a new
+local one, or a running one), for :func:`auvsmc.studies.runner.run_study`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import os
+from collections.abc import Iterator
+from concurrent.futures import Executor
+
+__all__ = ["dask_executor"]
+
+
+@contextlib.contextmanager
+def dask_executor(address: str | None = None, workers: int | None = None) -> Iterator[Executor]:
+    """A :class:`concurrent.futures.Executor` on Dask: a new local cluster, or ``address``.
+
+    Parameters
+    ----------
+    address : str, optional
+        Scheduler of a running cluster (``tcp://HOST:PORT``); ``None`` starts a local cluster
+        of single-threaded worker processes.
+    workers : int, optional
+        Workers of the local cluster; ``None``: every core.
+
+    Raises
+    ------
+    ImportError
+        If dask.distributed is not installed (``pip install 'auvsmc[dask]'``).
+    """
+    try:
+        import dask
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise ImportError("--dask needs dask.distributed: pip install 'auvsmc[dask]'") from None
+    with contextlib.ExitStack() as stack:
+        if address is None:
+            # The workers' statistical profiler samples every thread's stack every 10 ms;
+            # measured here, it costs about a tenth of the throughput of these short tasks.
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                cluster = stack.enter_context(
+                    LocalCluster(
+                        n_workers=workers or os.cpu_count() or 1,
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=None,
+                    )
+                )
+            client = stack.enter_context(Client(cluster))
+        else:
+            client = stack.enter_context(Client(address))
+        # Every worker imports auvsmc and loads the compiled kernel now, as the fork server
+        # of the process pool does, so that the first chunks do not pay for it (and a worker
+        # that cannot import auvsmc fails here, with its error).
+        client.run(importlib.import_module, "auvsmc.sim._preload")
+        yield client.get_executor()

@@ -1,0 +1,253 @@
+"""Running a study: check everything, take the results directory, run the missing chunks.
+
+:func:`run_study` checks every argument and the results directory first
+(:func:`check_study_run`: nothing is created for a command that would be refused), then holds
+the directory's writer lock (:func:`auvsmc.io.exclusive_writer`) for the whole run, sends
+chunks of planned runs to an executor through :func:`auvsmc.sim.batch.run_chunks` (default: a
+local process pool), and stores each finished chunk (:mod:`auvsmc.studies.parts`) before it
+counts as done.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Iterable
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from auvsmc.io import exclusive_writer
+from auvsmc.provenance import provenance
+from auvsmc.sim.batch import CHUNK_SIZE, check_parallelism, run_chunks
+from auvsmc.sim.result import SimulationResult
+from auvsmc.studies.chunks import ChunkContext, run_chunk
+from auvsmc.studies.parts import write_part
+from auvsmc.studies.plan import Study
+from auvsmc.studies.storage import ResultStore, stored_runs
+from auvsmc.studies.trajectories import TRAJECTORY_SIGNALS, TrajectoryStore, check_store_path
+
+__all__ = ["StudyOutcome", "check_study_run", "run_study"]
+
+
+@dataclass
+class StudyOutcome:
+    """What :func:`run_study` did."""
+
+    path: Path
+    total: int
+    done_before: int
+    computed: int = 0
+
+    @property
+    def done(self) -> int:
+        return self.done_before + self.computed
+
+
+def check_study_run(
+    study: Study,
+    out: str | Path,
+    *,
+    workers: int | None = None,
+    chunk_size: int = CHUNK_SIZE,
+    resume: bool = False,
+    force: bool = False,
+    trajectories: str | Path | None = None,
+    trajectory_samples: Iterable[int] | None = None,
+) -> None:
+    """Check the arguments of :func:`run_study` and its outputs, creating nothing.
+
+    Raises
+    ------
+    ValueError
+        A bad argument (naming it), or results that ``resume``/``force`` may not take
+        (:class:`~auvsmc.studies.storage.StudyMismatchError`).
+    OutputExistsError
+        ``out`` exists and neither ``resume`` nor ``force`` is given.
+    """
+    check_parallelism(workers, chunk_size)
+    if resume and force:
+        raise ValueError("resume and force: give one (continue the study, or start again)")
+    samples = {int(s) for s in trajectory_samples or ()}
+    bad = sorted(s for s in samples if not 0 <= s < study.runs)
+    if bad:
+        raise ValueError(
+            f"trajectory samples: must be in 0..{study.runs - 1}, got "
+            f"{', '.join(map(str, bad[:5]))}"
+        )
+    if samples and trajectories is None:
+        raise ValueError("trajectories: give a store (a .zarr path) for the kept trajectories")
+    if trajectories is not None and samples:
+        check_store_path(Path(trajectories), resume, force)
+    ResultStore.check_target(out, study.definition, study.n_runs, resume=resume, force=force)
+
+
+def run_study(
+    study: Study,
+    out: str | Path,
+    *,
+    executor: Executor | None = None,
+    workers: int | None = None,
+    chunk_size: int = CHUNK_SIZE,
+    resume: bool = False,
+    force: bool = False,
+    trajectories: str | Path | None = None,
+    trajectory_samples: Iterable[int] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    max_pending: int | None = None,
+    notice: Callable[[str], None] | None = None,
+) -> StudyOutcome:
+    """Run a study and store every finished chunk in ``out`` (a Parquet dataset directory).
+
+    Parameters
+    ----------
+    study : Study
+        What to run.
+    out : path
+        Results directory (``RESULTS.parquet``); see :mod:`auvsmc.studies.storage`.
+    executor : concurrent.futures.Executor, optional
+        Where chunks run (a process pool, :func:`~auvsmc.studies.executors.dask_executor`,
+        ...); not shut down here. ``None``: a local process pool of ``workers`` processes, or
+        this process if ``workers == 1``.
+    workers, chunk_size : int, optional
+        Processes of the default pool (``None``: every core); runs per task.
+    resume : bool
+        Continue the study in ``out``: run exactly the runs that have no row there. The study
+        must be the same (its definition is stored with the results); ``runs`` may grow. A
+        corrupt part is moved aside and its runs recomputed.
+    force : bool
+        Replace the results of a study in ``out`` (never anything else).
+    trajectories : path, optional
+        Zarr store for the full signals of the runs of ``trajectory_samples``.
+    trajectory_samples : iterable of int, optional
+        Samples whose runs (all controllers and grid points) keep their trajectories.
+    progress : callable, optional
+        Called as ``progress(done, total)`` at the start and after each stored chunk.
+    max_pending : int, optional
+        Chunks submitted ahead of the finished ones (default: twice the workers).
+    notice : callable, optional
+        Called with each message about the stored results (a corrupt part moved aside);
+        default: written to standard error.
+
+    Returns
+    -------
+    StudyOutcome
+        The results path and the runs done before and now.
+
+    Raises
+    ------
+    auvsmc.io.DirectoryLockedError
+        Another process is writing ``out`` (the message names its PID and host). Any other
+        exception (``KeyboardInterrupt``, a dead worker) propagates after the pending chunks
+        are cancelled; every chunk stored stays, and ``resume=True`` continues.
+    """
+    options: dict[str, Any] = {
+        "workers": workers,
+        "chunk_size": chunk_size,
+        "resume": resume,
+        "force": force,
+        "trajectories": trajectories,
+        "trajectory_samples": trajectory_samples,
+    }
+    check_study_run(study, out, **options)
+    with exclusive_writer(out):
+        # Checked again under the lock: the directory may have changed since.
+        check_study_run(study, out, **options)
+        return _run_locked(
+            study,
+            ResultStore(out),
+            options,
+            executor=executor,
+            progress=progress,
+            max_pending=max_pending,
+            notice=notice or (lambda text: print(f"auvsmc: {text}", file=sys.stderr)),
+        )
+
+
+def _run_locked(
+    study: Study,
+    store: ResultStore,
+    options: dict[str, Any],
+    *,
+    executor: Executor | None,
+    progress: Callable[[int, int], None] | None,
+    max_pending: int | None,
+    notice: Callable[[str], None],
+) -> StudyOutcome:
+    """The body of :func:`run_study`, with the writer lock held."""
+    definition, total, resume = study.definition, study.n_runs, options["resume"]
+    record = provenance(seed=study.seed)
+    done: set[int] = set()
+    if resume:
+        done, messages = stored_runs(store, definition, total)
+        for text in messages:
+            notice(text)
+    store.start(definition, total, record, resume=resume)
+    traj_store, keep = _trajectories(study, options)
+    outcome = StudyOutcome(store.path, total, len(done))
+    todo = [run for run in range(total) if run not in done]
+    context = ChunkContext(
+        definition.study_id,
+        definition.document,
+        study.controllers,
+        definition.metrics,
+        definition.owners,
+        definition.text_columns,
+        keep,
+    )
+    schema = definition.schema()
+    if progress:
+        progress(outcome.done, total)
+
+    def store_chunk(
+        result: tuple[list[dict[str, Any]], list[tuple[int, SimulationResult]]],
+    ) -> None:
+        rows, kept = result
+        if traj_store is not None and kept:
+            by_run = {row["run"]: row for row in rows}
+            traj_store.write([(by_run[run], res) for run, res in kept])
+        write_part(store.path, rows, schema, definition.study_id, record)
+        outcome.computed += len(rows)
+        if progress:
+            progress(outcome.done, total)
+
+    size = options["chunk_size"]
+    starts = range(0, len(todo), size)
+    run_chunks(
+        run_chunk,
+        context,
+        (study.planned_runs(todo[i : i + size]) for i in starts),
+        store_chunk,
+        n_chunks=len(starts),
+        executor=executor,
+        workers=options["workers"],
+        max_pending=max_pending,
+    )
+    store.finish()
+    return outcome
+
+
+def _trajectories(
+    study: Study, options: dict[str, Any]
+) -> tuple[TrajectoryStore | None, frozenset[int]]:
+    """The trajectory store (opened) and the runs whose trajectories are still to keep."""
+    samples = {int(s) for s in options["trajectory_samples"] or ()}
+    if options["trajectories"] is None or not samples:
+        return None, frozenset()
+    states: list[str] = []
+    for ctrl in study.controllers.values():
+        states += [n for n in ctrl.state_names if n not in states]
+    scenario = study.source.scenario
+    steps = max(
+        round(point.get("duration", scenario.duration) / point.get("ts", scenario.ts)) + 1
+        for point in study.points
+    )
+    store = TrajectoryStore(Path(options["trajectories"]), (*TRAJECTORY_SIGNALS, *states), steps)
+    store.open(replace=bool(options["force"]))
+    runs = frozenset(
+        study.run_id(p, s, c)
+        for s in samples
+        for p in range(study.n_points)
+        for c in range(len(study.labels))
+    )
+    return store, runs - store.runs()

@@ -1,0 +1,143 @@
+"""Full signals of selected runs of a study: one Zarr store (format 2), a group per chunk.
+
+Each group is written to a temporary directory and renamed (whole or not at all);
+:func:`read_trajectories` returns every group as one :class:`xarray.Dataset` with dimensions
+``(run, step)`` and the time ``t`` as a (run, step) coordinate.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auvsmc.io import OutputExistsError, apply_umask
+from auvsmc.sim.result import SimulationResult
+
+__all__ = ["TRAJECTORY_SIGNALS", "TrajectoryStore", "read_trajectories"]
+
+#: Signals stored for a trajectory (SPEC §5), besides the controllers' own states and ``t``.
+TRAJECTORY_SIGNALS = (
+    "v",
+    "r",
+    "psi",
+    "x_n",
+    "y",
+    "y_m",
+    "psi_m",
+    "y_d",
+    "psi_d",
+    "e_y",
+    "e_psi",
+    "s_1",
+    "s_2",
+    "delta_s",
+    "delta_b",
+    "d_v",
+    "d_r",
+)
+
+
+def check_store_path(path: Path, resume: bool, force: bool) -> None:
+    """Check a trajectory store path before anything is written.
+
+    Raises
+    ------
+    ValueError
+        Not a ``.zarr`` path, or ``force`` on something that is not a Zarr store.
+    OutputExistsError
+        It exists and neither ``resume`` nor ``force`` is given.
+    """
+    if path.suffix != ".zarr":
+        raise ValueError(f"trajectories: the store must be a .zarr path, got {str(path)!r}")
+    if not path.exists() or resume:
+        return
+    if not force:
+        raise OutputExistsError(f"{path} exists; use --resume or --force")
+    if path.is_symlink() or not path.is_dir() or not (path / ".zgroup").exists():
+        raise ValueError(f"trajectories: {path} is not a Zarr store; --force replaces only one")
+
+
+class TrajectoryStore:
+    """Full signals of selected runs, one Zarr store (format 2) with a group per chunk.
+
+    Variables have dimensions ``(run, step)``; ``t`` is one of them, so that grid points of
+    different ``ts`` or duration share the store. Steps after a failure, or after the end of a
+    shorter run, are NaN.
+    """
+
+    def __init__(self, path: str | Path, variables: Sequence[str], steps: int) -> None:
+        self.path = Path(path)
+        self.variables = tuple(variables)
+        self.steps = steps
+
+    def open(self, replace: bool = False) -> TrajectoryStore:
+        import zarr
+
+        if replace and self.path.exists():
+            shutil.rmtree(self.path)
+        zarr.open_group(str(self.path), mode="a", zarr_format=2)
+        return self
+
+    def runs(self) -> set[int]:
+        """Ids of the runs stored."""
+        import xarray as xr
+
+        out: set[int] = set()
+        for group in sorted(self.path.glob("part-*")):
+            ds = xr.open_zarr(group, consolidated=False)
+            out.update(int(r) for r in ds["run"].values)
+        return out
+
+    def write(self, entries: Sequence[tuple[Mapping[str, Any], SimulationResult]]) -> None:
+        """Store ``(row, result)`` pairs of one chunk (the row gives run, point, sample,
+        controller and status)."""
+        import xarray as xr
+
+        if not entries:
+            return
+        n = len(entries)
+        data = {name: np.full((n, self.steps), np.nan) for name in ("t", *self.variables)}
+        for i, (_, res) in enumerate(entries):
+            m = min(len(res), self.steps)
+            for name, values in data.items():
+                if name in res.signals:
+                    values[i, :m] = res.signals[name][:m]
+        rows = [row for row, _ in entries]
+        ds = xr.Dataset(
+            {name: (("run", "step"), values) for name, values in data.items()},
+            coords={"run": [int(r["run"]) for r in rows]},
+        )
+        for key in ("point", "sample", "noise_seed"):
+            ds[key] = ("run", np.array([int(r[key]) for r in rows], dtype=np.int64))
+        for key in ("controller", "status"):
+            ds[key] = ("run", np.array([str(r[key]) for r in rows]))
+        first = int(rows[0]["run"])
+        target = self.path / f"part-{first:012d}"
+        tmp = Path(tempfile.mkdtemp(dir=self.path.parent, prefix=f".{self.path.name}."))
+        apply_umask(tmp, directory=True)
+        try:
+            ds.to_zarr(tmp / "group", mode="w", consolidated=False, zarr_format=2)
+            if target.exists():  # a chunk rerun after a crash between the two writes
+                shutil.rmtree(target)
+            os.replace(tmp / "group", target)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def read_trajectories(path: str | Path) -> Any:
+    """The trajectories of a study as one :class:`xarray.Dataset` with dimensions
+    ``(run, step)``, ordered by run, with ``t`` (time, s) as a coordinate."""
+    import xarray as xr
+
+    groups = sorted(Path(path).glob("part-*"))
+    if not groups:
+        raise FileNotFoundError(f"{path}: no stored trajectories")
+    parts = [xr.open_zarr(g, consolidated=False).load() for g in groups]
+    combined = xr.concat(parts, dim="run") if len(parts) > 1 else parts[0]
+    return combined.sortby("run").set_coords("t")
