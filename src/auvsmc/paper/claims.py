@@ -77,24 +77,8 @@ def _amp(row: Row, rudder: str) -> float:
     return float(row[f"hf_amplitude_{rudder}"])
 
 
-def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[Claim]:
-    """Decide C1-C7 from metric rows.
-
-    Parameters
-    ----------
-    noisy, clean : mapping of controller name to metrics row
-        :func:`auvsmc.sim.metrics.summary` rows of the paper scenario with and without the 40 dB
-        noise (variation and disturbance on), for ``asmc``, ``blc``, ``bartoszewicz-1``,
-        ``bartoszewicz-2``. The noisy rows also carry ``noise_sensitivity_s``/``_b``.
-
-    Returns
-    -------
-    list of Claim
-    """
-    a, b, c1, c2 = (noisy[n] for n in ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2"))
-    claims: list[Claim] = []
-
-    # C1 -- faster convergence than case 1, per channel.
+def _c1(a: Row, c1: Row) -> Claim:
+    """C1 -- faster convergence than case 1, per channel."""
     claim = Claim(
         "C1",
         "Fig. 2",
@@ -109,9 +93,11 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
             f"{_fmt(ta)} vs case 1 {_fmt(tc)} -> {'yes' if ta < tc else 'no'}"
         )
     claim.verdict = _verdict(checks)
-    claims.append(claim)
+    return claim
 
-    # C2 -- BLC's y converges fastest.
+
+def _c2(a: Row, b: Row, c1: Row) -> Claim:
+    """C2 -- BLC's y converges fastest."""
     claim = Claim(
         "C2", "Fig. 3", "BLC's y converges faster than both the proposed controller and case 1."
     )
@@ -122,9 +108,11 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
         checks.append(tb < other)
         claim.evidence.append(f"y convergence time: BLC {_fmt(tb)} vs {label} {_fmt(other)}")
     claim.verdict = _verdict(checks)
-    claims.append(claim)
+    return claim
 
-    # C3 -- BLC chatters with high amplitude, the proposed controller does not.
+
+def _c3(a: Row, b: Row, clean: Mapping[str, Row]) -> Claim:
+    """C3 -- BLC chatters with high amplitude, the proposed controller does not."""
     claim = Claim(
         "C3",
         "Fig. 4, 6",
@@ -146,9 +134,11 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
         f"amplitude if also >= {HIGH_AMPLITUDE_RATIO}x the proposed one's"
     )
     claim.verdict = _verdict([all(blc_high), all(asmc_smooth)])
-    claims.append(claim)
+    return claim
 
-    # C4 -- case 1 chatters because of its sign term (also without noise).
+
+def _c4(c1: Row, clean: Mapping[str, Row]) -> Claim:
+    """C4 -- case 1 chatters because of its sign term (also without noise)."""
     claim = Claim("C4", "Fig. 5", "Case 1's rudders chatter (sign term).")
     checks = []
     for rud in ("s", "b"):
@@ -159,9 +149,11 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
             f"without noise {_fmt(ac)} (threshold {CHATTER_AMPLITUDE})"
         )
     claim.verdict = _verdict(checks)
-    claims.append(claim)
+    return claim
 
-    # C5 -- case 2 converges faster than case 1, with lower chattering amplitude.
+
+def _c5(c1: Row, c2: Row, clean: Mapping[str, Row]) -> Claim:
+    """C5 -- case 2 converges faster than case 1, with lower chattering amplitude."""
     claim = Claim(
         "C5", "Fig. 7, 8", "Case 2 converges faster than case 1, with lower chattering amplitude."
     )
@@ -179,14 +171,20 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
             f"case 1 {_fmt(_amp(clean['bartoszewicz-1'], rud))}"
         )
     claim.verdict = _verdict(checks)
-    claims.append(claim)
+    return claim
 
-    # C6 -- the adaptive gains stay below the fixed gains of the other methods.
-    # The fixed gains of the other controllers, as the registry (the paper) sets them.
+
+def _fixed_gains() -> dict[str, float]:
+    """The fixed gains of the other controllers, as the registry (the paper) sets them."""
     blc, case1, case2 = (controller(n) for n in ("blc", "bartoszewicz-1", "bartoszewicz-2"))
     assert isinstance(blc, BoundaryLayerSMC) and isinstance(case1, BartoszewiczSMC)
     assert isinstance(case2, BartoszewiczSMC)
-    bounds = {"BLC k": max(blc.k), "case 1 k1": max(case1.k1), "case 2 k1": max(case2.k1)}
+    return {"BLC k": max(blc.k), "case 1 k1": max(case1.k1), "case 2 k1": max(case2.k1)}
+
+
+def _c6(a: Row) -> Claim:
+    """C6 -- the adaptive gains stay below the fixed gains of the other methods."""
+    bounds = _fixed_gains()
     claim = Claim(
         "C6",
         "Fig. 9",
@@ -205,9 +203,11 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
         )
     claim.evidence.append("Khat never decreases, so a longer run can only raise these values")
     claim.verdict = _verdict(checks)
-    claims.append(claim)
+    return claim
 
-    # C7 -- noise sensitivity of delta_b (Fig. 10): proposed least, Bartoszewicz below BLC.
+
+def _c7(noisy: Mapping[str, Row]) -> Claim:
+    """C7 -- noise sensitivity of delta_b (Fig. 10): proposed least, Bartoszewicz below BLC."""
     claim = Claim(
         "C7",
         "Fig. 10",
@@ -235,20 +235,50 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
         f"{lowest}'s; the ratio decides the verdict)"
     )
     claim.verdict = _verdict([least, bart_below])
-    claims.append(claim)
+    return claim
 
+
+def _mark_not_measured(claim: Claim, noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> None:
+    """A claim decided by a run that stopped early is ``not measured``, and says which."""
+    failed = [
+        f"{n} ({which}: {rows[n]['status']})"
+        for n in _DECIDED_BY[claim.id]
+        for which, rows in (("with noise", noisy), ("without noise", clean))
+        if rows[n]["status"] != "ok"
+    ]
+    if failed:
+        claim.verdict = NOT_MEASURED
+        claim.evidence.insert(
+            0, "a run that decides this claim stopped early: " + ", ".join(failed)
+        )
+
+
+def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[Claim]:
+    """Decide C1-C7 from metric rows.
+
+    Parameters
+    ----------
+    noisy, clean : mapping of controller name to metrics row
+        :func:`auvsmc.sim.metrics.summary` rows of the paper scenario with and without the 40 dB
+        noise (variation and disturbance on), for ``asmc``, ``blc``, ``bartoszewicz-1``,
+        ``bartoszewicz-2``. The noisy rows also carry ``noise_sensitivity_s``/``_b``.
+
+    Returns
+    -------
+    list of Claim
+    """
+    a, b, c1, c2 = (noisy[n] for n in ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2"))
+    claims = [
+        _c1(a, c1),
+        _c2(a, b, c1),
+        _c3(a, b, clean),
+        _c4(c1, clean),
+        _c5(c1, c2, clean),
+        _c6(a),
+        _c7(noisy),
+    ]
     for claim in claims:
-        failed = [
-            f"{n} ({which}: {rows[n]['status']})"
-            for n in _DECIDED_BY[claim.id]
-            for which, rows in (("with noise", noisy), ("without noise", clean))
-            if rows[n]["status"] != "ok"
-        ]
-        if failed:
-            claim.verdict = NOT_MEASURED
-            claim.evidence.insert(
-                0, "a run that decides this claim stopped early: " + ", ".join(failed)
-            )
+        _mark_not_measured(claim, noisy, clean)
     return claims
 
 

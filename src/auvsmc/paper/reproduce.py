@@ -67,14 +67,46 @@ def reproduce(
         check_new(out / name, force)
     out.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda _msg: None)
-    noisy: dict[str, SimulationResult] = {}
-    clean: dict[str, SimulationResult] = {}
+    noisy, clean = _paper_runs(seed, say)
+    rows = _metric_rows(noisy, clean, seed)
+    metrics = pd.DataFrame(rows)
+    files = [write_atomic(out / "metrics.csv", metrics.to_csv(index=False))]
+
+    by_name = {r["controller"]: r for r in rows if r["noise"]}
+    by_name_clean = {r["controller"]: r for r in rows if not r["noise"]}
+    claims = evaluate_claims(by_name, by_name_clean)
+    files.append(write_atomic(out / "claims.md", to_markdown(claims, _header(seed, noisy, clean))))
+    files.append(
+        write_atomic(out / "claims.json", json.dumps([c.__dict__ for c in claims], indent=2))
+    )
+
+    if figures:
+        from auvsmc.paper.figures import paper_figures
+        from auvsmc.plotting import save_figure
+
+        say("drawing figures 2-10")
+        for stem, fig in paper_figures(noisy).items():
+            files += save_figure(fig, out, stem)
+    return Reproduction(noisy=noisy, clean=clean, metrics=metrics, claims=claims, files=files)
+
+
+Runs = dict[str, SimulationResult]
+
+
+def _paper_runs(seed: int, say: Callable[[str], None]) -> tuple[Runs, Runs]:
+    """The four paper controllers on the paper scenario with and without noise."""
+    noisy: Runs = {}
+    clean: Runs = {}
     scenarios = {True: paper_scenario(noise=True), False: paper_scenario(noise=False)}
     for name in PAPER_CONTROLLERS:
         for with_noise, store in ((True, noisy), (False, clean)):
             say(f"simulating {name} ({'with' if with_noise else 'without'} noise)")
             store[name] = simulate(scenarios[with_noise], controller(name), seed=seed)
+    return noisy, clean
 
+
+def _metric_rows(noisy: Runs, clean: Runs, seed: int) -> list[dict[str, Any]]:
+    """One metrics row per run (the rows of ``metrics.csv``), with the noise sensitivity."""
     rows: list[dict[str, Any]] = []
     for name in PAPER_CONTROLLERS:
         for with_noise, store in ((True, noisy), (False, clean)):
@@ -85,12 +117,11 @@ def reproduce(
                     noise_sensitivity(noisy[name], clean[name], rud) if with_noise else 1.0
                 )
             rows.append(row)
-    metrics = pd.DataFrame(rows)
-    files = [write_atomic(out / "metrics.csv", metrics.to_csv(index=False))]
+    return rows
 
-    by_name = {r["controller"]: r for r in rows if r["noise"]}
-    by_name_clean = {r["controller"]: r for r in rows if not r["noise"]}
-    claims = evaluate_claims(by_name, by_name_clean)
+
+def _header(seed: int, noisy: Runs, clean: Runs) -> str:
+    """The paragraph above the claims: conditions, thresholds and any failed run."""
     failed = [
         f"{r.controller.display_name}: {r.message}"
         for r in (*noisy.values(), *clean.values())
@@ -104,16 +135,4 @@ def reproduce(
     )
     if failed:
         header += "\n\nFailed runs: " + "; ".join(failed)
-    files.append(write_atomic(out / "claims.md", to_markdown(claims, header)))
-    files.append(
-        write_atomic(out / "claims.json", json.dumps([c.__dict__ for c in claims], indent=2))
-    )
-
-    if figures:
-        from auvsmc.paper.figures import paper_figures
-        from auvsmc.plotting import save_figure
-
-        say("drawing figures 2-10")
-        for stem, fig in paper_figures(noisy).items():
-            files += save_figure(fig, out, stem)
-    return Reproduction(noisy=noisy, clean=clean, metrics=metrics, claims=claims, files=files)
+    return header

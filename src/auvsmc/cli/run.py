@@ -1,0 +1,134 @@
+"""Commands on scenario files and single runs: ``controllers``, ``init``, ``validate``, ``run``
+and ``compare``."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+
+from auvsmc.cli.common import UserError, app, console, metrics_table, reporting_warnings, say
+from auvsmc.control.controllers import CONTROLLERS
+
+__all__ = ["compare", "init", "list_controllers", "run_file", "validate"]
+
+
+@app.command(name="controllers")
+def list_controllers() -> None:
+    """List every registered controller with its parameters and defaults."""
+    table = Table(title="auvsmc controllers (defaults are the paper's where it gives them)")
+    table.add_column("name", no_wrap=True)
+    table.add_column("law")
+    table.add_column("parameters (default)")
+    for name, (cls, defaults) in CONTROLLERS.items():
+        ctrl = cls(**defaults)
+        params = ", ".join(
+            f"{key}={value}"
+            for key, value in ctrl.model_dump(mode="json").items()
+            if key != "label"
+        )
+        law = (cls.__doc__ or "").strip().splitlines()[0]
+        table.add_row(name, law, params)
+    Console(width=None if sys.stdout.isatty() else 160).print(table)
+
+
+@app.command()
+def init(
+    file: Annotated[Path, typer.Argument(help="Scenario file to write (.toml).")],
+    force: Annotated[bool, typer.Option(help="Overwrite an existing file.")] = False,
+) -> None:
+    """Write the paper scenario and its four controllers as a commented scenario file."""
+    from auvsmc.files.scenario_file import paper_file
+    from auvsmc.io import check_new, write_atomic
+
+    write_atomic(check_new(file, force), paper_file())
+    say(f"wrote {file}: the paper scenario; edit it, then `auvsmc validate {file}`")
+
+
+@app.command()
+def validate(
+    file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
+) -> None:
+    """Check a scenario file: exit 0 and a summary, or exit 2 and every error."""
+    from auvsmc.files.scenario_file import load
+
+    spec = load(file)
+    sc = spec.scenario
+    parts = [
+        ("variation", sc.variation is not None),
+        ("disturbances", bool(sc.disturbances)),
+        ("current", sc.current is not None),
+        ("noise", sc.noise is not None),
+    ]
+    say(f"{file}: valid")
+    say(
+        f"  T = {sc.duration:g}, Ts = {sc.ts:g}, n_sub = {sc.n_sub}, seed {spec.seed}; "
+        + ", ".join(f"{name} {'on' if on else 'off'}" for name, on in parts)
+    )
+    say("  controllers: " + (", ".join(spec.controllers) or "none"))
+    for ctrl in spec.controllers.values():
+        for reason in ctrl.sampling_warnings(sc.ts):
+            say(f"warning: {reason}", style="yellow")
+
+
+@app.command(name="run")
+def run_file(
+    file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
+    out: Annotated[Path, typer.Option(help="Output file, .csv or .parquet.")],
+    controller: Annotated[
+        str | None, typer.Option(help="Controller section of the file (default: the first).")
+    ] = None,
+    force: Annotated[bool, typer.Option(help="Overwrite an existing output file.")] = False,
+) -> None:
+    """Run one controller of a scenario file and write every signal (SPEC §5 names)."""
+    import pandas as pd
+
+    from auvsmc.files.scenario_file import load
+    from auvsmc.io import check_new
+    from auvsmc.sim.engine import simulate
+
+    if out.suffix.lower() not in (".csv", ".parquet"):
+        raise UserError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
+    check_new(out, force)
+    spec = load(file)
+    ctrl = spec.controller(controller)
+    with reporting_warnings():
+        result = simulate(spec.scenario, ctrl, seed=spec.seed)
+    result.save(out)
+    frame = pd.DataFrame([spec.metrics.summary(result)], index=[ctrl.display_name])
+    console.print(metrics_table(frame, f"{file}: {ctrl.display_name}"))
+    say(f"{result.message}; wrote {len(result)} samples to {out}")
+    if not result.ok:
+        raise typer.Exit(1)
+
+
+@app.command()
+def compare(
+    file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
+    out: Annotated[Path, typer.Option(help="Output directory.")],
+    controllers: Annotated[
+        str | None,
+        typer.Option(help="Comma-separated controller sections (default: all of the file)."),
+    ] = None,
+    force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
+) -> None:
+    """Run several controllers on a scenario file: metrics (terminal, CSV, Markdown, JSON)
+    and plots (outputs, rudders, sliding variables, adaptive gains, path)."""
+    from auvsmc.studies.compare import compare as run
+
+    names = [n.strip() for n in controllers.split(",") if n.strip()] if controllers else None
+    with console.status("simulating") as status, reporting_warnings():
+        comparison = run(
+            file, out, names, force=force, progress=lambda msg: status.update(escape(msg))
+        )
+    console.print(metrics_table(comparison.metrics, f"{file}"))
+    say(f"wrote {len(comparison.files)} files to {out}")
+    for message in comparison.failures:
+        say(message)
+    if not comparison.ok:
+        raise typer.Exit(1)

@@ -1,0 +1,378 @@
+"""Study commands: ``montecarlo`` and ``sweep`` (stored chunk by chunk, resumable) and
+``report``. An interrupted study exits with code 130 and continues with ``--resume``."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.markup import escape
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    ProgressColumn,
+    Task,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+from rich.table import Table
+from rich.text import Text
+
+from auvsmc.cli.common import UserError, app, console, say
+from auvsmc.io import OutputExistsError
+
+__all__ = ["StudyOptions", "montecarlo", "report", "sweep"]
+
+
+class _RateColumn(ProgressColumn):
+    """Runs per second of a progress task."""
+
+    def render(self, task: Task) -> Text:
+        speed = task.speed
+        return Text(f"{speed:,.0f} runs/s" if speed else "… runs/s", style="progress.data.speed")
+
+
+_STUDY_SHOWN = {
+    "rms_y": "rms e_y",
+    "rms_psi": "rms e_ψ",
+    "chattering_s": "chat. δs",
+    "chattering_b": "chat. δb",
+    "hf_amplitude_b": "hf amp δb",
+}
+
+
+def _study_table(frame: Any, title: str) -> Table:
+    table = Table(
+        title=escape(title),
+        caption="median over finished runs; chat.: chattering "
+        "index (total variation / time); report: `auvsmc report`",
+    )
+    table.add_column("controller", overflow="fold", min_width=14)
+    table.add_column("runs", justify="right")
+    table.add_column("failed", justify="right")
+    for label in _STUDY_SHOWN.values():
+        table.add_column(label, justify="right", no_wrap=True)
+    for ctrl, group in frame.groupby("controller", sort=False):
+        ok = group[group["status"] == "ok"]
+        cells = [f"{ok[key].median():.3g}" if len(ok) else "–" for key in _STUDY_SHOWN]
+        failed = 1.0 - len(ok) / len(group)
+        table.add_row(escape(str(ctrl)), str(len(group)), f"{100 * failed:.1f} %", *cells)
+    return table
+
+
+def _samples(text: str | None, runs: int) -> list[int]:
+    """``--trajectories 0-9,42`` as sample indices."""
+    if not text:
+        return []
+    out: list[int] = []
+    for part in text.split(","):
+        first, sep, last = part.strip().partition("-")
+        try:
+            lo = int(first)
+            hi = int(last) if sep else lo
+        except ValueError:
+            raise UserError(
+                f"--trajectories: expected sample numbers such as 0-9,42, got {part!r}"
+            ) from None
+        if not 0 <= lo <= hi < runs:
+            raise UserError(f"--trajectories: samples must be in 0..{runs - 1}, got {part!r}")
+        out += range(lo, hi + 1)
+    return sorted(set(out))
+
+
+@dataclass(frozen=True)
+class StudyOptions:
+    """The options of ``montecarlo`` and ``sweep``, as given on the command line."""
+
+    file: Path
+    out: Path
+    runs: int | None = None
+    seed: int | None = None
+    sets: list[str] = field(default_factory=list)
+    controllers: str | None = None
+    workers: int | None = None
+    dask: str | None = None
+    chunk_size: int = 250
+    resume: bool = False
+    force: bool = False
+    trajectories: str | None = None
+    trajectory_store: Path | None = None
+    #: ``sweep``: at least one axis is required.
+    need_axes: bool = False
+
+    def check(self) -> None:
+        """Raise :class:`UserError` for options that contradict each other or are out of
+        range (before the file is read)."""
+        if self.resume and self.force:
+            raise UserError("--resume and --force: give one (continue the study, or start again)")
+        if self.workers is not None and self.workers < 1:
+            raise UserError(f"--workers: must be >= 1, got {self.workers}")
+        if self.chunk_size < 1:
+            raise UserError(f"--chunk-size: must be >= 1, got {self.chunk_size}")
+
+
+def _plan(opts: StudyOptions) -> tuple[Any, list[int]]:
+    """The study of the options and its trajectory samples; every usage error as UserError."""
+    from auvsmc.files.scenario_file import load
+    from auvsmc.files.sections import parse_set
+    from auvsmc.studies.study import Study
+
+    opts.check()
+    spec = load(opts.file)
+    doc = spec.document()
+    try:
+        axes = [parse_set(text, doc, spec.controllers) for text in opts.sets]
+        names = opts.controllers
+        labels = [n.strip() for n in names.split(",") if n.strip()] if names else None
+        study = Study(spec, runs=opts.runs, seed=opts.seed, axes=axes, controllers=labels)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    if opts.need_axes and not study.axes:
+        raise UserError("sweep: no axis; give --set PATH=V1,V2,... (or a [sweep] section)")
+    samples = _samples(opts.trajectories, study.runs)
+    if samples and opts.trajectory_store is None:
+        raise UserError("--trajectories: give the store with --trajectory-store PATH.zarr")
+    if opts.out.exists() and not (opts.resume or opts.force):
+        raise OutputExistsError(
+            f"{opts.out} exists; use --resume to continue that study or --force to start again"
+        )
+    return study, samples
+
+
+@contextmanager
+def _progress_bar(total: int) -> Iterator[tuple[Progress, Any]]:
+    columns = (
+        TextColumn("[progress.description]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        _RateColumn(),
+        TimeElapsedColumn(),
+        TextColumn("left"),
+        TimeRemainingColumn(),
+    )
+    with Progress(*columns, console=console, transient=False) as bar:
+        yield bar, bar.add_task("runs", total=total)
+
+
+def _execute(
+    study: Any,
+    opts: StudyOptions,
+    samples: list[int],
+    progress: Callable[[int, int], None],
+    started: Callable[[], None],
+) -> Any:
+    """Run the study (locally or on Dask, calling ``started`` once its cluster is up); the
+    outcome of :func:`run_study`."""
+    from auvsmc.studies.study import dask_executor, run_study
+
+    options: dict[str, Any] = {
+        "workers": opts.workers,
+        "chunk_size": opts.chunk_size,
+        "resume": opts.resume,
+        "force": opts.force,
+        "trajectories": opts.trajectory_store,
+        "trajectory_samples": samples,
+        "progress": progress,
+    }
+    if opts.dask is None:
+        return run_study(study, opts.out, **options)
+    address = None if opts.dask == "local" else opts.dask
+    with dask_executor(address, opts.workers) as executor:
+        started()
+        return run_study(study, opts.out, executor=executor, **options)
+
+
+def _study_command(opts: StudyOptions) -> None:
+    """Shared body of ``montecarlo`` and ``sweep``."""
+    from auvsmc.studies.storage import StudyMismatchError, read_results
+
+    study, samples = _plan(opts)
+    for reason in study.sampling_warnings():
+        say(f"warning: {reason}", style="yellow")
+    say(
+        f"{opts.file}: {study.n_runs:,} runs = {study.n_points} grid point(s) x "
+        f"{study.runs:,} sample(s) x {len(study.labels)} controller(s); study seed {study.seed}"
+    )
+    state = {"done": 0, "total": study.n_runs}
+    start = time.perf_counter()
+    with _progress_bar(study.n_runs) as (bar, task):
+
+        def progress(done: int, total: int) -> None:
+            state.update(done=done, total=total)
+            bar.update(task, completed=done, total=total)
+
+        def started() -> None:
+            bar.update(task, description="runs")
+
+        try:
+            if opts.dask is not None:
+                bar.update(task, description="starting Dask")
+            outcome = _execute(study, opts, samples, progress, started)
+        except (StudyMismatchError, ImportError, ValueError) as exc:
+            raise UserError(str(exc)) from None
+        except OutputExistsError:
+            raise
+        except KeyboardInterrupt:
+            bar.stop()
+            stored = f"{state['done']:,} of {state['total']:,} runs are stored in {opts.out}"
+            say(f"interrupted: {stored}; run the same command with --resume to finish")
+            raise typer.Exit(130) from None
+        except Exception as exc:
+            bar.stop()
+            stored = f"{state['done']:,} of {state['total']:,} runs are stored in {opts.out}"
+            say(f"stopped: {type(exc).__name__}: {exc}", style="red")
+            say(f"{stored}; run the same command with --resume to finish")
+            raise typer.Exit(1) from None
+    elapsed = time.perf_counter() - start
+    frame = read_results(opts.out)
+    console.print(_study_table(frame, f"{opts.file}: {len(frame):,} runs"))
+    rate = outcome.computed / elapsed if elapsed > 0 else 0.0
+    say(
+        f"computed {outcome.computed:,} runs in {elapsed:.1f} s ({rate:,.0f} runs/s); "
+        f"{outcome.done:,} of {outcome.total:,} are in {opts.out}"
+    )
+
+
+_FILE = Annotated[Path, typer.Argument(help="Scenario file (.toml) with its [uncertainty].")]
+_OUT = Annotated[Path, typer.Option(help="Results: a Parquet dataset directory.")]
+_SEED = Annotated[
+    int | None,
+    typer.Option(min=0, help="Study seed (default: [study] seed, else the file's seed)."),
+]
+_CONTROLLERS = Annotated[
+    str | None, typer.Option(help="Comma-separated controller sections (default: all of the file).")
+]
+_WORKERS = Annotated[int | None, typer.Option(help="Worker processes (default: every core).")]
+_DASK = Annotated[
+    str | None,
+    typer.Option(
+        help="Run on Dask: alone, a local cluster; with tcp://HOST:PORT, that cluster "
+        "(pip install 'auvsmc[dask]')."
+    ),
+]
+_CHUNK = Annotated[int, typer.Option(help="Runs per task.")]
+_RESUME = Annotated[bool, typer.Option(help="Continue the study in OUT: run only what is missing.")]
+_FORCE = Annotated[bool, typer.Option(help="Replace existing results.")]
+_TRAJ = Annotated[
+    str | None,
+    typer.Option("--trajectories", help="Samples whose full signals to keep, e.g. 0-9,42."),
+]
+_STORE = Annotated[Path | None, typer.Option(help="Zarr store of the trajectories (.zarr).")]
+
+
+@app.command()
+def montecarlo(
+    file: _FILE,
+    out: _OUT,
+    runs: Annotated[
+        int | None, typer.Option(min=1, help="Monte Carlo samples (default: [study] runs).")
+    ] = None,
+    seed: _SEED = None,
+    controllers: _CONTROLLERS = None,
+    workers: _WORKERS = None,
+    dask: _DASK = None,
+    chunk_size: _CHUNK = 250,
+    resume: _RESUME = False,
+    force: _FORCE = False,
+    trajectories: _TRAJ = None,
+    trajectory_store: _STORE = None,
+) -> None:
+    """Monte Carlo study: the file's controllers on RUNS samples of its [uncertainty] and
+    noise; one row per run, stored chunk by chunk (Ctrl-C, then --resume, loses nothing)."""
+    from auvsmc.files.scenario_file import load
+
+    if runs is None and load(file).study.runs is None:
+        raise UserError("--runs: give the number of samples (or [study] runs in the file)")
+    _study_command(
+        StudyOptions(
+            file,
+            out,
+            runs=runs,
+            seed=seed,
+            controllers=controllers,
+            workers=workers,
+            dask=dask,
+            chunk_size=chunk_size,
+            resume=resume,
+            force=force,
+            trajectories=trajectories,
+            trajectory_store=trajectory_store,
+        )
+    )
+
+
+@app.command()
+def sweep(
+    file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
+    out: _OUT,
+    set_: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--set",
+            help="PATH=V1,V2,... (repeatable; full grid). PATH1,PATH2=... sets several "
+            "fields to the same value.",
+        ),
+    ] = None,
+    runs: Annotated[
+        int | None,
+        typer.Option(
+            min=1, help="Monte Carlo samples per grid point (default: [study] runs, else 1)."
+        ),
+    ] = None,
+    seed: _SEED = None,
+    controllers: _CONTROLLERS = None,
+    workers: _WORKERS = None,
+    dask: _DASK = None,
+    chunk_size: _CHUNK = 250,
+    resume: _RESUME = False,
+    force: _FORCE = False,
+    trajectories: _TRAJ = None,
+    trajectory_store: _STORE = None,
+) -> None:
+    """Sweep: the file's controllers on a full grid of field values (times RUNS Monte Carlo
+    samples); one row per run, stored chunk by chunk."""
+    _study_command(
+        StudyOptions(
+            file,
+            out,
+            runs=runs,
+            seed=seed,
+            sets=list(set_ or []),
+            controllers=controllers,
+            workers=workers,
+            dask=dask,
+            chunk_size=chunk_size,
+            resume=resume,
+            force=force,
+            trajectories=trajectories,
+            trajectory_store=trajectory_store,
+            need_axes=True,
+        )
+    )
+
+
+@app.command()
+def report(
+    results: Annotated[Path, typer.Argument(help="Results of montecarlo or sweep.")],
+    out: Annotated[Path, typer.Option(help="Output directory.")],
+    violin: Annotated[bool, typer.Option(help="Violin plots instead of box plots.")] = False,
+    force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
+) -> None:
+    """Report of a study: statistics and failure rates per controller and grid point, box
+    plots, the noise-sensitivity curve (when an SNR is swept) and a Markdown summary."""
+    from auvsmc.studies.report import write_report
+    from auvsmc.studies.storage import StudyMismatchError
+
+    try:
+        with console.status("writing the report"):
+            written = write_report(results, out, force=force, violin=violin)
+    except (StudyMismatchError, ValueError) as exc:
+        raise UserError(str(exc)) from None
+    say(f"wrote {len(written)} files to {out} (start with {out / 'summary.md'})")
