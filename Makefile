@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: reproduce test lint bench bench-quick clean
+.PHONY: reproduce test fuzz mutants clean-cache lint bench bench-quick clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,6 +17,19 @@ reproduce: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# The fuzz tests with Hypothesis's "fuzz" profile (many more examples; tests/conftest.py).
+fuzz: $(STAMP)
+	HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest -p no:cacheprovider -q tests/test_fuzz_documents.py tests/test_law_formulas.py
+
+# Mutation score of the math modules (cosmic-ray; slow, not part of CI). See tests/MUTANTS.md.
+mutants: $(STAMP)
+	$(BIN)/python tests/mutants.py
+
+# The compiled code of test runs (tests/conftest.py keys it by a hash of the sources).
+clean-cache:
+	rm -rf .numba-cache
+	find src -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
@@ -33,4 +46,4 @@ bench-quick: $(STAMP)
 	$(BIN)/python benchmarks/bench_study.py --quick
 
 clean:
-	rm -rf $(VENV) results .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) results .pytest_cache .mypy_cache .ruff_cache .numba-cache

@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
-import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
-import auvsmc
-from auvsmc.interfaces.envs import ENV_ID, ControllerPolicy, HorizontalPlaneTrackingEnv
+gym = pytest.importorskip("gymnasium", reason="needs the 'gym' extra")
+check_env = pytest.importorskip("gymnasium.utils.env_checker").check_env
+
+import auvsmc  # noqa: E402
+from auvsmc.interfaces.envs import (  # noqa: E402
+    ENV_ID,
+    ControllerPolicy,
+    HorizontalPlaneTrackingEnv,
+)
+
+pytestmark = pytest.mark.gym
 
 
 def test_registered_and_passes_the_checker() -> None:

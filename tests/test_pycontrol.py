@@ -4,12 +4,19 @@ from __future__ import annotations
 
 import math
 
-import control
 import numpy as np
 import pytest
 
-from auvsmc import controller, paper_scenario, simulate
-from auvsmc.interfaces.pycontrol import closed_loop_system, plant_jacobian, plant_system
+control = pytest.importorskip("control", reason="needs the 'control' extra")
+
+from auvsmc import controller, paper_scenario, simulate  # noqa: E402
+from auvsmc.interfaces.pycontrol import (  # noqa: E402
+    closed_loop_system,
+    plant_jacobian,
+    plant_system,
+)
+
+pytestmark = pytest.mark.control
 
 
 def test_linearisation_at_straight_line_motion_matches_the_analytic_jacobian() -> None:

@@ -1,0 +1,116 @@
+"""Test-session setup: compiled code that matches the sources, markers, Hypothesis profiles.
+
+- **No stale compiled code.** numba invalidates an on-disk cache entry only when the file of the
+  cached function itself changes, not when a callee in another file does (an edit to
+  ``laws.py`` and its revert left ``closed_loop``'s old machine code in use). Tests therefore
+  compile into ``NUMBA_CACHE_DIR = <repo>/.numba-cache/<hash of every source file>``: any edit
+  anywhere under ``src/auvsmc`` selects a fresh directory, while unchanged sources reuse the
+  last session's code. This must happen before numba is imported, hence at the top of this
+  file (pytest imports it before any test module or doctest). Users' installs are untouched:
+  they keep numba's default cache. ``make clean-cache`` removes the test caches.
+- **Markers** ``slow`` and one per optional extra (``control``, ``gym``, ``dask``, ``store``);
+  a test marked with an extra is skipped, with the reason, when the extra is not installed
+  (``pip install -e '.[test]'`` installs them all, so nothing is skipped there).
+- **Hypothesis profiles**: ``ci`` (the default: derandomized, no example database, so a run
+  is repeatable) and ``fuzz`` (many more examples, still derandomized), chosen with
+  ``HYPOTHESIS_PROFILE`` (``make fuzz`` sets ``fuzz``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import shutil
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SOURCES = ROOT / "src" / "auvsmc"
+CACHE_ROOT = ROOT / ".numba-cache"
+
+
+def source_digest(sources: Path = SOURCES) -> str:
+    """SHA-256 (first 16 hex digits) of every ``.py`` file under ``sources``, names included."""
+    digest = hashlib.sha256()
+    for path in sorted(sources.rglob("*.py")):
+        digest.update(path.relative_to(sources).as_posix().encode())
+        digest.update(b"\0")
+        digest.update(path.read_bytes())
+        digest.update(b"\0")
+    return digest.hexdigest()[:16]
+
+
+def _select_numba_cache() -> Path:
+    cache = CACHE_ROOT / source_digest()
+    cache.mkdir(parents=True, exist_ok=True)
+    for old in CACHE_ROOT.iterdir():  # caches of sources that no longer exist
+        if old.is_dir() and old != cache:
+            shutil.rmtree(old, ignore_errors=True)
+    os.environ["NUMBA_CACHE_DIR"] = str(cache)  # inherited by subprocesses and workers
+    if "numba" in sys.modules:  # imported by a plugin before us: make numba re-read it
+        from numba.core import config
+
+        config.reload_config()
+    return cache
+
+
+NUMBA_CACHE = _select_numba_cache()
+
+import pytest  # noqa: E402
+from hypothesis import HealthCheck, settings  # noqa: E402
+
+settings.register_profile(
+    "ci",
+    derandomize=True,
+    database=None,
+    deadline=None,
+    print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.register_profile(
+    "fuzz",
+    parent=settings.get_profile("ci"),
+    max_examples=2000,
+)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+#: Marker of an optional extra -> the module it needs.
+EXTRAS = {
+    "control": "control",
+    "gym": "gymnasium",
+    "dask": "distributed",
+    "store": "zarr",
+}
+
+# Tests in files owned elsewhere that need an extra, by a word of their node id.
+_EXTRA_BY_NAME = {"dask": "dask", "trajectory_store": "store", "trajectories_of_selected": "store"}
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line("markers", "slow: a test that takes more than a few seconds")
+    for marker, module in EXTRAS.items():
+        config.addinivalue_line(
+            "markers", f"{marker}: needs the optional extra '{marker}' (module {module})"
+        )
+
+
+def _installed(module: str) -> bool:
+    return importlib.util.find_spec(module) is not None
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    for item in items:
+        for word, marker in _EXTRA_BY_NAME.items():
+            if word in item.name and marker not in item.keywords:
+                item.add_marker(getattr(pytest.mark, marker))
+        for marker, module in EXTRAS.items():
+            if item.get_closest_marker(marker) and not _installed(module):
+                item.add_marker(
+                    pytest.mark.skip(reason=f"needs the '{marker}' extra ({module} missing)")
+                )
+
+
+def pytest_report_header(config: pytest.Config) -> str:
+    profile = os.environ.get("HYPOTHESIS_PROFILE", "ci")
+    return f"numba cache: {NUMBA_CACHE}; hypothesis profile: {profile}"
