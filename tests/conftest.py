@@ -24,6 +24,7 @@ import os
 import shutil
 import sys
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = ROOT / "src" / "auvsmc"
@@ -114,3 +115,18 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 def pytest_report_header(config: pytest.Config) -> str:
     profile = os.environ.get("HYPOTHESIS_PROFILE", "ci")
     return f"numba cache: {NUMBA_CACHE}; hypothesis profile: {profile}"
+
+
+def pytest_terminal_summary(terminalreporter: Any) -> None:
+    # The fuzz tests record how many cases they ran and how many ran a simulation.
+    counts: dict[str, int] = {}
+    for report in terminalreporter.stats.get("passed", []) + terminalreporter.stats.get(
+        "failed", []
+    ):
+        for name, value in getattr(report, "user_properties", []):
+            if name == "fuzz counts":
+                counts = value  # cumulative: the last one holds every fuzz test so far
+    if counts:
+        terminalreporter.section("fuzz cases")
+        for key, value in sorted(counts.items()):
+            terminalreporter.write_line(f"{key}: {value}")
