@@ -74,6 +74,11 @@ settings.register_profile(
     parent=settings.get_profile("ci"),
     max_examples=2000,
 )
+settings.register_profile(
+    "mutants",  # tests/mutants.py: one test run per mutant, interpreted kernels
+    parent=settings.get_profile("ci"),
+    max_examples=30,
+)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 #: Marker of an optional extra -> the module it needs.

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+import pytest
 import tomlkit
 from click.testing import CliRunner
 from hypothesis import assume, given, settings
@@ -374,7 +375,8 @@ def _study_rows_are_statuses(out: Path, code: int) -> int:
 def _set_strings(axes: list[tuple[list[str], list[str]]]) -> None:
     sets = [",".join(paths) + "=" + ",".join(values) for paths, values in axes]
     assume(not any("5e-324" in s and "ts" in s for s in sets))  # issue 11 item 6
-    assume(not any(s.endswith("=") or ",," in s for s in sets))  # issue 11 item 15
+    assume(not any(",," in s or s.endswith(",") for s in sets))  # issue 11 item 15
+    assume(not any("snr_db" in s and "e308" in s for s in sets))  # issue 11 item 7
     COUNTS["--set cases"] += 1
     with workdir() as tmp:
         file = tmp / "base.toml"
@@ -454,3 +456,59 @@ def _doc_file(tmp_path: Path, **fields: Any) -> Path:
     file = tmp_path / "doc.toml"
     file.write_text(tomlkit.dumps(doc))
     return file
+
+
+def _exits_cleanly(*argv: str) -> tuple[int, str]:
+    code, out, err = cli(*argv)
+    assert_clean_exit(code, out, err, allow_failed_run=False)
+    return code, err
+
+
+# Each case below still fails on this branch; strict, so it fails loudly once issue 11 fixes
+# it (then remove the xfail, and the matching exclusion in known_defect / the fuzz filters).
+@pytest.mark.xfail(strict=True, raises=OverflowError, reason="issue 11 item 6")
+def test_known_tiny_ts_is_a_clear_error(tmp_path: Path) -> None:
+    code, err = _exits_cleanly("validate", str(_doc_file(tmp_path, ts=5e-324)))
+    assert code == 2 and "ts" in err
+
+
+@pytest.mark.xfail(strict=True, raises=(OverflowError, ZeroDivisionError), reason="issue 11 item 7")
+@pytest.mark.parametrize("snr", [4000.0, -4000.0, 1e308])
+def test_known_huge_snr_is_a_clear_error(tmp_path: Path, snr: float) -> None:
+    file = _doc_file(tmp_path, noise={"y": {"snr_db": snr}})
+    code, err = _exits_cleanly("run", str(file), "--out", str(tmp_path / "o.csv"))
+    assert code == 2 and "snr_db" in err
+
+
+@pytest.mark.xfail(strict=True, raises=ValueError, reason="issue 11 item 9")
+def test_known_empty_controller_list_in_compare(tmp_path: Path) -> None:
+    out = tmp_path / "d"
+    code, err = _exits_cleanly(
+        "compare", str(_doc_file(tmp_path)), "--controllers", ",", "--out", str(out)
+    )
+    assert code == 2 and "--controllers" in err
+    assert not out.exists()
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11 item 10")
+def test_known_uniform_over_the_float_range(tmp_path: Path) -> None:
+    file = _doc_file(
+        tmp_path,
+        uncertainty={"initial_state.y": {"dist": "uniform", "low": -1e308, "high": 1e308}},
+    )
+    out = tmp_path / "study"
+    code, err = _exits_cleanly(
+        "montecarlo", str(file), "--runs", "2", "--workers", "1", "--out", str(out)
+    )
+    assert code == 2 and "initial_state.y" in err
+    assert not out.exists()
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11 item 15")
+@pytest.mark.parametrize("axis", ["noise.y.snr_db=,,", "noise.y.snr_db=,"])
+def test_known_empty_set_values(tmp_path: Path, axis: str) -> None:
+    out = tmp_path / "study"
+    code, err = _exits_cleanly(
+        "sweep", str(_doc_file(tmp_path)), "--set", axis, "--workers", "1", "--out", str(out)
+    )
+    assert code == 2 and "--set" in err

@@ -1,0 +1,199 @@
+"""Mutation score of the math modules with cosmic-ray (``make mutants``; not part of CI).
+
+Usage::
+
+    python tests/mutants.py [MODULE ...] [--work DIR] [--sample N] [--seed S]
+
+MODULE is a key of :data:`TARGETS` (``laws``, ``surfaces``, ``plant``, ``coefficients``,
+``metrics``, ``kernel``; default: all). For each, cosmic-ray mutates the module's source and
+runs that module's targeted tests (:data:`TARGETS`); a mutant is *killed* when they fail.
+
+Two things make every mutation visible to the tests:
+
+- the work happens in a scratch copy of ``src``, ``tests`` and ``pyproject.toml`` (cosmic-ray
+  edits files in place, so the real tree is never touched, even if it is interrupted);
+- ``NUMBA_DISABLE_JIT=1``: the kernels run as plain Python, so no compiled code, and no
+  on-disk numba cache, can stand between a mutated source and the test (with the JIT on, the
+  tests' cache is keyed by a hash of the sources, tests/conftest.py, but compiling every
+  mutant would take minutes each).
+
+Operators: cosmic-ray's core set minus those that cannot tell anything here
+(:data:`EXCLUDED_OPERATORS`): bitwise operators replacing float arithmetic (a TypeError, so
+always killed), and ``RemoveDecorator`` (removing ``@jit`` changes nothing when the JIT is
+disabled: equivalent by construction). ``--sample N`` keeps a seeded random sample of N
+mutants per module, for a score in bounded time (the full set of laws.py is about 700).
+
+Results: ``DIR/<module>.sqlite`` (cosmic-ray's session; ``cr-report`` reads it) and a summary
+line per module, ``killed / total`` and the surviving mutants. Survivors are either killed by
+a new test or listed with a reason in tests/MUTANTS.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+
+#: Module -> (source path, the tests that check it, fastest killers first).
+TARGETS = {
+    "laws": (
+        "src/auvsmc/control/laws.py",
+        [
+            "tests/test_law_formulas.py",
+            "tests/test_laws.py",
+            # compiled vs interpreted: meaningless with the JIT off
+            "--deselect tests/test_laws.py::test_interpreted_and_compiled_laws_agree",
+        ],
+    ),
+    "surfaces": (
+        "src/auvsmc/control/surfaces.py",
+        ["tests/test_surface_formulas.py", "tests/test_law_formulas.py"],
+    ),
+    "plant": ("src/auvsmc/model/plant.py", ["tests/test_plant.py", "tests/test_rk4.py"]),
+    "coefficients": (
+        "src/auvsmc/model/coefficients.py",
+        ["tests/test_coefficients.py", "tests/test_plant.py"],
+    ),
+    "metrics": ("src/auvsmc/sim/metrics.py", ["tests/test_metrics.py"]),
+    "kernel": (
+        "src/auvsmc/sim/kernel.py",
+        ["tests/test_stop_reasons.py", "tests/test_law_formulas.py", "tests/test_rk4.py"],
+    ),
+}
+
+#: Operators left out (regular expressions on cosmic-ray's operator names); see above.
+EXCLUDED_OPERATORS = r"_(RShift|LShift|BitOr|BitAnd|BitXor)$|^core/RemoveDecorator$"
+
+CONFIG = """[cosmic-ray]
+module-path = "{module}"
+timeout = {timeout}
+excluded-modules = []
+test-command = "{python} -m pytest -x -q -p no:cacheprovider -p no:randomly {tests}"
+
+[cosmic-ray.distributor]
+name = "local"
+"""
+
+
+def _scratch_copy(work: Path) -> Path:
+    tree = work / "tree"
+    if tree.exists():
+        shutil.rmtree(tree)
+    tree.mkdir(parents=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc", ".numba-cache")
+    for name in ("src", "tests"):
+        shutil.copytree(ROOT / name, tree / name, ignore=ignore)
+    shutil.copy2(ROOT / "pyproject.toml", tree / "pyproject.toml")
+    return tree
+
+
+def _select(session: Path, sample: int | None, seed: int) -> tuple[int, int]:
+    """Drop the excluded operators, then keep a random sample; (generated, kept)."""
+    import random
+    import re
+    import sqlite3
+
+    with sqlite3.connect(session) as db:
+        rows = db.execute("SELECT job_id, operator_name FROM mutation_specs").fetchall()
+        keep = [job for job, op in rows if not re.search(EXCLUDED_OPERATORS, op)]
+        if sample is not None and sample < len(keep):
+            keep = random.Random(seed).sample(sorted(keep), sample)
+        drop = [(job,) for job, _ in rows if job not in set(keep)]
+        db.executemany("DELETE FROM mutation_specs WHERE job_id = ?", drop)
+        db.executemany("DELETE FROM work_items WHERE job_id = ?", drop)
+    return len(rows), len(keep)
+
+
+def run_module(
+    name: str, work: Path, timeout: float, sample: int | None = None, seed: int = 0
+) -> tuple[int, int, list[str]]:
+    """Mutate one module; return (killed, total, survivor descriptions)."""
+    module, tests = TARGETS[name]
+    tree = _scratch_copy(work)
+    env = {
+        **os.environ,
+        "NUMBA_DISABLE_JIT": "1",
+        "HYPOTHESIS_PROFILE": "mutants",
+        "PYTHONPATH": str(tree / "src"),
+    }
+    config = work / f"{name}.toml"
+    config.write_text(
+        CONFIG.format(module=module, timeout=timeout, python=sys.executable, tests=" ".join(tests))
+    )
+    session = work / f"{name}.sqlite"
+    session.unlink(missing_ok=True)
+
+    def cosmic(*args: str) -> str:
+        done = subprocess.run(
+            [str(BIN / "cosmic-ray"), *args], cwd=tree, env=env, capture_output=True, text=True
+        )
+        if done.returncode != 0:
+            raise SystemExit(f"cosmic-ray {args[0]} failed:\n{done.stdout}\n{done.stderr}")
+        return done.stdout
+
+    cosmic("init", str(config), str(session))
+    generated, kept = _select(session, sample, seed)
+    print(f"{name}: {generated} mutants generated, {kept} kept", flush=True)
+    cosmic("baseline", str(config))
+    cosmic("exec", str(config), str(session))
+    report = subprocess.run(
+        [str(BIN / "cr-report"), "--show-diff", str(session)],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    (work / f"{name}.report.txt").write_text(report)
+    return _summary(session)
+
+
+def _summary(session: Path) -> tuple[int, int, list[str]]:
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import TestOutcome
+
+    with use_db(str(session), WorkDB.Mode.open) as db:
+        total = killed = 0
+        survivors = []
+        for item, result in db.completed_work_items:
+            total += 1
+            if result.test_outcome == TestOutcome.SURVIVED:
+                mutation = item.mutations[0]
+                survivors.append(
+                    f"{mutation.module_path}:{mutation.start_pos[0]} {mutation.operator_name} "
+                    f"#{mutation.occurrence}\n{result.diff}"
+                )
+            else:
+                killed += 1
+    return killed, total, survivors
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("modules", nargs="*", default=list(TARGETS), choices=list(TARGETS))
+    parser.add_argument("--work", type=Path, default=None, help="work directory (kept)")
+    parser.add_argument("--timeout", type=float, default=300.0, help="seconds per mutant")
+    parser.add_argument("--sample", type=int, default=None, help="mutants per module (all)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the sample")
+    args = parser.parse_args()
+    work = args.work or Path(tempfile.mkdtemp(prefix="auvsmc-mutants-"))
+    work.mkdir(parents=True, exist_ok=True)
+    for name in args.modules:
+        killed, total, survivors = run_module(name, work, args.timeout, args.sample, args.seed)
+        score = 100.0 * killed / total if total else 100.0
+        print(
+            f"{name}: {killed} / {total} killed ({score:.1f} %), {len(survivors)} survived",
+            flush=True,
+        )
+        for text in survivors:
+            print("  " + text.replace("\n", "\n    "))
+    print(f"sessions and reports in {work}")
+
+
+if __name__ == "__main__":
+    main()
