@@ -89,8 +89,12 @@ EXTRAS = {
     "store": "zarr",
 }
 
-# Tests in files owned elsewhere that need an extra, by a word of their node id.
-_EXTRA_BY_NAME = {"dask": "dask", "trajectory_store": "store", "trajectories_of_selected": "store"}
+# Tests in files that do not mark themselves, by name -> the extra they need.
+_EXTRA_BY_NAME = {
+    "test_dask_local_cluster_gives_the_same_table": "dask",
+    "test_trajectories_of_selected_samples_go_to_one_store": "store",
+    "test_montecarlo_sweep_and_report_from_the_command_line": "store",  # --trajectory-store
+}
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -107,9 +111,9 @@ def _installed(module: str) -> bool:
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     for item in items:
-        for word, marker in _EXTRA_BY_NAME.items():
-            if word in item.name and marker not in item.keywords:
-                item.add_marker(getattr(pytest.mark, marker))
+        marker_name = _EXTRA_BY_NAME.get(item.originalname if hasattr(item, "originalname") else "")
+        if marker_name and not item.get_closest_marker(marker_name):
+            item.add_marker(getattr(pytest.mark, marker_name))
         for marker, module in EXTRAS.items():
             if item.get_closest_marker(marker) and not _installed(module):
                 item.add_marker(

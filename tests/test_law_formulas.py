@@ -21,6 +21,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from auvsmc import controller, controller_names, paper_scenario, simulate
+from auvsmc.control.laws import reaching_term, state_rate
 
 
 def sign(z: float) -> float:
@@ -229,3 +230,40 @@ def test_first_closed_loop_sample_follows_the_equation(name: str, engine: str) -
         assert abs(slope[i] - want[i]) <= 1e-3 * (1.0 + abs(want[i])), (i, slope[i], want[i])
     for i, state in enumerate(ctrl.state_names):
         np.testing.assert_allclose(res[state][1], c0[i] + TS * want[2 + i], rtol=1e-12)
+
+
+# --- cases the random draws can miss (found by mutation testing, tests/MUTANTS.md) -------------
+
+
+@pytest.mark.parametrize("law", [-1, 8, 99])
+def test_unknown_law_ids_give_nan_and_no_state_rate(law: int) -> None:
+    p = (1.0,) * 12
+    assert all(math.isnan(x) for x in reaching_term(law, 0.3, -0.2, 0.0, 0.0, p))
+    assert state_rate(law, 0.3, -0.2, 0.0, 0.0, p) == (0.0, 0.0)
+
+
+@pytest.mark.parametrize(
+    ("s", "dead_zone"),
+    [
+        # |e1| inside the dead zone but ||e|| outside: adaptation goes on (the norm decides).
+        ((0.05, 0.75), 0.5),
+        ((0.75, 0.05), 0.5),
+        # both channels inside, norm outside: 0.4^2 + 0.4^2 > 0.5^2.
+        ((0.35, 0.35), 0.5),
+        # norm inside: no adaptation on either channel.
+        ((0.2, -0.3), 0.5),
+        ((-0.05, -0.05), 0.5),
+    ],
+)
+def test_asmc_dead_zone_is_on_the_norm_of_s_plus_eps(
+    s: tuple[float, float], dead_zone: float
+) -> None:
+    ctrl = controller("asmc", dead_zone=dead_zone, sigma=0.25)
+    c = (1.0, 2.0)
+    want = formula_asmc(s, c, ctrl)
+    assert_close(ctrl.rate(s, c), want[2:], "asmc.rate")
+    e = math.hypot(s[0] + ctrl.eps, s[1] + ctrl.eps)
+    if e <= dead_zone:  # only the leakage is left
+        assert_close(ctrl.rate(s, c), (-0.25 * c[0], -0.25 * c[1]), "asmc.rate in dead zone")
+    else:
+        assert all(r > -0.25 * ci for r, ci in zip(ctrl.rate(s, c), c, strict=True))
