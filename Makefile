@@ -23,8 +23,9 @@ fuzz: $(STAMP)
 	HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest -p no:cacheprovider -q tests/test_fuzz_documents.py tests/test_law_formulas.py
 
 # Mutation score of the math modules (cosmic-ray; slow, not part of CI). See tests/MUTANTS.md.
+# E.g. make mutants MUTANTS_ARGS="laws surfaces --sample 150 --work .mutants"
 mutants: $(STAMP)
-	$(BIN)/python tests/mutants.py
+	$(BIN)/python tests/mutants.py $(MUTANTS_ARGS)
 
 # The compiled code of test runs (tests/conftest.py keys it by a hash of the sources).
 clean-cache:

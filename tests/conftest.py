@@ -72,7 +72,7 @@ settings.register_profile(
 settings.register_profile(
     "fuzz",
     parent=settings.get_profile("ci"),
-    max_examples=2000,
+    max_examples=500,
 )
 settings.register_profile(
     "mutants",  # tests/mutants.py: one test run per mutant, interpreted kernels

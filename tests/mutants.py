@@ -153,6 +153,32 @@ def run_module(
     return _summary(session)
 
 
+def rerun_survivors(name: str, work: Path) -> tuple[int, int, list[str]]:
+    """Test the survivors of an earlier session again, with the current tests."""
+    import sqlite3
+
+    session = work / f"{name}.sqlite"
+    tree = work / "tree"
+    shutil.rmtree(tree / "tests")
+    shutil.copytree(ROOT / "tests", tree / "tests", ignore=shutil.ignore_patterns("__pycache__"))
+    with sqlite3.connect(session) as db:
+        db.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED'")
+    env = {
+        **os.environ,
+        "NUMBA_DISABLE_JIT": "1",
+        "HYPOTHESIS_PROFILE": "mutants",
+        "PYTHONPATH": str(tree / "src"),
+    }
+    subprocess.run(
+        [str(BIN / "cosmic-ray"), "exec", str(work / f"{name}.toml"), str(session)],
+        cwd=tree,
+        env=env,
+        check=True,
+        capture_output=True,
+    )
+    return _summary(session)
+
+
 def _summary(session: Path) -> tuple[int, int, list[str]]:
     from cosmic_ray.work_db import WorkDB, use_db
     from cosmic_ray.work_item import TestOutcome
@@ -180,11 +206,19 @@ def main() -> None:
     parser.add_argument("--timeout", type=float, default=300.0, help="seconds per mutant")
     parser.add_argument("--sample", type=int, default=None, help="mutants per module (all)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sample")
+    parser.add_argument(
+        "--rerun-survivors",
+        action="store_true",
+        help="test the survivors of the sessions in --work again with the current tests",
+    )
     args = parser.parse_args()
     work = args.work or Path(tempfile.mkdtemp(prefix="auvsmc-mutants-"))
     work.mkdir(parents=True, exist_ok=True)
     for name in args.modules:
-        killed, total, survivors = run_module(name, work, args.timeout, args.sample, args.seed)
+        if args.rerun_survivors:
+            killed, total, survivors = rerun_survivors(name, work)
+        else:
+            killed, total, survivors = run_module(name, work, args.timeout, args.sample, args.seed)
         score = 100.0 * killed / total if total else 100.0
         print(
             f"{name}: {killed} / {total} killed ({score:.1f} %), {len(survivors)} survived",

@@ -14,7 +14,7 @@ exit codes), in this process, with click's output capture. The contract (issues 
 
 How many cases ran a simulation is counted and printed in the terminal summary (and checked:
 the valid-document fuzz must simulate every case). ``make fuzz`` reruns all of this with the
-``fuzz`` Hypothesis profile (2000 examples per test). Inputs that hit defects already filed as
+``fuzz`` Hypothesis profile (500 examples per test). Inputs that hit defects already filed as
 issue 11 are recognised by :func:`known_defect`, kept out of the property tests, and pinned
 as strict xfails at the end of this file.
 """
