@@ -101,18 +101,11 @@ def test_crossing_back_from_the_other_side_stops_too(engine: str) -> None:
     assert "cos psi_m changed sign since t = 0.1 " in res.message
 
 
-# The interpreted engine computes with numpy scalars, which warn on overflow (the compiled
-# loop does not): a finding of this suite, see the report; the run itself stops correctly.
-@pytest.mark.parametrize(
-    "engine",
-    [
-        "compiled",
-        pytest.param("python", marks=pytest.mark.filterwarnings("ignore::RuntimeWarning")),
-    ],
-)
+@pytest.mark.parametrize("engine", ENGINES)
 def test_non_finite_state_stops_diverged(engine: str) -> None:
     # v = 1e300 with the largest bound: the state overflows to inf/NaN, it never exceeds the
-    # bound as a finite number.
+    # bound as a finite number. The interpreted engine used to raise numpy's overflow
+    # RuntimeWarning here (an error under -W error) instead of ending the run "diverged".
     bound = 1e308
     res = _run(
         engine, duration=1.0, ts=1e-3, divergence_bound=bound, initial_state=InitialState(v=1e300)

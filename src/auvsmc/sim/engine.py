@@ -55,9 +55,19 @@ def measurement_noise(packed: PackedScenario, seed: SeedLike) -> NDArray[np.floa
 
 
 def _python_kernel(ctrl: SlidingModeController) -> Any:
-    if not ctrl.has_own_law:
-        return interpreted(closed_loop)
-    return interpreted(closed_loop, law_terms=ctrl.plugin_law_terms)
+    loop = (
+        interpreted(closed_loop)
+        if not ctrl.has_own_law
+        else interpreted(closed_loop, law_terms=ctrl.plugin_law_terms)
+    )
+
+    def run(*args: Any) -> Any:
+        # The interpreter computes with numpy scalars, which warn on overflow where the
+        # compiled loop (error_model="numpy") does not; either way the run ends "diverged".
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            return loop(*args)
+
+    return run
 
 
 class Workspace:
