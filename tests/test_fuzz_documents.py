@@ -9,8 +9,9 @@ exit codes), in this process, with click's output capture. The contract (issues 
   controller's run ends ``ok``, ``singular`` or ``diverged``, and an ``ok`` run has no NaN in
   its signals or in its metrics (the documents set metric windows inside [0, T]);
 - a corrupted document is refused with exit 2, or is still valid and then obeys the above;
-- a study (``sweep --set``, ``montecarlo`` with ``[uncertainty]``) exits 0, 1 or 2, and every
-  row it stores is ``ok``/``singular``/``diverged`` (never ``error``), ``ok`` rows finite.
+- a study (``sweep --set``, ``montecarlo`` with ``[uncertainty]``) exits 0 or 2, and every
+  row it stores is ``ok``/``singular``/``diverged``, or ``invalid`` for a drawn value out of
+  its field's range (never ``error``); ``ok`` rows are finite.
 
 How many cases ran a simulation is counted and printed in the terminal summary (and checked:
 the valid-document fuzz must simulate every case). ``make fuzz`` reruns all of this with the
@@ -354,7 +355,11 @@ def _study_rows_are_statuses(out: Path, code: int) -> int:
     from auvsmc.studies.storage import read_results
 
     frame = read_results(out)
-    assert set(frame["status"]) <= STATUSES, frame["status"].value_counts()
+    # "invalid": a drawn value outside its field's range (README), a row that names it.
+    assert set(frame["status"]) <= STATUSES | {"invalid"}, frame["status"].value_counts()
+    invalid = frame[frame["status"] == "invalid"]
+    assert all(m.startswith("invalid values: ") for m in invalid["message"]), invalid["message"]
+    COUNTS["study rows invalid"] += len(invalid)
     ok = frame[frame["status"] == "ok"]
     for metric in ("iae_y", "rms_y", "iae_psi", "effort_s"):
         assert np.isfinite(ok[metric].to_numpy(dtype=float)).all(), metric
