@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from typing import Any, Literal, NamedTuple
 
@@ -296,7 +297,11 @@ def _outcome(
     failure_time = float(t[-1])
     state = {name: float(x[last, i]) for i, name in enumerate(STATE_NAMES)}
     if code == STATUS_SINGULAR_COS:
-        reason = f"|cos psi_m| < {p.singular_tol:g} at psi_m = {float(psi_m[-1]):.6g}"
+        # The code says which check fired; the value is shown for the reader.
+        cos_psi = abs(math.cos(float(psi_m[-1])))
+        reason = (
+            f"|cos psi_m| = {cos_psi:.6g} < {p.singular_tol:g} at psi_m = {float(psi_m[-1]):.6g}"
+        )
     else:
         reason = (
             f"cos psi_m changed sign since t = {failure_time - p.ts:g} (psi_m "
