@@ -3,8 +3,10 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+DOCS_STAMP := $(VENV)/.installed-docs
+DOCS_OUT := docs/_build/html
 
-.PHONY: reproduce test lint bench bench-quick clean
+.PHONY: reproduce test lint bench bench-quick docs docs-screenshot clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,5 +34,31 @@ bench-quick: $(STAMP)
 	$(BIN)/python benchmarks/bench_engine.py --quick
 	$(BIN)/python benchmarks/bench_study.py --quick
 
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[dev,bench,docs]"
+	touch $(DOCS_STAMP)
+
+# The documentation site (warnings are errors, every reference resolved), then the check that
+# every local link and image of the built pages exists.
+docs: $(DOCS_STAMP)
+	rm -rf $(DOCS_OUT) docs/reference/generated docs/gallery
+	MPLBACKEND=Agg $(BIN)/sphinx-build -W --keep-going -n -q -b html docs $(DOCS_OUT)
+	$(BIN)/python -m pytest -q -p no:cacheprovider tests/test_docs.py -k links
+
+# Headless Chromium screenshots of the home page and of a gallery page (Debian: apt-get install chromium).
+SCREENSHOTS := docs/_build/screenshots
+CHROMIUM := chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
+	--disable-background-networking --disable-component-update --disable-sync \
+	--hide-scrollbars --window-size=1280,1600
+docs-screenshot:
+	test -f $(DOCS_OUT)/index.html || $(MAKE) docs
+	mkdir -p $(SCREENSHOTS)
+	$(CHROMIUM) --user-data-dir=$$(mktemp -d) --screenshot=$(SCREENSHOTS)/home.png \
+		file://$(CURDIR)/$(DOCS_OUT)/index.html
+	$(CHROMIUM) --user-data-dir=$$(mktemp -d) --screenshot=$(SCREENSHOTS)/gallery.png \
+		file://$(CURDIR)/$(DOCS_OUT)/gallery/plot_01_first_simulation.html
+	@echo "screenshots in $(SCREENSHOTS): home.png, gallery.png"
+
 clean:
-	rm -rf $(VENV) results .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) results .pytest_cache .mypy_cache .ruff_cache docs/_build docs/gallery \
+		docs/reference/generated docs/sg_execution_times.rst

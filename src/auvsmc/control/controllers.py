@@ -102,8 +102,12 @@ class AdaptiveSMC(SlidingModeController):
     alpha: PositivePair = Field((0.05, 1.0), description="alpha1, alpha2 (> 0)")
     beta: PositivePair = Field((0.1, 0.2), description="beta1, beta2 (> 0)")
     k_hat0: NonNegativePair = Field((0.0, 0.0), description="initial adaptive gains (>= 0)")
-    norm: Literal["euclidean", "channel"] = "euclidean"
-    adaptation: Literal["euler", "continuous"] = "euler"
+    norm: Literal["euclidean", "channel"] = Field(
+        "euclidean", description="||S|| in the exponent: Euclidean norm of S, or each |s_i|"
+    )
+    adaptation: Literal["euler", "continuous"] = Field(
+        "euler", description="Khat by forward Euler at Ts, or by RK4 with the plant"
+    )
     sigma: float = Field(0.0, ge=0, description="sigma-modification leakage (>= 0; 0: off)")
     dead_zone: float = Field(0.0, ge=0, description="no adaptation while ||S + eps|| <= this")
     k_max: float = Field(

@@ -1,0 +1,124 @@
+"""Sphinx helpers for the API reference, offline and with every reference resolved.
+
+- Short references in docstrings (``:func:`simulate```, ``:class:`Scenario```) written
+  relative to another module of the package resolve to the one documented auvsmc object of
+  that name (the nearest to the referring module when several share it).
+- Exported type aliases (``tuple[float, ...]``) and constants are documented as data.
+- ``|x|`` in a docstring is an absolute value, never a substitution reference.
+- The typer application gets its own docstring instead of typer's class docstring.
+"""
+
+from __future__ import annotations
+
+import re
+import types
+from typing import Any
+
+from docutils import nodes
+from sphinx.addnodes import pending_xref
+from sphinx.application import Sphinx
+from sphinx.environment import BuildEnvironment
+from sphinx.ext.autodoc import ClassDocumenter, DataDocumenter, ModuleDocumenter
+
+_KINDS = {
+    "func": ("function", "method"),
+    "meth": ("method", "function"),
+    "class": ("class", "exception"),
+    "exc": ("exception", "class"),
+    "data": ("data", "attribute"),
+    "attr": ("attribute", "property", "data"),
+    "mod": ("module",),
+    "obj": None,
+}
+
+
+def _candidates(env: BuildEnvironment, target: str, reftype: str) -> list[str]:
+    objects = env.get_domain("py").objects  # type: ignore[attr-defined]
+    kinds = _KINDS.get(reftype)
+    found = []
+    for name, entry in objects.items():
+        if not name.startswith("auvsmc") or not (name == target or name.endswith("." + target)):
+            continue
+        if kinds is None or entry.objtype in kinds:
+            found.append(name)
+    return found
+
+
+def _shared_parts(name: str, module: str) -> int:
+    """How many leading dotted parts ``name`` shares with ``module``."""
+    count = 0
+    for a, b in zip(name.split("."), module.split("."), strict=False):
+        if a != b:
+            break
+        count += 1
+    return count
+
+
+def resolve_short_name(
+    app: Sphinx, env: BuildEnvironment, node: pending_xref, contnode: nodes.TextElement
+) -> nodes.reference | None:
+    """The reference to the documented auvsmc object that ``node`` names by a short name."""
+    if node.get("refdomain") != "py":
+        return None
+    target = node["reftarget"].lstrip("~.")
+    found = _candidates(env, target, node["reftype"])
+    if not found:
+        return None
+    here = node.get("py:module") or ""
+    best = max(found, key=lambda name: (_shared_parts(name, here), -len(name)))
+    py = env.get_domain("py")
+    return py.resolve_xref(  # type: ignore[no-any-return]
+        env, node["refdoc"], app.builder, "obj", best, node, contnode
+    )
+
+
+class ExportedDataDocumenter(DataDocumenter):
+    """Module-level data that a module exports: a type alias (``X = tuple[float, float]``) or a
+    constant without a ``#:`` comment, shown as data with its value."""
+
+    objtype = "exporteddata"
+    directivetype = "data"
+    priority = ClassDocumenter.priority + 10
+
+    @classmethod
+    def can_document_member(cls, member: Any, membername: str, isattr: bool, parent: Any) -> bool:
+        if not isinstance(parent, ModuleDocumenter):
+            return False
+        if isinstance(member, types.GenericAlias):
+            return True
+        return not (callable(member) or isinstance(member, type | types.ModuleType))
+
+
+def typer_app_docstring(
+    app: Sphinx, what: str, name: str, obj: Any, options: Any, lines: list[str]
+) -> None:
+    import typer
+
+    if isinstance(obj, typer.Typer):
+        lines[:] = [
+            "The typer application of the ``auvsmc`` command (see the command-line reference).",
+            "",
+            "``typer.main.get_command(app)`` gives its click command tree.",
+        ]
+
+
+_LITERAL = re.compile(r"(``.*?``|`[^`]*`)")
+
+
+def absolute_values(
+    app: Sphinx, what: str, name: str, obj: Any, options: Any, lines: list[str]
+) -> None:
+    """Escape ``|`` outside literals and roles: the docstrings write ``|s|`` for ``abs(s)``."""
+    for i, line in enumerate(lines):
+        if "|" not in line or line.lstrip().startswith(("|", "+")):
+            continue
+        parts = _LITERAL.split(line)
+        lines[i] = "".join(p if j % 2 else p.replace("|", "\\|") for j, p in enumerate(parts))
+
+
+def setup(app: Sphinx) -> dict[str, Any]:
+    app.connect("missing-reference", resolve_short_name)
+    app.connect("autodoc-process-docstring", typer_app_docstring)
+    app.connect("autodoc-process-docstring", absolute_values)
+    app.add_autodocumenter(ExportedDataDocumenter)
+    return {"parallel_read_safe": True, "version": "1"}
