@@ -123,5 +123,5 @@ sphinx_gallery_conf = {
     "abort_on_example_error": True,
     "reference_url": {"auvsmc": None},
     "image_scrapers": ("matplotlib",),
-    "write_computation_times": True,
+    "write_computation_times": False,  # its page loads scripts from a CDN
 }

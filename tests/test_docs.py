@@ -44,9 +44,19 @@ def _parse(path: Path) -> _Links:
     return parser
 
 
+def pages_of(html_root: Path) -> list[Path]:
+    """The site's pages (not the theme's templates copied into ``_static``)."""
+    return sorted(
+        p
+        for p in html_root.rglob("*.html")
+        if not p.relative_to(html_root).parts[0].startswith("_")
+    )
+
+
 def broken_links(html_root: Path) -> list[str]:
-    """``page: target`` for every local link, image or anchor that does not exist."""
-    pages = sorted(html_root.rglob("*.html"))
+    """``page: target`` for every local link, image or anchor that does not exist, and every
+    script, stylesheet or image loaded from the network (the site must work offline)."""
+    pages = pages_of(html_root)
     ids: dict[Path, set[str]] = {}
     problems = []
     for page in pages:
@@ -55,7 +65,9 @@ def broken_links(html_root: Path) -> list[str]:
         for tag, target in parsed.targets:
             parts = urlsplit(target)
             if parts.scheme or parts.netloc or target.startswith(("mailto:", "javascript:")):
-                continue  # not local: there is no network to check it against
+                if tag != "a" and parts.scheme in ("http", "https", ""):
+                    problems.append(f"{page.relative_to(html_root)}: <{tag}> {target} (network)")
+                continue  # a link out: there is no network to check it against
             dest = (page.parent / unquote(parts.path)).resolve() if parts.path else page.resolve()
             if dest.is_dir():
                 dest = dest / "index.html"
@@ -77,11 +89,15 @@ def test_broken_links_are_found(tmp_path: Path) -> None:
     (tmp_path / "index.html").write_text(
         '<a href="other.html#here">ok</a><img src="img.png"><a href="https://x.org/y">ext</a>'
         '<a href="missing.html">no</a><img src="gone.png"><a href="other.html#nowhere">no</a>'
+        '<script src="https://cdn.example.org/x.js"></script>'
     )
+    (tmp_path / "_static").mkdir()
+    (tmp_path / "_static" / "macros.html").write_text('<link href="{{ pathto(x) }}">')
     assert broken_links(tmp_path) == [
         "index.html: <a> missing.html",
         "index.html: <img> gone.png",
         "index.html: <a> other.html#nowhere (no anchor)",
+        "index.html: <script> https://cdn.example.org/x.js (network)",
     ]
 
 
@@ -90,7 +106,7 @@ def test_broken_links_are_found(tmp_path: Path) -> None:
     reason="the docs are not built (docs/_build/html absent): run `make docs`, which runs this",
 )
 def test_built_site_has_no_broken_local_link_or_image() -> None:
-    pages = list(HTML.rglob("*.html"))
+    pages = pages_of(HTML)
     assert len(pages) > 20, f"only {len(pages)} pages in {HTML}: is the build complete?"
     for name in ("getting_started", "paper", "reference/scenario_file", "reference/cli"):
         assert (HTML / f"{name}.html").exists(), name

@@ -1,0 +1,45 @@
+"""
+A Monte Carlo study and its report
+==================================
+
+``examples/montecarlo.toml`` draws the start, the parameter variation's phase and amplitude
+and the disturbance's size and onset, with a fresh 40 dB noise realisation per sample; every
+controller runs on the same samples (common random numbers). Here 6 samples x 4 controllers
+in this process (the README's study is ``--runs 2500``: 10,000 runs, about 40 s on 2 cores),
+stored as a Parquet dataset, then :func:`auvsmc.studies.report.write_report` writes the
+statistics, failures, box plots and ``summary.md``.
+"""
+
+import tempfile
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+
+from auvsmc.files.scenario_file import load
+from auvsmc.studies.report import write_report
+from auvsmc.studies.storage import read_results
+from auvsmc.studies.study import Study, run_study
+
+# The repository's examples/ folder: this page runs in examples/gallery, a script from the root.
+EXAMPLES = Path("..") if Path("../montecarlo.toml").exists() else Path("examples")
+work = Path(tempfile.mkdtemp())
+
+study = Study(load(EXAMPLES / "montecarlo.toml"), runs=6)
+outcome = run_study(study, work / "mc.parquet", workers=1)
+table = read_results(work / "mc.parquet")
+print(f"{len(table)} runs, status: {table['status'].value_counts().to_dict()}")
+print(table.pivot(index="sample", columns="controller", values="hf_amplitude_b").round(3))
+
+# %%
+# The report: ``auvsmc report mc.parquet --out mc-report`` writes the same files.
+written = write_report(work / "mc.parquet", work / "report")
+print(sorted(p.name for p in written))
+print((work / "report" / "summary.md").read_text()[:1200])
+
+# %%
+# ``distributions.png``, the box plots of the report:
+image = plt.imread(work / "report" / "distributions.png")
+fig, ax = plt.subplots(figsize=(9, 9 * image.shape[0] / image.shape[1]), layout="constrained")
+ax.imshow(image)
+ax.set_axis_off()
+plt.show()
