@@ -32,6 +32,18 @@ def _paragraphs(text: str) -> list[str]:
     return out
 
 
+_CHOICES = re.compile(r"<([^<>]*\|[^<>]*)>")
+
+
+def _short_choices(opts: str, text: str) -> tuple[str, str]:
+    """A long list of choices moves from the option's metavar to its help text."""
+    match = _CHOICES.search(opts)
+    if match is None or len(match.group(1)) <= 24:
+        return opts, text
+    choices = ", ".join(match.group(1).split("|"))
+    return opts.replace(match.group(0), "<choice>"), f"{text} Choices: {choices}."
+
+
 def command_lines(group: Any, name: str, command: Any) -> list[str]:
     """One command as a section: help, usage and the parameter table."""
     ctx_class = command.context_class
@@ -52,6 +64,7 @@ def command_lines(group: Any, name: str, command: Any) -> list[str]:
         lines += [".. list-table::", "   :header-rows: 1", "   :widths: 35 65", ""]
         lines += ["   * - argument or option", "     - meaning"]
         for opts, text in records:
+            opts, text = _short_choices(opts, text)
             lines += [f"   * - ``{opts}``", f"     - {_escape(text)}"]
         lines.append("")
     return lines

@@ -20,8 +20,22 @@ def _escape(text: str) -> str:
     return _SPECIAL.sub(r"\\\1", " ".join(text.split()))
 
 
+_LITERAL = re.compile(r"(``.*?``|`[^`]*`)")
+
+
+def _docstring_text(text: str) -> str:
+    """A docstring's reStructuredText with ``|s|`` read as an absolute value."""
+    parts = _LITERAL.split(" ".join(text.split()))
+    return "".join(p if i % 2 else p.replace("|", "\\|") for i, p in enumerate(parts))
+
+
 def _literal(text: str) -> str:
     return f"``{text}``" if text else ""
+
+
+def _shown_default(default: str) -> str:
+    # A part whose default is its model's own defaults: they are in that part's section.
+    return "the defaults of its section" if default == "its defaults" else _literal(default)
 
 
 def section_lines(section: scenario_schema.Section) -> list[str]:
@@ -31,28 +45,29 @@ def section_lines(section: scenario_schema.Section) -> list[str]:
     cls = section.model
     lines.append(f"Validated by :class:`{cls.__module__}.{cls.__name__}`.")
     if section.note:
-        lines += ["", _escape(section.note)]
+        lines += ["", _docstring_text(section.note)]
     lines += [
         "",
         ".. list-table::",
         "   :header-rows: 1",
-        "   :widths: 14 18 14 10 12 32",
+        "   :widths: 18 22 18 42",
         "",
         "   * - key",
         "     - type",
         "     - default",
-        "     - unit",
-        "     - range",
-        "     - description",
+        "     - description, unit and range",
     ]
     for row in section.rows:
+        about = [_escape(row.description or "")]
+        if row.unit:
+            about.append(f"*Unit:* {_escape(row.unit)}.")
+        if row.range:
+            about.append(f"*Range:* {_escape(row.range)}.")
         lines += [
             f"   * - {_literal(row.name)}",
             f"     - {_escape(row.type)}",
-            f"     - {_literal(row.default)}",
-            f"     - {_escape(row.unit)}",
-            f"     - {_escape(row.range)}",
-            f"     - {_escape(row.description or '')}",
+            f"     - {_shown_default(row.default)}",
+            f"     - {' '.join(a for a in about if a)}",
         ]
     return [*lines, ""]
 

@@ -146,6 +146,8 @@ def shown(value: Any) -> str:
         for tag in ("kind", "dist"):
             if tag in type(value).model_fields:
                 fields = {tag: getattr(value, tag), **fields}
+        if not fields:
+            return "its defaults"
         return "{ " + ", ".join(f"{k} = {shown(v)}" for k, v in fields.items()) + " }"
     if isinstance(value, tuple | list):
         return "[" + ", ".join(shown(v) for v in value) + "]"
