@@ -53,9 +53,9 @@ autodoc_member_order = "bysource"
 autodoc_default_options = {
     "members": True,
     "undoc-members": True,
-    "exclude-members": "model_config,model_fields,model_computed_fields,model_post_init",
+    "exclude-members": "model_config,model_fields,model_computed_fields,model_post_init,model_copy",
 }
-autodoc_inherit_docstrings = False  # pydantic's own docstrings are not numpydoc
+autodoc_inherit_docstrings = True  # overrides of a documented method keep its text
 # The class-based autodoc (Sphinx 9 still ships it): type aliases documented as data.
 autodoc_use_legacy_class_based = True
 numpydoc_show_class_members = False
