@@ -5,15 +5,18 @@
   that name (the nearest to the referring module when several share it).
 - Exported type aliases (``tuple[float, ...]``) and constants are documented as data.
 - ``|x|`` in a docstring is an absolute value, never a substitution reference.
+- A pydantic field shows its description, type, default, unit and range.
 - The typer application gets its own docstring instead of typer's class docstring.
 """
 
 from __future__ import annotations
 
+import importlib
 import re
 import types
 from typing import Any
 
+import scenario_schema
 from docutils import nodes
 from sphinx.addnodes import pending_xref
 from sphinx.application import Sphinx
@@ -116,9 +119,46 @@ def absolute_values(
         lines[i] = "".join(p if j % 2 else p.replace("|", "\\|") for j, p in enumerate(parts))
 
 
+def _field_of(name: str) -> tuple[Any, str] | None:
+    """The pydantic ``FieldInfo`` and its model name for ``package.module.Model.field``."""
+    from pydantic import BaseModel
+
+    owner, _, field = name.rpartition(".")
+    module, _, cls_name = owner.rpartition(".")
+    try:
+        cls = getattr(importlib.import_module(module), cls_name)
+    except (ImportError, AttributeError, ValueError):
+        return None
+    if isinstance(cls, type) and issubclass(cls, BaseModel) and field in cls.model_fields:
+        return cls.model_fields[field], cls.__name__
+    return None
+
+
+def model_field_docstring(
+    app: Sphinx, what: str, name: str, obj: Any, options: Any, lines: list[str]
+) -> None:
+    """A pydantic field's description, type, default, unit and range (as in the scenario-file
+    reference), instead of an empty entry."""
+    if what not in ("attribute", "property", "data"):
+        return
+    found = _field_of(name)
+    if found is None:
+        return
+    info, _ = found
+    facts = [f"*Type:* {scenario_schema.type_name(info.annotation)}"]
+    facts.append(f"*default:* ``{scenario_schema.shown_default(info)}``")
+    if scenario_schema.unit(info):
+        facts.append(f"*unit:* {scenario_schema.unit(info)}")
+    if scenario_schema.value_range(info):
+        facts.append(f"*range:* {scenario_schema.value_range(info)}")
+    text = [info.description, ""] if info.description else []
+    lines[:] = [*text, "; ".join(facts) + ".", "", *lines]
+
+
 def setup(app: Sphinx) -> dict[str, Any]:
     app.connect("missing-reference", resolve_short_name)
     app.connect("autodoc-process-docstring", typer_app_docstring)
+    app.connect("autodoc-process-docstring", model_field_docstring)
     app.connect("autodoc-process-docstring", absolute_values)
     app.add_autodocumenter(ExportedDataDocumenter)
     return {"parallel_read_safe": True, "version": "1"}
