@@ -6,9 +6,9 @@ Many runs, and when a run fails
 §6 metrics per run, bit-identical for any number of workers. Here the paper scenario and the
 same scenario with rudder limits (saturation at 7.5 / 15 rad and a rate limit: the limits of
 ``examples/rudder_limits.toml``, without its rudder disturbance; and tighter ones at 5 / 10
-rad), 5 noise seeds each, the paper's ASMC and BLC, in this process (``workers=1``; ``None`` uses every core). A run that
-fails is a row with its status and time, never dropped: with the tighter limits the heading
-runs away through ±π/2, where the control law is singular.
+rad), 5 noise seeds each, the paper's ASMC and BLC, in this process (``workers=1``; ``None``
+uses every core). A run that fails is a row with its status and time, never dropped: with the
+tighter limits the heading runs away through ±π/2, where the control law is singular.
 """
 
 import matplotlib.pyplot as plt
