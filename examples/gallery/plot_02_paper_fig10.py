@@ -8,6 +8,8 @@ noise. We run the paper's four controllers on the paper scenario (T = 20, seed 0
 ``auvsmc reproduce`` does) and draw Fig. 10 with :func:`auvsmc.paper.figures.paper_figures`.
 """
 
+import io
+
 import matplotlib.pyplot as plt
 
 import auvsmc
@@ -19,10 +21,18 @@ runs = {
     name: auvsmc.simulate(scenario, auvsmc.controller(name), seed=0)
     for name in ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2")
 }
-figures = paper_figures(runs)
-for name, fig in figures.items():
-    if name != "fig10":  # keep only Fig. 10 on this page
-        plt.close(fig)
+figures = paper_figures(runs)  # matplotlib Figures fig02 ... fig10, outside pyplot
+
+# %%
+# ``auvsmc reproduce`` saves each figure (``results/fig10.png``); here Fig. 10 is saved to
+# memory and shown.
+buffer = io.BytesIO()
+figures["fig10"].savefig(buffer, format="png", dpi=110)
+buffer.seek(0)
+image = plt.imread(buffer)
+fig, ax = plt.subplots(figsize=(8, 8 * image.shape[0] / image.shape[1]), layout="constrained")
+ax.imshow(image)
+ax.set_axis_off()
 plt.show()
 
 # %%
