@@ -25,7 +25,7 @@ SIGNAL_HASHES = {
 #: sha256 of the files of ``reproduce(seed=0, figures=False)``.
 FILE_HASHES = {
     "metrics.csv": "dd47a1a565b4d8c75972450dd34d46845314d483f633d5e9487bfcaa59053568",
-    "claims.json": "df71a76f3481bde31fa2c737ae8db44fdee9e44810841c58e48026eb5afae6ec",
+    "claims.json": "3f0b15bdf3a382f11565941074658a4995a5a03fecb65f76c6b136059e95ab95",
 }
 
 

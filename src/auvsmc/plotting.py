@@ -8,9 +8,13 @@ runs and comparisons in :mod:`auvsmc.sim.figures`, the paper's Figs. 2-10 in
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from contextvars import ContextVar
 from pathlib import Path
+from typing import Any
 
+import matplotlib as mpl
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -18,7 +22,18 @@ from matplotlib.ticker import MaxNLocator
 
 from auvsmc.io import write_atomic
 
-__all__ = ["AXIS_LABELS", "DPI", "controller_colors", "figure_legend", "finish_axes", "save_figure"]
+__all__ = [
+    "AXIS_LABELS",
+    "DPI",
+    "STYLES",
+    "controller_colors",
+    "figure_legend",
+    "figure_style",
+    "finish_axes",
+    "parse_formats",
+    "save_figure",
+    "sized",
+]
 
 # Colours of the paper's controllers.
 PAPER_COLORS = {
@@ -64,6 +79,91 @@ LW_CHATTER = 0.6  # rudders: fine, so that chattering is visible
 ZOOM = 5.0  # zoom window [0, ZOOM] of the output figures
 
 
+#: Figure styles: ``screen`` (the default: matplotlib's fonts, 8 in wide) and ``paper`` (a
+#: manuscript's single column, 3.5 in wide, serif fonts, 8 pt).
+STYLES: dict[str, tuple[float, dict[str, Any]]] = {
+    "screen": (8.0, {}),
+    "paper": (
+        3.5,
+        {
+            "font.family": "serif",
+            "font.serif": ["DejaVu Serif"],
+            "mathtext.fontset": "dejavuserif",
+            "font.size": 8.0,
+            "axes.titlesize": 8.0,
+            "axes.labelsize": 8.0,
+            "legend.fontsize": 7.0,
+            "xtick.labelsize": 7.0,
+            "ytick.labelsize": 7.0,
+            "figure.titlesize": 9.0,
+            "lines.linewidth": 1.0,
+        },
+    ),
+}
+_WIDTH: ContextVar[float] = ContextVar("figure_width", default=STYLES["screen"][0])
+
+
+@contextmanager
+def figure_style(name: str = "screen") -> Iterator[None]:
+    """Build (and save) the figures of the block in style ``name`` of :data:`STYLES`.
+
+    Examples
+    --------
+    >>> with figure_style("paper"):
+    ...     sized((8.0, 6.0))
+    (3.5, 2.625)
+    """
+    if name not in STYLES:
+        raise ValueError(f"style: must be one of {', '.join(STYLES)}, got {name!r}")
+    width, rc = STYLES[name]
+    token = _WIDTH.set(width)
+    try:
+        with mpl.rc_context(rc):  # type: ignore[arg-type]
+            yield
+    finally:
+        _WIDTH.reset(token)
+
+
+def sized(figsize: tuple[float, float]) -> tuple[float, float]:
+    """A screen size (8 in wide) scaled to the current style's width, same aspect ratio."""
+    scale = _WIDTH.get() / STYLES["screen"][0]
+    return (figsize[0] * scale, figsize[1] * scale)
+
+
+def parse_formats(text: str) -> list[str]:
+    """``png,svg,pdf`` as a list of formats; :class:`ValueError` names what cannot be written.
+
+    Examples
+    --------
+    >>> parse_formats("png, PDF")
+    ['png', 'pdf']
+    """
+    formats = [f.strip().lower().lstrip(".") for f in text.split(",") if f.strip()]
+    supported = Figure().canvas.get_supported_filetypes()
+    bad = [f for f in formats if f not in supported]
+    if bad or not formats:
+        raise ValueError(
+            f"--format: cannot write {', '.join(map(repr, bad)) or 'nothing'}; "
+            f"give a comma-separated list of {', '.join(sorted(supported))}"
+        )
+    return formats
+
+
+def _metadata(ext: str, record: Mapping[str, Any]) -> dict[str, Any]:
+    """The provenance ``record`` as the metadata keys format ``ext`` accepts."""
+    import json
+
+    creator = f"auvsmc {record.get('auvsmc')} (commit {record.get('git_commit')})"
+    text = json.dumps(dict(record), default=str)
+    if ext == "png":
+        return {"Software": creator, "Description": text}
+    if ext == "svg":
+        return {"Creator": creator, "Description": text}
+    if ext == "pdf":
+        return {"Creator": creator, "Subject": text}
+    return {}
+
+
 def controller_colors(names: Sequence[str]) -> dict[str, str]:
     """A colour per controller label: the paper's controllers keep theirs, other labels take
     the unused ones in order."""
@@ -98,6 +198,7 @@ def save_figure(
     formats: Sequence[str] = ("png", "svg"),
     *,
     dpi: int = DPI,
+    provenance: Mapping[str, Any] | None = None,
 ) -> list[Path]:
     """Write ``fig`` as ``directory/stem.<format>`` for each format.
 
@@ -113,6 +214,10 @@ def save_figure(
         File formats (extensions) matplotlib can write, e.g. ``png``, ``svg``, ``pdf``.
     dpi : int
         Resolution of raster formats (150).
+    provenance : mapping, optional
+        A :func:`auvsmc.provenance.provenance` record, written to the files' metadata (PNG
+        ``Description``, SVG ``Description``, PDF ``Subject``; the creator names the auvsmc
+        version and commit).
 
     Returns
     -------
@@ -136,9 +241,10 @@ def save_figure(
     directory.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
     for ext in exts:
+        meta = _metadata(ext, provenance) if provenance else None
 
-        def draw(tmp: Path, ext: str = ext) -> None:
-            fig.savefig(tmp, format=ext, dpi=dpi)
+        def draw(tmp: Path, ext: str = ext, meta: dict[str, Any] | None = meta) -> None:
+            fig.savefig(tmp, format=ext, dpi=dpi, metadata=meta)
 
         paths.append(write_atomic(directory / f"{stem}.{ext}", draw))
     return paths

@@ -16,7 +16,11 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-__all__ = ["git_commit", "provenance", "provenance_lines"]
+__all__ = ["PROVENANCE_FILE", "git_commit", "provenance", "provenance_json", "provenance_lines"]
+
+#: The sidecar that records the provenance of the files of an output directory (it keeps
+#: tables such as ``metrics.csv`` free of comment lines, so that any CSV reader reads them).
+PROVENANCE_FILE = "provenance.json"
 
 # The packages whose versions change numbers (numerics, compilation) or files (storage).
 _PACKAGES = ("numpy", "numba", "scipy", "pandas", "pyarrow", "pydantic", "matplotlib")
@@ -97,3 +101,23 @@ def provenance_lines(record: dict[str, Any], prefix: str = "") -> list[str]:
     ['# auvsmc: 0.2.0', '# seed: 0']
     """
     return [f"{prefix}{key}: {value}" for key, value in record.items()]
+
+
+def provenance_json(record: dict[str, Any], files: list[Path]) -> str:
+    """The text of ``provenance.json``: ``record`` and the names of the ``files`` it covers
+    (write it with :func:`auvsmc.io.write_atomic` beside them).
+
+    Examples
+    --------
+    >>> print(provenance_json({"auvsmc": "0.2.0"}, [Path("out/metrics.csv")]), end="")
+    {
+      "auvsmc": "0.2.0",
+      "files": [
+        "metrics.csv"
+      ]
+    }
+    """
+    import json
+
+    names = sorted({Path(f).name for f in files} - {PROVENANCE_FILE})
+    return json.dumps({**record, "files": names}, indent=2, default=str) + "\n"

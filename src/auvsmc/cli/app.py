@@ -11,6 +11,7 @@ output files are never overwritten without ``--force``; a run that ends ``singul
 from __future__ import annotations
 
 import sys
+from typing import Annotated
 
 import typer
 
@@ -22,6 +23,26 @@ from auvsmc.files.scenario_file import ConfigError
 from auvsmc.io import OutputExistsError
 
 __all__ = ["app", "main"]
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from auvsmc import __version__
+
+        typer.echo(f"auvsmc {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_print_version, is_eager=True, help="Print the version."
+        ),
+    ] = False,
+) -> None:
+    """Sliding-mode trajectory tracking of an AUV in the horizontal plane."""
 
 
 def _is_address(text: str) -> bool:

@@ -8,12 +8,13 @@ its commands.
 
 from __future__ import annotations
 
+import math
 import sys
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from enum import StrEnum
-from typing import Any
+from typing import Annotated, Any
 
 import typer
 from pydantic import ValidationError
@@ -24,14 +25,19 @@ from rich.table import Table
 from auvsmc.control.controllers import CONTROLLERS
 
 __all__ = [
+    "FORMATS",
+    "STYLE",
     "ControllerName",
     "UserError",
     "app",
     "console",
+    "figure_options",
     "metrics_table",
     "one_line",
     "reporting_warnings",
     "say",
+    "show",
+    "window_warnings",
 ]
 
 app = typer.Typer(
@@ -40,9 +46,24 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
+    # Help texts are plain text: "[uncertainty]" and "auvsmc[dask]" are words, not Rich markup.
+    rich_markup_mode=None,
 )
 # Wide enough for the metrics table when the output is not a terminal (a log, a pipe).
 console = Console(stderr=True, width=None if sys.stderr.isatty() else 120)
+
+
+def show(renderable: Any) -> None:
+    """Print a result (a table, a verdict) to stdout, so that ``> file`` captures it.
+
+    On a terminal it fits the terminal; in a pipe or a file it takes the width it needs, so
+    that ``auvsmc controllers | less -S`` shows whole rows.
+    """
+    out = Console(highlight=False)
+    if not sys.stdout.isatty():
+        width = out.measure(renderable, options=out.options.update_width(10_000)).maximum
+        out = Console(highlight=False, width=max(80, width))
+    out.print(renderable)
 
 
 def say(text: str, style: str | None = None) -> None:
@@ -82,30 +103,109 @@ def reporting_warnings() -> Iterator[None]:
         say(f"warning: {warning.message}", style="yellow")
 
 
-#: Metrics shown in the terminal table (every metric goes to the files).
-_SHOWN = {
-    "status": "status",
-    "rms_y": "rms e_y",
-    "rms_psi": "rms e_ψ",
-    "convergence_time_y": "conv y",
-    "convergence_time_psi": "conv ψ",
-    "hf_amplitude_s": "chat δs",
-    "hf_amplitude_b": "chat δb",
-    "max_abs_b": "max|δb|",
-}
+#: ``--format`` of the commands that draw figures.
+FORMATS = Annotated[
+    str, typer.Option("--format", help="Figure formats, comma-separated: png, svg, pdf, ...")
+]
+#: ``--style`` of the commands that draw figures.
+STYLE = Annotated[
+    str,
+    typer.Option(help="Figure style: screen, or paper (single column, serif fonts)."),
+]
 
 
-def metrics_table(frame: Any, title: str) -> Table:
-    """The terminal table of single runs: one row per controller, the headline metrics."""
+def figure_options(formats: str, style: str) -> list[str]:
+    """The ``--format`` list, after checking both options (a :class:`UserError` if bad)."""
+    from auvsmc.plotting import STYLES, parse_formats
+
+    if style not in STYLES:
+        raise UserError(f"--style: must be one of {', '.join(STYLES)}, got {style!r}")
+    try:
+        return parse_formats(formats)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+
+
+def window_warnings(metrics: Any, duration: float) -> list[str]:
+    """Warnings for metric windows that start at or after the end of the run (their metrics
+    would be NaN), each naming the fix in the ``[metrics]`` section.
+
+    The suggested starts keep the paper's proportions (15 and 12 of T = 20).
+
+    Examples
+    --------
+    >>> from auvsmc.sim.metrics import MetricSettings
+    >>> window_warnings(MetricSettings(), 20.0)
+    []
+    >>> print(window_warnings(MetricSettings(), 10.0)[0])  # doctest: +ELLIPSIS
+    [metrics] steady_start = 15 is not before the end T = 10: ... (any value below 10)
+    """
+    windows = (
+        ("steady_start", "the RMS errors (rms_y, rms_psi)", 0.75),
+        (
+            "chattering_start",
+            "the chattering metrics (chattering_*, hf_share_*, hf_amplitude_*)",
+            0.6,
+        ),
+    )
+    out = []
+    for key, what, share in windows:
+        start = float(getattr(metrics, key))
+        if start >= duration:
+            out.append(
+                f"[metrics] {key} = {start:g} is not before the end T = {duration:g}: {what} "
+                f"will be NaN; set [metrics] {key} = {share * duration:g} (any value below "
+                f"{duration:g})"
+            )
+    return out
+
+
+#: Metrics shown in the terminal table of single runs (every metric goes to the files).
+_SHOWN = (
+    "status",
+    "rms_y",
+    "rms_psi",
+    "convergence_time_y",
+    "convergence_time_psi",
+    "hf_amplitude_s",
+    "hf_amplitude_b",
+    "max_abs_b",
+)
+
+
+def header(key: str) -> str:
+    """A table header: the metric's name, and its unit on a second line."""
+    from auvsmc.sim.labels import METRIC_LABELS
+
+    name, unit = METRIC_LABELS.get(key, (key, ""))
+    return f"{name}\n({unit})" if unit else name
+
+
+def cell(key: str, value: Any) -> str:
+    """A table cell: 3 significant digits; a time that never came is ``never``, an undefined
+    metric (an empty window, a law without adaptive gains) ``–``."""
+    if isinstance(value, str):
+        return value
+    x = float(value)
+    if math.isnan(x):
+        return "–"
+    if math.isinf(x) and "time" in key:
+        return "never"
+    return f"{x:.3g}"
+
+
+def metrics_table(frame: Any, title: str, where: str) -> Table:
+    """The terminal table of single runs: one row per controller, the headline metrics;
+    ``where`` says where the other metrics are."""
     table = Table(
         title=escape(title),
-        caption="conv: convergence time; chat: chattering "
-        "amplitude (rad); all metrics in the output files",
+        caption="one run per controller; t: normalized time; never: not within the tolerance; "
+        f"–: not defined (e.g. an empty window); {where}",
     )
     table.add_column("controller", overflow="fold", min_width=14)
-    for label in _SHOWN.values():
-        table.add_column(label, justify="right", no_wrap=True)
+    for key in _SHOWN:
+        table.add_column(escape(header(key)), justify="right")
     for label, row in frame.iterrows():
-        cells = [row[key] if key == "status" else f"{row[key]:.3g}" for key in _SHOWN]
+        cells = [cell(key, row[key]) for key in _SHOWN]
         table.add_row(escape(str(label)), *cells)
     return table

@@ -10,15 +10,21 @@ from typing import Annotated
 
 import typer
 from pydantic import ValidationError
+from rich.markup import escape
+from rich.table import Table
 
 from auvsmc.cli.common import (
+    FORMATS,
+    STYLE,
     ControllerName,
     UserError,
     app,
     console,
+    figure_options,
     one_line,
     reporting_warnings,
     say,
+    show,
 )
 
 __all__ = ["reproduce", "simulate"]
@@ -34,15 +40,37 @@ def reproduce(
     out: Annotated[Path, typer.Option(help="Output directory.")] = Path("results"),
     seed: Annotated[int, typer.Option(min=0, help="Noise seed.")] = 0,
     force: Annotated[bool, typer.Option(help="Overwrite an earlier reproduction.")] = False,
+    noise: Annotated[
+        bool,
+        typer.Option(
+            help="Draw the figures from the runs with the paper's 40 dB noise, or (--no-noise) "
+            "from the noise-free runs; the claims use both either way."
+        ),
+    ] = True,
+    formats: FORMATS = "png,svg",
+    style: STYLE = "screen",
 ) -> None:
-    """Reproduce the paper: figures 2-10, metrics.csv and claims.md in OUT."""
+    """Reproduce the paper: figures 2-10, metrics.csv, claims.md (and .tex, .json) in OUT."""
     from auvsmc.paper.reproduce import reproduce as run
 
+    chosen = figure_options(formats, style)
     start = time.perf_counter()
     with console.status("starting (the first run compiles the simulation kernel)") as status:
-        result = run(out, seed=seed, progress=lambda msg: status.update(msg), force=force)
+        result = run(
+            out,
+            seed=seed,
+            progress=lambda msg: status.update(msg),
+            force=force,
+            noise=noise,
+            formats=chosen,
+            style=style,
+        )
+    table = Table(title=f"The paper's claims, measured (details: {escape(str(out / 'claims.md'))})")
+    for column in ("claim", "figure", "verdict"):
+        table.add_column(column)
     for claim in result.claims:
-        console.print(f"  {claim.id} ({claim.figure}): [bold]{claim.verdict}[/bold]")
+        table.add_row(claim.id, claim.figure, f"[bold]{claim.verdict}[/bold]")
+    show(table)
     say(f"wrote {len(result.files)} files to {out} in {time.perf_counter() - start:.1f} s")
 
 

@@ -3,16 +3,26 @@ and ``compare``."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from auvsmc.cli.common import UserError, app, console, metrics_table, reporting_warnings, say
+from auvsmc.cli.common import (
+    FORMATS,
+    STYLE,
+    UserError,
+    app,
+    console,
+    figure_options,
+    metrics_table,
+    reporting_warnings,
+    say,
+    show,
+    window_warnings,
+)
 from auvsmc.control.controllers import CONTROLLERS
 
 __all__ = ["compare", "init", "list_controllers", "run_file", "validate"]
@@ -34,7 +44,7 @@ def list_controllers() -> None:
         )
         law = (cls.__doc__ or "").strip().splitlines()[0]
         table.add_row(name, law, params)
-    Console(width=None if sys.stdout.isatty() else 160).print(table)
+    show(table)
 
 
 @app.command()
@@ -74,6 +84,8 @@ def validate(
     for ctrl in spec.controllers.values():
         for reason in ctrl.sampling_warnings(sc.ts):
             say(f"warning: {reason}", style="yellow")
+    for reason in window_warnings(spec.metrics, sc.duration):
+        say(f"warning: {reason}", style="yellow")
 
 
 @app.command(name="run")
@@ -97,11 +109,14 @@ def run_file(
     check_new(out, force)
     spec = load(file)
     ctrl = spec.controller(controller)
+    for reason in window_warnings(spec.metrics, spec.scenario.duration):
+        say(f"warning: {reason}", style="yellow")
     with reporting_warnings():
         result = simulate(spec.scenario, ctrl, seed=spec.seed)
     result.save(out)
     frame = pd.DataFrame([spec.metrics.summary(result)], index=[ctrl.display_name])
-    console.print(metrics_table(frame, f"{file}: {ctrl.display_name}"))
+    where = "the output file holds the signals; `auvsmc compare` tabulates every metric"
+    show(metrics_table(frame, f"{file}: {ctrl.display_name}", where))
     say(f"{result.message}; wrote {len(result)} samples to {out}")
     if not result.ok:
         raise typer.Exit(1)
@@ -116,17 +131,35 @@ def compare(
         typer.Option(help="Comma-separated controller sections (default: all of the file)."),
     ] = None,
     force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
+    formats: FORMATS = "png,svg",
+    style: STYLE = "screen",
 ) -> None:
-    """Run several controllers on a scenario file: metrics (terminal, CSV, Markdown, JSON)
-    and plots (outputs, rudders, sliding variables, adaptive gains, path)."""
+    """Run several controllers on a scenario file: metrics (terminal; every metric in
+    metrics.csv/.json, the headline ones in metrics.md/.tex) and plots (outputs, rudders,
+    sliding variables, adaptive gains, path)."""
+    from auvsmc.files.scenario_file import load
     from auvsmc.studies.compare import compare as run
 
     names = [n.strip() for n in controllers.split(",") if n.strip()] if controllers else None
+    chosen = figure_options(formats, style)
+    spec = load(file)
+    for reason in window_warnings(spec.metrics, spec.scenario.duration):
+        say(f"warning: {reason}", style="yellow")
     with console.status("simulating") as status, reporting_warnings():
         comparison = run(
-            file, out, names, force=force, progress=lambda msg: status.update(escape(msg))
+            spec,
+            out,
+            names,
+            force=force,
+            formats=chosen,
+            style=style,
+            progress=lambda msg: status.update(escape(msg)),
         )
-    console.print(metrics_table(comparison.metrics, f"{file}"))
+    show(
+        metrics_table(
+            comparison.metrics, f"{file}", f"every metric: {escape(str(out / 'metrics.csv'))}"
+        )
+    )
     say(f"wrote {len(comparison.files)} files to {out}")
     for message in comparison.failures:
         say(message)

@@ -25,7 +25,7 @@ from rich.progress import (
 from rich.table import Table
 from rich.text import Text
 
-from auvsmc.cli.common import UserError, app, console, say
+from auvsmc.cli.common import UserError, app, console, header, say, show
 from auvsmc.io import OutputExistsError
 
 __all__ = ["StudyOptions", "montecarlo", "report", "sweep"]
@@ -39,26 +39,20 @@ class _RateColumn(ProgressColumn):
         return Text(f"{speed:,.0f} runs/s" if speed else "… runs/s", style="progress.data.speed")
 
 
-_STUDY_SHOWN = {
-    "rms_y": "rms e_y",
-    "rms_psi": "rms e_ψ",
-    "chattering_s": "chat. δs",
-    "chattering_b": "chat. δb",
-    "hf_amplitude_b": "hf amp δb",
-}
+_STUDY_SHOWN = ("rms_y", "rms_psi", "chattering_s", "chattering_b", "hf_amplitude_b")
 
 
 def _study_table(frame: Any, title: str) -> Table:
     table = Table(
         title=escape(title),
-        caption="median over finished runs; chat.: chattering "
-        "index (total variation / time); report: `auvsmc report`",
+        caption="medians over the finished runs (`auvsmc report` gives mean ± std and "
+        "quantiles); t: normalized time",
     )
     table.add_column("controller", overflow="fold", min_width=14)
     table.add_column("runs", justify="right")
     table.add_column("failed", justify="right")
-    for label in _STUDY_SHOWN.values():
-        table.add_column(label, justify="right", no_wrap=True)
+    for key in _STUDY_SHOWN:
+        table.add_column(escape(header(key)), justify="right")
     for ctrl, group in frame.groupby("controller", sort=False):
         ok = group[group["status"] == "ok"]
         cells = [f"{ok[key].median():.3g}" if len(ok) else "–" for key in _STUDY_SHOWN]
@@ -232,7 +226,7 @@ def _study_command(opts: StudyOptions) -> None:
             raise typer.Exit(1) from None
     elapsed = time.perf_counter() - start
     frame = read_results(opts.out)
-    console.print(_study_table(frame, f"{opts.file}: {len(frame):,} runs"))
+    show(_study_table(frame, f"{opts.file}: {len(frame):,} runs"))
     rate = outcome.computed / elapsed if elapsed > 0 else 0.0
     say(
         f"computed {outcome.computed:,} runs in {elapsed:.1f} s ({rate:,.0f} runs/s); "

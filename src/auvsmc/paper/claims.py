@@ -26,7 +26,6 @@ __all__ = [
     "NOT_MEASURED",
     "Claim",
     "evaluate_claims",
-    "to_markdown",
 ]
 
 #: A rudder chatters when its RMS content above 1 cycle per unit time exceeds this (rad).
@@ -61,6 +60,8 @@ class Claim:
     statement: str
     verdict: str = ""
     evidence: list[str] = field(default_factory=list)
+    #: What the same criteria decide on the noise-free runs, in one sentence.
+    without_noise: str = ""
 
 
 def _verdict(checks: list[bool]) -> str:
@@ -71,6 +72,15 @@ def _verdict(checks: list[bool]) -> str:
 
 def _fmt(x: float) -> str:
     return "inf" if math.isinf(x) else f"{x:.4g}"
+
+
+#: Convergence tolerance of the claims' convergence times (|e| <= TOLERANCE until t = 5).
+TOLERANCE = 0.05
+
+
+def _time(x: float) -> str:
+    """A convergence time; one that never came reads as such (not ``inf``)."""
+    return f"never within {TOLERANCE:g}" if math.isinf(x) else f"{x:.4g}"
 
 
 def _amp(row: Row, rudder: str) -> float:
@@ -89,8 +99,8 @@ def _c1(a: Row, c1: Row) -> Claim:
         ta, tc = a[f"convergence_time_{ch}"], c1[f"convergence_time_{ch}"]
         checks.append(ta < tc)
         claim.evidence.append(
-            f"{ch}: convergence time (|e| <= 0.05 until t = 5) proposed "
-            f"{_fmt(ta)} vs case 1 {_fmt(tc)} -> {'yes' if ta < tc else 'no'}"
+            f"{ch}: convergence time (|e| <= {TOLERANCE:g} until t = 5) proposed "
+            f"{_time(ta)} vs case 1 {_time(tc)} -> {'yes' if ta < tc else 'no'}"
         )
     claim.verdict = _verdict(checks)
     return claim
@@ -106,7 +116,7 @@ def _c2(a: Row, b: Row, c1: Row) -> Claim:
     for label, row in (("proposed", a), ("case 1", c1)):
         other = row["convergence_time_y"]
         checks.append(tb < other)
-        claim.evidence.append(f"y convergence time: BLC {_fmt(tb)} vs {label} {_fmt(other)}")
+        claim.evidence.append(f"y convergence time: BLC {_time(tb)} vs {label} {_time(other)}")
     claim.verdict = _verdict(checks)
     return claim
 
@@ -161,7 +171,7 @@ def _c5(c1: Row, c2: Row, clean: Mapping[str, Row]) -> Claim:
     for ch in ("y", "psi"):
         t2, t1 = c2[f"convergence_time_{ch}"], c1[f"convergence_time_{ch}"]
         checks.append(t2 < t1)
-        claim.evidence.append(f"{ch} convergence time: case 2 {_fmt(t2)} vs case 1 {_fmt(t1)}")
+        claim.evidence.append(f"{ch} convergence time: case 2 {_time(t2)} vs case 1 {_time(t1)}")
     for rud in ("s", "b"):
         x2, x1 = _amp(c2, rud), _amp(c1, rud)
         checks.append(x2 < x1)
@@ -267,31 +277,68 @@ def evaluate_claims(noisy: Mapping[str, Row], clean: Mapping[str, Row]) -> list[
     -------
     list of Claim
     """
-    a, b, c1, c2 = (noisy[n] for n in ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2"))
-    claims = [
+    claims = _decide(noisy, clean)
+    for claim, quiet in zip(claims, _decide(clean, clean), strict=True):
+        _mark_not_measured(claim, noisy, clean)
+        claim.without_noise = _without_noise(claim, quiet, clean)
+    return claims
+
+
+def _decide(rows: Mapping[str, Row], clean: Mapping[str, Row]) -> list[Claim]:
+    """C1-C7 decided on ``rows`` (``clean`` gives the noise-free numbers some claims cite)."""
+    a, b, c1, c2 = (rows[n] for n in ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2"))
+    return [
         _c1(a, c1),
         _c2(a, b, c1),
         _c3(a, b, clean),
         _c4(c1, clean),
         _c5(c1, c2, clean),
         _c6(a),
-        _c7(noisy),
+        _c7(rows),
     ]
-    for claim in claims:
-        _mark_not_measured(claim, noisy, clean)
-    return claims
 
 
-def to_markdown(claims: list[Claim], header: str = "") -> str:
-    """The claims report: one section per claim with its verdict and numbers."""
-    lines = ["# The paper's claims, measured", ""]
-    if header:
-        lines += [header, ""]
-    lines += ["| claim | figure | verdict |", "|---|---|---|"]
-    lines += [f"| {c.id} | {c.figure} | **{c.verdict}** |" for c in claims]
-    lines.append("")
-    for c in claims:
-        lines += [f"## {c.id} ({c.figure}): {c.verdict}", "", c.statement, ""]
-        lines += [f"- {e}" for e in c.evidence]
-        lines.append("")
-    return "\n".join(lines)
+def _noise_free(evidence: str) -> str:
+    """An evidence line decided on the noise-free runs, worded as such."""
+    return evidence.split("; without noise")[0].replace(", with noise", ", without noise")
+
+
+def _without_noise(claim: Claim, quiet: Claim, clean: Mapping[str, Row]) -> str:
+    """One sentence: what the claim's criteria decide on the noise-free runs, and why."""
+    if claim.id == "C7":
+        return (
+            "C7 is about noise: without it every noise sensitivity is 1 by definition, so "
+            "there is no noise-free reading."
+        )
+    if claim.id == "C4":
+        return "C4's criteria already use both runs: case 1 must chatter with and without noise."
+    if claim.id == "C3":
+        return _c3_without_noise(clean)
+    same = quiet.verdict == claim.verdict
+    verdict = (
+        f"{quiet.verdict}, as with noise"
+        if same
+        else f"{quiet.verdict} (with noise: {claim.verdict})"
+    )
+    lines = [e for e in quiet.evidence if not e.startswith(("criterion", "Khat never"))]
+    numbers = "; ".join(_noise_free(e) for e in lines)
+    return f"On the noise-free runs the same criteria give {verdict}: {numbers}."
+
+
+def _c3_without_noise(clean: Mapping[str, Row]) -> str:
+    """C3 in words: whether BLC and the proposed controller chatter without noise."""
+
+    def state(name: str) -> str:
+        amps = [_amp(clean[name], rud) for rud in ("s", "b")]
+        verb = "chatter" if max(amps) > CHATTER_AMPLITUDE else "do not chatter"
+        return f"{verb} ({_fmt(amps[0])} / {_fmt(amps[1])} rad for delta_s / delta_b)"
+
+    return (
+        f"Without noise BLC's rudders {state('blc')} and the proposed controller's "
+        f"{state('asmc')}, against the {CHATTER_AMPLITUDE} rad threshold: the contrast of "
+        "Fig. 4 and Fig. 6 is an effect of the 40 dB noise (which BLC's boundary layer "
+        "amplifies), not of the noise-free loop."
+        if max(_amp(clean["blc"], r) for r in ("s", "b")) <= CHATTER_AMPLITUDE
+        else f"Without noise BLC's rudders {state('blc')} and the proposed controller's "
+        f"{state('asmc')}, against the {CHATTER_AMPLITUDE} rad threshold."
+    )

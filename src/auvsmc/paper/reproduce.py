@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -13,7 +13,9 @@ import pandas as pd
 from auvsmc.control.controllers import PAPER_CONTROLLERS, controller
 from auvsmc.io import check_new, write_atomic
 from auvsmc.model.scenario import paper_scenario
-from auvsmc.paper.claims import CHATTER_AMPLITUDE, Claim, evaluate_claims, to_markdown
+from auvsmc.paper.claims import CHATTER_AMPLITUDE, Claim, evaluate_claims
+from auvsmc.paper.claims_report import spec_link, to_latex, to_markdown
+from auvsmc.provenance import PROVENANCE_FILE, provenance, provenance_json
 from auvsmc.sim.engine import simulate
 from auvsmc.sim.metrics import noise_sensitivity, summary
 from auvsmc.sim.result import SimulationResult
@@ -38,11 +40,17 @@ def reproduce(
     figures: bool = True,
     progress: Callable[[str], None] | None = None,
     force: bool = True,
+    *,
+    noise: bool = True,
+    formats: Sequence[str] = ("png", "svg"),
+    style: str = "screen",
 ) -> Reproduction:
     """Reproduce the paper: 8 runs, ``metrics.csv``, figures 2-10 and ``claims.md`` in ``out``.
 
     Every controller runs the paper scenario (variation + disturbance + 40 dB noise, seed
     ``seed``) and the same scenario without noise (for the noise sensitivity of SPEC §6).
+    ``claims.md``, ``claims.tex`` and ``claims.json`` decide C1-C7; ``provenance.json``
+    records which auvsmc, code, machine and command made the folder's files.
 
     Parameters
     ----------
@@ -51,12 +59,20 @@ def reproduce(
     seed : int
         Noise seed shared by the four noisy runs.
     figures : bool
-        Write the figures (PNG and SVG).
+        Write the figures.
     progress : callable, optional
         Called with a short description before each step.
     force : bool
         Overwrite the files of an earlier reproduction in ``out``; if false, an existing
         ``metrics.csv`` or ``claims.md`` is an error (:class:`~auvsmc.io.OutputExistsError`).
+    noise : bool
+        Draw the figures from the runs with noise (the paper's) or, if false, from the
+        noise-free runs; the claims are decided from both either way.
+    formats : sequence of str
+        Figure formats (``png``, ``svg``, ``pdf``, ...).
+    style : str
+        Figure style of :data:`auvsmc.plotting.STYLES` (``screen``, or ``paper``: single
+        column, serif).
 
     Returns
     -------
@@ -67,6 +83,7 @@ def reproduce(
         check_new(out / name, force)
     out.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda _msg: None)
+    record = provenance(seed=seed)
     noisy, clean = _paper_runs(seed, say)
     rows = _metric_rows(noisy, clean, seed)
     metrics = pd.DataFrame(rows)
@@ -75,19 +92,36 @@ def reproduce(
     by_name = {r["controller"]: r for r in rows if r["noise"]}
     by_name_clean = {r["controller"]: r for r in rows if not r["noise"]}
     claims = evaluate_claims(by_name, by_name_clean)
-    files.append(write_atomic(out / "claims.md", to_markdown(claims, _header(seed, noisy, clean))))
+    header = _header(seed, noisy, clean, noise)
+    report = to_markdown(claims, header, spec_link(out), record)
+    files.append(write_atomic(out / "claims.md", report))
+    files.append(write_atomic(out / "claims.tex", to_latex(claims, record)))
     files.append(
         write_atomic(out / "claims.json", json.dumps([c.__dict__ for c in claims], indent=2))
     )
-
     if figures:
-        from auvsmc.paper.figures import paper_figures
-        from auvsmc.plotting import save_figure
-
-        say("drawing figures 2-10")
-        for stem, fig in paper_figures(noisy).items():
-            files += save_figure(fig, out, stem)
+        files += _figures(noisy if noise else clean, out, formats, style, record, say)
+    files.append(write_atomic(out / PROVENANCE_FILE, provenance_json(record, files)))
     return Reproduction(noisy=noisy, clean=clean, metrics=metrics, claims=claims, files=files)
+
+
+def _figures(
+    runs: Runs,
+    out: Path,
+    formats: Sequence[str],
+    style: str,
+    record: dict[str, Any],
+    say: Callable[[str], None],
+) -> list[Path]:
+    from auvsmc.paper.figures import paper_figures
+    from auvsmc.plotting import figure_style, save_figure
+
+    say("drawing figures 2-10")
+    files: list[Path] = []
+    with figure_style(style):
+        for stem, fig in paper_figures(runs).items():
+            files += save_figure(fig, out, stem, formats, provenance=record)
+    return files
 
 
 Runs = dict[str, SimulationResult]
@@ -120,7 +154,7 @@ def _metric_rows(noisy: Runs, clean: Runs, seed: int) -> list[dict[str, Any]]:
     return rows
 
 
-def _header(seed: int, noisy: Runs, clean: Runs) -> str:
+def _header(seed: int, noisy: Runs, clean: Runs, noise: bool = True) -> str:
     """The paragraph above the claims: conditions, thresholds and any failed run."""
     failed = [
         f"{r.controller.display_name}: {r.message}"
@@ -131,8 +165,11 @@ def _header(seed: int, noisy: Runs, clean: Runs) -> str:
         f"Paper scenario (SPEC §4): variation + disturbance + 40 dB output noise, seed {seed}; "
         f"noise-free runs for the noise sensitivity. Chattering amplitude threshold: "
         f"{CHATTER_AMPLITUDE} rad (RMS above 1 cycle per unit time over [12, 20]). "
-        f"Convergence tolerance 0.05 before the disturbance onset t = 5."
+        f"Convergence tolerance 0.05 before the disturbance onset t = 5. Metric definitions: "
+        f"SPEC §6."
     )
+    if not noise:
+        header += " The figures are drawn from the noise-free runs (`reproduce --no-noise`)."
     if failed:
         header += "\n\nFailed runs: " + "; ".join(failed)
     return header

@@ -34,6 +34,7 @@ from auvsmc.plotting import (
     controller_colors,
     figure_legend,
     finish_axes,
+    sized,
 )
 from auvsmc.sim.result import SimulationResult
 
@@ -93,6 +94,25 @@ def conditions_text(res: SimulationResult) -> str:
     return " + ".join(parts) or "nominal plant, no disturbance, no noise"
 
 
+#: Said once on every figure of unlimited rudders (the paper's): their angles are values of the
+#: normalized model (eqs. (3)-(7)), not physical deflections, so ±15 "rad" is no error.
+RUDDER_NOTE = (
+    "rudders as in the paper: normalized model, no angle or rate limit "
+    "(the values are not physical deflections)"
+)
+
+
+def unlimited_rudders(runs: Sequence[SimulationResult]) -> bool:
+    """``True`` if every run's scenario leaves both rudders without angle and rate limits."""
+    for res in runs:
+        if res.scenario is None:
+            continue
+        limits = res.scenario.rudders
+        if any(math.isfinite(x) for x in (*limits.max_angle, *limits.max_rate)):
+            return False
+    return True
+
+
 def time_span(runs: Sequence[SimulationResult]) -> float:
     """End of the time axis: the scenarios' duration (so a failed run shows as cut short)."""
     ends = [r.scenario.duration if r.scenario is not None else r.duration for r in runs]
@@ -104,11 +124,11 @@ def new_figure(
     figsize: tuple[float, float], title: str, runs: Sequence[SimulationResult]
 ) -> Figure:
     """An empty figure with constrained layout and a title naming the conditions."""
-    fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
+    fig = Figure(figsize=sized(figsize), dpi=DPI, layout="constrained")
     conditions = sorted({c for c in map(conditions_text, runs) if c})
     if conditions:
         title += "\n(" + " / ".join(conditions) + ")"
-    fig.suptitle(title, fontsize=12)
+    fig.suptitle(title)
     return fig
 
 
@@ -196,8 +216,8 @@ def outputs_figure(
             axes[row, 1].set_xlim(0.0, zoom)
             finish_axes(axes[row, 1], None, xlabel=row == 1)
     if zoom:
-        axes[0, 1].set_title(f"zoom: 0 ≤ t ≤ {zoom:g}", fontsize=10)
-        axes[0, 0].set_title("whole run", fontsize=10)
+        axes[0, 1].set_title(f"zoom: 0 ≤ t ≤ {zoom:g}", fontsize="medium")
+        axes[0, 0].set_title("whole run", fontsize="medium")
     figure_legend(fig, handles)
     return fig
 
@@ -214,6 +234,8 @@ def rudder_figure(
     """
     runs = [results[name] for name, _ in rows]
     figsize = TWO_ROWS if len(rows) <= 2 else (8.0, 1.9 * len(rows) + 1.8)
+    if unlimited_rudders(runs):
+        title += "\n" + RUDDER_NOTE
     fig = new_figure(figsize, title, runs)
     same_signal = len({signal for _, signal in rows}) == 1
     axes = fig.subplots(len(rows), 1, sharex=True, sharey=same_signal, squeeze=False)[:, 0]
@@ -232,7 +254,7 @@ def rudder_figure(
         ax.set_xlim(0.0, time_span(runs))
         finish_axes(ax, AXIS_LABELS[signal], xlabel=i == len(rows) - 1)
         if same_signal:
-            ax.set_title(run_label(name, res), fontsize=10, loc="left")
+            ax.set_title(run_label(name, res), fontsize="medium", loc="left")
     figure_legend(fig, list(handles.values()))
     return fig
 

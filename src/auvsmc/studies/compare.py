@@ -23,13 +23,34 @@ import pandas as pd
 
 from auvsmc.files.scenario_file import ScenarioFile, load
 from auvsmc.io import check_new, write_atomic
+from auvsmc.provenance import PROVENANCE_FILE, provenance, provenance_json
 from auvsmc.sim.engine import simulate
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["METRICS_FILES", "Comparison", "compare", "planned_files"]
+__all__ = [
+    "HEADLINE",
+    "METRICS_FILES",
+    "Comparison",
+    "compare",
+    "headline_latex",
+    "headline_markdown",
+    "planned_files",
+]
 
-#: The tables :func:`compare` writes, by extension.
-METRICS_FILES = ("csv", "md", "json")
+#: The tables :func:`compare` writes, by extension: every metric in ``csv`` and ``json``, the
+#: headline metrics (:data:`HEADLINE`) in ``md`` and ``tex``.
+METRICS_FILES = ("csv", "md", "json", "tex")
+#: The headline metrics of ``metrics.md`` and ``metrics.tex`` (and of the terminal table).
+HEADLINE = (
+    "status",
+    "rms_y",
+    "rms_psi",
+    "convergence_time_y",
+    "convergence_time_psi",
+    "hf_amplitude_s",
+    "hf_amplitude_b",
+    "max_abs_b",
+)
 
 
 @dataclass
@@ -57,7 +78,53 @@ def planned_files(out: Path, formats: Sequence[str] = ("png", "svg")) -> list[Pa
     from auvsmc.sim.figures import COMPARISON_FIGURES
 
     tables = [out / f"metrics.{ext}" for ext in METRICS_FILES]
-    return tables + [out / f"{stem}.{ext}" for stem in COMPARISON_FIGURES for ext in formats]
+    figures = [out / f"{stem}.{ext}" for stem in COMPARISON_FIGURES for ext in formats]
+    return [*tables, *figures, out / PROVENANCE_FILE]
+
+
+def _headline(frame: pd.DataFrame, unit: Callable[[str], str]) -> pd.DataFrame:
+    from auvsmc.sim.labels import metric_label
+
+    table = frame[[key for key in HEADLINE if key in frame.columns]].copy()
+    table.columns = [unit(metric_label(key)) for key in table.columns]
+    return table
+
+
+def headline_markdown(frame: pd.DataFrame) -> str:
+    """``metrics.md``: the headline metrics, names with units, one row per controller.
+
+    Each value is that one run's (no statistic: the first column says so); ``inf`` for a
+    convergence time means never within the tolerance; every metric is in ``metrics.csv``.
+    """
+    table = _headline(frame, str)
+    table.index.name = "controller (one run each)"
+    return table.to_markdown(floatfmt=".4g") + "\n"
+
+
+def headline_latex(frame: pd.DataFrame) -> str:
+    """``metrics.tex``: the headline metrics as a booktabs table, units in the headers."""
+
+    def tex(text: str) -> str:
+        for old, new in (
+            ("_", r"\_"),
+            ("δ", r"$\delta$"),
+            ("ψ", r"$\psi$"),
+            ("|", r"$|$"),
+            ("²", r"$^2$"),
+            ("–", "--"),
+        ):
+            text = text.replace(old, new)
+        return text
+
+    table = _headline(frame, tex)
+    table.index = [tex(str(i)) for i in table.index]
+    table.index.name = "controller"
+    numeric = table.select_dtypes("number").columns
+    return (
+        table.style.format("{:.4g}", subset=list(numeric))
+        .format_index(escape=None)
+        .to_latex(hrules=True, caption="Headline metrics, one run per controller", position="htbp")
+    )
 
 
 def _chosen(spec: ScenarioFile, controllers: Sequence[str] | None) -> list[str]:
@@ -75,10 +142,12 @@ def compare(
     force: bool = False,
     figures: bool = True,
     formats: Sequence[str] = ("png", "svg"),
+    style: str = "screen",
     progress: Callable[[str], None] | None = None,
 ) -> Comparison:
     """Run the controllers of a scenario file once each (the file's seed) and write
-    ``metrics.csv``/``.md``/``.json`` and the comparison figures in ``out``.
+    the tables ``metrics.csv``/``.json`` (every metric), ``metrics.md``/``.tex`` (the
+    headline metrics), the comparison figures and ``provenance.json`` in ``out``.
 
     Parameters
     ----------
@@ -95,6 +164,8 @@ def compare(
         Draw the figures of :data:`auvsmc.sim.figures.COMPARISON_FIGURES`.
     formats : sequence of str
         Figure file formats (``png``, ``svg``, ``pdf``, ...).
+    style : str
+        Figure style of :data:`auvsmc.plotting.STYLES` (``screen`` or ``paper``).
     progress : callable, optional
         Called with a short description before each step.
 
@@ -118,17 +189,21 @@ def compare(
         results[name] = simulate(spec.scenario, ctrl, seed=spec.seed)
     frame = pd.DataFrame([spec.metrics.summary(r) for r in results.values()], index=list(results))
     frame.index.name = "controller"
-    tables = planned[: len(METRICS_FILES)]
+    record = provenance(seed=spec.seed)
+    csv, md, json, tex = planned[: len(METRICS_FILES)]
     written = [
-        write_atomic(tables[0], frame.to_csv()),
-        write_atomic(tables[1], frame.to_markdown(floatfmt=".4g") + "\n"),
-        write_atomic(tables[2], frame.reset_index().to_json(orient="records", indent=2)),
+        write_atomic(csv, frame.to_csv()),
+        write_atomic(md, headline_markdown(frame)),
+        write_atomic(json, frame.reset_index().to_json(orient="records", indent=2)),
+        write_atomic(tex, headline_latex(frame)),
     ]
     if figures:
-        from auvsmc.plotting import save_figure
+        from auvsmc.plotting import figure_style, save_figure
         from auvsmc.sim.figures import comparison_figures
 
         say("drawing figures")
-        for stem, fig in comparison_figures(results).items():
-            written += save_figure(fig, out, stem, formats)
+        with figure_style(style):
+            for stem, fig in comparison_figures(results).items():
+                written += save_figure(fig, out, stem, formats, provenance=record)
+    written.append(write_atomic(out / PROVENANCE_FILE, provenance_json(record, written)))
     return Comparison(results=results, metrics=frame, files=written)
