@@ -14,6 +14,7 @@ import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from enum import StrEnum
+from pathlib import Path
 from typing import Annotated, Any
 
 import typer
@@ -25,13 +26,16 @@ from rich.table import Table
 from auvsmc.control.controllers import CONTROLLERS
 
 __all__ = [
+    "ALLOW_IMPORT",
     "FORMATS",
     "STYLE",
     "ControllerName",
     "UserError",
     "app",
+    "code_sources",
     "console",
     "figure_options",
+    "load_file",
     "metrics_table",
     "one_line",
     "reporting_warnings",
@@ -124,6 +128,51 @@ def figure_options(formats: str, style: str) -> list[str]:
         return parse_formats(formats)
     except ValueError as exc:
         raise UserError(str(exc)) from None
+
+
+#: ``--allow-import`` of the commands that read scenario files.
+ALLOW_IMPORT = Annotated[
+    bool,
+    typer.Option(
+        "--allow-import",
+        help='Import the Python code the file names (law = "module:Class" outside the '
+        "registry). A scenario file is data: without this flag it runs no code.",
+    ),
+]
+
+
+def load_file(file: Path, allow_import: bool) -> Any:
+    """The validated scenario file, importing the code it names only if ``allow_import``."""
+    from auvsmc.control.plugins import allowing_imports
+    from auvsmc.files.scenario_file import load
+
+    with allowing_imports(allow_import):
+        return load(file)
+
+
+def code_sources(file: Path, allow_import: bool) -> list[str]:
+    """What code running ``file`` would import, one line per controller that is not built in:
+    installed plug-ins, and ``module:Class`` paths (refused without ``--allow-import``)."""
+    import tomllib
+
+    from auvsmc.control.plugins import is_import_path, plugin_sources
+
+    try:
+        sections = tomllib.loads(file.read_text()).get("controllers", {})
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, AttributeError):
+        return []  # load() reports the problem
+    plugins = plugin_sources()
+    lines = []
+    for label, params in sections.items() if isinstance(sections, dict) else ():
+        law = params.get("law", label) if isinstance(params, dict) else None
+        if not isinstance(law, str):
+            continue
+        if law in plugins:
+            lines.append(f"controllers.{label}: plug-in law {law!r} from {plugins[law]}")
+        elif is_import_path(law):
+            how = "imported (--allow-import)" if allow_import else "refused without --allow-import"
+            lines.append(f"controllers.{label}: Python code {law!r}, {how}")
+    return lines
 
 
 def window_warnings(metrics: Any, duration: float) -> list[str]:

@@ -11,12 +11,15 @@ from rich.markup import escape
 from rich.table import Table
 
 from auvsmc.cli.common import (
+    ALLOW_IMPORT,
     FORMATS,
     STYLE,
     UserError,
     app,
+    code_sources,
     console,
     figure_options,
+    load_file,
     metrics_table,
     reporting_warnings,
     say,
@@ -24,6 +27,7 @@ from auvsmc.cli.common import (
     window_warnings,
 )
 from auvsmc.control.controllers import CONTROLLERS
+from auvsmc.control.plugins import PLUGIN_ERRORS, plugin_sources
 
 __all__ = ["compare", "init", "list_controllers", "run_file", "validate"]
 
@@ -42,9 +46,13 @@ def list_controllers() -> None:
             for key, value in ctrl.model_dump(mode="json").items()
             if key != "label"
         )
-        law = (cls.__doc__ or "").strip().splitlines()[0]
-        table.add_row(name, law, params)
+        law = (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else cls.__name__
+        if name in plugin_sources():
+            law += f" (plug-in: {plugin_sources()[name]})"
+        table.add_row(escape(name), escape(law), escape(params))
     show(table)
+    for name, reason in PLUGIN_ERRORS.items():
+        say(f"warning: plug-in law {name!r} not loaded: {reason}", style="yellow")
 
 
 @app.command()
@@ -63,11 +71,13 @@ def init(
 @app.command()
 def validate(
     file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
+    allow_import: ALLOW_IMPORT = False,
 ) -> None:
-    """Check a scenario file: exit 0 and a summary, or exit 2 and every error."""
-    from auvsmc.files.scenario_file import load
-
-    spec = load(file)
+    """Check a scenario file: exit 0 and a summary, or exit 2 and every error. Says which
+    code (plug-in laws, module:Class paths) running the file would import."""
+    for line in code_sources(file, allow_import):
+        say(f"code: {line}")
+    spec = load_file(file, allow_import)
     sc = spec.scenario
     parts = [
         ("variation", sc.variation is not None),
@@ -96,18 +106,18 @@ def run_file(
         str | None, typer.Option(help="Controller section of the file (default: the first).")
     ] = None,
     force: Annotated[bool, typer.Option(help="Overwrite an existing output file.")] = False,
+    allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Run one controller of a scenario file and write every signal (SPEC §5 names)."""
     import pandas as pd
 
-    from auvsmc.files.scenario_file import load
     from auvsmc.io import check_new
     from auvsmc.sim.engine import simulate
 
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise UserError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
     check_new(out, force)
-    spec = load(file)
+    spec = load_file(file, allow_import)
     ctrl = spec.controller(controller)
     for reason in window_warnings(spec.metrics, spec.scenario.duration):
         say(f"warning: {reason}", style="yellow")
@@ -133,16 +143,16 @@ def compare(
     force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
     formats: FORMATS = "png,svg",
     style: STYLE = "screen",
+    allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Run several controllers on a scenario file: metrics (terminal; every metric in
     metrics.csv/.json, the headline ones in metrics.md/.tex) and plots (outputs, rudders,
     sliding variables, adaptive gains, path)."""
-    from auvsmc.files.scenario_file import load
     from auvsmc.studies.compare import compare as run
 
     names = [n.strip() for n in controllers.split(",") if n.strip()] if controllers else None
     chosen = figure_options(formats, style)
-    spec = load(file)
+    spec = load_file(file, allow_import)
     for reason in window_warnings(spec.metrics, spec.scenario.duration):
         say(f"warning: {reason}", style="yellow")
     with console.status("simulating") as status, reporting_warnings():

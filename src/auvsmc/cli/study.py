@@ -25,7 +25,16 @@ from rich.progress import (
 from rich.table import Table
 from rich.text import Text
 
-from auvsmc.cli.common import UserError, app, console, header, say, show
+from auvsmc.cli.common import (
+    ALLOW_IMPORT,
+    UserError,
+    app,
+    console,
+    header,
+    load_file,
+    say,
+    show,
+)
 from auvsmc.io import OutputExistsError
 
 __all__ = ["StudyOptions", "montecarlo", "report", "sweep"]
@@ -100,6 +109,8 @@ class StudyOptions:
     trajectory_store: Path | None = None
     #: ``sweep``: at least one axis is required.
     need_axes: bool = False
+    #: Import the code the file names (``law = "module:Class"``).
+    allow_import: bool = False
 
     def check(self) -> None:
         """Raise :class:`UserError` for options that contradict each other or are out of
@@ -114,12 +125,11 @@ class StudyOptions:
 
 def _plan(opts: StudyOptions) -> tuple[Any, list[int]]:
     """The study of the options and its trajectory samples; every usage error as UserError."""
-    from auvsmc.files.scenario_file import load
     from auvsmc.files.sections import parse_set
     from auvsmc.studies.study import Study
 
     opts.check()
-    spec = load(opts.file)
+    spec = load_file(opts.file, opts.allow_import)
     doc = spec.document()
     try:
         axes = [parse_set(text, doc, spec.controllers) for text in opts.sets]
@@ -277,12 +287,11 @@ def montecarlo(
     force: _FORCE = False,
     trajectories: _TRAJ = None,
     trajectory_store: _STORE = None,
+    allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Monte Carlo study: the file's controllers on RUNS samples of its [uncertainty] and
     noise; one row per run, stored chunk by chunk (Ctrl-C, then --resume, loses nothing)."""
-    from auvsmc.files.scenario_file import load
-
-    if runs is None and load(file).study.runs is None:
+    if runs is None and load_file(file, allow_import).study.runs is None:
         raise UserError("--runs: give the number of samples (or [study] runs in the file)")
     _study_command(
         StudyOptions(
@@ -298,6 +307,7 @@ def montecarlo(
             force=force,
             trajectories=trajectories,
             trajectory_store=trajectory_store,
+            allow_import=allow_import,
         )
     )
 
@@ -329,6 +339,7 @@ def sweep(
     force: _FORCE = False,
     trajectories: _TRAJ = None,
     trajectory_store: _STORE = None,
+    allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Sweep: the file's controllers on a full grid of field values (times RUNS Monte Carlo
     samples); one row per run, stored chunk by chunk."""
@@ -348,6 +359,7 @@ def sweep(
             trajectories=trajectories,
             trajectory_store=trajectory_store,
             need_axes=True,
+            allow_import=allow_import,
         )
     )
 

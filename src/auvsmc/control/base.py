@@ -6,7 +6,8 @@ equivalent control of SPEC §2 and differs only in its reaching term ``R(S)``
 (:mod:`auvsmc.control.laws`).
 
 Plug-in protocol (plain Python): subclass :class:`SlidingModeController`, set ``state_names``
-(at most two entries) and :meth:`~SlidingModeController.initial_state`, and override
+(at most two entries; ``state_names = ("K1", "K2")``, annotated or not) and
+:meth:`~SlidingModeController.initial_state`, and override
 :meth:`~SlidingModeController.reach` (and :meth:`~SlidingModeController.rate` for a law with
 state); both take ``s = (s1, s2)`` and ``state = (c0, c1)`` and return a pair. Such a controller
 runs through the interpreted engine path.
@@ -52,6 +53,10 @@ NonNegativePair = Annotated[
 ]
 
 
+#: Class-level settings of a controller (ClassVars, never fields).
+_CLASS_SETTINGS = ("name", "law_id", "state_names")
+
+
 class SlidingModeController(BaseModel):
     """Base of every controller: the surfaces of eqs. (19)-(20) and the plug-in protocol.
 
@@ -71,6 +76,18 @@ class SlidingModeController(BaseModel):
     law_id: ClassVar[int | None] = None
     #: Names of the controller-state signals (logged as columns), e.g. the adaptive gains.
     state_names: ClassVar[tuple[str, ...]] = ()
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        # ``state_names: tuple[str, ...] = ("K1", "K2")`` (and ``name``, ``law_id``) in a
+        # subclass is the natural spelling of a class setting, but pydantic would read the
+        # annotation as a field that shadows this ClassVar (and warn). Dropping the annotation
+        # before pydantic collects the fields keeps the value as the class setting it is.
+        # The class's own annotation dict (inspect.get_annotations returns a copy).
+        annotations = cls.__dict__.get("__annotations__", {})  # noqa: RUF063
+        for key in _CLASS_SETTINGS:
+            if key in annotations and "ClassVar" not in str(annotations[key]):
+                del annotations[key]
+        super().__init_subclass__(**kwargs)
 
     lam: PositivePair = Field((5.0, 5.0), description="surface slopes lam1, lam2 (> 0)")
     label: str = Field("", description="name shown in tables and plots (default: registry name)")

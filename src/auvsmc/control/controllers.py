@@ -39,6 +39,7 @@ from auvsmc.control.laws import (
     LAW_POWER_RATE,
     LAW_SUPER_TWISTING,
 )
+from auvsmc.control.plugins import import_law, is_import_path, load_plugins
 
 __all__ = [
     "CONTROLLERS",
@@ -55,6 +56,8 @@ __all__ = [
     "SuperTwistingSMC",
     "controller",
     "controller_names",
+    "law_class",
+    "register_plugins",
 ]
 
 
@@ -367,6 +370,16 @@ CONTROLLERS: Mapping[str, tuple[type[SlidingModeController], dict[str, Any]]] = 
 )
 
 
+def register_plugins() -> list[str]:
+    """Register the laws of the installed packages' ``auvsmc.laws`` entry points (done once
+    at import; call again after installing one in a running process). Returns the names added;
+    :data:`auvsmc.control.plugins.PLUGIN_ERRORS` says why a plug-in was left out."""
+    return load_plugins(_REGISTRY)
+
+
+register_plugins()
+
+
 #: The four controllers of the paper, in the order of its figures.
 PAPER_CONTROLLERS = ("asmc", "blc", "bartoszewicz-1", "bartoszewicz-2")
 
@@ -376,6 +389,16 @@ def controller_names() -> list[str]:
     return list(CONTROLLERS)
 
 
+def law_class(name: str) -> type[SlidingModeController]:
+    """The model class of a registered name, or of a ``module:Class`` path (imported only
+    inside :func:`auvsmc.control.plugins.allowing_imports`)."""
+    if name in CONTROLLERS:
+        return CONTROLLERS[name][0]
+    if is_import_path(name):
+        return import_law(name)
+    raise ValueError(f"controller: unknown name {name!r}; allowed: {', '.join(CONTROLLERS)}")
+
+
 def controller(name: str, **params: Any) -> SlidingModeController:
     """Build a registered controller with the paper's parameters, overriding some.
 
@@ -383,7 +406,8 @@ def controller(name: str, **params: Any) -> SlidingModeController:
     ----------
     name : str
         One of :func:`controller_names` (``asmc``, ``blc``, ``bartoszewicz-1``,
-        ``bartoszewicz-2``).
+        ``bartoszewicz-2``, the other built-in laws, installed plug-ins), or a
+        ``module:Class`` path inside :func:`auvsmc.control.plugins.allowing_imports`.
     **params
         Parameters of the controller model; unknown names are an error.
 
@@ -392,10 +416,5 @@ def controller(name: str, **params: Any) -> SlidingModeController:
     ValueError
         For an unknown name or an invalid parameter (the message names it and its range).
     """
-    try:
-        cls, defaults = CONTROLLERS[name]
-    except KeyError:
-        raise ValueError(
-            f"controller: unknown name {name!r}; allowed: {', '.join(CONTROLLERS)}"
-        ) from None
-    return cls(**{**defaults, **params})
+    defaults = CONTROLLERS[name][1] if name in CONTROLLERS else {}
+    return law_class(name)(**{**defaults, **params})

@@ -32,7 +32,9 @@ from auvsmc.control.controllers import (
     PAPER_CONTROLLERS,
     SlidingModeController,
     controller,
+    law_class,
 )
+from auvsmc.control.plugins import is_import_path
 from auvsmc.files.distributions import Distribution
 from auvsmc.files.fieldpaths import document as document_of
 from auvsmc.files.sections import (
@@ -129,7 +131,13 @@ def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController],
                 f"controllers.{label}.law: must be a registry name, a string (got {shown(law)})"
             )
             continue
-        if law not in CONTROLLERS:
+        if law not in CONTROLLERS and is_import_path(law):
+            try:  # ``law = "module:Class"``: imported only inside allowing_imports()
+                law_class(law)
+            except ValueError as exc:
+                errors.append(f"controllers.{label}.law: {exc}")
+                continue
+        elif law not in CONTROLLERS:
             hint = difflib.get_close_matches(str(law), list(CONTROLLERS), n=1)
             where = (
                 f"controllers.{label}.law"
@@ -147,7 +155,7 @@ def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController],
         try:
             built[label] = controller(law, **params)
         except ValidationError as exc:
-            cls = CONTROLLERS[law][0]
+            cls = law_class(law)
             errors += [
                 format_error(loc, e, ("controllers", label), cls)
                 for loc, e in user_errors(cls, exc.errors())
