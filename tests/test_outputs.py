@@ -82,6 +82,7 @@ def test_compare_writes_tex_provenance_and_formats(tmp_path: Path) -> None:
     out = tmp_path / "cmp"
     assert main(["compare", str(file), "--out", str(out), "--format", "png,pdf"]) == 0
     assert (out / "outputs.pdf").read_bytes().startswith(b"%PDF")
+    assert (out / "run_blc.pdf").is_file()  # the standard run figure, one per controller
     assert not list(out.glob("*.svg"))
     tex = (out / "metrics.tex").read_text()
     assert r"\toprule" in tex and "(rad)" in tex and "RMS e" in tex
@@ -99,3 +100,41 @@ def test_bad_style_is_a_usage_error(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert main(["reproduce", "--out", str(tmp_path), "--style", "poster"]) == 2
     assert "--style: must be one of screen, paper" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
+
+
+def test_result_plot_has_the_named_panels_and_shades_the_disturbance() -> None:
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Rectangle
+
+    from auvsmc import controller, paper_scenario, simulate
+
+    res = simulate(paper_scenario(duration=6.0), controller("asmc"), seed=0)
+    fig = res.plot()
+    assert isinstance(fig, Figure)
+    panels = {ax.get_label(): ax for ax in fig.axes}
+    assert list(panels) == ["outputs", "errors", "rudders", "sliding", "state"]
+    lines = {line.get_label() for line in panels["outputs"].get_lines()}
+    assert {"y", "y_d", "psi", "psi_d"} <= lines
+    assert {line.get_label() for line in panels["state"].get_lines()} >= {"k_hat_1", "k_hat_2"}
+    # the paper's step disturbance acts on 5 <= t < 10: shaded from 5 to the end, 6
+    spans = [p for p in panels["errors"].patches if isinstance(p, Rectangle)]
+    assert len(spans) == 1
+    x0 = spans[0].get_x()
+    assert x0 == pytest.approx(5.0) and x0 + spans[0].get_width() == pytest.approx(6.0)
+    # a law without state has no state panel
+    blc = simulate(paper_scenario(duration=1.0), controller("blc"), seed=0).plot()
+    assert [ax.get_label() for ax in blc.axes] == ["outputs", "errors", "rudders", "sliding"]
+
+
+def test_plot_command_reads_a_result_file(tmp_path: Path) -> None:
+    result = tmp_path / "asmc.parquet"
+    assert main(["simulate", "--controller", "asmc", "--out", str(result), "--duration", "6"]) == 0
+    assert main(["plot", str(result), "--format", "pdf,png"]) == 0
+    assert (tmp_path / "asmc.pdf").read_bytes().startswith(b"%PDF")
+    assert (tmp_path / "asmc.png").stat().st_size > 10_000
+    assert main(["plot", str(result), "--format", "pdf"]) == 2  # no silent overwrite
+    csv = tmp_path / "blc.csv"
+    assert main(["simulate", "--controller", "blc", "--out", str(csv), "--duration", "1"]) == 0
+    assert main(["plot", str(csv), "--out", str(tmp_path / "figs")]) == 0
+    assert (tmp_path / "figs" / "blc.png").is_file()
+    assert main(["plot", str(tmp_path / "missing.csv")]) == 2

@@ -1,10 +1,10 @@
-"""Commands on scenario files and single runs: ``controllers``, ``init``, ``validate``, ``run``
-and ``compare``."""
+"""Commands on scenario files and single runs: ``controllers``, ``init``, ``validate``, ``run``,
+``compare`` and ``plot``."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.markup import escape
@@ -29,7 +29,7 @@ from auvsmc.cli.common import (
 from auvsmc.control.controllers import CONTROLLERS
 from auvsmc.control.plugins import PLUGIN_ERRORS, plugin_sources
 
-__all__ = ["compare", "init", "list_controllers", "run_file", "validate"]
+__all__ = ["compare", "init", "list_controllers", "plot", "run_file", "validate"]
 
 
 @app.command(name="controllers")
@@ -175,3 +175,71 @@ def compare(
         say(message)
     if not comparison.ok:
         raise typer.Exit(1)
+
+
+def _read_result(path: Path) -> Any:
+    """A result file of ``run``/``simulate`` as a :class:`SimulationResult` (its scenario, if
+    the Parquet metadata holds it, for the disturbance windows)."""
+    import json
+
+    import pandas as pd
+
+    from auvsmc.control.controllers import law_class
+    from auvsmc.model.scenario import Scenario
+    from auvsmc.sim.result import SimulationResult
+
+    suffix = path.suffix.lower()
+    if suffix not in (".csv", ".parquet"):
+        raise UserError(f"RESULT_FILE: must end in .csv or .parquet, got {str(path)!r}")
+    if not path.is_file():
+        raise UserError(f"RESULT_FILE: no such file {str(path)!r}")
+    meta: dict[str, Any] = {}
+    if suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        raw = (pq.read_schema(path).metadata or {}).get(b"auvsmc")
+        meta = json.loads(raw) if raw else {}
+        frame = pd.read_parquet(path)
+    else:
+        frame = pd.read_csv(path)
+    if "t" not in frame.columns:
+        raise UserError(f"RESULT_FILE: {path} has no column 't'; not a result of auvsmc")
+    scenario = None
+    try:
+        scenario = Scenario.model_validate(meta["settings"]["scenario"])
+    except (KeyError, TypeError, ValueError):
+        pass  # a CSV, or settings this version cannot read: the signals still plot
+    ctrl = None
+    try:
+        params = dict(meta["settings"]["controller"])
+        ctrl = law_class(params.pop("controller")).model_validate(params)
+    except (KeyError, TypeError, ValueError):
+        pass  # the title then says "run"
+    signals = {c: frame[c].to_numpy(dtype=float) for c in frame.columns}
+    status, message = meta.get("status", "ok"), meta.get("message", "")
+    return SimulationResult(signals, status, message, scenario=scenario, controller=ctrl)
+
+
+@app.command()
+def plot(
+    result_file: Annotated[Path, typer.Argument(help="Result of run or simulate (.csv/.parquet).")],
+    out: Annotated[
+        Path | None, typer.Option(help="Output directory (default: the result's).")
+    ] = None,
+    formats: FORMATS = "png",
+    style: STYLE = "screen",
+    force: Annotated[bool, typer.Option(help="Overwrite existing figures.")] = False,
+) -> None:
+    """Plot one run: outputs with references, errors, rudders, sliding variables and the
+    controller state, the disturbance window shaded (SimulationResult.plot)."""
+    from auvsmc.io import check_new
+    from auvsmc.plotting import figure_style, save_figure
+
+    chosen = figure_options(formats, style)
+    directory = out if out is not None else result_file.parent
+    for ext in chosen:
+        check_new(directory / f"{result_file.stem}.{ext}", force)
+    res = _read_result(result_file)
+    with figure_style(style):
+        written = save_figure(res.plot(), directory, result_file.stem, chosen)
+    say("wrote " + ", ".join(map(str, written)))

@@ -96,10 +96,7 @@ def conditions_text(res: SimulationResult) -> str:
 
 #: Said once on every figure of unlimited rudders (the paper's): their angles are values of the
 #: normalized model (eqs. (3)-(7)), not physical deflections, so ±15 "rad" is no error.
-RUDDER_NOTE = (
-    "rudders as in the paper: normalized model, no angle or rate limit "
-    "(the values are not physical deflections)"
-)
+RUDDER_NOTE = "rudders as in the paper: normalized and unlimited (not physical angles)"
 
 
 def unlimited_rudders(runs: Sequence[SimulationResult]) -> bool:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -16,6 +16,8 @@ from numpy.typing import NDArray
 from auvsmc.io import check_new, write_atomic
 
 if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
     from auvsmc.control.controllers import SlidingModeController
     from auvsmc.model.scenario import Scenario
 
@@ -128,6 +130,17 @@ class SimulationResult:
             raise ValueError(f"path: must end in .csv or .parquet, got {str(path)!r}")
         check_new(path, force)
         return self.to_csv(path) if suffix == ".csv" else self.to_parquet(path)
+
+    def plot(self, panels: Sequence[str] | None = None) -> Figure:
+        """The standard figure of this run: the named panels ``outputs`` (y, ψ and their
+        references), ``errors``, ``rudders``, ``sliding`` and ``state`` (the controller state,
+        if any), the disturbance windows shaded (:func:`auvsmc.sim.panels.run_figure`).
+
+        Save it with ``fig.savefig("run.png")`` or :func:`auvsmc.plotting.save_figure`.
+        """
+        from auvsmc.sim.panels import run_figure
+
+        return run_figure(self, panels)
 
     @property
     def settings(self) -> dict[str, Any]:

@@ -15,6 +15,7 @@ Examples
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +36,7 @@ __all__ = [
     "headline_latex",
     "headline_markdown",
     "planned_files",
+    "run_stems",
 ]
 
 #: The tables :func:`compare` writes, by extension: every metric in ``csv`` and ``json``, the
@@ -73,12 +75,37 @@ class Comparison:
         return [r.message for r in self.results.values() if not r.ok]
 
 
-def planned_files(out: Path, formats: Sequence[str] = ("png", "svg")) -> list[Path]:
-    """Every file :func:`compare` may write in ``out`` (tables, then figures)."""
+def run_stems(names: Sequence[str]) -> dict[str, str]:
+    """The file stem of each controller's run figure: ``run_<label>``, made safe for a file
+    name (and unique).
+
+    Examples
+    --------
+    >>> run_stems(["asmc", "a[/b]", "a_/b"])
+    {'asmc': 'run_asmc', 'a[/b]': 'run_a_b', 'a_/b': 'run_a_b-2'}
+    """
+    stems: dict[str, str] = {}
+    for name in names:
+        stem = "run_" + re.sub(r"[^\w.-]+", "_", name).strip("_")
+        stem = re.sub(r"_+", "_", stem)
+        base, n = stem, 1
+        while stem in stems.values():
+            n += 1
+            stem = f"{base}-{n}"
+        stems[name] = stem
+    return stems
+
+
+def planned_files(
+    out: Path, formats: Sequence[str] = ("png", "svg"), names: Sequence[str] = ()
+) -> list[Path]:
+    """Every file :func:`compare` may write in ``out``: the tables, the comparison figures,
+    one run figure per controller (:meth:`SimulationResult.plot`) and ``provenance.json``."""
     from auvsmc.sim.figures import COMPARISON_FIGURES
 
+    stems = [*COMPARISON_FIGURES, *run_stems(names).values()]
     tables = [out / f"metrics.{ext}" for ext in METRICS_FILES]
-    figures = [out / f"{stem}.{ext}" for stem in COMPARISON_FIGURES for ext in formats]
+    figures = [out / f"{stem}.{ext}" for stem in stems for ext in formats]
     return [*tables, *figures, out / PROVENANCE_FILE]
 
 
@@ -147,7 +174,9 @@ def compare(
 ) -> Comparison:
     """Run the controllers of a scenario file once each (the file's seed) and write
     the tables ``metrics.csv``/``.json`` (every metric), ``metrics.md``/``.tex`` (the
-    headline metrics), the comparison figures and ``provenance.json`` in ``out``.
+    headline metrics), the comparison figures, one standard figure per run
+    (``run_<label>``, :meth:`~auvsmc.sim.result.SimulationResult.plot`) and
+    ``provenance.json`` in ``out``.
 
     Parameters
     ----------
@@ -180,7 +209,7 @@ def compare(
     out = Path(out)
     say = progress or (lambda _msg: None)
     chosen = {name: spec.controller(name) for name in _chosen(spec, controllers)}
-    planned = planned_files(out, formats if figures else ())
+    planned = planned_files(out, formats if figures else (), list(chosen))
     for path in planned:
         check_new(path, force)
     results: dict[str, SimulationResult] = {}
@@ -203,7 +232,10 @@ def compare(
 
         say("drawing figures")
         with figure_style(style):
-            for stem, fig in comparison_figures(results).items():
+            drawn = comparison_figures(results)
+            for name, stem in run_stems(list(results)).items():
+                drawn[stem] = results[name].plot()
+            for stem, fig in drawn.items():
                 written += save_figure(fig, out, stem, formats, provenance=record)
     written.append(write_atomic(out / PROVENANCE_FILE, provenance_json(record, written)))
     return Comparison(results=results, metrics=frame, files=written)
