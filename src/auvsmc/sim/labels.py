@@ -32,7 +32,7 @@ def _per_channel() -> dict[str, tuple[str, str]]:
     for short in ("s", "b"):
         rud = f"δ{short}"
         labels[f"effort_{short}"] = (f"effort {rud}", "rad²·t")
-        labels[f"max_abs_{short}"] = (f"max |{rud}|", "rad")
+        labels[f"max_abs_{short}"] = (f"max abs {rud}", "rad")  # no "|": Markdown tables
         labels[f"max_rate_{short}"] = (f"max rate {rud}", "rad/t")
         labels[f"chattering_{short}"] = (f"chattering index {rud}", "rad/t")
         labels[f"hf_share_{short}"] = (f"HF power share {rud}", "–")
