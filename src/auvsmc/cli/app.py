@@ -15,14 +15,16 @@ from typing import Annotated
 
 import typer
 
-# Each command module registers its commands on ``app`` when imported: a new module is one
-# more name on this line.
-from auvsmc.cli import paper, run, study  # noqa: F401
 from auvsmc.cli.common import UserError, app
 from auvsmc.files.scenario_file import ConfigError
 from auvsmc.io import OutputExistsError
 
 __all__ = ["app", "main"]
+
+# Each command module registers its commands on ``app`` (``@app.command()``, with ``app`` from
+# auvsmc.cli.common or from here) when imported: a new command module is one more name on
+# this line. It comes after ``app`` is bound, so that a module may import it from either.
+from auvsmc.cli import paper, run, study  # noqa: F401
 
 
 def _print_version(value: bool) -> None:
