@@ -151,6 +151,8 @@ def compare(
     from auvsmc.studies.compare import compare as run
 
     names = [n.strip() for n in controllers.split(",") if n.strip()] if controllers else None
+    if controllers is not None and not names:
+        raise UserError(f"--controllers: no label in {controllers!r}; give e.g. asmc,blc")
     chosen = figure_options(formats, style)
     spec = load_file(file, allow_import)
     for reason in window_warnings(spec.metrics, spec.scenario.duration):
