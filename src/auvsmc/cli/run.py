@@ -1,21 +1,35 @@
-"""Commands on scenario files and single runs: ``controllers``, ``init``, ``validate``, ``run``
-and ``compare``."""
+"""Commands on scenario files and single runs: ``controllers``, ``init``, ``validate``, ``run``,
+``compare`` and ``plot``."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
-from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from auvsmc.cli.common import UserError, app, console, metrics_table, reporting_warnings, say
+from auvsmc.cli.common import (
+    ALLOW_IMPORT,
+    FORMATS,
+    STYLE,
+    UserError,
+    app,
+    code_sources,
+    console,
+    figure_options,
+    load_file,
+    metrics_table,
+    reporting_warnings,
+    say,
+    show,
+    window_warnings,
+)
 from auvsmc.control.controllers import CONTROLLERS
+from auvsmc.control.plugins import PLUGIN_ERRORS, plugin_sources
 
-__all__ = ["compare", "init", "list_controllers", "run_file", "validate"]
+__all__ = ["compare", "init", "list_controllers", "plot", "run_file", "validate"]
 
 
 @app.command(name="controllers")
@@ -32,9 +46,13 @@ def list_controllers() -> None:
             for key, value in ctrl.model_dump(mode="json").items()
             if key != "label"
         )
-        law = (cls.__doc__ or "").strip().splitlines()[0]
-        table.add_row(name, law, params)
-    Console(width=None if sys.stdout.isatty() else 160).print(table)
+        law = (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else cls.__name__
+        if name in plugin_sources():
+            law += f" (plug-in: {plugin_sources()[name]})"
+        table.add_row(escape(name), escape(law), escape(params))
+    show(table)
+    for name, reason in PLUGIN_ERRORS.items():
+        say(f"warning: plug-in law {name!r} not loaded: {reason}", style="yellow")
 
 
 @app.command()
@@ -53,11 +71,13 @@ def init(
 @app.command()
 def validate(
     file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
+    allow_import: ALLOW_IMPORT = False,
 ) -> None:
-    """Check a scenario file: exit 0 and a summary, or exit 2 and every error."""
-    from auvsmc.files.scenario_file import load
-
-    spec = load(file)
+    """Check a scenario file: exit 0 and a summary, or exit 2 and every error. Says which
+    code (plug-in laws, module:Class paths) running the file would import."""
+    for line in code_sources(file, allow_import):
+        say(f"code: {line}")
+    spec = load_file(file, allow_import)
     sc = spec.scenario
     parts = [
         ("variation", sc.variation is not None),
@@ -74,6 +94,8 @@ def validate(
     for ctrl in spec.controllers.values():
         for reason in ctrl.sampling_warnings(sc.ts):
             say(f"warning: {reason}", style="yellow")
+    for reason in window_warnings(spec.metrics, sc.duration):
+        say(f"warning: {reason}", style="yellow")
 
 
 @app.command(name="run")
@@ -84,24 +106,27 @@ def run_file(
         str | None, typer.Option(help="Controller section of the file (default: the first).")
     ] = None,
     force: Annotated[bool, typer.Option(help="Overwrite an existing output file.")] = False,
+    allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Run one controller of a scenario file and write every signal (SPEC §5 names)."""
     import pandas as pd
 
-    from auvsmc.files.scenario_file import load
     from auvsmc.io import check_new
     from auvsmc.sim.engine import simulate
 
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise UserError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
     check_new(out, force)
-    spec = load(file)
+    spec = load_file(file, allow_import)
     ctrl = spec.controller(controller)
+    for reason in window_warnings(spec.metrics, spec.scenario.duration):
+        say(f"warning: {reason}", style="yellow")
     with reporting_warnings():
         result = simulate(spec.scenario, ctrl, seed=spec.seed)
     result.save(out)
     frame = pd.DataFrame([spec.metrics.summary(result)], index=[ctrl.display_name])
-    console.print(metrics_table(frame, f"{file}: {ctrl.display_name}"))
+    where = "the output file holds the signals; `auvsmc compare` tabulates every metric"
+    show(metrics_table(frame, f"{file}: {ctrl.display_name}", where))
     say(f"{result.message}; wrote {len(result)} samples to {out}")
     if not result.ok:
         raise typer.Exit(1)
@@ -116,19 +141,107 @@ def compare(
         typer.Option(help="Comma-separated controller sections (default: all of the file)."),
     ] = None,
     force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
+    formats: FORMATS = "png,svg",
+    style: STYLE = "screen",
+    allow_import: ALLOW_IMPORT = False,
 ) -> None:
-    """Run several controllers on a scenario file: metrics (terminal, CSV, Markdown, JSON)
-    and plots (outputs, rudders, sliding variables, adaptive gains, path)."""
+    """Run several controllers on a scenario file: metrics (terminal; every metric in
+    metrics.csv/.json, the headline ones in metrics.md/.tex) and plots (outputs, rudders,
+    sliding variables, adaptive gains, path)."""
     from auvsmc.studies.compare import compare as run
 
     names = [n.strip() for n in controllers.split(",") if n.strip()] if controllers else None
+    if controllers is not None and not names:
+        raise UserError(f"--controllers: no label in {controllers!r}; give e.g. asmc,blc")
+    chosen = figure_options(formats, style)
+    spec = load_file(file, allow_import)
+    for reason in window_warnings(spec.metrics, spec.scenario.duration):
+        say(f"warning: {reason}", style="yellow")
     with console.status("simulating") as status, reporting_warnings():
         comparison = run(
-            file, out, names, force=force, progress=lambda msg: status.update(escape(msg))
+            spec,
+            out,
+            names,
+            force=force,
+            formats=chosen,
+            style=style,
+            progress=lambda msg: status.update(escape(msg)),
         )
-    console.print(metrics_table(comparison.metrics, f"{file}"))
+    show(
+        metrics_table(
+            comparison.metrics, f"{file}", f"every metric: {escape(str(out / 'metrics.csv'))}"
+        )
+    )
     say(f"wrote {len(comparison.files)} files to {out}")
     for message in comparison.failures:
         say(message)
     if not comparison.ok:
         raise typer.Exit(1)
+
+
+def _read_result(path: Path) -> Any:
+    """A result file of ``run``/``simulate`` as a :class:`SimulationResult` (its scenario, if
+    the Parquet metadata holds it, for the disturbance windows)."""
+    import json
+
+    import pandas as pd
+
+    from auvsmc.control.controllers import law_class
+    from auvsmc.model.scenario import Scenario
+    from auvsmc.sim.result import SimulationResult
+
+    suffix = path.suffix.lower()
+    if suffix not in (".csv", ".parquet"):
+        raise UserError(f"RESULT_FILE: must end in .csv or .parquet, got {str(path)!r}")
+    if not path.is_file():
+        raise UserError(f"RESULT_FILE: no such file {str(path)!r}")
+    meta: dict[str, Any] = {}
+    if suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        raw = (pq.read_schema(path).metadata or {}).get(b"auvsmc")
+        meta = json.loads(raw) if raw else {}
+        frame = pd.read_parquet(path)
+    else:
+        frame = pd.read_csv(path)
+    if "t" not in frame.columns:
+        raise UserError(f"RESULT_FILE: {path} has no column 't'; not a result of auvsmc")
+    scenario = None
+    try:
+        scenario = Scenario.model_validate(meta["settings"]["scenario"])
+    except (KeyError, TypeError, ValueError):
+        pass  # a CSV, or settings this version cannot read: the signals still plot
+    ctrl = None
+    try:
+        params = dict(meta["settings"]["controller"])
+        ctrl = law_class(params.pop("controller")).model_validate(params)
+    except (KeyError, TypeError, ValueError):
+        pass  # the title then says "run"
+    signals = {c: frame[c].to_numpy(dtype=float) for c in frame.columns}
+    status, message = meta.get("status", "ok"), meta.get("message", "")
+    return SimulationResult(signals, status, message, scenario=scenario, controller=ctrl)
+
+
+@app.command()
+def plot(
+    result_file: Annotated[Path, typer.Argument(help="Result of run or simulate (.csv/.parquet).")],
+    out: Annotated[
+        Path | None, typer.Option(help="Output directory (default: the result's).")
+    ] = None,
+    formats: FORMATS = "png",
+    style: STYLE = "screen",
+    force: Annotated[bool, typer.Option(help="Overwrite existing figures.")] = False,
+) -> None:
+    """Plot one run: outputs with references, errors, rudders, sliding variables and the
+    controller state, the disturbance window shaded (SimulationResult.plot)."""
+    from auvsmc.io import check_new
+    from auvsmc.plotting import figure_style, save_figure
+
+    chosen = figure_options(formats, style)
+    directory = out if out is not None else result_file.parent
+    for ext in chosen:
+        check_new(directory / f"{result_file.stem}.{ext}", force)
+    res = _read_result(result_file)
+    with figure_style(style):
+        written = save_figure(res.plot(), directory, result_file.stem, chosen)
+    say("wrote " + ", ".join(map(str, written)))

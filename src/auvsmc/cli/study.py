@@ -25,7 +25,16 @@ from rich.progress import (
 from rich.table import Table
 from rich.text import Text
 
-from auvsmc.cli.common import UserError, app, console, say
+from auvsmc.cli.common import (
+    ALLOW_IMPORT,
+    UserError,
+    app,
+    console,
+    header,
+    load_file,
+    say,
+    show,
+)
 from auvsmc.io import OutputExistsError
 from auvsmc.sim.batch import CHUNK_SIZE
 
@@ -40,26 +49,20 @@ class _RateColumn(ProgressColumn):
         return Text(f"{speed:,.0f} runs/s" if speed else "… runs/s", style="progress.data.speed")
 
 
-_STUDY_SHOWN = {
-    "rms_y": "rms e_y",
-    "rms_psi": "rms e_ψ",
-    "chattering_s": "chat. δs",
-    "chattering_b": "chat. δb",
-    "hf_amplitude_b": "hf amp δb",
-}
+_STUDY_SHOWN = ("rms_y", "rms_psi", "chattering_s", "chattering_b", "hf_amplitude_b")
 
 
 def _study_table(frame: Any, title: str) -> Table:
     table = Table(
         title=escape(title),
-        caption="median over finished runs; chat.: chattering "
-        "index (total variation / time); report: `auvsmc report`",
+        caption="medians over the finished runs (`auvsmc report` gives mean ± std and "
+        "quantiles); t: normalized time",
     )
     table.add_column("controller", overflow="fold", min_width=14)
     table.add_column("runs", justify="right")
     table.add_column("failed", justify="right")
-    for label in _STUDY_SHOWN.values():
-        table.add_column(label, justify="right", no_wrap=True)
+    for key in _STUDY_SHOWN:
+        table.add_column(escape(header(key)), justify="right")
     for ctrl, group in frame.groupby("controller", sort=False):
         ok = group[group["status"] == "ok"]
         cells = [f"{ok[key].median():.3g}" if len(ok) else "–" for key in _STUDY_SHOWN]
@@ -107,6 +110,8 @@ class StudyOptions:
     trajectory_store: Path | None = None
     #: ``sweep``: at least one axis is required.
     need_axes: bool = False
+    #: Import the code the file names (``law = "module:Class"``).
+    allow_import: bool = False
 
     def check(self) -> None:
         """Raise :class:`UserError` for options that contradict each other or are out of
@@ -121,12 +126,11 @@ class StudyOptions:
 
 def _plan(opts: StudyOptions) -> tuple[Any, list[int]]:
     """The study of the options and its trajectory samples; every usage error as UserError."""
-    from auvsmc.files.scenario_file import load
     from auvsmc.files.sections import parse_set
     from auvsmc.studies.study import Study, check_study_run
 
     opts.check()
-    spec = load(opts.file)
+    spec = load_file(opts.file, opts.allow_import)
     doc = spec.document()
     try:
         axes = [parse_set(text, doc, spec.controllers) for text in opts.sets]
@@ -243,7 +247,7 @@ def _study_command(opts: StudyOptions) -> None:
             raise typer.Exit(1) from None
     elapsed = time.perf_counter() - start
     frame = read_results(opts.out)
-    console.print(_study_table(frame, f"{opts.file}: {len(frame):,} runs"))
+    show(_study_table(frame, f"{opts.file}: {len(frame):,} runs"))
     rate = outcome.computed / elapsed if elapsed > 0 else 0.0
     say(
         f"computed {outcome.computed:,} runs in {elapsed:.1f} s ({rate:,.0f} runs/s); "
@@ -294,12 +298,11 @@ def montecarlo(
     force: _FORCE = False,
     trajectories: _TRAJ = None,
     trajectory_store: _STORE = None,
+    allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Monte Carlo study: the file's controllers on RUNS samples of its [uncertainty] and
     noise; one row per run, stored chunk by chunk (Ctrl-C, then --resume, loses nothing)."""
-    from auvsmc.files.scenario_file import load
-
-    if runs is None and load(file).study.runs is None:
+    if runs is None and load_file(file, allow_import).study.runs is None:
         raise UserError("--runs: give the number of samples (or [study] runs in the file)")
     _study_command(
         StudyOptions(
@@ -315,6 +318,7 @@ def montecarlo(
             force=force,
             trajectories=trajectories,
             trajectory_store=trajectory_store,
+            allow_import=allow_import,
         )
     )
 
@@ -346,6 +350,7 @@ def sweep(
     force: _FORCE = False,
     trajectories: _TRAJ = None,
     trajectory_store: _STORE = None,
+    allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Sweep: the file's controllers on a full grid of field values (times RUNS Monte Carlo
     samples); one row per run, stored chunk by chunk."""
@@ -365,6 +370,7 @@ def sweep(
             trajectories=trajectories,
             trajectory_store=trajectory_store,
             need_axes=True,
+            allow_import=allow_import,
         )
     )
 
