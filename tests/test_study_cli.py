@@ -223,12 +223,14 @@ def test_a_killed_study_resumed_equals_the_uninterrupted_one(long_file, tmp_path
 
 
 def test_ctrl_c_stops_with_code_130_and_keeps_what_finished(long_file, tmp_path):
+    """SIGINT after the first stored chunk (an event on disk); 100 000 samples of 10 s runs
+    cannot finish before the signal, however loaded the machine (issue 11, item 24)."""
     out = tmp_path / "c.parquet"
     proc = _cli(
         "montecarlo",
         str(long_file),
         "--runs",
-        "150",
+        "100000",
         "--out",
         str(out),
         "--workers",
@@ -242,7 +244,7 @@ def test_ctrl_c_stops_with_code_130_and_keeps_what_finished(long_file, tmp_path)
     assert proc.returncode == 130, err
     assert "--resume" in err and "interrupted" in err
     done = len(read_results(out))
-    assert 10 <= done < 300
+    assert 10 <= done < 200_000 and done % 10 == 0  # whole chunks only
 
 
 # --- report numbers against the results --------------------------------------------------------

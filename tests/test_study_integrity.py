@@ -1,0 +1,292 @@
+"""Studies that cannot be corrupted: one writer, --force on studies only, identity, checked parts,
+workers that die with their parent (issue 11).
+
+Short runs (T = 1) keep these fast; a process is signalled only after an event (a stored part
+on disk), never after a number of seconds.
+"""
+
+import contextlib
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from auvsmc.cli.app import main
+from auvsmc.files.scenario_file import loads
+from auvsmc.io import DirectoryLockedError, exclusive_writer
+from auvsmc.studies.storage import StudyMismatchError, read_results
+from auvsmc.studies.study import Study, run_study
+
+FILE = """
+seed = 2
+duration = 1.0
+[metrics]
+steady_start = 0.5
+chattering_start = 0.5
+[controllers.asmc]
+[controllers.blc]
+[uncertainty]
+"initial_state.y" = { dist = "uniform", low = 0.4, high = 1.2 }
+"controllers.blc.phi" = { dist = "uniform", low = 0.02, high = 0.2 }
+"""
+REORDERED = FILE.replace(
+    '"initial_state.y" = { dist = "uniform", low = 0.4, high = 1.2 }\n'
+    '"controllers.blc.phi" = { dist = "uniform", low = 0.02, high = 0.2 }',
+    '"controllers.blc.phi" = { dist = "uniform", low = 0.02, high = 0.2 }\n'
+    '"initial_state.y" = { dist = "uniform", low = 0.4, high = 1.2 }',
+)
+
+
+def _study(text=FILE, runs=6, seed=None):
+    return Study(loads(text), runs=runs, seed=seed)
+
+
+@pytest.fixture(scope="module")
+def expected(tmp_path_factory):
+    """The uninterrupted study: 6 samples x 2 controllers in chunks of 4."""
+    out = tmp_path_factory.mktemp("ref") / "ref.parquet"
+    run_study(_study(), out, workers=1, chunk_size=4)
+    return read_results(out)
+
+
+@pytest.fixture
+def scenario_file(tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text(FILE)
+    return path
+
+
+# --- one writer --------------------------------------------------------------------------------
+
+
+def test_a_second_writer_is_refused_and_the_first_stays_exact(
+    scenario_file, tmp_path, expected, capsys
+):
+    out = tmp_path / "w.parquet"
+    codes = []
+
+    def second_writers(done, total):
+        if done and not codes:  # the first chunk is stored; the first writer holds the lock
+            for extra in (["--resume"], ["--force", "--seed", "1"]):
+                args = ["montecarlo", str(scenario_file), "--runs", "6", "--out", str(out)]
+                codes.append(main([*args, "--workers", "1", *extra]))
+
+    run_study(_study(), out, workers=1, chunk_size=4, progress=second_writers)
+    assert codes == [2, 2]
+    err = " ".join(capsys.readouterr().err.split())
+    assert f"is being written by PID {os.getpid()}" in err
+    pd.testing.assert_frame_equal(read_results(out), expected)
+
+
+def test_a_lock_held_elsewhere_refuses_run_study(tmp_path):
+    out = tmp_path / "l.parquet"
+    with exclusive_writer(out), pytest.raises(DirectoryLockedError, match="PID"):
+        run_study(_study(runs=1), out, workers=1)
+    run_study(_study(runs=1), out, workers=1)  # a released lock is taken over
+    assert len(read_results(out)) == 2
+
+
+# --- --force replaces only a study -------------------------------------------------------------
+
+
+def test_force_on_a_file_refuses_and_keeps_it(scenario_file, capsys):
+    before = scenario_file.read_text()
+    code = main(
+        ["montecarlo", str(scenario_file), "--runs", "2", "--out", str(scenario_file)] + ["--force"]
+    )
+    assert code == 2
+    assert scenario_file.read_text() == before
+    assert "is a file" in capsys.readouterr().err
+
+
+def test_force_on_a_foreign_directory_or_a_fake_manifest_removes_nothing(tmp_path):
+    foreign = tmp_path / "data"
+    foreign.mkdir()
+    (foreign / "precious.txt").write_text("x")
+    fake = tmp_path / "fake"
+    fake.mkdir()
+    (fake / "_study.json").write_text('{"not": "a study"}')
+    (fake / "other.csv").write_text("1,2")
+    for target in (foreign, fake):
+        before = sorted(p.name for p in target.iterdir())
+        with pytest.raises(StudyMismatchError, match="nothing was removed"):
+            run_study(_study(runs=1), target, workers=1, force=True)
+        assert sorted(p.name for p in target.iterdir()) == before
+
+
+def test_force_on_a_study_with_a_stray_file_symlink_or_empty_name_is_refused(tmp_path):
+    out = tmp_path / "s.parquet"
+    run_study(_study(runs=1), out, workers=1)
+    (out / "notes.txt").write_text("mine")
+    with pytest.raises(StudyMismatchError, match=r"notes\.txt"):
+        run_study(_study(runs=1), out, workers=1, force=True)
+    assert (out / "notes.txt").exists() and len(read_results(out)) == 2
+    link = tmp_path / "link.parquet"
+    link.symlink_to(out)
+    with pytest.raises(StudyMismatchError, match="symbolic link"):
+        run_study(_study(runs=1), link, workers=1, force=True)
+    with pytest.raises(StudyMismatchError, match="empty name"):
+        run_study(_study(runs=1), "", workers=1, force=True)
+
+
+def test_force_replaces_a_study_and_keeps_the_lock_file(tmp_path, expected):
+    out = tmp_path / "f.parquet"
+    run_study(_study(seed=1), out, workers=1, chunk_size=5)
+    run_study(_study(), out, workers=1, chunk_size=4, force=True)
+    assert (out / "_writer.lock").exists()
+    pd.testing.assert_frame_equal(read_results(out), expected)
+
+
+# --- identity ----------------------------------------------------------------------------------
+
+
+def test_reordered_uncertainty_is_refused_before_the_plan(scenario_file, tmp_path, capsys):
+    out = tmp_path / "o.parquet"
+    run_study(_study(runs=2), out, workers=1)
+    with pytest.raises(StudyMismatchError, match=r"\[uncertainty\] order"):
+        run_study(_study(REORDERED, runs=2), out, workers=1, resume=True)
+    scenario_file.write_text(
+        REORDERED.replace("[controllers.asmc]", "[controllers.asmc]\nomega = 2.0")
+    )
+    capsys.readouterr()
+    code = main(["montecarlo", str(scenario_file), "--runs", "2", "--out", str(out), "--resume"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "controllers.asmc.omega" in err and "document." not in err
+    assert "runs =" not in err  # refused before the plan is printed
+
+
+def test_resume_with_fewer_runs_is_refused(tmp_path):
+    out = tmp_path / "r.parquet"
+    run_study(_study(runs=4), out, workers=1)
+    with pytest.raises(StudyMismatchError, match="not shrink"):
+        run_study(_study(runs=2), out, workers=1, resume=True)
+    assert len(read_results(out)) == 8
+
+
+def test_a_manifest_without_definition_is_a_clear_error(tmp_path):
+    out = tmp_path / "m.parquet"
+    run_study(_study(runs=1), out, workers=1)
+    manifest = json.loads((out / "_study.json").read_text())
+    del manifest["definition"]
+    (out / "_study.json").write_text(json.dumps(manifest))
+    with pytest.raises(StudyMismatchError, match="definition"):
+        run_study(_study(runs=1), out, workers=1, resume=True)
+    with pytest.raises(StudyMismatchError, match="definition: missing"):
+        read_results(out)
+
+
+# --- checked parts -----------------------------------------------------------------------------
+
+
+def _parts(out: Path) -> list[Path]:
+    return sorted(out.glob("part-*.parquet"))
+
+
+def test_a_duplicated_part_is_refused_naming_the_file(tmp_path):
+    out = tmp_path / "d.parquet"
+    run_study(_study(), out, workers=1, chunk_size=4)
+    copy = out / "part-copy.parquet"
+    shutil.copy(_parts(out)[0], copy)
+    with pytest.raises(StudyMismatchError, match="part-copy.parquet"):
+        read_results(out)
+    with pytest.raises(StudyMismatchError, match="duplicated"):
+        run_study(_study(), out, workers=1, resume=True)
+
+
+def test_a_part_of_another_study_is_refused(tmp_path):
+    out, other = tmp_path / "a.parquet", tmp_path / "b.parquet"
+    run_study(_study(runs=2), out, workers=1, chunk_size=2)
+    run_study(_study(runs=4, seed=1), other, workers=1, chunk_size=2)
+    foreign = _parts(other)[-1]
+    shutil.copy(foreign, out / foreign.name)
+    with pytest.raises(StudyMismatchError, match="another study"):
+        read_results(out)
+    with pytest.raises(StudyMismatchError, match=foreign.name):
+        run_study(_study(runs=4), out, workers=1, resume=True)
+
+
+@pytest.mark.parametrize("damage", ["truncate", "garbage", "empty"])
+def test_a_corrupt_part_is_moved_aside_and_recomputed(tmp_path, expected, damage):
+    out = tmp_path / "c.parquet"
+    run_study(_study(), out, workers=1, chunk_size=4)
+    part = _parts(out)[1]
+    data = part.read_bytes()
+    part.write_bytes(
+        {"truncate": data[: len(data) // 2], "garbage": b"x" * 100, "empty": b""}[damage]
+    )
+    with pytest.raises(StudyMismatchError, match="corrupt"):
+        read_results(out)
+    notices = []
+    outcome = run_study(_study(), out, workers=1, chunk_size=4, resume=True, notice=notices.append)
+    assert outcome.computed == 4
+    assert len(notices) == 1 and part.name in notices[0] and "recomputed" in notices[0]
+    pd.testing.assert_frame_equal(read_results(out), expected)
+
+
+def test_a_part_whose_values_changed_fails_its_checksum(tmp_path):
+    import pyarrow.parquet as pq
+
+    out = tmp_path / "x.parquet"
+    run_study(_study(runs=2), out, workers=1)
+    part = _parts(out)[0]
+    table = pq.read_table(part)
+    rms = table.column("rms_y").to_pylist()
+    rms[0] = 123.0
+    changed = table.set_column(table.column_names.index("rms_y"), "rms_y", [rms])
+    pq.write_table(changed, part)  # the metadata (and its checksum) kept
+    with pytest.raises(StudyMismatchError, match="checksum"):
+        read_results(out)
+
+
+def test_a_removed_part_of_a_complete_study_is_reported(tmp_path):
+    out = tmp_path / "g.parquet"
+    run_study(_study(), out, workers=1, chunk_size=4)
+    _parts(out)[0].unlink()
+    with pytest.raises(StudyMismatchError, match="missing"):
+        read_results(out)
+
+
+# --- processes ---------------------------------------------------------------------------------
+
+
+def test_killing_the_parent_leaves_no_process_of_the_study(scenario_file, tmp_path):
+    psutil = pytest.importorskip("psutil")
+    out = tmp_path / "k.parquet"
+    # 20 000 samples: the study cannot finish before it is killed.
+    args = ["montecarlo", str(scenario_file), "--runs", "20000", "--out", str(out)]
+    # Output to a file, not a pipe: a surviving child holding a pipe would block the test.
+    with (tmp_path / "log.txt").open("w") as log:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "auvsmc.cli.app", *args, "--workers", "2", "--chunk-size", "4"],
+            stdout=log,
+            stderr=log,
+            start_new_session=True,
+        )
+    children = []
+    try:
+        deadline = time.monotonic() + 120
+        while not _parts(out):
+            assert proc.poll() is None, (tmp_path / "log.txt").read_text()
+            assert time.monotonic() < deadline, "no chunk stored in time"
+            time.sleep(0.02)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        assert len(children) >= 3  # the fork server and two workers (and the resource tracker)
+        os.kill(proc.pid, signal.SIGKILL)  # the parent only, not its process group
+        proc.wait(timeout=60)
+        _, alive = psutil.wait_procs(children, timeout=30)
+        assert not alive, [p.cmdline() for p in alive]
+    finally:  # never leave a process behind, whatever failed
+        for child in children:
+            with contextlib.suppress(psutil.NoSuchProcess):
+                child.kill()
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
