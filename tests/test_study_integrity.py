@@ -99,7 +99,7 @@ def test_a_lock_held_elsewhere_refuses_run_study(tmp_path):
 def test_force_on_a_file_refuses_and_keeps_it(scenario_file, capsys):
     before = scenario_file.read_text()
     code = main(
-        ["montecarlo", str(scenario_file), "--runs", "2", "--out", str(scenario_file)] + ["--force"]
+        ["montecarlo", str(scenario_file), "--runs", "2", "--out", str(scenario_file), "--force"]
     )
     assert code == 2
     assert scenario_file.read_text() == before
@@ -195,7 +195,7 @@ def test_a_duplicated_part_is_refused_naming_the_file(tmp_path):
     run_study(_study(), out, workers=1, chunk_size=4)
     copy = out / "part-copy.parquet"
     shutil.copy(_parts(out)[0], copy)
-    with pytest.raises(StudyMismatchError, match="part-copy.parquet"):
+    with pytest.raises(StudyMismatchError, match=r"part-copy\.parquet"):
         read_results(out)
     with pytest.raises(StudyMismatchError, match="duplicated"):
         run_study(_study(), out, workers=1, resume=True)
