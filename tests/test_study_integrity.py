@@ -290,3 +290,136 @@ def test_killing_the_parent_leaves_no_process_of_the_study(scenario_file, tmp_pa
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+# --- numbered defects of issue 11 --------------------------------------------------------------
+
+
+def test_item5_resume_with_fewer_runs_keeps_the_table_as_it_is(scenario_file, tmp_path, capsys):
+    out = tmp_path / "five.parquet"
+    assert main(["montecarlo", str(scenario_file), "--runs", "4", "--out", str(out)]) == 0
+    code = main(["montecarlo", str(scenario_file), "--runs", "2", "--out", str(out), "--resume"])
+    assert code == 2 and "not shrink" in capsys.readouterr().err
+    assert len(read_results(out)) == 8
+
+
+@pytest.mark.parametrize(
+    ("fields", "named"),
+    [
+        ({"ts": 5e-324}, "RK4 steps"),  # item 6: an overflow before
+        ({"noise": {"y": {"snr_db": 4000.0}}}, "snr_db"),  # item 7
+        ({"noise": {"psi": {"snr_db": -1e308}}}, "snr_db"),
+        ({"reference": {"y": [{"kind": "sinusoid", "amplitude": 1e200}]}}, "amplitude"),
+        ({"initial_state": {"y": 1e300}}, "initial_state"),
+        ({"current": {"omega": 1e300}}, "omega"),
+    ],
+)
+def test_items6_7_out_of_range_numbers_are_refused_naming_the_field(fields, named):
+    from pydantic import ValidationError
+
+    from auvsmc import paper_scenario
+
+    with pytest.raises(ValidationError, match=named):
+        paper_scenario(**fields)
+
+
+def test_item8_a_non_finite_heading_ends_the_run_diverged_with_its_time():
+    from auvsmc import controller, paper_scenario, simulate
+
+    # A reference so steep that psi_m leaves the floats in one step (before: math domain error).
+    scenario = paper_scenario(
+        duration=0.01, reference={"psi": [{"kind": "sinusoid", "amplitude": 1e9, "omega": 1e6}]}
+    )
+    res = simulate(scenario, controller("asmc"), seed=0)
+    assert res.status in ("diverged", "singular")
+    assert res.failure_time is not None and res.failure_time <= 0.01
+    assert "state" in res.message
+
+
+def test_item9_compare_with_no_controller_label_is_a_clear_error(scenario_file, tmp_path, capsys):
+    out = tmp_path / "cmp"
+    assert main(["compare", str(scenario_file), "--controllers", ",", "--out", str(out)]) == 2
+    assert "--controllers" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_item10_a_uniform_wider_than_the_floats_is_refused():
+    from auvsmc.files.scenario_file import ConfigError
+
+    text = FILE.replace("low = 0.4, high = 1.2", "low = -1e308, high = 1e308")
+    with pytest.raises(ConfigError, match="high - low: must be finite"):
+        loads(text)
+
+
+def test_item14_the_scenario_cache_is_bounded_by_bytes(monkeypatch):
+    from auvsmc.studies import chunks
+
+    monkeypatch.setattr(chunks, "SCENARIO_CACHE_BYTES", 3 * 400 * 1001)  # about 3 scenarios
+    monkeypatch.setattr(chunks, "_SCENARIOS", chunks.OrderedDict())
+    study = _study(runs=8)
+    context = chunks.ChunkContext(
+        "test",
+        study.definition.document,
+        study.controllers,
+        study.definition.metrics,
+        study.owners,
+    )
+    rows, _ = chunks.run_chunk(context, study.planned_runs(range(16)))
+    assert len(rows) == 16 and {r["status"] for r in rows} == {"ok"}
+    held = sum(chunks._scenario_bytes(s) for s in chunks._SCENARIOS.values())
+    assert 1 <= len(chunks._SCENARIOS) < 8  # 8 distinct scenarios were built
+    assert held <= chunks.SCENARIO_CACHE_BYTES
+
+
+def test_item15_an_empty_set_is_refused(scenario_file, tmp_path, capsys):
+    out = tmp_path / "e.parquet"
+    assert main(["sweep", str(scenario_file), "--set", "noise.y.snr_db=,,", "--out", str(out)]) == 2
+    assert "no value" in capsys.readouterr().err and not out.exists()
+
+
+def test_item16_the_same_set_path_twice_is_refused(scenario_file, tmp_path, capsys):
+    out = tmp_path / "t.parquet"
+    args = ["sweep", str(scenario_file), "--out", str(out)]
+    code = main([*args, "--set", "noise.y.snr_db=40", "--set", "noise.y.snr_db=30"])
+    assert code == 2 and "given twice" in capsys.readouterr().err and not out.exists()
+
+
+def test_item17_a_bad_trajectory_store_is_refused_before_anything_is_created(
+    scenario_file, tmp_path, capsys
+):
+    out = tmp_path / "s.parquet"
+    args = ["montecarlo", str(scenario_file), "--runs", "2", "--out", str(out)]
+    code = main([*args, "--trajectories", "0", "--trajectory-store", str(tmp_path / "t.zip")])
+    assert code == 2 and ".zarr" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_item18_no_resume_advice_when_nothing_was_stored(scenario_file, tmp_path, capsys):
+    out = tmp_path / "a-file" / "s.parquet"  # cannot be created: its parent is a file
+    (tmp_path / "a-file").write_text("x")
+    code = main(["montecarlo", str(scenario_file), "--runs", "2", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code != 0 and "stopped" in err and "--resume" not in err
+
+
+def test_item19_output_files_honour_the_umask(tmp_path):
+    out = tmp_path / "u.parquet"
+    old = os.umask(0o027)
+    try:
+        run_study(_study(runs=1), out, workers=1)
+    finally:
+        os.umask(old)
+    for path in [out / "_study.json", *_parts(out)]:
+        assert path.stat().st_mode & 0o777 == 0o640, path
+
+
+def test_item21_paper_scenario_takes_the_parts_themselves():
+    from auvsmc import paper_scenario
+    from auvsmc.model.parts import ChannelNoise, Noise, ParameterVariation
+
+    noise = Noise(y=ChannelNoise(snr_db=20.0))
+    variation = ParameterVariation(amplitude=0.1)
+    sc = paper_scenario(noise=noise, variation=variation)
+    assert sc.noise == noise and sc.variation == variation
+    with pytest.raises(TypeError, match="Noise"):
+        paper_scenario(noise=3)

@@ -285,6 +285,8 @@ def compare(
         if controllers
         else list(spec.controllers)
     )
+    if controllers is not None and not names:
+        raise UserError(f"--controllers: no label in {controllers!r}; give e.g. asmc,blc")
     if not names:
         spec.controller()  # raises: the file names no controller
     chosen = {name: spec.controller(name) for name in names}
@@ -507,10 +509,11 @@ def _study_command(
         except Exception as exc:
             bar.stop()
             say(f"stopped: {type(exc).__name__}: {exc}", style="red")
-            say(
-                f"{state['done']:,} of {state['total']:,} runs are stored in {out}; run the "
-                "same command with --resume to finish"
-            )
+            if (out / "_study.json").is_file():  # only then is there something to resume
+                say(
+                    f"{state['done']:,} of {state['total']:,} runs are stored in {out}; run "
+                    "the same command with --resume to finish"
+                )
             raise typer.Exit(1) from None
     elapsed = time.perf_counter() - start
     frame = read_results(out)

@@ -16,6 +16,7 @@ reproducible from one seed (see :mod:`auvsmc.studies.study`).
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
 import numpy as np
@@ -53,6 +54,11 @@ class Uniform(_Dist):
     def _ordered(self) -> Uniform:
         if not self.high > self.low:
             raise ValueError(f"high: must be > low = {self.low:g}, got {self.high:g}")
+        if not math.isfinite(self.high - self.low):
+            raise ValueError(
+                f"high - low: must be finite (a draw over it overflows), got "
+                f"[{self.low:g}, {self.high:g}]"
+            )
         return self
 
     def draw(self, rng: np.random.Generator) -> float:
@@ -86,6 +92,11 @@ class TruncatedNormal(_Dist):
     def _ordered(self) -> TruncatedNormal:
         if not self.high > self.low:
             raise ValueError(f"high: must be > low = {self.low:g}, got {self.high:g}")
+        if not math.isfinite(self.high - self.low):
+            raise ValueError(
+                f"high - low: must be finite (a draw over it overflows), got "
+                f"[{self.low:g}, {self.high:g}]"
+            )
         return self
 
     def draw(self, rng: np.random.Generator) -> float:

@@ -262,6 +262,8 @@ def parse_set(
     if not sep or not key.strip() or not rest.strip():
         raise ValueError(f"--set {text!r}: expected PATH=V1,V2,... such as noise.y.snr_db=60,50,40")
     values = [_literal(v.strip()) for v in rest.split(",") if v.strip()]
+    if not values:
+        raise ValueError(f"--set {text!r}: no value; give at least one, e.g. {key.strip()}=60,50")
     axis = SweepAxis(tuple(p.strip() for p in key.split(",")), _numbers_as_float(values))
     errors = _axis_errors(doc, controllers, axis, "--set ")
     if errors:

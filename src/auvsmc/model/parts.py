@@ -51,6 +51,19 @@ __all__ = [
 ]
 
 
+#: Bound of every amplitude, offset, initial state and time (normalized units): far beyond any
+#: physical value, small enough that the tables and the RK4 steps stay finite.
+BIG = 1e9
+#: Bound of every angular frequency (rad per normalized time).
+MAX_FREQUENCY = 1e6
+#: Bound of a relative amplitude or offset of a coefficient variation.
+MAX_RELATIVE = 1e3
+#: Range of a signal-to-noise ratio (dB): beyond it, 10^(SNR/10) under- or overflows.
+MIN_SNR_DB, MAX_SNR_DB = -100.0, 300.0
+#: Bounded float: a channel weight of a disturbance.
+Weight = Annotated[float, Field(ge=-BIG, le=BIG)]
+
+
 class StrictModel(BaseModel):
     # NaN and infinity are rejected except where a field says so (limits and end times).
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
@@ -81,11 +94,18 @@ Off = BeforeValidator(_false_is_off)
 class SinusoidTerm(StrictModel):
     """``amplitude sin(omega t + phase) + offset``."""
 
-    kind: Literal["sinusoid"] = "sinusoid"
-    amplitude: float = 1.0
-    omega: float = Field(1.0, description="angular frequency (rad per normalized time)")
-    phase: float = Field(0.0, description="phase (rad)")
-    offset: float = 0.0
+    kind: Literal["sinusoid"] = Field("sinusoid", description="kind of term or disturbance")
+    amplitude: float = Field(
+        1.0, ge=-BIG, le=BIG, description="amplitude (normalized length for y, rad for psi)"
+    )
+    omega: float = Field(
+        1.0,
+        ge=-MAX_FREQUENCY,
+        le=MAX_FREQUENCY,
+        description="angular frequency (rad per normalized time)",
+    )
+    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase (rad)")
+    offset: float = Field(0.0, ge=-BIG, le=BIG, description="constant offset (as the amplitude)")
 
     def row(self, channel: int) -> list[float]:
         return [channel, REF_SINUSOID, self.amplitude, self.omega, self.phase, self.offset]
@@ -94,8 +114,10 @@ class SinusoidTerm(StrictModel):
 class ConstantTerm(StrictModel):
     """A constant value."""
 
-    kind: Literal["constant"] = "constant"
-    value: float = 0.0
+    kind: Literal["constant"] = Field("constant", description="kind of term or disturbance")
+    value: float = Field(
+        0.0, ge=-BIG, le=BIG, description="constant value (normalized length for y, rad for psi)"
+    )
 
     def row(self, channel: int) -> list[float]:
         return [channel, REF_CONSTANT, self.value, 0.0, 0.0, 0.0]
@@ -104,10 +126,12 @@ class ConstantTerm(StrictModel):
 class SmoothStepTerm(StrictModel):
     """A step of ``height`` from ``start``, rising over ``rise`` with a quintic (C2 smooth)."""
 
-    kind: Literal["smooth_step"] = "smooth_step"
-    height: float = 1.0
-    start: float = 0.0
-    rise: float = Field(1.0, gt=0, description="rise time (> 0)")
+    kind: Literal["smooth_step"] = Field("smooth_step", description="kind of term or disturbance")
+    height: float = Field(
+        1.0, ge=-BIG, le=BIG, description="step height (normalized length for y, rad for psi)"
+    )
+    start: float = Field(0.0, ge=-BIG, le=BIG, description="start of the rise (normalized time)")
+    rise: float = Field(1.0, gt=0, le=BIG, description="rise time (normalized time, > 0)")
 
     def row(self, channel: int) -> list[float]:
         return [channel, REF_SMOOTH_STEP, self.height, self.start, self.rise, 0.0]
@@ -116,10 +140,12 @@ class SmoothStepTerm(StrictModel):
 class SmoothRampTerm(StrictModel):
     """A ramp of ``slope`` from ``start``, its slope rising over ``rise`` (C2 smooth)."""
 
-    kind: Literal["smooth_ramp"] = "smooth_ramp"
-    slope: float = 1.0
-    start: float = 0.0
-    rise: float = Field(1.0, gt=0, description="time over which the slope rises (> 0)")
+    kind: Literal["smooth_ramp"] = Field("smooth_ramp", description="kind of term or disturbance")
+    slope: float = Field(1.0, ge=-BIG, le=BIG, description="final slope (per normalized time)")
+    start: float = Field(0.0, ge=-BIG, le=BIG, description="start of the rise (normalized time)")
+    rise: float = Field(
+        1.0, gt=0, le=BIG, description="time over which the slope rises (normalized time, > 0)"
+    )
 
     def row(self, channel: int) -> list[float]:
         return [channel, REF_SMOOTH_RAMP, self.slope, self.start, self.rise, 0.0]
@@ -136,8 +162,12 @@ class Reference(StrictModel):
     Default: the paper's ``[y_d, psi_d] = [2 sin t, sin t]``.
     """
 
-    y: tuple[ReferenceTerm, ...] = (SinusoidTerm(amplitude=2.0),)
-    psi: tuple[ReferenceTerm, ...] = (SinusoidTerm(amplitude=1.0),)
+    y: tuple[ReferenceTerm, ...] = Field(
+        (SinusoidTerm(amplitude=2.0),), description="terms of y_d (normalized length)"
+    )
+    psi: tuple[ReferenceTerm, ...] = Field(
+        (SinusoidTerm(amplitude=1.0),), description="terms of psi_d (rad)"
+    )
 
     def terms(self) -> NDArray[np.float64]:
         rows = [t.row(0) for t in self.y] + [t.row(1) for t in self.psi]
@@ -150,11 +180,13 @@ class Reference(StrictModel):
 class InitialState(StrictModel):
     """Initial state; default the paper's ``v = r = 0, psi = -pi/6, x_n = 0, y = 0.8``."""
 
-    v: float = 0.0
-    r: float = 0.0
-    psi: float = Field(-math.pi / 6, description="heading (rad)")
-    x_n: float = 0.0
-    y: float = 0.8
+    v: float = Field(0.0, ge=-BIG, le=BIG, description="sway speed v (normalized)")
+    r: float = Field(0.0, ge=-BIG, le=BIG, description="yaw rate r (rad per normalized time)")
+    psi: float = Field(-math.pi / 6, ge=-BIG, le=BIG, description="heading psi (rad)")
+    x_n: float = Field(
+        0.0, ge=-BIG, le=BIG, description="position along the path x_n (normalized length)"
+    )
+    y: float = Field(0.8, ge=-BIG, le=BIG, description="cross-track position y (normalized length)")
 
     def as_array(self) -> NDArray[np.float64]:
         return np.array([getattr(self, n) for n in STATE_NAMES], dtype=np.float64)
@@ -163,10 +195,16 @@ class InitialState(StrictModel):
 class CoefficientVariation(StrictModel):
     """Variation of one coefficient: ``p (1 + offset + amplitude sin(omega t + phase))``."""
 
-    amplitude: float = Field(0.5, description="relative amplitude a/p")
-    omega: float = Field(0.5, ge=0, description="angular frequency (rad per normalized time)")
-    phase: float = 0.0
-    offset: float = Field(0.0, description="relative constant offset")
+    amplitude: float = Field(
+        0.5, ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative amplitude a/p (1)"
+    )
+    omega: float = Field(
+        0.5, ge=0, le=MAX_FREQUENCY, description="angular frequency (rad per normalized time)"
+    )
+    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase (rad)")
+    offset: float = Field(
+        0.0, ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative constant offset (1)"
+    )
 
 
 class ParameterVariation(StrictModel):
@@ -186,11 +224,19 @@ class ParameterVariation(StrictModel):
         Name -> :class:`CoefficientVariation`, overriding the default for that coefficient.
     """
 
-    target: Literal["matrices", "table1"] = "matrices"
-    amplitude: float = Field(0.5, description="relative amplitude a/p")
-    omega: float = Field(0.5, ge=0, description="angular frequency (rad per normalized time)")
-    phase: float = 0.0
-    offset: float = Field(0.0, description="relative constant offset")
+    target: Literal["matrices", "table1"] = Field(
+        "matrices", description="what varies: the a_ij, b_ij or the Table-1 quantities"
+    )
+    amplitude: float = Field(
+        0.5, ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative amplitude a/p (1)"
+    )
+    omega: float = Field(
+        0.5, ge=0, le=MAX_FREQUENCY, description="angular frequency (rad per normalized time)"
+    )
+    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase (rad)")
+    offset: float = Field(
+        0.0, ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative constant offset (1)"
+    )
     coefficients: tuple[str, ...] | None = Field(
         None, description="names of the coefficients to vary (not set: all)"
     )
@@ -272,12 +318,18 @@ class StepDisturbance(_Windowed):
     (``(1, 1)``: both, matched, as in the paper; ``(1, 0)``: the first only).
     """
 
-    kind: Literal["step"] = "step"
-    amplitude: float = 0.5
-    start: float = 5.0
-    stop: MaybeInfinite = 10.0
-    entry: Entry = "acceleration"
-    channels: tuple[float, float] = (1.0, 1.0)
+    kind: Literal["step"] = Field("step", description="kind of term or disturbance")
+    amplitude: float = Field(
+        0.5, ge=-BIG, le=BIG, description="step height (per entry: acceleration, rad or output)"
+    )
+    start: float = Field(5.0, ge=-BIG, le=BIG, description="start time (normalized time)")
+    stop: MaybeInfinite = Field(10.0, description="end time (normalized time; inf: never)")
+    entry: Entry = Field(
+        "acceleration", description="where it enters: acceleration, rudder, output"
+    )
+    channels: tuple[Weight, Weight] = Field(
+        (1.0, 1.0), description="weights of the two channels of the entry (1)"
+    )
 
     def rows(self) -> list[list[float]]:
         return [
@@ -297,14 +349,25 @@ class StepDisturbance(_Windowed):
 class SineDisturbance(_Windowed):
     """``amplitude sin(omega t + phase)`` on ``start <= t < stop``; entry, channels: as a step."""
 
-    kind: Literal["sine"] = "sine"
-    amplitude: float = 0.5
-    omega: float = Field(1.0, description="angular frequency (rad per normalized time)")
-    phase: float = 0.0
-    start: float = 0.0
-    stop: MaybeInfinite = math.inf
-    entry: Entry = "acceleration"
-    channels: tuple[float, float] = (1.0, 1.0)
+    kind: Literal["sine"] = Field("sine", description="kind of term or disturbance")
+    amplitude: float = Field(
+        0.5, ge=-BIG, le=BIG, description="amplitude (per entry: acceleration, rad or output)"
+    )
+    omega: float = Field(
+        1.0,
+        ge=-MAX_FREQUENCY,
+        le=MAX_FREQUENCY,
+        description="angular frequency (rad per normalized time)",
+    )
+    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase (rad)")
+    start: float = Field(0.0, ge=-BIG, le=BIG, description="start time (normalized time)")
+    stop: MaybeInfinite = Field(math.inf, description="end time (normalized time; inf: never)")
+    entry: Entry = Field(
+        "acceleration", description="where it enters: acceleration, rudder, output"
+    )
+    channels: tuple[Weight, Weight] = Field(
+        (1.0, 1.0), description="weights of the two channels of the entry (1)"
+    )
 
     def rows(self) -> list[list[float]]:
         return [
@@ -330,15 +393,26 @@ class RandomDisturbance(_Windowed):
     ``bandwidth``, active on ``start <= t < stop``. Entry and channels as for a step.
     """
 
-    kind: Literal["random"] = "random"
-    std: float = Field(0.5, ge=0, description="standard deviation (>= 0)")
-    bandwidth: float = Field(5.0, gt=0, description="highest angular frequency (> 0)")
+    kind: Literal["random"] = Field("random", description="kind of term or disturbance")
+    std: float = Field(0.5, ge=0, le=BIG, description="standard deviation (per entry, >= 0)")
+    bandwidth: float = Field(
+        5.0,
+        gt=0,
+        le=MAX_FREQUENCY,
+        description="highest angular frequency (rad per normalized time, > 0)",
+    )
     components: int = Field(32, ge=1, le=1024, description="number of sinusoids (1..1024)")
-    seed: int = Field(0, ge=0, description="seed of the frequencies and phases (>= 0)")
-    start: float = 0.0
-    stop: MaybeInfinite = math.inf
-    entry: Entry = "acceleration"
-    channels: tuple[float, float] = (1.0, 1.0)
+    seed: int = Field(
+        0, ge=0, le=2**63 - 1, description="seed of the frequencies and phases (>= 0)"
+    )
+    start: float = Field(0.0, ge=-BIG, le=BIG, description="start time (normalized time)")
+    stop: MaybeInfinite = Field(math.inf, description="end time (normalized time; inf: never)")
+    entry: Entry = Field(
+        "acceleration", description="where it enters: acceleration, rudder, output"
+    )
+    channels: tuple[Weight, Weight] = Field(
+        (1.0, 1.0), description="weights of the two channels of the entry (1)"
+    )
 
     def rows(self) -> list[list[float]]:
         rng = np.random.default_rng(self.seed)
@@ -365,12 +439,23 @@ class OceanCurrent(StrictModel):
     not see it, and the controller's ``y' = u sin psi + v cos psi`` misses it.
     """
 
-    x: float = Field(0.0, description="constant part, along x_n")
-    y: float = Field(0.0, description="constant part, across (along y)")
-    amplitude_x: float = 0.0
-    amplitude_y: float = 0.0
-    omega: float = Field(0.0, ge=0, description="angular frequency of the variation (>= 0)")
-    phase: float = 0.0
+    x: float = Field(0.0, ge=-BIG, le=BIG, description="constant part along x_n (normalized speed)")
+    y: float = Field(
+        0.0, ge=-BIG, le=BIG, description="constant part across, along y (normalized speed)"
+    )
+    amplitude_x: float = Field(
+        0.0, ge=-BIG, le=BIG, description="amplitude of the variation along x_n (normalized speed)"
+    )
+    amplitude_y: float = Field(
+        0.0, ge=-BIG, le=BIG, description="amplitude of the variation along y (normalized speed)"
+    )
+    omega: float = Field(
+        0.0,
+        ge=0,
+        le=MAX_FREQUENCY,
+        description="angular frequency of the variation (rad per normalized time, >= 0)",
+    )
+    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase of the variation (rad)")
 
     def as_array(self) -> NDArray[np.float64]:
         return np.array(
@@ -388,8 +473,12 @@ class ChannelNoise(StrictModel):
     grid divided by ``10^(snr_db / 10)`` (only y and psi have a reference).
     """
 
-    snr_db: float | None = Field(None, description="signal-to-noise ratio (dB)")
-    std: float | None = Field(None, ge=0, description="standard deviation (>= 0)")
+    snr_db: float | None = Field(
+        None, ge=MIN_SNR_DB, le=MAX_SNR_DB, description="signal-to-noise ratio (dB, -100..300)"
+    )
+    std: float | None = Field(
+        None, ge=0, le=BIG, description="standard deviation (channel unit, >= 0)"
+    )
 
     @model_validator(mode="after")
     def _one_of(self) -> ChannelNoise:
@@ -401,11 +490,22 @@ class ChannelNoise(StrictModel):
 class Noise(StrictModel):
     """Measurement noise per channel; default the paper's 40 dB on y and psi, v and r clean."""
 
-    v: Annotated[ChannelNoise | None, Off] = None
-    r: Annotated[ChannelNoise | None, Off] = None
-    psi: Annotated[ChannelNoise | None, Off] = ChannelNoise(snr_db=40.0)
-    x_n: Annotated[ChannelNoise | None, Off] = None
-    y: Annotated[ChannelNoise | None, Off] = ChannelNoise(snr_db=40.0)
+    v: Annotated[ChannelNoise | None, Off] = Field(
+        None, description="noise on the measured v (normalized speed); false: none"
+    )
+    r: Annotated[ChannelNoise | None, Off] = Field(
+        None, description="noise on the measured r (rad per normalized time); false: none"
+    )
+    psi: Annotated[ChannelNoise | None, Off] = Field(
+        ChannelNoise(snr_db=40.0), description="noise on the measured psi (rad); false: none"
+    )
+    x_n: Annotated[ChannelNoise | None, Off] = Field(
+        None, description="noise on the measured x_n (normalized length); false: none"
+    )
+    y: Annotated[ChannelNoise | None, Off] = Field(
+        ChannelNoise(snr_db=40.0),
+        description="noise on the measured y (normalized length); false: none",
+    )
 
     @model_validator(mode="after")
     def _snr_needs_reference(self) -> Noise:

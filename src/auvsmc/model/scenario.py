@@ -11,12 +11,12 @@ those layouts besides the kernels.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from functools import cached_property
 from typing import Annotated, Any
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import BaseModel, Field, model_validator
 
 from auvsmc.model.coefficients import (
     CoefficientSource,
@@ -183,24 +183,43 @@ class Scenario(StrictModel):
         The run stops as ``diverged`` when a state magnitude exceeds this (1e6) or is not finite.
     """
 
-    coefficients: CoefficientSource | PlantCoefficients | HydrodynamicCoefficients = "printed"
-    surge_speed: float = Field(3.0, gt=0, description="surge speed u (> 0)")
-    reference: Reference = Reference()
-    initial_state: InitialState = InitialState()
-    variation: Annotated[ParameterVariation | None, Off] = ParameterVariation()
-    disturbances: tuple[Disturbance, ...] = (StepDisturbance(),)
-    current: Annotated[OceanCurrent | None, Off] = None
-    noise: Annotated[Noise | None, Off] = Noise()
-    rudders: RudderLimits = RudderLimits()
-    duration: float = Field(20.0, gt=0, description="duration T (> 0)")
-    ts: float = Field(1e-3, gt=0, description="controller sample time Ts (> 0)")
+    coefficients: CoefficientSource | PlantCoefficients | HydrodynamicCoefficients = Field(
+        "printed", description="plant coefficients: 'printed', 'table1' or a set of values"
+    )
+    surge_speed: float = Field(
+        3.0, gt=0, le=1e6, description="surge speed u (normalized speed, 0..1e6)"
+    )
+    reference: Reference = Field(Reference(), description="desired outputs y_d, psi_d")
+    initial_state: InitialState = Field(InitialState(), description="state at t = 0")
+    variation: Annotated[ParameterVariation | None, Off] = Field(
+        ParameterVariation(), description="time variation of the true plant; false: none"
+    )
+    disturbances: tuple[Disturbance, ...] = Field(
+        (StepDisturbance(),), description="disturbances (summed)"
+    )
+    current: Annotated[OceanCurrent | None, Off] = Field(
+        None, description="ocean current; false or not set: none"
+    )
+    noise: Annotated[Noise | None, Off] = Field(
+        Noise(), description="measurement noise; false: none"
+    )
+    rudders: RudderLimits = Field(RudderLimits(), description="rudder angle and rate limits")
+    duration: float = Field(20.0, gt=0, description="duration T (normalized time, > 0)")
+    ts: float = Field(1e-3, gt=0, description="controller sample time Ts (normalized time, > 0)")
     n_sub: int = Field(1, ge=1, le=1000, description="RK4 steps per sample (1..1000)")
     singular_tol: float = Field(1e-3, gt=0, lt=1, description="|cos psi| tolerance (0..1)")
-    divergence_bound: float = Field(1e6, gt=0, description="state magnitude bound (> 0)")
+    divergence_bound: float = Field(
+        1e6, gt=0, le=1e100, description="state magnitude bound (state units, 0..1e100)"
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> Scenario:
         steps = self.duration / self.ts
+        if not math.isfinite(steps) or steps * self.n_sub > 2 * MAX_PLANT_STEPS:
+            raise ValueError(
+                f"duration / ts * n_sub: at most {MAX_PLANT_STEPS:.0e} RK4 steps, got "
+                f"{steps * self.n_sub:.3g}"
+            )
         if round(steps) < 1:
             raise ValueError(
                 f"duration: must be at least one sample time ts = {self.ts}, got {self.duration}"
@@ -294,10 +313,38 @@ class Scenario(StrictModel):
         return self.model_dump(mode="json")
 
 
+def _part(name: str, value: Any, kind: type[BaseModel]) -> Any:
+    """A switch (``True``: the paper's part, ``False``/``None``: off) or the part itself."""
+    if isinstance(value, kind):
+        return value
+    if isinstance(value, Mapping):
+        return kind.model_validate(value)
+    if value is None or isinstance(value, bool):
+        return kind() if value else None
+    raise TypeError(
+        f"{name}: give True (the paper's), False (none) or a {kind.__name__}, "
+        f"got {type(value).__name__}"
+    )
+
+
+def _disturbances(value: Any) -> tuple[Any, ...]:
+    if value is None or isinstance(value, bool):
+        return (StepDisturbance(),) if value else ()
+    items = (value,) if isinstance(value, BaseModel | Mapping) else tuple(value)
+    items = tuple(Scenario.model_validate({"disturbances": items}).disturbances)
+    allowed = (StepDisturbance, SineDisturbance, RandomDisturbance)
+    if not all(isinstance(item, allowed) for item in items):
+        raise TypeError(
+            "disturbance: give True (the paper's step), False (none), or a StepDisturbance, "
+            "SineDisturbance, RandomDisturbance or a sequence of them"
+        )
+    return items
+
+
 def paper_scenario(
-    noise: bool = True,
-    disturbance: bool = True,
-    variation: bool = True,
+    noise: bool | Noise | None = True,
+    disturbance: bool | Disturbance | Sequence[Disturbance] | None = True,
+    variation: bool | ParameterVariation | None = True,
     coefficients: CoefficientSource = "printed",
     duration: float = 20.0,
     ts: float = 1e-3,
@@ -308,9 +355,11 @@ def paper_scenario(
 
     Parameters
     ----------
-    noise, disturbance, variation : bool
+    noise, disturbance, variation : bool, or the part itself
         40 dB output noise on y and psi; the 0.5 step on v', r' for 5 <= t < 10; the 50 %
-        sinusoidal variation of every a_ij, b_ij at omega = 0.5.
+        sinusoidal variation of every a_ij, b_ij at omega = 0.5. ``False`` (or ``None``)
+        switches the part off; a :class:`Noise`, disturbance (or sequence of them) or
+        :class:`ParameterVariation` is used as given.
     coefficients : {"printed", "table1"}
         Plant coefficient source (SPEC §1).
     duration, ts, n_sub
@@ -326,9 +375,9 @@ def paper_scenario(
     """
     base: dict[str, Any] = {
         "coefficients": coefficients,
-        "noise": Noise() if noise else None,
-        "disturbances": (StepDisturbance(),) if disturbance else (),
-        "variation": ParameterVariation() if variation else None,
+        "noise": _part("noise", noise, Noise),
+        "disturbances": _disturbances(disturbance),
+        "variation": _part("variation", variation, ParameterVariation),
         "duration": duration,
         "ts": ts,
         "n_sub": n_sub,

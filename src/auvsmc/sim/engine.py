@@ -204,6 +204,8 @@ def simulate(
 
     failure_time = failure_state = None
     label = controller.display_name
+    if status == "singular" and not math.isfinite(float(signals["psi_m"][-1])):
+        status = "diverged"  # cos of a non-finite heading is NaN: the state diverged
     if status == "ok":
         message = f"{label}: reached t = {t[-1]:g}"
     elif status == "singular":
