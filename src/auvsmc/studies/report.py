@@ -8,11 +8,14 @@ writes
   mean, standard deviation, minimum, 5/25/50/75/95th percentiles and maximum of the finite
   ones, over the runs that finished (status ``ok``);
 - ``failures.csv``: runs per status and the failure rate (share of runs not ``ok``);
+- ``pairwise.csv``: per controller pair and headline metric, the share of samples in which A
+  beats B, with its 95 % Wilson interval (:mod:`auvsmc.studies.pairwise`);
 - ``distributions.png/.svg``: box (or violin) plots of the headline metrics;
 - ``noise_sensitivity.png/.svg`` and ``noise_sensitivity.csv``, when the study sweeps an SNR:
   chattering index and RMS tracking error against the SNR, one line per controller (median,
   with the 25-75 % band) — the quantitative version of the paper's Fig. 10;
-- ``summary.md``: the study, its completeness, the failures and the headline statistics.
+- ``summary.md``: the study, its completeness, the failures, the headline statistics, the
+  paired comparison and the provenance of the study and of the report.
 """
 
 from __future__ import annotations
@@ -29,8 +32,10 @@ from matplotlib.patches import Patch
 
 from auvsmc.io import check_new, write_atomic
 from auvsmc.plotting import controller_colors, save_figure
+from auvsmc.provenance import provenance, provenance_lines
 from auvsmc.sim.metrics import summary_columns
 from auvsmc.studies.definition import StudyDefinition
+from auvsmc.studies.pairwise import pairwise, pairwise_markdown
 from auvsmc.studies.storage import ResultStore, read_results
 
 __all__ = ["HEADLINE", "failures", "noise_curve", "statistics", "write_report"]
@@ -166,10 +171,22 @@ def _distributions_figure(
             for i, point in enumerate(points):
                 values = ok[(ok["point"] == point) & (ok["controller"] == ctrl)][metric]
                 values = values.to_numpy(dtype=float)
+                position = i + (j - (len(controllers) - 1) / 2) * width
+                n_inf = int(np.isinf(values).sum())
+                if n_inf:  # never converged: not drawn, but counted on the plot
+                    ax.annotate(
+                        f"∞ {n_inf}",
+                        (position, 1.0),
+                        xycoords=("data", "axes fraction"),
+                        ha="center",
+                        va="top",
+                        fontsize=7,
+                        color=colors[ctrl],
+                    )
                 values = values[np.isfinite(values)]
                 if values.size:
                     data.append(values)
-                    positions.append(i + (j - (len(controllers) - 1) / 2) * width)
+                    positions.append(position)
             if not data:
                 continue
             drawn += data
@@ -265,6 +282,7 @@ def _markdown(
     frame: pd.DataFrame,
     stats: pd.DataFrame,
     fails: pd.DataFrame,
+    pairs: pd.DataFrame,
     point_labels: Sequence[str],
     snr: str | None,
     figures: Sequence[str],
@@ -333,7 +351,11 @@ def _markdown(
             "![noise sensitivity](noise_sensitivity.png) (data: `noise_sensitivity.csv`)",
             "",
         ]
+    lines += pairwise_markdown(pairs, point_labels)
     lines += ["## Files", ""] + [f"- `{name}`" for name in figures] + [""]
+    lines += ["## Provenance", ""]
+    lines += ["- study: " + ", ".join(provenance_lines(manifest.get("provenance", {})))]
+    lines += ["- report: " + ", ".join(provenance_lines(provenance(seed=definition.seed))), ""]
     return "\n".join(lines)
 
 
@@ -361,6 +383,7 @@ def write_report(
     names = [
         "statistics.csv",
         "failures.csv",
+        "pairwise.csv",
         "summary.md",
         "distributions.png",
         "distributions.svg",
@@ -375,6 +398,8 @@ def write_report(
         write_atomic(out / "statistics.csv", stats.to_csv(index=False)),
         write_atomic(out / "failures.csv", fails.to_csv(index=False)),
     ]
+    pairs = pairwise(frame, list(HEADLINE))
+    written.append(write_atomic(out / "pairwise.csv", pairs.to_csv(index=False)))
     shown_points = sorted(frame["point"].unique())[:MAX_BOX_POINTS]
     box_frame = frame[frame["point"].isin(shown_points)]
     written += save_figure(
@@ -391,6 +416,7 @@ def write_report(
         frame,
         stats,
         fails,
+        pairs,
         point_labels,
         snr,
         [p.name for p in written],

@@ -1,0 +1,112 @@
+"""Study reports and outputs (issue 15): the paired comparison with Wilson intervals, the count
+of infinite values on the box plots, provenance in every output, ``t`` as a coordinate of the
+trajectories, and the metric windows of simulate_many."""
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+
+import auvsmc
+from auvsmc.files.scenario_file import loads
+from auvsmc.sim.metrics import MetricSettings
+from auvsmc.studies.pairwise import pairwise
+from auvsmc.studies.report import HEADLINE, _distributions_figure, write_report
+from auvsmc.studies.storage import read_results
+from auvsmc.studies.study import Study, run_study
+from auvsmc.studies.trajectories import read_trajectories
+
+FILE = """
+seed = 3
+duration = 1.0
+[metrics]
+steady_start = 0.5
+chattering_start = 0.5
+[controllers.asmc]
+[controllers.blc]
+[uncertainty]
+"initial_state.y" = { dist = "uniform", low = 0.4, high = 1.2 }
+"""
+
+
+def _wilson(k, n, z=1.959963984540054):
+    """The Wilson score interval, written out (Wilson 1927)."""
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return centre - half, centre + half
+
+
+@pytest.fixture(scope="module")
+def study_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rep") / "r.parquet"
+    run_study(Study(loads(FILE), runs=12), out, workers=1, chunk_size=8)
+    return out
+
+
+def test_pairwise_shares_and_wilson_intervals_match_a_count_by_hand(study_dir):
+    frame = read_results(study_dir)
+    table = pairwise(frame, ["rms_y"])
+    row = table.iloc[0]
+    assert (row["a"], row["b"]) == ("asmc", "blc")
+    a = frame[frame["controller"] == "asmc"].set_index("sample")["rms_y"]
+    b = frame[frame["controller"] == "blc"].set_index("sample")["rms_y"]
+    wins, ties = int((a < b).sum()), int((a == b).sum())
+    n = len(a) - ties
+    assert (row["n"], row["wins_a"], row["ties"]) == (n, wins, ties)
+    low, high = _wilson(wins, n)
+    assert row["ci_low"] == pytest.approx(low, rel=1e-9)
+    assert row["ci_high"] == pytest.approx(high, rel=1e-9)
+
+
+def test_report_writes_the_pairwise_table_and_provenance(study_dir, tmp_path):
+    out = tmp_path / "report"
+    names = {p.name for p in write_report(study_dir, out)}
+    assert {"pairwise.csv", "summary.md"} <= names
+    pairs = pd.read_csv(out / "pairwise.csv")
+    assert set(pairs["metric"]) <= set(HEADLINE) and len(pairs) > 0
+    text = (out / "summary.md").read_text()
+    assert "## Paired comparison" in text and "Wilson" in text
+    assert "## Provenance" in text and f"auvsmc: {auvsmc.__version__}" in text
+
+
+def test_the_manifest_and_every_part_carry_the_provenance(study_dir):
+    manifest = json.loads((study_dir / "_study.json").read_text())
+    record = manifest["provenance"]
+    assert record["auvsmc"] == auvsmc.__version__ and record["seed"] == 3
+    for part in study_dir.glob("part-*.parquet"):
+        meta = pq.read_schema(part).metadata
+        assert json.loads(meta[b"auvsmc.provenance"])["seed"] == 3
+
+
+def test_box_plots_count_the_infinite_values():
+    rows = [
+        {"point": 0, "sample": s, "controller": "asmc", "status": "ok", "convergence_time_y": v}
+        for s, v in enumerate([1.0, 2.0, math.inf, math.inf, math.inf])
+    ]
+    fig = _distributions_figure(pd.DataFrame(rows), ["nominal"], "", violin=False)
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert "∞ 3" in texts
+
+
+def test_trajectories_have_time_as_a_coordinate(tmp_path):
+    study = Study(loads(FILE), runs=2)
+    store = tmp_path / "t.zarr"
+    run_study(study, tmp_path / "r.parquet", workers=1, trajectories=store, trajectory_samples=[1])
+    ds = read_trajectories(store)
+    assert "t" in ds.coords and ds["t"].dims == ("run", "step")
+    np.testing.assert_allclose(ds["t"].values[0, :3], [0.0, 1e-3, 2e-3])
+
+
+def test_simulate_many_takes_the_metric_windows():
+    short = auvsmc.paper_scenario(duration=5.0)
+    ctrl = auvsmc.controller("asmc")
+    default = auvsmc.simulate_many(short, ctrl, seeds=1, workers=1)
+    assert math.isnan(default["rms_y"].iloc[0])  # [15, T] is empty for T = 5
+    windows = MetricSettings(steady_start=2.0, chattering_start=2.0)
+    frame = auvsmc.simulate_many(short, ctrl, seeds=1, workers=1, metrics=windows)
+    expected = windows.summary(auvsmc.simulate(short, ctrl, seed=0))
+    assert frame["rms_y"].iloc[0] == expected["rms_y"] and np.isfinite(expected["rms_y"])
