@@ -110,3 +110,22 @@ def test_simulate_many_takes_the_metric_windows():
     frame = auvsmc.simulate_many(short, ctrl, seeds=1, workers=1, metrics=windows)
     expected = windows.summary(auvsmc.simulate(short, ctrl, seed=0))
     assert frame["rms_y"].iloc[0] == expected["rms_y"] and np.isfinite(expected["rms_y"])
+
+
+def test_set_accepts_a_scalar_for_a_pair_as_the_file_does(tmp_path):
+    from auvsmc.files.sections import parse_set
+
+    spec = loads(FILE.replace("[uncertainty]", "[study]").replace('"initial_state.y"', "# "))
+    both = parse_set("controllers.blc.k=4,8", spec.document(), spec.controllers)
+    one = parse_set("controllers.blc.k.0=4", spec.document(), spec.controllers)
+    out = tmp_path / "k.parquet"
+    run_study(Study(spec, axes=[both], controllers=["blc"]), out, workers=1)
+    frame = read_results(out)
+    assert frame["controllers.blc.k"].tolist() == [4.0, 8.0]
+    res = auvsmc.simulate(spec.scenario, auvsmc.controller("blc", k=(8.0, 8.0)), seed=0)
+    row = frame.iloc[1]
+    again = auvsmc.simulate(
+        spec.scenario, auvsmc.controller("blc", k=(8.0, 8.0)), seed=int(row["noise_seed"])
+    )
+    assert row["rms_y"] == spec.metrics.summary(again)["rms_y"] and res.status == "ok"
+    assert one.paths == ("controllers.blc.k.0",)

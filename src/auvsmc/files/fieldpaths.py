@@ -153,6 +153,10 @@ def lookup(doc: Mapping[str, Any], path: str) -> Any:
         node = _step(node, part, parts[:i])
         if isinstance(node, PathError):
             raise node
+    if isinstance(node, list) and all(_is_number(v) for v in node):
+        # A pair of numbers (a gain per channel): a value may set it as the file does
+        # (`k = 8` sets both channels); `PATH.0` sets one channel.
+        return node
     if isinstance(node, Mapping | list):
         inner = node if isinstance(node, Mapping) else range(len(node))
         raise PathError(
@@ -160,6 +164,10 @@ def lookup(doc: Mapping[str, Any], path: str) -> Any:
             f"({', '.join(map(str, inner))})"
         )
     return node
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 def assign(doc: Mapping[str, Any], values: Mapping[str, Any]) -> dict[str, Any]:
