@@ -35,7 +35,7 @@ if TYPE_CHECKING:
 __all__ = ["SCENARIO_CACHE_BYTES", "ChunkContext", "controller_at", "run_chunk"]
 
 #: Most bytes of scenario tables a worker keeps between runs (the oldest go first). A
-#: scenario's tables take about 400 bytes per RK4 step: 8 MB for the paper's 20 000 steps.
+#: scenario's tables take about 370 bytes per RK4 step: 7 MB for the paper's 20 000 steps.
 SCENARIO_CACHE_BYTES = 256 * 2**20
 #: Bytes per RK4 step of a scenario's tables before they are built (2 rows of 20 floats and
 #: the reference), used until the real size is known.
