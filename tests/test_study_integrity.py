@@ -423,3 +423,32 @@ def test_item21_paper_scenario_takes_the_parts_themselves():
     assert sc.noise == noise and sc.variation == variation
     with pytest.raises(TypeError, match="Noise"):
         paper_scenario(noise=3)
+
+
+def test_item13_ctrl_c_with_dask_is_quiet(scenario_file, tmp_path):
+    pytest.importorskip("distributed")
+    out = tmp_path / "dask.parquet"
+    args = ["montecarlo", str(scenario_file), "--runs", "20000", "--out", str(out), "--dask"]
+    log = tmp_path / "log.txt"
+    with log.open("w") as handle:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "auvsmc.cli.app", *args, "--workers", "2", "--chunk-size", "4"],
+            stdout=subprocess.DEVNULL,
+            stderr=handle,
+            start_new_session=True,
+        )
+    try:
+        deadline = time.monotonic() + 180
+        while not _parts(out):
+            assert proc.poll() is None, log.read_text()
+            assert time.monotonic() < deadline, "no chunk stored in time"
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGINT)  # as Ctrl-C: the whole process group
+        assert proc.wait(timeout=120) == 130
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    text = log.read_text()
+    assert "Traceback" not in text and "KeyboardInterrupt" not in text  # before: 5 and 102 lines
+    assert "interrupted" in text

@@ -9,10 +9,16 @@ from __future__ import annotations
 import contextlib
 import importlib
 import os
+import signal
 from collections.abc import Iterator
 from concurrent.futures import Executor
 
 __all__ = ["dask_executor"]
+
+
+def _ignore_interrupts() -> None:
+    """Ignore SIGINT in this (worker) process: its parent stops it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @contextlib.contextmanager
@@ -57,4 +63,8 @@ def dask_executor(address: str | None = None, workers: int | None = None) -> Ite
         # of the process pool does, so that the first chunks do not pay for it (and a worker
         # that cannot import auvsmc fails here, with its error).
         client.run(importlib.import_module, "auvsmc.sim._preload")
+        if address is None:
+            # Ctrl-C reaches the local workers too (one process group); the command stops them
+            # itself, so their own KeyboardInterrupt tracebacks would only be noise.
+            client.run(_ignore_interrupts)
         yield client.get_executor()
