@@ -129,3 +129,39 @@ def test_set_accepts_a_scalar_for_a_pair_as_the_file_does(tmp_path):
     )
     assert row["rms_y"] == spec.metrics.summary(again)["rms_y"] and res.status == "ok"
     assert one.paths == ("controllers.blc.k.0",)
+
+
+def test_a_sweep_of_one_controllers_parameter_runs_the_others_once(monkeypatch, tmp_path):
+    from auvsmc.files.sections import parse_set
+    from auvsmc.studies import chunks
+
+    calls = []
+    real = chunks.simulate
+
+    def counting(scenario, ctrl, **kwargs):
+        calls.append(ctrl.display_name)
+        return real(scenario, ctrl, **kwargs)
+
+    monkeypatch.setattr(chunks, "simulate", counting)
+    spec = loads(FILE)
+    axis = parse_set("controllers.blc.phi=0.05,0.1,0.2", spec.document(), spec.controllers)
+    study = Study(spec, runs=2, axes=[axis])
+    out = tmp_path / "d.parquet"
+    run_study(study, out, workers=1)
+    frame = read_results(out)
+    assert len(frame) == 2 * 3 * 2  # every row is there
+    asmc_calls = [c for c in calls if "ASMC" in c.upper()]
+    assert len(asmc_calls) == 2 and len(calls) == 2 + 6  # asmc once per sample, blc per point
+    asmc = frame[frame["controller"] == "asmc"]
+    for _, group in asmc.groupby("sample"):  # the same run at the three points
+        assert group["rms_y"].nunique() == 1 and len(group) == 3
+    row = asmc.iloc[-1]
+    sc = spec.scenario
+    scenario = sc.model_copy(
+        update={"initial_state": sc.initial_state.model_copy(update={"y": row["initial_state.y"]})}
+    )
+    res = real(scenario, auvsmc.controller("asmc"), seed=int(row["noise_seed"]))
+    assert row["rms_y"] == spec.metrics.summary(res)["rms_y"]
+    one_by_one = tmp_path / "one.parquet"  # chunks of one run: nothing to copy, all computed
+    run_study(study, one_by_one, workers=1, chunk_size=1)
+    pd.testing.assert_frame_equal(read_results(one_by_one), frame)

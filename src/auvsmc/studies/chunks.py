@@ -144,12 +144,28 @@ def run_chunk(
     rows: list[dict[str, Any]] = []
     kept: list[tuple[int, SimulationResult]] = []
     workspace = Workspace()
+    # A controller's run depends only on the scenario values and its own parameters: at grid
+    # points that differ only in another controller's parameters, its run is the same, so it
+    # runs once and its row is copied (the table is the same either way).
+    done: dict[tuple[str, int, str], dict[str, Any]] = {}
     with gc_paused(), warnings.catch_warnings():
         # Sampling warnings are reported once by the caller, not once per run.
         warnings.simplefilter("ignore", SamplingWarning)
         for item in planned:
-            rows.append(_run_one(context, item, workspace, kept))
+            key = _depends_on(context, item)
+            if key in done and item.run not in context.keep:
+                rows.append({**done[key], **_key_row(context, item)})
+                continue
+            row = _run_one(context, item, workspace, kept)
+            done[key] = row
+            rows.append(row)
     return rows, kept
+
+
+def _depends_on(context: ChunkContext, item: PlannedRun) -> tuple[str, int, str]:
+    """What a run's row depends on: its controller, noise seed and the values it reads."""
+    own = {p: v for p, v in item.values.items() if context.owners[p] in (None, item.controller)}
+    return item.controller, item.noise_seed, json.dumps(own, sort_keys=True, default=str)
 
 
 def _key_row(context: ChunkContext, item: PlannedRun) -> dict[str, Any]:
