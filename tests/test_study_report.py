@@ -165,3 +165,18 @@ def test_a_sweep_of_one_controllers_parameter_runs_the_others_once(monkeypatch, 
     one_by_one = tmp_path / "one.parquet"  # chunks of one run: nothing to copy, all computed
     run_study(study, one_by_one, workers=1, chunk_size=1)
     pd.testing.assert_frame_equal(read_results(one_by_one), frame)
+
+
+def test_the_terminal_summary_of_a_sweep_is_per_grid_point(tmp_path, capsys):
+    from auvsmc.cli.app import main
+
+    path = tmp_path / "s.toml"
+    path.write_text(FILE)
+    out = tmp_path / "sw.parquet"
+    args = ["sweep", str(path), "--set", "noise.y.snr_db=40,20", "--out", str(out)]
+    assert main([*args, "--workers", "1"]) == 0
+    captured = capsys.readouterr()
+    text = captured.out + captured.err
+    assert "grid point" in text
+    rows = [line for line in text.splitlines() if "asmc" in line and ("40" in line or "20" in line)]
+    assert len(rows) == 2  # one row per point, not pooled

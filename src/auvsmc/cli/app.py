@@ -351,22 +351,29 @@ _STUDY_SHOWN = {
 }
 
 
-def _study_table(frame: Any, title: str) -> Table:
+def _study_table(frame: Any, title: str, point_labels: list[str] | None = None) -> Table:
     table = Table(
         title=escape(title),
         caption="median over finished runs; chat.: chattering "
         "index (total variation / time); report: `auvsmc report`",
     )
+    per_point = point_labels is not None and len(point_labels) > 1
+    if per_point:  # a sweep: one row per grid point and controller, never pooled
+        table.add_column("grid point", overflow="fold")
     table.add_column("controller", overflow="fold", min_width=14)
     table.add_column("runs", justify="right")
     table.add_column("failed", justify="right")
     for label in _STUDY_SHOWN.values():
         table.add_column(label, justify="right", no_wrap=True)
-    for ctrl, group in frame.groupby("controller", sort=False):
+    keys = ["point", "controller"] if per_point else ["controller"]
+    for key, group in frame.groupby(keys, sort=per_point):
         ok = group[group["status"] == "ok"]
-        cells = [f"{ok[key].median():.3g}" if len(ok) else "–" for key in _STUDY_SHOWN]
+        cells = [f"{ok[name].median():.3g}" if len(ok) else "–" for name in _STUDY_SHOWN]
         failed = 1.0 - len(ok) / len(group)
-        table.add_row(escape(str(ctrl)), str(len(group)), f"{100 * failed:.1f} %", *cells)
+        labels = point_labels or []
+        head = [labels[int(key[0])], str(key[1])] if per_point else [str(key[0])]
+        shown = [escape(h) for h in head]
+        table.add_row(*shown, str(len(group)), f"{100 * failed:.1f} %", *cells)
     return table
 
 
@@ -517,7 +524,8 @@ def _study_command(
             raise typer.Exit(1) from None
     elapsed = time.perf_counter() - start
     frame = read_results(out)
-    console.print(_study_table(frame, f"{file}: {len(frame):,} runs"))
+    labels = study.definition.point_labels(short=True)
+    console.print(_study_table(frame, f"{file}: {len(frame):,} runs", labels))
     rate = outcome.computed / elapsed if elapsed > 0 else 0.0
     say(
         f"computed {outcome.computed:,} runs in {elapsed:.1f} s ({rate:,.0f} runs/s); "
