@@ -53,7 +53,8 @@ def dask_executor(address: str | None = None, workers: int | None = None) -> Ite
                         n_workers=workers or os.cpu_count() or 1,
                         threads_per_worker=1,
                         processes=True,
-                        dashboard_address=None,
+                        # Its HTTP server on any free port: the default 8787 may be taken.
+                        dashboard_address=":0",
                     )
                 )
             client = stack.enter_context(Client(cluster))
