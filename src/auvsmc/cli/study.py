@@ -52,22 +52,29 @@ class _RateColumn(ProgressColumn):
 _STUDY_SHOWN = ("rms_y", "rms_psi", "chattering_s", "chattering_b", "hf_amplitude_b")
 
 
-def _study_table(frame: Any, title: str) -> Table:
+def _study_table(frame: Any, title: str, point_labels: list[str] | None = None) -> Table:
     table = Table(
         title=escape(title),
         caption="medians over the finished runs (`auvsmc report` gives mean ± std and "
         "quantiles); t: normalized time",
     )
+    per_point = point_labels is not None and len(point_labels) > 1
+    if per_point:  # a sweep: one row per grid point and controller, never pooled
+        table.add_column("grid point", overflow="fold")
     table.add_column("controller", overflow="fold", min_width=14)
     table.add_column("runs", justify="right")
     table.add_column("failed", justify="right")
     for key in _STUDY_SHOWN:
         table.add_column(escape(header(key)), justify="right")
-    for ctrl, group in frame.groupby("controller", sort=False):
+    keys = ["point", "controller"] if per_point else ["controller"]
+    for key, group in frame.groupby(keys, sort=per_point):
         ok = group[group["status"] == "ok"]
-        cells = [f"{ok[key].median():.3g}" if len(ok) else "–" for key in _STUDY_SHOWN]
+        cells = [f"{ok[name].median():.3g}" if len(ok) else "–" for name in _STUDY_SHOWN]
         failed = 1.0 - len(ok) / len(group)
-        table.add_row(escape(str(ctrl)), str(len(group)), f"{100 * failed:.1f} %", *cells)
+        labels = point_labels or []
+        head = [labels[int(key[0])], str(key[1])] if per_point else [str(key[0])]
+        shown = [escape(h) for h in head]
+        table.add_row(*shown, str(len(group)), f"{100 * failed:.1f} %", *cells)
     return table
 
 
@@ -243,11 +250,13 @@ def _study_command(opts: StudyOptions) -> None:
             bar.stop()
             stored = f"{state['done']:,} of {state['total']:,} runs are stored in {opts.out}"
             say(f"stopped: {type(exc).__name__}: {exc}", style="red")
-            say(f"{stored}; run the same command with --resume to finish")
+            if (opts.out / "_study.json").is_file():  # only then is there something to resume
+                say(f"{stored}; run the same command with --resume to finish")
             raise typer.Exit(1) from None
     elapsed = time.perf_counter() - start
     frame = read_results(opts.out)
-    show(_study_table(frame, f"{opts.file}: {len(frame):,} runs"))
+    labels = study.definition.point_labels(short=True)
+    show(_study_table(frame, f"{opts.file}: {len(frame):,} runs", labels))
     rate = outcome.computed / elapsed if elapsed > 0 else 0.0
     say(
         f"computed {outcome.computed:,} runs in {elapsed:.1f} s ({rate:,.0f} runs/s); "

@@ -15,7 +15,6 @@ from auvsmc.control.laws import LAW_NONE, N_STATE
 from auvsmc.model.plant import STATE_NAMES
 from auvsmc.model.scenario import PackedScenario, Scenario
 from auvsmc.sim.kernel import (
-    STATUS_CODES,
     STATUS_DIVERGED,
     STATUS_OK,
     STATUS_SINGULAR_COS,
@@ -256,12 +255,12 @@ def _assemble_result(
         signals[name] = out.state[:m, i]
     signals["d_v"] = out.d[:m, 0]
     signals["d_r"] = out.d[:m, 1]
-    failure_time, failure_state, message = _outcome(
+    status, failure_time, failure_state, message = _outcome(
         controller.display_name, p, code, last, t, out.x, psi_m
     )
     return SimulationResult(
         signals=signals,
-        status=STATUS_CODES[code],
+        status=status,
         message=message,
         scenario=scenario,
         controller=controller,
@@ -281,14 +280,15 @@ def _outcome(
     t: NDArray[np.float64],
     x: NDArray[np.float64],
     psi_m: NDArray[np.float64],
-) -> tuple[float | None, dict[str, float] | None, str]:
-    """``(failure_time, failure_state, message)`` of the kernel's status ``code``."""
+) -> tuple[str, float | None, dict[str, float] | None, str]:
+    """``(status, failure_time, failure_state, message)`` of the kernel's status ``code``."""
     if code == STATUS_OK:
-        return None, None, f"{label}: reached t = {t[-1]:g}"
+        return "ok", None, None, f"{label}: reached t = {t[-1]:g}"
     if code == STATUS_DIVERGED:
         failure_time = float((last + 1) * p.ts)
         state = {name: float(x[last + 1, i]) for i, name in enumerate(STATE_NAMES)}
         return (
+            "diverged",
             failure_time,
             state,
             f"{label}: diverged at t = {failure_time:g}: state not finite or beyond "
@@ -296,6 +296,17 @@ def _outcome(
         )
     failure_time = float(t[-1])
     state = {name: float(x[last, i]) for i, name in enumerate(STATE_NAMES)}
+    if not math.isfinite(float(psi_m[-1])):
+        # cos of a non-finite measured heading is NaN, which the |cos| check catches: the
+        # measurement (state plus noise) diverged, B_n is not the problem.
+        return (
+            "diverged",
+            failure_time,
+            state,
+            f"{label}: diverged at t = {failure_time:g}: measured heading psi_m = "
+            f"{float(psi_m[-1])} is not finite; state {_listing(state)}; samples up to "
+            f"t = {t[-1]:g} kept",
+        )
     if code == STATUS_SINGULAR_COS:
         # The code says which check fired; the value is shown for the reader.
         cos_psi = abs(math.cos(float(psi_m[-1])))
@@ -308,6 +319,7 @@ def _outcome(
             f"{float(psi_m[-2]):.6g} -> {float(psi_m[-1]):.6g} crossed +-pi/2)"
         )
     return (
+        "singular",
         failure_time,
         state,
         f"{label}: singular at t = {failure_time:g}: {reason}, so B_n (eq. 18) cannot be "
