@@ -47,8 +47,8 @@ class Uniform(_Dist):
     """Uniform on ``[low, high)``."""
 
     dist: Literal["uniform"] = "uniform"
-    low: float
-    high: float
+    low: float = Field(description="lower bound (the field's unit)")
+    high: float = Field(description="upper bound, > low (the field's unit)")
 
     @model_validator(mode="after")
     def _ordered(self) -> Uniform:
@@ -69,7 +69,7 @@ class Normal(_Dist):
     """Normal with mean ``mean`` and standard deviation ``std``."""
 
     dist: Literal["normal"] = "normal"
-    mean: float
+    mean: float = Field(description="mean (the field's unit)")
     std: float = Field(gt=0, description="standard deviation (> 0)")
 
     def draw(self, rng: np.random.Generator) -> float:
@@ -83,10 +83,10 @@ class TruncatedNormal(_Dist):
     """
 
     dist: Literal["truncnormal"] = "truncnormal"
-    mean: float
+    mean: float = Field(description="mean before truncation (the field's unit)")
     std: float = Field(gt=0, description="standard deviation before truncation (> 0)")
-    low: float
-    high: float
+    low: float = Field(description="lower truncation bound (the field's unit)")
+    high: float = Field(description="upper truncation bound, > low (the field's unit)")
 
     @model_validator(mode="after")
     def _ordered(self) -> TruncatedNormal:

@@ -91,18 +91,34 @@ class HydrodynamicCoefficients(BaseModel):
     m: float = Field(0.0358, gt=0, description="mass (normalized)")
     Iz: float = Field(0.0022, gt=0, description="yaw moment of inertia (normalized)")
     xG: float = Field(-0.0014, description="x coordinate of the centre of gravity")
-    Yvdot: float = -0.0343
-    Yrdot: float = -0.00178
-    Nvdot: float = -0.00178
-    Nrdot: float = -0.0004
-    Yv: float = -0.107
-    Yr: float = 0.01187
-    Nv: float = -0.00769
-    Nr: float = -0.0039
-    Yds: float = 0.01241
-    Ydb: float = 0.01241
-    Nds: float = -0.0047
-    Ndb: float = 0.0035
+    Yvdot: float = Field(
+        -0.0343, description="added mass Y_v-dot: sway force per sway acceleration (normalized)"
+    )
+    Yrdot: float = Field(
+        -0.00178, description="added mass Y_r-dot: sway force per yaw acceleration (normalized)"
+    )
+    Nvdot: float = Field(
+        -0.00178, description="added inertia N_v-dot: yaw moment per sway acceleration (normalized)"
+    )
+    Nrdot: float = Field(
+        -0.0004, description="added inertia N_r-dot: yaw moment per yaw acceleration (normalized)"
+    )
+    Yv: float = Field(-0.107, description="sway force per sway velocity Y_v (normalized)")
+    Yr: float = Field(0.01187, description="sway force per yaw rate Y_r (normalized)")
+    Nv: float = Field(-0.00769, description="yaw moment per sway velocity N_v (normalized)")
+    Nr: float = Field(-0.0039, description="yaw moment per yaw rate N_r (normalized)")
+    Yds: float = Field(
+        0.01241, description="sway force per stern rudder angle Y_delta_s (normalized, per rad)"
+    )
+    Ydb: float = Field(
+        0.01241, description="sway force per bow rudder angle Y_delta_b (normalized, per rad)"
+    )
+    Nds: float = Field(
+        -0.0047, description="yaw moment per stern rudder angle N_delta_s (normalized, per rad)"
+    )
+    Ndb: float = Field(
+        0.0035, description="yaw moment per bow rudder angle N_delta_b (normalized, per rad)"
+    )
 
     def as_array(self) -> NDArray[np.float64]:
         """The fifteen values in the order of :data:`HYDRODYNAMIC_NAMES`."""
@@ -139,8 +155,14 @@ class PlantCoefficients(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-    A: Matrix2 = ((-1.4776, -0.3083), (-1.8673, -1.2682))
-    B: Matrix2 = ((0.2271, 0.1454), (-1.9159, 1.2112))
+    A: Matrix2 = Field(
+        ((-1.4776, -0.3083), (-1.8673, -1.2682)),
+        description="state matrix [[a11, a12], [a21, a22]] of eqs. (3)-(4) (per normalized time)",
+    )
+    B: Matrix2 = Field(
+        ((0.2271, 0.1454), (-1.9159, 1.2112)),
+        description="input matrix [[b11, b12], [b21, b22]] of eqs. (3)-(4) (per rad)",
+    )
 
     def as_array(self) -> NDArray[np.float64]:
         """The eight values in the order of :data:`MATRIX_NAMES`."""
