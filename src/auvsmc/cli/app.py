@@ -647,6 +647,11 @@ def report(
     say(f"wrote {len(written)} files to {out} (start with {out / 'summary.md'})")
 
 
+from auvsmc.cli.tune import register_tune  # noqa: E402  (tune, tune-compare)
+
+register_tune(app)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``auvsmc`` console script; returns the exit code.
 

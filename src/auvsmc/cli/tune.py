@@ -1,0 +1,154 @@
+"""``auvsmc tune`` (robust tuning with optuna, :mod:`auvsmc.tuning`) and ``auvsmc tune-compare``
+(several laws' Pareto fronts on one figure). Registered on the app by :func:`register_tune`.
+
+Bad input exits with code 2 naming the field, before anything runs; Ctrl-C exits with code 130
+and ``--resume`` continues the same study.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+__all__ = ["register_tune"]
+
+_console = Console(stderr=True, width=None if sys.stderr.isatty() else 120)
+
+
+def _say(text: str, style: str | None = None) -> None:
+    _console.print(text, markup=False, highlight=False, soft_wrap=True, style=style)
+
+
+def _fail(message: str) -> typer.Exit:
+    typer.echo(f"auvsmc: error: {message}", err=True)
+    return typer.Exit(2)
+
+
+def _optuna() -> None:
+    try:
+        import optuna
+    except ImportError:
+        raise _fail("auvsmc tune needs optuna: pip install 'auvsmc[tune]'") from None
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+
+
+def tune_command(
+    file: Annotated[
+        Path, typer.Argument(help="Scenario file (.toml) with [uncertainty] and [tune].")
+    ],
+    out: Annotated[
+        Path, typer.Option(help="Output directory (study.db, trials.csv, best.toml, ...).")
+    ],
+    controller: Annotated[
+        str | None, typer.Option(help="Tuned controller label ([tune] controller).")
+    ] = None,
+    trials: Annotated[int | None, typer.Option(min=1, help="Trials ([tune] trials).")] = None,
+    samples: Annotated[
+        int | None, typer.Option(min=1, help="Samples per trial ([tune] samples).")
+    ] = None,
+    holdout: Annotated[
+        int | None, typer.Option(min=0, help="Holdout samples ([tune] holdout).")
+    ] = None,
+    seed: Annotated[int | None, typer.Option(min=0, help="Seed ([tune] seed).")] = None,
+    storage: Annotated[
+        str | None, typer.Option(help="optuna RDB URL (default sqlite:///OUT/study.db).")
+    ] = None,
+    workers: Annotated[int, typer.Option(min=1, help="Processes running a trial's samples.")] = 1,
+    resume: Annotated[bool, typer.Option(help="Continue the study in OUT up to --trials.")] = False,
+    force: Annotated[bool, typer.Option(help="Replace the study and outputs in OUT.")] = False,
+) -> None:
+    """Tune a controller's gains under Monte Carlo with optuna ([tune] section of FILE)."""
+    _optuna()
+    from auvsmc.io import DirectoryLockedError
+    from auvsmc.tuning import tune
+
+    state: dict[str, Any] = {"done": 0, "total": 0, "start": time.perf_counter(), "runs": 0}
+    columns = (
+        TextColumn("trials"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("best {task.fields[best]}"),
+        TextColumn("{task.fields[rate]} runs/s"),
+        TimeElapsedColumn(),
+        TextColumn("left"),
+        TimeRemainingColumn(),
+    )
+    bar = Progress(*columns, console=_console, transient=False)
+    task = bar.add_task("trials", total=None, best="-", rate="-")
+
+    def ready(settings: Any) -> None:
+        # Shown only once every check passed: bad input gets its error alone.
+        bar.update(task, total=settings.trials)
+        bar.start()
+        state["start"] = time.perf_counter()
+
+    def progress(done: int, total: int, best: float, runs: int) -> None:
+        state.update(done=done, total=total, runs=runs)
+        rate = runs / max(time.perf_counter() - state["start"], 1e-9)
+        bar.update(task, completed=done, total=total, best=f"{best:.4g}", rate=f"{rate:,.0f}")
+
+    options: dict[str, Any] = {"holdout": holdout, "seed": seed}
+    try:
+        _, frame = tune(
+            file,
+            controller,
+            trials=trials,
+            samples=samples,
+            storage=storage,
+            out=out,
+            workers=workers,
+            resume=resume,
+            force=force,
+            progress=progress,
+            on_ready=ready,
+            **{k: v for k, v in options.items() if v is not None},
+        )
+    except DirectoryLockedError as exc:
+        raise _fail(str(exc)) from None
+    except KeyboardInterrupt:
+        bar.stop()
+        _say(
+            f"interrupted: {state['done']} trials are stored in {out}; run the same command "
+            "with --resume to finish (the interrupted trial runs again)"
+        )
+        raise typer.Exit(130) from None
+    finally:
+        bar.stop()
+    _say(
+        f"{len(frame)} trials in {out}; best gains in {out / 'best.toml'}, "
+        f"report in {out / 'report.md'}"
+    )
+
+
+def tune_compare_command(
+    dirs: Annotated[list[Path], typer.Argument(help="Tuning directories (multi-objective runs).")],
+    out: Annotated[Path, typer.Option(help="Figure (.png) of the fronts; a .md table beside it.")],
+    levels: Annotated[int, typer.Option(min=1, help="Tracking levels of the table.")] = 5,
+) -> None:
+    """Overlay several laws' tracking-vs-chattering fronts (on their holdout samples)."""
+    from auvsmc.tuning.compare import compare_fronts
+
+    try:
+        written = compare_fronts(dirs, out, levels)
+    except (OSError, ValueError, KeyError) as exc:
+        raise _fail(str(exc)) from None
+    _say(f"wrote {', '.join(map(str, written))}")
+
+
+def register_tune(app: typer.Typer) -> None:
+    """Add ``tune`` and ``tune-compare`` to the ``auvsmc`` app."""
+    app.command(name="tune")(tune_command)
+    app.command(name="tune-compare")(tune_compare_command)

@@ -1,0 +1,246 @@
+"""``auvsmc tune``: best.toml, reproducibility across workers, interrupt and resume, Pareto
+fronts, and bad input (exit code 2, the field named, nothing run)."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+pytest.importorskip("optuna")
+
+from auvsmc.cli import main
+from auvsmc.files.scenario_file import load
+from auvsmc.sim.engine import simulate
+from auvsmc.tuning.evaluate import Evaluator
+
+# 2 s runs (metric windows inside them), two drawn fields, BLC with two tuned ranges.
+BASE = """\
+seed = 0
+duration = 2.0
+[metrics]
+steady_start = 1.0
+chattering_start = 0.5
+[uncertainty]
+"variation.phase" = { dist = "uniform", low = 0.0, high = 6.283185307179586 }
+"disturbances.0.amplitude" = { dist = "normal", mean = 0.5, std = 0.1 }
+[controllers.blc]
+[controllers.asmc]
+[tune]
+controller = "blc"
+trials = 8
+samples = 3
+holdout = 4
+"""
+SINGLE = "objective = { rms_y = 1.0, rms_psi = 1.0, hf_amplitude_b = 0.1 }\n"
+MULTI = 'objectives = [{ rms_y = 1.0, rms_psi = 1.0 }, "hf_amplitude_b"]\n'
+SPACE = """\
+[tune.space]
+"controllers.blc.phi" = { low = 0.005, high = 0.5, log = true }
+"controllers.blc.k" = { low = 1.0, high = 30.0 }
+"""
+
+
+def _file(tmp_path: Path, objective: str = SINGLE, space: str = SPACE, extra: str = "") -> Path:
+    path = tmp_path / "tune.toml"
+    path.write_text(BASE + extra + objective + space)
+    return path
+
+
+def _tune(file: Path, out: Path, *args: str) -> int:
+    return main(["tune", str(file), "--out", str(out), *args])
+
+
+def test_tiny_budget_writes_a_best_toml_that_validates_and_runs(tmp_path: Path) -> None:
+    file = _file(tmp_path)
+    assert _tune(file, tmp_path / "out") == 0
+    trials = pd.read_csv(tmp_path / "out" / "trials.csv")
+    assert list(trials["number"]) == list(range(8))
+    feasible = trials[(trials["state"] == "COMPLETE") & trials["feasible"]]
+    best = feasible.loc[feasible["objective"].idxmin()]
+    # The objective column is the weighted sum of the metric statistics (mean over 3 samples).
+    weighted = best["rms_y"] + best["rms_psi"] + 0.1 * best["hf_amplitude_b"]
+    assert best["objective"] == pytest.approx(weighted, rel=1e-12)
+    spec = load(tmp_path / "out" / "best.toml")
+    blc = spec.controllers["blc"]
+    assert blc.phi == pytest.approx(best["controllers.blc.phi"], rel=1e-12)
+    assert blc.k == pytest.approx((best["controllers.blc.k"],) * 2, rel=1e-12)  # both channels
+    assert spec.controllers["asmc"] == load(file).controllers["asmc"]
+    assert simulate(spec.scenario, blc, seed=0).status == "ok"
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "holdout (4)" in report and "file" in report
+    for name in ("history.png", "importance.png", "study.db", "scores.json"):
+        assert (tmp_path / "out" / name).stat().st_size > 0
+
+
+def test_trials_table_is_identical_for_one_and_two_workers(tmp_path: Path) -> None:
+    file = _file(tmp_path)
+    assert _tune(file, tmp_path / "w1", "--workers", "1") == 0
+    assert _tune(file, tmp_path / "w2", "--workers", "2") == 0
+    one = (tmp_path / "w1" / "trials.csv").read_bytes()
+    assert one == (tmp_path / "w2" / "trials.csv").read_bytes()
+    # Every trial ran the same samples: the metrics differ only through the gains (a trial
+    # with the file's gains would score exactly the file's score).
+    assert len(set(pd.read_csv(tmp_path / "w1" / "trials.csv")["objective"])) > 1
+
+
+def test_interrupt_then_resume_reaches_exactly_the_trials(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    file = _file(tmp_path)
+    assert _tune(file, tmp_path / "straight") == 0
+    calls = {"n": 0}
+    original = Evaluator.evaluate
+
+    def interrupted(self: Evaluator, params, samples):  # type: ignore[no-untyped-def]
+        calls["n"] += 1
+        if calls["n"] == 4:  # Ctrl-C while the fourth trial runs (an in-process hook)
+            raise KeyboardInterrupt
+        return original(self, params, samples)
+
+    monkeypatch.setattr(Evaluator, "evaluate", interrupted)
+    assert _tune(file, tmp_path / "cut") == 130
+    monkeypatch.setattr(Evaluator, "evaluate", original)
+    assert _tune(file, tmp_path / "cut", "--resume") == 0
+    cut = pd.read_csv(tmp_path / "cut" / "trials.csv")
+    assert sorted(cut["number"]) == list(range(8))  # each number once, none lost
+    # The interrupted trial (storage trial 3) failed and ran again as trial index 3.
+    assert 3 not in set(cut["optuna_trial"]) and cut["optuna_trial"].nunique() == 8
+    straight = pd.read_csv(tmp_path / "straight" / "trials.csv")
+    # A resumed study asks exactly what the uninterrupted one asked.
+    pd.testing.assert_frame_equal(
+        cut.drop(columns="optuna_trial"), straight.drop(columns="optuna_trial")
+    )
+    # --resume with more trials continues up to them; with a changed file it is refused.
+    assert _tune(file, tmp_path / "cut", "--resume", "--trials", "10") == 0
+    assert len(pd.read_csv(tmp_path / "cut" / "trials.csv")) == 10
+
+
+def test_resume_refuses_a_changed_file_naming_the_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    file = _file(tmp_path)
+    assert _tune(file, tmp_path / "out", "--trials", "2") == 0
+    file.write_text(
+        file.read_text().replace("[controllers.blc]", "[controllers.blc]\nk = [9.0, 8.0]")
+    )
+    capsys.readouterr()
+    assert _tune(file, tmp_path / "out", "--resume") == 2
+    assert "controllers.blc.k.0 (was 8.0, now 9.0)" in capsys.readouterr().err
+
+
+def _dominated(points: np.ndarray, p: np.ndarray) -> bool:
+    return bool(np.any(np.all(points <= p, axis=1) & np.any(points < p, axis=1)))
+
+
+def test_multi_objective_front_has_no_dominated_point(tmp_path: Path) -> None:
+    file = _file(tmp_path, MULTI, extra="population = 4\n")
+    assert _tune(file, tmp_path / "out", "--trials", "12") == 0
+    trials = pd.read_csv(tmp_path / "out" / "trials.csv")
+    ok = trials[(trials["state"] == "COMPLETE") & trials["feasible"]]
+    every = ok[["objective_0", "objective_1"]].to_numpy()
+    front = pd.read_csv(tmp_path / "out" / "pareto.csv")
+    points = front[["objective_0", "objective_1"]].to_numpy()
+    assert len(points) >= 1
+    assert not any(_dominated(every, p) for p in points)
+    # ... and every trial that nothing dominates is on the front.
+    expected = {n for n, p in zip(ok["number"], every, strict=True) if not _dominated(every, p)}
+    assert set(front["number"]) == expected
+    assert {"holdout_objective_0", "holdout_objective_1"} <= set(front.columns)
+    # best.toml holds a front point (the knee).
+    blc = load(tmp_path / "out" / "best.toml").controllers["blc"]
+    assert any(math.isclose(blc.phi, v, rel_tol=1e-12) for v in front["controllers.blc.phi"])
+    assert (tmp_path / "out" / "pareto.png").stat().st_size > 0
+
+
+BAD = [
+    (SINGLE, SPACE.replace("blc.phi", "blc.phu"), "", "tune.space.controllers.blc.phu", "phi"),
+    (SINGLE, SPACE.replace("high = 0.5", "high = 0.005"), "", "empty range", "controllers.blc.phi"),
+    (
+        SINGLE,
+        SPACE.replace("low = 1.0, high = 30.0", "low = 30.0, high = 1.0"),
+        "",
+        "inverted range",
+        "controllers.blc.k",
+    ),
+    (
+        SINGLE,
+        SPACE + '"controllers.blc.label" = { low = 0.0, high = 1.0 }\n',
+        "",
+        "not tunable",
+        "controllers.blc.label",
+    ),
+    (
+        SINGLE,
+        SPACE + '"noise.y.snr_db" = { low = 10.0, high = 40.0 }\n',
+        "",
+        "only the tuned controller",
+        "tune.space.noise.y.snr_db",
+    ),
+    ("objective = { rms_yy = 1.0 }\n", SPACE, "", "tune.objective.rms_yy", "did you mean 'rms_y'"),
+    (SINGLE, SPACE, "", "--trials", "--trials=0"),
+    (SINGLE, SPACE, "", "--samples", "--samples=0"),
+    (SINGLE, SPACE, "", "--storage", "--storage=sqlite:////nonexistent-dir/x/y/study.db"),
+    (
+        SINGLE.replace("1.0, rms_psi", "1.0, rms_psi"),
+        SPACE,
+        "controller = 'blx'\n",
+        "tune.controller",
+        "did you mean 'blc'",
+    ),
+]
+
+
+@pytest.mark.parametrize(("objective", "space", "extra", "field", "detail"), BAD)
+def test_bad_input_exits_2_naming_the_field_before_anything_runs(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    objective: str,
+    space: str,
+    extra: str,
+    field: str,
+    detail: str,
+) -> None:
+    text = BASE.replace('controller = "blc"\n', "") if extra else BASE
+    path = tmp_path / "tune.toml"
+    path.write_text(text.replace("[tune]\n", "[tune]\n" + extra) + objective + space)
+    options = [detail] if detail.startswith("--") else []
+    out = tmp_path / "out"
+    assert _tune(path, out, *options) == 2
+    err = capsys.readouterr().err
+    assert field in err
+    if not detail.startswith("--"):
+        assert detail in err
+    assert not (out / "trials.csv").exists() and not (out / "study.db").exists()
+
+
+@pytest.mark.parametrize(("key", "line"), [("trials", "trials = 8"), ("samples", "samples = 3")])
+def test_trials_or_samples_in_the_file_below_one_is_named(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], key: str, line: str
+) -> None:
+    path = tmp_path / "tune.toml"
+    path.write_text(BASE.replace(line, f"{key} = 0") + SINGLE + SPACE)
+    assert _tune(path, tmp_path / "out") == 2
+    err = capsys.readouterr().err
+    assert f"tune.{key}" in err and "greater than or equal to 1" in err
+
+
+def test_trials_csv_has_one_row_per_trial_with_its_columns(tmp_path: Path) -> None:
+    assert _tune(_file(tmp_path), tmp_path / "out", "--trials", "3") == 0
+    with open(tmp_path / "out" / "trials.csv", newline="") as handle:
+        header = next(csv.reader(handle))
+    for column in (
+        "number",
+        "state",
+        "controllers.blc.phi",
+        "controllers.blc.k",
+        "objective",
+        "rms_y",
+        "hf_amplitude_b",
+        "failure_rate",
+    ):
+        assert column in header
