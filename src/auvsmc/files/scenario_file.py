@@ -106,7 +106,7 @@ class ScenarioFile:
 
 # --- validation --------------------------------------------------------------------------------
 
-_TOP_KEYS = ("seed", "controllers", "metrics", "study", "uncertainty", "sweep")
+_TOP_KEYS = ("seed", "controllers", "metrics", "study", "uncertainty", "sweep", "tune")
 
 
 def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController], list[str]]:
