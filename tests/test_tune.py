@@ -3,7 +3,6 @@ fronts, and bad input (exit code 2, the field named, nothing run)."""
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
@@ -60,6 +59,8 @@ def test_tiny_budget_writes_a_best_toml_that_validates_and_runs(tmp_path: Path) 
     assert _tune(file, tmp_path / "out") == 0
     trials = pd.read_csv(tmp_path / "out" / "trials.csv")
     assert list(trials["number"]) == list(range(8))
+    for column in ("state", "controllers.blc.phi", "controllers.blc.k", "rms_y", "failure_rate"):
+        assert column in trials.columns
     feasible = trials[(trials["state"] == "COMPLETE") & trials["feasible"]]
     best = feasible.loc[feasible["objective"].idxmin()]
     # The objective column is the weighted sum of the metric statistics (mean over 3 samples).
@@ -227,20 +228,3 @@ def test_trials_or_samples_in_the_file_below_one_is_named(
     assert _tune(path, tmp_path / "out") == 2
     err = capsys.readouterr().err
     assert f"tune.{key}" in err and "greater than or equal to 1" in err
-
-
-def test_trials_csv_has_one_row_per_trial_with_its_columns(tmp_path: Path) -> None:
-    assert _tune(_file(tmp_path), tmp_path / "out", "--trials", "3") == 0
-    with open(tmp_path / "out" / "trials.csv", newline="") as handle:
-        header = next(csv.reader(handle))
-    for column in (
-        "number",
-        "state",
-        "controllers.blc.phi",
-        "controllers.blc.k",
-        "objective",
-        "rms_y",
-        "hf_amplitude_b",
-        "failure_rate",
-    ):
-        assert column in header

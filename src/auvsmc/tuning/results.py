@@ -20,7 +20,7 @@ import tomlkit
 from optuna.trial import TrialState
 
 from auvsmc.files.fieldpaths import assign, split
-from auvsmc.tuning.runner import counted
+from auvsmc.tuning.runner import counted, result_of
 from auvsmc.tuning.settings import METRICS, TuneSettings
 
 __all__ = ["best_row", "knee", "objective_columns", "pareto_front", "trials_frame", "write_best"]
@@ -40,18 +40,19 @@ def trials_frame(study: optuna.Study, settings: TuneSettings) -> pd.DataFrame:
     columns = objective_columns(settings)
     rows = []
     for trial in counted(study):
+        result = result_of(trial)
         row: dict[str, Any] = {
-            "number": int(trial.user_attrs.get("index", trial.number)),
+            "number": int(result.get("index", trial.number)),
             "state": trial.state.name,
-            "feasible": bool(trial.user_attrs.get("feasible", False)),
+            "feasible": bool(result.get("feasible", False)),
         }
         row.update({p.name: trial.params.get(p.name, math.nan) for p in settings.space})
         values = trial.values if trial.state == TrialState.COMPLETE and trial.values else None
         row.update({c: values[i] if values else math.nan for i, c in enumerate(columns)})
-        stats = trial.user_attrs.get("stats", {})
+        stats = result.get("stats", {})
         row.update({m: stats.get(m, math.nan) for m in METRICS})
-        row["failure_rate"] = trial.user_attrs.get("failure_rate", math.nan)
-        row["reason"] = trial.user_attrs.get("reason", "")
+        row["failure_rate"] = result.get("failure_rate", math.nan)
+        row["reason"] = result.get("reason", "")
         row["optuna_trial"] = trial.number
         rows.append(row)
     frame = pd.DataFrame(rows)

@@ -24,15 +24,18 @@ from typing import Any, Literal
 
 import numpy as np
 import optuna
+import sqlalchemy
 from optuna.trial import FrozenTrial, TrialState
 
 from auvsmc.tuning.evaluate import Evaluator, Score
 from auvsmc.tuning.settings import TuneSettings
 
-__all__ = ["STUDY_NAME", "TrialLoop", "TuneMismatchError", "open_storage"]
+__all__ = ["RESULT", "STUDY_NAME", "TrialLoop", "TuneMismatchError", "open_storage", "result_of"]
 
 STUDY_NAME = "auvsmc-tune"
 _DEFINITION = "auvsmc_definition"
+#: The user attribute of a trial holding its score (see :func:`result_of`).
+RESULT = "auvsmc"
 
 
 class TuneMismatchError(ValueError):
@@ -42,12 +45,34 @@ class TuneMismatchError(ValueError):
 def open_storage(url: str) -> optuna.storages.BaseStorage:
     """An optuna RDB storage at ``url``; :class:`ValueError` naming it if it cannot be opened."""
     try:
-        return optuna.storages.RDBStorage(url)
+        storage = optuna.storages.RDBStorage(url)
     except Exception as exc:  # any driver or connection error: the URL is what is wrong
         reason = " ".join(str(exc).split())[:300]
         raise ValueError(
             f"--storage {url!r}: cannot open the storage ({type(exc).__name__}: {reason})"
         ) from None
+    if storage.engine.name == "sqlite":
+        _fast_sqlite(storage.engine)
+    return storage
+
+
+def _fast_sqlite(engine: sqlalchemy.engine.Engine) -> None:
+    """Write-ahead log and no fsync per commit for the SQLite file of a study.
+
+    Every ask and tell is several transactions; with SQLite's default (an fsync each), they
+    cost tens of milliseconds on a busy disk, more than a trial's runs. In WAL mode with
+    ``synchronous=NORMAL`` a commit survives the process being killed (only a power cut can
+    lose the last trials) and the file is never corrupted.
+    """
+
+    def pragmas(dbapi_connection: Any, _record: Any) -> None:
+        cursor = dbapi_connection.cursor()
+        cursor.execute("PRAGMA journal_mode=WAL")
+        cursor.execute("PRAGMA synchronous=NORMAL")
+        cursor.close()
+
+    engine.dispose()  # pooled connections were opened without the pragmas
+    sqlalchemy.event.listen(engine, "connect", pragmas)
 
 
 def _flat(value: Any, prefix: str = "") -> dict[str, Any]:
@@ -93,7 +118,12 @@ def counted(study: optuna.Study) -> list[FrozenTrial]:
         for t in study.get_trials(deepcopy=False)
         if t.state in (TrialState.COMPLETE, TrialState.FAIL) and not t.user_attrs.get("interrupted")
     ]
-    return sorted(trials, key=lambda t: t.user_attrs.get("index", t.number))
+    return sorted(trials, key=lambda t: result_of(t).get("index", t.number))
+
+
+def result_of(trial: FrozenTrial) -> dict[str, Any]:
+    """What a trial scored (index, failure_rate, feasible, reason, stats); ``{}`` if none."""
+    return dict(trial.user_attrs.get(RESULT, {}))
 
 
 @dataclass
@@ -106,6 +136,7 @@ class TrialLoop:
     evaluator: Evaluator
     #: Called after each trial as ``progress(done, total, best, runs)``.
     progress: Callable[[int, int, float, int], None] | None = None
+    _best: float | None = None
 
     @classmethod
     def open(
@@ -159,12 +190,15 @@ class TrialLoop:
             self.study.enqueue_trial(dict(params), skip_if_exists=False)
 
     def best(self) -> float:
-        values = [
-            t.values[0]
-            for t in counted(self.study)
-            if t.state == TrialState.COMPLETE and t.user_attrs.get("feasible", False)
-        ]
-        return min(values) if values else math.nan
+        """The least first objective of the feasible completed trials so far (NaN if none)."""
+        if self._best is None:
+            values = [
+                t.values[0]
+                for t in counted(self.study)
+                if t.state == TrialState.COMPLETE and result_of(t).get("feasible", False)
+            ]
+            self._best = min(values) if values else math.nan
+        return self._best
 
     def run(self) -> int:
         """Run trials until ``settings.trials`` count; returns how many ran now."""
@@ -193,14 +227,22 @@ class TrialLoop:
 
     def _tell(self, trial: optuna.Trial, index: int, score: Score) -> None:
         feasible = score.feasible(self.settings.max_failure_rate)
-        trial.set_user_attr("index", index)
-        trial.set_user_attr("failure_rate", score.failure_rate)
-        trial.set_user_attr("feasible", feasible)
-        trial.set_user_attr("reason", score.reason)
-        trial.set_user_attr("stats", {k: v for k, v in score.stats.items() if math.isfinite(v)})
+        # One attribute, one write: every storage write is a transaction.
+        record = {
+            "index": index,
+            "failure_rate": score.failure_rate,
+            "feasible": feasible,
+            "reason": score.reason,
+            "stats": {k: v for k, v in score.stats.items() if math.isfinite(v)},
+        }
+        trial.set_user_attr(RESULT, record)
         trial.set_constraint("failure_rate", score.failure_rate - self.settings.max_failure_rate)
         # CMA-ES has no constraints in optuna: an infeasible trial is told as failed instead.
         if not score.valid or (self.settings.sampler == "cmaes" and not feasible):
             self.study.tell(trial, state=TrialState.FAIL)
         else:
             self.study.tell(trial, list(score.values))
+            if feasible and self._best is not None:
+                self._best = (
+                    score.values[0] if math.isnan(self._best) else min(self._best, score.values[0])
+                )
