@@ -228,3 +228,13 @@ def test_trials_or_samples_in_the_file_below_one_is_named(
     assert _tune(path, tmp_path / "out") == 2
     err = capsys.readouterr().err
     assert f"tune.{key}" in err and "greater than or equal to 1" in err
+
+
+def test_python_api_returns_the_study_and_the_trials_table(tmp_path: Path) -> None:
+    import auvsmc
+    from auvsmc.tuning import tune
+
+    assert auvsmc.tune is tune
+    study, frame = auvsmc.tune(_file(tmp_path), "blc", trials=3, samples=2)  # in memory
+    assert len(study.trials) == 3 and list(frame["number"]) == [0, 1, 2]
+    assert frame["objective"].min() == pytest.approx(min(t.value for t in study.trials))

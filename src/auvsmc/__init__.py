@@ -96,3 +96,13 @@ __all__ = [
     "simulate",
     "simulate_many",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """``auvsmc.tune`` (:func:`auvsmc.tuning.tune`), imported on first use: it needs optuna
+    (``pip install 'auvsmc[tune]'``), which ``import auvsmc`` does not."""
+    if name == "tune":
+        from auvsmc.tuning import tune
+
+        return tune
+    raise AttributeError(f"module 'auvsmc' has no attribute {name!r}")
