@@ -11,6 +11,8 @@ depends only on its gains and sample, so the scores are bit-identical for any nu
 from __future__ import annotations
 
 import contextlib
+import hashlib
+import json
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import Executor
@@ -94,7 +96,11 @@ class Evaluator:
             spec, runs=1, seed=settings.seed, axes=axes, controllers=[settings.controller]
         )
         self.context = ChunkContext(
-            key=f"tune-{id(self)}",
+            # Workers cache built scenarios by this key: the document decides them.
+            key="tune-"
+            + hashlib.sha256(
+                json.dumps(self.study.doc, sort_keys=True, default=str).encode()
+            ).hexdigest()[:16],
             doc=self.study.doc,
             controllers={settings.controller: spec.controllers[settings.controller]},
             metrics=spec.metrics,
