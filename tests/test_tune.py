@@ -238,3 +238,38 @@ def test_python_api_returns_the_study_and_the_trials_table(tmp_path: Path) -> No
     study, frame = auvsmc.tune(_file(tmp_path), "blc", trials=3, samples=2)  # in memory
     assert len(study.trials) == 3 and list(frame["number"]) == [0, 1, 2]
     assert frame["objective"].min() == pytest.approx(min(t.value for t in study.trials))
+
+
+def _front_dir(path: Path, label: str, points: list[tuple[float, float]]) -> Path:
+    import json
+
+    path.mkdir()
+    record = {
+        "controller": label,
+        "objectives": ["tracking", "chattering"],
+        "best_trial": 0,
+        "scores": {"file@holdout": {"values": [1.0, 1.0], "failure_rate": 0.0}},
+    }
+    (path / "scores.json").write_text(json.dumps(record))
+    frame = pd.DataFrame(
+        {
+            "holdout_objective_0": [p[0] for p in points],
+            "holdout_objective_1": [p[1] for p in points],
+            "holdout_failure_rate": [0.0] * len(points),
+        }
+    )
+    frame.to_csv(path / "pareto.csv", index=False)
+    return path
+
+
+def test_tune_compare_reports_the_least_chattering_at_equal_tracking(tmp_path: Path) -> None:
+    # Law a: (0.1, 4), (0.2, 2), (0.4, 1); law b: (0.1, 3), (0.4, 2) and a point that the
+    # holdout shows dominated, (0.3, 2.5). Common tracking range: [0.1, 0.4].
+    a = _front_dir(tmp_path / "a", "a", [(0.1, 4.0), (0.2, 2.0), (0.4, 1.0)])
+    b = _front_dir(tmp_path / "b", "b", [(0.1, 3.0), (0.4, 2.0), (0.45, 2.5)])
+    out = tmp_path / "fronts.png"
+    assert main(["tune-compare", str(a), str(b), "--out", str(out), "--levels", "3"]) == 0
+    rows = [line for line in out.with_suffix(".md").read_text().splitlines() if line[:3] == "| 0"]
+    # Levels 0.1, 0.2, 0.4 (geometric): a chatters 4, 2, 1; b 3, 3, 2.
+    assert rows == ["| 0.1 | 4 | 3 | b |", "| 0.2 | 2 | 3 | a |", "| 0.4 | 1 | 2 | a |"]
+    assert out.stat().st_size > 0

@@ -4,7 +4,8 @@ Each directory is a two-objective tuning run (``pareto.csv`` with the holdout ob
 front, ``scores.json`` with the file's own gains). A front's points are re-scored on the holdout
 samples and the points that remain non-dominated there form the law's holdout front. At a
 tracking level ``L`` the law's chattering is the least chattering of its holdout front among
-points with tracking <= ``L``: "who chatters least at equal tracking error".
+points with tracking <= ``L``: "who chatters least at equal tracking error". The levels span
+the tracking range that every front covers.
 """
 
 from __future__ import annotations
@@ -88,7 +89,11 @@ def compare_fronts(dirs: Sequence[Path], out: Path, levels: int = 5) -> list[Pat
     widest = [f["x"].max() for f in fronts.values() if len(f)]
     if not reachable:
         raise ValueError("no front has a point without failures on the holdout samples")
-    low, high = max(reachable), max(widest)
+    # Levels where every front has points on both sides (the range all laws explored), else
+    # the union of the ranges.
+    low, high = max(reachable), min(widest)
+    if high <= low:
+        high = max(widest)
     grid = np.geomspace(low, max(high, low * 1.0001), levels)
     fig = fronts_figure(
         fronts,
