@@ -139,6 +139,7 @@ def tune_compare_command(
     levels: Annotated[int, typer.Option(min=1, help="Tracking levels of the table.")] = 5,
 ) -> None:
     """Overlay several laws' tracking-vs-chattering fronts (on their holdout samples)."""
+    _optuna()
     from auvsmc.tuning.compare import compare_fronts
 
     try:
