@@ -273,3 +273,16 @@ def test_tune_compare_reports_the_least_chattering_at_equal_tracking(tmp_path: P
     # Levels 0.1, 0.2, 0.4 (geometric): a chatters 4, 2, 1; b 3, 3, 2.
     assert rows == ["| 0.1 | 4 | 3 | b |", "| 0.2 | 2 | 3 | a |", "| 0.4 | 1 | 2 | a |"]
     assert out.stat().st_size > 0
+
+
+def test_cma_es_is_selectable_and_a_locked_directory_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import auvsmc
+    from auvsmc.io import exclusive_writer
+
+    study, frame = auvsmc.tune(_file(tmp_path), trials=3, samples=1, sampler="cmaes")
+    assert type(study.sampler).__name__ == "CmaEsSampler" and len(frame) == 3
+    with exclusive_writer(tmp_path / "busy"):
+        assert _tune(_file(tmp_path), tmp_path / "busy") == 2
+    assert "is being written by" in capsys.readouterr().err

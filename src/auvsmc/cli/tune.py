@@ -45,6 +45,42 @@ def _optuna() -> None:
     optuna.logging.set_verbosity(optuna.logging.WARNING)
 
 
+class _TrialsBar:
+    """The progress bar of ``tune``: trials, best so far, runs/s, elapsed and time left."""
+
+    def __init__(self) -> None:
+        columns = (
+            TextColumn("trials"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("best {task.fields[best]}"),
+            TextColumn("{task.fields[rate]} runs/s"),
+            TimeElapsedColumn(),
+            TextColumn("left"),
+            TimeRemainingColumn(),
+        )
+        self.bar = Progress(*columns, console=_console, transient=False)
+        self.task = self.bar.add_task("trials", total=None, best="-", rate="-")
+        self.done = 0
+        self.start = time.perf_counter()
+
+    def ready(self, settings: Any) -> None:
+        # Shown only once every check passed: bad input gets its error alone.
+        self.bar.update(self.task, total=settings.trials)
+        self.bar.start()
+        self.start = time.perf_counter()
+
+    def progress(self, done: int, total: int, best: float, runs: int) -> None:
+        self.done = done
+        rate = runs / max(time.perf_counter() - self.start, 1e-9)
+        self.bar.update(
+            self.task, completed=done, total=total, best=f"{best:.4g}", rate=f"{rate:,.0f}"
+        )
+
+    def stop(self) -> None:
+        self.bar.stop()
+
+
 def tune_command(
     file: Annotated[
         Path, typer.Argument(help="Scenario file (.toml) with [uncertainty] and [tune].")
@@ -75,31 +111,7 @@ def tune_command(
     from auvsmc.io import DirectoryLockedError
     from auvsmc.tuning import tune
 
-    state: dict[str, Any] = {"done": 0, "total": 0, "start": time.perf_counter(), "runs": 0}
-    columns = (
-        TextColumn("trials"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("best {task.fields[best]}"),
-        TextColumn("{task.fields[rate]} runs/s"),
-        TimeElapsedColumn(),
-        TextColumn("left"),
-        TimeRemainingColumn(),
-    )
-    bar = Progress(*columns, console=_console, transient=False)
-    task = bar.add_task("trials", total=None, best="-", rate="-")
-
-    def ready(settings: Any) -> None:
-        # Shown only once every check passed: bad input gets its error alone.
-        bar.update(task, total=settings.trials)
-        bar.start()
-        state["start"] = time.perf_counter()
-
-    def progress(done: int, total: int, best: float, runs: int) -> None:
-        state.update(done=done, total=total, runs=runs)
-        rate = runs / max(time.perf_counter() - state["start"], 1e-9)
-        bar.update(task, completed=done, total=total, best=f"{best:.4g}", rate=f"{rate:,.0f}")
-
+    bar = _TrialsBar()
     options: dict[str, Any] = {"holdout": holdout, "seed": seed}
     try:
         _, frame = tune(
@@ -112,8 +124,8 @@ def tune_command(
             workers=workers,
             resume=resume,
             force=force,
-            progress=progress,
-            on_ready=ready,
+            progress=bar.progress,
+            on_ready=bar.ready,
             **{k: v for k, v in options.items() if v is not None},
         )
     except DirectoryLockedError as exc:
@@ -121,7 +133,7 @@ def tune_command(
     except KeyboardInterrupt:
         bar.stop()
         _say(
-            f"interrupted: {state['done']} trials are stored in {out}; run the same command "
+            f"interrupted: {bar.done} trials are stored in {out}; run the same command "
             "with --resume to finish (the interrupted trial runs again)"
         )
         raise typer.Exit(130) from None

@@ -236,7 +236,10 @@ class TrialLoop:
             "stats": {k: v for k, v in score.stats.items() if math.isfinite(v)},
         }
         trial.set_user_attr(RESULT, record)
-        trial.set_constraint("failure_rate", score.failure_rate - self.settings.max_failure_rate)
+        if self.settings.sampler != "cmaes":
+            trial.set_constraint(
+                "failure_rate", score.failure_rate - self.settings.max_failure_rate
+            )
         # CMA-ES has no constraints in optuna: an infeasible trial is told as failed instead.
         if not score.valid or (self.settings.sampler == "cmaes" and not feasible):
             self.study.tell(trial, state=TrialState.FAIL)
