@@ -25,6 +25,9 @@ __all__ = ["app", "main"]
 # auvsmc.cli.common or from here) when imported: a new command module is one more name on
 # this line. It comes after ``app`` is bound, so that a module may import it from either.
 from auvsmc.cli import paper, run, study  # noqa: F401
+from auvsmc.cli.tune import register_tune  # tune, tune-compare
+
+register_tune(app)
 
 
 def _print_version(value: bool) -> None:
