@@ -426,10 +426,14 @@ DISTRIBUTIONS = st.one_of(
 @given(st.dictionaries(st.sampled_from(PATHS), DISTRIBUTIONS, min_size=1, max_size=3))
 def _uncertainty_sections(section: dict[str, Any]) -> None:
     doc = {**BASE, "uncertainty": section}
-    for entry in section.values():  # issue 11 item 10: a uniform draw over +-1e308
-        if isinstance(entry, dict) and entry.get("dist") == "uniform":
+    for path, entry in section.items():
+        if isinstance(entry, dict) and entry.get("dist") == "uniform":  # issue 11 item 10
             span = entry.get("high", 0) - entry.get("low", 0)
             assume(math.isfinite(span) or math.isnan(span))
+        if "snr_db" in path and isinstance(entry, dict):  # issue 11 item 7: |SNR| > 300 dB
+            numbers = [v for v in entry.values() if isinstance(v, float)]
+            numbers += [x for x in entry.get("values", []) if isinstance(x, float)]
+            assume(all(abs(x) <= 100 for x in numbers))
     try:
         text = tomlkit.dumps(doc)
     except Exception:  # not representable as TOML
@@ -493,6 +497,18 @@ def test_known_empty_controller_list_in_compare(tmp_path: Path) -> None:
     )
     assert code == 2 and "--controllers" in err
     assert not out.exists()
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11 item 7")
+def test_known_huge_drawn_snr_gives_error_rows(tmp_path: Path) -> None:
+    file = _doc_file(
+        tmp_path, uncertainty={"noise.y.snr_db": {"dist": "uniform", "low": 0.0, "high": 5133.0}}
+    )
+    out = tmp_path / "study"
+    code, _ = _exits_cleanly(
+        "montecarlo", str(file), "--runs", "4", "--workers", "1", "--out", str(out)
+    )
+    _study_rows_are_statuses(out, code)
 
 
 @pytest.mark.xfail(strict=True, reason="issue 11 item 10")
