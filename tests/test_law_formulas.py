@@ -267,3 +267,14 @@ def test_asmc_dead_zone_is_on_the_norm_of_s_plus_eps(
         assert_close(ctrl.rate(s, c), (-0.25 * c[0], -0.25 * c[1]), "asmc.rate in dead zone")
     else:
         assert all(r > -0.25 * ci for r, ci in zip(ctrl.rate(s, c), c, strict=True))
+
+
+@pytest.mark.parametrize("at_bound", [(3.0, 3.0), (3.0, 1.0), (1.0, 3.0)])
+def test_asmc_projection_stops_growth_at_k_max_exactly(at_bound: tuple[float, float]) -> None:
+    # "No growth once Khat >= k_max": a gain sitting exactly at k_max does not grow.
+    ctrl = controller("asmc", k_max=3.0)
+    s = (0.4, -0.6)
+    rate = ctrl.rate(s, at_bound)
+    assert_close(rate, formula_asmc(s, at_bound, ctrl)[2:], "asmc.rate")
+    for r, c in zip(rate, at_bound, strict=True):
+        assert (r == 0.0) if c >= 3.0 else (r > 0.0)
