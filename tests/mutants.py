@@ -158,9 +158,7 @@ def rerun_survivors(name: str, work: Path) -> tuple[int, int, list[str]]:
     import sqlite3
 
     session = work / f"{name}.sqlite"
-    tree = work / "tree"
-    shutil.rmtree(tree / "tests")
-    shutil.copytree(ROOT / "tests", tree / "tests", ignore=shutil.ignore_patterns("__pycache__"))
+    tree = _scratch_copy(work)  # fresh sources too: an interrupted run may leave a mutant
     with sqlite3.connect(session) as db:
         db.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED'")
     env = {
