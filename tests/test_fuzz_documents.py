@@ -93,9 +93,12 @@ def known_defect(doc: dict[str, Any]) -> str | None:
         snr = entry.get("snr_db") if isinstance(entry, dict) else None
         if isinstance(snr, int | float) and not isinstance(snr, bool) and abs(snr) > 300:
             return "issue 11 item 7"
-    ts = doc.get("ts")
+    ts, duration = doc.get("ts"), doc.get("duration")
     if isinstance(ts, float) and 0 < ts < 1e-300:
         return "issue 11 item 6"
+    if isinstance(duration, int | float) and not isinstance(duration, bool):
+        if duration > 1e300:  # duration / ts overflows: the same check as item 6
+            return "issue 11 item 6"
     return None
 
 
@@ -379,7 +382,9 @@ def _study_rows_are_statuses(out: Path, code: int) -> int:
 )
 def _set_strings(axes: list[tuple[list[str], list[str]]]) -> None:
     sets = [",".join(paths) + "=" + ",".join(values) for paths, values in axes]
-    assume(not any("5e-324" in s and "ts" in s for s in sets))  # issue 11 item 6
+    # issue 11 item 6: duration / ts overflows (OverflowError instead of the steps limit)
+    assume(not any("5e-324" in s and "ts" in s for s in sets))
+    assume(not any("e308" in s and "duration" in s for s in sets))
     assume(not any(",," in s or s.endswith(",") for s in sets))  # issue 11 item 15
     assume(not any("snr_db" in s and "e308" in s for s in sets))  # issue 11 item 7
     COUNTS["--set cases"] += 1
@@ -479,6 +484,17 @@ def _exits_cleanly(*argv: str) -> tuple[int, str]:
 def test_known_tiny_ts_is_a_clear_error(tmp_path: Path) -> None:
     code, err = _exits_cleanly("validate", str(_doc_file(tmp_path, ts=5e-324)))
     assert code == 2 and "ts" in err
+
+
+@pytest.mark.xfail(strict=True, raises=OverflowError, reason="issue 11 item 6")
+def test_known_huge_duration_in_set_is_a_clear_error(tmp_path: Path) -> None:
+    # Found by the --set fuzz: duration / ts overflows to inf, as with a tiny ts.
+    out = tmp_path / "study"
+    code, err = _exits_cleanly(
+        "sweep", str(_doc_file(tmp_path)), "--set", "duration=1e308", "--workers", "1",
+        "--out", str(out),
+    )  # fmt: skip
+    assert code == 2 and "duration" in err
 
 
 @pytest.mark.xfail(strict=True, raises=(OverflowError, ZeroDivisionError), reason="issue 11 item 7")
