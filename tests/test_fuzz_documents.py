@@ -93,9 +93,12 @@ def known_defect(doc: dict[str, Any]) -> str | None:
         snr = entry.get("snr_db") if isinstance(entry, dict) else None
         if isinstance(snr, int | float) and not isinstance(snr, bool) and abs(snr) > 300:
             return "issue 11 item 7"
-    ts = doc.get("ts")
+    ts, duration = doc.get("ts"), doc.get("duration")
     if isinstance(ts, float) and 0 < ts < 1e-300:
         return "issue 11 item 6"
+    if isinstance(duration, int | float) and not isinstance(duration, bool):
+        if duration > 1e300:  # duration / ts overflows: the same check as item 6
+            return "issue 11 item 6"
     return None
 
 
@@ -379,7 +382,9 @@ def _study_rows_are_statuses(out: Path, code: int) -> int:
 )
 def _set_strings(axes: list[tuple[list[str], list[str]]]) -> None:
     sets = [",".join(paths) + "=" + ",".join(values) for paths, values in axes]
-    assume(not any("5e-324" in s and "ts" in s for s in sets))  # issue 11 item 6
+    # issue 11 item 6: duration / ts overflows (OverflowError instead of the steps limit)
+    assume(not any("5e-324" in s and "ts" in s for s in sets))
+    assume(not any("e308" in s and "duration" in s for s in sets))
     assume(not any(",," in s or s.endswith(",") for s in sets))  # issue 11 item 15
     assume(not any("snr_db" in s and "e308" in s for s in sets))  # issue 11 item 7
     COUNTS["--set cases"] += 1
@@ -426,10 +431,14 @@ DISTRIBUTIONS = st.one_of(
 @given(st.dictionaries(st.sampled_from(PATHS), DISTRIBUTIONS, min_size=1, max_size=3))
 def _uncertainty_sections(section: dict[str, Any]) -> None:
     doc = {**BASE, "uncertainty": section}
-    for entry in section.values():  # issue 11 item 10: a uniform draw over +-1e308
-        if isinstance(entry, dict) and entry.get("dist") == "uniform":
+    for path, entry in section.items():
+        if isinstance(entry, dict) and entry.get("dist") == "uniform":  # issue 11 item 10
             span = entry.get("high", 0) - entry.get("low", 0)
             assume(math.isfinite(span) or math.isnan(span))
+        if "snr_db" in path and isinstance(entry, dict):  # issue 11 item 7: |SNR| > 300 dB
+            numbers = [v for v in entry.values() if isinstance(v, float)]
+            numbers += [x for x in entry.get("values", []) if isinstance(x, float)]
+            assume(all(abs(x) <= 100 for x in numbers))
     try:
         text = tomlkit.dumps(doc)
     except Exception:  # not representable as TOML
@@ -477,6 +486,17 @@ def test_known_tiny_ts_is_a_clear_error(tmp_path: Path) -> None:
     assert code == 2 and "ts" in err
 
 
+@pytest.mark.xfail(strict=True, raises=OverflowError, reason="issue 11 item 6")
+def test_known_huge_duration_in_set_is_a_clear_error(tmp_path: Path) -> None:
+    # Found by the --set fuzz: duration / ts overflows to inf, as with a tiny ts.
+    out = tmp_path / "study"
+    code, err = _exits_cleanly(
+        "sweep", str(_doc_file(tmp_path)), "--set", "duration=1e308", "--workers", "1",
+        "--out", str(out),
+    )  # fmt: skip
+    assert code == 2 and "duration" in err
+
+
 @pytest.mark.xfail(strict=True, raises=(OverflowError, ZeroDivisionError), reason="issue 11 item 7")
 @pytest.mark.parametrize("snr", [4000.0, -4000.0, 1e308])
 def test_known_huge_snr_is_a_clear_error(tmp_path: Path, snr: float) -> None:
@@ -493,6 +513,18 @@ def test_known_empty_controller_list_in_compare(tmp_path: Path) -> None:
     )
     assert code == 2 and "--controllers" in err
     assert not out.exists()
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11 item 7")
+def test_known_huge_drawn_snr_gives_error_rows(tmp_path: Path) -> None:
+    file = _doc_file(
+        tmp_path, uncertainty={"noise.y.snr_db": {"dist": "uniform", "low": 0.0, "high": 5133.0}}
+    )
+    out = tmp_path / "study"
+    code, _ = _exits_cleanly(
+        "montecarlo", str(file), "--runs", "4", "--workers", "1", "--out", str(out)
+    )
+    _study_rows_are_statuses(out, code)
 
 
 @pytest.mark.xfail(strict=True, reason="issue 11 item 10")
