@@ -15,9 +15,9 @@ exit codes), in this process, with click's output capture. The contract (issues 
 
 How many cases ran a simulation is counted and printed in the terminal summary (and checked:
 the valid-document fuzz must simulate every case). ``make fuzz`` reruns all of this with the
-``fuzz`` Hypothesis profile (500 examples per test). Inputs that hit defects already filed as
-issue 11 are recognised by :func:`known_defect`, kept out of the property tests, and pinned
-as strict xfails at the end of this file.
+``fuzz`` Hypothesis profile (500 examples per test). The defects of issue 11 that the fuzz
+found (tiny ``ts``, huge ``duration`` or SNR, empty ``--set`` values, a uniform draw over the
+float range, an empty controller list) are pinned by the cases at the end of this file.
 """
 
 from __future__ import annotations
@@ -83,23 +83,6 @@ def assert_clean_exit(code: int, out: str, err: str, allow_failed_run: bool = Tr
         assert "auvsmc: error: " in err, err
     if code == 1:  # only a run that stopped early, and it says why (messages go to stderr)
         assert "singular at t = " in err or "diverged at t = " in err, (out, err)
-
-
-def known_defect(doc: dict[str, Any]) -> str | None:
-    """The issue-11 defect an input hits, if any (see the strict xfails below)."""
-    noise = doc.get("noise")
-    for channel in ("y", "psi"):
-        entry = noise.get(channel) if isinstance(noise, dict) else None
-        snr = entry.get("snr_db") if isinstance(entry, dict) else None
-        if isinstance(snr, int | float) and not isinstance(snr, bool) and abs(snr) > 300:
-            return "issue 11 item 7"
-    ts, duration = doc.get("ts"), doc.get("duration")
-    if isinstance(ts, float) and 0 < ts < 1e-300:
-        return "issue 11 item 6"
-    if isinstance(duration, int | float) and not isinstance(duration, bool):
-        if duration > 1e300:  # duration / ts overflows: the same check as item 6
-            return "issue 11 item 6"
-    return None
 
 
 # --- valid documents -----------------------------------------------------------------------------
@@ -299,7 +282,6 @@ def _set_path(doc: dict[str, Any], path: str, value: Any) -> None:
 def _corrupted_documents(doc: dict[str, Any], changes: list, edits: list) -> None:
     for path, value in changes:
         _set_path(doc, path, value)
-    assume(known_defect(doc) is None)
     try:
         text = tomlkit.dumps(doc)
     except Exception:  # not representable as TOML: no user can write it
@@ -382,11 +364,6 @@ def _study_rows_are_statuses(out: Path, code: int) -> int:
 )
 def _set_strings(axes: list[tuple[list[str], list[str]]]) -> None:
     sets = [",".join(paths) + "=" + ",".join(values) for paths, values in axes]
-    # issue 11 item 6: duration / ts overflows (OverflowError instead of the steps limit)
-    assume(not any("5e-324" in s and "ts" in s for s in sets))
-    assume(not any("e308" in s and "duration" in s for s in sets))
-    assume(not any(",," in s or s.endswith(",") for s in sets))  # issue 11 item 15
-    assume(not any("snr_db" in s and "e308" in s for s in sets))  # issue 11 item 7
     COUNTS["--set cases"] += 1
     with workdir() as tmp:
         file = tmp / "base.toml"
@@ -478,15 +455,13 @@ def _exits_cleanly(*argv: str) -> tuple[int, str]:
     return code, err
 
 
-# Each case below still fails on this branch; strict, so it fails loudly once issue 11 fixes
-# it (then remove the xfail, and the matching exclusion in known_defect / the fuzz filters).
-@pytest.mark.xfail(strict=True, raises=OverflowError, reason="issue 11 item 6")
+# Defects of issue 11 that the fuzz found or that the issue lists, each pinned by a case: every
+# one exits 2 with the field named (or ends the runs as rows with a status), never a traceback.
 def test_known_tiny_ts_is_a_clear_error(tmp_path: Path) -> None:
     code, err = _exits_cleanly("validate", str(_doc_file(tmp_path, ts=5e-324)))
     assert code == 2 and "ts" in err
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError, reason="issue 11 item 6")
 def test_known_huge_duration_in_set_is_a_clear_error(tmp_path: Path) -> None:
     # Found by the --set fuzz: duration / ts overflows to inf, as with a tiny ts.
     out = tmp_path / "study"
@@ -497,7 +472,6 @@ def test_known_huge_duration_in_set_is_a_clear_error(tmp_path: Path) -> None:
     assert code == 2 and "duration" in err
 
 
-@pytest.mark.xfail(strict=True, raises=(OverflowError, ZeroDivisionError), reason="issue 11 item 7")
 @pytest.mark.parametrize("snr", [4000.0, -4000.0, 1e308])
 def test_known_huge_snr_is_a_clear_error(tmp_path: Path, snr: float) -> None:
     file = _doc_file(tmp_path, noise={"y": {"snr_db": snr}})
@@ -505,7 +479,6 @@ def test_known_huge_snr_is_a_clear_error(tmp_path: Path, snr: float) -> None:
     assert code == 2 and "snr_db" in err
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason="issue 11 item 9")
 def test_known_empty_controller_list_in_compare(tmp_path: Path) -> None:
     out = tmp_path / "d"
     code, err = _exits_cleanly(
@@ -515,7 +488,6 @@ def test_known_empty_controller_list_in_compare(tmp_path: Path) -> None:
     assert not out.exists()
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11 item 7")
 def test_known_huge_drawn_snr_gives_error_rows(tmp_path: Path) -> None:
     file = _doc_file(
         tmp_path, uncertainty={"noise.y.snr_db": {"dist": "uniform", "low": 0.0, "high": 5133.0}}
@@ -527,7 +499,6 @@ def test_known_huge_drawn_snr_gives_error_rows(tmp_path: Path) -> None:
     _study_rows_are_statuses(out, code)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11 item 10")
 def test_known_uniform_over_the_float_range(tmp_path: Path) -> None:
     file = _doc_file(
         tmp_path,
@@ -541,7 +512,6 @@ def test_known_uniform_over_the_float_range(tmp_path: Path) -> None:
     assert not out.exists()
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11 item 15")
 @pytest.mark.parametrize("axis", ["noise.y.snr_db=,,", "noise.y.snr_db=,"])
 def test_known_empty_set_values(tmp_path: Path, axis: str) -> None:
     out = tmp_path / "study"

@@ -197,6 +197,8 @@ def _fields(path: str, doc: Mapping[str, Any], where: str) -> tuple[tuple[str, .
         if isinstance(node, list) and len(node) == 2 and all(is_number(v) for v in node):
             return (f"{path}.0", f"{path}.1"), []
         return (), [f"tune.space.{exc}"]
+    if isinstance(value, list | tuple) and len(value) == 2 and all(is_number(v) for v in value):
+        return (f"{path}.0", f"{path}.1"), []  # a pair: both channels
     if not is_number(value):
         return (), [f"{where}: not tunable; only numbers are tuned and {path} is {shown(value)}"]
     return (path,), []
