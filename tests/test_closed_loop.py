@@ -728,6 +728,10 @@ def test_result_signals_and_grid() -> None:
         "k_hat_2",
         "d_v",
         "d_r",
+        "delta_s_act",
+        "delta_b_act",
+        "saturated_s",
+        "saturated_b",
     ]
     assert list(res.names) == expected
     assert len(res) == 1001

@@ -29,10 +29,16 @@ FILE_HASHES = {
 }
 
 
+#: Signals added after the hashes were recorded (the actuator model, issue 13): they are left
+#: out of the hash, so that every signal that existed then is still pinned to its bits; with
+#: the paper's ideal rudders they equal delta_s / delta_b and 0 (tests/test_actuators.py).
+ADDED_SIGNALS = ("delta_s_act", "delta_b_act", "saturated_s", "saturated_b")
+
+
 def _signal_hash(name: str) -> str:
     result = simulate(paper_scenario(), controller(name), seed=0)
     digest = hashlib.sha256()
-    for signal in result.names:
+    for signal in (n for n in result.names if n not in ADDED_SIGNALS):
         digest.update(signal.encode())
         digest.update(np.ascontiguousarray(result[signal]).tobytes())
     return digest.hexdigest()

@@ -1,10 +1,13 @@
 """Gymnasium environment ``auvsmc/HorizontalPlaneTracking-v0`` (optional extra ``auvsmc[gym]``).
 
 Importing this module registers the environment. One step is one controller sample: the
-action (the two rudders, bounded: each in ``[-1, 1]`` times ``max_angle``) is held for ``Ts``
-while the plant of the scenario (with its parameter variation, disturbances, current) is
-integrated exactly as in :func:`auvsmc.simulate`. The observation is what a controller measures:
-``[e_y, e_psi, s_1, s_2, v, r, psi, x_n, y]`` from the noisy measurement.
+action (the two rudder commands, bounded: each in ``[-1, 1]`` times ``max_angle``) goes
+through the scenario's rudder model (SPEC §9: quantisation, dead band, delay, saturation, rate
+limit or servo; ideal by default) and is held for ``Ts`` while the plant of the scenario (with
+its parameter variation, disturbances, current) is integrated exactly as in
+:func:`auvsmc.simulate`; ``info["rudders"]`` holds the rudder positions. The observation is
+what a controller measures: ``[e_y, e_psi, s_1, s_2, v, r, psi, x_n, y]`` from the noisy
+measurement.
 
 :class:`ControllerPolicy` runs any auvsmc controller as a policy, so a learned policy can be
 compared with the sliding-mode laws on the same episodes.
@@ -34,8 +37,15 @@ from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.surfaces import sliding_variables
 from auvsmc.interfaces.realtime import RealTimeController, SingularControlError
 from auvsmc.model.scenario import Scenario, paper_scenario
-from auvsmc.sim.engine import measurement_noise
-from auvsmc.sim.kernel import integrate_sample, measure, plant_only
+from auvsmc.sim.engine import kernel_limits, measurement_noise
+from auvsmc.sim.kernel import (
+    LimitInputs,
+    actuator_step,
+    integrate_sample,
+    measure,
+    plant_only,
+    servo_model,
+)
 
 __all__ = ["ControllerPolicy", "HorizontalPlaneTrackingEnv"]
 
@@ -49,26 +59,38 @@ OBSERVATION = ("e_y", "e_psi", "s_1", "s_2", "v", "r", "psi", "x_n", "y")
 
 
 @jit
-def _plant_sample(
+def _rudders_and_plant(
     table: NDArray[np.float64],
     ref_table: NDArray[np.float64],
-    row: int,
+    k: int,
     x: NDArray[np.float64],
     n_sub: int,
-    h: float,
-    delta_s: float,
-    delta_b: float,
+    ts: float,
+    command_s: float,
+    command_b: float,
     u: float,
+    limits: LimitInputs,
+    queue: NDArray[np.float64],
+    held: NDArray[np.float64],
 ) -> None:
-    # The simulation's own sample step (integrate_sample) without a controller: no controller
-    # state, so the stages need no measurement noise.
-    z = (x[0], x[1], x[2], x[3], x[4], 0.0, 0.0)
-    no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
-    z = integrate_sample(
-        table, ref_table, row, z, n_sub, h, delta_s, delta_b, no_noise, plant_only(), u
+    # The simulation's own sample: the rudders' actuator model on the command (held: the last
+    # held values, updated in place), then its sample step (integrate_sample) without a
+    # controller: no controller state, so the stages need no measurement noise. x holds the
+    # plant state and the servo positions, updated in place.
+    held_s, held_b, _, _, _, _ = actuator_step(
+        (command_s, command_b), k, queue, limits, (held[0], held[1]), (x[5], x[6]), ts
     )
+    held[0], held[1] = held_s, held_b
+    z = (x[0], x[1], x[2], x[3], x[4], 0.0, 0.0, x[5], x[6])
+    no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
+    servo = servo_model(limits.time_constant, limits.rate_max)
+    z = integrate_sample(
+        table, ref_table, k * 2 * n_sub, z, n_sub, ts / n_sub, held_s, held_b, no_noise,
+        plant_only(), servo, u,
+    )  # fmt: skip
     for i in range(5):
         x[i] = z[i]
+    x[5], x[6] = z[7], z[8]
 
 
 Reward = Callable[[NDArray[np.float64], NDArray[np.float64]], float]
@@ -122,9 +144,20 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         self._reward = reward
         self._effort = float(effort)
         self._packed = self.scenario.packed
-        self._x = np.empty(5)
+        self._limits = kernel_limits(self._packed)
+        # The plant state and the servo positions; the held rudders; the delay line.
+        self._x = np.zeros(7)
+        self._held = np.zeros(2)
+        self._queue = np.zeros((max(self.scenario.rudders.delay) + 1, 2))
         self._noise = measurement_noise(self._packed, 0)
         self._k = 0
+
+    def _rudder_positions(self) -> tuple[float, float]:
+        # The servo position of a rudder with a servo, else the angle held over the sample.
+        servo = self.scenario.rudders.time_constant
+        s = self._x[5] if servo[0] > 0.0 else self._held[0]
+        b = self._x[6] if servo[1] > 0.0 else self._held[1]
+        return float(s), float(b)
 
     def _reference(self) -> tuple[float, float, float, float, float, float]:
         r = self._packed.ref_grid[self._k]
@@ -141,7 +174,8 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         return {
             "t": self._k * self._packed.ts,
             "reference": self._reference(),
-            "state": self._x.copy(),
+            "state": self._x[:5].copy(),
+            "rudders": self._rudder_positions(),
         }
 
     def reset(
@@ -151,7 +185,10 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         super().reset(seed=seed)
         noise_seed = seed if seed is not None else int(self.np_random.integers(2**63))
         self._noise = measurement_noise(self._packed, noise_seed)
-        self._x[:] = self._packed.x0
+        self._x[:] = 0.0
+        self._x[:5] = self._packed.x0
+        self._held[:] = 0.0
+        self._queue[:] = 0.0
         self._k = 0
         return self._observe(), self._info()
 
@@ -165,20 +202,23 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
             raise RuntimeError(
                 "the episode is over (truncated at the scenario's end); call reset()"
             )
-        _plant_sample(
+        _rudders_and_plant(
             p.table,
             p.ref_table,
-            self._k * 2 * p.n_sub,
+            self._k,
             self._x,
             p.n_sub,
-            p.ts / p.n_sub,
+            p.ts,
             float(act[0]),
             float(act[1]),
             p.u,
+            self._limits,
+            self._queue,
+            self._held,
         )
         self._k += 1
         obs = self._observe()
-        failed = not np.all(np.abs(self._x) <= p.divergence_bound)
+        failed = not np.all(np.abs(self._x[:5]) <= p.divergence_bound)
         truncated = self._k >= p.n_samples - 1
         if self._reward is not None:
             reward = float(self._reward(obs, act))
@@ -206,13 +246,13 @@ class ControllerPolicy:
         if not isinstance(base, HorizontalPlaneTrackingEnv):
             raise TypeError("env: expected an auvsmc HorizontalPlaneTrackingEnv")
         sc = base.scenario
+        # Ideal rudders here: the environment applies the scenario's actuator model to the
+        # action, as the simulation does to the law's command.
         self._rt = RealTimeController(
             controller,
             ts=sc.ts,
             coefficients=sc.plant_coefficients,
             surge_speed=sc.surge_speed,
-            max_angle=tuple(sc.rudders.max_angle),  # type: ignore[arg-type]
-            max_rate=tuple(sc.rudders.max_rate),  # type: ignore[arg-type]
             singular_tol=sc.singular_tol,
         )
         self._last = np.zeros(2)
@@ -230,8 +270,6 @@ class ControllerPolicy:
         try:
             rudders = self._rt.step(info["t"], (v, r, psi, y), info["reference"])
             self._last = np.clip(np.array(rudders) / self._scale, -1.0, 1.0)
-            # What the environment will apply: the next rate limit starts from it.
-            self._rt.hold(*(self._last * self._scale))
         except SingularControlError:
             pass
         return self._last

@@ -17,11 +17,22 @@ from numpy.typing import NDArray
 
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, LAW_NONE
+from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
+from auvsmc.model.inputs import TABLE_COEF, TABLE_WIDTH
 from auvsmc.model.plant import STATE_NAMES, CoefficientTuple, plant_derivative
-from auvsmc.sim.kernel import STATUS_OK, StageLaw, controller_step
+from auvsmc.sim.kernel import (
+    STATUS_OK,
+    LimitInputs,
+    StageLaw,
+    actuator_step,
+    controller_step,
+    integrate_sample,
+    plant_only,
+    servo_model,
+)
 
-__all__ = ["closed_loop_system", "plant_jacobian", "plant_system"]
+__all__ = ["LOOP_STATES", "closed_loop_system", "plant_jacobian", "plant_system"]
 
 #: Inputs of the closed loop: the reference and its first two derivatives.
 REFERENCE_INPUTS = ("y_d", "y_d_dot", "y_d_ddot", "psi_d", "psi_d_dot", "psi_d_ddot")
@@ -114,6 +125,43 @@ def plant_jacobian(
     return jx, ju
 
 
+def _nominal_tables(
+    coef: CoefficientTuple, n_sub: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    # The time tables of one sample on the nominal plant (no variation, disturbance, current):
+    # the simulation's own RK4 sample step then integrates it.
+    table = np.zeros((2 * n_sub + 1, TABLE_WIDTH))
+    table[:, TABLE_COEF : TABLE_COEF + 8] = coef
+    return table, np.zeros((2 * n_sub + 1, 6))
+
+
+def _limits(rudders: RudderLimits) -> LimitInputs:
+    return LimitInputs(
+        np.array(rudders.max_angle, dtype=np.float64),
+        np.array(rudders.max_rate, dtype=np.float64),
+        1e-3,
+        math.inf,
+        np.array(rudders.time_constant, dtype=np.float64),
+        np.array(rudders.delay, dtype=np.int64),
+        np.array(rudders.dead_band, dtype=np.float64),
+        np.array(rudders.quantum, dtype=np.float64),
+    )
+
+
+#: States of the closed loop before its delay line (``queue_<row>_<rudder>`` entries follow).
+LOOP_STATES = (
+    *STATE_NAMES,
+    "c0",
+    "c1",
+    "delta_s_held",
+    "delta_b_held",
+    "cos_psi_prev",
+    "delta_s_act",
+    "delta_b_act",
+    "sample",
+)
+
+
 def closed_loop_system(
     controller: SlidingModeController,
     ts: float,
@@ -121,14 +169,18 @@ def closed_loop_system(
     surge_speed: float = 3.0,
     n_sub: int = 1,
     name: str = "closed_loop",
+    rudders: RudderLimits | None = None,
 ) -> Any:
     """The sampled closed loop on the nominal plant as a discrete-time ``nlsys`` (``dt = ts``).
 
-    One step: the controller step of the simulation (zero-order hold), then ``n_sub`` RK4
-    steps of the plant. States: the plant state, the controller state ``c0, c1``, the held
-    rudders and the sign memory of the singularity check; inputs: the reference and its
-    derivatives (:data:`REFERENCE_INPUTS`); outputs ``y, psi, delta_s, delta_b``. A singular
-    step gives NaN rudders (and NaN states after it).
+    One step: the controller step of the simulation, the rudders' actuator model (SPEC §9,
+    ``rudders``; default ideal), then the simulation's sample step (``n_sub`` RK4 steps of the
+    plant and the servos, zero-order hold). States: :data:`LOOP_STATES` (the plant state, the
+    controller state ``c0, c1``, the held rudders or servo inputs, the sign memory of the
+    singularity check, the servo positions, the sample count) and the delay line; inputs: the
+    reference and its derivatives (:data:`REFERENCE_INPUTS`); outputs ``y, psi, delta_s,
+    delta_b`` (the held values) and ``delta_s_act, delta_b_act`` (the rudder positions). A
+    singular step gives NaN (and NaN states after it).
     """
     control = _control()
     if controller.adaptation_mode != ADAPT_EULER:
@@ -138,63 +190,61 @@ def closed_loop_system(
         )
     if not (math.isfinite(ts) and ts > 0) or n_sub < 1:
         raise ValueError(f"ts: must be > 0 and n_sub >= 1, got {ts!r} and {n_sub!r}")
-    coef = _coefficients(coefficients)
-    u = float(surge_speed)
-    law = controller.law_id if controller.law_id is not None else LAW_NONE
-    stage_law = StageLaw(law, controller._params(), 0, *controller.lam)
-    n_state = len(controller.state_names)
-    no_limits = (math.inf, math.inf, math.inf, math.inf)
-    h = ts / n_sub
-
-    def f(x: NDArray[np.float64], ds: float, db: float) -> NDArray[np.float64]:
-        return _vector(plant_derivative(x[0], x[1], x[2], ds, db, coef, u, 0.0, 0.0, 0.0, 0.0))
-
-    def update(
-        t: float, z: NDArray[np.float64], ref: NDArray[np.float64], p: Any
-    ) -> NDArray[np.float64]:
-        x = z[:5]
-        code, _, _, ds, db, rate0, rate1, cos_m = controller_step(
-            stage_law,
-            coef,
-            u,
-            (x[0], x[1], x[2], x[4]),
-            tuple(ref),
-            z[5],
-            z[6],
-            (z[7], z[8]),
-            no_limits,
-            ts,
-            1e-3,
-            z[9],
-        )
-        if code != STATUS_OK:
-            return np.full(10, np.nan)
-        for _ in range(n_sub):
-            k1 = f(x, ds, db)
-            k2 = f(x + 0.5 * h * k1, ds, db)
-            k3 = f(x + 0.5 * h * k2, ds, db)
-            k4 = f(x + h * k3, ds, db)
-            x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        c0 = z[5] + ts * rate0 if n_state > 0 else 0.0
-        c1 = z[6] + ts * rate1 if n_state > 1 else 0.0
-        return np.array([*x, c0, c1, ds, db, cos_m])
-
-    def output(
-        t: float, z: NDArray[np.float64], ref: NDArray[np.float64], p: Any
-    ) -> NDArray[np.float64]:
-        return np.array([z[4], z[2], z[7], z[8]])
-
     if controller.has_own_law:
         raise ValueError(
             "controller: the discrete system runs built-in laws only (this one "
             "writes its own reach/rate)"
         )
+    rudders = rudders or RudderLimits()
+    coef = _coefficients(coefficients)
+    u = float(surge_speed)
+    law = controller.law_id if controller.law_id is not None else LAW_NONE
+    stage_law = StageLaw(law, controller._params(), 0, *map(float, controller.lam))
+    n_state = len(controller.state_names)
+    limits = _limits(rudders)
+    servo = servo_model(limits.time_constant, limits.rate_max)
+    table, ref_table = _nominal_tables(coef, n_sub)
+    rows = max(rudders.delay) + 1
+    n_loop = len(LOOP_STATES)
+    no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
+
+    def update(
+        t: float, z: NDArray[np.float64], ref: NDArray[np.float64], p: Any
+    ) -> NDArray[np.float64]:
+        code, _, _, cmd_s, cmd_b, rate0, rate1, cos_m = controller_step(
+            stage_law, coef, u, (z[0], z[1], z[2], z[4]), tuple(ref), z[5], z[6], 1e-3, z[9]
+        )
+        if code != STATUS_OK:
+            return np.full(z.shape, np.nan)
+        queue = z[n_loop:].reshape(rows, 2).copy()
+        k = int(z[12])
+        held_s, held_b, _, _, _, _ = actuator_step(
+            (cmd_s, cmd_b), k, queue, limits, (z[7], z[8]), (z[10], z[11]), ts
+        )
+        start = (z[0], z[1], z[2], z[3], z[4], 0.0, 0.0, z[10], z[11])
+        x = integrate_sample(
+            table, ref_table, 0, start, n_sub, ts / n_sub, held_s, held_b, no_noise,
+            plant_only(), servo, u,
+        )  # fmt: skip
+        c0 = z[5] + ts * rate0 if n_state > 0 else 0.0
+        c1 = z[6] + ts * rate1 if n_state > 1 else 0.0
+        head = [*x[:5], c0, c1, held_s, held_b, cos_m, x[7], x[8], k + 1]
+        return np.concatenate([head, queue.ravel()])
+
+    def output(
+        t: float, z: NDArray[np.float64], ref: NDArray[np.float64], p: Any
+    ) -> NDArray[np.float64]:
+        act_s = z[10] if servo.on_s else z[7]
+        act_b = z[11] if servo.on_b else z[8]
+        return np.array([z[4], z[2], z[7], z[8], act_s, act_b])
+
+    queue_names = [f"queue_{row}_{rudder}" for row in range(rows) for rudder in "sb"]
     return control.nlsys(
         update,
         output,
         dt=ts,
         name=name,
         inputs=list(REFERENCE_INPUTS),
-        outputs=["y", "psi", "delta_s", "delta_b"],
-        states=[*STATE_NAMES, "c0", "c1", "delta_s_held", "delta_b_held", "cos_psi_prev"],
+        outputs=["y", "psi", "delta_s", "delta_b", "delta_s_act", "delta_b_act"],
+        states=[*LOOP_STATES, *queue_names],
     )

@@ -45,14 +45,16 @@ from numpy.typing import NDArray
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, LAW_NONE, N_STATE
+from auvsmc.model.actuators import RudderLimits, servo_rate
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
 from auvsmc.sim.kernel import (
     STATUS_OK,
     STATUS_SINGULAR_COS,
+    LimitInputs,
     StageLaw,
+    actuator_step,
     controller_step,
     nominal_tuple,
-    params_tuple,
 )
 
 __all__ = ["RealTimeController", "SingularControlError"]
@@ -62,49 +64,62 @@ class SingularControlError(RuntimeError):
     """B_n of eq. (18) cannot be inverted at this measurement (|cos psi| too small)."""
 
 
+# The memory of a controller between samples, one float array updated in place.
+_C0, _C1, _HELD_S, _HELD_B, _COS_PREV, _S1, _S2, _K, _CMD_S, _CMD_B = range(10)
+_MEMORY = 10
+
+
 @jit
 def _step(
-    law: int,
-    p_array: NDArray[np.float64],
-    lam: NDArray[np.float64],
+    law: StageLaw,
     nominal_array: NDArray[np.float64],
     u: float,
     measurement: NDArray[np.float64],
     ref_array: NDArray[np.float64],
-    limits: NDArray[np.float64],
+    limits: LimitInputs,
     ts: float,
-    singular_tol: float,
     n_state: int,
     memory: NDArray[np.float64],
+    queue: NDArray[np.float64],
 ) -> int:
-    # memory = [c0, c1, delta_s, delta_b, cos_prev, s1, s2]: updated in place, nothing allocated.
-    stage_law = StageLaw(law, params_tuple(p_array), 0, lam[0], lam[1])
+    # The loop's sample: controller step, then the rudders' actuator model (the servo positions
+    # are the outside loop's, so only the held values are used).
     ref = (ref_array[0], ref_array[1], ref_array[2], ref_array[3], ref_array[4], ref_array[5])
-    code, s1, s2, delta_s, delta_b, rate0, rate1, cos_m = controller_step(
-        stage_law,
+    code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_m = controller_step(
+        law,
         nominal_tuple(nominal_array),
         u,
         (measurement[0], measurement[1], measurement[2], measurement[3]),
         ref,
-        memory[0],
-        memory[1],
-        (memory[2], memory[3]),
-        (limits[0], limits[1], limits[2], limits[3]),
-        ts,
-        singular_tol,
-        memory[4],
+        memory[_C0],
+        memory[_C1],
+        limits.singular_tol,
+        memory[_COS_PREV],
     )
-    memory[5] = s1
-    memory[6] = s2
+    memory[_S1] = s1
+    memory[_S2] = s2
     if code != STATUS_OK:
         return code
-    memory[2] = delta_s
-    memory[3] = delta_b
-    memory[4] = cos_m
+    k = int(memory[_K])
+    held_s, held_b, _, _, _, _ = actuator_step(
+        (cmd_s, cmd_b),
+        k,
+        queue,
+        limits,
+        (memory[_HELD_S], memory[_HELD_B]),
+        (0.0, 0.0),
+        ts,
+    )
+    memory[_HELD_S] = held_s
+    memory[_HELD_B] = held_b
+    memory[_CMD_S] = cmd_s
+    memory[_CMD_B] = cmd_b
+    memory[_K] = k + 1
+    memory[_COS_PREV] = cos_m
     if n_state > 0:
-        memory[0] += ts * rate0
+        memory[_C0] += ts * rate0
     if n_state > 1:
-        memory[1] += ts * rate1
+        memory[_C1] += ts * rate1
     return code
 
 
@@ -123,9 +138,20 @@ class RealTimeController:
     surge_speed : float
         Surge speed u (> 0).
     max_angle, max_rate : (float, float)
-        Rudder limits (rad, rad per unit time); ``inf``: none.
+        Rudder limits (rad, rad per unit time); ``inf``: none. Ignored if ``rudders`` is given.
     singular_tol : float
         ``step`` raises :class:`SingularControlError` when ``|cos psi| <`` this.
+    rudders : RudderLimits, optional
+        The rudders' actuator model (SPEC §9), e.g. a scenario's ``rudders``. The controller
+        applies quantisation, dead band, delay and saturation to the law's command; an ideal
+        rudder (``time_constant = 0``) is also rate-limited here, whereas a servo
+        (``time_constant > 0``) belongs to the outside loop: ``step`` then returns the servo
+        input ``u_k``, and :meth:`servo_rate` gives the servo's equation to integrate.
+
+    Notes
+    -----
+    The compiled step is loaded from numba's on-disk cache on first use, which takes about
+    0.2 s: call :meth:`warmup` before a loop with a deadline.
     """
 
     def __init__(
@@ -137,6 +163,7 @@ class RealTimeController:
         max_angle: tuple[float, float] = (math.inf, math.inf),
         max_rate: tuple[float, float] = (math.inf, math.inf),
         singular_tol: float = 1e-3,
+        rudders: RudderLimits | None = None,
     ) -> None:
         if not isinstance(controller, SlidingModeController):
             raise TypeError(
@@ -149,9 +176,13 @@ class RealTimeController:
         ):
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
-        for name, pair in (("max_angle", max_angle), ("max_rate", max_rate)):
-            if len(pair) != 2 or not all(v > 0 for v in pair):
-                raise ValueError(f"{name}: must be two numbers > 0 (inf: no limit), got {pair!r}")
+        if rudders is None:
+            for name, pair in (("max_angle", max_angle), ("max_rate", max_rate)):
+                if len(pair) != 2 or not all(v > 0 for v in pair):
+                    raise ValueError(
+                        f"{name}: must be two numbers > 0 (inf: no limit), got {pair!r}"
+                    )
+            rudders = RudderLimits(max_angle=max_angle, max_rate=max_rate)
         if controller.adaptation_mode != ADAPT_EULER:
             raise ValueError(
                 "controller.adaptation: a real-time loop integrates the controller "
@@ -159,6 +190,8 @@ class RealTimeController:
             )
         self.controller = controller
         self.ts = float(ts)
+        #: The rudders' actuator model.
+        self.rudders = rudders
         plant = (
             coefficients
             if isinstance(coefficients, PlantCoefficients)
@@ -168,24 +201,35 @@ class RealTimeController:
         self.coefficients = tuple(float(c) for c in plant.as_array())
         self._nominal = plant.as_array()
         self._u = float(surge_speed)
-        self._lam = np.asarray(controller.lam, dtype=np.float64)
-        self._params = controller.padded_parameters()
-        self._limits = np.array([*max_angle, *max_rate], dtype=np.float64)
+        law = LAW_NONE if controller.law_id is None else controller.law_id
+        self._law = StageLaw(law, controller._params(), 0, *map(float, controller.lam))
+        self._limits = LimitInputs(
+            np.array(rudders.max_angle, dtype=np.float64),
+            np.array(rudders.max_rate, dtype=np.float64),
+            float(singular_tol),
+            math.inf,
+            np.array(rudders.time_constant, dtype=np.float64),
+            np.array(rudders.delay, dtype=np.int64),
+            np.array(rudders.dead_band, dtype=np.float64),
+            np.array(rudders.quantum, dtype=np.float64),
+        )
         self._tol = float(singular_tol)
         self._n_state = len(controller.state_names)
         if self._n_state > N_STATE:
             raise ValueError(f"controller: at most {N_STATE} state entries")
         self._measurement = np.empty(4)
         self._ref = np.empty(6)
-        self._memory = np.zeros(7)
+        self._memory = np.zeros(_MEMORY)
+        # The delay line: a ring buffer one row longer than the longest delay.
+        self._queue = np.zeros((max(rudders.delay) + 1, 2))
         self._kernel: Any = _step
-        self._law = LAW_NONE if controller.law_id is None else controller.law_id
         if controller.has_own_law:
             self._kernel = interpreted(_step, law_terms=controller.plugin_law_terms)
         self.reset()
 
     def reset(self, state: Sequence[float] | None = None) -> None:
-        """Start again: controller state at its initial value (or ``state``), rudders at rest."""
+        """Start again: controller state at its initial value (or ``state``), rudders at rest,
+        the delay line empty."""
         initial = self.controller.initial_state() if state is None else np.asarray(state)
         if len(initial) != self._n_state:
             raise ValueError(
@@ -194,13 +238,47 @@ class RealTimeController:
             )
         self._memory[:] = 0.0
         self._memory[: self._n_state] = initial
-        self._memory[4] = 0.0  # sign of cos psi unknown before the first sample
+        self._memory[_COS_PREV] = 0.0  # sign of cos psi unknown before the first sample
+        self._queue[:] = 0.0
+
+    def warmup(self) -> None:
+        """Load (or compile) the compiled step now, so that the first :meth:`step` of a loop
+        with a deadline runs at full speed; the controller's state is left as it was.
+
+        Examples
+        --------
+        >>> from auvsmc import controller
+        >>> rt = RealTimeController(controller("asmc"), ts=1e-3)
+        >>> rt.warmup()
+        >>> rt.state
+        (0.0, 0.0)
+        """
+        memory, queue = self._memory.copy(), self._queue.copy()
+        self._kernel(
+            self._law,
+            self._nominal,
+            self._u,
+            np.zeros(4),
+            np.zeros(6),
+            self._limits,
+            self.ts,
+            self._n_state,
+            memory,
+            queue,
+        )
+
+    @property
+    def compiled(self) -> bool:
+        """True once the step runs as machine code (built-in laws, after :meth:`warmup` or a
+        first :meth:`step`); a plain-Python law never does."""
+        kernel = self._kernel
+        return hasattr(kernel, "signatures") and len(kernel.signatures) > 0
 
     def hold(self, delta_s: float, delta_b: float) -> None:
         """Tell the controller the rudder angles actually applied (e.g. limited by the
-        actuator): the rate limit of the next step starts from them."""
-        self._memory[2] = delta_s
-        self._memory[3] = delta_b
+        actuator): the rate limit of an ideal rudder's next step starts from them."""
+        self._memory[_HELD_S] = delta_s
+        self._memory[_HELD_B] = delta_b
 
     @property
     def state(self) -> tuple[float, ...]:
@@ -210,12 +288,44 @@ class RealTimeController:
     @property
     def sliding_variables(self) -> tuple[float, float]:
         """``(s1, s2)`` of the last step."""
-        return float(self._memory[5]), float(self._memory[6])
+        return float(self._memory[_S1]), float(self._memory[_S2])
+
+    @property
+    def command(self) -> tuple[float, float]:
+        """The law's command ``(delta_c_s, delta_c_b)`` of the last step, before the actuator."""
+        return float(self._memory[_CMD_S]), float(self._memory[_CMD_B])
+
+    def servo_rate(
+        self, servo_input: Sequence[float], position: Sequence[float]
+    ) -> tuple[float, float]:
+        """The servos' equation, ``delta_a' = clip((u - delta_a) / T, -max_rate, max_rate)``
+        per rudder (0 for an ideal rudder), for an outside loop that integrates the servo
+        positions with its plant (SPEC §9).
+
+        Parameters
+        ----------
+        servo_input : (float, float)
+            The held input ``u_k`` returned by :meth:`step`.
+        position : (float, float)
+            The servo positions ``delta_a`` at the time of evaluation.
+        """
+        out = []
+        for i in range(2):
+            tau = self.rudders.time_constant[i]
+            out.append(
+                servo_rate(servo_input[i], position[i], tau, self.rudders.max_rate[i])
+                if tau > 0.0
+                else 0.0
+            )
+        return out[0], out[1]
 
     def step(
         self, t: float, measurement: Sequence[float], reference: Sequence[float]
     ) -> tuple[float, float]:
-        """One sample: rudder angles ``(delta_s, delta_b)`` to hold until the next one.
+        """One sample: what to hold until the next one.
+
+        For an ideal rudder the rudder angle ``delta``; for a rudder with a servo the servo
+        input ``u_k`` (the outside loop integrates the servo, see :meth:`servo_rate`).
 
         Parameters
         ----------
@@ -235,17 +345,15 @@ class RealTimeController:
         self._ref[:] = reference
         code = self._kernel(
             self._law,
-            self._params,
-            self._lam,
             self._nominal,
             self._u,
             self._measurement,
             self._ref,
             self._limits,
             self.ts,
-            self._tol,
             self._n_state,
             self._memory,
+            self._queue,
         )
         if code != STATUS_OK:
             reason = (
@@ -257,4 +365,4 @@ class RealTimeController:
                 f"t = {t:g}: B_n (eq. 18) is singular at psi = {self._measurement[2]:.6g} "
                 f"({reason})"
             )
-        return float(self._memory[2]), float(self._memory[3])
+        return float(self._memory[_HELD_S]), float(self._memory[_HELD_B])

@@ -1,8 +1,9 @@
 """The parts of a scenario (SPEC §1, §4): validated, immutable models of each test condition.
 
 The reference terms, the initial state, the parameter variation, the disturbances, the ocean
-current, the measurement noise and the rudder limits. Each can be switched off (``None``, or
-``false`` in a file) or replaced; :class:`auvsmc.model.scenario.Scenario` composes them.
+current and the measurement noise (the rudders are in :mod:`auvsmc.model.actuators`). Each
+can be switched off (``None``, or ``false`` in a file) or replaced;
+:class:`auvsmc.model.scenario.Scenario` composes them.
 """
 
 from __future__ import annotations
@@ -42,7 +43,6 @@ __all__ = [
     "ParameterVariation",
     "RandomDisturbance",
     "Reference",
-    "RudderLimits",
     "SineDisturbance",
     "SinusoidTerm",
     "SmoothRampTerm",
@@ -422,10 +422,3 @@ class Noise(StrictModel):
                     f"have; give {name}.std instead"
                 )
         return self
-
-
-class RudderLimits(StrictModel):
-    """Rudder magnitude and rate limits (rad, rad per normalized time); ``inf``: none."""
-
-    max_angle: tuple[PositiveOrInfinite, PositiveOrInfinite] = (math.inf, math.inf)
-    max_rate: tuple[PositiveOrInfinite, PositiveOrInfinite] = (math.inf, math.inf)

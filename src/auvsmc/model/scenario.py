@@ -18,6 +18,7 @@ from typing import Annotated, Any
 import numpy as np
 from pydantic import Field, model_validator
 
+from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.coefficients import (
     CoefficientSource,
     HydrodynamicCoefficients,
@@ -39,7 +40,6 @@ from auvsmc.model.parts import (
     ParameterVariation,
     RandomDisturbance,
     Reference,
-    RudderLimits,
     SineDisturbance,
     SinusoidTerm,
     SmoothRampTerm,
@@ -134,8 +134,13 @@ class PackedScenario:
         #: The reference at every controller instant t_k, shape (N+1, 6).
         self.ref_grid = self.ref_table[:: 2 * self.n_sub]
         self.x0 = sc.initial_state.as_array()
-        self.delta_max = np.array(sc.rudders.max_angle, dtype=np.float64)
-        self.rate_max = np.array(sc.rudders.max_rate, dtype=np.float64)
+        rudders = sc.rudders
+        self.delta_max = np.array(rudders.max_angle, dtype=np.float64)
+        self.rate_max = np.array(rudders.max_rate, dtype=np.float64)
+        self.time_constant = np.array(rudders.time_constant, dtype=np.float64)
+        self.delay = np.array(rudders.delay, dtype=np.int64)
+        self.dead_band = np.array(rudders.dead_band, dtype=np.float64)
+        self.quantum = np.array(rudders.quantum, dtype=np.float64)
         self.noise_std = np.zeros(5)
         noise = sc.noise
         for i, name in enumerate(STATE_NAMES):
@@ -175,7 +180,8 @@ class Scenario(StrictModel):
     noise : Noise or None
         Measurement noise (paper: 40 dB on y and psi).
     rudders : RudderLimits
-        Rudder saturation and rate limit (paper: none).
+        The rudders as actuators: saturation, rate limit, servo lag, delay, dead band and
+        quantisation (paper: ideal rudders without limits).
     duration, ts, n_sub
         Duration T (20), controller sample time Ts (1e-3, zero-order hold), RK4 steps per
         sample (1). ``duration`` must be an integer multiple of ``ts``.

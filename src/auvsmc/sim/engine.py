@@ -28,7 +28,14 @@ from auvsmc.sim.kernel import (
 )
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["KernelInputs", "Workspace", "kernel_inputs", "measurement_noise", "simulate"]
+__all__ = [
+    "KernelInputs",
+    "Workspace",
+    "kernel_inputs",
+    "kernel_limits",
+    "measurement_noise",
+    "simulate",
+]
 
 # The measurement model of the loop, run by numpy on whole signals (the same additions, so the
 # same bits as inside the kernel).
@@ -94,6 +101,9 @@ class Workspace:
                 np.empty((n, 2)),
                 np.empty((n, 2)),
                 np.empty((n, n_state)),
+                np.empty((n, 2)),
+                np.empty((n, 2)),
+                np.empty((n, 2)),
                 np.empty((n, 2)),
             )
         return self.arrays[key]
@@ -171,6 +181,8 @@ def _check_run(scenario: Scenario, controller: SlidingModeController, engine: En
         )
     for reason in controller.sampling_warnings(scenario.ts):
         warnings.warn(reason, SamplingWarning, stacklevel=3)
+    for reason in scenario.rudders.sampling_warnings(scenario.ts, scenario.n_sub):
+        warnings.warn(reason, SamplingWarning, stacklevel=3)
     return engine == "python" or own_law
 
 
@@ -208,9 +220,23 @@ def kernel_inputs(
         np.asarray(controller.lam, dtype=np.float64),
     )
     times = TimeInputs(p.table, p.ref_table, measurement_noise(p, sequence), p.ts, p.n_sub)
-    limits = LimitInputs(p.delta_max, p.rate_max, p.singular_tol, p.divergence_bound)
+    limits = kernel_limits(p)
     out = (workspace or Workspace()).get(p.n_samples, n_state)
     return KernelInputs(law, PlantInputs(p.coef_nominal, p.u, p.x0), times, limits, out)
+
+
+def kernel_limits(p: PackedScenario) -> LimitInputs:
+    """The rudders' actuator model and the stop criteria of a packed scenario."""
+    return LimitInputs(
+        p.delta_max,
+        p.rate_max,
+        p.singular_tol,
+        p.divergence_bound,
+        p.time_constant,
+        p.delay,
+        p.dead_band,
+        p.quantum,
+    )
 
 
 def _assemble_result(
@@ -245,6 +271,11 @@ def _assemble_result(
         signals[name] = out.state[:m, i]
     signals["d_v"] = out.d[:m, 0]
     signals["d_r"] = out.d[:m, 1]
+    # The rudders as actuators (SPEC §9), after the signals of SPEC §5.
+    signals["delta_s_act"] = out.delta_act[:m, 0]
+    signals["delta_b_act"] = out.delta_act[:m, 1]
+    signals["saturated_s"] = out.saturated[:m, 0]
+    signals["saturated_b"] = out.saturated[:m, 1]
     failure_time, failure_state, message = _outcome(
         controller.display_name, p, code, last, t, out.x, psi_m
     )

@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from auvsmc._jit import jit, jit_inline
 from auvsmc.control.laws import ADAPT_CONTINUOUS, LAW_NONE, NO_PARAMS, Params, law_terms
 from auvsmc.control.surfaces import ReferenceSample, control_from_reaching, sliding_variables
+from auvsmc.model.actuators import apply_rate_limit, command_to_input, saturate, servo_rate
 from auvsmc.model.inputs import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
 from auvsmc.model.plant import CoefficientTuple, plant_derivative
 from auvsmc.sim.kernel_inputs import (
@@ -47,6 +48,7 @@ from auvsmc.sim.kernel_inputs import (
     LimitInputs,
     Outputs,
     PlantInputs,
+    Servo,
     StageLaw,
     TimeInputs,
 )
@@ -61,8 +63,10 @@ __all__ = [
     "LimitInputs",
     "Outputs",
     "PlantInputs",
+    "Servo",
     "StageLaw",
     "TimeInputs",
+    "actuator_step",
     "closed_loop",
     "controller_step",
     "integrate_sample",
@@ -70,6 +74,7 @@ __all__ = [
     "nominal_tuple",
     "params_tuple",
     "plant_only",
+    "servo_model",
 ]
 
 
@@ -77,10 +82,11 @@ __all__ = [
 _RK_HALF_STEPS = (0, 1, 1, 2)
 _RK_WEIGHTS = (1.0, 2.0, 2.0, 1.0)
 
-# The integrated state is a 7-tuple (v, r, psi, x_n, y, c_0, c_1) and every inner-loop function
-# takes and returns plain numbers: numba keeps them in registers, whereas each array passed to
-# a function costs two atomic reference-count operations per call.
-State = tuple[float, float, float, float, float, float, float]
+# The integrated state is a 9-tuple (v, r, psi, x_n, y, c_0, c_1, delta_a_s, delta_a_b): the
+# plant, the controller state and the servo positions. Every inner-loop function takes and
+# returns plain numbers: numba keeps them in registers, whereas each array passed to a function
+# costs two atomic reference-count operations per call.
+State = tuple[float, float, float, float, float, float, float, float, float]
 #: Measurement noise of one sample on ``[v, r, psi, x_n, y]``.
 Noise = tuple[float, float, float, float, float]
 
@@ -95,6 +101,8 @@ def _axpy(z: State, a: float, k: State) -> State:
         z[4] + a * k[4],
         z[5] + a * k[5],
         z[6] + a * k[6],
+        z[7] + a * k[7],
+        z[8] + a * k[8],
     )
 
 
@@ -144,6 +152,19 @@ def plant_only() -> StageLaw:
 
 
 @jit_inline
+def servo_model(time_constant: NDArray[np.float64], max_rate: NDArray[np.float64]) -> Servo:
+    """The :class:`Servo` of the rudders: a servo on each rudder whose ``time_constant > 0``."""
+    return Servo(
+        time_constant[0] > 0.0,
+        time_constant[1] > 0.0,
+        time_constant[0],
+        time_constant[1],
+        max_rate[0],
+        max_rate[1],
+    )
+
+
+@jit_inline
 def _derivative(
     table: NDArray[np.float64],
     ref_table: NDArray[np.float64],
@@ -153,9 +174,22 @@ def _derivative(
     delta_b: float,
     noise: Noise,
     law: StageLaw,
+    servo: Servo,
     u: float,
 ) -> State:
-    """Closed-loop right-hand side at the node time of ``table[row]`` (rudders held)."""
+    """Closed-loop right-hand side at the node time of ``table[row]``.
+
+    ``delta_s, delta_b`` are held over the sample: the rudder itself for an ideal rudder, the
+    servo input ``u_k`` for a rudder with a servo (the plant then sees the position z[7|8]).
+    """
+    rudder_s, rudder_b = delta_s, delta_b
+    servo_s_dot = servo_b_dot = 0.0
+    if servo.on_s:
+        rudder_s = z[7]
+        servo_s_dot = servo_rate(delta_s, z[7], servo.t_s, servo.rate_s)
+    if servo.on_b:
+        rudder_b = z[8]
+        servo_b_dot = servo_rate(delta_b, z[8], servo.t_b, servo.rate_b)
     coef = _coefficients(table, row)
     d_v, d_r = disturbance_on_plant(
         table[row, TABLE_DIST],
@@ -168,8 +202,8 @@ def _derivative(
         z[0],
         z[1],
         z[2],
-        delta_s,
-        delta_b,
+        rudder_s,
+        rudder_b,
         coef,
         u,
         d_v,
@@ -188,7 +222,7 @@ def _derivative(
         _, _, c0_dot, c1_dot = law_terms(law.law, s1, s2, z[5], z[6], law.p)
         if law.n_int < 2:
             c1_dot = 0.0
-    return (v_dot, r_dot, psi_dot, x_dot, y_dot, c0_dot, c1_dot)
+    return (v_dot, r_dot, psi_dot, x_dot, y_dot, c0_dot, c1_dot, servo_s_dot, servo_b_dot)
 
 
 @jit_inline
@@ -203,19 +237,21 @@ def integrate_sample(
     delta_b: float,
     noise: Noise,
     law: StageLaw,
+    servo: Servo,
     u: float,
 ) -> State:
-    """The plant (and a continuously integrated controller state) over one sample.
+    """The plant (with a continuously integrated controller state and the servos) over one
+    sample.
 
     ``n_sub`` classical RK4 steps of size ``h`` from the node ``row`` of the time tables, the
-    rudders held (zero-order hold); ``noise`` is the sample's measurement noise on
-    ``[v, r, psi, x_n, y]`` and ``law`` what the stages need of the controller (:func:`plant_only`
-    for none). The four stages share one call site, so that the inlined right-hand side is
-    compiled once.
+    rudders (or the servo inputs) held (zero-order hold); ``noise`` is the sample's
+    measurement noise on ``[v, r, psi, x_n, y]``, ``law`` what the stages need of the controller
+    (:func:`plant_only` for none) and ``servo`` the rudders' servos. The four stages share one
+    call site, so that the inlined right-hand side is compiled once.
     """
     for j in range(n_sub):
         zs = z
-        acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for stage in range(4):
             kst = _derivative(
                 table,
@@ -226,6 +262,7 @@ def integrate_sample(
                 delta_b,
                 noise,
                 law,
+                servo,
                 u,
             )
             acc = _axpy(acc, _RK_WEIGHTS[stage], kst)
@@ -244,29 +281,25 @@ def controller_step(
     ref: ReferenceSample,
     c0: float,
     c1: float,
-    held: tuple[float, float],
-    rudder_limits: tuple[float, float, float, float],
-    ts: float,
     singular_tol: float,
     cos_prev: float,
 ) -> tuple[int, float, float, float, float, float, float, float]:
-    """One controller sample: surfaces, singularity check, reaching law, equivalent control,
-    rudder saturation and rate limit (shared by the simulation loop,
-    :class:`auvsmc.interfaces.realtime.RealTimeController` and the python-control system).
+    """One controller sample: surfaces, singularity check, reaching law, equivalent control
+    (shared by the simulation loop, :class:`auvsmc.interfaces.realtime.RealTimeController` and
+    the python-control system). The rudders' actuator model acts on the returned command
+    (:func:`actuator_step`).
 
     Parameters are the law (:class:`StageLaw`), the controller's plant model ``nominal`` and
     ``u``, the measured ``(v, r, psi, y)`` (:func:`measure`), the reference tuple, the controller
-    state ``c0, c1``, the previously applied rudders ``held``, the rudder limits
-    ``(max_s, max_b, rate_s, rate_b)``, ``Ts``, the singularity tolerance and ``cos psi_m`` at
-    the previous sample.
+    state ``c0, c1``, the singularity tolerance and ``cos psi_m`` at the previous sample.
 
     Returns
     -------
-    (code, s1, s2, delta_s, delta_b, c0', c1', cos_psi_m)
+    (code, s1, s2, delta_c_s, delta_c_b, c0', c1', cos_psi_m)
         ``code`` is :data:`STATUS_OK`, or the reason why B_n is singular:
         :data:`STATUS_SINGULAR_COS` (``|cos psi_m| < singular_tol``) or
         :data:`STATUS_SINGULAR_SIGN` (``cos psi_m`` changed sign since the previous sample:
-        the heading crossed +-pi/2 in between); the rudders are then NaN.
+        the heading crossed +-pi/2 in between); the command is then NaN.
     """
     v_m, r_m, psi_m, y_m = measured
     s1, s2, y_dot = sliding_variables(v_m, r_m, psi_m, y_m, ref, law.lam1, law.lam2, u)
@@ -279,13 +312,86 @@ def controller_step(
     cmd_s, cmd_b = control_from_reaching(
         v_m, r_m, psi_m, y_dot, ref, law.lam1, law.lam2, nominal, u, reach1, reach2
     )
-    # Saturation, then rate limit from the previous (held) rudder angle.
-    max_s, max_b, rate_s, rate_b = rudder_limits
-    cmd_s = min(max(cmd_s, -max_s), max_s)
-    cmd_b = min(max(cmd_b, -max_b), max_b)
-    delta_s = min(max(cmd_s, held[0] - rate_s * ts), held[0] + rate_s * ts)
-    delta_b = min(max(cmd_b, held[1] - rate_b * ts), held[1] + rate_b * ts)
-    return STATUS_OK, s1, s2, delta_s, delta_b, rate0, rate1, cos_m
+    return STATUS_OK, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_m
+
+
+@jit_inline
+def _rudder_input(
+    command: float, k: int, queue: NDArray[np.float64], rudder: int, limits: LimitInputs
+) -> tuple[float, bool]:
+    # Steps 1-4 of the chain: the quantised, dead-banded command goes into the delay line
+    # (a ring buffer of queue.shape[0] > delay rows; a run's queue has a row per sample), and
+    # the one of `delay` samples earlier (0 before the first arrives) is saturated.
+    rows = queue.shape[0]
+    queue[k % rows, rudder] = command_to_input(
+        command, limits.quantum[rudder], limits.dead_band[rudder]
+    )
+    delay = limits.delay[rudder]
+    delayed = queue[(k - delay) % rows, rudder] if k >= delay else 0.0
+    return saturate(delayed, limits.delta_max[rudder]), not abs(delayed) <= limits.delta_max[rudder]
+
+
+@jit_inline
+def _one_rudder(
+    command: float,
+    k: int,
+    queue: NDArray[np.float64],
+    rudder: int,
+    limits: LimitInputs,
+    previous: float,
+    position: float,
+    ts: float,
+) -> tuple[float, float, bool]:
+    held, clipped = _rudder_input(command, k, queue, rudder, limits)
+    tau, max_rate = limits.time_constant[rudder], limits.rate_max[rudder]
+    if tau > 0.0:
+        # A servo: it follows the held input; its rate clip binds now if |u - delta_a| / T is
+        # beyond max_rate.
+        return held, position, clipped or abs(held - position) > max_rate * tau
+    applied = apply_rate_limit(held, previous, max_rate, ts)
+    return applied, applied, clipped or applied != held
+
+
+@jit_inline
+def actuator_step(
+    command: tuple[float, float],
+    k: int,
+    queue: NDArray[np.float64],
+    limits: LimitInputs,
+    previous: tuple[float, float],
+    position: tuple[float, float],
+    ts: float,
+) -> tuple[float, float, float, float, bool, bool]:
+    """The rudders' actuator model at controller sample ``k`` (SPEC §9), both rudders.
+
+    Parameters
+    ----------
+    command
+        The law's command ``(delta_c_s, delta_c_b)``.
+    k, queue
+        The sample index and the delay line (written at row ``k mod rows``).
+    limits
+        The actuator model.
+    previous
+        The ideal rudders' angles of the previous sample (where their rate limit starts).
+    position
+        The servo positions at ``t_k`` (read for a rudder with a servo only).
+    ts
+        The sample time.
+
+    Returns
+    -------
+    (held_s, held_b, act_s, act_b, limited_s, limited_b)
+        What is held over the sample (an ideal rudder's angle; a servo's input ``u_k``), the
+        rudder positions at ``t_k``, and whether a limit acts on each rudder.
+    """
+    held_s, act_s, lim_s = _one_rudder(
+        command[0], k, queue, 0, limits, previous[0], position[0], ts
+    )
+    held_b, act_b, lim_b = _one_rudder(
+        command[1], k, queue, 1, limits, previous[1], position[1], ts
+    )
+    return held_s, held_b, act_s, act_b, lim_s, lim_b
 
 
 @jit_inline
@@ -319,7 +425,7 @@ def closed_loop(
     times : TimeInputs
         Time tables, measurement noise, sample time and RK4 steps per sample.
     limits : LimitInputs
-        Rudder limits, singularity tolerance and divergence bound.
+        The rudders' actuator model, the singularity tolerance and the divergence bound.
     out : Outputs
         Arrays of N+1 rows, filled up to the last complete sample.
 
@@ -336,18 +442,13 @@ def closed_loop(
     h = ts / n_sub
     per_step = 2 * n_sub
     stage_law = StageLaw(law.law, params_tuple(law.params), n_int, law.lam[0], law.lam[1])
+    servo = servo_model(limits.time_constant, limits.rate_max)
     nominal = nominal_tuple(plant.coef_nominal)
-    rudder_limits = (
-        limits.delta_max[0],
-        limits.delta_max[1],
-        limits.rate_max[0],
-        limits.rate_max[1],
-    )
     bound = limits.divergence_bound
     x0 = plant.x0
     c0 = law.state0[0] if n_state > 0 else 0.0
     c1 = law.state0[1] if n_state > 1 else 0.0
-    z = (x0[0], x0[1], x0[2], x0[3], x0[4], c0, c1)
+    z = (x0[0], x0[1], x0[2], x0[3], x0[4], c0, c1, 0.0, 0.0)
     delta_s = delta_b = 0.0  # rudders at rest before t = 0, for the rate limiter
     cos_prev = 1.0 if math.cos(x0[2] + noise[0, 2]) >= 0.0 else -1.0
 
@@ -374,7 +475,7 @@ def closed_loop(
 
         # Controller: measured state, surfaces, reaching term, equivalent control.
         noise_k = (noise[k, 0], noise[k, 1], noise[k, 2], noise[k, 3], noise[k, 4])
-        code, s1, s2, delta_s, delta_b, rate0, rate1, cos_prev = controller_step(
+        code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_prev = controller_step(
             stage_law,
             nominal,
             u,
@@ -382,18 +483,29 @@ def closed_loop(
             _reference(times.ref_table, row),
             c0,
             c1,
-            (delta_s, delta_b),
-            rudder_limits,
-            ts,
             limits.singular_tol,
             cos_prev,
         )
         out.s[k, 0] = s1
         out.s[k, 1] = s2
-        out.delta[k, 0] = delta_s  # NaN when singular
-        out.delta[k, 1] = delta_b
         if code != STATUS_OK:
+            out.delta[k, 0] = out.delta[k, 1] = math.nan
+            out.delta_act[k, 0] = z[7] if servo.on_s else math.nan
+            out.delta_act[k, 1] = z[8] if servo.on_b else math.nan
+            out.saturated[k, 0] = out.saturated[k, 1] = 0.0
             return code, k
+
+        # Actuators: an ideal rudder holds its rate-limited angle; a servo holds its input and
+        # its position z[7|8] is integrated below.
+        delta_s, delta_b, act_s, act_b, lim_s, lim_b = actuator_step(
+            (cmd_s, cmd_b), k, out.queue, limits, (delta_s, delta_b), (z[7], z[8]), ts
+        )
+        out.delta[k, 0] = cmd_s if servo.on_s else delta_s
+        out.delta[k, 1] = cmd_b if servo.on_b else delta_b
+        out.delta_act[k, 0] = act_s
+        out.delta_act[k, 1] = act_b
+        out.saturated[k, 0] = 1.0 if lim_s else 0.0
+        out.saturated[k, 1] = 1.0 if lim_b else 0.0
         if k == n - 1:
             break
         if n_int == 0 and n_state > 0:
@@ -402,7 +514,7 @@ def closed_loop(
                 c1 += ts * rate1
 
         z = integrate_sample(
-            table, times.ref_table, row, z, n_sub, h, delta_s, delta_b, noise_k, stage_law, u
+            table, times.ref_table, row, z, n_sub, h, delta_s, delta_b, noise_k, stage_law, servo, u
         )
         if not (
             abs(z[0]) <= bound
@@ -412,6 +524,8 @@ def closed_loop(
             and abs(z[4]) <= bound
             and abs(z[5]) <= bound
             and abs(z[6]) <= bound
+            and abs(z[7]) <= bound
+            and abs(z[8]) <= bound
         ):
             # Keep the offending state one row past the last complete sample, for the message.
             x_out[k + 1, 0] = z[0]

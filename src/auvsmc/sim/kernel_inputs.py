@@ -28,6 +28,7 @@ __all__ = [
     "LimitInputs",
     "Outputs",
     "PlantInputs",
+    "Servo",
     "StageLaw",
     "TimeInputs",
 ]
@@ -93,7 +94,7 @@ class TimeInputs(NamedTuple):
 
 
 class LimitInputs(NamedTuple):
-    """Rudder limits and the two stop criteria."""
+    """The rudders' actuator model (:mod:`auvsmc.model.actuators`) and the stop criteria."""
 
     #: Rudder magnitude limit per rudder (``inf``: none).
     delta_max: NDArray[np.float64]
@@ -103,6 +104,14 @@ class LimitInputs(NamedTuple):
     singular_tol: float
     #: State magnitude beyond which the run stops as diverged.
     divergence_bound: float
+    #: Servo time constant per rudder (0: ideal rudder).
+    time_constant: NDArray[np.float64]
+    #: Transport delay per rudder, whole samples (int64).
+    delay: NDArray[np.int64]
+    #: Dead band per rudder (rad).
+    dead_band: NDArray[np.float64]
+    #: Quantum per rudder (rad; 0: none).
+    quantum: NDArray[np.float64]
 
 
 class Outputs(NamedTuple):
@@ -112,12 +121,20 @@ class Outputs(NamedTuple):
     x: NDArray[np.float64]
     #: Sliding variables ``[s1, s2]``.
     s: NDArray[np.float64]
-    #: Applied rudders ``[delta_s, delta_b]`` (NaN at a singular sample).
+    #: Rudder commands ``[delta_s, delta_b]``: for an ideal rudder the applied rudder (after
+    #: saturation and rate limit, as before the servo model), for a servo the law's command
+    #: (NaN at a singular sample).
     delta: NDArray[np.float64]
     #: Controller state (one column per entry).
     state: NDArray[np.float64]
     #: Disturbance accelerations ``[d_v, d_r]`` on the plant.
     d: NDArray[np.float64]
+    #: Rudder positions at ``t_k`` (the applied rudder; the servo position).
+    delta_act: NDArray[np.float64]
+    #: 1 where a limit acts on the rudder at ``t_k`` (input saturated or rate limited), else 0.
+    saturated: NDArray[np.float64]
+    #: Scratch: the quantised, dead-banded commands, read back ``delay`` samples later.
+    queue: NDArray[np.float64]
 
 
 class StageLaw(NamedTuple):
@@ -132,3 +149,17 @@ class StageLaw(NamedTuple):
     #: Surface slopes.
     lam1: float
     lam2: float
+
+
+class Servo(NamedTuple):
+    """The rudders' servos as a sample step needs them (built inside the kernel)."""
+
+    #: A servo on the stern / bow rudder (time constant > 0); else the rudder is ideal.
+    on_s: bool
+    on_b: bool
+    #: Time constants.
+    t_s: float
+    t_b: float
+    #: Rate limits of the servo positions.
+    rate_s: float
+    rate_b: float
