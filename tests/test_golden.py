@@ -49,9 +49,31 @@ def test_paper_run_signals_are_bit_identical(name: str) -> None:
     assert _signal_hash(name) == SIGNAL_HASHES[name]
 
 
+#: metrics.csv columns added after the hashes were recorded (the actuator metrics, issue 13).
+#: The file is hashed without them, re-serialised by pandas (which gives back the original
+#: bytes of the other columns); the actuator metrics are tested in tests/test_actuators.py.
+ADDED_COLUMNS = (
+    "chattering_s_act",
+    "hf_share_s_act",
+    "hf_amplitude_s_act",
+    "chattering_b_act",
+    "hf_share_b_act",
+    "hf_amplitude_b_act",
+    "saturated_s",
+    "saturated_b",
+)
+
+
 def test_reproduce_tables_are_bit_identical(tmp_path) -> None:
+    import pandas as pd
+
     from auvsmc.paper.reproduce import reproduce
 
     reproduce(tmp_path, seed=0, figures=False)
     for file, expected in FILE_HASHES.items():
-        assert hashlib.sha256((tmp_path / file).read_bytes()).hexdigest() == expected, file
+        data = (tmp_path / file).read_bytes()
+        if file == "metrics.csv":
+            frame = pd.read_csv(tmp_path / file)
+            assert set(ADDED_COLUMNS) <= set(frame.columns)
+            data = frame.drop(columns=list(ADDED_COLUMNS)).to_csv(index=False).encode()
+        assert hashlib.sha256(data).hexdigest() == expected, file

@@ -279,6 +279,7 @@ def _assemble_result(
     failure_time, failure_state, message = _outcome(
         controller.display_name, p, code, last, t, out.x, psi_m
     )
+    message += _saturation_note(out.saturated[:m])
     return SimulationResult(
         signals=signals,
         status=STATUS_CODES[code],
@@ -328,6 +329,28 @@ def _outcome(
         state,
         f"{label}: singular at t = {failure_time:g}: {reason}, so B_n (eq. 18) cannot be "
         f"inverted; state {_listing(state)}",
+    )
+
+
+#: A run whose rudders sit at a limit for more than this share of its samples says so.
+SATURATED_MOST = 0.5
+
+
+def _saturation_note(saturated: NDArray[np.float64]) -> str:
+    """The message's warning when a rudder sits at a limit for most of the run (else empty)."""
+    if saturated.shape[0] == 0:
+        return ""
+    share = saturated.mean(axis=0)
+    rudders = [
+        f"{name} {100 * value:.0f} %"
+        for name, value in zip(("delta_s", "delta_b"), share, strict=True)
+        if value > SATURATED_MOST
+    ]
+    if not rudders:
+        return ""
+    return (
+        f"; warning: rudders at a limit (saturation or rate) for most of the run "
+        f"({', '.join(rudders)} of the samples): the vehicle follows the limits, not the law"
     )
 
 

@@ -43,6 +43,8 @@ STEADY_START = 15.0
 #: Start of the window [12, T] of the chattering measures (SPEC §6).
 CHATTERING_START = 12.0
 _RUDDERS = ("delta_s", "delta_b")
+#: The rudder positions (SPEC §9): their chattering metrics carry the suffix ``_act``.
+_POSITIONS = ("delta_s_act", "delta_b_act")
 
 
 def _window(res: SimulationResult, window: tuple[float, float] | None) -> slice:
@@ -209,8 +211,10 @@ def control_effort(res: SimulationResult, rudder: str) -> dict[str, float]:
 
 
 def _rudder(res: SimulationResult, rudder: str) -> NDArray[np.float64]:
-    if rudder not in _RUDDERS:
-        raise ValueError(f"rudder: must be 'delta_s' or 'delta_b', got {rudder!r}")
+    if rudder not in _RUDDERS + _POSITIONS:
+        raise ValueError(
+            f"rudder: must be one of {', '.join(_RUDDERS + _POSITIONS)}, got {rudder!r}"
+        )
     return res[rudder]
 
 
@@ -342,6 +346,10 @@ def summary_columns() -> tuple[str, ...]:
             f"hf_amplitude_{short}",
         ]
     names += ["k_hat_1_final", "k_hat_1_max", "k_hat_2_final", "k_hat_2_max"]
+    for rudder in _POSITIONS:
+        short = rudder.split("_", 1)[1]
+        names += [f"chattering_{short}", f"hf_share_{short}", f"hf_amplitude_{short}"]
+    names += ["saturated_s", "saturated_b"]
     return tuple(names)
 
 
@@ -355,7 +363,10 @@ def summary(
 ) -> dict[str, Any]:
     """Every SPEC §6 metric of one run as one flat row (the noise sensitivity needs two runs).
 
-    Windows default to ``[15, T]`` (RMS) and ``[12, T]`` (chattering).
+    Windows default to ``[15, T]`` (RMS) and ``[12, T]`` (chattering). The rudder metrics are
+    computed for the command (``delta_s``, ``delta_b``) and the chattering ones also for the
+    rudder positions (suffix ``_act``, SPEC §9); ``saturated_s``, ``saturated_b`` are the share
+    of the samples at which a rudder limit acts.
     """
     row: dict[str, Any] = {"status": res.status}
     for ch in ("y", "psi"):
@@ -378,6 +389,21 @@ def summary(
         gain = adaptive_gain(res, i)
         row[f"k_hat_{i}_final"] = gain["final"]
         row[f"k_hat_{i}_max"] = gain["max"]
+    for rudder in _POSITIONS:
+        short = rudder.split("_", 1)[1]
+        known = rudder in res.signals  # results saved before the actuator model lack it
+        row[f"chattering_{short}"] = (
+            chattering_index(res, rudder, chattering_window) if known else math.nan
+        )
+        spectrum = _spectrum(res, rudder, chattering_window) if known else None
+        share, amplitude = _share_and_amplitude(spectrum, cutoff)
+        row[f"hf_share_{short}"] = share
+        row[f"hf_amplitude_{short}"] = amplitude
+    for short in ("s", "b"):
+        flags = res.signals.get(f"saturated_{short}")
+        row[f"saturated_{short}"] = (
+            float(np.mean(flags)) if flags is not None and flags.size else math.nan
+        )
     return row
 
 
