@@ -34,6 +34,7 @@ from auvsmc.io import check_new, write_atomic
 from auvsmc.plotting import controller_colors, save_figure
 from auvsmc.sim.metrics import summary_columns
 from auvsmc.studies.storage import ResultStore, read_results
+from auvsmc.studies.sweep_plot import write_sweep_figures
 
 __all__ = ["HEADLINE", "failures", "noise_curve", "statistics", "write_report"]
 
@@ -398,6 +399,8 @@ def write_report(
     written += save_figure(
         _distributions_figure(box_frame, short_labels, grid_title, violin), out, "distributions"
     )
+    # Each metric against each numeric swept axis (issue 13 / 15), in sweep_plot.
+    written += write_sweep_figures(frame, [axis["paths"][0] for axis in axes], out, force)
     if snr is not None:
         curve = noise_curve(frame, snr)
         written.append(write_atomic(out / "noise_sensitivity.csv", curve.to_csv(index=False)))
