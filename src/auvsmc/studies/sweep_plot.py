@@ -73,7 +73,7 @@ def sweep_curves(frame: pd.DataFrame, axis: str, metric: str) -> pd.DataFrame:
         rows.append(
             {
                 "controller": name,
-                "value": float(value),
+                "value": float(value),  # type: ignore[arg-type]
                 "median": q50,
                 "q25": q25,
                 "q75": q75,
