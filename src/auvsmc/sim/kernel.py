@@ -27,17 +27,16 @@ The inputs come in five named structures, defined with the stop codes in
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import jit, jit_inline
-from auvsmc.control.laws import ADAPT_CONTINUOUS, LAW_NONE, NO_PARAMS, Params, law_terms
+from auvsmc.control.laws import ADAPT_CONTINUOUS, Params, law_terms
 from auvsmc.control.surfaces import ReferenceSample, control_from_reaching, sliding_variables
-from auvsmc.model.actuators import apply_rate_limit, command_to_input, saturate, servo_rate
-from auvsmc.model.inputs import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
-from auvsmc.model.plant import CoefficientTuple, plant_derivative
+from auvsmc.model.actuators import apply_rate_limit, saturate
+from auvsmc.model.inputs import TABLE_DIST, disturbance_on_plant
+from auvsmc.model.plant import CoefficientTuple
 from auvsmc.sim.kernel_inputs import (
     STATUS_CODES,
     STATUS_DIVERGED,
@@ -51,6 +50,14 @@ from auvsmc.sim.kernel_inputs import (
     Servo,
     StageLaw,
     TimeInputs,
+)
+from auvsmc.sim.rudders import actuator_step
+from auvsmc.sim.sample_step import (
+    integrate_sample,
+    measure,
+    plant_only,
+    reference_sample,
+    servo_model,
 )
 
 __all__ = [
@@ -76,200 +83,6 @@ __all__ = [
     "plant_only",
     "servo_model",
 ]
-
-
-# Classical RK4: stage nodes (in half steps) and weights 6 b_i.
-_RK_HALF_STEPS = (0, 1, 1, 2)
-_RK_WEIGHTS = (1.0, 2.0, 2.0, 1.0)
-
-# The integrated state is a 9-tuple (v, r, psi, x_n, y, c_0, c_1, delta_a_s, delta_a_b): the
-# plant, the controller state and the servo positions. Every inner-loop function takes and
-# returns plain numbers: numba keeps them in registers, whereas each array passed to a function
-# costs two atomic reference-count operations per call.
-State = tuple[float, float, float, float, float, float, float, float, float]
-#: Measurement noise of one sample on ``[v, r, psi, x_n, y]``.
-Noise = tuple[float, float, float, float, float]
-
-
-@jit_inline
-def _axpy(z: State, a: float, k: State) -> State:
-    return (
-        z[0] + a * k[0],
-        z[1] + a * k[1],
-        z[2] + a * k[2],
-        z[3] + a * k[3],
-        z[4] + a * k[4],
-        z[5] + a * k[5],
-        z[6] + a * k[6],
-        z[7] + a * k[7],
-        z[8] + a * k[8],
-    )
-
-
-@jit_inline
-def _coefficients(table: NDArray[np.float64], row: int) -> CoefficientTuple:
-    c = TABLE_COEF
-    return (
-        table[row, c],
-        table[row, c + 1],
-        table[row, c + 2],
-        table[row, c + 3],
-        table[row, c + 4],
-        table[row, c + 5],
-        table[row, c + 6],
-        table[row, c + 7],
-    )
-
-
-@jit_inline
-def _reference(ref_table: NDArray[np.float64], row: int) -> ReferenceSample:
-    return (
-        ref_table[row, 0],
-        ref_table[row, 1],
-        ref_table[row, 2],
-        ref_table[row, 3],
-        ref_table[row, 4],
-        ref_table[row, 5],
-    )
-
-
-@jit_inline
-def measure(x: Any, noise: Any) -> tuple[Any, Any, Any, Any]:
-    """What the controller measures, ``(v_m, r_m, psi_m, y_m)``: the state plus its noise.
-
-    The one measurement model (SPEC §4), used by the loop, by :func:`auvsmc.simulate` for its
-    ``psi_m`` and ``y_m`` signals and by the Gymnasium environment. ``x`` and ``noise`` are
-    indexed by the state layout ``[v, r, psi, x_n, y]`` (a longer integrated state is fine);
-    their entries may be numbers (one sample) or arrays (one row of samples per channel).
-    """
-    return x[0] + noise[0], x[1] + noise[1], x[2] + noise[2], x[4] + noise[4]
-
-
-@jit_inline
-def plant_only() -> StageLaw:
-    """The :class:`StageLaw` of a loop without a controller (the plant alone)."""
-    return StageLaw(LAW_NONE, NO_PARAMS, 0, 0.0, 0.0)
-
-
-@jit_inline
-def servo_model(time_constant: NDArray[np.float64], max_rate: NDArray[np.float64]) -> Servo:
-    """The :class:`Servo` of the rudders: a servo on each rudder whose ``time_constant > 0``."""
-    return Servo(
-        time_constant[0] > 0.0,
-        time_constant[1] > 0.0,
-        time_constant[0],
-        time_constant[1],
-        max_rate[0],
-        max_rate[1],
-    )
-
-
-@jit_inline
-def _derivative(
-    table: NDArray[np.float64],
-    ref_table: NDArray[np.float64],
-    row: int,
-    z: State,
-    delta_s: float,
-    delta_b: float,
-    noise: Noise,
-    law: StageLaw,
-    servo: Servo,
-    u: float,
-) -> State:
-    """Closed-loop right-hand side at the node time of ``table[row]``.
-
-    ``delta_s, delta_b`` are held over the sample: the rudder itself for an ideal rudder, the
-    servo input ``u_k`` for a rudder with a servo (the plant then sees the position z[7|8]).
-    """
-    rudder_s, rudder_b = delta_s, delta_b
-    servo_s_dot = servo_b_dot = 0.0
-    if servo.on_s:
-        rudder_s = z[7]
-        servo_s_dot = servo_rate(delta_s, z[7], servo.t_s, servo.rate_s)
-    if servo.on_b:
-        rudder_b = z[8]
-        servo_b_dot = servo_rate(delta_b, z[8], servo.t_b, servo.rate_b)
-    coef = _coefficients(table, row)
-    d_v, d_r = disturbance_on_plant(
-        table[row, TABLE_DIST],
-        table[row, TABLE_DIST + 1],
-        table[row, TABLE_DIST + 2],
-        table[row, TABLE_DIST + 3],
-        z[2],
-    )
-    v_dot, r_dot, psi_dot, x_dot, y_dot = plant_derivative(
-        z[0],
-        z[1],
-        z[2],
-        rudder_s,
-        rudder_b,
-        coef,
-        u,
-        d_v,
-        d_r,
-        table[row, TABLE_CURRENT],
-        table[row, TABLE_CURRENT + 1],
-    )
-    c0_dot = c1_dot = 0.0
-    if law.n_int > 0:
-        # Continuous adaptation: the law's state moves with S of the stage state, measured with
-        # the noise sample held since t_k.
-        v_m, r_m, psi_m, y_m = measure(z, noise)
-        s1, s2, _ = sliding_variables(
-            v_m, r_m, psi_m, y_m, _reference(ref_table, row), law.lam1, law.lam2, u
-        )
-        _, _, c0_dot, c1_dot = law_terms(law.law, s1, s2, z[5], z[6], law.p)
-        if law.n_int < 2:
-            c1_dot = 0.0
-    return (v_dot, r_dot, psi_dot, x_dot, y_dot, c0_dot, c1_dot, servo_s_dot, servo_b_dot)
-
-
-@jit_inline
-def integrate_sample(
-    table: NDArray[np.float64],
-    ref_table: NDArray[np.float64],
-    row: int,
-    z: State,
-    n_sub: int,
-    h: float,
-    delta_s: float,
-    delta_b: float,
-    noise: Noise,
-    law: StageLaw,
-    servo: Servo,
-    u: float,
-) -> State:
-    """The plant (with a continuously integrated controller state and the servos) over one
-    sample.
-
-    ``n_sub`` classical RK4 steps of size ``h`` from the node ``row`` of the time tables, the
-    rudders (or the servo inputs) held (zero-order hold); ``noise`` is the sample's
-    measurement noise on ``[v, r, psi, x_n, y]``, ``law`` what the stages need of the controller
-    (:func:`plant_only` for none) and ``servo`` the rudders' servos. The four stages share one
-    call site, so that the inlined right-hand side is compiled once.
-    """
-    for j in range(n_sub):
-        zs = z
-        acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        for stage in range(4):
-            kst = _derivative(
-                table,
-                ref_table,
-                row + 2 * j + _RK_HALF_STEPS[stage],
-                zs,
-                delta_s,
-                delta_b,
-                noise,
-                law,
-                servo,
-                u,
-            )
-            acc = _axpy(acc, _RK_WEIGHTS[stage], kst)
-            if stage < 3:
-                zs = _axpy(z, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst)
-        z = _axpy(z, h / 6.0, acc)
-    return z
 
 
 @jit_inline
@@ -313,85 +126,6 @@ def controller_step(
         v_m, r_m, psi_m, y_dot, ref, law.lam1, law.lam2, nominal, u, reach1, reach2
     )
     return STATUS_OK, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_m
-
-
-@jit_inline
-def _rudder_input(
-    command: float, k: int, queue: NDArray[np.float64], rudder: int, limits: LimitInputs
-) -> tuple[float, bool]:
-    # Steps 1-4 of the chain: the quantised, dead-banded command goes into the delay line
-    # (a ring buffer of queue.shape[0] > delay rows; a run's queue has a row per sample), and
-    # the one of `delay` samples earlier (0 before the first arrives) is saturated.
-    rows = queue.shape[0]
-    queue[k % rows, rudder] = command_to_input(
-        command, limits.quantum[rudder], limits.dead_band[rudder]
-    )
-    delay = limits.delay[rudder]
-    delayed = queue[(k - delay) % rows, rudder] if k >= delay else 0.0
-    return saturate(delayed, limits.delta_max[rudder]), not abs(delayed) <= limits.delta_max[rudder]
-
-
-@jit_inline
-def _one_rudder(
-    command: float,
-    k: int,
-    queue: NDArray[np.float64],
-    rudder: int,
-    limits: LimitInputs,
-    previous: float,
-    position: float,
-    ts: float,
-) -> tuple[float, float, bool]:
-    held, clipped = _rudder_input(command, k, queue, rudder, limits)
-    tau, max_rate = limits.time_constant[rudder], limits.rate_max[rudder]
-    if tau > 0.0:
-        # A servo: it follows the held input; its rate clip binds now if |u - delta_a| / T is
-        # beyond max_rate.
-        return held, position, clipped or abs(held - position) > max_rate * tau
-    applied = apply_rate_limit(held, previous, max_rate, ts)
-    return applied, applied, clipped or applied != held
-
-
-@jit_inline
-def actuator_step(
-    command: tuple[float, float],
-    k: int,
-    queue: NDArray[np.float64],
-    limits: LimitInputs,
-    previous: tuple[float, float],
-    position: tuple[float, float],
-    ts: float,
-) -> tuple[float, float, float, float, bool, bool]:
-    """The rudders' actuator model at controller sample ``k`` (SPEC §9), both rudders.
-
-    Parameters
-    ----------
-    command
-        The law's command ``(delta_c_s, delta_c_b)``.
-    k, queue
-        The sample index and the delay line (written at row ``k mod rows``).
-    limits
-        The actuator model.
-    previous
-        The ideal rudders' angles of the previous sample (where their rate limit starts).
-    position
-        The servo positions at ``t_k`` (read for a rudder with a servo only).
-    ts
-        The sample time.
-
-    Returns
-    -------
-    (held_s, held_b, act_s, act_b, limited_s, limited_b)
-        What is held over the sample (an ideal rudder's angle; a servo's input ``u_k``), the
-        rudder positions at ``t_k``, and whether a limit acts on each rudder.
-    """
-    held_s, act_s, lim_s = _one_rudder(
-        command[0], k, queue, 0, limits, previous[0], position[0], ts
-    )
-    held_b, act_b, lim_b = _one_rudder(
-        command[1], k, queue, 1, limits, previous[1], position[1], ts
-    )
-    return held_s, held_b, act_s, act_b, lim_s, lim_b
 
 
 @jit_inline
@@ -443,6 +177,17 @@ def closed_loop(
     per_step = 2 * n_sub
     stage_law = StageLaw(law.law, params_tuple(law.params), n_int, law.lam[0], law.lam[1])
     servo = servo_model(limits.time_constant, limits.rate_max)
+    plain = (
+        not (servo.on_s or servo.on_b)
+        and limits.delay[0] == 0
+        and limits.delay[1] == 0
+        and limits.quantum[0] == 0.0
+        and limits.quantum[1] == 0.0
+        and limits.dead_band[0] == 0.0
+        and limits.dead_band[1] == 0.0
+    )
+    max_s, max_b = limits.delta_max[0], limits.delta_max[1]
+    rate_s, rate_b = limits.rate_max[0], limits.rate_max[1]
     nominal = nominal_tuple(plant.coef_nominal)
     bound = limits.divergence_bound
     x0 = plant.x0
@@ -480,7 +225,7 @@ def closed_loop(
             nominal,
             u,
             measure(z, noise_k),
-            _reference(times.ref_table, row),
+            reference_sample(times.ref_table, row),
             c0,
             c1,
             limits.singular_tol,
@@ -497,9 +242,18 @@ def closed_loop(
 
         # Actuators: an ideal rudder holds its rate-limited angle; a servo holds its input and
         # its position z[7|8] is integrated below.
-        delta_s, delta_b, act_s, act_b, lim_s, lim_b = actuator_step(
-            (cmd_s, cmd_b), k, out.queue, limits, (delta_s, delta_b), (z[7], z[8]), ts
-        )
+        if plain:
+            # Only saturation and rate limit (the paper's and every scenario before the servo
+            # model): the same operations as actuator_step, without its delay line. A limit
+            # acts exactly where the applied angle differs from the command.
+            delta_s = apply_rate_limit(saturate(cmd_s, max_s), delta_s, rate_s, ts)
+            delta_b = apply_rate_limit(saturate(cmd_b, max_b), delta_b, rate_b, ts)
+            act_s, act_b = delta_s, delta_b
+            lim_s, lim_b = delta_s != cmd_s, delta_b != cmd_b
+        else:
+            delta_s, delta_b, act_s, act_b, lim_s, lim_b = actuator_step(
+                (cmd_s, cmd_b), k, out.queue, limits, (delta_s, delta_b), (z[7], z[8]), ts
+            )
         out.delta[k, 0] = cmd_s if servo.on_s else delta_s
         out.delta[k, 1] = cmd_b if servo.on_b else delta_b
         out.delta_act[k, 0] = act_s
