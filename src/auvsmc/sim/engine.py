@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from typing import Any, Literal, NamedTuple
 
@@ -271,15 +272,21 @@ def _assemble_result(
         signals[name] = out.state[:m, i]
     signals["d_v"] = out.d[:m, 0]
     signals["d_r"] = out.d[:m, 1]
-    # The rudders as actuators (SPEC §9), after the signals of SPEC §5.
-    signals["delta_s_act"] = out.delta_act[:m, 0]
-    signals["delta_b_act"] = out.delta_act[:m, 1]
-    signals["saturated_s"] = out.saturated[:m, 0]
-    signals["saturated_b"] = out.saturated[:m, 1]
+    # The rudders as actuators (SPEC §9), after the signals of SPEC §5. The kernel writes the
+    # positions only when they can differ from the rudders, the flags only when a limit exists.
+    rudders = scenario.rudders
+    positions = out.delta if rudders.ideal else out.delta_act
+    limited = not rudders.ideal or min(*rudders.max_angle, *rudders.max_rate) < math.inf
+    saturated = out.saturated if limited else np.zeros((m, 2))
+    signals["delta_s_act"] = positions[:m, 0]
+    signals["delta_b_act"] = positions[:m, 1]
+    signals["saturated_s"] = saturated[:m, 0]
+    signals["saturated_b"] = saturated[:m, 1]
     failure_time, failure_state, message = _outcome(
         controller.display_name, p, code, last, t, out.x, psi_m
     )
-    message += _saturation_note(out.saturated[:m])
+    if limited:
+        message += _saturation_note(saturated[:m])
     return SimulationResult(
         signals=signals,
         status=STATUS_CODES[code],

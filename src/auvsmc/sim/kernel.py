@@ -188,6 +188,7 @@ def closed_loop(
     )
     max_s, max_b = limits.delta_max[0], limits.delta_max[1]
     rate_s, rate_b = limits.rate_max[0], limits.rate_max[1]
+    limited = not plain or min(max_s, max_b, rate_s, rate_b) < math.inf
     nominal = nominal_tuple(plant.coef_nominal)
     bound = limits.divergence_bound
     x0 = plant.x0
@@ -235,9 +236,11 @@ def closed_loop(
         out.s[k, 1] = s2
         if code != STATUS_OK:
             out.delta[k, 0] = out.delta[k, 1] = math.nan
-            out.delta_act[k, 0] = z[7] if servo.on_s else math.nan
-            out.delta_act[k, 1] = z[8] if servo.on_b else math.nan
-            out.saturated[k, 0] = out.saturated[k, 1] = 0.0
+            if not plain:
+                out.delta_act[k, 0] = z[7] if servo.on_s else math.nan
+                out.delta_act[k, 1] = z[8] if servo.on_b else math.nan
+            if limited:
+                out.saturated[k, 0] = out.saturated[k, 1] = 0.0
             return code, k
 
         # Actuators: an ideal rudder holds its rate-limited angle; a servo holds its input and
@@ -256,10 +259,13 @@ def closed_loop(
             )
         out.delta[k, 0] = cmd_s if servo.on_s else delta_s
         out.delta[k, 1] = cmd_b if servo.on_b else delta_b
-        out.delta_act[k, 0] = act_s
-        out.delta_act[k, 1] = act_b
-        out.saturated[k, 0] = 1.0 if lim_s else 0.0
-        out.saturated[k, 1] = 1.0 if lim_b else 0.0
+        # Logged only where they can differ from the rudders and from 0 (see Outputs).
+        if not plain:
+            out.delta_act[k, 0] = act_s
+            out.delta_act[k, 1] = act_b
+        if limited:
+            out.saturated[k, 0] = 1.0 if lim_s else 0.0
+            out.saturated[k, 1] = 1.0 if lim_b else 0.0
         if k == n - 1:
             break
         if n_int == 0 and n_state > 0:

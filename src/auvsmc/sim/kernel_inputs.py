@@ -129,9 +129,11 @@ class Outputs(NamedTuple):
     state: NDArray[np.float64]
     #: Disturbance accelerations ``[d_v, d_r]`` on the plant.
     d: NDArray[np.float64]
-    #: Rudder positions at ``t_k`` (the applied rudder; the servo position).
+    #: Rudder positions at ``t_k`` (the applied rudder; the servo position). Not written with
+    #: only saturation and rate limit (they are then ``delta``).
     delta_act: NDArray[np.float64]
     #: 1 where a limit acts on the rudder at ``t_k`` (input saturated or rate limited), else 0.
+    #: Not written for ideal, unlimited rudders (all 0).
     saturated: NDArray[np.float64]
     #: Scratch: the quantised, dead-banded commands, read back ``delay`` samples later.
     queue: NDArray[np.float64]
