@@ -3,7 +3,8 @@
 Rows (per 20 s paper run unless said):
 
 * auvsmc compiled: ``auvsmc.simulate`` on the paper scenario (variation + disturbance + 40 dB
-  noise), noise generation and result included;
+  noise), noise generation and result included; and the same with a first-order rudder servo
+  (T = 0.05 on both rudders, SPEC §9);
 * hand-written numba loop: ``benchmarks/handwritten.py``, the same run specialised by hand,
   noise generated the same way (the baseline of the 2x target);
 * auvsmc plain-Python path: ``simulate(..., engine="python")``;
@@ -152,6 +153,10 @@ def main() -> None:
     repeats = 3 if quick else 31
     scenario = auvsmc.paper_scenario(duration=duration)
     clean = auvsmc.paper_scenario(duration=duration, noise=False)
+    # The same run with a first-order servo on both rudders (SPEC §9).
+    servo_scenario = auvsmc.paper_scenario(
+        duration=duration, rudders=auvsmc.RudderLimits(time_constant=(0.05, 0.05))
+    )
     print(
         f"# auvsmc engine benchmark, {datetime.date.today()}, {platform.machine()}, "
         f"{platform.processor() or platform.platform()}, Python {platform.python_version()}"
@@ -173,6 +178,12 @@ def main() -> None:
         t_hand = median_time(handwritten, repeats)
         hand_ratio[name] = t_auv / t_hand
         rows.append((name, "auvsmc compiled", t_auv, 1.0))
+        t_servo = median_time(
+            lambda ctrl=ctrl: auvsmc.simulate(servo_scenario, ctrl, seed=1), repeats
+        )
+        rows.append(
+            (name, "auvsmc compiled, servo T = 0.05 (target <= 1.3)", t_servo, t_servo / t_auv)
+        )
         rows.append((name, "hand-written numba loop", t_hand, t_hand / t_auv))
         t_py = median_time(
             lambda ctrl=ctrl: auvsmc.simulate(scenario, ctrl, seed=1, engine="python"), 1
