@@ -11,6 +11,8 @@ import pytest
 
 from auvsmc.cli.app import main
 
+#: The rudders as actuators (SPEC §9), after the other signals.
+ACTUATOR_COLUMNS = ["delta_s_act", "delta_b_act", "saturated_s", "saturated_b"]
 SPEC_COLUMNS = [
     "t",
     "v",
@@ -36,7 +38,14 @@ def test_simulate_csv_has_spec_columns(tmp_path: Path) -> None:
     code = main(["simulate", "--controller", "asmc", "--out", str(out), "--duration", "2"])
     assert code == 0
     df = pd.read_csv(out)
-    assert list(df.columns) == [*SPEC_COLUMNS, "k_hat_1", "k_hat_2", "d_v", "d_r"]
+    assert list(df.columns) == [
+        *SPEC_COLUMNS,
+        "k_hat_1",
+        "k_hat_2",
+        "d_v",
+        "d_r",
+        *ACTUATOR_COLUMNS,
+    ]
     assert len(df) == 2001
     assert df["t"].iloc[-1] == pytest.approx(2.0)
 
@@ -63,7 +72,7 @@ def test_simulate_parquet_switches(tmp_path: Path) -> None:
     )
     assert code == 0
     df = pd.read_parquet(out)
-    assert list(df.columns) == [*SPEC_COLUMNS, "d_v", "d_r"]
+    assert list(df.columns) == [*SPEC_COLUMNS, "d_v", "d_r", *ACTUATOR_COLUMNS]
     assert len(df) == 501
     assert (df["y_m"] == df["y"]).all()  # no noise
     assert (df["d_v"] == 0).all()  # no disturbance
