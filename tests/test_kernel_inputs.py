@@ -57,7 +57,7 @@ def test_the_two_singular_checks_have_their_own_codes() -> None:
     start = InitialState(psi=math.pi / 2 - 1e-4)
     sc = paper_scenario(noise=False, duration=0.01, initial_state=start)
     res = simulate(sc, controller("blc"), seed=0)
-    assert res.status == "singular" and "|cos psi_m| < 0.001" in res.message
+    assert res.status == "singular" and "|cos psi_m| = 0.0001 < 0.001" in res.message
     # A jump of psi_m across pi/2 between two samples, with |cos| above tol at both: a huge
     # noise sample on psi only changes the sign of cos psi_m.
     noise = Noise(psi=ChannelNoise(std=10.0), y=None)

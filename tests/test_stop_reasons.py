@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from auvsmc import controller, paper_scenario, simulate
+from auvsmc import SamplingWarning, controller, paper_scenario, simulate
 from auvsmc.model.parts import InitialState
 
 ENGINES = ["compiled", "python"]
@@ -103,13 +103,16 @@ def test_crossing_back_from_the_other_side_stops_too(engine: str) -> None:
 
 @pytest.mark.parametrize("engine", ENGINES)
 def test_non_finite_state_stops_diverged(engine: str) -> None:
-    # v = 1e300 with the largest bound: the state overflows to inf/NaN, it never exceeds the
-    # bound as a finite number. The interpreted engine used to raise numpy's overflow
-    # RuntimeWarning here (an error under -W error) instead of ending the run "diverged".
-    bound = 1e308
-    res = _run(
-        engine, duration=1.0, ts=1e-3, divergence_bound=bound, initial_state=InitialState(v=1e300)
+    # A BLC gain of 1e308 (every input within its validated range) makes rudders of about
+    # 1e308: the RK4 weighted sum of the stage slopes overflows, so the state becomes inf/NaN
+    # within the first sample; it never exceeds the bound as a finite number. The interpreted
+    # engine used to raise numpy's overflow RuntimeWarning here (an error under -W error).
+    bound = 1e100
+    sc = paper_scenario(
+        noise=False, disturbance=False, variation=False, duration=1.0, divergence_bound=bound
     )
+    with pytest.warns(SamplingWarning, match="k Ts / Phi"):
+        res = simulate(sc, controller("blc", k=(1e308, 1e308)), seed=0, engine=engine)
     assert res.status == "diverged"
     assert res.failure_state is not None
     assert not all(math.isfinite(x) for x in res.failure_state.values())

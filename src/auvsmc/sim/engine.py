@@ -28,7 +28,14 @@ from auvsmc.sim.kernel import (
 )
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["KernelInputs", "Workspace", "kernel_inputs", "measurement_noise", "simulate"]
+__all__ = [
+    "KernelInputs",
+    "Workspace",
+    "kernel_inputs",
+    "kernel_limits",
+    "measurement_noise",
+    "simulate",
+]
 
 # The measurement model of the loop, run by numpy on whole signals (the same additions, so the
 # same bits as inside the kernel).
@@ -104,6 +111,9 @@ class Workspace:
                 np.empty((n, 2)),
                 np.empty((n, 2)),
                 np.empty((n, n_state)),
+                np.empty((n, 2)),
+                np.empty((n, 2)),
+                np.empty((n, 2)),
                 np.empty((n, 2)),
             )
         return self.arrays[key]
@@ -181,6 +191,8 @@ def _check_run(scenario: Scenario, controller: SlidingModeController, engine: En
         )
     for reason in controller.sampling_warnings(scenario.ts):
         warnings.warn(reason, SamplingWarning, stacklevel=3)
+    for reason in scenario.rudders.sampling_warnings(scenario.ts, scenario.n_sub):
+        warnings.warn(reason, SamplingWarning, stacklevel=3)
     return engine == "python" or own_law
 
 
@@ -218,9 +230,23 @@ def kernel_inputs(
         np.asarray(controller.lam, dtype=np.float64),
     )
     times = TimeInputs(p.table, p.ref_table, measurement_noise(p, sequence), p.ts, p.n_sub)
-    limits = LimitInputs(p.delta_max, p.rate_max, p.singular_tol, p.divergence_bound)
+    limits = kernel_limits(p)
     out = (workspace or Workspace()).get(p.n_samples, n_state)
     return KernelInputs(law, PlantInputs(p.coef_nominal, p.u, p.x0), times, limits, out)
+
+
+def kernel_limits(p: PackedScenario) -> LimitInputs:
+    """The rudders' actuator model and the stop criteria of a packed scenario."""
+    return LimitInputs(
+        p.delta_max,
+        p.rate_max,
+        p.singular_tol,
+        p.divergence_bound,
+        p.time_constant,
+        p.delay,
+        p.dead_band,
+        p.quantum,
+    )
 
 
 def _assemble_result(
@@ -255,9 +281,21 @@ def _assemble_result(
         signals[name] = out.state[:m, i]
     signals["d_v"] = out.d[:m, 0]
     signals["d_r"] = out.d[:m, 1]
+    # The rudders as actuators (SPEC §9), after the signals of SPEC §5. The kernel writes the
+    # positions only when they can differ from the rudders, the flags only when a limit exists.
+    rudders = scenario.rudders
+    positions = out.delta if rudders.ideal else out.delta_act
+    limited = not rudders.ideal or min(*rudders.max_angle, *rudders.max_rate) < math.inf
+    saturated = out.saturated if limited else np.zeros((m, 2))
+    signals["delta_s_act"] = positions[:m, 0]
+    signals["delta_b_act"] = positions[:m, 1]
+    signals["saturated_s"] = saturated[:m, 0]
+    signals["saturated_b"] = saturated[:m, 1]
     status, failure_time, failure_state, message = _outcome(
         controller.display_name, p, code, last, t, out.x, psi_m
     )
+    if limited:
+        message += _saturation_note(saturated[:m])
     return SimulationResult(
         signals=signals,
         status=status,
@@ -324,6 +362,28 @@ def _outcome(
         state,
         f"{label}: singular at t = {failure_time:g}: {reason}, so B_n (eq. 18) cannot be "
         f"inverted; state {_listing(state)}",
+    )
+
+
+#: A run whose rudders sit at a limit for more than this share of its samples says so.
+SATURATED_MOST = 0.5
+
+
+def _saturation_note(saturated: NDArray[np.float64]) -> str:
+    """The message's warning when a rudder sits at a limit for most of the run (else empty)."""
+    if saturated.shape[0] == 0:
+        return ""
+    share = saturated.mean(axis=0)
+    rudders = [
+        f"{name} {100 * value:.0f} %"
+        for name, value in zip(("delta_s", "delta_b"), share, strict=True)
+        if value > SATURATED_MOST
+    ]
+    if not rudders:
+        return ""
+    return (
+        f"; warning: rudders at a limit (saturation or rate) for most of the run "
+        f"({', '.join(rudders)} of the samples): the vehicle follows the limits, not the law"
     )
 
 

@@ -27,16 +27,16 @@ The inputs come in five named structures, defined with the stop codes in
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import jit, jit_inline
-from auvsmc.control.laws import ADAPT_CONTINUOUS, LAW_NONE, NO_PARAMS, Params, law_terms
+from auvsmc.control.laws import ADAPT_CONTINUOUS, Params, law_terms
 from auvsmc.control.surfaces import ReferenceSample, control_from_reaching, sliding_variables
-from auvsmc.model.inputs import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
-from auvsmc.model.plant import CoefficientTuple, plant_derivative
+from auvsmc.model.actuators import apply_rate_limit, saturate
+from auvsmc.model.inputs import TABLE_DIST, disturbance_on_plant
+from auvsmc.model.plant import CoefficientTuple
 from auvsmc.sim.kernel_inputs import (
     STATUS_CODES,
     STATUS_DIVERGED,
@@ -47,8 +47,17 @@ from auvsmc.sim.kernel_inputs import (
     LimitInputs,
     Outputs,
     PlantInputs,
+    Servo,
     StageLaw,
     TimeInputs,
+)
+from auvsmc.sim.rudders import actuator_step
+from auvsmc.sim.sample_step import (
+    integrate_sample,
+    measure,
+    plant_only,
+    reference_sample,
+    servo_model,
 )
 
 __all__ = [
@@ -61,8 +70,10 @@ __all__ = [
     "LimitInputs",
     "Outputs",
     "PlantInputs",
+    "Servo",
     "StageLaw",
     "TimeInputs",
+    "actuator_step",
     "closed_loop",
     "controller_step",
     "integrate_sample",
@@ -70,169 +81,8 @@ __all__ = [
     "nominal_tuple",
     "params_tuple",
     "plant_only",
+    "servo_model",
 ]
-
-
-# Classical RK4: stage nodes (in half steps) and weights 6 b_i.
-_RK_HALF_STEPS = (0, 1, 1, 2)
-_RK_WEIGHTS = (1.0, 2.0, 2.0, 1.0)
-
-# The integrated state is a 7-tuple (v, r, psi, x_n, y, c_0, c_1) and every inner-loop function
-# takes and returns plain numbers: numba keeps them in registers, whereas each array passed to
-# a function costs two atomic reference-count operations per call.
-State = tuple[float, float, float, float, float, float, float]
-#: Measurement noise of one sample on ``[v, r, psi, x_n, y]``.
-Noise = tuple[float, float, float, float, float]
-
-
-@jit_inline
-def _axpy(z: State, a: float, k: State) -> State:
-    return (
-        z[0] + a * k[0],
-        z[1] + a * k[1],
-        z[2] + a * k[2],
-        z[3] + a * k[3],
-        z[4] + a * k[4],
-        z[5] + a * k[5],
-        z[6] + a * k[6],
-    )
-
-
-@jit_inline
-def _coefficients(table: NDArray[np.float64], row: int) -> CoefficientTuple:
-    c = TABLE_COEF
-    return (
-        table[row, c],
-        table[row, c + 1],
-        table[row, c + 2],
-        table[row, c + 3],
-        table[row, c + 4],
-        table[row, c + 5],
-        table[row, c + 6],
-        table[row, c + 7],
-    )
-
-
-@jit_inline
-def _reference(ref_table: NDArray[np.float64], row: int) -> ReferenceSample:
-    return (
-        ref_table[row, 0],
-        ref_table[row, 1],
-        ref_table[row, 2],
-        ref_table[row, 3],
-        ref_table[row, 4],
-        ref_table[row, 5],
-    )
-
-
-@jit_inline
-def measure(x: Any, noise: Any) -> tuple[Any, Any, Any, Any]:
-    """What the controller measures, ``(v_m, r_m, psi_m, y_m)``: the state plus its noise.
-
-    The one measurement model (SPEC §4), used by the loop, by :func:`auvsmc.simulate` for its
-    ``psi_m`` and ``y_m`` signals and by the Gymnasium environment. ``x`` and ``noise`` are
-    indexed by the state layout ``[v, r, psi, x_n, y]`` (a longer integrated state is fine);
-    their entries may be numbers (one sample) or arrays (one row of samples per channel).
-    """
-    return x[0] + noise[0], x[1] + noise[1], x[2] + noise[2], x[4] + noise[4]
-
-
-@jit_inline
-def plant_only() -> StageLaw:
-    """The :class:`StageLaw` of a loop without a controller (the plant alone)."""
-    return StageLaw(LAW_NONE, NO_PARAMS, 0, 0.0, 0.0)
-
-
-@jit_inline
-def _derivative(
-    table: NDArray[np.float64],
-    ref_table: NDArray[np.float64],
-    row: int,
-    z: State,
-    delta_s: float,
-    delta_b: float,
-    noise: Noise,
-    law: StageLaw,
-    u: float,
-) -> State:
-    """Closed-loop right-hand side at the node time of ``table[row]`` (rudders held)."""
-    coef = _coefficients(table, row)
-    d_v, d_r = disturbance_on_plant(
-        table[row, TABLE_DIST],
-        table[row, TABLE_DIST + 1],
-        table[row, TABLE_DIST + 2],
-        table[row, TABLE_DIST + 3],
-        z[2],
-    )
-    v_dot, r_dot, psi_dot, x_dot, y_dot = plant_derivative(
-        z[0],
-        z[1],
-        z[2],
-        delta_s,
-        delta_b,
-        coef,
-        u,
-        d_v,
-        d_r,
-        table[row, TABLE_CURRENT],
-        table[row, TABLE_CURRENT + 1],
-    )
-    c0_dot = c1_dot = 0.0
-    if law.n_int > 0:
-        # Continuous adaptation: the law's state moves with S of the stage state, measured with
-        # the noise sample held since t_k.
-        v_m, r_m, psi_m, y_m = measure(z, noise)
-        s1, s2, _ = sliding_variables(
-            v_m, r_m, psi_m, y_m, _reference(ref_table, row), law.lam1, law.lam2, u
-        )
-        _, _, c0_dot, c1_dot = law_terms(law.law, s1, s2, z[5], z[6], law.p)
-        if law.n_int < 2:
-            c1_dot = 0.0
-    return (v_dot, r_dot, psi_dot, x_dot, y_dot, c0_dot, c1_dot)
-
-
-@jit_inline
-def integrate_sample(
-    table: NDArray[np.float64],
-    ref_table: NDArray[np.float64],
-    row: int,
-    z: State,
-    n_sub: int,
-    h: float,
-    delta_s: float,
-    delta_b: float,
-    noise: Noise,
-    law: StageLaw,
-    u: float,
-) -> State:
-    """The plant (and a continuously integrated controller state) over one sample.
-
-    ``n_sub`` classical RK4 steps of size ``h`` from the node ``row`` of the time tables, the
-    rudders held (zero-order hold); ``noise`` is the sample's measurement noise on
-    ``[v, r, psi, x_n, y]`` and ``law`` what the stages need of the controller (:func:`plant_only`
-    for none). The four stages share one call site, so that the inlined right-hand side is
-    compiled once.
-    """
-    for j in range(n_sub):
-        zs = z
-        acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        for stage in range(4):
-            kst = _derivative(
-                table,
-                ref_table,
-                row + 2 * j + _RK_HALF_STEPS[stage],
-                zs,
-                delta_s,
-                delta_b,
-                noise,
-                law,
-                u,
-            )
-            acc = _axpy(acc, _RK_WEIGHTS[stage], kst)
-            if stage < 3:
-                zs = _axpy(z, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst)
-        z = _axpy(z, h / 6.0, acc)
-    return z
 
 
 @jit_inline
@@ -244,29 +94,25 @@ def controller_step(
     ref: ReferenceSample,
     c0: float,
     c1: float,
-    held: tuple[float, float],
-    rudder_limits: tuple[float, float, float, float],
-    ts: float,
     singular_tol: float,
     cos_prev: float,
 ) -> tuple[int, float, float, float, float, float, float, float]:
-    """One controller sample: surfaces, singularity check, reaching law, equivalent control,
-    rudder saturation and rate limit (shared by the simulation loop,
-    :class:`auvsmc.interfaces.realtime.RealTimeController` and the python-control system).
+    """One controller sample: surfaces, singularity check, reaching law, equivalent control
+    (shared by the simulation loop, :class:`auvsmc.interfaces.realtime.RealTimeController` and
+    the python-control system). The rudders' actuator model acts on the returned command
+    (:func:`actuator_step`).
 
     Parameters are the law (:class:`StageLaw`), the controller's plant model ``nominal`` and
     ``u``, the measured ``(v, r, psi, y)`` (:func:`measure`), the reference tuple, the controller
-    state ``c0, c1``, the previously applied rudders ``held``, the rudder limits
-    ``(max_s, max_b, rate_s, rate_b)``, ``Ts``, the singularity tolerance and ``cos psi_m`` at
-    the previous sample.
+    state ``c0, c1``, the singularity tolerance and ``cos psi_m`` at the previous sample.
 
     Returns
     -------
-    (code, s1, s2, delta_s, delta_b, c0', c1', cos_psi_m)
+    (code, s1, s2, delta_c_s, delta_c_b, c0', c1', cos_psi_m)
         ``code`` is :data:`STATUS_OK`, or the reason why B_n is singular:
         :data:`STATUS_SINGULAR_COS` (``|cos psi_m| < singular_tol``) or
         :data:`STATUS_SINGULAR_SIGN` (``cos psi_m`` changed sign since the previous sample:
-        the heading crossed +-pi/2 in between); the rudders are then NaN.
+        the heading crossed +-pi/2 in between); the command is then NaN.
     """
     v_m, r_m, psi_m, y_m = measured
     s1, s2, y_dot = sliding_variables(v_m, r_m, psi_m, y_m, ref, law.lam1, law.lam2, u)
@@ -279,13 +125,7 @@ def controller_step(
     cmd_s, cmd_b = control_from_reaching(
         v_m, r_m, psi_m, y_dot, ref, law.lam1, law.lam2, nominal, u, reach1, reach2
     )
-    # Saturation, then rate limit from the previous (held) rudder angle.
-    max_s, max_b, rate_s, rate_b = rudder_limits
-    cmd_s = min(max(cmd_s, -max_s), max_s)
-    cmd_b = min(max(cmd_b, -max_b), max_b)
-    delta_s = min(max(cmd_s, held[0] - rate_s * ts), held[0] + rate_s * ts)
-    delta_b = min(max(cmd_b, held[1] - rate_b * ts), held[1] + rate_b * ts)
-    return STATUS_OK, s1, s2, delta_s, delta_b, rate0, rate1, cos_m
+    return STATUS_OK, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_m
 
 
 @jit_inline
@@ -319,7 +159,7 @@ def closed_loop(
     times : TimeInputs
         Time tables, measurement noise, sample time and RK4 steps per sample.
     limits : LimitInputs
-        Rudder limits, singularity tolerance and divergence bound.
+        The rudders' actuator model, the singularity tolerance and the divergence bound.
     out : Outputs
         Arrays of N+1 rows, filled up to the last complete sample.
 
@@ -336,18 +176,25 @@ def closed_loop(
     h = ts / n_sub
     per_step = 2 * n_sub
     stage_law = StageLaw(law.law, params_tuple(law.params), n_int, law.lam[0], law.lam[1])
-    nominal = nominal_tuple(plant.coef_nominal)
-    rudder_limits = (
-        limits.delta_max[0],
-        limits.delta_max[1],
-        limits.rate_max[0],
-        limits.rate_max[1],
+    servo = servo_model(limits.time_constant, limits.rate_max)
+    plain = (
+        not (servo.on_s or servo.on_b)
+        and limits.delay[0] == 0
+        and limits.delay[1] == 0
+        and limits.quantum[0] == 0.0
+        and limits.quantum[1] == 0.0
+        and limits.dead_band[0] == 0.0
+        and limits.dead_band[1] == 0.0
     )
+    max_s, max_b = limits.delta_max[0], limits.delta_max[1]
+    rate_s, rate_b = limits.rate_max[0], limits.rate_max[1]
+    limited = not plain or min(max_s, max_b, rate_s, rate_b) < math.inf
+    nominal = nominal_tuple(plant.coef_nominal)
     bound = limits.divergence_bound
     x0 = plant.x0
     c0 = law.state0[0] if n_state > 0 else 0.0
     c1 = law.state0[1] if n_state > 1 else 0.0
-    z = (x0[0], x0[1], x0[2], x0[3], x0[4], c0, c1)
+    z = (x0[0], x0[1], x0[2], x0[3], x0[4], c0, c1, 0.0, 0.0)
     delta_s = delta_b = 0.0  # rudders at rest before t = 0, for the rate limiter
     cos_prev = 1.0 if math.cos(x0[2] + noise[0, 2]) >= 0.0 else -1.0
 
@@ -374,26 +221,51 @@ def closed_loop(
 
         # Controller: measured state, surfaces, reaching term, equivalent control.
         noise_k = (noise[k, 0], noise[k, 1], noise[k, 2], noise[k, 3], noise[k, 4])
-        code, s1, s2, delta_s, delta_b, rate0, rate1, cos_prev = controller_step(
+        code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_prev = controller_step(
             stage_law,
             nominal,
             u,
             measure(z, noise_k),
-            _reference(times.ref_table, row),
+            reference_sample(times.ref_table, row),
             c0,
             c1,
-            (delta_s, delta_b),
-            rudder_limits,
-            ts,
             limits.singular_tol,
             cos_prev,
         )
         out.s[k, 0] = s1
         out.s[k, 1] = s2
-        out.delta[k, 0] = delta_s  # NaN when singular
-        out.delta[k, 1] = delta_b
         if code != STATUS_OK:
+            out.delta[k, 0] = out.delta[k, 1] = math.nan
+            if not plain:
+                out.delta_act[k, 0] = z[7] if servo.on_s else math.nan
+                out.delta_act[k, 1] = z[8] if servo.on_b else math.nan
+            if limited:
+                out.saturated[k, 0] = out.saturated[k, 1] = 0.0
             return code, k
+
+        # Actuators: an ideal rudder holds its rate-limited angle; a servo holds its input and
+        # its position z[7|8] is integrated below.
+        if plain:
+            # Only saturation and rate limit (the paper's and every scenario before the servo
+            # model): the same operations as actuator_step, without its delay line. A limit
+            # acts exactly where the applied angle differs from the command.
+            delta_s = apply_rate_limit(saturate(cmd_s, max_s), delta_s, rate_s, ts)
+            delta_b = apply_rate_limit(saturate(cmd_b, max_b), delta_b, rate_b, ts)
+            act_s, act_b = delta_s, delta_b
+            lim_s, lim_b = delta_s != cmd_s, delta_b != cmd_b
+        else:
+            delta_s, delta_b, act_s, act_b, lim_s, lim_b = actuator_step(
+                (cmd_s, cmd_b), k, out.queue, limits, (delta_s, delta_b), (z[7], z[8]), ts
+            )
+        out.delta[k, 0] = cmd_s if servo.on_s else delta_s
+        out.delta[k, 1] = cmd_b if servo.on_b else delta_b
+        # Logged only where they can differ from the rudders and from 0 (see Outputs).
+        if not plain:
+            out.delta_act[k, 0] = act_s
+            out.delta_act[k, 1] = act_b
+        if limited:
+            out.saturated[k, 0] = 1.0 if lim_s else 0.0
+            out.saturated[k, 1] = 1.0 if lim_b else 0.0
         if k == n - 1:
             break
         if n_int == 0 and n_state > 0:
@@ -402,7 +274,7 @@ def closed_loop(
                 c1 += ts * rate1
 
         z = integrate_sample(
-            table, times.ref_table, row, z, n_sub, h, delta_s, delta_b, noise_k, stage_law, u
+            table, times.ref_table, row, z, n_sub, h, delta_s, delta_b, noise_k, stage_law, servo, u
         )
         if not (
             abs(z[0]) <= bound
@@ -412,6 +284,8 @@ def closed_loop(
             and abs(z[4]) <= bound
             and abs(z[5]) <= bound
             and abs(z[6]) <= bound
+            and abs(z[7]) <= bound
+            and abs(z[8]) <= bound
         ):
             # Keep the offending state one row past the last complete sample, for the message.
             x_out[k + 1, 0] = z[0]

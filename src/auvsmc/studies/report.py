@@ -37,6 +37,7 @@ from auvsmc.sim.metrics import summary_columns
 from auvsmc.studies.definition import StudyDefinition
 from auvsmc.studies.pairwise import pairwise, pairwise_markdown
 from auvsmc.studies.storage import ResultStore, read_results
+from auvsmc.studies.sweep_plot import write_sweep_figures
 
 __all__ = ["HEADLINE", "failures", "noise_curve", "statistics", "write_report"]
 
@@ -405,6 +406,8 @@ def write_report(
     written += save_figure(
         _distributions_figure(box_frame, short_labels, grid_title, violin), out, "distributions"
     )
+    # Each metric against each numeric swept axis (issue 13 / 15), in sweep_plot.
+    written += write_sweep_figures(frame, [axis.paths[0] for axis in definition.axes], out, force)
     if snr is not None:
         curve = noise_curve(frame, snr)
         written.append(write_atomic(out / "noise_sensitivity.csv", curve.to_csv(index=False)))
