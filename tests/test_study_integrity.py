@@ -450,5 +450,6 @@ def test_item13_ctrl_c_with_dask_is_quiet(scenario_file, tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
     text = log.read_text()
-    assert "Traceback" not in text and "KeyboardInterrupt" not in text  # before: 5 and 102 lines
+    # Before: 102 lines of stderr with 5 KeyboardInterrupt tracebacks from the workers.
+    assert "Traceback" not in text and "KeyboardInterrupt" not in text, text[-3000:]
     assert "interrupted" in text
