@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib
+import logging
 import os
 import signal
 from collections.abc import Iterator
@@ -68,4 +69,10 @@ def dask_executor(address: str | None = None, workers: int | None = None) -> Ite
             # Ctrl-C reaches the local workers too (one process group); the command stops them
             # itself, so their own KeyboardInterrupt tracebacks would only be noise.
             client.run(_ignore_interrupts)
-        yield client.get_executor()
+        try:
+            yield client.get_executor()
+        except KeyboardInterrupt:
+            # Stopping the cluster mid-task makes distributed log each cancelled task and
+            # killed worker; after Ctrl-C the command says what happened itself.
+            logging.getLogger("distributed").setLevel(logging.CRITICAL)
+            raise
