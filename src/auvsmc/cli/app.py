@@ -10,6 +10,7 @@ error, one per line; output files are never overwritten without ``--force``; a r
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 import warnings
@@ -482,6 +483,8 @@ def _study_command(
         task = bar.add_task("runs", total=study.n_runs)
 
         def progress(done: int, total: int) -> None:
+            if interrupted:  # Ctrl-C stops here, after a stored chunk, never mid-write
+                raise KeyboardInterrupt
             state.update(done=done, total=total)
             bar.update(task, completed=done, total=total)
 
@@ -494,6 +497,16 @@ def _study_command(
             "trajectory_samples": samples,
             "progress": progress,
         }
+        interrupted: list[int] = []
+
+        def on_interrupt(signum: int, frame: Any) -> None:
+            # Raising KeyboardInterrupt anywhere (e.g. inside the progress bar's lock) can
+            # deadlock the bar's refresh thread; the first Ctrl-C asks, the second forces.
+            if interrupted:
+                raise KeyboardInterrupt
+            interrupted.append(signum)
+
+        previous = signal.signal(signal.SIGINT, on_interrupt)
         try:
             if dask is not None:
                 bar.update(task, description="starting Dask")
@@ -522,6 +535,8 @@ def _study_command(
                     "the same command with --resume to finish"
                 )
             raise typer.Exit(1) from None
+        finally:
+            signal.signal(signal.SIGINT, previous)
     elapsed = time.perf_counter() - start
     frame = read_results(out)
     labels = study.definition.point_labels(short=True)
