@@ -90,6 +90,8 @@ def _seeds(seeds: int | Iterable[int]) -> list[int]:
 # --- processes that die with their parent ------------------------------------------------------
 
 _PR_SET_PDEATHSIG = 1
+#: Environment variable naming the PID of the command that started a worker pool.
+_POOL_OWNER = "AUVSMC_POOL_OWNER"
 
 
 def die_with_parent() -> None:
@@ -104,14 +106,29 @@ def die_with_parent() -> None:
         with contextlib.suppress(OSError, AttributeError):
             libc = ctypes.CDLL(None, use_errno=True)
             if libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
-                if os.getppid() != parent:  # the parent died before the call
-                    os._exit(1)
+                if os.getppid() != parent or not _command_alive():
+                    os._exit(1)  # the parent (or the command) died before the call
                 return
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
+def _command_alive() -> bool:
+    """Whether the command that started the pool (``_POOL_OWNER`` in the environment) runs:
+    a worker forked just as the command died would otherwise outlive it."""
+    owner = os.environ.get(_POOL_OWNER)
+    if not owner:
+        return True
+    try:
+        os.kill(int(owner), 0)
+    except ProcessLookupError:
+        return False
+    except (OSError, ValueError):
+        return True
+    return True
+
+
 def _watch_parent(parent: int) -> None:
-    while os.getppid() == parent:
+    while os.getppid() == parent and _command_alive():
         time.sleep(0.5)
     os._exit(1)
 
@@ -181,7 +198,12 @@ def worker_pool(
     this process."""
     # Workers are single-threaded: BLAS threads would only spin against each other.
     with (
-        _environment(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1"),
+        _environment(
+            OPENBLAS_NUM_THREADS="1",
+            OMP_NUM_THREADS="1",
+            MKL_NUM_THREADS="1",
+            **{_POOL_OWNER: str(os.getpid())},
+        ),
         ProcessPoolExecutor(
             workers,
             mp_context=_mp_context(),
