@@ -69,12 +69,27 @@ class RudderLimits(StrictModel):
         none).
     """
 
-    max_angle: tuple[PositiveOrInfinite, PositiveOrInfinite] = (math.inf, math.inf)
-    max_rate: tuple[PositiveOrInfinite, PositiveOrInfinite] = (math.inf, math.inf)
-    time_constant: tuple[NonNegative, NonNegative] = (0.0, 0.0)
-    delay: tuple[Delay, Delay] = (0, 0)
-    dead_band: tuple[NonNegative, NonNegative] = (0.0, 0.0)
-    quantum: tuple[NonNegative, NonNegative] = (0.0, 0.0)
+    max_angle: tuple[PositiveOrInfinite, PositiveOrInfinite] = Field(
+        (math.inf, math.inf),
+        description="saturation of the rudder position, stern and bow (rad, > 0; inf: none)",
+    )
+    max_rate: tuple[PositiveOrInfinite, PositiveOrInfinite] = Field(
+        (math.inf, math.inf),
+        description="limit of the rudder speed (rad per normalized time, > 0; inf: none)",
+    )
+    time_constant: tuple[NonNegative, NonNegative] = Field(
+        (0.0, 0.0),
+        description="first-order servo time constant T (normalized time, >= 0; 0: ideal)",
+    )
+    delay: tuple[Delay, Delay] = Field(
+        (0, 0), description="transport delay of the command (whole controller samples, 0..10000)"
+    )
+    dead_band: tuple[NonNegative, NonNegative] = Field(
+        (0.0, 0.0), description="a command below this magnitude gives 0 (rad, 0..max_angle)"
+    )
+    quantum: tuple[NonNegative, NonNegative] = Field(
+        (0.0, 0.0), description="the command is rounded to a multiple of this (rad, 0..max_angle)"
+    )
 
     @model_validator(mode="after")
     def _within_the_range(self) -> RudderLimits:
