@@ -91,3 +91,33 @@ def test_bad_arguments(kwargs: dict, fragment: str) -> None:
 def test_continuous_adaptation_is_refused() -> None:
     with pytest.raises(ValueError, match="euler"):
         RealTimeController(controller("asmc", adaptation="continuous"), ts=1e-3)
+
+
+def test_a_nan_measurement_or_a_time_going_backwards_is_refused() -> None:
+    # Issue 11 item 22: a NaN from a sensor used to give (nan, nan) rudders without a word,
+    # and a time that went backwards was accepted.
+    rt = RealTimeController(controller("asmc"), ts=1e-3)
+    before = rt.state
+    with pytest.raises(ValueError, match="measurement: psi must be a finite number"):
+        rt.step(0.0, (0.0, 0.0, math.nan, 1.0), (0, 0, 0, 0, 0, 0))
+    with pytest.raises(ValueError, match="reference: psi_d' must be a finite number"):
+        rt.step(0.0, (0.0, 0.0, 0.1, 1.0), (0, 0, 0, 0, math.inf, 0))
+    with pytest.raises(ValueError, match="measurement: needs 4 entries"):
+        rt.step(0.0, (0.0, 0.1, 1.0), (0, 0, 0, 0, 0, 0))
+    assert rt.state == before
+    rt.step(0.5, (0.0, 0.0, 0.1, 1.0), (0, 0, 0, 0, 0, 0))
+    with pytest.raises(ValueError, match="t: must be finite and not before the last step"):
+        rt.step(0.25, (0.0, 0.0, 0.1, 1.0), (0, 0, 0, 0, 0, 0))
+    rt.step(0.5, (0.0, 0.0, 0.1, 1.0), (0, 0, 0, 0, 0, 0))  # the same time again is allowed
+    rt.reset()
+    rt.step(0.0, (0.0, 0.0, 0.1, 1.0), (0, 0, 0, 0, 0, 0))  # reset starts the clock again
+
+
+def test_sampling_advice_never_suggests_an_impossible_sample_time() -> None:
+    # Issue 11 item 20: phi = 5e-324 gave "use Ts < 0".
+    from auvsmc import BoundaryLayerSMC
+
+    (reason,) = BoundaryLayerSMC(phi=5e-324).sampling_warnings(1e-3)
+    assert "use Ts <" not in reason and "use phi > k Ts = 0.008" in reason
+    (reason,) = BoundaryLayerSMC(phi=0.001).sampling_warnings(1e-3)
+    assert "use Ts < 0.000125 (or phi > k Ts = 0.008)" in reason

@@ -60,6 +60,17 @@ from auvsmc.sim.kernel import (
 __all__ = ["RealTimeController", "SingularControlError"]
 
 
+def _check_finite(name: str, values: Sequence[float], fields: tuple[str, ...]) -> None:
+    """Raise ValueError naming the entry of ``values`` that is missing or not finite."""
+    if len(values) != len(fields):
+        raise ValueError(
+            f"{name}: needs {len(fields)} entries ({', '.join(fields)}), got {len(values)}"
+        )
+    for field, value in zip(fields, values, strict=True):
+        if not math.isfinite(value):
+            raise ValueError(f"{name}: {field} must be a finite number, got {value}")
+
+
 class SingularControlError(RuntimeError):
     """B_n of eq. (18) cannot be inverted at this measurement (|cos psi| too small)."""
 
@@ -240,6 +251,7 @@ class RealTimeController:
         self._memory[: self._n_state] = initial
         self._memory[_COS_PREV] = 0.0  # sign of cos psi unknown before the first sample
         self._queue[:] = 0.0
+        self._last_t: float | None = None
 
     def warmup(self) -> None:
         """Load (or compile) the compiled step now, so that the first :meth:`step` of a loop
@@ -340,7 +352,20 @@ class RealTimeController:
         ------
         SingularControlError
             If ``|cos psi| < singular_tol`` or the heading crossed +-pi/2 since the last step.
+        ValueError
+            If ``t`` is not finite or goes backwards, or a measurement or reference entry is
+            not finite (a NaN from a sensor would otherwise give NaN rudders silently); the
+            controller's state is then left as it was.
         """
+        if not math.isfinite(t) or (self._last_t is not None and t < self._last_t):
+            raise ValueError(
+                f"t: must be finite and not before the last step (t = {self._last_t}), got {t}"
+            )
+        _check_finite("measurement", measurement, ("v", "r", "psi", "y"))
+        _check_finite(
+            "reference", reference, ("y_d", "y_d'", "y_d''", "psi_d", "psi_d'", "psi_d''")
+        )
+        self._last_t = float(t)
         self._measurement[:] = measurement
         self._ref[:] = reference
         code = self._kernel(
