@@ -41,7 +41,7 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "README_short.md", "README.md", "**/GALLERY_HEADER.rst"]
+exclude_patterns = ["_build", "README.md", "tune_fronts.md", "**/GALLERY_HEADER.rst"]
 templates_path = ["_templates"]
 nitpicky = True
 
@@ -69,7 +69,7 @@ nitpick_ignore_regex = [
         r"py:.*",
         r"(numpy|np|pandas|pd|pydantic|pydantic_core|scipy|matplotlib|typer|click"
         r"|rich|gymnasium|gym|control|dask|distributed|xarray|zarr|pyarrow|numba|concurrent"
-        r"|collections|typing|types|pathlib|enum|os|io|abc|filelock|tomlkit|annotated_types)"
+        r"|collections|typing|types|pathlib|enum|os|io|abc|tempfile|optuna|sqlalchemy|filelock|tomlkit|annotated_types)"
         r"(\..*)?",
     ),
     (

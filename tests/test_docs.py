@@ -121,10 +121,31 @@ def test_every_scenario_file_field_has_a_description() -> None:
     would show an empty cell there."""
     sections = scenario_schema.sections()
     titles = [section.title for section in sections]
-    for expected in ("[noise]", "[metrics]", "[controllers.asmc]", "[study]", "[rudders]"):
+    for expected in (
+        "[noise]",
+        "[metrics]",
+        "[controllers.asmc]",
+        "[study]",
+        "[rudders]",
+        "[tune]",
+    ):
         assert expected in titles
+    rudders = next(s for s in sections if s.title == "[rudders]")
+    assert {"time_constant", "delay", "dead_band", "quantum"} <= {row.name for row in rudders.rows}
     missing = scenario_schema.undocumented()
     assert not missing, (
         f"{len(missing)} scenario-file fields have no description; add "
         "Field(..., description='what it is (unit; range)') to each:\n  " + "\n  ".join(missing)
     )
+
+
+def test_pending_descriptions_are_only_for_fields_without_one() -> None:
+    """docs/_ext fills in a description only while the model has none: once the field has its
+    own, the entry must go, so that the reference shows the code's text."""
+    stale = [
+        f"{model.__name__}.{name}"
+        for model, fields in scenario_schema.PENDING_DESCRIPTIONS.items()
+        for name in fields
+        if name not in model.model_fields or model.model_fields[name].description
+    ]
+    assert not stale, f"remove from docs/_ext/scenario_schema.PENDING_DESCRIPTIONS: {stale}"

@@ -105,6 +105,18 @@ def typer_app_docstring(
         ]
 
 
+def rich_console_docstring(
+    app: Sphinx, what: str, name: str, obj: Any, options: Any, lines: list[str]
+) -> None:
+    """A module-level rich ``Console`` instance: one line instead of rich's class docstring
+    (whose rich-specific roles and layout do not resolve here)."""
+    from rich.console import Console
+
+    if isinstance(obj, Console):
+        stream = "standard error" if obj.stderr else "standard output"
+        lines[:] = [f"A :class:`rich.console.Console` writing to {stream}."]
+
+
 _LITERAL = re.compile(r"(``.*?``|`[^`]*`)")
 
 
@@ -158,6 +170,7 @@ def model_field_docstring(
 def setup(app: Sphinx) -> dict[str, Any]:
     app.connect("missing-reference", resolve_short_name)
     app.connect("autodoc-process-docstring", typer_app_docstring)
+    app.connect("autodoc-process-docstring", rich_console_docstring)
     app.connect("autodoc-process-docstring", model_field_docstring)
     app.connect("autodoc-process-docstring", absolute_values)
     app.add_autodocumenter(ExportedDataDocumenter)

@@ -2,8 +2,8 @@
 
 One place knows which models make up a scenario file: :func:`sections` walks them (the
 :class:`~auvsmc.model.scenario.Scenario` fields and every part they contain, ``[metrics]``,
-``[study]``, the ``[uncertainty]`` distributions and one ``[controllers.NAME]`` section per
-registered controller). The docs' scenario-file reference is rendered from it
+``[study]``, the ``[uncertainty]`` distributions, ``[tune]`` and one ``[controllers.NAME]``
+section per registered controller). The docs' scenario-file reference is rendered from it
 (:mod:`scenario_reference`) and ``tests/test_docs.py`` checks that every field has a
 description, so that the reference cannot drift from the code.
 """
@@ -25,8 +25,51 @@ from pydantic_core import PydanticUndefined
 from auvsmc.control.controllers import CONTROLLERS
 from auvsmc.files.distributions import Choice, Normal, TruncatedNormal, Uniform
 from auvsmc.files.sections import StudySettings
+from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.metrics import MetricSettings
+from auvsmc.tuning.settings import _Section as TuneSection
+
+#: Descriptions of fields whose pydantic model has none yet, by model (taken from the model's
+#: numpydoc Parameters section or its module docstring). ``Field(description=...)`` belongs in
+#: the model; ``tests/test_docs.py`` fails once a field there has its own description, so that
+#: an entry here cannot outlive it.
+PENDING_DESCRIPTIONS: dict[type[BaseModel], dict[str, str]] = {
+    TuneSection: {
+        "statistic": "statistic of each metric over a trial's samples: mean, median or p95",
+        "objective": "one objective: a table metric = weight, the weighted sum is minimised",
+        "objectives": (
+            "several objectives (a Pareto front): a list of metric names or metric = weight tables"
+        ),
+        "sampler": "optuna sampler; default nsga2 for several objectives, tpe for one",
+        "space": (
+            'the tuned fields: [tune.space] "path" = { low, high, log }; a pair path sets both'
+            " channels"
+        ),
+    },
+    RudderLimits: {
+        "max_angle": "saturation of each rudder's position (rad); inf: none",
+        "max_rate": (
+            "limit of each rudder's speed (rad per unit time); inf: none; with an ideal servo a"
+            " limit per sample, abs(delta_k - delta_k-1) <= max_rate Ts"
+        ),
+        "time_constant": (
+            "first-order servo time constant T (normalized time); 0: ideal, the rudder is the"
+            " command"
+        ),
+        "delay": "transport delay of the command, in whole controller samples",
+        "dead_band": "a command below this magnitude gives 0 (rad); at most max_angle",
+        "quantum": "the command is rounded to a multiple of this (rad); at most max_angle; 0: none",
+    },
+}
+
+_TUNE_NOTE = (
+    "What ``auvsmc tune`` tunes, on which samples and for which objective(s). Each "
+    "``[tune.space]`` entry is a field path of the file (``controllers.blc.phi``; "
+    "``controllers.blc.k`` sets both channels of a pair, ``k.0`` / ``k.1`` one) with ``low`` < "
+    "``high`` and ``log`` (default ``false``: a uniform range)."
+    " Metric names are those of :func:`auvsmc.sim.metrics.summary`."
+)
 
 
 @dataclass(frozen=True)
@@ -166,17 +209,28 @@ def unit(info: FieldInfo) -> str:
     return match.group(1) if match else ""
 
 
-def rows(model: type[BaseModel], preset: dict[str, Any] | None = None) -> tuple[Row, ...]:
-    """Every field of ``model``, in declaration order (defaults replaced by ``preset``)."""
+def _unit_in(text: str) -> str:
+    """The parenthesised unit of a description (``(rad)``), as :func:`unit` reads it."""
+    match = _UNIT_WORDS.search(text)
+    return match.group(1) if match else ""
+
+
+def rows(
+    model: type[BaseModel],
+    preset: dict[str, Any] | None = None,
+) -> tuple[Row, ...]:
+    """Every field of ``model``, in declaration order (defaults replaced by ``preset``; a field
+    without a description takes its entry of :data:`PENDING_DESCRIPTIONS`)."""
     preset = preset or {}
+    pending = PENDING_DESCRIPTIONS.get(model, {})
     return tuple(
         Row(
             name=name,
             type=type_name(info.annotation),
             default=shown(preset[name]) if name in preset else shown_default(info),
-            unit=unit(info),
+            unit=unit(info) or _unit_in(pending.get(name, "")),
             range=value_range(info),
-            description=info.description,
+            description=info.description or pending.get(name),
             model=model,
         )
         for name, info in model.model_fields.items()
@@ -229,6 +283,7 @@ def sections() -> list[Section]:
     out += _walk(StudySettings, "study", set())
     for dist in (Uniform, Normal, TruncatedNormal, Choice):
         out += _walk(dist, "uncertainty.PATH", set())
+    out.append(Section("tune", "[tune]", TuneSection, rows(TuneSection), _TUNE_NOTE))
     return out
 
 
