@@ -50,17 +50,27 @@ study, trials = tune(
 )
 shown = ["number", "controllers.blc.k", "controllers.blc.phi", "objective", "rms_y", "rms_psi"]
 print(trials[[*shown, "hf_amplitude_b"]].round(4).to_string(index=False))
-print("best gains:", study.best_params, "objective:", round(study.best_value, 4))
+best = {name: round(value, 3) for name, value in study.best_params.items()}
+print(f"best gains: {best}; objective {study.best_value:.4f}")
 
 # %%
-# Each trial's objective, and the best so far. With 6 trials this is only a demonstration:
-# the sampler has barely started to learn the landscape.
+# Left: each trial's objective, and the best so far. Right: where the trials fell in the
+# (k, phi) plane, coloured by their objective. With 6 trials this is only a demonstration: the
+# sampler has barely started to learn the landscape.
 value = trials["objective"]
-fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
+fig, (ax, plane) = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
 ax.plot(trials["number"], value, "o", label="trial")
 ax.plot(trials["number"], value.cummin(), "-", label="best so far")
 ax.set_xlabel("trial")
 ax.set_ylabel("rms_y + rms_psi + 0.1 hf_amplitude_b")
 ax.set_yscale("log")
 ax.legend()
+points = plane.scatter(
+    trials["controllers.blc.k"], trials["controllers.blc.phi"], c=value, cmap="viridis_r"
+)
+plane.set_xscale("log")
+plane.set_yscale("log")
+plane.set_xlabel("k (both channels)")
+plane.set_ylabel("phi")
+fig.colorbar(points, ax=plane, label="objective")
 plt.show()

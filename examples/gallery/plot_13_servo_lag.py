@@ -10,6 +10,7 @@ the table of the real-rudders guide; this page runs a small version through the 
 sweep figure of ``auvsmc report`` (:func:`auvsmc.studies.sweep_plot.sweep_figure`).
 """
 
+import io
 import tempfile
 from pathlib import Path
 
@@ -48,8 +49,6 @@ print(median.to_string(float_format="{:.2g}".format))
 # runs, 25-75 % band), and the share of failed runs in the last panel. ``sweep_figure`` builds
 # a Figure outside pyplot; it is drawn to an image and shown through pyplot so that this page
 # captures it.
-import io  # noqa: E402
-
 figure = sweep_figure(table, axis)
 buffer = io.BytesIO()
 figure.savefig(buffer, format="png", dpi=90)
