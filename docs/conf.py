@@ -82,9 +82,6 @@ nitpick_ignore_regex = [
     (r"py:.*", r"(.*\.)?_[A-Za-z].*"),
     # A scenario part that auvsmc.model.parts does not export (documented in the file reference).
     (r"py:class", r"(auvsmc\.model\.parts\.)?CoefficientVariation"),
-    # A stale name in auvsmc.tuning.evaluate's docstring (the function is
-    # auvsmc.studies.chunks.run_chunk); remove once src says so.
-    (r"py:func", r"auvsmc\.studies\.study\.run_chunk"),
     # Not exported by auvsmc.interfaces.pycontrol (its closed loop's input names).
     (r"py:data", r"REFERENCE_INPUTS"),
     (

@@ -25,7 +25,6 @@ from pydantic_core import PydanticUndefined
 from auvsmc.control.controllers import CONTROLLERS
 from auvsmc.files.distributions import Choice, Normal, TruncatedNormal, Uniform
 from auvsmc.files.sections import StudySettings
-from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.metrics import MetricSettings
 from auvsmc.tuning.settings import _Section as TuneSection
@@ -34,34 +33,7 @@ from auvsmc.tuning.settings import _Section as TuneSection
 #: numpydoc Parameters section or its module docstring). ``Field(description=...)`` belongs in
 #: the model; ``tests/test_docs.py`` fails once a field there has its own description, so that
 #: an entry here cannot outlive it.
-PENDING_DESCRIPTIONS: dict[type[BaseModel], dict[str, str]] = {
-    TuneSection: {
-        "statistic": "statistic of each metric over a trial's samples: mean, median or p95",
-        "objective": "one objective: a table metric = weight, the weighted sum is minimised",
-        "objectives": (
-            "several objectives (a Pareto front): a list of metric names or metric = weight tables"
-        ),
-        "sampler": "optuna sampler; default nsga2 for several objectives, tpe for one",
-        "space": (
-            'the tuned fields: [tune.space] "path" = { low, high, log }; a pair path sets both'
-            " channels"
-        ),
-    },
-    RudderLimits: {
-        "max_angle": "saturation of each rudder's position (rad); inf: none",
-        "max_rate": (
-            "limit of each rudder's speed (rad per unit time); inf: none; with an ideal servo a"
-            " limit per sample, abs(delta_k - delta_k-1) <= max_rate Ts"
-        ),
-        "time_constant": (
-            "first-order servo time constant T (normalized time); 0: ideal, the rudder is the"
-            " command"
-        ),
-        "delay": "transport delay of the command, in whole controller samples",
-        "dead_band": "a command below this magnitude gives 0 (rad); at most max_angle",
-        "quantum": "the command is rounded to a multiple of this (rad); at most max_angle; 0: none",
-    },
-}
+PENDING_DESCRIPTIONS: dict[type[BaseModel], dict[str, str]] = {}
 
 _TUNE_NOTE = (
     "What ``auvsmc tune`` tunes, on which samples and for which objective(s). Each "

@@ -4,7 +4,7 @@ Samples are drawn exactly as in a study (:meth:`auvsmc.studies.study.Study.sampl
 ``SeedSequence(seed, spawn_key=(i,))``): every trial runs samples ``0 .. samples-1`` (common
 random numbers, so that two trials differ by their gains, not by their noise), and the holdout
 check runs samples ``HOLDOUT_START + j``, which no trial has seen. The runs of a trial are split
-into one contiguous chunk per worker and run by :func:`auvsmc.studies.study.run_chunk`; a run
+into one contiguous chunk per worker and run by :func:`auvsmc.studies.chunks.run_chunk`; a run
 depends only on its gains and sample, so the scores are bit-identical for any number of workers.
 """
 

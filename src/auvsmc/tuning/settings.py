@@ -54,13 +54,24 @@ class _Section(BaseModel):
     samples: int = Field(16, ge=1, le=100_000, description="samples per trial (1..1e5)")
     holdout: int = Field(200, ge=0, le=1_000_000, description="holdout samples (>= 0)")
     seed: int | None = Field(None, ge=0, description="seed of the sampler and the samples")
-    statistic: Literal["mean", "median", "p95"] = "mean"
-    objective: dict[str, float] | None = None
-    objectives: list[str | dict[str, float]] | None = None
+    statistic: Literal["mean", "median", "p95"] = Field(
+        "mean", description="statistic of each metric over a trial's samples: mean, median or p95"
+    )
+    objective: dict[str, float] | None = Field(
+        None, description="one objective: a table metric = weight; the weighted sum is minimised"
+    )
+    objectives: list[str | dict[str, float]] | None = Field(
+        None, description="several objectives (a Pareto front): a list of metric names"
+    )
     max_failure_rate: float = Field(0.0, ge=0.0, le=1.0, description="0..1")
-    sampler: Literal["tpe", "cmaes", "nsga2"] | None = None
+    sampler: Literal["tpe", "cmaes", "nsga2"] | None = Field(
+        None, description="optuna sampler; default nsga2 for several objectives, tpe for one"
+    )
     population: int = Field(16, ge=2, le=10_000, description="NSGA-II population (>= 2)")
-    space: dict[str, Any] = Field(default_factory=dict)
+    space: dict[str, Any] = Field(
+        default_factory=dict,
+        description='the tuned fields: "path" = { low, high, log }; a pair path sets both channels',
+    )
 
 
 @dataclass(frozen=True)
