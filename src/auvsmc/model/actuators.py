@@ -26,7 +26,7 @@ import numpy as np
 from pydantic import Field, StrictInt, model_validator
 
 from auvsmc._jit import jit_inline
-from auvsmc.model.parts import PositiveOrInfinite, StrictModel
+from auvsmc.model.bounds import PositiveOrInfinite, StrictModel
 
 __all__ = [
     "MAX_DELAY",

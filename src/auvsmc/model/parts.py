@@ -1,30 +1,44 @@
 """The parts of a scenario (SPEC §1, §4): validated, immutable models of each test condition.
 
-The reference terms, the initial state, the parameter variation, the disturbances, the ocean
-current and the measurement noise (the rudders are in :mod:`auvsmc.model.actuators`). Each
-can be switched off (``None``, or ``false`` in a file) or replaced;
+The reference terms, the initial state, the parameter variation and the measurement noise
+(the disturbances and the ocean current are in :mod:`auvsmc.model.disturbances`, re-exported
+here; the rudders are in :mod:`auvsmc.model.actuators`). Each can be switched off (``None``,
+or ``false`` in a file) or replaced;
 :class:`auvsmc.model.scenario.Scenario` composes them.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from auvsmc.model.bounds import (
+    BIG,
+    MAX_FREQUENCY,
+    MAX_RELATIVE,
+    MAX_SNR_DB,
+    MIN_SNR_DB,
+    AngularFrequency,
+    Off,
+    Phase,
+    StrictModel,
+)
 from auvsmc.model.coefficients import (
     HYDRODYNAMIC_NAMES,
     MATRIX_NAMES,
 )
+from auvsmc.model.disturbances import (
+    Disturbance,
+    OceanCurrent,
+    RandomDisturbance,
+    SineDisturbance,
+    StepDisturbance,
+)
 from auvsmc.model.inputs import (
-    DIST_SINE,
-    DIST_STEP,
-    ENTRY_ACCELERATION,
-    ENTRY_OUTPUT,
-    ENTRY_RUDDER,
     REF_CONSTANT,
     REF_SINUSOID,
     REF_SMOOTH_RAMP,
@@ -51,43 +65,6 @@ __all__ = [
 ]
 
 
-#: Bound of every amplitude, offset, initial state and time (normalized units): far beyond any
-#: physical value, small enough that the tables and the RK4 steps stay finite.
-BIG = 1e9
-#: Bound of every angular frequency (rad per normalized time).
-MAX_FREQUENCY = 1e6
-#: Bound of a relative amplitude or offset of a coefficient variation.
-MAX_RELATIVE = 1e3
-#: Range of a signal-to-noise ratio (dB): beyond it, 10^(SNR/10) under- or overflows.
-MIN_SNR_DB, MAX_SNR_DB = -100.0, 300.0
-#: Bounded float: a channel weight of a disturbance.
-Weight = Annotated[float, Field(ge=-BIG, le=BIG)]
-
-
-class StrictModel(BaseModel):
-    # NaN and infinity are rejected except where a field says so (limits and end times).
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
-
-
-def _not_nan(value: float) -> float:
-    if math.isnan(value):
-        raise ValueError("must be a number, not NaN")
-    return value
-
-
-def _false_is_off(value: Any) -> Any:
-    # In a scenario file (TOML has no null), `false` switches a part off.
-    return None if value is False else value
-
-
-#: A float that may be infinite (no limit, never ends) but not NaN.
-MaybeInfinite = Annotated[float, Field(allow_inf_nan=True), AfterValidator(_not_nan)]
-#: A positive float that may be infinite.
-PositiveOrInfinite = Annotated[float, Field(gt=0, allow_inf_nan=True), AfterValidator(_not_nan)]
-#: Marks an optional part that ``false`` switches off.
-Off = BeforeValidator(_false_is_off)
-
-
 # --- reference -------------------------------------------------------------------------------
 
 
@@ -98,13 +75,8 @@ class SinusoidTerm(StrictModel):
     amplitude: float = Field(
         1.0, ge=-BIG, le=BIG, description="amplitude (normalized length for y, rad for psi)"
     )
-    omega: float = Field(
-        1.0,
-        ge=-MAX_FREQUENCY,
-        le=MAX_FREQUENCY,
-        description="angular frequency (rad per normalized time)",
-    )
-    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase (rad)")
+    omega: AngularFrequency = 1.0
+    phase: Phase = 0.0
     offset: float = Field(0.0, ge=-BIG, le=BIG, description="constant offset (as the amplitude)")
 
     def row(self, channel: int) -> list[float]:
@@ -291,176 +263,6 @@ class ParameterVariation(StrictModel):
         w = np.array([o[0] for o in oscillators], dtype=np.float64)
         ph = np.array([o[1] for o in oscillators], dtype=np.float64)
         return np.array(index, dtype=np.int64), np.array(amp), np.array(off), w, ph
-
-
-# --- disturbances ----------------------------------------------------------------------------
-
-_ENTRIES = {"acceleration": ENTRY_ACCELERATION, "rudder": ENTRY_RUDDER, "output": ENTRY_OUTPUT}
-Entry = Literal["acceleration", "rudder", "output"]
-
-
-class _Windowed(StrictModel):
-    """A disturbance active on ``start <= t < stop``."""
-
-    @model_validator(mode="after")
-    def _window(self) -> _Windowed:
-        start, stop = getattr(self, "start"), getattr(self, "stop")  # noqa: B009
-        if not start < stop:
-            raise ValueError(f"stop: must be after start = {start:g}, got {stop:g}")
-        return self
-
-
-class StepDisturbance(_Windowed):
-    """A step of ``amplitude`` on ``start <= t < stop``.
-
-    ``entry``: ``acceleration`` (added to v', r'), ``rudder`` (added to delta_s, delta_b) or
-    ``output`` (added to y'', psi''); ``channels`` weights the two channels of the entry
-    (``(1, 1)``: both, matched, as in the paper; ``(1, 0)``: the first only).
-    """
-
-    kind: Literal["step"] = Field("step", description="kind of term or disturbance")
-    amplitude: float = Field(
-        0.5, ge=-BIG, le=BIG, description="step height (per entry: acceleration, rad or output)"
-    )
-    start: float = Field(5.0, ge=-BIG, le=BIG, description="start time (normalized time)")
-    stop: MaybeInfinite = Field(10.0, description="end time (normalized time; inf: never)")
-    entry: Entry = Field(
-        "acceleration", description="where it enters: acceleration, rudder, output"
-    )
-    channels: tuple[Weight, Weight] = Field(
-        (1.0, 1.0), description="weights of the two channels of the entry (1)"
-    )
-
-    def rows(self) -> list[list[float]]:
-        return [
-            [
-                DIST_STEP,
-                _ENTRIES[self.entry],
-                self.amplitude,
-                self.start,
-                self.stop,
-                0.0,
-                0.0,
-                *self.channels,
-            ]
-        ]
-
-
-class SineDisturbance(_Windowed):
-    """``amplitude sin(omega t + phase)`` on ``start <= t < stop``; entry, channels: as a step."""
-
-    kind: Literal["sine"] = Field("sine", description="kind of term or disturbance")
-    amplitude: float = Field(
-        0.5, ge=-BIG, le=BIG, description="amplitude (per entry: acceleration, rad or output)"
-    )
-    omega: float = Field(
-        1.0,
-        ge=-MAX_FREQUENCY,
-        le=MAX_FREQUENCY,
-        description="angular frequency (rad per normalized time)",
-    )
-    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase (rad)")
-    start: float = Field(0.0, ge=-BIG, le=BIG, description="start time (normalized time)")
-    stop: MaybeInfinite = Field(math.inf, description="end time (normalized time; inf: never)")
-    entry: Entry = Field(
-        "acceleration", description="where it enters: acceleration, rudder, output"
-    )
-    channels: tuple[Weight, Weight] = Field(
-        (1.0, 1.0), description="weights of the two channels of the entry (1)"
-    )
-
-    def rows(self) -> list[list[float]]:
-        return [
-            [
-                DIST_SINE,
-                _ENTRIES[self.entry],
-                self.amplitude,
-                self.start,
-                self.stop,
-                self.omega,
-                self.phase,
-                *self.channels,
-            ]
-        ]
-
-
-class RandomDisturbance(_Windowed):
-    """Band-limited random disturbance: a random-phase multisine, seeded.
-
-    ``std sqrt(2 / n) sum_j sin(omega_j t + phi_j)`` with ``omega_j`` uniform on
-    ``(0, bandwidth]`` and ``phi_j`` uniform on ``[0, 2 pi)``, drawn from ``seed``: a smooth,
-    approximately Gaussian signal of standard deviation ``std`` with no content above
-    ``bandwidth``, active on ``start <= t < stop``. Entry and channels as for a step.
-    """
-
-    kind: Literal["random"] = Field("random", description="kind of term or disturbance")
-    std: float = Field(0.5, ge=0, le=BIG, description="standard deviation (per entry, >= 0)")
-    bandwidth: float = Field(
-        5.0,
-        gt=0,
-        le=MAX_FREQUENCY,
-        description="highest angular frequency (rad per normalized time, > 0)",
-    )
-    components: int = Field(32, ge=1, le=1024, description="number of sinusoids (1..1024)")
-    seed: int = Field(
-        0, ge=0, le=2**63 - 1, description="seed of the frequencies and phases (>= 0)"
-    )
-    start: float = Field(0.0, ge=-BIG, le=BIG, description="start time (normalized time)")
-    stop: MaybeInfinite = Field(math.inf, description="end time (normalized time; inf: never)")
-    entry: Entry = Field(
-        "acceleration", description="where it enters: acceleration, rudder, output"
-    )
-    channels: tuple[Weight, Weight] = Field(
-        (1.0, 1.0), description="weights of the two channels of the entry (1)"
-    )
-
-    def rows(self) -> list[list[float]]:
-        rng = np.random.default_rng(self.seed)
-        omegas = rng.uniform(0.0, self.bandwidth, self.components)
-        phases = rng.uniform(0.0, 2.0 * math.pi, self.components)
-        amp = self.std * math.sqrt(2.0 / self.components)
-        return [
-            [DIST_SINE, _ENTRIES[self.entry], amp, self.start, self.stop, w, ph, *self.channels]
-            for w, ph in zip(omegas, phases, strict=True)
-        ]
-
-
-Disturbance = Annotated[
-    StepDisturbance | SineDisturbance | RandomDisturbance, Field(discriminator="kind")
-]
-
-
-class OceanCurrent(StrictModel):
-    """An ocean current in the earth frame (normalized velocity), constant or slowly varying:
-    ``[x, y] + [amplitude_x, amplitude_y] sin(omega t + phase)``.
-
-    v and r are the sway and yaw velocities relative to the water, so the current enters
-    through the kinematics (6)-(7) (the vehicle moves with the water), the dynamics (3)-(4) do
-    not see it, and the controller's ``y' = u sin psi + v cos psi`` misses it.
-    """
-
-    x: float = Field(0.0, ge=-BIG, le=BIG, description="constant part along x_n (normalized speed)")
-    y: float = Field(
-        0.0, ge=-BIG, le=BIG, description="constant part across, along y (normalized speed)"
-    )
-    amplitude_x: float = Field(
-        0.0, ge=-BIG, le=BIG, description="amplitude of the variation along x_n (normalized speed)"
-    )
-    amplitude_y: float = Field(
-        0.0, ge=-BIG, le=BIG, description="amplitude of the variation along y (normalized speed)"
-    )
-    omega: float = Field(
-        0.0,
-        ge=0,
-        le=MAX_FREQUENCY,
-        description="angular frequency of the variation (rad per normalized time, >= 0)",
-    )
-    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase of the variation (rad)")
-
-    def as_array(self) -> NDArray[np.float64]:
-        return np.array(
-            [self.x, self.y, self.amplitude_x, self.amplitude_y, self.omega, self.phase]
-        )
 
 
 # --- measurement -----------------------------------------------------------------------------
