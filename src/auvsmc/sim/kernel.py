@@ -37,8 +37,9 @@ from auvsmc.control.surfaces import ReferenceSample, control_from_reaching, slid
 from auvsmc.model.actuators import apply_rate_limit, saturate
 from auvsmc.model.inputs import TABLE_DIST, disturbance_on_plant
 from auvsmc.model.plant import CoefficientTuple
+from auvsmc.sim import kernel_inputs
 from auvsmc.sim.kernel_inputs import (
-    STATUS_CODES,
+    STATUS_CODES,  # noqa: F401 (re-exported: __all__ += kernel_inputs.__all__)
     STATUS_DIVERGED,
     STATUS_OK,
     STATUS_SINGULAR_COS,
@@ -47,7 +48,7 @@ from auvsmc.sim.kernel_inputs import (
     LimitInputs,
     Outputs,
     PlantInputs,
-    Servo,
+    Servo,  # noqa: F401 (re-exported)
     StageLaw,
     TimeInputs,
 )
@@ -61,18 +62,6 @@ from auvsmc.sim.sample_step import (
 )
 
 __all__ = [
-    "STATUS_CODES",
-    "STATUS_DIVERGED",
-    "STATUS_OK",
-    "STATUS_SINGULAR_COS",
-    "STATUS_SINGULAR_SIGN",
-    "LawInputs",
-    "LimitInputs",
-    "Outputs",
-    "PlantInputs",
-    "Servo",
-    "StageLaw",
-    "TimeInputs",
     "actuator_step",
     "closed_loop",
     "controller_step",
@@ -83,6 +72,9 @@ __all__ = [
     "plant_only",
     "servo_model",
 ]
+# The inputs and stop codes stay public here too (the engine and the interfaces import them
+# from the kernel).
+__all__ += kernel_inputs.__all__
 
 
 @jit_inline
