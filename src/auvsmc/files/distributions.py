@@ -43,6 +43,16 @@ class _Dist(BaseModel):
         return f"{self.model_dump()['dist']}({args})"
 
 
+def _check_bounds(low: float, high: float) -> None:
+    # The [low, high] of a uniform or truncated normal: ordered, and a finite width.
+    if not high > low:
+        raise ValueError(f"high: must be > low = {low:g}, got {high:g}")
+    if not math.isfinite(high - low):
+        raise ValueError(
+            f"high - low: must be finite (a draw over it overflows), got [{low:g}, {high:g}]"
+        )
+
+
 class Uniform(_Dist):
     """Uniform on ``[low, high)``."""
 
@@ -52,13 +62,7 @@ class Uniform(_Dist):
 
     @model_validator(mode="after")
     def _ordered(self) -> Uniform:
-        if not self.high > self.low:
-            raise ValueError(f"high: must be > low = {self.low:g}, got {self.high:g}")
-        if not math.isfinite(self.high - self.low):
-            raise ValueError(
-                f"high - low: must be finite (a draw over it overflows), got "
-                f"[{self.low:g}, {self.high:g}]"
-            )
+        _check_bounds(self.low, self.high)
         return self
 
     def draw(self, rng: np.random.Generator) -> float:
@@ -90,13 +94,7 @@ class TruncatedNormal(_Dist):
 
     @model_validator(mode="after")
     def _ordered(self) -> TruncatedNormal:
-        if not self.high > self.low:
-            raise ValueError(f"high: must be > low = {self.low:g}, got {self.high:g}")
-        if not math.isfinite(self.high - self.low):
-            raise ValueError(
-                f"high - low: must be finite (a draw over it overflows), got "
-                f"[{self.low:g}, {self.high:g}]"
-            )
+        _check_bounds(self.low, self.high)
         return self
 
     def draw(self, rng: np.random.Generator) -> float:

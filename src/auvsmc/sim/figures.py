@@ -135,6 +135,22 @@ def mark_failure(ax: Axes, res: SimulationResult) -> None:
         ax.axvline(res.duration, color="0.4", linestyle=":", linewidth=1.0)
 
 
+def _plot_run(
+    ax: Axes,
+    name: str,
+    res: SimulationResult,
+    signal: str,
+    color: str | None,
+    handles: dict[str, Line2D],
+) -> None:
+    # One run's signal as a fine line; the first line of each run is its legend handle.
+    (line,) = ax.plot(
+        res.t, res[signal], color=color, linewidth=LW_CHATTER, label=run_label(name, res)
+    )
+    handles.setdefault(name, line)
+    mark_failure(ax, res)
+
+
 def signal_window(
     res: SimulationResult, name: str, t_end: float | None
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -239,15 +255,7 @@ def rudder_figure(
     handles: dict[str, Line2D] = {}
     for i, (ax, (name, signal)) in enumerate(zip(axes, rows, strict=True)):
         res = results[name]
-        (line,) = ax.plot(
-            res.t,
-            res[signal],
-            color=colors.get(name),
-            linewidth=LW_CHATTER,
-            label=run_label(name, res),
-        )
-        handles.setdefault(name, line)
-        mark_failure(ax, res)
+        _plot_run(ax, name, res, signal, colors.get(name), handles)
         ax.set_xlim(0.0, time_span(runs))
         finish_axes(ax, AXIS_LABELS[signal], xlabel=i == len(rows) - 1)
         if same_signal:
@@ -281,15 +289,7 @@ def _overlay_figure(
         for name, res in results.items():
             if signal not in res.signals:
                 continue
-            (line,) = ax.plot(
-                res.t,
-                res[signal],
-                color=colors.get(name),
-                linewidth=LW_CHATTER,
-                label=run_label(name, res),
-            )
-            handles.setdefault(name, line)
-            mark_failure(ax, res)
+            _plot_run(ax, name, res, signal, colors.get(name), handles)
         ax.set_xlim(0.0, time_span(runs))
         finish_axes(ax, AXIS_LABELS[signal], xlabel=i == len(signals) - 1)
     figure_legend(fig, list(handles.values()))
