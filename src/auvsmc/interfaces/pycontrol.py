@@ -162,6 +162,22 @@ LOOP_STATES = (
 )
 
 
+def _check_discrete_loop(controller: SlidingModeController, ts: float, n_sub: int) -> None:
+    # What the discrete closed loop can run: Euler adaptation at ts, a built-in law.
+    if controller.adaptation_mode != ADAPT_EULER:
+        raise ValueError(
+            "controller.adaptation: the discrete system integrates the controller "
+            "state by forward Euler at ts; use adaptation='euler'"
+        )
+    if not (math.isfinite(ts) and ts > 0) or n_sub < 1:
+        raise ValueError(f"ts: must be > 0 and n_sub >= 1, got {ts!r} and {n_sub!r}")
+    if controller.has_own_law:
+        raise ValueError(
+            "controller: the discrete system runs built-in laws only (this one "
+            "writes its own reach/rate)"
+        )
+
+
 def closed_loop_system(
     controller: SlidingModeController,
     ts: float,
@@ -183,18 +199,7 @@ def closed_loop_system(
     singular step gives NaN (and NaN states after it).
     """
     control = _control()
-    if controller.adaptation_mode != ADAPT_EULER:
-        raise ValueError(
-            "controller.adaptation: the discrete system integrates the controller "
-            "state by forward Euler at ts; use adaptation='euler'"
-        )
-    if not (math.isfinite(ts) and ts > 0) or n_sub < 1:
-        raise ValueError(f"ts: must be > 0 and n_sub >= 1, got {ts!r} and {n_sub!r}")
-    if controller.has_own_law:
-        raise ValueError(
-            "controller: the discrete system runs built-in laws only (this one "
-            "writes its own reach/rate)"
-        )
+    _check_discrete_loop(controller, ts, n_sub)
     rudders = rudders or RudderLimits()
     coef = _coefficients(coefficients)
     u = float(surge_speed)

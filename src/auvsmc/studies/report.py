@@ -276,6 +276,54 @@ def _fmt(value: float) -> str:
     return f"{value:.3g}"
 
 
+def _headline_cell(r: pd.Series) -> str:
+    # mean ± std [p5, p95] of one metric, with the count of runs that never converged.
+    inf = f", ∞ {int(r['n_inf'])}" if r["n_inf"] else ""
+    if r["n"] == 0:
+        return f"∞ in all {int(r['n_inf'])}" if r["n_inf"] else "–"
+    return f"{_fmt(r['mean'])} ± {_fmt(r['std'])} [{_fmt(r['p5'])}, {_fmt(r['p95'])}]{inf}"
+
+
+def _headline_section(stats: pd.DataFrame, point_labels: Sequence[str]) -> list[str]:
+    """The report's headline metrics: one table per grid point, a row per controller."""
+    lines = [
+        "## Headline metrics",
+        "",
+        "mean ± std [5th, 95th percentile] over the finished "
+        "runs; n = finite values; ∞ = runs that never converged.",
+        "",
+    ]
+    for point in sorted(stats["point"].unique()) if not stats.empty else []:
+        part = stats[(stats["point"] == point) & stats["metric"].isin(list(HEADLINE))]
+        if len(point_labels) > 1:
+            lines += [f"### {point_labels[point]}", ""]
+        rows = []
+        for ctrl, group in part.groupby("controller", sort=False):
+            cells = {"controller": ctrl}
+            for metric in HEADLINE:
+                row = group[group["metric"] == metric]
+                if not row.empty:
+                    cells[metric] = _headline_cell(row.iloc[0])
+            rows.append(cells)
+        lines += [pd.DataFrame(rows).to_markdown(index=False), ""]
+    return lines
+
+
+def _noise_section(snr: str | None) -> list[str]:
+    """The report's noise-sensitivity paragraph: the curve's figure, or how to get one."""
+    if snr is None:
+        text = (
+            "This study sweeps no SNR. For the curve, sweep both noisy outputs, e.g. "
+            "`--set noise.y.snr_db,noise.psi.snr_db=60,50,40,30,20`."
+        )
+    else:
+        text = (
+            f"Chattering index and RMS tracking error against `{snr}`: "
+            "![noise sensitivity](noise_sensitivity.png) (data: `noise_sensitivity.csv`)"
+        )
+    return ["## Noise sensitivity", "", text, ""]
+
+
 def _markdown(
     path: Path,
     manifest: dict[str, Any],
@@ -311,47 +359,8 @@ def _markdown(
     table.insert(1, "grid point", [point_labels[p] for p in table["point"]])
     table["failure_rate"] = table["failure_rate"].map(lambda v: f"{100 * v:.1f} %")
     lines += [table.drop(columns=["point"]).to_markdown(index=False), ""]
-    lines += [
-        "## Headline metrics",
-        "",
-        "mean ± std [5th, 95th percentile] over the finished "
-        "runs; n = finite values; ∞ = runs that never converged.",
-        "",
-    ]
-    for point in sorted(stats["point"].unique()) if not stats.empty else []:
-        part = stats[(stats["point"] == point) & stats["metric"].isin(list(HEADLINE))]
-        if len(point_labels) > 1:
-            lines += [f"### {point_labels[point]}", ""]
-        rows = []
-        for ctrl, group in part.groupby("controller", sort=False):
-            cells = {"controller": ctrl}
-            for metric in HEADLINE:
-                row = group[group["metric"] == metric]
-                if row.empty:
-                    continue
-                r = row.iloc[0]
-                inf = f", ∞ {int(r['n_inf'])}" if r["n_inf"] else ""
-                if r["n"] == 0:
-                    cells[metric] = f"∞ in all {int(r['n_inf'])}" if r["n_inf"] else "–"
-                    continue
-                cells[metric] = (
-                    f"{_fmt(r['mean'])} ± {_fmt(r['std'])} [{_fmt(r['p5'])}, {_fmt(r['p95'])}]{inf}"
-                )
-            rows.append(cells)
-        lines += [pd.DataFrame(rows).to_markdown(index=False), ""]
-    lines += ["## Noise sensitivity", ""]
-    if snr is None:
-        lines += [
-            "This study sweeps no SNR. For the curve, sweep both noisy outputs, e.g. "
-            "`--set noise.y.snr_db,noise.psi.snr_db=60,50,40,30,20`.",
-            "",
-        ]
-    else:
-        lines += [
-            f"Chattering index and RMS tracking error against `{snr}`: "
-            "![noise sensitivity](noise_sensitivity.png) (data: `noise_sensitivity.csv`)",
-            "",
-        ]
+    lines += _headline_section(stats, point_labels)
+    lines += _noise_section(snr)
     lines += pairwise_markdown(pairs, point_labels)
     lines += ["## Files", ""] + [f"- `{name}`" for name in figures] + [""]
     lines += ["## Provenance", ""]
