@@ -209,19 +209,6 @@ def window_warnings(metrics: Any, duration: float) -> list[str]:
     return out
 
 
-#: Metrics shown in the terminal table of single runs (every metric goes to the files).
-_SHOWN = (
-    "status",
-    "rms_y",
-    "rms_psi",
-    "convergence_time_y",
-    "convergence_time_psi",
-    "hf_amplitude_s",
-    "hf_amplitude_b",
-    "max_abs_b",
-)
-
-
 def header(key: str) -> str:
     """A table header: the metric's name, and its unit on a second line."""
     from auvsmc.sim.labels import METRIC_LABELS
@@ -246,15 +233,17 @@ def cell(key: str, value: Any) -> str:
 def metrics_table(frame: Any, title: str, where: str) -> Table:
     """The terminal table of single runs: one row per controller, the headline metrics;
     ``where`` says where the other metrics are."""
+    from auvsmc.sim.labels import HEADLINE_METRICS
+
     table = Table(
         title=escape(title),
         caption="one run per controller; t: normalized time; never: not within the tolerance; "
         f"–: not defined (e.g. an empty window); {where}",
     )
     table.add_column("controller", overflow="fold", min_width=14)
-    for key in _SHOWN:
+    for key in HEADLINE_METRICS:
         table.add_column(escape(header(key)), justify="right")
     for label, row in frame.iterrows():
-        cells = [cell(key, row[key]) for key in _SHOWN]
+        cells = [cell(key, row[key]) for key in HEADLINE_METRICS]
         table.add_row(escape(str(label)), *cells)
     return table

@@ -16,7 +16,20 @@ Examples
 
 from __future__ import annotations
 
-__all__ = ["METRIC_LABELS", "metric_label"]
+__all__ = ["HEADLINE_METRICS", "METRIC_LABELS", "metric_label"]
+
+#: The headline metrics of a comparison: its ``metrics.md`` and ``metrics.tex`` tables
+#: (:func:`auvsmc.studies.compare.compare`) and the CLI's terminal table of single runs.
+HEADLINE_METRICS = (
+    "status",
+    "rms_y",
+    "rms_psi",
+    "convergence_time_y",
+    "convergence_time_psi",
+    "hf_amplitude_s",
+    "hf_amplitude_b",
+    "max_abs_b",
+)
 
 
 def _per_channel() -> dict[str, tuple[str, str]]:

@@ -26,6 +26,7 @@ from auvsmc.files.scenario_file import ScenarioFile, load
 from auvsmc.io import check_new, write_atomic
 from auvsmc.provenance import PROVENANCE_FILE, provenance, provenance_json
 from auvsmc.sim.engine import simulate
+from auvsmc.sim.labels import HEADLINE_METRICS
 from auvsmc.sim.result import SimulationResult
 
 __all__ = [
@@ -43,16 +44,7 @@ __all__ = [
 #: headline metrics (:data:`HEADLINE`) in ``md`` and ``tex``.
 METRICS_FILES = ("csv", "md", "json", "tex")
 #: The headline metrics of ``metrics.md`` and ``metrics.tex`` (and of the terminal table).
-HEADLINE = (
-    "status",
-    "rms_y",
-    "rms_psi",
-    "convergence_time_y",
-    "convergence_time_psi",
-    "hf_amplitude_s",
-    "hf_amplitude_b",
-    "max_abs_b",
-)
+HEADLINE = HEADLINE_METRICS
 
 
 @dataclass
