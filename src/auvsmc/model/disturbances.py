@@ -42,6 +42,7 @@ EntryField = Annotated[Entry, Field(description="where it enters: acceleration, 
 Channels = Annotated[
     tuple[Weight, Weight], Field(description="weights of the two channels of the entry (1)")
 ]
+Start = Annotated[float, Field(ge=-BIG, le=BIG, description="start time (normalized time)")]
 Stop = Annotated[MaybeInfinite, Field(description="end time (normalized time; inf: never)")]
 
 
@@ -68,7 +69,7 @@ class StepDisturbance(_Windowed):
     amplitude: float = Field(
         0.5, ge=-BIG, le=BIG, description="step height (per entry: acceleration, rad or output)"
     )
-    start: float = Field(5.0, ge=-BIG, le=BIG, description="start time (normalized time)")
+    start: Start = 5.0
     stop: Stop = 10.0
     entry: EntryField = "acceleration"
     channels: Channels = (1.0, 1.0)
@@ -86,7 +87,7 @@ class SineDisturbance(_Windowed):
     )
     omega: AngularFrequency = 1.0
     phase: Phase = 0.0
-    start: float = Field(0.0, ge=-BIG, le=BIG, description="start time (normalized time)")
+    start: Start = 0.0
     stop: Stop = math.inf
     entry: EntryField = "acceleration"
     channels: Channels = (1.0, 1.0)
@@ -116,7 +117,7 @@ class RandomDisturbance(_Windowed):
     seed: int = Field(
         0, ge=0, le=2**63 - 1, description="seed of the frequencies and phases (>= 0)"
     )
-    start: float = Field(0.0, ge=-BIG, le=BIG, description="start time (normalized time)")
+    start: Start = 0.0
     stop: Stop = math.inf
     entry: EntryField = "acceleration"
     channels: Channels = (1.0, 1.0)

@@ -164,19 +164,25 @@ class InitialState(StrictModel):
         return np.array([getattr(self, n) for n in STATE_NAMES], dtype=np.float64)
 
 
+#: Fields of a coefficient variation (eq. (39)): relative to the coefficient, frequency >= 0.
+RelativeAmplitude = Annotated[
+    float, Field(ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative amplitude a/p (1)")
+]
+RelativeOffset = Annotated[
+    float, Field(ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative constant offset (1)")
+]
+VariationFrequency = Annotated[
+    float, Field(ge=0, le=MAX_FREQUENCY, description="angular frequency (rad per normalized time)")
+]
+
+
 class CoefficientVariation(StrictModel):
     """Variation of one coefficient: ``p (1 + offset + amplitude sin(omega t + phase))``."""
 
-    amplitude: float = Field(
-        0.5, ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative amplitude a/p (1)"
-    )
-    omega: float = Field(
-        0.5, ge=0, le=MAX_FREQUENCY, description="angular frequency (rad per normalized time)"
-    )
-    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase (rad)")
-    offset: float = Field(
-        0.0, ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative constant offset (1)"
-    )
+    amplitude: RelativeAmplitude = 0.5
+    omega: VariationFrequency = 0.5
+    phase: Phase = 0.0
+    offset: RelativeOffset = 0.0
 
 
 class ParameterVariation(StrictModel):
@@ -199,16 +205,10 @@ class ParameterVariation(StrictModel):
     target: Literal["matrices", "table1"] = Field(
         "matrices", description="what varies: the a_ij, b_ij or the Table-1 quantities"
     )
-    amplitude: float = Field(
-        0.5, ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative amplitude a/p (1)"
-    )
-    omega: float = Field(
-        0.5, ge=0, le=MAX_FREQUENCY, description="angular frequency (rad per normalized time)"
-    )
-    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase (rad)")
-    offset: float = Field(
-        0.0, ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative constant offset (1)"
-    )
+    amplitude: RelativeAmplitude = 0.5
+    omega: VariationFrequency = 0.5
+    phase: Phase = 0.0
+    offset: RelativeOffset = 0.0
     coefficients: tuple[str, ...] | None = Field(
         None, description="names of the coefficients to vary (not set: all)"
     )
