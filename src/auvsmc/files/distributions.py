@@ -43,27 +43,28 @@ class _Dist(BaseModel):
         return f"{self.model_dump()['dist']}({args})"
 
 
-def _check_bounds(low: float, high: float) -> None:
-    # The [low, high] of a uniform or truncated normal: ordered, and a finite width.
-    if not high > low:
-        raise ValueError(f"high: must be > low = {low:g}, got {high:g}")
-    if not math.isfinite(high - low):
-        raise ValueError(
-            f"high - low: must be finite (a draw over it overflows), got [{low:g}, {high:g}]"
-        )
+class _Bounded(_Dist):
+    """A distribution on ``[low, high]``: ordered, and a finite width (a draw over it
+    overflows otherwise)."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> _Bounded:
+        low, high = getattr(self, "low"), getattr(self, "high")  # noqa: B009
+        if not high > low:
+            raise ValueError(f"high: must be > low = {low:g}, got {high:g}")
+        if not math.isfinite(high - low):
+            raise ValueError(
+                f"high - low: must be finite (a draw over it overflows), got [{low:g}, {high:g}]"
+            )
+        return self
 
 
-class Uniform(_Dist):
+class Uniform(_Bounded):
     """Uniform on ``[low, high)``."""
 
     dist: Literal["uniform"] = "uniform"
     low: float = Field(description="lower bound (the field's unit)")
     high: float = Field(description="upper bound, > low (the field's unit)")
-
-    @model_validator(mode="after")
-    def _ordered(self) -> Uniform:
-        _check_bounds(self.low, self.high)
-        return self
 
     def draw(self, rng: np.random.Generator) -> float:
         return float(rng.uniform(self.low, self.high))
@@ -80,7 +81,7 @@ class Normal(_Dist):
         return float(rng.normal(self.mean, self.std))
 
 
-class TruncatedNormal(_Dist):
+class TruncatedNormal(_Bounded):
     """Normal with ``mean`` and ``std`` truncated to ``[low, high]`` (``scipy.stats.truncnorm``).
 
     ``mean`` and ``std`` are those of the normal before truncation.
@@ -91,11 +92,6 @@ class TruncatedNormal(_Dist):
     std: float = Field(gt=0, description="standard deviation before truncation (> 0)")
     low: float = Field(description="lower truncation bound (the field's unit)")
     high: float = Field(description="upper truncation bound, > low (the field's unit)")
-
-    @model_validator(mode="after")
-    def _ordered(self) -> TruncatedNormal:
-        _check_bounds(self.low, self.high)
-        return self
 
     def draw(self, rng: np.random.Generator) -> float:
         a = (self.low - self.mean) / self.std
