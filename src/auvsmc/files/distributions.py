@@ -43,23 +43,28 @@ class _Dist(BaseModel):
         return f"{self.model_dump()['dist']}({args})"
 
 
-class Uniform(_Dist):
+class _Bounded(_Dist):
+    """A distribution on ``[low, high]``: ordered, and a finite width (a draw over it
+    overflows otherwise)."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> _Bounded:
+        low, high = getattr(self, "low"), getattr(self, "high")  # noqa: B009
+        if not high > low:
+            raise ValueError(f"high: must be > low = {low:g}, got {high:g}")
+        if not math.isfinite(high - low):
+            raise ValueError(
+                f"high - low: must be finite (a draw over it overflows), got [{low:g}, {high:g}]"
+            )
+        return self
+
+
+class Uniform(_Bounded):
     """Uniform on ``[low, high)``."""
 
     dist: Literal["uniform"] = "uniform"
     low: float = Field(description="lower bound (the field's unit)")
     high: float = Field(description="upper bound, > low (the field's unit)")
-
-    @model_validator(mode="after")
-    def _ordered(self) -> Uniform:
-        if not self.high > self.low:
-            raise ValueError(f"high: must be > low = {self.low:g}, got {self.high:g}")
-        if not math.isfinite(self.high - self.low):
-            raise ValueError(
-                f"high - low: must be finite (a draw over it overflows), got "
-                f"[{self.low:g}, {self.high:g}]"
-            )
-        return self
 
     def draw(self, rng: np.random.Generator) -> float:
         return float(rng.uniform(self.low, self.high))
@@ -76,7 +81,7 @@ class Normal(_Dist):
         return float(rng.normal(self.mean, self.std))
 
 
-class TruncatedNormal(_Dist):
+class TruncatedNormal(_Bounded):
     """Normal with ``mean`` and ``std`` truncated to ``[low, high]`` (``scipy.stats.truncnorm``).
 
     ``mean`` and ``std`` are those of the normal before truncation.
@@ -87,17 +92,6 @@ class TruncatedNormal(_Dist):
     std: float = Field(gt=0, description="standard deviation before truncation (> 0)")
     low: float = Field(description="lower truncation bound (the field's unit)")
     high: float = Field(description="upper truncation bound, > low (the field's unit)")
-
-    @model_validator(mode="after")
-    def _ordered(self) -> TruncatedNormal:
-        if not self.high > self.low:
-            raise ValueError(f"high: must be > low = {self.low:g}, got {self.high:g}")
-        if not math.isfinite(self.high - self.low):
-            raise ValueError(
-                f"high - low: must be finite (a draw over it overflows), got "
-                f"[{self.low:g}, {self.high:g}]"
-            )
-        return self
 
     def draw(self, rng: np.random.Generator) -> float:
         a = (self.low - self.mean) / self.std
