@@ -180,3 +180,25 @@ def test_the_terminal_summary_of_a_sweep_is_per_grid_point(tmp_path, capsys):
     assert "grid point" in text
     rows = [line for line in text.splitlines() if "asmc" in line and ("40" in line or "20" in line)]
     assert len(rows) == 2  # one row per point, not pooled
+
+
+def test_report_writes_the_chosen_formats_and_a_latex_table(tmp_path) -> None:
+    # Issue 15: `report --format png,svg,pdf` and report's metrics.tex (booktabs, units).
+    from auvsmc.cli import main
+
+    doc = tmp_path / "mc.toml"
+    doc.write_text(
+        "duration = 1.0\n[metrics]\nsteady_start = 0.5\nchattering_start = 0.5\n"
+        '[uncertainty]\n"initial_state.y" = { dist = "uniform", low = 0.7, high = 0.9 }\n'
+        "[controllers.asmc]\n[controllers.blc]\n"
+    )
+    out = tmp_path / "mc.parquet"
+    assert main(["montecarlo", str(doc), "--runs", "3", "--workers", "1", "--out", str(out)]) == 0
+    report = tmp_path / "report"
+    assert main(["report", str(out), "--out", str(report), "--format", "png,pdf"]) == 0
+    assert (report / "distributions.pdf").read_bytes().startswith(b"%PDF")
+    assert (report / "distributions.png").is_file()
+    assert not (report / "distributions.svg").exists()
+    tex = (report / "metrics.tex").read_text()
+    assert "\\toprule" in tex and "\\bottomrule" in tex
+    assert "asmc" in tex and "blc" in tex and "(rad)" in tex

@@ -28,9 +28,12 @@ from rich.text import Text
 
 from auvsmc.cli.common import (
     ALLOW_IMPORT,
+    FORMATS,
+    STYLE,
     UserError,
     app,
     console,
+    figure_options,
     header,
     load_file,
     say,
@@ -413,15 +416,20 @@ def report(
     out: Annotated[Path, typer.Option(help="Output directory.")],
     violin: Annotated[bool, typer.Option(help="Violin plots instead of box plots.")] = False,
     force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
+    formats: FORMATS = "png,svg",
+    style: STYLE = "screen",
 ) -> None:
     """Report of a study: statistics and failure rates per controller and grid point, box
-    plots, the noise-sensitivity curve (when an SNR is swept) and a Markdown summary."""
+    plots, metrics against each swept value, the noise-sensitivity curve (when an SNR is
+    swept), a LaTeX table of the headline medians and a Markdown summary."""
+    from auvsmc.plotting import figure_style
     from auvsmc.studies.report import write_report
     from auvsmc.studies.storage import StudyMismatchError
 
+    chosen = figure_options(formats, style)
     try:
-        with console.status("writing the report"):
-            written = write_report(results, out, force=force, violin=violin)
+        with console.status("writing the report"), figure_style(style):
+            written = write_report(results, out, force=force, violin=violin, formats=chosen)
     except (StudyMismatchError, ValueError) as exc:
         raise UserError(str(exc)) from None
     say(f"wrote {len(written)} files to {out} (start with {out / 'summary.md'})")

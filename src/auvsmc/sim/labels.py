@@ -16,7 +16,12 @@ Examples
 
 from __future__ import annotations
 
-__all__ = ["HEADLINE_METRICS", "METRIC_LABELS", "metric_label"]
+__all__ = [
+    "HEADLINE_METRICS",
+    "METRIC_LABELS",
+    "latex_text",
+    "metric_label",
+]
 
 #: The headline metrics of a comparison: its ``metrics.md`` and ``metrics.tex`` tables
 #: (:func:`auvsmc.studies.compare.compare`) and the CLI's terminal table of single runs.
@@ -67,3 +72,23 @@ def metric_label(key: str, unit: bool = True) -> str:
     false, or the metric has none); an unknown key is shown as it is."""
     name, symbol = METRIC_LABELS.get(key, (key, ""))
     return f"{name} ({symbol})" if unit and symbol else name
+
+
+def latex_text(text: str) -> str:
+    r"""``text`` (a metric label or a controller name) for a LaTeX table cell.
+
+    Examples
+    --------
+    >>> print(latex_text("chattering amplitude δ_b (rad)"))
+    chattering amplitude $\delta$\_b (rad)
+    """
+    for old, new in (
+        ("_", r"\_"),
+        ("δ", r"$\delta$"),
+        ("ψ", r"$\psi$"),
+        ("|", r"$|$"),
+        ("²", r"$^2$"),
+        ("–", "--"),
+    ):
+        text = text.replace(old, new)
+    return text

@@ -26,7 +26,7 @@ from auvsmc.files.scenario_file import ScenarioFile, load
 from auvsmc.io import check_new, write_atomic
 from auvsmc.provenance import PROVENANCE_FILE, provenance, provenance_json
 from auvsmc.sim.engine import simulate
-from auvsmc.sim.labels import HEADLINE_METRICS
+from auvsmc.sim.labels import HEADLINE_METRICS, latex_text
 from auvsmc.sim.result import SimulationResult
 
 __all__ = [
@@ -123,20 +123,8 @@ def headline_markdown(frame: pd.DataFrame) -> str:
 def headline_latex(frame: pd.DataFrame) -> str:
     """``metrics.tex``: the headline metrics as a booktabs table, units in the headers."""
 
-    def tex(text: str) -> str:
-        for old, new in (
-            ("_", r"\_"),
-            ("δ", r"$\delta$"),
-            ("ψ", r"$\psi$"),
-            ("|", r"$|$"),
-            ("²", r"$^2$"),
-            ("–", "--"),
-        ):
-            text = text.replace(old, new)
-        return text
-
-    table = _headline(frame, tex)
-    table.index = [tex(str(i)) for i in table.index]
+    table = _headline(frame, latex_text)
+    table.index = [latex_text(str(i)) for i in table.index]
     table.index.name = "controller"
     numeric = table.select_dtypes("number").columns
     return (

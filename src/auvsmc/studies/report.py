@@ -33,6 +33,7 @@ from matplotlib.patches import Patch
 from auvsmc.io import check_new, write_atomic
 from auvsmc.plotting import controller_colors, save_figure
 from auvsmc.provenance import provenance, provenance_lines
+from auvsmc.sim.labels import latex_text, metric_label
 from auvsmc.sim.metrics import summary_columns
 from auvsmc.studies.definition import StudyDefinition
 from auvsmc.studies.pairwise import pairwise, pairwise_markdown
@@ -369,10 +370,38 @@ def _markdown(
     return "\n".join(lines)
 
 
+def metrics_latex(stats: pd.DataFrame, point_labels: Sequence[str]) -> str:
+    """``metrics.tex``: the median of each headline metric per grid point and controller, as a
+    booktabs table with the units in the headers (from :func:`statistics`)."""
+    medians = stats[stats["metric"].isin(list(HEADLINE))].pivot_table(
+        index=["point", "controller"], columns="metric", values="p50", sort=False
+    )
+    medians = medians[[m for m in HEADLINE if m in medians.columns]]
+    medians.columns = [latex_text(metric_label(m)) for m in medians.columns]
+    if len(point_labels) > 1:
+        medians.index = [
+            f"{latex_text(point_labels[int(p)])}, {latex_text(str(c))}" for p, c in medians.index
+        ]
+    else:
+        medians.index = [latex_text(str(c)) for _, c in medians.index]
+    medians.index.name = "controller"
+    return (
+        medians.style.format("{:.4g}")
+        .format_index(escape=None)
+        .to_latex(hrules=True, caption="Headline metrics: medians over the finished runs")
+    )
+
+
 def write_report(
-    results: str | Path, out: str | Path, force: bool = False, violin: bool = False
+    results: str | Path,
+    out: str | Path,
+    force: bool = False,
+    violin: bool = False,
+    formats: Sequence[str] = ("png", "svg"),
 ) -> list[Path]:
     """Write the report of the study in ``results`` to the directory ``out``.
+
+    ``formats`` are the figure formats (e.g. ``("png", "svg", "pdf")``).
 
     Returns
     -------
@@ -394,12 +423,12 @@ def write_report(
         "statistics.csv",
         "failures.csv",
         "pairwise.csv",
+        "metrics.tex",
         "summary.md",
-        "distributions.png",
-        "distributions.svg",
+        *(f"distributions.{ext}" for ext in formats),
     ]
     if snr is not None:
-        names += ["noise_sensitivity.csv", "noise_sensitivity.png", "noise_sensitivity.svg"]
+        names += ["noise_sensitivity.csv", *(f"noise_sensitivity.{ext}" for ext in formats)]
     for name in names:
         check_new(out / name, force)
     stats = statistics(frame)
@@ -408,19 +437,24 @@ def write_report(
         write_atomic(out / "statistics.csv", stats.to_csv(index=False)),
         write_atomic(out / "failures.csv", fails.to_csv(index=False)),
     ]
+    written.append(write_atomic(out / "metrics.tex", metrics_latex(stats, short_labels)))
     pairs = pairwise(frame, list(HEADLINE))
     written.append(write_atomic(out / "pairwise.csv", pairs.to_csv(index=False)))
     shown_points = sorted(frame["point"].unique())[:MAX_BOX_POINTS]
     box_frame = frame[frame["point"].isin(shown_points)]
     written += save_figure(
-        _distributions_figure(box_frame, short_labels, grid_title, violin), out, "distributions"
+        _distributions_figure(box_frame, short_labels, grid_title, violin),
+        out,
+        "distributions",
+        formats,
     )
     # Each metric against each numeric swept axis (issue 13 / 15), in sweep_plot.
-    written += write_sweep_figures(frame, [axis.paths[0] for axis in definition.axes], out, force)
+    swept = [axis.paths[0] for axis in definition.axes]
+    written += write_sweep_figures(frame, swept, out, force, formats=formats)
     if snr is not None:
         curve = noise_curve(frame, snr)
         written.append(write_atomic(out / "noise_sensitivity.csv", curve.to_csv(index=False)))
-        written += save_figure(_noise_figure(curve), out, "noise_sensitivity")
+        written += save_figure(_noise_figure(curve), out, "noise_sensitivity", formats)
     text = _markdown(
         results,
         manifest,

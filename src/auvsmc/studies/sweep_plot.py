@@ -130,15 +130,16 @@ def write_sweep_figures(
     out: Path,
     force: bool = False,
     metrics: Sequence[str] = SWEEP_METRICS,
+    formats: Sequence[str] = ("png", "svg"),
 ) -> list[Path]:
-    """Write ``sweep_<axis>.png``/``.svg`` in ``out`` for each numeric swept axis in ``columns``.
+    """Write ``sweep_<axis>.<format>`` in ``out`` for each numeric swept axis in ``columns``.
 
     An existing file is an error unless ``force`` (:func:`auvsmc.io.check_new`).
     """
     written: list[Path] = []
     for axis in numeric_axes(frame, columns):
         stem = "sweep_" + axis.replace(",", "+")
-        for ext in ("png", "svg"):
+        for ext in formats:
             check_new(out / f"{stem}.{ext}", force)
-        written += save_figure(sweep_figure(frame, axis, metrics), out, stem)
+        written += save_figure(sweep_figure(frame, axis, metrics), out, stem, formats)
     return written
