@@ -117,6 +117,21 @@ def rich_console_docstring(
         lines[:] = [f"A :class:`rich.console.Console` writing to {stream}."]
 
 
+def validator_docstring(
+    app: Sphinx, what: str, name: str, obj: Any, options: Any, lines: list[str]
+) -> None:
+    """A module-level pydantic validator (``auvsmc.model.bounds.Off``, re-exported by the
+    model modules): one line instead of pydantic's class docstring (whose layout is not
+    numpydoc)."""
+    from pydantic.functional_validators import BeforeValidator
+
+    if isinstance(obj, BeforeValidator):
+        lines[:] = [
+            "Marks an optional part that ``false`` in a scenario file switches off (a "
+            "pydantic ``BeforeValidator`` that turns ``false`` into ``None``)."
+        ]
+
+
 _LITERAL = re.compile(r"(``.*?``|`[^`]*`)")
 
 
@@ -171,6 +186,7 @@ def setup(app: Sphinx) -> dict[str, Any]:
     app.connect("missing-reference", resolve_short_name)
     app.connect("autodoc-process-docstring", typer_app_docstring)
     app.connect("autodoc-process-docstring", rich_console_docstring)
+    app.connect("autodoc-process-docstring", validator_docstring)
     app.connect("autodoc-process-docstring", model_field_docstring)
     app.connect("autodoc-process-docstring", absolute_values)
     app.add_autodocumenter(ExportedDataDocumenter)
