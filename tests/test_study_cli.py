@@ -238,9 +238,14 @@ def test_ctrl_c_stops_with_code_130_and_keeps_what_finished(long_file, tmp_path)
         "--chunk-size",
         "10",
     )
-    _wait_for_parts(out, 1, proc)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    try:
+        _wait_for_parts(out, 1, proc)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:  # a failed check must not leave a 100 000-sample study running
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
     assert proc.returncode == 130, err
     assert "--resume" in err and "interrupted" in err
     done = len(read_results(out))
