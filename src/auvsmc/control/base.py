@@ -29,7 +29,13 @@ from auvsmc.control.laws import (
     state_rate,
 )
 
-__all__ = ["NonNegativePair", "PositivePair", "SamplingWarning", "SlidingModeController"]
+__all__ = [
+    "NonNegativePair",
+    "PositivePair",
+    "SamplingWarning",
+    "SlidingModeController",
+    "sampling_advice",
+]
 
 
 class SamplingWarning(UserWarning):
@@ -176,3 +182,16 @@ class SlidingModeController(BaseModel):
     def settings(self) -> dict[str, Any]:
         """Name and every parameter, enough to rebuild the controller."""
         return {"controller": self.name, **self.model_dump(mode="json")}
+
+
+#: Below this sample time no run is practical (the engine allows at most 1e6 RK4 steps), so a
+#: sampling warning then advises changing the gain instead of Ts.
+_SMALLEST_USEFUL_TS = 1e-9
+
+
+def sampling_advice(ts_bound: float, gain_advice: str) -> str:
+    """``use Ts < bound`` (or ``gain_advice``), or only ``gain_advice`` where the bound is too
+    small to be a sample time (e.g. ``phi = 5e-324`` gives ``phi / k = 0``)."""
+    if ts_bound >= _SMALLEST_USEFUL_TS:
+        return f"use Ts < {ts_bound:.3g} (or {gain_advice})"
+    return f"use {gain_advice}"

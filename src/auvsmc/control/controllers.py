@@ -26,6 +26,7 @@ from auvsmc.control.base import (
     PositivePair,
     SamplingWarning,
     SlidingModeController,
+    sampling_advice,
 )
 from auvsmc.control.laws import (
     ADAPT_CONTINUOUS,
@@ -158,19 +159,6 @@ class AdaptiveSMC(SlidingModeController):
         return []
 
 
-#: Below this sample time no run is practical (the engine allows at most 1e6 RK4 steps), so a
-#: sampling warning then advises changing the gain instead of Ts.
-_SMALLEST_USEFUL_TS = 1e-9
-
-
-def _advice(ts_bound: float, gain_advice: str) -> str:
-    """``use Ts < bound`` (or ``gain_advice``), or only ``gain_advice`` where the bound is too
-    small to be a sample time (e.g. ``phi = 5e-324`` gives ``phi / k = 0``)."""
-    if ts_bound >= _SMALLEST_USEFUL_TS:
-        return f"use Ts < {ts_bound:.3g} (or {gain_advice})"
-    return f"use {gain_advice}"
-
-
 class BoundaryLayerSMC(SlidingModeController):
     """Boundary-layer SMC, eqs. (23)-(24): ``R_i = -k_i sat(s_i / Phi)``.
 
@@ -201,7 +189,7 @@ class BoundaryLayerSMC(SlidingModeController):
             f"{self.display_name}: discrete loop gain k Ts / Phi = {gain:.3g} >= 1 "
             f"(Ts = {ts:g}): chattering inside the boundary layer is then an artefact of "
             "the sampling; "
-            + _advice(self.phi / max(self.k), f"phi > k Ts = {max(self.k) * ts:.3g}")
+            + sampling_advice(self.phi / max(self.k), f"phi > k Ts = {max(self.k) * ts:.3g}")
         ]
 
 
@@ -249,7 +237,7 @@ class BartoszewiczSMC(SlidingModeController):
         return [
             f"{self.display_name}: discrete loop gain k1 Ts = {gain:.3g} >= 1 (Ts = {ts:g})"
             ": chattering is then an artefact of the sampling; "
-            + _advice(1.0 / max(self.k1), f"k1 < 1 / Ts = {1.0 / ts:.3g}")
+            + sampling_advice(1.0 / max(self.k1), f"k1 < 1 / Ts = {1.0 / ts:.3g}")
         ]
 
 

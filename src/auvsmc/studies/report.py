@@ -33,9 +33,9 @@ from matplotlib.patches import Patch
 from auvsmc.io import check_new, write_atomic
 from auvsmc.plotting import controller_colors, save_figure
 from auvsmc.provenance import provenance, provenance_lines
-from auvsmc.sim.labels import latex_text, metric_label
 from auvsmc.sim.metrics import summary_columns
 from auvsmc.studies.definition import StudyDefinition
+from auvsmc.studies.latex import metrics_latex
 from auvsmc.studies.pairwise import pairwise, pairwise_markdown
 from auvsmc.studies.storage import ResultStore, read_results
 from auvsmc.studies.sweep_plot import write_sweep_figures
@@ -370,28 +370,6 @@ def _markdown(
     return "\n".join(lines)
 
 
-def metrics_latex(stats: pd.DataFrame, point_labels: Sequence[str]) -> str:
-    """``metrics.tex``: the median of each headline metric per grid point and controller, as a
-    booktabs table with the units in the headers (from :func:`statistics`)."""
-    medians = stats[stats["metric"].isin(list(HEADLINE))].pivot_table(
-        index=["point", "controller"], columns="metric", values="p50", sort=False
-    )
-    medians = medians[[m for m in HEADLINE if m in medians.columns]]
-    medians.columns = [latex_text(metric_label(m)) for m in medians.columns]
-    if len(point_labels) > 1:
-        medians.index = [
-            f"{latex_text(point_labels[int(p)])}, {latex_text(str(c))}" for p, c in medians.index
-        ]
-    else:
-        medians.index = [latex_text(str(c)) for _, c in medians.index]
-    medians.index.name = "controller"
-    return (
-        medians.style.format("{:.4g}")
-        .format_index(escape=None)
-        .to_latex(hrules=True, caption="Headline metrics: medians over the finished runs")
-    )
-
-
 def write_report(
     results: str | Path,
     out: str | Path,
@@ -437,7 +415,9 @@ def write_report(
         write_atomic(out / "statistics.csv", stats.to_csv(index=False)),
         write_atomic(out / "failures.csv", fails.to_csv(index=False)),
     ]
-    written.append(write_atomic(out / "metrics.tex", metrics_latex(stats, short_labels)))
+    written.append(
+        write_atomic(out / "metrics.tex", metrics_latex(stats, short_labels, list(HEADLINE)))
+    )
     pairs = pairwise(frame, list(HEADLINE))
     written.append(write_atomic(out / "pairwise.csv", pairs.to_csv(index=False)))
     shown_points = sorted(frame["point"].unique())[:MAX_BOX_POINTS]
@@ -448,7 +428,6 @@ def write_report(
         "distributions",
         formats,
     )
-    # Each metric against each numeric swept axis (issue 13 / 15), in sweep_plot.
     swept = [axis.paths[0] for axis in definition.axes]
     written += write_sweep_figures(frame, swept, out, force, formats=formats)
     if snr is not None:
