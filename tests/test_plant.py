@@ -13,6 +13,7 @@ from auvsmc.model.coefficients import HYDRODYNAMIC_NAMES, MATRIX_NAMES, TABLE1
 from auvsmc.model.plant import (
     VARY_HYDRODYNAMIC,
     VARY_MATRICES,
+    CoefficientVariation,
     effective_coefficients,
     plant_derivative,
 )
@@ -73,10 +74,10 @@ def test_plant_derivative_matches_equations_3_to_7(seed: int) -> None:
 def _coefficients_at(
     t: float, variation: ParameterVariation, mode: int, base: np.ndarray
 ) -> np.ndarray:
-    osc, amp, off, w, ph = variation.tables()
-    work = np.empty(w.shape[0] + 15)
+    tables = variation.tables()
+    work = np.empty(tables[3].shape[0] + 15)
     out = np.empty(8)
-    effective_coefficients(t, mode, base, osc, amp, off, w, ph, work, out)
+    effective_coefficients(t, CoefficientVariation(mode, base, *tables), work, out)
     return out
 
 

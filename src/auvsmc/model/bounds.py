@@ -20,6 +20,7 @@ __all__ = [
     "MAX_SNR_DB",
     "MIN_SNR_DB",
     "AngularFrequency",
+    "Finite",
     "MaybeInfinite",
     "Off",
     "Phase",
@@ -38,8 +39,11 @@ MAX_FREQUENCY = 1e6
 MAX_RELATIVE = 1e3
 #: Range of a signal-to-noise ratio (dB): beyond it, 10^(SNR/10) under- or overflows.
 MIN_SNR_DB, MAX_SNR_DB = -100.0, 300.0
+#: A float of magnitude at most :data:`BIG` (amplitudes, offsets, positions, times): give its
+#: default and description with ``= Field(default, description=...)``.
+Finite = Annotated[float, Field(ge=-BIG, le=BIG)]
 #: Bounded float: a channel weight of a disturbance.
-Weight = Annotated[float, Field(ge=-BIG, le=BIG)]
+Weight = Finite
 
 
 class StrictModel(BaseModel):

@@ -19,6 +19,7 @@ from auvsmc.model.bounds import (
     BIG,
     MAX_FREQUENCY,
     AngularFrequency,
+    Finite,
     MaybeInfinite,
     Phase,
     StrictModel,
@@ -42,7 +43,7 @@ EntryField = Annotated[Entry, Field(description="where it enters: acceleration, 
 Channels = Annotated[
     tuple[Weight, Weight], Field(description="weights of the two channels of the entry (1)")
 ]
-Start = Annotated[float, Field(ge=-BIG, le=BIG, description="start time (normalized time)")]
+Start = Annotated[Finite, Field(description="start time (normalized time)")]
 Stop = Annotated[MaybeInfinite, Field(description="end time (normalized time; inf: never)")]
 
 
@@ -66,8 +67,8 @@ class StepDisturbance(_Windowed):
     """
 
     kind: Literal["step"] = Field("step", description="kind of term or disturbance")
-    amplitude: float = Field(
-        0.5, ge=-BIG, le=BIG, description="step height (per entry: acceleration, rad or output)"
+    amplitude: Finite = Field(
+        0.5, description="step height (per entry: acceleration, rad or output)"
     )
     start: Start = 5.0
     stop: Stop = 10.0
@@ -82,9 +83,7 @@ class SineDisturbance(_Windowed):
     """``amplitude sin(omega t + phase)`` on ``start <= t < stop``; entry, channels: as a step."""
 
     kind: Literal["sine"] = Field("sine", description="kind of term or disturbance")
-    amplitude: float = Field(
-        0.5, ge=-BIG, le=BIG, description="amplitude (per entry: acceleration, rad or output)"
-    )
+    amplitude: Finite = Field(0.5, description="amplitude (per entry: acceleration, rad or output)")
     omega: AngularFrequency = 1.0
     phase: Phase = 0.0
     start: Start = 0.0
@@ -167,15 +166,13 @@ class OceanCurrent(StrictModel):
     not see it, and the controller's ``y' = u sin psi + v cos psi`` misses it.
     """
 
-    x: float = Field(0.0, ge=-BIG, le=BIG, description="constant part along x_n (normalized speed)")
-    y: float = Field(
-        0.0, ge=-BIG, le=BIG, description="constant part across, along y (normalized speed)"
+    x: Finite = Field(0.0, description="constant part along x_n (normalized speed)")
+    y: Finite = Field(0.0, description="constant part across, along y (normalized speed)")
+    amplitude_x: Finite = Field(
+        0.0, description="amplitude of the variation along x_n (normalized speed)"
     )
-    amplitude_x: float = Field(
-        0.0, ge=-BIG, le=BIG, description="amplitude of the variation along x_n (normalized speed)"
-    )
-    amplitude_y: float = Field(
-        0.0, ge=-BIG, le=BIG, description="amplitude of the variation along y (normalized speed)"
+    amplitude_y: Finite = Field(
+        0.0, description="amplitude of the variation along y (normalized speed)"
     )
     omega: float = Field(
         0.0,
@@ -183,7 +180,7 @@ class OceanCurrent(StrictModel):
         le=MAX_FREQUENCY,
         description="angular frequency of the variation (rad per normalized time, >= 0)",
     )
-    phase: float = Field(0.0, ge=-BIG, le=BIG, description="phase of the variation (rad)")
+    phase: Finite = Field(0.0, description="phase of the variation (rad)")
 
     def as_array(self) -> NDArray[np.float64]:
         return np.array(

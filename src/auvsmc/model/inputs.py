@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import jit, jit_inline
-from auvsmc.model.plant import effective_coefficients
+from auvsmc.model.plant import CoefficientVariation, effective_coefficients
 
 __all__ = [
     "DIST_SINE",
@@ -213,13 +213,7 @@ def time_tables(
     ts: float,
     n_sub: int,
     u: float,
-    var_mode: int,
-    var_base: NDArray[np.float64],
-    osc_index: NDArray[np.int64],
-    amplitude: NDArray[np.float64],
-    offset: NDArray[np.float64],
-    osc_omega: NDArray[np.float64],
-    osc_phase: NDArray[np.float64],
+    variation: CoefficientVariation,
     dist_terms: NDArray[np.float64],
     ref_terms: NDArray[np.float64],
     current: NDArray[np.float64],
@@ -245,14 +239,12 @@ def time_tables(
     rows = n_steps * per_step + 1
     plant = np.empty((rows, TABLE_WIDTH))
     reference = np.empty((rows, 6))
-    scratch = np.empty(osc_omega.shape[0] + 15)
+    scratch = np.empty(variation.omega.shape[0] + 15)
     coef = np.empty(8)
     for row in range(rows):
         k, q = divmod(row, per_step)
         t = k * ts + q * half
-        effective_coefficients(
-            t, var_mode, var_base, osc_index, amplitude, offset, osc_omega, osc_phase, scratch, coef
-        )
+        effective_coefficients(t, variation, scratch, coef)
         reference_at(t, ref_terms, reference[row])
         d = disturbance_components(t, dist_terms, coef, u)
         for i in range(8):

@@ -23,6 +23,7 @@ from auvsmc.model.bounds import (
     MAX_SNR_DB,
     MIN_SNR_DB,
     AngularFrequency,
+    Finite,
     Off,
     Phase,
     StrictModel,
@@ -72,12 +73,10 @@ class SinusoidTerm(StrictModel):
     """``amplitude sin(omega t + phase) + offset``."""
 
     kind: Literal["sinusoid"] = Field("sinusoid", description="kind of term or disturbance")
-    amplitude: float = Field(
-        1.0, ge=-BIG, le=BIG, description="amplitude (normalized length for y, rad for psi)"
-    )
+    amplitude: Finite = Field(1.0, description="amplitude (normalized length for y, rad for psi)")
     omega: AngularFrequency = 1.0
     phase: Phase = 0.0
-    offset: float = Field(0.0, ge=-BIG, le=BIG, description="constant offset (as the amplitude)")
+    offset: Finite = Field(0.0, description="constant offset (as the amplitude)")
 
     def row(self, channel: int) -> list[float]:
         return [channel, REF_SINUSOID, self.amplitude, self.omega, self.phase, self.offset]
@@ -87,9 +86,7 @@ class ConstantTerm(StrictModel):
     """A constant value."""
 
     kind: Literal["constant"] = Field("constant", description="kind of term or disturbance")
-    value: float = Field(
-        0.0, ge=-BIG, le=BIG, description="constant value (normalized length for y, rad for psi)"
-    )
+    value: Finite = Field(0.0, description="constant value (normalized length for y, rad for psi)")
 
     def row(self, channel: int) -> list[float]:
         return [channel, REF_CONSTANT, self.value, 0.0, 0.0, 0.0]
@@ -99,10 +96,8 @@ class SmoothStepTerm(StrictModel):
     """A step of ``height`` from ``start``, rising over ``rise`` with a quintic (C2 smooth)."""
 
     kind: Literal["smooth_step"] = Field("smooth_step", description="kind of term or disturbance")
-    height: float = Field(
-        1.0, ge=-BIG, le=BIG, description="step height (normalized length for y, rad for psi)"
-    )
-    start: float = Field(0.0, ge=-BIG, le=BIG, description="start of the rise (normalized time)")
+    height: Finite = Field(1.0, description="step height (normalized length for y, rad for psi)")
+    start: Finite = Field(0.0, description="start of the rise (normalized time)")
     rise: float = Field(1.0, gt=0, le=BIG, description="rise time (normalized time, > 0)")
 
     def row(self, channel: int) -> list[float]:
@@ -113,8 +108,8 @@ class SmoothRampTerm(StrictModel):
     """A ramp of ``slope`` from ``start``, its slope rising over ``rise`` (C2 smooth)."""
 
     kind: Literal["smooth_ramp"] = Field("smooth_ramp", description="kind of term or disturbance")
-    slope: float = Field(1.0, ge=-BIG, le=BIG, description="final slope (per normalized time)")
-    start: float = Field(0.0, ge=-BIG, le=BIG, description="start of the rise (normalized time)")
+    slope: Finite = Field(1.0, description="final slope (per normalized time)")
+    start: Finite = Field(0.0, description="start of the rise (normalized time)")
     rise: float = Field(
         1.0, gt=0, le=BIG, description="time over which the slope rises (normalized time, > 0)"
     )
@@ -152,13 +147,11 @@ class Reference(StrictModel):
 class InitialState(StrictModel):
     """Initial state; default the paper's ``v = r = 0, psi = -pi/6, x_n = 0, y = 0.8``."""
 
-    v: float = Field(0.0, ge=-BIG, le=BIG, description="sway speed v (normalized)")
-    r: float = Field(0.0, ge=-BIG, le=BIG, description="yaw rate r (rad per normalized time)")
-    psi: float = Field(-math.pi / 6, ge=-BIG, le=BIG, description="heading psi (rad)")
-    x_n: float = Field(
-        0.0, ge=-BIG, le=BIG, description="position along the path x_n (normalized length)"
-    )
-    y: float = Field(0.8, ge=-BIG, le=BIG, description="cross-track position y (normalized length)")
+    v: Finite = Field(0.0, description="sway speed v (normalized)")
+    r: Finite = Field(0.0, description="yaw rate r (rad per normalized time)")
+    psi: Finite = Field(-math.pi / 6, description="heading psi (rad)")
+    x_n: Finite = Field(0.0, description="position along the path x_n (normalized length)")
+    y: Finite = Field(0.8, description="cross-track position y (normalized length)")
 
     def as_array(self) -> NDArray[np.float64]:
         return np.array([getattr(self, n) for n in STATE_NAMES], dtype=np.float64)

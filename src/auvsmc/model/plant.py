@@ -8,6 +8,7 @@ speed ``u`` constant. All quantities are normalized (time in vehicle lengths tra
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,6 +21,7 @@ __all__ = [
     "VARY_HYDRODYNAMIC",
     "VARY_MATRICES",
     "CoefficientTuple",
+    "CoefficientVariation",
     "effective_coefficients",
     "plant_derivative",
 ]
@@ -28,6 +30,9 @@ __all__ = [
 #: the form the compiled loop passes around (numba keeps tuples in registers).
 CoefficientTuple = tuple[float, float, float, float, float, float, float, float]
 
+#: A float64 array (the variation's nominal values, amplitudes, offsets, frequencies, phases).
+FloatArray = NDArray[np.float64]
+
 #: Names of the plant state components, in order.
 STATE_NAMES = ("v", "r", "psi", "x_n", "y")
 
@@ -35,6 +40,33 @@ STATE_NAMES = ("v", "r", "psi", "x_n", "y")
 VARY_MATRICES = 0
 #: Variation applies to the fifteen Table-1 quantities; A and B are re-derived by eqs. (1)-(2).
 VARY_HYDRODYNAMIC = 1
+
+
+class CoefficientVariation(NamedTuple):
+    """The parameter variation of eq. (39) as arrays: what :func:`effective_coefficients`
+    evaluates (built by :class:`auvsmc.model.scenario.PackedScenario`).
+
+    Attributes
+    ----------
+    mode : int
+        :data:`VARY_MATRICES` (``base`` holds a_ij, b_ij) or :data:`VARY_HYDRODYNAMIC`
+        (``base`` holds the Table-1 quantities, re-derived through eqs. (1)-(2)).
+    base : ndarray, shape (8,) or (15,)
+        Nominal values.
+    osc_index, amplitude, offset : ndarray, shape like ``base``
+        Per-quantity oscillator (``-1``: no sinusoid), relative amplitude a/p and relative
+        offset.
+    omega, phase : ndarray, shape (n_osc,)
+        Angular frequency (rad per normalized time) and phase (rad) of each oscillator.
+    """
+
+    mode: int
+    base: FloatArray
+    osc_index: NDArray[np.int64]
+    amplitude: FloatArray
+    offset: FloatArray
+    omega: FloatArray
+    phase: FloatArray
 
 
 @jit_inline
@@ -84,13 +116,7 @@ def plant_derivative(
 @jit_inline
 def effective_coefficients(
     t: float,
-    mode: int,
-    base: NDArray[np.float64],
-    osc_index: NDArray[np.int64],
-    amplitude: NDArray[np.float64],
-    offset: NDArray[np.float64],
-    osc_omega: NDArray[np.float64],
-    osc_phase: NDArray[np.float64],
+    variation: CoefficientVariation,
     work: NDArray[np.float64],
     out: NDArray[np.float64],
 ) -> None:
@@ -104,23 +130,18 @@ def effective_coefficients(
     ----------
     t : float
         Time.
-    mode : int
-        :data:`VARY_MATRICES` (``base`` holds a_ij, b_ij) or :data:`VARY_HYDRODYNAMIC`
-        (``base`` holds the Table-1 quantities, re-derived through eqs. (1)-(2)).
-    base : ndarray, shape (8,) or (15,)
-        Nominal values.
-    osc_index, amplitude, offset : ndarray, shape like ``base``
-        Per-quantity oscillator, relative amplitude and relative offset.
-    osc_omega, osc_phase : ndarray, shape (n_osc,)
-        Angular frequency (rad per normalized time) and phase (rad) of each oscillator.
+    variation : CoefficientVariation
+        The nominal values, the per-quantity oscillator, amplitude and offset, and the
+        oscillators' frequencies and phases.
     work : ndarray, shape (>= n_osc + 15,)
         Scratch space.
     out : ndarray, shape (8,)
         Receives the eight matrix coefficients.
     """
-    n_osc = osc_omega.shape[0]
+    mode, base, osc_index, amplitude, offset, omega, phase = variation
+    n_osc = omega.shape[0]
     for i in range(n_osc):
-        work[i] = math.sin(osc_omega[i] * t + osc_phase[i])
+        work[i] = math.sin(omega[i] * t + phase[i])
     n = base.shape[0]
     target = out if mode == VARY_MATRICES else work[n_osc : n_osc + n]
     for j in range(n):

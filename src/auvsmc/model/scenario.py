@@ -47,7 +47,12 @@ from auvsmc.model.parts import (
     StepDisturbance,
     StrictModel,
 )
-from auvsmc.model.plant import STATE_NAMES, VARY_HYDRODYNAMIC, VARY_MATRICES
+from auvsmc.model.plant import (
+    STATE_NAMES,
+    VARY_HYDRODYNAMIC,
+    VARY_MATRICES,
+    CoefficientVariation,
+)
 
 __all__ = [
     "ChannelNoise",
@@ -110,7 +115,9 @@ class PackedScenario:
         self.ref_terms = sc.reference.terms()
         rows = [row for d in sc.disturbances for row in d.rows()]
         self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
-        osc_index, amplitude, offset, osc_omega, osc_phase = self.var_tables
+        #: The variation of eq. (39) as :func:`~auvsmc.model.plant.effective_coefficients`
+        #: reads it.
+        self.variation = CoefficientVariation(self.var_mode, self.var_base, *self.var_tables)
         #: The ocean current's parameters (:meth:`OceanCurrent.as_array`; zero: none).
         self.current = (sc.current or OceanCurrent()).as_array()
         #: True-plant coefficients, disturbance and current (``table``) and the reference
@@ -120,13 +127,7 @@ class PackedScenario:
             self.ts,
             self.n_sub,
             self.u,
-            self.var_mode,
-            self.var_base,
-            osc_index,
-            amplitude,
-            offset,
-            osc_omega,
-            osc_phase,
+            self.variation,
             self.dist_terms,
             self.ref_terms,
             self.current,
