@@ -21,7 +21,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from auvsmc import controller, controller_names, paper_scenario, simulate
-from auvsmc.control.laws import reaching_term, state_rate
+from auvsmc.control.laws import law_terms
 
 
 def sign(z: float) -> float:
@@ -238,8 +238,9 @@ def test_first_closed_loop_sample_follows_the_equation(name: str, engine: str) -
 @pytest.mark.parametrize("law", [-1, 8, 99])
 def test_unknown_law_ids_give_nan_and_no_state_rate(law: int) -> None:
     p = (1.0,) * 12
-    assert all(math.isnan(x) for x in reaching_term(law, 0.3, -0.2, 0.0, 0.0, p))
-    assert state_rate(law, 0.3, -0.2, 0.0, 0.0, p) == (0.0, 0.0)
+    r1, r2, rate1, rate2 = law_terms(law, 0.3, -0.2, 0.0, 0.0, p)
+    assert math.isnan(r1) and math.isnan(r2)
+    assert (rate1, rate2) == (0.0, 0.0)
 
 
 @pytest.mark.parametrize(

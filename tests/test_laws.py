@@ -19,10 +19,9 @@ from auvsmc.control.laws import (
     asmc_reach,
     bartoszewicz_reach,
     blc_reach,
-    reaching_term,
+    law_terms,
     sat,
     sgn,
-    state_rate,
 )
 
 finite = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
@@ -157,11 +156,10 @@ def test_asmc_against_hand_computation(norm: str, s: list[float], khat: list[flo
     reach_ref, rate_ref = _asmc_by_hand(s, khat, 0.05, 3.0, (0.05, 1.0), (0.1, 0.2), norm)
     np.testing.assert_allclose(_reach(asmc_reach, s, khat, p), reach_ref, rtol=1e-13, atol=1e-300)
     np.testing.assert_allclose(_reach(asmc_rate, s, khat, p), rate_ref, rtol=1e-13, atol=1e-300)
-    # The dispatchers and the controller's own methods give the same.
-    got = reaching_term(LAW_ASMC, s[0], s[1], khat[0], khat[1], _params(p))
-    np.testing.assert_allclose(got, reach_ref, rtol=1e-13, atol=1e-300)
-    got = state_rate(LAW_ASMC, s[0], s[1], khat[0], khat[1], _params(p))
-    np.testing.assert_allclose(got, rate_ref, rtol=1e-13, atol=1e-300)
+    # The dispatcher and the controller's own methods give the same.
+    got = law_terms(LAW_ASMC, s[0], s[1], khat[0], khat[1], _params(p))
+    np.testing.assert_allclose(got[:2], reach_ref, rtol=1e-13, atol=1e-300)
+    np.testing.assert_allclose(got[2:], rate_ref, rtol=1e-13, atol=1e-300)
     np.testing.assert_allclose(
         ctrl.reach(tuple(s), tuple(khat)), reach_ref, rtol=1e-13, atol=1e-300
     )
@@ -207,18 +205,18 @@ def test_asmc_rate_nonnegative_and_reach_opposes_s_plus_eps(
 
 def test_static_laws_have_no_state_rate() -> None:
     p = _params([8.0, 8.0, 0.1])
-    assert state_rate(LAW_BLC, 1.0, -1.0, 0.0, 0.0, p) == (0.0, 0.0)
-    assert state_rate(LAW_BARTOSZEWICZ, 1.0, -1.0, 0.0, 0.0, _params(np.ones(6))) == (0.0, 0.0)
+    assert law_terms(LAW_BLC, 1.0, -1.0, 0.0, 0.0, p)[2:] == (0.0, 0.0)
+    assert law_terms(LAW_BARTOSZEWICZ, 1.0, -1.0, 0.0, 0.0, _params(np.ones(6)))[2:] == (0.0, 0.0)
     assert BoundaryLayerSMC().rate((1.0, -1.0), (0.0, 0.0)) == (0.0, 0.0)
     # The dispatcher gives the law's own reaching term.
     np.testing.assert_array_equal(
-        reaching_term(LAW_BLC, 0.05, -3.0, 0.0, 0.0, p),
+        law_terms(LAW_BLC, 0.05, -3.0, 0.0, 0.0, p)[:2],
         _reach(blc_reach, [0.05, -3.0], [], [8.0, 8.0, 0.1]),
     )
 
 
 def test_unknown_law_id_gives_nan() -> None:
-    assert np.isnan(reaching_term(99, 0.0, 0.0, 0.0, 0.0, _params([]))).all()
+    assert np.isnan(law_terms(99, 0.0, 0.0, 0.0, 0.0, _params([]))[:2]).all()
 
 
 def test_interpreted_and_compiled_laws_agree() -> None:

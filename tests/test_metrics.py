@@ -164,21 +164,21 @@ def test_chattering_index_of_smooth_signal() -> None:
     assert mt.chattering_index(res, "delta_s") == pytest.approx(tv / (b - a), rel=1e-6)
 
 
-def test_high_frequency_share() -> None:
+def test_high_frequency_content() -> None:
     slow = make(20.0, delta_s=np.sin, delta_b=lambda t: 0.01 * np.sin(2 * np.pi * 10.0 * t))
-    assert mt.high_frequency_share(slow, "delta_s") < 1e-3
-    assert mt.high_frequency_share(slow, "delta_b") > 0.999
+    assert mt.high_frequency_content(slow, "delta_s").share < 1e-3
+    assert mt.high_frequency_content(slow, "delta_b").share > 0.999
     # Mixed: equal-amplitude 0.25 Hz and 5 Hz sines carry equal power: share ~ 1/2.
     mixed = make(20.0, delta_s=lambda t: np.sin(2 * np.pi * 0.25 * t) + np.sin(2 * np.pi * 5.0 * t))
-    assert mt.high_frequency_share(mixed, "delta_s") == pytest.approx(0.5, abs=0.01)
+    assert mt.high_frequency_content(mixed, "delta_s").share == pytest.approx(0.5, abs=0.01)
     # The constant part is removed: a constant plus a fast sine is all high frequency.
     offset = make(20.0, delta_s=lambda t: 5.0 + 0.01 * np.sin(2 * np.pi * 10.0 * t))
-    assert mt.high_frequency_share(offset, "delta_s") > 0.999
+    assert mt.high_frequency_content(offset, "delta_s").share > 0.999
     # High-frequency amplitude: RMS of the fast part, a / sqrt(2).
-    assert mt.high_frequency_amplitude(slow, "delta_b") == pytest.approx(
+    assert mt.high_frequency_content(slow, "delta_b").amplitude == pytest.approx(
         0.01 / math.sqrt(2), rel=0.02
     )
-    assert mt.high_frequency_amplitude(slow, "delta_s") < 1e-3 * 0.7
+    assert mt.high_frequency_content(slow, "delta_s").amplitude < 1e-3 * 0.7
 
 
 def test_noise_sensitivity_and_adaptive_gain() -> None:
@@ -205,7 +205,7 @@ def test_windows_not_covered_give_nan() -> None:
     short = make(10.0, e_y=1.0, delta_s=1.0)
     assert math.isnan(mt.rms(short, "y", (15.0, 20.0)))
     assert math.isnan(mt.chattering_index(short, "delta_s", (12.0, 20.0)))
-    assert math.isnan(mt.high_frequency_share(short, "delta_s", (12.0, 20.0)))
+    assert math.isnan(mt.high_frequency_content(short, "delta_s", (12.0, 20.0)).share)
     # A 20-s scenario that stopped at t = 10: the default windows [15, T], [12, T] are not
     # covered.
     stopped = SimulationResult(
@@ -213,7 +213,7 @@ def test_windows_not_covered_give_nan() -> None:
     )
     assert math.isnan(mt.rms(stopped, "y"))
     assert math.isnan(mt.chattering_index(stopped, "delta_s"))
-    assert math.isnan(mt.high_frequency_amplitude(stopped, "delta_s"))
+    assert math.isnan(mt.high_frequency_content(stopped, "delta_s").amplitude)
     with pytest.raises(ValueError, match="channel"):
         mt.iae(short, "x")
 
@@ -249,7 +249,7 @@ def test_default_windows_end_at_the_run_duration() -> None:
     assert mt.chattering_index(res, "delta_s") > 0.0
 
 
-def test_high_frequency_share_matches_scipy_periodogram() -> None:
+def test_high_frequency_content_matches_scipy_periodogram() -> None:
     # Independent estimate: scipy's Hann periodogram of the mean-removed window [12, 20].
     from scipy.signal import periodogram
 
@@ -265,8 +265,8 @@ def test_high_frequency_share_matches_scipy_periodogram() -> None:
     f, p = periodogram(d - d.mean(), fs=1.0 / TS, window="hann", detrend=False)
     share = p[f > 1.0].sum() / p.sum()
     amplitude = math.sqrt(p[f > 1.0].sum() * (f[1] - f[0]))
-    assert mt.high_frequency_share(res, "delta_s") == pytest.approx(share, rel=1e-9)
-    assert mt.high_frequency_amplitude(res, "delta_s") == pytest.approx(amplitude, rel=1e-9)
+    assert mt.high_frequency_content(res, "delta_s").share == pytest.approx(share, rel=1e-9)
+    assert mt.high_frequency_content(res, "delta_s").amplitude == pytest.approx(amplitude, rel=1e-9)
     assert 0.05 < share < 0.95  # a non-trivial mix
 
 

@@ -25,8 +25,7 @@ from auvsmc.control.laws import (
     ADAPT_EULER,
     N_PARAMS,
     Params,
-    reaching_term,
-    state_rate,
+    law_terms,
 )
 
 __all__ = [
@@ -128,13 +127,15 @@ class SlidingModeController(BaseModel):
         """
         if self.law_id is None:
             raise NotImplementedError(f"{type(self).__name__} must implement reach()")
-        return reaching_term(self.law_id, s[0], s[1], state[0], state[1], self._params())
+        r1, r2, _, _ = law_terms(self.law_id, s[0], s[1], state[0], state[1], self._params())
+        return r1, r2
 
     def rate(self, s: tuple[float, float], state: tuple[float, float]) -> tuple[float, float]:
         """Time derivative of the controller state (``(0, 0)`` for a static law)."""
         if self.law_id is None:
             return 0.0, 0.0
-        return state_rate(self.law_id, s[0], s[1], state[0], state[1], self._params())
+        _, _, rate1, rate2 = law_terms(self.law_id, s[0], s[1], state[0], state[1], self._params())
+        return rate1, rate2
 
     def padded_parameters(self) -> NDArray[np.float64]:
         """``law_parameters()`` zero-padded to the loop's :data:`~auvsmc.control.laws.N_PARAMS`."""

@@ -9,8 +9,7 @@ Plain numbers, not arrays: numba keeps them in registers, whereas every array pa
 function in the inner loop costs two atomic reference-count operations (measured: they made
 the loop five times slower). The loop calls the laws through :func:`law_terms`, which
 dispatches on an integer law id (a compiled loop that took functions as arguments could not
-be cached on disk) and returns the reaching term and the state rate together;
-:func:`reaching_term` and :func:`state_rate` are its two halves. The parameter layouts
+be cached on disk) and returns the reaching term and the state rate together. The parameter layouts
 are named once, here (the ``*_`` position constants and :data:`PARAMETER_LAYOUT`): the laws
 read ``p[BLC_PHI]``, and the controller models of :mod:`auvsmc.control.controllers` pack their
 fields by the same names through :func:`pack_parameters`, so the two cannot drift apart.
@@ -54,10 +53,8 @@ __all__ = [
     "law_terms",
     "pack_parameters",
     "power_rate_reach",
-    "reaching_term",
     "sat",
     "sgn",
-    "state_rate",
     "super_twisting_law",
 ]
 
@@ -349,21 +346,3 @@ def _static_reach(law: int, s1: float, s2: float, p: Params) -> tuple[float, flo
     if law == LAW_EXPONENTIAL:
         return exponential_reach(s1, s2, 0.0, 0.0, p)
     return math.nan, math.nan
-
-
-@jit_inline
-def reaching_term(
-    law: int, s1: float, s2: float, c0: float, c1: float, p: Params
-) -> tuple[float, float]:
-    """``reach`` of the law with id ``law``: the first half of :func:`law_terms`."""
-    r1, r2, _, _ = law_terms(law, s1, s2, c0, c1, p)
-    return r1, r2
-
-
-@jit_inline
-def state_rate(
-    law: int, s1: float, s2: float, c0: float, c1: float, p: Params
-) -> tuple[float, float]:
-    """``rate`` of the law with id ``law``: the second half of :func:`law_terms`."""
-    _, _, d0, d1 = law_terms(law, s1, s2, c0, c1, p)
-    return d0, d1

@@ -40,6 +40,7 @@ from auvsmc.model.scenario import Scenario, paper_scenario
 from auvsmc.sim.engine import kernel_limits, measurement_noise
 from auvsmc.sim.kernel import (
     LimitInputs,
+    TimeInputs,
     actuator_step,
     integrate_sample,
     measure,
@@ -60,14 +61,10 @@ OBSERVATION = ("e_y", "e_psi", "s_1", "s_2", "v", "r", "psi", "x_n", "y")
 
 @jit
 def _rudders_and_plant(
-    table: NDArray[np.float64],
-    ref_table: NDArray[np.float64],
+    times: TimeInputs,
     k: int,
     x: NDArray[np.float64],
-    n_sub: int,
-    ts: float,
-    command_s: float,
-    command_b: float,
+    command: tuple[float, float],
     u: float,
     limits: LimitInputs,
     queue: NDArray[np.float64],
@@ -78,15 +75,16 @@ def _rudders_and_plant(
     # controller: no controller state, so the stages need no measurement noise. x holds the
     # plant state and the servo positions, updated in place.
     held_s, held_b, _, _, _, _ = actuator_step(
-        (command_s, command_b), k, queue, limits, (held[0], held[1]), (x[5], x[6]), ts
+        command, k, queue, limits, (held[0], held[1]), (x[5], x[6]), times.ts
     )
     held[0], held[1] = held_s, held_b
     z = (x[0], x[1], x[2], x[3], x[4], 0.0, 0.0, x[5], x[6])
     no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
     servo = servo_model(limits.time_constant, limits.rate_max)
+    n_sub = times.n_sub
     z = integrate_sample(
-        table, ref_table, k * 2 * n_sub, z, n_sub, ts / n_sub, held_s, held_b, no_noise,
-        plant_only(), servo, u,
+        times.table, times.ref_table, k * 2 * n_sub, z, n_sub, times.ts / n_sub, held_s, held_b,
+        no_noise, plant_only(), servo, u,
     )  # fmt: skip
     for i in range(5):
         x[i] = z[i]
@@ -202,19 +200,10 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
             raise RuntimeError(
                 "the episode is over (truncated at the scenario's end); call reset()"
             )
+        times = TimeInputs(p.table, p.ref_table, self._noise, p.ts, p.n_sub)
+        command = (float(act[0]), float(act[1]))
         _rudders_and_plant(
-            p.table,
-            p.ref_table,
-            self._k,
-            self._x,
-            p.n_sub,
-            p.ts,
-            float(act[0]),
-            float(act[1]),
-            p.u,
-            self._limits,
-            self._queue,
-            self._held,
+            times, self._k, self._x, command, p.u, self._limits, self._queue, self._held
         )
         self._k += 1
         obs = self._observe()

@@ -6,9 +6,10 @@ until a claim holds: the thresholds below are fixed, documented choices, and the
 them with every verdict.
 
 Chattering is judged by the *chattering amplitude*: the RMS of a rudder's content above 1 cycle
-per unit time over the window [12, 20] (:func:`auvsmc.sim.metrics.high_frequency_amplitude`). A
-smooth rudder following the 0.16 Hz reference has almost none (about 0.01 rad here); a rudder
-"chatters" when it exceeds :data:`CHATTER_AMPLITUDE`.
+per unit time over the window [12, 20]
+(:func:`auvsmc.sim.metrics.high_frequency_content`). A smooth rudder following the 0.16 Hz
+reference has almost none (about 0.01 rad here); a rudder "chatters" when it exceeds
+:data:`CHATTER_AMPLITUDE`.
 """
 
 from __future__ import annotations

@@ -292,7 +292,7 @@ def _assemble_result(
     signals["saturated_s"] = saturated[:m, 0]
     signals["saturated_b"] = saturated[:m, 1]
     status, failure_time, failure_state, message = _outcome(
-        controller.display_name, p, code, last, t, out.x, psi_m
+        controller.display_name, p, code, last, out.x, signals
     )
     if limited:
         message += _saturation_note(saturated[:m])
@@ -315,11 +315,15 @@ def _outcome(
     p: PackedScenario,
     code: int,
     last: int,
-    t: NDArray[np.float64],
     x: NDArray[np.float64],
-    psi_m: NDArray[np.float64],
+    signals: dict[str, NDArray[np.float64]],
 ) -> tuple[str, float | None, dict[str, float] | None, str]:
-    """``(status, failure_time, failure_state, message)`` of the kernel's status ``code``."""
+    """``(status, failure_time, failure_state, message)`` of the kernel's status ``code``.
+
+    ``x`` is the kernel's state array (its row ``last + 1`` holds a diverged state); ``t`` and
+    ``psi_m`` are read from ``signals``.
+    """
+    t, psi_m = signals["t"], signals["psi_m"]
     if code == STATUS_OK:
         return "ok", None, None, f"{label}: reached t = {t[-1]:g}"
     if code == STATUS_DIVERGED:

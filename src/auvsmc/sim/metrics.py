@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,14 +20,14 @@ from scipy.signal import get_window
 from auvsmc.sim.result import SimulationResult
 
 __all__ = [
+    "HighFrequencyContent",
     "MetricSettings",
     "adaptive_gain",
     "chattering_index",
     "control_effort",
     "convergence_time",
     "disturbance_onset",
-    "high_frequency_amplitude",
-    "high_frequency_share",
+    "high_frequency_content",
     "iae",
     "ise",
     "itae",
@@ -268,43 +268,41 @@ def _spectrum(
     return freqs, psd, fs / n
 
 
-def _share_and_amplitude(
+class HighFrequencyContent(NamedTuple):
+    """What a rudder carries above the chattering cutoff (:func:`high_frequency_content`)."""
+
+    #: Share of the mean-removed power above the cutoff (0..1).
+    share: float
+    #: RMS of the content above the cutoff (rad): the chattering amplitude.
+    amplitude: float
+
+
+def high_frequency_content(
+    res: SimulationResult,
+    rudder: str,
+    window: tuple[float, float] | None = None,
+    cutoff: float = 1.0,
+) -> HighFrequencyContent:
+    """The rudder's content above ``cutoff`` over ``window`` ([12, T]): its share of the
+    mean-removed power, and its RMS in rad (the chattering amplitude).
+
+    Hann-windowed periodogram (:func:`_spectrum`); ``cutoff`` in cycles per normalized time
+    (default 1). The amplitude is the square root of the power above the cutoff: a smooth
+    rudder following the 0.16 Hz reference has almost none. NaN for both when the run does not
+    cover the window.
+    """
+    return _content(_spectrum(res, rudder, window), cutoff)
+
+
+def _content(
     spec: tuple[NDArray[np.float64], NDArray[np.float64], float] | None, cutoff: float
-) -> tuple[float, float]:
+) -> HighFrequencyContent:
     if spec is None:
-        return math.nan, math.nan
+        return HighFrequencyContent(math.nan, math.nan)
     freqs, psd, df = spec
     total = float(psd.sum())
     high = float(psd[freqs > cutoff].sum())
-    return (high / total if total > 0 else 0.0), math.sqrt(high * df)
-
-
-def high_frequency_share(
-    res: SimulationResult,
-    rudder: str,
-    window: tuple[float, float] | None = None,
-    cutoff: float = 1.0,
-) -> float:
-    """Share of the rudder's mean-removed power above ``cutoff`` over ``window`` ([12, T]).
-
-    Hann-windowed periodogram; ``cutoff`` in cycles per normalized time (default 1).
-    """
-    return _share_and_amplitude(_spectrum(res, rudder, window), cutoff)[0]
-
-
-def high_frequency_amplitude(
-    res: SimulationResult,
-    rudder: str,
-    window: tuple[float, float] | None = None,
-    cutoff: float = 1.0,
-) -> float:
-    """RMS of the rudder's content above ``cutoff`` over ``window`` ([12, T]), in rad.
-
-    This is the chattering amplitude: the square root of the periodogram's power above the
-    cutoff (the spectrum of :func:`high_frequency_share`). A smooth rudder following the
-    0.16 Hz reference has almost none.
-    """
-    return _share_and_amplitude(_spectrum(res, rudder, window), cutoff)[1]
+    return HighFrequencyContent(high / total if total > 0 else 0.0, math.sqrt(high * df))
 
 
 def noise_sensitivity(
@@ -382,7 +380,7 @@ def summary(
         for key, value in control_effort(res, rudder).items():
             row[f"{key}_{short}"] = value
         row[f"chattering_{short}"] = chattering_index(res, rudder, chattering_window)
-        share, amplitude = _share_and_amplitude(_spectrum(res, rudder, chattering_window), cutoff)
+        share, amplitude = high_frequency_content(res, rudder, chattering_window, cutoff)
         row[f"hf_share_{short}"] = share
         row[f"hf_amplitude_{short}"] = amplitude
     for i in (1, 2):
@@ -396,7 +394,7 @@ def summary(
             chattering_index(res, rudder, chattering_window) if known else math.nan
         )
         spectrum = _spectrum(res, rudder, chattering_window) if known else None
-        share, amplitude = _share_and_amplitude(spectrum, cutoff)
+        share, amplitude = _content(spectrum, cutoff)
         row[f"hf_share_{short}"] = share
         row[f"hf_amplitude_{short}"] = amplitude
     for short in ("s", "b"):

@@ -155,13 +155,8 @@ class SimulationResult:
 
     def metadata(self) -> dict[str, Any]:
         """Status, message, failure and settings as plain data."""
-        return {
-            "status": self.status,
-            "message": self.message,
-            "failure_time": self.failure_time,
-            "failure_state": self.failure_state,
-            "settings": self.settings,
-        }
+        fields = ("status", "message", "failure_time", "failure_state", "settings")
+        return {name: getattr(self, name) for name in fields}
 
     def __repr__(self) -> str:
         return (
