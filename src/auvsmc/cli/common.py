@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Any
 
 import typer
 from pydantic import ValidationError
@@ -26,9 +26,6 @@ from rich.table import Table
 from auvsmc.control.controllers import CONTROLLERS
 
 __all__ = [
-    "ALLOW_IMPORT",
-    "FORMATS",
-    "STYLE",
     "ControllerName",
     "UserError",
     "app",
@@ -107,17 +104,6 @@ def reporting_warnings() -> Iterator[None]:
         say(f"warning: {warning.message}", style="yellow")
 
 
-#: ``--format`` of the commands that draw figures.
-FORMATS = Annotated[
-    str, typer.Option("--format", help="Figure formats, comma-separated: png, svg, pdf, ...")
-]
-#: ``--style`` of the commands that draw figures.
-STYLE = Annotated[
-    str,
-    typer.Option(help="Figure style: screen, or paper (single column, serif fonts)."),
-]
-
-
 def figure_options(formats: str, style: str) -> list[str]:
     """The ``--format`` list, after checking both options (a :class:`UserError` if bad)."""
     from auvsmc.plotting import STYLES, parse_formats
@@ -128,17 +114,6 @@ def figure_options(formats: str, style: str) -> list[str]:
         return parse_formats(formats)
     except ValueError as exc:
         raise UserError(str(exc)) from None
-
-
-#: ``--allow-import`` of the commands that read scenario files.
-ALLOW_IMPORT = Annotated[
-    bool,
-    typer.Option(
-        "--allow-import",
-        help='Import the Python code the file names (law = "module:Class" outside the '
-        "registry). A scenario file is data: without this flag it runs no code.",
-    ),
-]
 
 
 def load_file(file: Path, allow_import: bool) -> Any:

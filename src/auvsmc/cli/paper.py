@@ -14,8 +14,6 @@ from rich.markup import escape
 from rich.table import Table
 
 from auvsmc.cli.common import (
-    FORMATS,
-    STYLE,
     ControllerName,
     UserError,
     app,
@@ -26,6 +24,7 @@ from auvsmc.cli.common import (
     say,
     show,
 )
+from auvsmc.cli.options import FORMATS, OUT_DIR, STYLE
 
 __all__ = ["reproduce", "simulate"]
 
@@ -37,7 +36,7 @@ class CoefficientChoice(StrEnum):
 
 @app.command()
 def reproduce(
-    out: Annotated[Path, typer.Option(help="Output directory.")] = Path("results"),
+    out: OUT_DIR = Path("results"),
     seed: Annotated[int, typer.Option(min=0, help="Noise seed.")] = 0,
     force: Annotated[bool, typer.Option(help="Overwrite an earlier reproduction.")] = False,
     noise: Annotated[

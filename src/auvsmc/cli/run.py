@@ -11,9 +11,6 @@ from rich.markup import escape
 from rich.table import Table
 
 from auvsmc.cli.common import (
-    ALLOW_IMPORT,
-    FORMATS,
-    STYLE,
     UserError,
     app,
     code_sources,
@@ -26,6 +23,7 @@ from auvsmc.cli.common import (
     show,
     window_warnings,
 )
+from auvsmc.cli.options import ALLOW_IMPORT, FORMATS, OUT_DIR, OVERWRITE, STYLE
 from auvsmc.control.controllers import CONTROLLERS
 from auvsmc.control.plugins import PLUGIN_ERRORS, plugin_sources
 
@@ -135,12 +133,12 @@ def run_file(
 @app.command()
 def compare(
     file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
-    out: Annotated[Path, typer.Option(help="Output directory.")],
+    out: OUT_DIR,
     controllers: Annotated[
         str | None,
         typer.Option(help="Comma-separated controller sections (default: all of the file)."),
     ] = None,
-    force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
+    force: OVERWRITE = False,
     formats: FORMATS = "png,svg",
     style: STYLE = "screen",
     allow_import: ALLOW_IMPORT = False,

@@ -27,9 +27,6 @@ from rich.table import Table
 from rich.text import Text
 
 from auvsmc.cli.common import (
-    ALLOW_IMPORT,
-    FORMATS,
-    STYLE,
     UserError,
     app,
     console,
@@ -39,6 +36,7 @@ from auvsmc.cli.common import (
     say,
     show,
 )
+from auvsmc.cli.options import ALLOW_IMPORT, FORMATS, OUT_DIR, OVERWRITE, STYLE
 from auvsmc.io import OutputExistsError
 from auvsmc.sim.batch import CHUNK_SIZE
 
@@ -413,9 +411,9 @@ def sweep(
 @app.command()
 def report(
     results: Annotated[Path, typer.Argument(help="Results of montecarlo or sweep.")],
-    out: Annotated[Path, typer.Option(help="Output directory.")],
+    out: OUT_DIR,
     violin: Annotated[bool, typer.Option(help="Violin plots instead of box plots.")] = False,
-    force: Annotated[bool, typer.Option(help="Overwrite existing outputs.")] = False,
+    force: OVERWRITE = False,
     formats: FORMATS = "png,svg",
     style: STYLE = "screen",
 ) -> None:
