@@ -292,6 +292,45 @@ def test_killing_the_parent_leaves_no_process_of_the_study(scenario_file, tmp_pa
             proc.wait()
 
 
+ARMED_CHILD = """
+import ctypes, os, signal
+from auvsmc.sim.pool_lifetime import arm_forked_children
+
+arm_forked_children()
+r, w = os.pipe()
+pid = os.fork()
+if pid == 0:  # the child: is the kernel watching its parent, the server?
+    value = ctypes.c_int(0)
+    ctypes.CDLL(None).prctl(2, ctypes.byref(value), 0, 0, 0)  # PR_GET_PDEATHSIG
+    os.write(w, str(value.value).encode())
+    os._exit(0)
+os.waitpid(pid, 0)
+print(os.read(r, 16).decode())
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="prctl is Linux's")
+def test_a_forked_worker_is_watched_from_the_moment_it_exists():
+    # The server arms each child in the child right after fork(), before it reads its task:
+    # a server killed while a worker starts cannot leave that worker behind.
+    run = subprocess.run([sys.executable, "-c", ARMED_CHILD], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == str(int(signal.SIGKILL))
+
+
+def test_a_process_whose_parent_is_already_gone_exits_at_once():
+    # The check after arming compares PIDs: a parent that died before (here: a PID that is not
+    # this process's parent) makes the process exit with status 1, whatever that PID is now.
+    code = (
+        "import os\n"
+        "from auvsmc.sim.pool_lifetime import die_with_parent\n"
+        "die_with_parent(os.getppid() + 1)\n"
+        "print('still running')\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert (run.returncode, run.stdout) == (1, "")
+
+
 # --- numbered defects of issue 11 --------------------------------------------------------------
 
 

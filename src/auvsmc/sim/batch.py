@@ -5,21 +5,17 @@
 counts (:func:`check_parallelism`), keeps a bounded number of tasks in flight on a process
 pool (or any :class:`concurrent.futures.Executor`) and hands each finished chunk to the caller;
 Monte Carlo studies (:mod:`auvsmc.studies.runner`) use it too. Worker processes die with
-their parent (:func:`die_with_parent`), so a killed command leaves no process behind.
+the command that started them (:mod:`auvsmc.sim.pool_lifetime`), so a killed command leaves
+no process behind.
 """
 
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import gc
 import multiprocessing
 import numbers
 import os
-import signal
-import sys
-import threading
-import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from typing import Any, TypeVar
@@ -30,12 +26,12 @@ from auvsmc.control.controllers import SlidingModeController
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.engine import Workspace, simulate
 from auvsmc.sim.metrics import MetricSettings, summary
+from auvsmc.sim.pool_lifetime import POOL_OWNER, arm_worker
 from auvsmc.sim.result import SimulationResult
 
 __all__ = [
     "CHUNK_SIZE",
     "check_parallelism",
-    "die_with_parent",
     "gc_paused",
     "run_chunks",
     "simulate_many",
@@ -87,54 +83,8 @@ def _seeds(seeds: int | Iterable[int]) -> list[int]:
     return out
 
 
-# --- processes that die with their parent ------------------------------------------------------
-
-_PR_SET_PDEATHSIG = 1
-#: Environment variable naming the PID of the command that started a worker pool.
-_POOL_OWNER = "AUVSMC_POOL_OWNER"
-
-
-def die_with_parent() -> None:
-    """Make this process exit when its parent process dies (however the parent dies).
-
-    On Linux the kernel sends ``SIGKILL`` (``prctl(PR_SET_PDEATHSIG)``); elsewhere a daemon
-    thread watches the parent's PID. Called in every worker and in the fork server, so that a
-    ``kill -9`` of a command leaves none of its processes running.
-    """
-    parent = os.getppid()
-    if sys.platform.startswith("linux"):
-        with contextlib.suppress(OSError, AttributeError):
-            libc = ctypes.CDLL(None, use_errno=True)
-            if libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
-                if os.getppid() != parent or not _command_alive():
-                    os._exit(1)  # the parent (or the command) died before the call
-                return
-    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
-
-
-def _command_alive() -> bool:
-    """Whether the command that started the pool (``_POOL_OWNER`` in the environment) runs:
-    a worker forked just as the command died would otherwise outlive it."""
-    owner = os.environ.get(_POOL_OWNER)
-    if not owner:
-        return True
-    try:
-        os.kill(int(owner), 0)
-    except ProcessLookupError:
-        return False
-    except (OSError, ValueError):
-        return True
-    return True
-
-
-def _watch_parent(parent: int) -> None:
-    while os.getppid() == parent and _command_alive():
-        time.sleep(0.5)
-    os._exit(1)
-
-
 def _worker_start(initializer: Callable[..., object] | None, *initargs: Any) -> None:
-    die_with_parent()
+    arm_worker()
     if initializer is not None:
         initializer(*initargs)
 
@@ -202,7 +152,7 @@ def worker_pool(
             OPENBLAS_NUM_THREADS="1",
             OMP_NUM_THREADS="1",
             MKL_NUM_THREADS="1",
-            **{_POOL_OWNER: str(os.getpid())},
+            **{POOL_OWNER: str(os.getpid())},
         ),
         ProcessPoolExecutor(
             workers,
