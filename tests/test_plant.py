@@ -27,7 +27,9 @@ def _rhs(x, ds, db, coef, u, d_v, d_r, cx, cy) -> np.ndarray:
     ``(x, delta0, delta1, coef, u, d_acc, current, out)`` and the scalar form
     ``(v, r, psi, delta_s, delta_b, coef, u, d_v, d_r, current_x, current_y) -> tuple``.)
     """
-    params = list(inspect.signature(plant_derivative.py_func).parameters)
+    # py_func: the Python source of the dispatcher (absent under NUMBA_DISABLE_JIT=1).
+    python_function = getattr(plant_derivative, "py_func", plant_derivative)
+    params = list(inspect.signature(python_function).parameters)
     if params[0] == "x":
         out = np.empty(5)
         plant_derivative(
