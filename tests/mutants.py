@@ -119,22 +119,32 @@ def _select(session: Path, sample: int | None, seed: int) -> tuple[int, int]:
     return len(rows), len(keep)
 
 
-def run_module(
-    name: str, work: Path, timeout: float, sample: int | None = None, seed: int = 0
-) -> tuple[int, int, list[str]]:
-    """Mutate one module; return (killed, total, survivor descriptions)."""
-    module, tests = TARGETS[name]
-    tree = _scratch_copy(work)
-    env = {
+def _environment(tree: Path) -> dict[str, str]:
+    return {
         **os.environ,
         "NUMBA_DISABLE_JIT": "1",
         "HYPOTHESIS_PROFILE": "mutants",
         "PYTHONPATH": str(tree / "src"),
     }
+
+
+def _write_config(name: str, work: Path, timeout: float) -> Path:
+    """cosmic-ray's configuration of one module, with the current :data:`TARGETS`."""
+    module, tests = TARGETS[name]
     config = work / f"{name}.toml"
     config.write_text(
         CONFIG.format(module=module, timeout=timeout, python=sys.executable, tests=" ".join(tests))
     )
+    return config
+
+
+def run_module(
+    name: str, work: Path, timeout: float, sample: int | None = None, seed: int = 0
+) -> tuple[int, int, list[str]]:
+    """Mutate one module; return (killed, total, survivor descriptions)."""
+    tree = _scratch_copy(work)
+    env = _environment(tree)
+    config = _write_config(name, work, timeout)
     session = work / f"{name}.sqlite"
     session.unlink(missing_ok=True)
 
@@ -161,24 +171,19 @@ def run_module(
     return _summary(session)
 
 
-def rerun_survivors(name: str, work: Path) -> tuple[int, int, list[str]]:
-    """Test the survivors of an earlier session again, with the current tests."""
+def rerun_survivors(name: str, work: Path, timeout: float) -> tuple[int, int, list[str]]:
+    """Test the survivors of an earlier session again, with the current tests and TARGETS."""
     import sqlite3
 
     session = work / f"{name}.sqlite"
     tree = _scratch_copy(work)  # fresh sources too: an interrupted run may leave a mutant
     with sqlite3.connect(session) as db:
         db.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED'")
-    env = {
-        **os.environ,
-        "NUMBA_DISABLE_JIT": "1",
-        "HYPOTHESIS_PROFILE": "mutants",
-        "PYTHONPATH": str(tree / "src"),
-    }
+    config = _write_config(name, work, timeout)  # TARGETS may have gained tests since
     subprocess.run(
-        [str(BIN / "cosmic-ray"), "exec", str(work / f"{name}.toml"), str(session)],
+        [str(BIN / "cosmic-ray"), "exec", str(config), str(session)],
         cwd=tree,
-        env=env,
+        env=_environment(tree),
         check=True,
         capture_output=True,
     )
@@ -222,7 +227,7 @@ def main() -> None:
     work.mkdir(parents=True, exist_ok=True)
     for name in args.modules:
         if args.rerun_survivors:
-            killed, total, survivors = rerun_survivors(name, work)
+            killed, total, survivors = rerun_survivors(name, work, args.timeout)
         else:
             killed, total, survivors = run_module(name, work, args.timeout, args.sample, args.seed)
         score = 100.0 * killed / total if total else 100.0
