@@ -10,6 +10,7 @@ import pytest
 
 from auvsmc import HydrodynamicCoefficients, ParameterVariation, plant_coefficients
 from auvsmc.model.coefficients import HYDRODYNAMIC_NAMES, MATRIX_NAMES, TABLE1
+from auvsmc.model.parts import CoefficientVariation
 from auvsmc.model.plant import (
     VARY_HYDRODYNAMIC,
     VARY_MATRICES,
@@ -100,6 +101,35 @@ def test_variation_subset_phase_and_offset() -> None:
         expected[j] *= 1.0 + 0.1 + 0.2 * math.sin(1.5 * t + 0.3)
     got = _coefficients_at(t, var, VARY_MATRICES, NOMINAL)
     np.testing.assert_allclose(got, expected, rtol=1e-14, atol=0)
+
+
+@pytest.mark.parametrize("t", [0.3, 2.2, 7.9])
+def test_variation_with_several_oscillators(t: float) -> None:
+    # Eq. (39) per coefficient, p_j (1 + offset_j + a_j sin(omega_j t + phase_j)), with three
+    # distinct oscillators (b12 shares a11's), a default-varied a12 and three nominal ones.
+    own = {  # name: (amplitude, omega, phase, offset)
+        "a11": (0.2, 1.5, 0.3, 0.1),
+        "a22": (0.4, 0.7, -1.0, 0.0),
+        "b21": (0.1, 3.0, 2.0, -0.2),
+        "b12": (0.3, 1.5, 0.3, 0.0),
+    }
+    var = ParameterVariation(
+        amplitude=0.25,
+        omega=0.9,
+        phase=0.5,
+        coefficients=("a12",),
+        per_coefficient={
+            name: CoefficientVariation(amplitude=a, omega=w, phase=ph, offset=off)
+            for name, (a, w, ph, off) in own.items()
+        },
+    )
+    expected = NOMINAL.copy()
+    for name, (a, w, ph, off) in [*own.items(), ("a12", (0.25, 0.9, 0.5, 0.0))]:
+        expected[MATRIX_NAMES.index(name)] *= 1.0 + off + a * math.sin(w * t + ph)
+    got = _coefficients_at(t, var, VARY_MATRICES, NOMINAL)
+    np.testing.assert_allclose(got, expected, rtol=1e-14, atol=0)
+    for name in ("a21", "b11", "b22"):  # not varied
+        assert got[MATRIX_NAMES.index(name)] == NOMINAL[MATRIX_NAMES.index(name)]
 
 
 @pytest.mark.parametrize("t", [0.0, 1.0, 4.5, 17.0])
