@@ -105,3 +105,23 @@ def test_scenario_uses_chosen_source() -> None:
         sc.packed.coef_nominal, [*A_ref.ravel(), *B_ref.ravel()], rtol=0, atol=1e-12
     )
     assert Scenario().packed.coef_nominal.tolist() == [*PRINTED_A.ravel(), *PRINTED_B.ravel()]
+
+
+# A mass matrix built to be exactly singular (binary fractions, xG = 0):
+# M = [[m - Yvdot, -Yrdot], [-Nvdot, Iz - Nrdot]] = [[1, 1], [1, 1]], det M = 0.
+SINGULAR_M = {"m": 0.5, "Yvdot": -0.5, "Iz": 0.25, "Nrdot": -0.75, "xG": 0.0}
+
+
+def test_singular_mass_matrix_is_rejected_with_the_equation() -> None:
+    h = {**T1, **SINGULAR_M, "Yrdot": -1.0, "Nvdot": -1.0}
+    with pytest.raises(ValueError, match=r"mass matrix M = .* of eqs\. \(1\)-\(2\) is singular"):
+        HydrodynamicCoefficients(**h).to_plant()
+
+
+def test_negative_mass_matrix_determinant_is_still_solved() -> None:
+    # M = [[1, 2], [1, 1]]: det M = -1, invertible; the derivation must not reject it.
+    h = {**T1, **SINGULAR_M, "Yrdot": -2.0, "Nvdot": -1.0}
+    A_ref, B_ref = numpy_derivation(h)
+    A, B = as_matrices(HydrodynamicCoefficients(**h).to_plant())
+    np.testing.assert_allclose(A, A_ref, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(B, B_ref, rtol=1e-12, atol=1e-15)
