@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
+from pydantic import ValidationError
 
 from auvsmc import HydrodynamicCoefficients, PlantCoefficients, Scenario, plant_coefficients
 from auvsmc.model.coefficients import HYDRODYNAMIC_NAMES, MATRIX_NAMES, TABLE1
@@ -107,21 +110,34 @@ def test_scenario_uses_chosen_source() -> None:
     assert Scenario().packed.coef_nominal.tolist() == [*PRINTED_A.ravel(), *PRINTED_B.ravel()]
 
 
-# A mass matrix built to be exactly singular (binary fractions, xG = 0):
-# M = [[m - Yvdot, -Yrdot], [-Nvdot, Iz - Nrdot]] = [[1, 1], [1, 1]], det M = 0.
-SINGULAR_M = {"m": 0.5, "Yvdot": -0.5, "Iz": 0.25, "Nrdot": -0.75, "xG": 0.0}
+# A mass matrix built to be exactly singular (binary fractions, so every product is exact):
+# M = [[m - Yvdot, m xG - Yrdot], [m xG - Nvdot, Iz - Nrdot]] = [[1, 1], [1, 1]], det M = 0.
+SINGULAR_M = {"m": 0.5, "Yvdot": -0.5, "Iz": 0.25, "Nrdot": -0.75, "xG": 0.5}
 
 
 def test_singular_mass_matrix_is_rejected_with_the_equation() -> None:
-    h = {**T1, **SINGULAR_M, "Yrdot": -1.0, "Nvdot": -1.0}
+    h = {**T1, **SINGULAR_M, "Yrdot": -0.75, "Nvdot": -0.75}
     with pytest.raises(ValueError, match=r"mass matrix M = .* of eqs\. \(1\)-\(2\) is singular"):
         HydrodynamicCoefficients(**h).to_plant()
 
 
 def test_negative_mass_matrix_determinant_is_still_solved() -> None:
     # M = [[1, 2], [1, 1]]: det M = -1, invertible; the derivation must not reject it.
-    h = {**T1, **SINGULAR_M, "Yrdot": -2.0, "Nvdot": -1.0}
+    h = {**T1, **SINGULAR_M, "Yrdot": -1.75, "Nvdot": -0.75}
     A_ref, B_ref = numpy_derivation(h)
     A, B = as_matrices(HydrodynamicCoefficients(**h).to_plant())
     np.testing.assert_allclose(A, A_ref, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(B, B_ref, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
+def test_non_finite_coefficients_are_rejected_naming_the_field(value: float) -> None:
+    finite = "Input should be a finite number"
+    with pytest.raises(ValidationError, match=rf"\nYv\n  {finite}"):
+        HydrodynamicCoefficients(Yv=value)
+    with pytest.raises(ValidationError, match=rf"\nxG\n  {finite}"):
+        HydrodynamicCoefficients(xG=value)
+    with pytest.raises(ValidationError, match=rf"\nB\.0\.1\n  {finite}"):
+        PlantCoefficients(B=((0.2, value), (-1.9, 1.2)))
+    with pytest.raises(ValidationError, match=rf"\nA\.0\.0\n  {finite}"):
+        PlantCoefficients(A=((value, -0.3), (-1.9, -1.3)))
