@@ -281,3 +281,91 @@ def test_default_windows_on_a_short_scenario_give_nan() -> None:
     assert math.isnan(mt.chattering_index(short, "delta_s"))
     row = mt.summary(short)
     assert math.isnan(row["rms_y"])
+
+
+def _with(res: SimulationResult, **fields: object) -> SimulationResult:
+    """The same signals under another status or scenario."""
+    return SimulationResult(
+        signals=res.signals,
+        status=str(fields.get("status", res.status)),
+        message="",
+        scenario=fields.get("scenario"),  # type: ignore[arg-type]
+    )
+
+
+def test_control_effort_of_a_singular_run_leaves_out_the_failed_sample() -> None:
+    # delta_k = 0.1 k on t_k = 0.1 k, k = 0..9, then the failed sample t = 1 (no command, NaN).
+    # Held rudder: effort = sum_{k<9} (0.1 k)^2 0.1 = 0.001 * 204; |delta| <= 0.9; rate 1.
+    t = np.arange(11) * 0.1
+    delta = np.append(0.1 * np.arange(10), np.nan)
+    res = make(1.0, ts=0.1, delta_s=np.nan_to_num(delta, nan=0.0))
+    singular = SimulationResult(
+        signals={**res.signals, "t": t, "delta_s": delta}, status="singular", message=""
+    )
+    eff = mt.control_effort(singular, "delta_s")
+    assert eff["effort"] == pytest.approx(0.001 * 204, rel=1e-12)
+    assert eff["max_abs"] == pytest.approx(0.9, rel=1e-12)
+    assert eff["max_rate"] == pytest.approx(1.0, rel=1e-9)
+    # Singular at t = 0 or at t = Ts: fewer than two commands, no effort.
+    for n in (1, 2):
+        short = SimulationResult(
+            signals={"t": t[:n], "delta_s": np.append(delta[: n - 1], np.nan)},
+            status="singular",
+            message="",
+        )
+        assert all(math.isnan(v) for v in mt.control_effort(short, "delta_s").values())
+
+
+def test_adaptive_gain_of_an_empty_run_is_nan() -> None:
+    empty = np.empty(0)
+    res = SimulationResult(signals={"t": empty, "k_hat_1": empty}, status="diverged", message="")
+    assert all(math.isnan(v) for v in mt.adaptive_gain(res, 1).values())
+
+
+def test_summary_keys_are_the_summary_columns() -> None:
+    row = mt.summary(make(20.0))
+    assert tuple(row) == mt.summary_columns()
+    # SPEC §6 names: one suffix per rudder (s, b), "_act" for the rudder positions.
+    for key in ("effort_s", "max_rate_b", "hf_amplitude_s", "chattering_s_act", "hf_share_b_act"):
+        assert key in row
+
+
+def test_metric_settings_reach_their_metrics() -> None:
+    # A 0.5-long run without a scenario: the windows end at its last sample, t = 0.5.
+    res = make(
+        0.5,
+        e_y=lambda t: np.exp(-10.0 * t),
+        delta_s=lambda t: np.where(np.sin(2 * np.pi * 20.0 * t + 0.1) >= 0, 0.1, -0.1),
+    )
+    settings = mt.MetricSettings(
+        steady_start=0.3, chattering_start=0.1, tolerance=0.01, disturbance_onset=0.4
+    )
+    row = settings.summary(res)
+    # RMS over [0.3, 0.5]: the root mean square of the 201 samples exp(-10 k Ts), k = 300..500.
+    t = np.arange(300, 501) * TS
+    assert row["rms_y"] == pytest.approx(math.sqrt(np.mean(np.exp(-20.0 * t))), rel=1e-12)
+    # exp(-10 t) <= 0.01 from t = ln(100) / 10 = 0.4605...: after the onset 0.4, never.
+    assert row["convergence_time_y"] == math.inf
+    early = mt.MetricSettings(tolerance=0.05, disturbance_onset=0.4).summary(res)
+    assert math.log(20.0) / 10 <= early["convergence_time_y"] <= math.log(20.0) / 10 + TS
+    # Square wave +-0.1 at 20 Hz over [0.1, 0.5]: 4 a f = 8 rad per unit time.
+    assert row["chattering_s"] == pytest.approx(8.0, rel=1e-9)
+    assert row["hf_share_s"] > 0.99
+    # Above 30 Hz, between the fundamental and the third harmonic: all but the fundamental's
+    # share of a square wave's power, 1 - 8 / pi^2 (Fourier series; window leakage aside).
+    third = mt.MetricSettings(chattering_start=0.1, cutoff=30.0).summary(res)
+    assert third["hf_share_s"] == pytest.approx(1.0 - 8.0 / math.pi**2, abs=0.01)
+
+
+def test_metric_settings_windows_end_at_the_scenario_duration() -> None:
+    # A 20-long scenario that stopped at t = 10: the windows [5, 20] and [2, 20] are not
+    # covered, so the run does not rank as if it had lasted 10.
+    res = make(10.0, e_y=1.0, delta_s=np.sin)
+    stopped = _with(res, status="diverged", scenario=Scenario(duration=20.0))
+    settings = mt.MetricSettings(steady_start=5.0, chattering_start=2.0)
+    row = settings.summary(stopped)
+    assert math.isnan(row["rms_y"]) and math.isnan(row["chattering_s"])
+    # Without the scenario the same signals end at 10 and are covered.
+    row = settings.summary(res)
+    assert row["rms_y"] == pytest.approx(1.0, rel=1e-12)
+    assert np.isfinite(row["chattering_s"])
