@@ -20,8 +20,11 @@ Two things make every mutation visible to the tests:
 Operators: cosmic-ray's core set minus those that cannot tell anything here
 (:data:`EXCLUDED_OPERATORS`): bitwise operators replacing float arithmetic (a TypeError, so
 always killed), and ``RemoveDecorator`` (removing ``@jit`` changes nothing when the JIT is
-disabled: equivalent by construction). ``--sample N`` keeps a seeded random sample of N
-mutants per module, for a score in bounded time (the full set of laws.py is about 700).
+disabled: equivalent by construction). Mutants inside a function's parameter or return
+annotations are left out too: under ``from __future__ import annotations`` those are strings
+that nothing evaluates (:func:`_function_annotations`). ``--sample N`` keeps a seeded random
+sample of N mutants per module, for a score in bounded time (the full set of laws.py is about
+700).
 
 Results: ``DIR/<module>.sqlite`` (cosmic-ray's session; ``cr-report`` reads it) and a summary
 line per module, ``killed / total`` and the surviving mutants. Survivors are either killed by
@@ -102,18 +105,62 @@ def _scratch_copy(work: Path) -> Path:
     return tree
 
 
-def _select(session: Path, sample: int | None, seed: int) -> tuple[int, int]:
-    """Drop the excluded operators, then keep a random sample; (generated, kept)."""
+Span = tuple[tuple[int, int], tuple[int, int]]
+
+
+def _function_annotations(source: str) -> list[Span]:
+    """(start, end) of every parameter and return annotation, as (line, column) pairs.
+
+    Empty unless the module has ``from __future__ import annotations``: then these are strings
+    that nothing evaluates (numba and the callers never read them; mypy checks them), so a
+    mutation inside one, e.g. ``float | None`` -> ``float + None``, is equivalent by
+    construction. Class-level annotations are kept: pydantic evaluates those.
+    """
+    import ast
+
+    tree = ast.parse(source)
+    lazy = any(
+        isinstance(node, ast.ImportFrom)
+        and node.module == "__future__"
+        and any(alias.name == "annotations" for alias in node.names)
+        for node in tree.body
+    )
+    spans: list[Span] = []
+    for node in ast.walk(tree) if lazy else ():
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            a = node.args
+            params = [*a.posonlyargs, *a.args, *a.kwonlyargs, a.vararg, a.kwarg]
+            notes = [p.annotation for p in params if p is not None and p.annotation is not None]
+            notes += [node.returns] if node.returns is not None else []
+            spans += [
+                ((n.lineno, n.col_offset), (n.end_lineno or n.lineno, n.end_col_offset or 0))
+                for n in notes
+            ]
+    return spans
+
+
+def _select(session: Path, sample: int | None, seed: int, source: Path) -> tuple[int, int]:
+    """Drop the excluded operators and the mutants inside function annotations of ``source``,
+    then keep a random sample; (generated, kept)."""
     import random
     import re
     import sqlite3
 
+    spans = _function_annotations(source.read_text())
     with sqlite3.connect(session) as db:
-        rows = db.execute("SELECT job_id, operator_name FROM mutation_specs").fetchall()
-        keep = [job for job, op in rows if not re.search(EXCLUDED_OPERATORS, op)]
+        rows = db.execute(
+            "SELECT job_id, operator_name, start_pos_row, start_pos_col FROM mutation_specs"
+        ).fetchall()
+        keep = [
+            job
+            for job, op, row, col in rows
+            if not re.search(EXCLUDED_OPERATORS, op)
+            and not any(lo <= (row, col) < hi for lo, hi in spans)
+        ]
         if sample is not None and sample < len(keep):
             keep = random.Random(seed).sample(sorted(keep), sample)
-        drop = [(job,) for job, _ in rows if job not in set(keep)]
+        kept = set(keep)
+        drop = [(job,) for job, *_ in rows if job not in kept]
         db.executemany("DELETE FROM mutation_specs WHERE job_id = ?", drop)
         db.executemany("DELETE FROM work_items WHERE job_id = ?", drop)
     return len(rows), len(keep)
@@ -157,7 +204,7 @@ def run_module(
         return done.stdout
 
     cosmic("init", str(config), str(session))
-    generated, kept = _select(session, sample, seed)
+    generated, kept = _select(session, sample, seed, tree / TARGETS[name][0])
     print(f"{name}: {generated} mutants generated, {kept} kept", flush=True)
     cosmic("baseline", str(config))
     cosmic("exec", str(config), str(session))
