@@ -71,6 +71,10 @@ TARGETS = {
             "tests/test_stop_reasons.py",
             "tests/test_law_formulas.py",
             "tests/test_rk4.py",
+            # the actuator paths of the loop (servo, delay, dead band, quantum, limits)
+            "tests/test_actuators.py",
+            "--deselect",
+            "tests/test_actuators.py::test_warmup_makes_the_first_step_use_the_compiled_loop",
             # with the JIT off, the "compiled" engine is the same Python source without the
             # python engine's np.errstate: its overflow warning is an error under -W error
             "--deselect",
