@@ -103,7 +103,7 @@ def _scratch_copy(work: Path) -> Path:
         shutil.rmtree(tree)
     tree.mkdir(parents=True)
     ignore = shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc", ".numba-cache")
-    for name in ("src", "tests"):
+    for name in ("src", "tests", "examples"):  # tests read examples/*.toml
         shutil.copytree(ROOT / name, tree / name, ignore=ignore)
     shutil.copy2(ROOT / "pyproject.toml", tree / "pyproject.toml")
     return tree
@@ -189,29 +189,33 @@ def _write_config(name: str, work: Path, timeout: float) -> Path:
     return config
 
 
+def _cosmic(tree: Path, *args: str) -> str:
+    """Run one cosmic-ray command in the scratch tree; stop with its output if it fails."""
+    done = subprocess.run(
+        [str(BIN / "cosmic-ray"), *args],
+        cwd=tree,
+        env=_environment(tree),
+        capture_output=True,
+        text=True,
+    )
+    if done.returncode != 0:
+        raise SystemExit(f"cosmic-ray {args[0]} failed:\n{done.stdout}\n{done.stderr}")
+    return done.stdout
+
+
 def run_module(
     name: str, work: Path, timeout: float, sample: int | None = None, seed: int = 0
 ) -> tuple[int, int, list[str]]:
     """Mutate one module; return (killed, total, survivor descriptions)."""
     tree = _scratch_copy(work)
-    env = _environment(tree)
     config = _write_config(name, work, timeout)
     session = work / f"{name}.sqlite"
     session.unlink(missing_ok=True)
-
-    def cosmic(*args: str) -> str:
-        done = subprocess.run(
-            [str(BIN / "cosmic-ray"), *args], cwd=tree, env=env, capture_output=True, text=True
-        )
-        if done.returncode != 0:
-            raise SystemExit(f"cosmic-ray {args[0]} failed:\n{done.stdout}\n{done.stderr}")
-        return done.stdout
-
-    cosmic("init", str(config), str(session))
+    _cosmic(tree, "init", str(config), str(session))
     generated, kept = _select(session, sample, seed, tree / TARGETS[name][0])
     print(f"{name}: {generated} mutants generated, {kept} kept", flush=True)
-    cosmic("baseline", str(config))
-    cosmic("exec", str(config), str(session))
+    _cosmic(tree, "baseline", str(config))
+    _cosmic(tree, "exec", str(config), str(session))
     report = subprocess.run(
         [str(BIN / "cr-report"), "--show-diff", str(session)],
         capture_output=True,
@@ -231,13 +235,9 @@ def rerun_survivors(name: str, work: Path, timeout: float) -> tuple[int, int, li
     with sqlite3.connect(session) as db:
         db.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED'")
     config = _write_config(name, work, timeout)  # TARGETS may have gained tests since
-    subprocess.run(
-        [str(BIN / "cosmic-ray"), "exec", str(config), str(session)],
-        cwd=tree,
-        env=_environment(tree),
-        check=True,
-        capture_output=True,
-    )
+    # The unmutated tree must pass first: a test that fails anyway would "kill" every mutant.
+    _cosmic(tree, "baseline", str(config))
+    _cosmic(tree, "exec", str(config), str(session))
     return _summary(session)
 
 
