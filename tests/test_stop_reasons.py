@@ -14,8 +14,10 @@ import math
 import numpy as np
 import pytest
 
-from auvsmc import SamplingWarning, controller, paper_scenario, simulate
+from auvsmc import ParameterVariation, SamplingWarning, controller, paper_scenario, simulate
+from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.parts import InitialState
+from auvsmc.sim.engine import Workspace
 
 ENGINES = ["compiled", "python"]
 STATE = ("v", "r", "psi", "x_n", "y")
@@ -155,3 +157,71 @@ def test_both_engines_stop_at_the_same_sample() -> None:
         a = _run("compiled", "constant-rate", **fields)
         b = _run("python", "constant-rate", **fields)
         assert (a.status, a.failure_time, a.message) == (b.status, b.failure_time, b.message)
+
+
+# A still true plant: every a_ij, b_ij times 1 + offset = 0 (eq. (39) with a/p = 0) and no
+# disturbance, so v' = r' = 0 exactly: v, r and psi keep their initial values to the bit, and
+# x_n, y move at the constant speeds u cos psi - v sin psi, u sin psi + v cos psi (eqs. (6)-(7)).
+# The controller keeps its nominal model; its rudders move nothing.
+STILL_PLANT = ParameterVariation(amplitude=0.0, offset=-1.0)
+
+
+def _still(engine: str, bound: float, ts: float, state: InitialState):  # type: ignore[no-untyped-def]
+    sc = paper_scenario(
+        noise=False,
+        disturbance=False,
+        variation=STILL_PLANT,
+        duration=1.0,
+        ts=ts,
+        divergence_bound=bound,
+        initial_state=state,
+    )
+    return simulate(sc, controller("constant-rate"), seed=0, engine=engine)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_heading_beyond_the_bound_stops_diverged_with_its_state(engine: str) -> None:
+    # psi = 7 rad (cos 7 = 0.75: not singular) is beyond the bound 6.9; v, r, x_n, y are not.
+    ts, u, v, psi = 0.01, 3.0, 0.1, 7.0
+    res = _still(engine, 6.9, ts, InitialState(v=v, r=0.0, psi=psi, x_n=0.5, y=-0.2))
+    assert res.status == "diverged", res.message
+    assert len(res) == 1 and res.failure_time == pytest.approx(ts)
+    assert "beyond 6.9" in res.message
+    state = res.failure_state
+    assert state is not None
+    assert (state["v"], state["r"], state["psi"]) == (v, 0.0, psi)
+    x_dot = u * math.cos(psi) - v * math.sin(psi)
+    y_dot = u * math.sin(psi) + v * math.cos(psi)
+    assert state["x_n"] == pytest.approx(0.5 + ts * x_dot, rel=1e-12)
+    assert state["y"] == pytest.approx(-0.2 + ts * y_dot, rel=1e-12)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_state_exactly_at_the_bound_is_not_beyond_it(engine: str) -> None:
+    # |psi| = 7 = the bound at every sample, to the bit; x_n and y stay below 7 up to t = 1.
+    res = _still(engine, 7.0, 0.01, InitialState(v=0.1, r=0.0, psi=7.0))
+    assert res.status == "ok", res.message
+    assert np.all(res.psi == 7.0) and len(res) == 101
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_the_failed_sample_of_a_reused_workspace_gets_its_own_rudder_values(engine: str) -> None:
+    # Batches reuse the output arrays (Workspace). At the sample where a run stops singular no
+    # rudder is applied and no limit acts: the bow position is NaN, the stern servo is still at
+    # rest (0) and both limit flags are 0, whatever the previous run left in those rows.
+    rudders = RudderLimits(max_angle=(0.01, 0.01), time_constant=(0.05, 0.0))
+    fields = {"noise": False, "disturbance": False, "variation": False, "duration": 0.1}
+    workspace = Workspace()
+    first = simulate(
+        paper_scenario(rudders=rudders, **fields), controller("asmc"), seed=0,
+        engine=engine, workspace=workspace,
+    )  # fmt: skip
+    assert first.status == "ok" and first.saturated_s[0] == first.saturated_b[0] == 1.0
+    assert abs(first.delta_b_act[0]) == 0.01
+    res = simulate(
+        paper_scenario(rudders=rudders, initial_state=InitialState(psi=math.pi / 2), **fields),
+        controller("asmc"), seed=0, engine=engine, workspace=workspace,
+    )  # fmt: skip
+    assert res.status == "singular" and len(res) == 1
+    assert res.saturated_s[0] == 0.0 and res.saturated_b[0] == 0.0
+    assert res.delta_s_act[0] == 0.0 and math.isnan(res.delta_b_act[0])
