@@ -69,6 +69,7 @@ TARGETS = {
         "src/auvsmc/sim/kernel.py",
         [
             "tests/test_stop_reasons.py",
+            "tests/test_controller_state.py",
             "tests/test_law_formulas.py",
             "tests/test_rk4.py",
             # the actuator paths of the loop (servo, delay, dead band, quantum, limits)

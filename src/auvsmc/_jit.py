@@ -32,6 +32,15 @@ def _is_dispatcher(obj: object) -> bool:
     return isinstance(obj, numba.core.registry.CPUDispatcher)
 
 
+def _is_kernel(obj: object) -> bool:
+    # With NUMBA_DISABLE_JIT=1, ``numba.njit`` returns the plain function: auvsmc's own
+    # functions are then the kernels to recurse into, or the overrides would not reach them.
+    if _is_dispatcher(obj):
+        return True
+    disabled = bool(getattr(numba.config, "DISABLE_JIT", False))  # set from the environment
+    return disabled and isinstance(obj, types.FunctionType) and obj.__module__.startswith("auvsmc.")
+
+
 def interpreted(fn: Any, **overrides: Callable[..., Any]) -> Callable[..., Any]:
     """Return the plain-Python version of a jitted function.
 
@@ -59,7 +68,7 @@ def interpreted(fn: Any, **overrides: Callable[..., Any]) -> Callable[..., Any]:
     for name in py.__code__.co_names:
         if name in overrides:
             scope[name] = overrides[name]
-        elif _is_dispatcher(scope.get(name)):
+        elif _is_kernel(scope.get(name)):
             # Overrides reach callees too: a law called deep in the loop is rebound there.
             scope[name] = interpreted(scope[name], **overrides)
     clone = types.FunctionType(py.__code__, scope, py.__name__, py.__defaults__, py.__closure__)
