@@ -136,6 +136,31 @@ def test_delay_shifts_the_applied_command_by_exactly_delay_samples() -> None:
     np.testing.assert_allclose(u_b[3:], res.delta_b[: -1 - 3], rtol=0, atol=1e-6 * scale)
 
 
+@pytest.mark.parametrize("rudder", [0, 1])
+@pytest.mark.parametrize("option", ["delay", "dead_band", "quantum"])
+def test_an_option_on_one_rudder_acts_on_that_rudder(option: str, rudder: int) -> None:
+    # Each chain step of SPEC §9 on one rudder alone (no servo, the other rudder ideal), checked
+    # against its definition on the applied angle; the ideal run shows the check can fail.
+    value = {"delay": 3 - 2 * rudder, "dead_band": 0.05, "quantum": 0.02}[option]  # delay 3, 1
+    pair = [0, 0] if option == "delay" else [0.0, 0.0]
+    pair[rudder] = value
+    ideal = simulate(_nominal(), controller("asmc"), seed=0)
+    res = simulate(_nominal(**{option: tuple(pair)}), controller("asmc"), seed=0)
+    name = ("delta_s", "delta_b")[rudder]
+    before, after = ideal[name], res[name]
+    if option == "delay":  # u_k = q_(k - delay), 0 before the first command arrives
+        assert before[0] != 0.0
+        np.testing.assert_array_equal(after[:value], 0.0)
+        assert after[value] != 0.0
+    elif option == "dead_band":  # |q| < dead_band gives 0
+        inside = (np.abs(before) > 0.0) & (np.abs(before) < value)
+        assert inside.any()
+        assert not ((np.abs(after) > 0.0) & (np.abs(after) < value)).any()
+    else:  # q = quantum round(delta_c / quantum)
+        assert not np.allclose(before / value, np.rint(before / value), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(after / value, np.rint(after / value), rtol=0, atol=1e-9)
+
+
 def test_dead_band_and_quantum_through_the_real_time_controller() -> None:
     # The real-time controller returns the held servo input u_k itself, so the chain can be
     # checked exactly against its definition, command by command.
