@@ -72,7 +72,7 @@ def closed_loop_rhs(
     law = ctrl.law_id
     params = ctrl._params()
     nominal = tuple(p.coef_nominal)
-    scratch = np.empty(p.variation.omega.shape[0] + 15)
+    scratch = np.empty(p.variation_tables.omega.shape[0] + 15)
     coef = np.empty(8)
     ref = np.empty(6)
     stateful = len(ctrl.state_names) > 0
@@ -85,7 +85,7 @@ def closed_loop_rhs(
         s1, s2, y_dot = sliding_variables(v, r, psi, y, rt, lam1, lam2, p.u)
         r1, r2, d0, d1 = law_terms(law, s1, s2, c0, c1, params)
         ds, db = control_from_reaching(v, r, psi, y_dot, rt, lam1, lam2, nominal, p.u, r1, r2)
-        effective_coefficients(t, p.variation, scratch, coef)
+        effective_coefficients(t, p.variation_tables, scratch, coef)
         acc_v, acc_r, out_y, out_psi = disturbance_components(t, p.dist_terms, coef, p.u)
         dv, dr = disturbance_on_plant(acc_v, acc_r, out_y, out_psi, psi)
         cx, cy = current_at(t, p.current)

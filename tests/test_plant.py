@@ -14,7 +14,7 @@ from auvsmc.model.parts import CoefficientVariation
 from auvsmc.model.plant import (
     VARY_HYDRODYNAMIC,
     VARY_MATRICES,
-    CoefficientVariation,
+    VariationTables,
     effective_coefficients,
     plant_derivative,
 )
@@ -80,7 +80,7 @@ def _coefficients_at(
     tables = variation.tables()
     work = np.empty(tables[3].shape[0] + 15)
     out = np.empty(8)
-    effective_coefficients(t, CoefficientVariation(mode, base, *tables), work, out)
+    effective_coefficients(t, VariationTables(mode, base, *tables), work, out)
     return out
 
 

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import jit, jit_inline
-from auvsmc.model.plant import CoefficientVariation, effective_coefficients
+from auvsmc.model.plant import VariationTables, effective_coefficients
 
 __all__ = [
     "DIST_SINE",
@@ -213,7 +213,7 @@ def time_tables(
     ts: float,
     n_sub: int,
     u: float,
-    variation: CoefficientVariation,
+    variation: VariationTables,
     dist_terms: NDArray[np.float64],
     ref_terms: NDArray[np.float64],
     current: NDArray[np.float64],

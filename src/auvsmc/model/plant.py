@@ -21,7 +21,7 @@ __all__ = [
     "VARY_HYDRODYNAMIC",
     "VARY_MATRICES",
     "CoefficientTuple",
-    "CoefficientVariation",
+    "VariationTables",
     "effective_coefficients",
     "plant_derivative",
 ]
@@ -42,7 +42,7 @@ VARY_MATRICES = 0
 VARY_HYDRODYNAMIC = 1
 
 
-class CoefficientVariation(NamedTuple):
+class VariationTables(NamedTuple):
     """The parameter variation of eq. (39) as arrays: what :func:`effective_coefficients`
     evaluates (built by :class:`auvsmc.model.scenario.PackedScenario`).
 
@@ -116,7 +116,7 @@ def plant_derivative(
 @jit_inline
 def effective_coefficients(
     t: float,
-    variation: CoefficientVariation,
+    variation: VariationTables,
     work: NDArray[np.float64],
     out: NDArray[np.float64],
 ) -> None:
@@ -130,7 +130,7 @@ def effective_coefficients(
     ----------
     t : float
         Time.
-    variation : CoefficientVariation
+    variation : VariationTables
         The nominal values, the per-quantity oscillator, amplitude and offset, and the
         oscillators' frequencies and phases.
     work : ndarray, shape (>= n_osc + 15,)

@@ -51,7 +51,7 @@ from auvsmc.model.plant import (
     STATE_NAMES,
     VARY_HYDRODYNAMIC,
     VARY_MATRICES,
-    CoefficientVariation,
+    VariationTables,
 )
 
 __all__ = [
@@ -117,7 +117,7 @@ class PackedScenario:
         self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
         #: The variation of eq. (39) as :func:`~auvsmc.model.plant.effective_coefficients`
         #: reads it.
-        self.variation = CoefficientVariation(self.var_mode, self.var_base, *self.var_tables)
+        self.variation_tables = VariationTables(self.var_mode, self.var_base, *self.var_tables)
         #: The ocean current's parameters (:meth:`OceanCurrent.as_array`; zero: none).
         self.current = (sc.current or OceanCurrent()).as_array()
         #: True-plant coefficients, disturbance and current (``table``) and the reference
@@ -127,7 +127,7 @@ class PackedScenario:
             self.ts,
             self.n_sub,
             self.u,
-            self.variation,
+            self.variation_tables,
             self.dist_terms,
             self.ref_terms,
             self.current,
