@@ -4,7 +4,7 @@ Samples are drawn exactly as in a study (:meth:`auvsmc.studies.study.Study.sampl
 ``SeedSequence(seed, spawn_key=(i,))``): every trial runs samples ``0 .. samples-1`` (common
 random numbers, so that two trials differ by their gains, not by their noise), and the holdout
 check runs samples ``HOLDOUT_START + j``, which no trial has seen. The runs of a trial are split
-into one contiguous chunk per worker and run by :func:`auvsmc.studies.chunks.run_chunk`; a run
+into a few contiguous chunks per worker and run by :func:`auvsmc.studies.chunks.run_chunk`; a run
 depends only on its gains and sample, so the scores are bit-identical for any number of workers.
 """
 
@@ -14,7 +14,7 @@ import contextlib
 import hashlib
 import json
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 from typing import Any
@@ -33,6 +33,8 @@ __all__ = ["HOLDOUT_START", "Evaluator", "Score"]
 
 #: First sample index of the holdout check: far above any tuning sample.
 HOLDOUT_START = 1 << 40
+#: Chunks of a trial's runs per worker (see :meth:`Evaluator.submit_rows`).
+CHUNKS_PER_WORKER = 2
 
 
 @dataclass(frozen=True)
@@ -132,17 +134,33 @@ class Evaluator:
 
     def rows(self, specs: Sequence[PlannedRun], chunks: int | None = None) -> list[dict[str, Any]]:
         """One summary row per spec, in the order of ``specs``."""
-        n = max(1, min(len(specs), chunks or self.workers))
+        return self.submit_rows(specs, chunks)()
+
+    def submit_rows(
+        self, specs: Sequence[PlannedRun], chunks: int | None = None
+    ) -> Callable[[], list[dict[str, Any]]]:
+        """Start the runs of ``specs`` on the pool; the returned call waits for their rows.
+
+        The runs are split into ``CHUNKS_PER_WORKER`` contiguous chunks per worker: the pool
+        hands a chunk to whichever worker is free, so a worker slowed by another process does
+        not hold the trial back by a whole half of its runs. Without a pool they run when the
+        returned call is made.
+        """
+        n = max(1, min(len(specs), chunks or self.workers * CHUNKS_PER_WORKER))
         size = math.ceil(len(specs) / n)
         parts = [list(specs[i : i + size]) for i in range(0, len(specs), size)]
         if self.executor is None or len(parts) == 1:
-            return [row for part in parts for row in run_chunk(self.context, part)[0]]
+            return lambda: [row for part in parts for row in run_chunk(self.context, part)[0]]
         futures = [self.executor.submit(run_chunk, self.context, part) for part in parts]
-        try:
-            return [row for future in futures for row in future.result()[0]]
-        finally:
-            for future in futures:
-                future.cancel()
+
+        def wait() -> list[dict[str, Any]]:
+            try:
+                return [row for future in futures for row in future.result()[0]]
+            finally:
+                for future in futures:
+                    future.cancel()
+
+        return wait
 
     def score(self, rows: Sequence[Mapping[str, Any]]) -> Score:
         """The objectives, metric statistics and failure rate of a trial's rows."""
@@ -162,7 +180,13 @@ class Evaluator:
         return Score(values, stats, len(failed) / max(1, len(rows)), reason)
 
     def evaluate(self, params: Mapping[str, float], samples: Sequence[int]) -> Score:
-        return self.score(self.rows(self.specs(params, samples)))
+        """The score of ``params`` on ``samples``."""
+        return self.submit(params, samples)()
+
+    def submit(self, params: Mapping[str, float], samples: Sequence[int]) -> Callable[[], Score]:
+        """Start the runs of ``params`` on ``samples``; the returned call waits for the score."""
+        wait = self.submit_rows(self.specs(params, samples))
+        return lambda: self.score(wait())
 
     def tuning_samples(self) -> range:
         return range(self.settings.samples)
