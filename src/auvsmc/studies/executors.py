@@ -22,6 +22,12 @@ def _ignore_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _quiet_logs() -> None:
+    """Silence distributed's log in this (worker or nanny) process: the command stops it, and
+    a worker that meets the closing scheduler would log a traceback of the broken heartbeat."""
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+
+
 @contextlib.contextmanager
 def dask_executor(address: str | None = None, workers: int | None = None) -> Iterator[Executor]:
     """A :class:`concurrent.futures.Executor` on Dask: a new local cluster, or ``address``.
@@ -72,7 +78,12 @@ def dask_executor(address: str | None = None, workers: int | None = None) -> Ite
         try:
             yield client.get_executor()
         except KeyboardInterrupt:
-            # Stopping the cluster mid-task makes distributed log each cancelled task and
-            # killed worker; after Ctrl-C the command says what happened itself.
-            logging.getLogger("distributed").setLevel(logging.CRITICAL)
+            # Stopping the cluster mid-task makes distributed log each cancelled task, killed
+            # worker and broken heartbeat, here and in the local workers; after Ctrl-C the
+            # command says what happened itself.
+            _quiet_logs()
+            if address is None:
+                with contextlib.suppress(Exception):
+                    client.run(_quiet_logs)
+                    client.run(_quiet_logs, nanny=True)
             raise
