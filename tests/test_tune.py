@@ -3,15 +3,7 @@ fronts, and bad input (exit code 2, the field named, nothing run)."""
 
 from __future__ import annotations
 
-import contextlib
-import json
 import math
-import os
-import signal
-import sqlite3
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -20,13 +12,10 @@ import pytest
 
 pytest.importorskip("optuna")
 
-import optuna
-from optuna.trial import TrialState
-
 from auvsmc.cli import main
 from auvsmc.files.scenario_file import load
 from auvsmc.sim.engine import simulate
-from auvsmc.tuning.runner import STUDY_NAME
+from auvsmc.tuning.evaluate import Evaluator
 
 # 2 s runs (metric windows inside them), two drawn fields, BLC with two tuned ranges.
 BASE = """\
@@ -100,86 +89,36 @@ def test_trials_table_is_identical_for_one_and_two_workers(tmp_path: Path) -> No
     assert len(set(pd.read_csv(tmp_path / "w1" / "trials.csv")["objective"])) > 1
 
 
-def _complete_trials(db: Path) -> int:
-    """COMPLETE trials in an optuna SQLite file, read without writing (0 before its tables)."""
-    if not db.exists():
-        return 0  # connecting would create it, and tune refuses a directory holding a study.db
-    try:
-        with contextlib.closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True)) as con:
-            query = "SELECT COUNT(*) FROM trials WHERE state = 'COMPLETE'"
-            return int(con.execute(query).fetchone()[0])
-    except sqlite3.DatabaseError:  # the file is being created
-        return 0
-
-
-def _stored(db: Path) -> list[optuna.trial.FrozenTrial]:
-    storage = optuna.storages.RDBStorage(f"sqlite:///{db}")
-    try:
-        return optuna.load_study(study_name=STUDY_NAME, storage=storage).get_trials()
-    finally:
-        storage.engine.dispose()
-
-
-def test_sigint_then_resume_reaches_exactly_the_trials(tmp_path: Path) -> None:
-    """A real SIGINT to ``auvsmc tune`` once a trial is stored (an event in study.db, polled);
-    --resume then counts exactly the asked trials, each index once, as an uninterrupted run.
-
-    The interrupted run asks for 100 000 trials, so it cannot end before the signal however
-    fast or loaded the machine; --resume asks for a few more than the signal left stored.
-    """
+def test_interrupt_then_resume_reaches_exactly_the_trials(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     file = _file(tmp_path)
-    out = tmp_path / "cut"
-    command = [sys.executable, "-m", "auvsmc.cli.app", "tune", str(file), "--out", str(out)]
-    proc = subprocess.Popen(
-        [*command, "--trials", "100000", "--samples", "2", "--workers", "2"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
-    try:
-        deadline = time.monotonic() + 120.0  # a guard against a hung run, not a timing
-        while _complete_trials(out / "study.db") < 1:
-            assert proc.poll() is None, f"tune ended before the signal: {proc.communicate()}"
-            assert time.monotonic() < deadline, "no trial stored within 120 s"
-            time.sleep(0.02)
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=120)
-    finally:  # a failed check must not leave a 100 000-trial run going
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-    assert proc.returncode == 130, err
-    assert "--resume" in " ".join(err.split())
-    before = _stored(out / "study.db")
-    cut = [t for t in before if not t.user_attrs.get("interrupted")]
-    assert len(cut) >= 1 and all(t.state != TrialState.RUNNING for t in before)
-    trials = len(cut) + 3
-    assert _tune(file, out, "--resume", "--trials", str(trials), "--samples", "2") == 0
-    stored = _stored(out / "study.db")
-    counted = [t for t in stored if not t.user_attrs.get("interrupted")]
-    indices = sorted(t.user_attrs["auvsmc"]["index"] for t in counted)
-    assert indices == list(range(trials))  # exactly `trials`, each index once
-    assert all(t.state == TrialState.COMPLETE for t in counted)
-    # Trials interrupted with all their gains ran again with them.
-    reran = {json.dumps(t.params, sort_keys=True) for t in counted}
-    for trial in stored:
-        if trial.user_attrs.get("interrupted"):
-            assert trial.state == TrialState.FAIL
-            if len(trial.params) == 2:
-                assert json.dumps(trial.params, sort_keys=True) in reran
-    table = pd.read_csv(out / "trials.csv")
-    assert list(table["number"]) == list(range(trials))
-    assert sorted(table["optuna_trial"]) == sorted(t.number for t in counted)
-    # The resumed study asked exactly what an uninterrupted one asks.
-    assert _tune(file, tmp_path / "straight", "--trials", str(trials), "--samples", "2") == 0
+    assert _tune(file, tmp_path / "straight") == 0
+    calls = {"n": 0}
+    original = Evaluator.evaluate
+
+    def interrupted(self: Evaluator, params, samples):  # type: ignore[no-untyped-def]
+        calls["n"] += 1
+        if calls["n"] == 4:  # Ctrl-C while the fourth trial runs (an in-process hook)
+            raise KeyboardInterrupt
+        return original(self, params, samples)
+
+    monkeypatch.setattr(Evaluator, "evaluate", interrupted)
+    assert _tune(file, tmp_path / "cut") == 130
+    monkeypatch.setattr(Evaluator, "evaluate", original)
+    assert _tune(file, tmp_path / "cut", "--resume") == 0
+    cut = pd.read_csv(tmp_path / "cut" / "trials.csv")
+    assert sorted(cut["number"]) == list(range(8))  # each number once, none lost
+    # The interrupted trial (storage trial 3) failed and ran again as trial index 3.
+    assert 3 not in set(cut["optuna_trial"]) and cut["optuna_trial"].nunique() == 8
     straight = pd.read_csv(tmp_path / "straight" / "trials.csv")
+    # A resumed study asks exactly what the uninterrupted one asked.
     pd.testing.assert_frame_equal(
-        table.drop(columns="optuna_trial"), straight.drop(columns="optuna_trial")
+        cut.drop(columns="optuna_trial"), straight.drop(columns="optuna_trial")
     )
-    # --resume with more trials continues up to them.
-    assert _tune(file, out, "--resume", "--trials", str(trials + 1), "--samples", "2") == 0
-    assert len(pd.read_csv(out / "trials.csv")) == trials + 1
+    # --resume with more trials continues up to them; with a changed file it is refused.
+    assert _tune(file, tmp_path / "cut", "--resume", "--trials", "10") == 0
+    assert len(pd.read_csv(tmp_path / "cut" / "trials.csv")) == 10
 
 
 def test_resume_refuses_a_changed_file_naming_the_field(

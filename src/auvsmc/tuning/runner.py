@@ -1,9 +1,7 @@
 """The tuning loop: optuna asks for gains, the evaluator scores them, optuna is told; resumable.
 
-Trials are sampled and told one at a time, in order, from one process (the samples of a trial
-run in parallel): with the same seed, the table of trials is the same for any number of workers.
-The next trial is created in the storage while the current one's runs go on, and is sampled once
-the current one is told, so the storage's bookkeeping overlaps the runs without changing a trial.
+Trials are asked and told one at a time, in order, from one process (the samples of a trial run
+in parallel): with the same seed, the table of trials is the same for any number of workers.
 The sampler is made afresh for each trial, seeded from ``(seed, index)`` where ``index`` counts
 the trials done: it keeps no state outside the storage, so a resumed study asks exactly what an
 uninterrupted one would have asked.
@@ -17,13 +15,10 @@ differs from the stored one, naming the first differing field.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
-import signal
-import threading
 import warnings
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -80,30 +75,6 @@ def _fast_sqlite(engine: sqlalchemy.engine.Engine) -> None:
     sqlalchemy.event.listen(engine, "connect", pragmas)
 
 
-@contextlib.contextmanager
-def _whole() -> Iterator[None]:
-    """Hold a Ctrl-C (SIGINT) back until the block ends, then deliver it.
-
-    Around the loop's bookkeeping: an interrupt then never leaves a trial that was created but
-    is not known to the loop (it could not be marked failed) or one half told, and never
-    raises inside a library's lock (a pool's, a progress bar's) that it would leave held. Only
-    in the main thread, where Python runs signal handlers.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught: list[int] = []
-    previous = signal.signal(signal.SIGINT, lambda signum, _frame: caught.append(signum))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if caught and callable(previous):
-        previous(signal.SIGINT, None)  # Python's own handler raises KeyboardInterrupt
-    elif caught and previous == signal.SIG_DFL:
-        signal.raise_signal(signal.SIGINT)
-
-
 def _flat(value: Any, prefix: str = "") -> dict[str, Any]:
     if isinstance(value, Mapping):
         out: dict[str, Any] = {}
@@ -137,9 +108,7 @@ def _sampler(settings: TuneSettings, index: int) -> optuna.samplers.BaseSampler:
             return optuna.samplers.CmaEsSampler(seed=seed)
         if settings.sampler == "nsga2":
             return optuna.samplers.NSGAIISampler(population_size=settings.population, seed=seed)
-        # Trials are sampled one at a time: optuna's constant liar (for trials running in
-        # parallel) would change nothing but cost a storage read and write per trial.
-        return optuna.samplers.TPESampler(seed=seed, multivariate=True, constant_liar=False)
+        return optuna.samplers.TPESampler(seed=seed, multivariate=True)
 
 
 def counted(study: optuna.Study) -> list[FrozenTrial]:
@@ -215,8 +184,6 @@ class TrialLoop:
     def _interrupted(self, number: int, params: Mapping[str, Any]) -> None:
         study_id = self.storage.get_study_id_from_name(STUDY_NAME)
         trial_id = self.storage.get_trial_id_from_study_id_trial_number(study_id, number)
-        if self.storage.get_trial(trial_id).state != TrialState.RUNNING:
-            return  # told just before the interrupt: it counts
         self.storage.set_trial_user_attr(trial_id, "interrupted", True)
         self.study.tell(number, state=TrialState.FAIL)
         if len(params) == len(self.settings.space):
@@ -234,49 +201,28 @@ class TrialLoop:
         return self._best
 
     def run(self) -> int:
-        """Run trials until ``settings.trials`` count; returns how many ran now.
-
-        The next trial is created in the storage while the current one's runs go on (the
-        workers' time hides that bookkeeping); its gains are sampled only once the current
-        one is told, so every trial is sampled from the same finished trials as in a loop
-        that does one thing at a time.
-        """
+        """Run trials until ``settings.trials`` count; returns how many ran now."""
         done = len(counted(self.study))
         ran = 0
         runs = 0
-        trials = self.settings.trials
-        # The trials created and not yet told: marked failed if the loop is interrupted.
-        live: list[optuna.Trial] = []
-        try:
-            # Ctrl-C is held back during the bookkeeping (optuna's storage calls, the pool's
-            # submit, the progress bar's lock) and lands while the workers run.
-            with _whole():
-                if done < trials:
-                    live.append(self.study.ask())
-            while done < trials:
-                with _whole():
-                    trial = live[0]
-                    self.study.sampler = _sampler(self.settings, done)
-                    params = {
-                        p.name: trial.suggest_float(p.name, p.low, p.high, log=p.log)
-                        for p in self.settings.space
-                    }
-                    pending = self.evaluator.submit(params, self.evaluator.tuning_samples())
-                    if done + 1 < trials:  # the sampler's before_trial does nothing
-                        live.append(self.study.ask())
-                score = pending()
-                with _whole():
-                    self._tell(trial, done, score)
-                    live.pop(0)
-                    done += 1
-                    ran += 1
-                    runs += self.settings.samples
-                    if self.progress:
-                        self.progress(done, trials, self.best(), runs)
-        except KeyboardInterrupt:
-            for trial in live:
+        while done < self.settings.trials:
+            self.study.sampler = _sampler(self.settings, done)
+            trial = self.study.ask()
+            try:
+                params = {
+                    p.name: trial.suggest_float(p.name, p.low, p.high, log=p.log)
+                    for p in self.settings.space
+                }
+                score = self.evaluator.evaluate(params, self.evaluator.tuning_samples())
+            except KeyboardInterrupt:
                 self._interrupted(trial.number, trial.params)
-            raise
+                raise
+            self._tell(trial, done, score)
+            done += 1
+            ran += 1
+            runs += self.settings.samples
+            if self.progress:
+                self.progress(done, self.settings.trials, self.best(), runs)
         return ran
 
     def _tell(self, trial: optuna.Trial, index: int, score: Score) -> None:
