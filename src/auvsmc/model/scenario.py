@@ -16,6 +16,7 @@ from functools import cached_property
 from typing import Annotated, Any
 
 import numpy as np
+from numpy.typing import NDArray
 from pydantic import BaseModel, Field, model_validator
 
 from auvsmc.model.actuators import RudderLimits
@@ -81,6 +82,23 @@ __all__ = [
 MAX_PLANT_STEPS = 1_000_000
 
 
+def _variation_tables(sc: Scenario, coef_nominal: NDArray[np.float64]) -> VariationTables:
+    """The scenario's parameter variation as arrays (no sinusoid, no offset when it has none)."""
+    if sc.variation is not None and sc.variation.target == "table1":
+        hydro = sc.coefficients
+        base = (
+            hydro if isinstance(hydro, HydrodynamicCoefficients) else HydrodynamicCoefficients()
+        ).as_array()
+        return VariationTables(VARY_HYDRODYNAMIC, base, *sc.variation.tables())
+    if sc.variation:
+        return VariationTables(VARY_MATRICES, coef_nominal, *sc.variation.tables())
+    no_oscillator = np.full(8, -1, dtype=np.int64)
+    empty = np.zeros(0)
+    return VariationTables(
+        VARY_MATRICES, coef_nominal, no_oscillator, np.zeros(8), np.zeros(8), empty, empty
+    )
+
+
 class PackedScenario:
     """A scenario as the arrays of the compiled loop (built once per scenario, read-only)."""
 
@@ -91,33 +109,12 @@ class PackedScenario:
         self.ts = float(sc.ts)
         self.n_sub = int(sc.n_sub)
         self.n_samples = sc.n_steps + 1
-        if sc.variation is not None and sc.variation.target == "table1":
-            self.var_mode = VARY_HYDRODYNAMIC
-            hydro = sc.coefficients
-            self.var_base = (
-                hydro if isinstance(hydro, HydrodynamicCoefficients) else HydrodynamicCoefficients()
-            ).as_array()
-            self.var_tables = sc.variation.tables()
-        else:
-            self.var_mode = VARY_MATRICES
-            self.var_base = self.coef_nominal
-            self.var_tables = (
-                sc.variation.tables()
-                if sc.variation
-                else (
-                    np.full(8, -1, dtype=np.int64),
-                    np.zeros(8),
-                    np.zeros(8),
-                    np.zeros(0),
-                    np.zeros(0),
-                )
-            )
         self.ref_terms = sc.reference.terms()
         rows = [row for d in sc.disturbances for row in d.rows()]
         self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
         #: The variation of eq. (39) as :func:`~auvsmc.model.plant.effective_coefficients`
         #: reads it.
-        self.variation_tables = VariationTables(self.var_mode, self.var_base, *self.var_tables)
+        self.variation_tables = _variation_tables(sc, self.coef_nominal)
         #: The ocean current's parameters (:meth:`OceanCurrent.as_array`; zero: none).
         self.current = (sc.current or OceanCurrent()).as_array()
         #: True-plant coefficients, disturbance and current (``table``) and the reference
