@@ -14,7 +14,7 @@ import contextlib
 import hashlib
 import json
 import math
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 from typing import Any
@@ -33,7 +33,7 @@ __all__ = ["HOLDOUT_START", "Evaluator", "Score"]
 
 #: First sample index of the holdout check: far above any tuning sample.
 HOLDOUT_START = 1 << 40
-#: Chunks of a trial's runs per worker (see :meth:`Evaluator.submit_rows`).
+#: Chunks of a trial's runs per worker (see :meth:`Evaluator.rows`).
 CHUNKS_PER_WORKER = 2
 
 
@@ -133,34 +133,23 @@ class Evaluator:
         return out
 
     def rows(self, specs: Sequence[PlannedRun], chunks: int | None = None) -> list[dict[str, Any]]:
-        """One summary row per spec, in the order of ``specs``."""
-        return self.submit_rows(specs, chunks)()
-
-    def submit_rows(
-        self, specs: Sequence[PlannedRun], chunks: int | None = None
-    ) -> Callable[[], list[dict[str, Any]]]:
-        """Start the runs of ``specs`` on the pool; the returned call waits for their rows.
+        """One summary row per spec, in the order of ``specs``.
 
         The runs are split into ``CHUNKS_PER_WORKER`` contiguous chunks per worker: the pool
         hands a chunk to whichever worker is free, so a worker slowed by another process does
-        not hold the trial back by a whole half of its runs. Without a pool they run when the
-        returned call is made.
+        not hold the trial back by a whole half of its runs.
         """
         n = max(1, min(len(specs), chunks or self.workers * CHUNKS_PER_WORKER))
         size = math.ceil(len(specs) / n)
         parts = [list(specs[i : i + size]) for i in range(0, len(specs), size)]
         if self.executor is None or len(parts) == 1:
-            return lambda: [row for part in parts for row in run_chunk(self.context, part)[0]]
+            return [row for part in parts for row in run_chunk(self.context, part)[0]]
         futures = [self.executor.submit(run_chunk, self.context, part) for part in parts]
-
-        def wait() -> list[dict[str, Any]]:
-            try:
-                return [row for future in futures for row in future.result()[0]]
-            finally:
-                for future in futures:
-                    future.cancel()
-
-        return wait
+        try:
+            return [row for future in futures for row in future.result()[0]]
+        finally:
+            for future in futures:
+                future.cancel()
 
     def score(self, rows: Sequence[Mapping[str, Any]]) -> Score:
         """The objectives, metric statistics and failure rate of a trial's rows."""
@@ -181,12 +170,7 @@ class Evaluator:
 
     def evaluate(self, params: Mapping[str, float], samples: Sequence[int]) -> Score:
         """The score of ``params`` on ``samples``."""
-        return self.submit(params, samples)()
-
-    def submit(self, params: Mapping[str, float], samples: Sequence[int]) -> Callable[[], Score]:
-        """Start the runs of ``params`` on ``samples``; the returned call waits for the score."""
-        wait = self.submit_rows(self.specs(params, samples))
-        return lambda: self.score(wait())
+        return self.score(self.rows(self.specs(params, samples)))
 
     def tuning_samples(self) -> range:
         return range(self.settings.samples)
