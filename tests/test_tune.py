@@ -3,19 +3,30 @@ fronts, and bad input (exit code 2, the field named, nothing run)."""
 
 from __future__ import annotations
 
+import contextlib
+import json
 import math
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-pytest.importorskip("optuna")
+optuna = pytest.importorskip("optuna")
 
-from auvsmc.cli import main
-from auvsmc.files.scenario_file import load
-from auvsmc.sim.engine import simulate
-from auvsmc.tuning.evaluate import Evaluator
+from optuna.trial import FrozenTrial, TrialState  # noqa: E402
+
+from auvsmc.cli import main  # noqa: E402
+from auvsmc.files.scenario_file import load  # noqa: E402
+from auvsmc.sim.engine import simulate  # noqa: E402
+from auvsmc.tuning.evaluate import PendingScore, Score  # noqa: E402
+from auvsmc.tuning.runner import INDEX, STUDY_NAME  # noqa: E402
 
 # 2 s runs (metric windows inside them), two drawn fields, BLC with two tuned ranges.
 BASE = """\
@@ -95,22 +106,26 @@ def test_interrupt_then_resume_reaches_exactly_the_trials(
     file = _file(tmp_path)
     assert _tune(file, tmp_path / "straight") == 0
     calls = {"n": 0}
-    original = Evaluator.evaluate
+    original = PendingScore.result
 
-    def interrupted(self: Evaluator, params, samples):  # type: ignore[no-untyped-def]
+    def interrupted(self: PendingScore) -> Score:
         calls["n"] += 1
-        if calls["n"] == 4:  # Ctrl-C while the fourth trial runs (an in-process hook)
+        if calls["n"] == 4:  # KeyboardInterrupt while trial 3 is awaited (an in-process hook)
             raise KeyboardInterrupt
-        return original(self, params, samples)
+        return original(self)
 
-    monkeypatch.setattr(Evaluator, "evaluate", interrupted)
+    monkeypatch.setattr(PendingScore, "result", interrupted)
     assert _tune(file, tmp_path / "cut") == 130
-    monkeypatch.setattr(Evaluator, "evaluate", original)
+    stored = _stored(tmp_path / "cut" / "study.db")
+    # Trials 3 and 4 were asked (4 while 3 ran): both are marked interrupted, none is running.
+    assert [t.number for t in stored if t.user_attrs.get("interrupted")] == [3, 4]
+    assert all(t.state.is_finished() for t in stored) and len(stored) == 5
+    monkeypatch.setattr(PendingScore, "result", original)
     assert _tune(file, tmp_path / "cut", "--resume") == 0
     cut = pd.read_csv(tmp_path / "cut" / "trials.csv")
     assert sorted(cut["number"]) == list(range(8))  # each number once, none lost
-    # The interrupted trial (storage trial 3) failed and ran again as trial index 3.
-    assert 3 not in set(cut["optuna_trial"]) and cut["optuna_trial"].nunique() == 8
+    # The interrupted trials (storage trials 3 and 4) failed and ran again as indices 3, 4.
+    assert not {3, 4} & set(cut["optuna_trial"]) and cut["optuna_trial"].nunique() == 8
     straight = pd.read_csv(tmp_path / "straight" / "trials.csv")
     # A resumed study asks exactly what the uninterrupted one asked.
     pd.testing.assert_frame_equal(
@@ -119,6 +134,92 @@ def test_interrupt_then_resume_reaches_exactly_the_trials(
     # --resume with more trials continues up to them; with a changed file it is refused.
     assert _tune(file, tmp_path / "cut", "--resume", "--trials", "10") == 0
     assert len(pd.read_csv(tmp_path / "cut" / "trials.csv")) == 10
+
+
+def _stored(db: Path) -> list[FrozenTrial]:
+    """The trials in a study.db, read by optuna in this process."""
+    study = optuna.load_study(study_name=STUDY_NAME, storage=f"sqlite:///{db}")
+    return study.get_trials(deepcopy=False)
+
+
+def _counted_in(db: Path) -> int:
+    """Trials told and not interrupted in a study.db, read with sqlite3 (WAL: while written)."""
+    if not db.exists():
+        return 0
+    with contextlib.closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=30)) as con:
+        try:
+            (n,) = con.execute(
+                "SELECT COUNT(*) FROM trials WHERE state IN ('COMPLETE', 'FAIL') AND trial_id "
+                "NOT IN (SELECT trial_id FROM trial_user_attributes WHERE key = 'interrupted')"
+            ).fetchone()
+        except sqlite3.OperationalError:  # the tables are not created yet
+            return 0
+    return int(n)
+
+
+def test_sigint_then_resume_reaches_exactly_the_trials(tmp_path: Path) -> None:
+    """A real SIGINT to the process group of ``auvsmc tune`` (as Ctrl-C in a terminal) once a
+    trial is stored (an event in study.db, polled); --resume then counts exactly the asked
+    trials, each index once, as an uninterrupted run does.
+
+    The interrupted run asks for 100 000 trials, so it cannot end before the signal however
+    fast or loaded the machine; --resume asks for a few more than the signal left stored.
+    Its output goes to files (a pipe nobody reads could block it).
+    """
+    file = _file(tmp_path)
+    out = tmp_path / "cut"
+    log = tmp_path / "tune.log"
+    script = "import sys; from auvsmc.cli import main; sys.exit(main(sys.argv[1:]))"
+    command = [sys.executable, "-c", script, "tune", str(file), "--out", str(out)]
+    with log.open("w") as sink:
+        proc = subprocess.Popen(
+            [*command, "--trials", "100000", "--samples", "2", "--workers", "2"],
+            stdin=subprocess.DEVNULL,
+            stdout=sink,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+        try:
+            guard = time.monotonic() + 300.0  # against a hung run; not a timing the test needs
+            while _counted_in(out / "study.db") < 1:
+                assert proc.poll() is None, f"tune ended before the signal: {log.read_text()}"
+                assert time.monotonic() < guard, f"no trial stored in 300 s: {log.read_text()}"
+                time.sleep(0.02)
+            os.killpg(proc.pid, signal.SIGINT)
+            try:
+                proc.wait(timeout=300)
+            except subprocess.TimeoutExpired:
+                pytest.fail(f"tune still running 300 s after SIGINT: {log.read_text()}")
+        finally:  # a failed check must not leave a 100 000-trial run going
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+    err = " ".join(log.read_text().split())
+    assert proc.returncode == 130, err
+    assert "--resume" in err
+    before = _stored(out / "study.db")
+    cut = [t for t in before if not t.user_attrs.get("interrupted")]
+    assert len(cut) >= 1 and all(t.state.is_finished() for t in before)
+    trials = len(cut) + 3
+    assert _tune(file, out, "--resume", "--trials", str(trials), "--samples", "2") == 0
+    stored = _stored(out / "study.db")
+    counted = [t for t in stored if not t.user_attrs.get("interrupted")]
+    assert sorted(t.user_attrs[INDEX] for t in counted) == list(range(trials))  # each once
+    assert all(t.state == TrialState.COMPLETE for t in counted)
+    # The trials interrupted with their gains drawn ran again with them.
+    reran = {json.dumps(t.params, sort_keys=True) for t in counted}
+    interrupted = [t for t in stored if t.user_attrs.get("interrupted")]
+    assert interrupted and all(t.state == TrialState.FAIL for t in interrupted)
+    assert all(json.dumps(t.params, sort_keys=True) in reran for t in interrupted)
+    table = pd.read_csv(out / "trials.csv")
+    assert list(table["number"]) == list(range(trials))
+    assert sorted(table["optuna_trial"]) == sorted(t.number for t in counted)
+    # The resumed study asked exactly what an uninterrupted one asks.
+    assert _tune(file, tmp_path / "straight", "--trials", str(trials), "--samples", "2") == 0
+    straight = pd.read_csv(tmp_path / "straight" / "trials.csv")
+    pd.testing.assert_frame_equal(
+        table.drop(columns="optuna_trial"), straight.drop(columns="optuna_trial")
+    )
 
 
 def test_resume_refuses_a_changed_file_naming_the_field(

@@ -9,6 +9,7 @@ its commands.
 from __future__ import annotations
 
 import math
+import signal
 import sys
 import warnings
 from collections.abc import Iterator
@@ -31,6 +32,7 @@ __all__ = [
     "app",
     "code_sources",
     "console",
+    "deferred_interrupt",
     "figure_options",
     "load_file",
     "metrics_table",
@@ -102,6 +104,26 @@ def reporting_warnings() -> Iterator[None]:
         yield
     for warning in caught:
         say(f"warning: {warning.message}", style="yellow")
+
+
+@contextmanager
+def deferred_interrupt() -> Iterator[list[int]]:
+    """Ctrl-C during the block only sets a flag (the list is non-empty once it came): the
+    command then stops at its next safe point (a study after a stored chunk, ``tune`` after a
+    told trial), never mid-write. Raising KeyboardInterrupt anywhere, e.g. inside the progress
+    bar's lock, can deadlock the bar's refresh thread. A second Ctrl-C stops at once."""
+    interrupted: list[int] = []
+
+    def on_interrupt(signum: int, frame: Any) -> None:
+        if interrupted:
+            raise KeyboardInterrupt
+        interrupted.append(signum)
+
+    previous = signal.signal(signal.SIGINT, on_interrupt)
+    try:
+        yield interrupted
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def figure_options(formats: str, style: str) -> list[str]:

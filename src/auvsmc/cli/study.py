@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import signal
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -30,6 +29,7 @@ from auvsmc.cli.common import (
     UserError,
     app,
     console,
+    deferred_interrupt,
     figure_options,
     header,
     load_file,
@@ -212,26 +212,6 @@ def _execute(
         return run_study(study, opts.out, executor=executor, **options)
 
 
-@contextmanager
-def _deferred_interrupt() -> Iterator[list[int]]:
-    """Ctrl-C during the block only sets a flag (the list is non-empty once it came): the
-    study then stops at the next stored chunk, never mid-write. Raising KeyboardInterrupt
-    anywhere, e.g. inside the progress bar's lock, can deadlock the bar's refresh thread. A
-    second Ctrl-C stops at once."""
-    interrupted: list[int] = []
-
-    def on_interrupt(signum: int, frame: Any) -> None:
-        if interrupted:
-            raise KeyboardInterrupt
-        interrupted.append(signum)
-
-    previous = signal.signal(signal.SIGINT, on_interrupt)
-    try:
-        yield interrupted
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
 def _study_command(opts: StudyOptions) -> None:
     """Shared body of ``montecarlo`` and ``sweep``."""
     from auvsmc.io import DirectoryLockedError
@@ -246,7 +226,7 @@ def _study_command(opts: StudyOptions) -> None:
     )
     state = {"done": 0, "total": study.n_runs}
     start = time.perf_counter()
-    with _progress_bar(study.n_runs) as (bar, task), _deferred_interrupt() as interrupted:
+    with _progress_bar(study.n_runs) as (bar, task), deferred_interrupt() as interrupted:
 
         def progress(done: int, total: int) -> None:
             if interrupted:  # Ctrl-C stops here, after a stored chunk

@@ -1,8 +1,9 @@
 """``auvsmc tune`` (robust tuning with optuna, :mod:`auvsmc.tuning`) and ``auvsmc tune-compare``
 (several laws' Pareto fronts on one figure). Registered on the app by :func:`register_tune`.
 
-Bad input exits with code 2 naming the field, before anything runs; Ctrl-C exits with code 130
-and ``--resume`` continues the same study.
+Bad input exits with code 2 naming the field, before anything runs; Ctrl-C stops after the
+trial being told (a second one at once), exits with code 130, and ``--resume`` continues the
+same study.
 """
 
 from __future__ import annotations
@@ -108,33 +109,41 @@ def tune_command(
 ) -> None:
     """Tune a controller's gains under Monte Carlo with optuna ([tune] section of FILE)."""
     _optuna()
+    from auvsmc.cli.common import deferred_interrupt
     from auvsmc.io import DirectoryLockedError
     from auvsmc.tuning import tune
 
     bar = _TrialsBar()
     options: dict[str, Any] = {"holdout": holdout, "seed": seed}
+
+    def progress(done: int, total: int, best: float, runs: int) -> None:
+        bar.progress(done, total, best, runs)
+        if interrupted:  # Ctrl-C came: stop here, with the trial told and stored
+            raise KeyboardInterrupt
+
     try:
-        _, frame = tune(
-            file,
-            controller,
-            trials=trials,
-            samples=samples,
-            storage=storage,
-            out=out,
-            workers=workers,
-            resume=resume,
-            force=force,
-            progress=bar.progress,
-            on_ready=bar.ready,
-            **{k: v for k, v in options.items() if v is not None},
-        )
+        with deferred_interrupt() as interrupted:
+            _, frame = tune(
+                file,
+                controller,
+                trials=trials,
+                samples=samples,
+                storage=storage,
+                out=out,
+                workers=workers,
+                resume=resume,
+                force=force,
+                progress=progress,
+                on_ready=bar.ready,
+                **{k: v for k, v in options.items() if v is not None},
+            )
     except DirectoryLockedError as exc:
         raise _fail(str(exc)) from None
     except KeyboardInterrupt:
         bar.stop()
         _say(
             f"interrupted: {bar.done} trials are stored in {out}; run the same command "
-            "with --resume to finish (the interrupted trial runs again)"
+            "with --resume to finish (the trials that were running run again)"
         )
         raise typer.Exit(130) from None
     finally:

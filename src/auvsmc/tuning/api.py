@@ -17,8 +17,9 @@ from auvsmc.files.scenario_file import ConfigError, ScenarioFile, validate
 from auvsmc.io import OutputExistsError, exclusive_writer
 from auvsmc.tuning.evaluate import Evaluator, executor_for
 from auvsmc.tuning.outputs import OUTPUT_FILES, write_outputs
-from auvsmc.tuning.runner import STUDY_NAME, TrialLoop, TuneMismatchError, open_storage
+from auvsmc.tuning.runner import STUDY_NAME, TrialLoop, TuneMismatchError
 from auvsmc.tuning.settings import TuneSettings, parse_tune
+from auvsmc.tuning.storage import open_storage
 
 __all__ = ["TuneConfigError", "load_settings", "tune"]
 
@@ -142,10 +143,10 @@ def tune(
         storage = f"sqlite:///{(out_dir / 'study.db').resolve()}"
     with _directory(out_dir, resume, force):
         try:
-            store = open_storage(storage) if storage else optuna.storages.InMemoryStorage()
+            store = open_storage(storage) if storage else None
         except ValueError as exc:
             raise TuneConfigError([str(exc)], name) from None
-        if force and STUDY_NAME in {s.study_name for s in store.get_all_studies()}:
+        if store and force and STUDY_NAME in {s.study_name for s in store.get_all_studies()}:
             optuna.delete_study(study_name=STUDY_NAME, storage=store)
         with executor_for(workers) as executor:
             evaluator = Evaluator(spec, tune_settings, executor, workers)
@@ -161,9 +162,11 @@ def tune(
             if on_ready:
                 on_ready(tune_settings)
             loop.run()
+            # The outputs are read back from the storage: what they show is what it holds.
+            study = optuna.load_study(study_name=STUDY_NAME, storage=store) if store else loop.study
             if out_dir is None:
                 from auvsmc.tuning.results import trials_frame
 
-                return loop.study, trials_frame(loop.study, tune_settings)
-            frame, _ = write_outputs(out_dir, loop.study, tune_settings, evaluator, text, name)
-    return loop.study, frame
+                return study, trials_frame(study, tune_settings)
+            frame, _ = write_outputs(out_dir, study, tune_settings, evaluator, text, name)
+    return study, frame

@@ -15,7 +15,7 @@ import hashlib
 import json
 import math
 from collections.abc import Iterator, Mapping, Sequence
-from concurrent.futures import Executor
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -29,7 +29,7 @@ from auvsmc.studies.chunks import ChunkContext, run_chunk
 from auvsmc.studies.plan import PlannedRun, Study
 from auvsmc.tuning.settings import METRICS, TuneSettings
 
-__all__ = ["HOLDOUT_START", "Evaluator", "Score"]
+__all__ = ["HOLDOUT_START", "Evaluator", "PendingRows", "PendingScore", "Score"]
 
 #: First sample index of the holdout check: far above any tuning sample.
 HOLDOUT_START = 1 << 40
@@ -65,6 +65,43 @@ def _statistic(values: np.ndarray, statistic: str) -> float:
     if statistic == "median":
         return float(np.median(values))
     return float(np.percentile(values, 95))
+
+
+@dataclass
+class PendingRows:
+    """The chunks of some runs, running on a pool (``futures``) or waiting to run here."""
+
+    context: ChunkContext
+    parts: list[list[PlannedRun]]
+    futures: list[Future[Any]]
+
+    def rows(self) -> list[dict[str, Any]]:
+        """The rows of the runs, in order (waits for the pool; runs them here without one)."""
+        if not self.futures:
+            return [row for part in self.parts for row in run_chunk(self.context, part)[0]]
+        try:
+            return [row for future in self.futures for row in future.result()[0]]
+        finally:
+            self.cancel()
+
+    def cancel(self) -> None:
+        """Drop the chunks that have not started (an interrupted trial's)."""
+        for future in self.futures:
+            future.cancel()
+
+
+@dataclass
+class PendingScore:
+    """A trial's runs, sent (:meth:`Evaluator.submit`); :meth:`result` waits and scores them."""
+
+    evaluator: Evaluator
+    pending: PendingRows
+
+    def result(self) -> Score:
+        return self.evaluator.score(self.pending.rows())
+
+    def cancel(self) -> None:
+        self.pending.cancel()
 
 
 class Evaluator:
@@ -133,23 +170,24 @@ class Evaluator:
         return out
 
     def rows(self, specs: Sequence[PlannedRun], chunks: int | None = None) -> list[dict[str, Any]]:
-        """One summary row per spec, in the order of ``specs``.
+        """One summary row per spec, in the order of ``specs`` (see :meth:`submit_rows`)."""
+        return self.submit_rows(specs, chunks).rows()
+
+    def submit_rows(self, specs: Sequence[PlannedRun], chunks: int | None = None) -> PendingRows:
+        """Send the runs of ``specs`` to the workers; their rows come from the result.
 
         The runs are split into ``CHUNKS_PER_WORKER`` contiguous chunks per worker: the pool
         hands a chunk to whichever worker is free, so a worker slowed by another process does
-        not hold the trial back by a whole half of its runs.
+        not hold the trial back by a whole half of its runs. Without a pool the runs wait for
+        :meth:`PendingRows.rows` and run in this process.
         """
         n = max(1, min(len(specs), chunks or self.workers * CHUNKS_PER_WORKER))
         size = math.ceil(len(specs) / n)
         parts = [list(specs[i : i + size]) for i in range(0, len(specs), size)]
         if self.executor is None or len(parts) == 1:
-            return [row for part in parts for row in run_chunk(self.context, part)[0]]
+            return PendingRows(self.context, parts, [])
         futures = [self.executor.submit(run_chunk, self.context, part) for part in parts]
-        try:
-            return [row for future in futures for row in future.result()[0]]
-        finally:
-            for future in futures:
-                future.cancel()
+        return PendingRows(self.context, parts, futures)
 
     def score(self, rows: Sequence[Mapping[str, Any]]) -> Score:
         """The objectives, metric statistics and failure rate of a trial's rows."""
@@ -171,6 +209,10 @@ class Evaluator:
     def evaluate(self, params: Mapping[str, float], samples: Sequence[int]) -> Score:
         """The score of ``params`` on ``samples``."""
         return self.score(self.rows(self.specs(params, samples)))
+
+    def submit(self, params: Mapping[str, float], samples: Sequence[int]) -> PendingScore:
+        """Start the runs of ``params`` on ``samples``; :meth:`PendingScore.result` scores them."""
+        return PendingScore(self, self.submit_rows(self.specs(params, samples)))
 
     def tuning_samples(self) -> range:
         return range(self.settings.samples)

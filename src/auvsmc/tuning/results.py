@@ -20,7 +20,7 @@ import tomlkit
 from optuna.trial import TrialState
 
 from auvsmc.files.fieldpaths import assign, split
-from auvsmc.tuning.runner import counted, result_of
+from auvsmc.tuning.runner import counted, index_of, result_of
 from auvsmc.tuning.settings import METRICS, TuneSettings
 
 __all__ = ["best_row", "knee", "objective_columns", "pareto_front", "trials_frame", "write_best"]
@@ -42,7 +42,7 @@ def trials_frame(study: optuna.Study, settings: TuneSettings) -> pd.DataFrame:
     for trial in counted(study):
         result = result_of(trial)
         row: dict[str, Any] = {
-            "number": int(result.get("index", trial.number)),
+            "number": index_of(trial),
             "state": trial.state.name,
             "feasible": bool(result.get("feasible", False)),
         }

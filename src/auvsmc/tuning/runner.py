@@ -1,16 +1,20 @@
 """The tuning loop: optuna asks for gains, the evaluator scores them, optuna is told; resumable.
 
-Trials are asked and told one at a time, in order, from one process (the samples of a trial run
-in parallel): with the same seed, the table of trials is the same for any number of workers.
-The sampler is made afresh for each trial, seeded from ``(seed, index)`` where ``index`` counts
-the trials done: it keeps no state outside the storage, so a resumed study asks exactly what an
-uninterrupted one would have asked.
+Trials are asked and told in a fixed order from one process, two at a time: trial ``k`` is
+asked while trial ``k - 1`` runs, so the workers always have the next trial's runs queued, and
+its parameters are drawn from the trials ``0 .. k - 2`` (the running one is not yet known, as
+with two optuna workers). The order of asks and tells is the same for any number of workers
+(without a pool the runs of a trial run when it is told), so with the same seed the table of
+trials is too. The sampler is made afresh for each trial, seeded from ``(seed, index)``: it
+keeps no state outside the study, so a resumed study asks exactly what an uninterrupted one
+would have asked.
 
-An interrupted trial (Ctrl-C, or a process that died: a trial still ``RUNNING`` on resume) is
-marked failed with the user attribute ``interrupted`` and its parameters are enqueued again; it
-does not count, and its rerun has its index. ``--resume`` refuses a study whose definition (the
+An interrupted trial (Ctrl-C, or a process that died: a trial still ``RUNNING`` in the storage
+on resume) is marked failed with the user attribute ``interrupted``; it does not count, and its
+parameters run again under its index. ``--resume`` refuses a study whose definition (the
 file's document, ``[uncertainty]``, metric settings and the ``[tune]`` keys that decide trials)
-differs from the stored one, naming the first differing field.
+differs from the stored one, naming the first differing field. The study is sampled in memory
+and written through to its storage (:mod:`auvsmc.tuning.storage`).
 """
 
 from __future__ import annotations
@@ -18,61 +22,33 @@ from __future__ import annotations
 import json
 import math
 import warnings
+from collections import deque
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 import optuna
-import sqlalchemy
 from optuna.trial import FrozenTrial, TrialState
 
-from auvsmc.tuning.evaluate import Evaluator, Score
+from auvsmc.tuning.evaluate import Evaluator, PendingScore, Score
 from auvsmc.tuning.settings import TuneSettings
+from auvsmc.tuning.storage import WriteThrough, replica
 
-__all__ = ["RESULT", "STUDY_NAME", "TrialLoop", "TuneMismatchError", "open_storage", "result_of"]
+__all__ = ["INDEX", "RESULT", "STUDY_NAME", "TrialLoop", "TuneMismatchError", "result_of"]
 
 STUDY_NAME = "auvsmc-tune"
 _DEFINITION = "auvsmc_definition"
 #: The user attribute of a trial holding its score (see :func:`result_of`).
 RESULT = "auvsmc"
+#: The user attribute of a trial holding its index: its place in the order of trials.
+INDEX = "auvsmc_index"
+#: Trials asked and not yet told: the one running and the next, whose runs wait in the queue.
+IN_FLIGHT = 2
 
 
 class TuneMismatchError(ValueError):
     """``--resume`` of a study that was started from a different file or ``[tune]``."""
-
-
-def open_storage(url: str) -> optuna.storages.BaseStorage:
-    """An optuna RDB storage at ``url``; :class:`ValueError` naming it if it cannot be opened."""
-    try:
-        storage = optuna.storages.RDBStorage(url)
-    except Exception as exc:  # any driver or connection error: the URL is what is wrong
-        reason = " ".join(str(exc).split())[:300]
-        raise ValueError(
-            f"--storage {url!r}: cannot open the storage ({type(exc).__name__}: {reason})"
-        ) from None
-    if storage.engine.name == "sqlite":
-        _fast_sqlite(storage.engine)
-    return storage
-
-
-def _fast_sqlite(engine: sqlalchemy.engine.Engine) -> None:
-    """Write-ahead log and no fsync per commit for the SQLite file of a study.
-
-    Every ask and tell is several transactions; with SQLite's default (an fsync each), they
-    cost tens of milliseconds on a busy disk, more than a trial's runs. In WAL mode with
-    ``synchronous=NORMAL`` a commit survives the process being killed (only a power cut can
-    lose the last trials) and the file is never corrupted.
-    """
-
-    def pragmas(dbapi_connection: Any, _record: Any) -> None:
-        cursor = dbapi_connection.cursor()
-        cursor.execute("PRAGMA journal_mode=WAL")
-        cursor.execute("PRAGMA synchronous=NORMAL")
-        cursor.close()
-
-    engine.dispose()  # pooled connections were opened without the pragmas
-    sqlalchemy.event.listen(engine, "connect", pragmas)
 
 
 def _flat(value: Any, prefix: str = "") -> dict[str, Any]:
@@ -111,6 +87,11 @@ def _sampler(settings: TuneSettings, index: int) -> optuna.samplers.BaseSampler:
         return optuna.samplers.TPESampler(seed=seed, multivariate=True)
 
 
+def index_of(trial: FrozenTrial) -> int:
+    """A trial's index (its place in the order of trials); its number if it has none."""
+    return int(trial.user_attrs.get(INDEX, trial.number))
+
+
 def counted(study: optuna.Study) -> list[FrozenTrial]:
     """The finished trials that count (not interrupted), by index."""
     trials = [
@@ -118,37 +99,61 @@ def counted(study: optuna.Study) -> list[FrozenTrial]:
         for t in study.get_trials(deepcopy=False)
         if t.state in (TrialState.COMPLETE, TrialState.FAIL) and not t.user_attrs.get("interrupted")
     ]
-    return sorted(trials, key=lambda t: result_of(t).get("index", t.number))
+    return sorted(trials, key=index_of)
 
 
 def result_of(trial: FrozenTrial) -> dict[str, Any]:
-    """What a trial scored (index, failure_rate, feasible, reason, stats); ``{}`` if none."""
+    """What a trial scored (failure_rate, feasible, reason, stats); ``{}`` if none."""
     return dict(trial.user_attrs.get(RESULT, {}))
 
 
 @dataclass
+class _Asked:
+    """A trial that is asked and not yet told: its index and its pending runs."""
+
+    trial: optuna.Trial
+    index: int
+    pending: PendingScore | None = None
+
+
+@dataclass
 class TrialLoop:
-    """Asks, runs and tells trials of one optuna study until ``settings.trials`` count."""
+    """Asks, runs and tells trials of one optuna study until ``settings.trials`` count.
+
+    ``study`` is in memory; ``stored`` writes its trials through to the RDB storage (``None``:
+    the study is only in memory).
+    """
 
     study: optuna.Study
-    storage: optuna.storages.BaseStorage
+    stored: WriteThrough | None
     settings: TuneSettings
     evaluator: Evaluator
     #: Called after each trial as ``progress(done, total, best, runs)``.
     progress: Callable[[int, int, float, int], None] | None = None
     _best: float | None = None
+    #: Parameters of interrupted trials to run again, by index.
+    _reruns: dict[int, dict[str, Any]] = field(default_factory=dict)
 
     @classmethod
     def open(
         cls,
-        storage: optuna.storages.BaseStorage,
+        storage: optuna.storages.BaseStorage | None,
         definition: Mapping[str, Any],
         settings: TuneSettings,
         evaluator: Evaluator,
         resume: bool,
     ) -> TrialLoop:
-        """Create the study (refused if it exists), or load it to resume (refused if changed)."""
+        """Create the study (refused if it exists), or load it to resume (refused if changed).
+
+        ``storage`` is an RDB storage, or ``None`` for a study in memory only.
+        """
         directions: list[Literal["minimize", "maximize"]] = ["minimize"] * len(settings.objectives)
+        sampler = _sampler(settings, 0)
+        if storage is None:
+            if resume:
+                raise TuneMismatchError("--resume: the storage holds no tuning study to continue")
+            study = optuna.create_study(sampler=sampler, directions=directions)
+            return cls(study, None, settings, evaluator)
         names = {s.study_name for s in storage.get_all_studies()}
         if STUDY_NAME in names and not resume:
             raise FileExistsError(
@@ -157,37 +162,29 @@ class TrialLoop:
             )
         if resume and STUDY_NAME not in names:
             raise TuneMismatchError("--resume: the storage holds no tuning study to continue")
-        sampler = _sampler(settings, 0)
         if resume:
-            study = optuna.load_study(study_name=STUDY_NAME, storage=storage, sampler=sampler)
-            stored = json.loads(study.user_attrs.get(_DEFINITION, "{}"))
-            diff = first_difference(stored, json.loads(json.dumps(definition, default=str)))
+            stored = optuna.load_study(study_name=STUDY_NAME, storage=storage)
+            old = json.loads(stored.user_attrs.get(_DEFINITION, "{}"))
+            diff = first_difference(old, json.loads(json.dumps(definition, default=str)))
             if diff:
                 raise TuneMismatchError(
                     f"--resume: the file differs from the one the study was started from: {diff}; "
                     "use --force to start again"
                 )
+            _mark_running_interrupted(storage)
         else:
-            study = optuna.create_study(
+            stored = optuna.create_study(
                 study_name=STUDY_NAME, storage=storage, sampler=sampler, directions=directions
             )
-            study.set_user_attr(_DEFINITION, json.dumps(definition, default=str))
-        loop = cls(study, storage, settings, evaluator)
-        loop.recover()
+            stored.set_user_attr(_DEFINITION, json.dumps(definition, default=str))
+        loop = cls(
+            replica(storage, STUDY_NAME, sampler),
+            WriteThrough(storage, STUDY_NAME),
+            settings,
+            evaluator,
+        )
+        loop._reruns = _reruns(loop.study, len(counted(loop.study)), len(settings.space))
         return loop
-
-    def recover(self) -> None:
-        """Mark trials left running (an interrupted process) failed and enqueue them again."""
-        for trial in self.study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-            self._interrupted(trial.number, trial.params)
-
-    def _interrupted(self, number: int, params: Mapping[str, Any]) -> None:
-        study_id = self.storage.get_study_id_from_name(STUDY_NAME)
-        trial_id = self.storage.get_trial_id_from_study_id_trial_number(study_id, number)
-        self.storage.set_trial_user_attr(trial_id, "interrupted", True)
-        self.study.tell(number, state=TrialState.FAIL)
-        if len(params) == len(self.settings.space):
-            self.study.enqueue_trial(dict(params), skip_if_exists=False)
 
     def best(self) -> float:
         """The least first objective of the feasible completed trials so far (NaN if none)."""
@@ -203,33 +200,64 @@ class TrialLoop:
     def run(self) -> int:
         """Run trials until ``settings.trials`` count; returns how many ran now."""
         done = len(counted(self.study))
-        ran = 0
+        start = done
+        asked: deque[_Asked] = deque()
         runs = 0
-        while done < self.settings.trials:
-            self.study.sampler = _sampler(self.settings, done)
-            trial = self.study.ask()
-            try:
-                params = {
-                    p.name: trial.suggest_float(p.name, p.low, p.high, log=p.log)
-                    for p in self.settings.space
-                }
-                score = self.evaluator.evaluate(params, self.evaluator.tuning_samples())
-            except KeyboardInterrupt:
-                self._interrupted(trial.number, trial.params)
-                raise
-            self._tell(trial, done, score)
-            done += 1
-            ran += 1
-            runs += self.settings.samples
-            if self.progress:
-                self.progress(done, self.settings.trials, self.best(), runs)
-        return ran
+        try:
+            while done < self.settings.trials:
+                while len(asked) < IN_FLIGHT and done + len(asked) < self.settings.trials:
+                    asked.append(self._ask(done + len(asked)))
+                    asked[-1].pending = self.evaluator.submit(
+                        asked[-1].trial.params, self.evaluator.tuning_samples()
+                    )
+                head = asked[0]
+                assert head.pending is not None
+                self._tell(head.trial, head.pending.result())
+                asked.popleft()
+                done += 1
+                runs += self.settings.samples
+                if self.progress:
+                    self.progress(done, self.settings.trials, self.best(), runs)
+        except KeyboardInterrupt:
+            for item in asked:
+                if item.pending is not None:
+                    item.pending.cancel()
+            for item in asked:
+                self._interrupted(item.trial)
+            raise
+        return done - start
 
-    def _tell(self, trial: optuna.Trial, index: int, score: Score) -> None:
+    def _ask(self, index: int) -> _Asked:
+        """Ask trial ``index`` (an interrupted one's parameters again, if it has some)."""
+        self.study.sampler = _sampler(self.settings, index)
+        if index in self._reruns:
+            self.study.enqueue_trial(self._reruns.pop(index), skip_if_exists=False)
+        trial = self.study.ask()
+        trial.set_user_attr(INDEX, index)
+        for p in self.settings.space:
+            trial.suggest_float(p.name, p.low, p.high, log=p.log)
+        if self.stored is not None:
+            self.stored.started(self._frozen(trial))
+        return _Asked(trial, index)
+
+    def _frozen(self, trial: optuna.Trial) -> FrozenTrial:
+        """The stored state of an asked trial (optuna has no public reader of one trial; the
+        study's storage is in memory, so this is a lookup)."""
+        return self.study._storage.get_trial(trial._trial_id)
+
+    def _interrupted(self, trial: optuna.Trial) -> None:
+        """Mark an asked trial failed and ``interrupted`` (unless it was told already)."""
+        if self._frozen(trial).state.is_finished():
+            return
+        trial.set_user_attr("interrupted", True)
+        self.study.tell(trial, state=TrialState.FAIL)
+        if self.stored is not None:
+            self.stored.finished(self._frozen(trial))
+
+    def _tell(self, trial: optuna.Trial, score: Score) -> None:
         feasible = score.feasible(self.settings.max_failure_rate)
         # One attribute, one write: every storage write is a transaction.
         record = {
-            "index": index,
             "failure_rate": score.failure_rate,
             "feasible": feasible,
             "reason": score.reason,
@@ -249,3 +277,24 @@ class TrialLoop:
                 self._best = (
                     score.values[0] if math.isnan(self._best) else min(self._best, score.values[0])
                 )
+        if self.stored is not None:
+            self.stored.finished(self._frozen(trial))
+
+
+def _mark_running_interrupted(storage: optuna.storages.BaseStorage) -> None:
+    """Mark the trials a process left running in the storage (it died) failed, interrupted."""
+    study_id = storage.get_study_id_from_name(STUDY_NAME)
+    for trial in storage.get_all_trials(study_id, deepcopy=False, states=(TrialState.RUNNING,)):
+        # A storage addresses trials by their id, which FrozenTrial keeps private.
+        storage.set_trial_user_attr(trial._trial_id, "interrupted", True)
+        storage.set_trial_state_values(trial._trial_id, TrialState.FAIL)
+
+
+def _reruns(study: optuna.Study, done: int, n_params: int) -> dict[int, dict[str, Any]]:
+    """Parameters of the interrupted trials with an index not yet done (the last of each)."""
+    out: dict[int, dict[str, Any]] = {}
+    for trial in study.get_trials(deepcopy=False, states=(TrialState.FAIL,)):
+        index = index_of(trial)
+        if trial.user_attrs.get("interrupted") and index >= done and len(trial.params) == n_params:
+            out[index] = dict(trial.params)
+    return out

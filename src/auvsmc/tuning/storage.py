@@ -1,0 +1,106 @@
+"""Where a tuning study is kept: its optuna RDB storage, and the copy in memory that samples.
+
+The study the sampler reads lives in optuna's in-memory storage, and every trial is written
+through to the RDB (SQLite at ``DIR/study.db``, or any ``--storage`` URL) when it starts and
+when it ends. The RDB therefore always holds every finished trial and the parameters of every
+running one, which is all that resuming needs, at a fraction of optuna's own cost: optuna on an
+RDB runs a transaction for every parameter and attribute and re-reads the running trial from
+the database at each of them, about 43 ms of SQLAlchemy per trial here, against about 6.5 ms
+for the four writes of :class:`WriteThrough`. One process works on a study at a time (the
+``DIR`` lock; ``--resume`` treats running trials as interrupted), so the copy in memory is the
+study, not a cache that could go stale.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import optuna
+import sqlalchemy
+from optuna.trial import FrozenTrial, TrialState
+
+__all__ = ["WriteThrough", "open_storage", "replica"]
+
+
+def open_storage(url: str) -> optuna.storages.RDBStorage:
+    """An optuna RDB storage at ``url``; :class:`ValueError` naming it if it cannot be opened."""
+    try:
+        storage = optuna.storages.RDBStorage(url)
+    except Exception as exc:  # any driver or connection error: the URL is what is wrong
+        reason = " ".join(str(exc).split())[:300]
+        raise ValueError(
+            f"--storage {url!r}: cannot open the storage ({type(exc).__name__}: {reason})"
+        ) from None
+    if storage.engine.name == "sqlite":
+        _fast_sqlite(storage.engine)
+    return storage
+
+
+def _fast_sqlite(engine: sqlalchemy.engine.Engine) -> None:
+    """Write-ahead log and no fsync per commit for the SQLite file of a study.
+
+    With SQLite's default (an fsync each commit), a trial's writes cost tens of milliseconds on
+    a busy disk. In WAL mode with ``synchronous=NORMAL`` a commit survives the process being
+    killed (only a power cut can lose the last trials) and the file is never corrupted.
+    """
+
+    def pragmas(dbapi_connection: Any, _record: Any) -> None:
+        cursor = dbapi_connection.cursor()
+        cursor.execute("PRAGMA journal_mode=WAL")
+        cursor.execute("PRAGMA synchronous=NORMAL")
+        cursor.close()
+
+    engine.dispose()  # pooled connections were opened without the pragmas
+    sqlalchemy.event.listen(engine, "connect", pragmas)
+
+
+def replica(
+    storage: optuna.storages.BaseStorage,
+    study_name: str,
+    sampler: optuna.samplers.BaseSampler,
+) -> optuna.Study:
+    """An in-memory study holding the finished trials of ``study_name`` in ``storage``, in order.
+
+    Trials still running or waiting in the storage are left out: the tuning loop marks running
+    ones failed before (an interrupted process), and it never writes waiting ones.
+    """
+    stored = optuna.load_study(study_name=study_name, storage=storage)
+    memory = optuna.create_study(directions=stored.directions, sampler=sampler)
+    memory.add_trials(
+        [t for t in stored.get_trials(deepcopy=False) if t.state.is_finished()],
+    )
+    return memory
+
+
+class WriteThrough:
+    """Writes the trials of an in-memory study into the RDB copy of the study as they go.
+
+    :meth:`started` stores a trial once its parameters are drawn (state ``RUNNING``, with its
+    parameters and attributes, one transaction); :meth:`finished` stores what changed since
+    (attributes, state, values).
+    """
+
+    def __init__(self, storage: optuna.storages.BaseStorage, study_name: str) -> None:
+        self.storage = storage
+        self.study_id = storage.get_study_id_from_name(study_name)
+        #: Running trials: number in memory -> (trial id in the storage, what it holds).
+        self._running: dict[int, tuple[int, FrozenTrial]] = {}
+
+    def started(self, trial: FrozenTrial) -> None:
+        """Store a trial that has just drawn its parameters."""
+        template = copy.deepcopy(trial)
+        template.state = TrialState.RUNNING
+        trial_id = self.storage.create_new_trial(self.study_id, template_trial=template)
+        self._running[trial.number] = (trial_id, template)
+
+    def finished(self, trial: FrozenTrial) -> None:
+        """Store the end of a trial that :meth:`started` stored."""
+        trial_id, stored = self._running.pop(trial.number)
+        for key, value in trial.user_attrs.items():
+            if key not in stored.user_attrs or stored.user_attrs[key] != value:
+                self.storage.set_trial_user_attr(trial_id, key, value)
+        for key, value in trial.system_attrs.items():
+            if key not in stored.system_attrs or stored.system_attrs[key] != value:
+                self.storage.set_trial_system_attr(trial_id, key, value)
+        self.storage.set_trial_state_values(trial_id, trial.state, trial.values)
