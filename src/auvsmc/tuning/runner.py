@@ -109,10 +109,9 @@ def result_of(trial: FrozenTrial) -> dict[str, Any]:
 
 @dataclass
 class _Asked:
-    """A trial that is asked and not yet told: its index and its pending runs."""
+    """A trial that is asked and not yet told, and its runs once they are sent."""
 
     trial: optuna.Trial
-    index: int
     pending: PendingScore | None = None
 
 
@@ -178,7 +177,7 @@ class TrialLoop:
             )
             stored.set_user_attr(_DEFINITION, json.dumps(definition, default=str))
         loop = cls(
-            replica(storage, STUDY_NAME, sampler),
+            replica(stored, sampler),
             WriteThrough(storage, STUDY_NAME),
             settings,
             evaluator,
@@ -198,23 +197,25 @@ class TrialLoop:
         return self._best
 
     def run(self) -> int:
-        """Run trials until ``settings.trials`` count; returns how many ran now."""
+        """Run trials until ``settings.trials`` count; returns how many ran now.
+
+        Once a trial is told (in memory), the next one is asked and its runs are sent before
+        either is written to the storage: the workers get new runs as soon as possible, and
+        the writes overlap them.
+        """
         done = len(counted(self.study))
         start = done
         asked: deque[_Asked] = deque()
         runs = 0
         try:
-            while done < self.settings.trials:
-                while len(asked) < IN_FLIGHT and done + len(asked) < self.settings.trials:
-                    asked.append(self._ask(done + len(asked)))
-                    asked[-1].pending = self.evaluator.submit(
-                        asked[-1].trial.params, self.evaluator.tuning_samples()
-                    )
+            self._store(None, self._fill(asked, done))
+            while asked:
                 head = asked[0]
                 assert head.pending is not None
                 self._tell(head.trial, head.pending.result())
                 asked.popleft()
                 done += 1
+                self._store(head.trial, self._fill(asked, done))
                 runs += self.settings.samples
                 if self.progress:
                     self.progress(done, self.settings.trials, self.best(), runs)
@@ -227,7 +228,26 @@ class TrialLoop:
             raise
         return done - start
 
-    def _ask(self, index: int) -> _Asked:
+    def _fill(self, asked: deque[_Asked], done: int) -> list[optuna.Trial]:
+        """Ask trials until ``IN_FLIGHT`` are asked (or all are) and send their runs."""
+        fresh = []
+        while len(asked) < IN_FLIGHT and done + len(asked) < self.settings.trials:
+            item = _Asked(self._ask(done + len(asked)))
+            asked.append(item)
+            item.pending = self.evaluator.submit(item.trial.params, self.evaluator.tuning_samples())
+            fresh.append(item.trial)
+        return fresh
+
+    def _store(self, told: optuna.Trial | None, fresh: list[optuna.Trial]) -> None:
+        """Write a told trial and newly asked ones through to the storage."""
+        if self.stored is None:
+            return
+        if told is not None:
+            self.stored.finished(self._frozen(told))
+        for trial in fresh:
+            self.stored.started(self._frozen(trial))
+
+    def _ask(self, index: int) -> optuna.Trial:
         """Ask trial ``index`` (an interrupted one's parameters again, if it has some)."""
         self.study.sampler = _sampler(self.settings, index)
         if index in self._reruns:
@@ -236,9 +256,7 @@ class TrialLoop:
         trial.set_user_attr(INDEX, index)
         for p in self.settings.space:
             trial.suggest_float(p.name, p.low, p.high, log=p.log)
-        if self.stored is not None:
-            self.stored.started(self._frozen(trial))
-        return _Asked(trial, index)
+        return trial
 
     def _frozen(self, trial: optuna.Trial) -> FrozenTrial:
         """The stored state of an asked trial (optuna has no public reader of one trial; the
@@ -255,6 +273,7 @@ class TrialLoop:
             self.stored.finished(self._frozen(trial))
 
     def _tell(self, trial: optuna.Trial, score: Score) -> None:
+        """Tell a trial its score, in memory (:meth:`_store` writes it through)."""
         feasible = score.feasible(self.settings.max_failure_rate)
         # One attribute, one write: every storage write is a transaction.
         record = {
@@ -277,8 +296,6 @@ class TrialLoop:
                 self._best = (
                     score.values[0] if math.isnan(self._best) else min(self._best, score.values[0])
                 )
-        if self.stored is not None:
-            self.stored.finished(self._frozen(trial))
 
 
 def _mark_running_interrupted(storage: optuna.storages.BaseStorage) -> None:

@@ -3,12 +3,13 @@
 The study the sampler reads lives in optuna's in-memory storage, and every trial is written
 through to the RDB (SQLite at ``DIR/study.db``, or any ``--storage`` URL) when it starts and
 when it ends. The RDB therefore always holds every finished trial and the parameters of every
-running one, which is all that resuming needs, at a fraction of optuna's own cost: optuna on an
+running one, which is all that resuming needs, at a third of optuna's own cost: optuna on an
 RDB runs a transaction for every parameter and attribute and re-reads the running trial from
-the database at each of them, about 43 ms of SQLAlchemy per trial here, against about 6.5 ms
-for the four writes of :class:`WriteThrough`. One process works on a study at a time (the
-``DIR`` lock; ``--resume`` treats running trials as interrupted), so the copy in memory is the
-study, not a cache that could go stale.
+the database for each, about 43 ms of SQLAlchemy per trial of three parameters on this
+project's 2-core machine, against about 15 ms for the writes of :class:`WriteThrough` (8 ms
+when the workers leave the core alone; docs/performance.md). One process works on a study at
+a time (the ``DIR`` lock; ``--resume`` treats running trials as interrupted), so the copy in
+memory is the study, not a cache that could go stale.
 """
 
 from __future__ import annotations
@@ -55,17 +56,12 @@ def _fast_sqlite(engine: sqlalchemy.engine.Engine) -> None:
     sqlalchemy.event.listen(engine, "connect", pragmas)
 
 
-def replica(
-    storage: optuna.storages.BaseStorage,
-    study_name: str,
-    sampler: optuna.samplers.BaseSampler,
-) -> optuna.Study:
-    """An in-memory study holding the finished trials of ``study_name`` in ``storage``, in order.
+def replica(stored: optuna.Study, sampler: optuna.samplers.BaseSampler) -> optuna.Study:
+    """An in-memory study holding the finished trials of the ``stored`` study, in order.
 
     Trials still running or waiting in the storage are left out: the tuning loop marks running
     ones failed before (an interrupted process), and it never writes waiting ones.
     """
-    stored = optuna.load_study(study_name=study_name, storage=storage)
     memory = optuna.create_study(directions=stored.directions, sampler=sampler)
     memory.add_trials(
         [t for t in stored.get_trials(deepcopy=False) if t.state.is_finished()],
@@ -95,7 +91,10 @@ class WriteThrough:
         self._running[trial.number] = (trial_id, template)
 
     def finished(self, trial: FrozenTrial) -> None:
-        """Store the end of a trial that :meth:`started` stored."""
+        """Store the end of a trial (whole, in one transaction, if :meth:`started` did not)."""
+        if trial.number not in self._running:
+            self.storage.create_new_trial(self.study_id, template_trial=trial)
+            return
         trial_id, stored = self._running.pop(trial.number)
         for key, value in trial.user_attrs.items():
             if key not in stored.user_attrs or stored.user_attrs[key] != value:
