@@ -22,6 +22,7 @@ optuna = pytest.importorskip("optuna")
 
 from optuna.trial import FrozenTrial, TrialState  # noqa: E402
 
+import auvsmc  # noqa: E402
 from auvsmc.cli import main  # noqa: E402
 from auvsmc.files.scenario_file import load  # noqa: E402
 from auvsmc.sim.engine import simulate  # noqa: E402
@@ -98,6 +99,21 @@ def test_trials_table_is_identical_for_one_and_two_workers(tmp_path: Path) -> No
     # Every trial ran the same samples: the metrics differ only through the gains (a trial
     # with the file's gains would score exactly the file's score).
     assert len(set(pd.read_csv(tmp_path / "w1" / "trials.csv")["objective"])) > 1
+
+
+def test_the_storage_holds_every_trial_as_sampled_in_memory(tmp_path: Path) -> None:
+    """The study is sampled in memory and written through to study.db: what tune() reads back
+    from the file equals the study of a run kept in memory only, trial for trial."""
+    file = _file(tmp_path)
+    in_memory, memory_frame = auvsmc.tune(file)
+    stored, stored_frame = auvsmc.tune(file, out=tmp_path / "out")
+    assert not isinstance(stored._storage, optuna.storages.InMemoryStorage)
+    pd.testing.assert_frame_equal(memory_frame, stored_frame)
+    assert len(stored.trials) == len(in_memory.trials) == 8
+    for a, b in zip(in_memory.trials, stored.trials, strict=True):
+        assert (a.number, a.state, a.params, a.values) == (b.number, b.state, b.params, b.values)
+        assert a.distributions == b.distributions
+        assert (a.user_attrs, a.system_attrs) == (b.user_attrs, b.system_attrs)
 
 
 def test_interrupt_then_resume_reaches_exactly_the_trials(
