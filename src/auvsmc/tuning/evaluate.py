@@ -178,13 +178,14 @@ class Evaluator:
 
         The runs are split into ``CHUNKS_PER_WORKER`` contiguous chunks per worker: the pool
         hands a chunk to whichever worker is free, so a worker slowed by another process does
-        not hold the trial back by a whole half of its runs. Without a pool the runs wait for
-        :meth:`PendingRows.rows` and run in this process.
+        not hold the trial back by a whole half of its runs. With a pool every chunk goes to it,
+        even a single one (this process asks the next trial meanwhile); without one the runs
+        wait for :meth:`PendingRows.rows` and run in this process.
         """
         n = max(1, min(len(specs), chunks or self.workers * CHUNKS_PER_WORKER))
         size = math.ceil(len(specs) / n)
         parts = [list(specs[i : i + size]) for i in range(0, len(specs), size)]
-        if self.executor is None or len(parts) == 1:
+        if self.executor is None:
             return PendingRows(self.context, parts, [])
         futures = [self.executor.submit(run_chunk, self.context, part) for part in parts]
         return PendingRows(self.context, parts, futures)
@@ -208,7 +209,7 @@ class Evaluator:
 
     def evaluate(self, params: Mapping[str, float], samples: Sequence[int]) -> Score:
         """The score of ``params`` on ``samples``."""
-        return self.score(self.rows(self.specs(params, samples)))
+        return self.submit(params, samples).result()
 
     def submit(self, params: Mapping[str, float], samples: Sequence[int]) -> PendingScore:
         """Start the runs of ``params`` on ``samples``; :meth:`PendingScore.result` scores them."""
