@@ -275,7 +275,7 @@ class TrialLoop:
     def _tell(self, trial: optuna.Trial, score: Score) -> None:
         """Tell a trial its score, in memory (:meth:`_store` writes it through)."""
         feasible = score.feasible(self.settings.max_failure_rate)
-        # One attribute, one write: every storage write is a transaction.
+        # One attribute: one row to write through to the storage.
         record = {
             "failure_rate": score.failure_rate,
             "feasible": feasible,
