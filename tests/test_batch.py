@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import signal
 import sys
 from pathlib import Path
 
@@ -105,3 +106,13 @@ def test_handwritten_baseline_agrees() -> None:
         np.testing.assert_allclose(hand["x"][:, 4], res.y, rtol=0, atol=1e-9)
         np.testing.assert_allclose(hand["delta"][:, 1], res.delta_b, rtol=0, atol=1e-8)
         np.testing.assert_allclose(hand["d"][:, 0], res.d_v, rtol=0, atol=0)
+
+
+def test_pool_workers_ignore_ctrl_c() -> None:
+    """Ctrl-C in a terminal reaches the whole process group: a worker must not die of it (an
+    idle one did, and the pool broke: ``auvsmc tune`` then failed with BrokenProcessPool
+    instead of exiting 130, 1 run in 10 of its SIGINT test at load 2), the command stops it."""
+    from auvsmc.sim.batch import worker_pool
+
+    with worker_pool(1) as pool:
+        assert pool.submit(signal.getsignal, signal.SIGINT).result() == signal.SIG_IGN

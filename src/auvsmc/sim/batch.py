@@ -6,7 +6,7 @@ counts (:func:`check_parallelism`), keeps a bounded number of tasks in flight on
 pool (or any :class:`concurrent.futures.Executor`) and hands each finished chunk to the caller;
 Monte Carlo studies (:mod:`auvsmc.studies.runner`) use it too. Worker processes die with
 the command that started them (:mod:`auvsmc.sim.pool_lifetime`), so a killed command leaves
-no process behind.
+no process behind, and ignore Ctrl-C, which the command handles.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import gc
 import multiprocessing
 import numbers
 import os
+import signal
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from typing import Any, TypeVar
@@ -33,6 +34,7 @@ __all__ = [
     "CHUNK_SIZE",
     "check_parallelism",
     "gc_paused",
+    "ignore_interrupts",
     "run_chunks",
     "simulate_many",
     "worker_pool",
@@ -83,8 +85,19 @@ def _seeds(seeds: int | Iterable[int]) -> list[int]:
     return out
 
 
+def ignore_interrupts() -> None:
+    """Ignore SIGINT in this (worker) process: its parent stops it.
+
+    Ctrl-C in a terminal reaches every process of the command's group. A worker waiting for
+    its next chunk would die of the KeyboardInterrupt, and the pool would then be broken: the
+    command would fail with ``BrokenProcessPool`` instead of stopping at its next safe point.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _worker_start(initializer: Callable[..., object] | None, *initargs: Any) -> None:
     arm_worker()
+    ignore_interrupts()
     if initializer is not None:
         initializer(*initargs)
 

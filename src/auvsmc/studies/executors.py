@@ -10,16 +10,12 @@ import contextlib
 import importlib
 import logging
 import os
-import signal
 from collections.abc import Iterator
 from concurrent.futures import Executor
 
+from auvsmc.sim.batch import ignore_interrupts
+
 __all__ = ["dask_executor"]
-
-
-def _ignore_interrupts() -> None:
-    """Ignore SIGINT in this (worker) process: its parent stops it."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _quiet_logs() -> None:
@@ -74,7 +70,7 @@ def dask_executor(address: str | None = None, workers: int | None = None) -> Ite
         if address is None:
             # Ctrl-C reaches the local workers too (one process group); the command stops them
             # itself, so their own KeyboardInterrupt tracebacks would only be noise.
-            client.run(_ignore_interrupts)
+            client.run(ignore_interrupts)
         try:
             yield client.get_executor()
         except KeyboardInterrupt:
