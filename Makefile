@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
 DOCS_OUT := docs/_build/html
 
-.PHONY: reproduce test fuzz mutants clean-cache lint bench bench-quick docs docs-screenshot clean
+.PHONY: reproduce test fuzz mutants clean-cache lint bench bench-quick tune-fronts docs docs-screenshot clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -47,6 +47,17 @@ bench: $(STAMP)
 bench-quick: $(STAMP)
 	$(BIN)/python benchmarks/bench_engine.py --quick
 	$(BIN)/python benchmarks/bench_study.py --quick
+
+# The README's "At their best gains": each law tuned from examples/tune_<law>.toml into
+# tune-<law>/, the holdout fronts overlaid (docs/tune_fronts.png and .md), then the weighted
+# BLC (tune-blc-weighted/). About 10 minutes on 2 cores.
+TUNED_LAWS := asmc blc bartoszewicz-1 bartoszewicz-2 super-twisting
+tune-fronts: $(STAMP)
+	for law in $(TUNED_LAWS); do \
+	  $(BIN)/auvsmc tune examples/tune_$$law.toml --out tune-$$law --workers 2 --force || exit 1; \
+	done
+	$(BIN)/auvsmc tune-compare $(addprefix tune-,$(TUNED_LAWS)) --out docs/tune_fronts.png --levels 6
+	$(BIN)/auvsmc tune examples/tune_blc_weighted.toml --out tune-blc-weighted --workers 2 --force
 
 $(DOCS_STAMP): $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[dev,bench,docs]"
