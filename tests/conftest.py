@@ -7,7 +7,8 @@
   anywhere under ``src/auvsmc`` selects a fresh directory, while unchanged sources reuse the
   last session's code. This must happen before numba is imported, hence at the top of this
   file (pytest imports it before any test module or doctest). Users' installs are untouched:
-  they keep numba's default cache. ``make clean-cache`` removes the test caches.
+  they keep numba's default cache. ``make clean-cache`` removes the test caches. Code compiled
+  for another CPU (``NUMBA_CPU_NAME``) has a directory of its own.
 - **Markers** ``slow`` and one per optional extra (``control``, ``gym``, ``dask``, ``store``);
   a test marked with an extra is skipped, with the reason, when the extra is not installed
   (``pip install -e '.[test]'`` installs them all, so nothing is skipped there).
@@ -43,10 +44,14 @@ def source_digest(sources: Path = SOURCES) -> str:
 
 
 def _select_numba_cache() -> Path:
-    cache = CACHE_ROOT / source_digest()
+    digest = source_digest()
+    # Code compiled for another CPU (NUMBA_CPU_NAME=generic in `make test-baseline`) goes to a
+    # directory of its own, beside the host's, so that neither run replaces the other's.
+    cpu = os.environ.get("NUMBA_CPU_NAME")
+    cache = CACHE_ROOT / (f"{digest}-{cpu}" if cpu else digest)
     cache.mkdir(parents=True, exist_ok=True)
     for old in CACHE_ROOT.iterdir():  # caches of sources that no longer exist
-        if old.is_dir() and old != cache:
+        if old.is_dir() and not old.name.startswith(digest):
             shutil.rmtree(old, ignore_errors=True)
     os.environ["NUMBA_CACHE_DIR"] = str(cache)  # inherited by subprocesses and workers
     if "numba" in sys.modules:  # imported by a plugin before us: make numba re-read it
@@ -121,9 +126,16 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
                 )
 
 
-def pytest_report_header(config: pytest.Config) -> str:
+def pytest_report_header(config: pytest.Config) -> list[str]:
+    from cpu_dispatch import dispatched
+
     profile = os.environ.get("HYPOTHESIS_PROFILE", "ci")
-    return f"numba cache: {NUMBA_CACHE}; hypothesis profile: {profile}"
+    cpu = os.environ.get("NUMBA_CPU_NAME", "host")
+    return [
+        f"numba cache: {NUMBA_CACHE}; hypothesis profile: {profile}",
+        f"numpy SIMD dispatch in use: {' '.join(dispatched()) or 'none (baseline)'}; "
+        f"numba CPU: {cpu}",
+    ]
 
 
 def pytest_terminal_summary(terminalreporter: Any) -> None:

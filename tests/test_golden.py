@@ -1,79 +1,101 @@
-"""Golden hashes that pin the architecture refactor (issue "One architecture you can see").
+"""The paper runs against their reference values, within stated tolerances.
 
-These are not reference values of correctness: they were recorded from the code *before* the
-files were moved into subpackages, so that the refactor provably changes no bit of the paper
-runs (seed 0) or of ``reproduce``'s tables. A change that is meant to alter the numbers (a new
-column, a fixed formula) updates them in the same commit and says so in its message.
+The reference values (``tests/data/golden.json``, made by ``tests/golden.py --update``) pin
+the paper runs (seed 0) and ``reproduce``'s tables across refactors and across machines: every
+signal (every 100th sample), every number of ``metrics.csv`` and every claim verdict. Floats
+are compared value by value to a relative 1e-12 with a floor per kind of quantity
+(``tests/golden.py``'s ``TOLERANCES``); verdicts, statuses and other discrete values exactly.
+They are golden values of a refactor, not correctness references: the closed forms and the
+paper's printed numbers are tested elsewhere (test_plant, test_law_formulas, test_reproduce).
+Bit identity is tested only where it holds, on one machine (workers, resume, Dask).
 """
 
 from __future__ import annotations
 
-import hashlib
+import copy
+from typing import Any
 
-import numpy as np
 import pytest
 
-from auvsmc import controller, paper_scenario, simulate
-
-#: sha256 over every signal (name, then float64 bytes, in ``result.names`` order), seed 0.
-SIGNAL_HASHES = {
-    "asmc": "0fa6604e94e804dfb8427b3269f099c40956d4cdc17a68ed233578f3fd867a7c",
-    "blc": "b196f899c9dd28671df789825a18505420c260d16ca8eb450f2a26f46d289add",
-    "bartoszewicz-1": "c6c7ee2d79dee3010fe6cb5807eff4c4dfd1ab0566f8629b392efeeeebf26129",
-    "bartoszewicz-2": "572d9540bb746ae929104dc95e18f24fef9ed475a02a1e0d179dd09cc3c43cdf",
-}
-#: sha256 of the files of ``reproduce(seed=0, figures=False)``.
-FILE_HASHES = {
-    "metrics.csv": "dd47a1a565b4d8c75972450dd34d46845314d483f633d5e9487bfcaa59053568",
-    "claims.json": "3f0b15bdf3a382f11565941074658a4995a5a03fecb65f76c6b136059e95ab95",
-}
+import golden  # tests/golden.py (pytest puts tests/ on sys.path)
 
 
-#: Signals added after the hashes were recorded (the actuator model, issue 13): they are left
-#: out of the hash, so that every signal that existed then is still pinned to its bits; with
-#: the paper's ideal rudders they equal delta_s / delta_b and 0 (tests/test_actuators.py).
-ADDED_SIGNALS = ("delta_s_act", "delta_b_act", "saturated_s", "saturated_b")
+@pytest.fixture(scope="module")
+def reference() -> dict[str, Any]:
+    return golden.load()
 
 
-def _signal_hash(name: str) -> str:
-    result = simulate(paper_scenario(), controller(name), seed=0)
-    digest = hashlib.sha256()
-    for signal in (n for n in result.names if n not in ADDED_SIGNALS):
-        digest.update(signal.encode())
-        digest.update(np.ascontiguousarray(result[signal]).tobytes())
-    return digest.hexdigest()
+@pytest.fixture(scope="module")
+def current() -> dict[str, Any]:
+    return golden.compute()
 
 
-@pytest.mark.parametrize("name", sorted(SIGNAL_HASHES))
-def test_paper_run_signals_are_bit_identical(name: str) -> None:
-    assert _signal_hash(name) == SIGNAL_HASHES[name]
+def _failures(section: str, reference: dict[str, Any], current: dict[str, Any]) -> list[str]:
+    return [
+        str(d) for d in golden.differences(reference, current) if d.quantity.startswith(section)
+    ]
 
 
-#: metrics.csv columns added after the hashes were recorded (the actuator metrics, issue 13).
-#: The file is hashed without them, re-serialised by pandas (which gives back the original
-#: bytes of the other columns); the actuator metrics are tested in tests/test_actuators.py.
-ADDED_COLUMNS = (
-    "chattering_s_act",
-    "hf_share_s_act",
-    "hf_amplitude_s_act",
-    "chattering_b_act",
-    "hf_share_b_act",
-    "hf_amplitude_b_act",
-    "saturated_s",
-    "saturated_b",
-)
+@pytest.mark.parametrize("law", golden.LAWS)
+def test_paper_run_signals_match_the_reference(law: str, reference, current) -> None:
+    assert set(current["signals"][law]) == set(reference["signals"][law])
+    assert _failures(f"signals/{law}/", reference, current) == []
 
 
-def test_reproduce_tables_are_bit_identical(tmp_path) -> None:
-    import pandas as pd
+def test_reproduce_metrics_match_the_reference(reference, current) -> None:
+    assert [r["controller"] for r in current["metrics"]] == [
+        r["controller"] for r in reference["metrics"]
+    ]
+    assert set(current["metrics"][0]) == set(reference["metrics"][0])
+    assert _failures("metrics", reference, current) == []
 
-    from auvsmc.paper.reproduce import reproduce
 
-    reproduce(tmp_path, seed=0, figures=False)
-    for file, expected in FILE_HASHES.items():
-        data = (tmp_path / file).read_bytes()
-        if file == "metrics.csv":
-            frame = pd.read_csv(tmp_path / file)
-            assert set(ADDED_COLUMNS) <= set(frame.columns)
-            data = frame.drop(columns=list(ADDED_COLUMNS)).to_csv(index=False).encode()
-        assert hashlib.sha256(data).hexdigest() == expected, file
+def test_claim_verdicts_and_their_numbers_match_the_reference(reference, current) -> None:
+    assert [c["verdict"] for c in current["claims"]] == [c["verdict"] for c in reference["claims"]]
+    assert _failures("claims", reference, current) == []
+
+
+def test_a_difference_beyond_the_tolerance_is_named_with_both_values(reference) -> None:
+    changed = copy.deepcopy(reference)
+    value = changed["signals"]["asmc"]["y"][50]
+    changed["signals"]["asmc"]["y"][50] = value * (1 + 1e-10)
+    row = next(r for r in changed["metrics"] if r["controller"] == "blc")
+    row["chattering_b"] *= 1 + 1e-10
+    changed["claims"][0]["verdict"] = "holds"
+    found = [str(d) for d in golden.differences(reference, changed)]
+    assert len(found) == 3
+    assert found[0].startswith("signals/asmc/y[5000]: expected ")
+    assert "relative difference 1e-10" in found[0]
+    assert found[1].startswith("metrics/blc noise=True/chattering_b: expected ")
+    assert found[2] == "claims/C1/verdict: expected 'partly', got 'holds' (relative difference inf)"
+
+
+def test_rounding_below_the_tolerance_passes(reference) -> None:
+    changed = copy.deepcopy(reference)
+    changed["signals"]["asmc"]["y"][50] *= 1 + 1e-14
+    changed["metrics"][0]["iae_y"] *= 1 - 1e-14
+    changed["claims"][0]["evidence"][1] = changed["claims"][0]["evidence"][1].replace(
+        "0.703", "0.704"
+    )  # one unit in the last printed digit: a rounding of the printed number
+    assert list(golden.differences(reference, changed)) == []
+    changed["claims"][0]["evidence"][1] = changed["claims"][0]["evidence"][1].replace(
+        "0.704", "0.803"
+    )
+    assert [d.quantity for d in golden.differences(reference, changed)] == ["claims/C1/evidence"]
+
+
+def test_the_cpu_path_asked_for_is_the_one_in_use() -> None:
+    # `make test-baseline` reruns this file with numpy's dispatch groups disabled and numba
+    # compiling for a generic CPU: the run proves nothing unless both took effect.
+    import os
+
+    from numba.core.registry import cpu_target
+
+    from cpu_dispatch import dispatched
+
+    disabled = os.environ.get("NPY_DISABLE_CPU_FEATURES", "").replace(",", " ").split()
+    assert not set(disabled) & set(dispatched())
+    codegen = cpu_target.target_context.codegen()
+    assert codegen._get_host_cpu_name() == os.environ.get(
+        "NUMBA_CPU_NAME", codegen._get_host_cpu_name()
+    )
