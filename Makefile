@@ -6,12 +6,19 @@ STAMP := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
 DOCS_OUT := docs/_build/html
 
-.PHONY: reproduce test fuzz mutants clean-cache lint bench bench-quick tune-fronts docs docs-screenshot clean
+.PHONY: reproduce test test-baseline test-min lock golden-update fuzz mutants clean-cache lint bench bench-quick tune-fronts docs docs-screenshot clean
 
-$(STAMP): pyproject.toml
+# The pinned versions of every dependency (requirements/lock.txt, `make lock`): the paper's
+# numbers and the test results come from known versions. uv, bootstrapped into the venv with
+# pip, installs them; `pip install auvsmc` keeps pyproject.toml's ranges.
+LOCK := requirements/lock.txt
+UV := $(BIN)/uv
+INSTALL = $(UV) pip install --quiet --python $(BIN)/python --constraint $(LOCK)
+
+$(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev,bench]"
+	$(BIN)/python -m pip install --quiet "uv>=0.5"
+	$(INSTALL) -e ".[dev,bench]"
 	touch $(STAMP)
 
 reproduce: $(STAMP)
@@ -19,6 +26,36 @@ reproduce: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# The golden, fidelity and determinism tests again with numpy's SIMD dispatch forced to its
+# baseline kernels (every group tests/cpu_dispatch.py finds in use) and numba compiling for a
+# generic CPU: what a machine with another SIMD path computes. Its own numba cache directory.
+BASELINE_TESTS := tests/test_golden.py tests/test_closed_loop.py tests/test_reproduce.py \
+	tests/test_claim_verdicts.py tests/test_batch.py tests/test_study.py
+test-baseline: $(STAMP)
+	NPY_DISABLE_CPU_FEATURES="$$($(BIN)/python tests/cpu_dispatch.py)" NUMBA_CPU_NAME=generic \
+		$(BIN)/python -m pytest -p no:cacheprovider -q $(BASELINE_TESTS)
+
+# The test suite on the lowest versions pyproject.toml allows (uv's lowest-direct resolution:
+# every direct dependency at its lower bound), in a venv of its own.
+MIN_VENV := .venv-min
+test-min:
+	$(PYTHON) -m venv $(MIN_VENV)
+	$(MIN_VENV)/bin/python -m pip install --quiet "uv>=0.5"
+	$(MIN_VENV)/bin/uv pip install --quiet --python $(MIN_VENV)/bin/python \
+		--resolution lowest-direct -e ".[test]"
+	$(MIN_VENV)/bin/python -m pytest -p no:cacheprovider -q
+
+# Rewrite the lock from pyproject.toml's ranges (the newest versions that satisfy them, for
+# every Python the project supports); commit it with the versions that changed.
+lock: $(STAMP)
+	$(UV) pip compile pyproject.toml --universal --python-version 3.11 --quiet \
+		--extra dev --extra bench --extra docs --extra test --output-file $(LOCK)
+
+# Rewrite the paper runs' reference values (tests/data/golden.json) after a change that is
+# meant to move them; say why in the commit message.
+golden-update: $(STAMP)
+	$(BIN)/python tests/golden.py --update
 
 # The fuzz tests with Hypothesis's "fuzz" profile (many more examples; tests/conftest.py).
 fuzz: $(STAMP)
@@ -60,7 +97,7 @@ tune-fronts: $(STAMP)
 	$(BIN)/auvsmc tune examples/tune_blc_weighted.toml --out tune-blc-weighted --workers 2 --force
 
 $(DOCS_STAMP): $(STAMP)
-	$(BIN)/python -m pip install --quiet -e ".[dev,bench,docs]"
+	$(INSTALL) -e ".[dev,bench,docs]"
 	touch $(DOCS_STAMP)
 
 # The documentation site (warnings are errors, every reference resolved), then the check that
@@ -85,5 +122,5 @@ docs-screenshot:
 	@echo "screenshots in $(SCREENSHOTS): home.png, gallery.png"
 
 clean:
-	rm -rf $(VENV) results .pytest_cache .mypy_cache .ruff_cache .numba-cache docs/_build \
+	rm -rf $(VENV) $(MIN_VENV) results .pytest_cache .mypy_cache .ruff_cache .numba-cache docs/_build \
 		docs/gallery docs/reference/generated docs/sg_execution_times.rst

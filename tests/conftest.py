@@ -8,7 +8,7 @@
   last session's code. This must happen before numba is imported, hence at the top of this
   file (pytest imports it before any test module or doctest). Users' installs are untouched:
   they keep numba's default cache. ``make clean-cache`` removes the test caches. Code compiled
-  for another CPU (``NUMBA_CPU_NAME``) has a directory of its own.
+  by another numba version or for another CPU (``NUMBA_CPU_NAME``) has a directory of its own.
 - **Markers** ``slow`` and one per optional extra (``control``, ``gym``, ``dask``, ``store``);
   a test marked with an extra is skipped, with the reason, when the extra is not installed
   (``pip install -e '.[test]'`` installs them all, so nothing is skipped there).
@@ -20,6 +20,7 @@
 from __future__ import annotations
 
 import hashlib
+import importlib.metadata
 import importlib.util
 import os
 import shutil
@@ -45,10 +46,11 @@ def source_digest(sources: Path = SOURCES) -> str:
 
 def _select_numba_cache() -> Path:
     digest = source_digest()
-    # Code compiled for another CPU (NUMBA_CPU_NAME=generic in `make test-baseline`) goes to a
-    # directory of its own, beside the host's, so that neither run replaces the other's.
-    cpu = os.environ.get("NUMBA_CPU_NAME")
-    cache = CACHE_ROOT / (f"{digest}-{cpu}" if cpu else digest)
+    # Code compiled by another numba (`make test-min`) or for another CPU (NUMBA_CPU_NAME=generic
+    # in `make test-baseline`) goes to a directory of its own, beside the host's, so that
+    # neither run replaces the other's entries (numba drops an index written by another version).
+    cpu = os.environ.get("NUMBA_CPU_NAME", "host")
+    cache = CACHE_ROOT / f"{digest}-numba{importlib.metadata.version('numba')}-{cpu}"
     cache.mkdir(parents=True, exist_ok=True)
     for old in CACHE_ROOT.iterdir():  # caches of sources that no longer exist
         if old.is_dir() and not old.name.startswith(digest):
