@@ -1,8 +1,11 @@
-"""Safe output files: atomic writes (temporary file, then rename), no silent overwrite, and
-one writer per output directory.
+"""Safe output files: atomic writes (temporary file, then rename), no silent overwrite, one
+writer per output directory, and a marker naming the command that owns an output directory.
 
 An interrupted command leaves either the old file or the complete new one, never half of one;
-a second command that would write into a directory another one is writing is refused.
+a second command that would write into a directory another one is writing is refused. A
+command writes its outputs only into a new or empty directory or one that its own marker
+(:data:`OUTPUT_MARKER`) names, so that ``--force`` never replaces a user's or another
+command's files (:func:`check_output_dir`, :func:`mark_output_dir`).
 """
 
 from __future__ import annotations
@@ -12,20 +15,28 @@ import json
 import os
 import socket
 import tempfile
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager, suppress
 from pathlib import Path
 
 import filelock
 
 __all__ = [
+    "OUTPUT_MARKER",
+    "STUDY_MANIFEST",
     "WRITER_LOCK",
     "DirectoryLockedError",
+    "ForeignDirectoryError",
     "OutputExistsError",
+    "Provisional",
     "apply_umask",
     "atomic_path",
     "check_new",
+    "check_output_dir",
     "exclusive_writer",
+    "mark_output_dir",
+    "output_owner",
+    "provisional_writer",
     "write_atomic",
 ]
 
@@ -33,10 +44,26 @@ __all__ = [
 WRITER_LOCK = "_writer.lock"
 # Who holds the lock (PID, host, start time, command), written once the lock is taken.
 _WRITER_INFO = "_writer.json"
+#: The marker of an output directory: a small JSON file naming the command that owns it.
+OUTPUT_MARKER = "_auvsmc_output.json"
+#: The manifest of a study's results directory (``auvsmc.studies.storage.MANIFEST``): a
+#: directory holding one is a study's, never the output directory of another command.
+STUDY_MANIFEST = "_study.json"
+_MARKER_FORMAT = "auvsmc-output/1"
+# A file that only a tuning run (of a version before markers) leaves in its directory.
+_WORKING_FILES = ("study.db",)
+# The lock files of exclusive_writer: they make no directory non-empty (a writer's lock says
+# who writes, not whose the directory is).
+_LOCK_FILES = (WRITER_LOCK, _WRITER_INFO)
 
 
 class OutputExistsError(FileExistsError):
     """An output file exists and overwriting was not allowed."""
+
+
+class ForeignDirectoryError(OutputExistsError):
+    """An output directory that is not the command's: a study's results, another command's
+    outputs, or a user's directory holding files named like the outputs."""
 
 
 class DirectoryLockedError(RuntimeError):
@@ -155,6 +182,79 @@ def exclusive_writer(directory: str | Path) -> Iterator[Path]:
         lock.release()
 
 
+class Provisional:
+    """What the block of :func:`provisional_writer` added to its directory: removed if the
+    block fails before :meth:`keep` is called."""
+
+    def __init__(self, directory: Path, before: set[str]) -> None:
+        self.directory = directory
+        self._before = before
+        self.kept = False
+
+    def keep(self) -> None:
+        """Keep what the block wrote, even if it fails later (it holds the user's data)."""
+        self.kept = True
+
+    def protect(self, *names: str) -> None:
+        """Never remove the files ``names`` (e.g. a database's journal, made when it is
+        opened: removing it could lose what it holds)."""
+        self._before.update(names)
+
+    def discard(self, name: str) -> None:
+        """Remove the file ``name`` now: a file of that name is then one the block made."""
+        (self.directory / name).unlink(missing_ok=True)
+        self._before.discard(name)
+
+    def undo(self) -> None:
+        """Remove the files (never directories) that were not there before the block."""
+        for entry in os.scandir(self.directory):
+            if entry.name not in self._before and not entry.is_dir(follow_symlinks=False):
+                Path(entry.path).unlink(missing_ok=True)
+
+
+@contextmanager
+def provisional_writer(directory: str | Path) -> Iterator[Provisional]:
+    """:func:`exclusive_writer` for a command that leaves nothing behind if it fails early.
+
+    If the block raises before :meth:`Provisional.keep`, the files it added are removed (the
+    lock file too, while still held) and so is ``directory`` if it was created here and is
+    empty. Files that were there before are never touched (unless :meth:`Provisional.discard`
+    removed them in the block).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "new"
+    >>> try:
+    ...     with provisional_writer(out):
+    ...         _ = (out / "study.db").write_text("x")
+    ...         raise RuntimeError("failed at start")
+    ... except RuntimeError:
+    ...     pass
+    >>> out.exists()
+    False
+    """
+    directory = Path(directory)
+    existed = directory.exists()
+    lock_existed = (directory / WRITER_LOCK).exists()
+    state: Provisional | None = None
+    try:
+        with exclusive_writer(directory):
+            before = set(os.listdir(directory)) - {WRITER_LOCK, _WRITER_INFO}
+            state = Provisional(directory, before | ({WRITER_LOCK} if lock_existed else set()))
+            try:
+                yield state
+            except BaseException:
+                if not state.kept:
+                    state.undo()
+                raise
+    except BaseException:
+        if state is not None and not state.kept and not existed:
+            with suppress(OSError):  # not empty: another process wrote into it meanwhile
+                directory.rmdir()
+        raise
+
+
 def _holder(directory: Path) -> str:
     """``PID n on HOST (since T)`` from the holder record, or ``another process``."""
     try:
@@ -162,3 +262,92 @@ def _holder(directory: Path) -> str:
         return f"PID {info['pid']} on {info['host']} (since {info['since']})"
     except (OSError, ValueError, KeyError, TypeError):
         return "another process"
+
+
+def output_owner(directory: str | Path) -> str | None:
+    """The command that the marker of ``directory`` names, or ``None`` (no valid marker)."""
+    try:
+        data = json.loads((Path(directory) / OUTPUT_MARKER).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or data.get("format") != _MARKER_FORMAT:
+        return None
+    command = data.get("command")
+    return command if isinstance(command, str) else None
+
+
+def check_output_dir(
+    directory: str | Path, command: str, outputs: Iterable[str] = (), force: bool = False
+) -> Path:
+    """``directory`` as a :class:`~pathlib.Path`, after checking that ``auvsmc command`` may
+    write its ``outputs`` (file names) into it; nothing is written.
+
+    A new or empty directory, or one whose marker names ``command``, may receive the outputs
+    (replacing earlier ones only with ``force``). A directory holding a study's results, or
+    another command's marker, never may; nor may a directory without a marker that holds files
+    named like the outputs (they are the user's), or any non-empty one with ``force``.
+
+    Raises
+    ------
+    ForeignDirectoryError
+        The directory is not the command's (the message names it and why).
+    OutputExistsError
+        An output of an earlier run of the command exists and ``force`` is false.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> out = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = check_output_dir(out, "report", ["summary.md"])
+    >>> _ = mark_output_dir(out, "report")
+    >>> check_output_dir(out, "compare")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    auvsmc.io.ForeignDirectoryError: ... holds the outputs of `auvsmc report`; ...
+    """
+    if not str(directory).strip():
+        raise ForeignDirectoryError("--out: an empty path; give the output directory")
+    path = Path(directory)
+    if not path.exists():
+        return path
+    if not path.is_dir():
+        raise ForeignDirectoryError(f"--out {path}: exists and is not a directory")
+    if (path / STUDY_MANIFEST).exists():
+        raise ForeignDirectoryError(
+            f"--out {path}: holds a study's results ({STUDY_MANIFEST}); give another directory"
+        )
+    owner = output_owner(path)
+    present = [name for name in outputs if (path / name).exists()]
+    if owner is None and (path / OUTPUT_MARKER).exists():
+        raise ForeignDirectoryError(f"--out {path}: {OUTPUT_MARKER} is not valid; nothing written")
+    if owner is not None and owner != command:
+        raise ForeignDirectoryError(
+            f"--out {path}: holds the outputs of `auvsmc {owner}`; give another directory"
+        )
+    if owner is None and any(p.name not in _LOCK_FILES for p in path.iterdir()):
+        ours = [name for name in _WORKING_FILES if (path / name).exists()]
+        if ours or present or force:
+            reason = (
+                f"holds {ours[0]} of a tuning run"
+                if ours
+                else f"holds {present[0]}"
+                if present
+                else "is not empty"
+            )
+            raise ForeignDirectoryError(
+                f"--out {path}: {reason} and is not an output directory of `auvsmc {command}` "
+                f"(no {OUTPUT_MARKER}); nothing was written: give a new or empty directory"
+            )
+    if present and not force:
+        raise OutputExistsError(f"{path / present[0]} exists; use --force to overwrite it")
+    return path
+
+
+def mark_output_dir(directory: str | Path, command: str) -> Path:
+    """Create ``directory`` if needed and write its marker naming ``command`` (atomically,
+    once); returns the marker's path."""
+    marker = Path(directory) / OUTPUT_MARKER
+    if output_owner(directory) != command:
+        Path(directory).mkdir(parents=True, exist_ok=True)
+        write_atomic(marker, json.dumps({"format": _MARKER_FORMAT, "command": command}) + "\n")
+    return marker

@@ -111,7 +111,7 @@ def tune_command(
     _optuna()
     from auvsmc.cli.common import deferred_interrupt
     from auvsmc.io import DirectoryLockedError
-    from auvsmc.tuning import tune
+    from auvsmc.tuning import TuneStorageError, tune
 
     bar = _TrialsBar()
     options: dict[str, Any] = {"holdout": holdout, "seed": seed}
@@ -137,7 +137,7 @@ def tune_command(
                 on_ready=bar.ready,
                 **{k: v for k, v in options.items() if v is not None},
             )
-    except DirectoryLockedError as exc:
+    except (DirectoryLockedError, TuneStorageError) as exc:
         raise _fail(str(exc)) from None
     except KeyboardInterrupt:
         bar.stop()

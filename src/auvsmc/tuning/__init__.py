@@ -10,5 +10,6 @@ Monte Carlo samples (:mod:`~auvsmc.tuning.evaluate`), the resumable ask-and-tell
 """
 
 from auvsmc.tuning.api import TuneConfigError, load_settings, tune
+from auvsmc.tuning.storage import TuneStorageError
 
-__all__ = ["TuneConfigError", "load_settings", "tune"]
+__all__ = ["TuneConfigError", "TuneStorageError", "load_settings", "tune"]

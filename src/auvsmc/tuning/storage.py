@@ -10,28 +10,94 @@ project's 2-core machine, against about 15 ms for the writes of :class:`WriteThr
 when the workers leave the core alone; docs/performance.md). One process works on a study at
 a time (the ``DIR`` lock; ``--resume`` treats running trials as interrupted), so the copy in
 memory is the study, not a cache that could go stale.
+
+A storage that fails (a full disk, a corrupt file) raises :class:`TuneStorageError`, one line
+naming the storage and SQLite's reason: the trials stored before are kept, and ``--resume``
+continues from them once the storage works again.
 """
 
 from __future__ import annotations
 
 import copy
+import sqlite3
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import optuna
 import sqlalchemy
 from optuna.trial import FrozenTrial, TrialState
 
-__all__ = ["WriteThrough", "open_storage", "replica"]
+__all__ = [
+    "TuneStorageError",
+    "WriteThrough",
+    "open_storage",
+    "replica",
+    "sqlite_url",
+    "storage_errors",
+]
 
 
-def open_storage(url: str) -> optuna.storages.RDBStorage:
-    """An optuna RDB storage at ``url``; :class:`ValueError` naming it if it cannot be opened."""
+class TuneStorageError(RuntimeError):
+    """The storage of a tuning study failed (full disk, corrupt file); one line, its reason."""
+
+
+def sqlite_url(path: str | Path) -> str:
+    """The SQLAlchemy URL of the SQLite file ``path``, escaped: a ``?``, ``%`` or ``#`` in the
+    path stays part of the file name (optuna formats the URL, so braces are escaped too).
+
+    Examples
+    --------
+    >>> sqlite_url("/data/x?mode=ro/study.db")
+    'sqlite:////data/x%3Fmode%3Dro/study.db'
+    """
+    url = sqlalchemy.engine.URL.create("sqlite", database=str(path))
+    rendered = url.render_as_string(hide_password=False)
+    return rendered.replace("{", "%7B").replace("}", "%7D")
+
+
+def _reason(exc: BaseException) -> str:
+    """The driver's own words for a storage failure (``database or disk is full``)."""
+    cause: BaseException | None = exc
+    while cause is not None:
+        orig = getattr(cause, "orig", None)
+        if isinstance(orig, BaseException):
+            return " ".join(str(orig).split())[:200]
+        if isinstance(cause, sqlite3.Error):
+            return " ".join(str(cause).split())[:200]
+        cause = cause.__cause__ or cause.__context__
+    return " ".join(str(exc).split())[:200]
+
+
+#: What a failing storage raises: optuna wraps SQLAlchemy's errors, not all of them.
+STORAGE_ERRORS = (
+    optuna.exceptions.StorageInternalError,
+    sqlalchemy.exc.SQLAlchemyError,
+    sqlite3.Error,
+)
+
+
+@contextmanager
+def storage_errors(where: str, kept: Callable[[], str]) -> Iterator[None]:
+    """Turn a storage failure in the block into :class:`TuneStorageError`:
+    ``where: the storage failed (reason); kept()`` (what is left of the study)."""
+    try:
+        yield
+    except STORAGE_ERRORS as exc:
+        raise TuneStorageError(f"{where}: the storage failed ({_reason(exc)}); {kept()}") from None
+
+
+def open_storage(url: str, label: str | None = None) -> optuna.storages.RDBStorage:
+    """An optuna RDB storage at ``url``; :class:`TuneStorageError` naming it (``label``, or
+    ``--storage URL``) if it cannot be opened."""
     try:
         storage = optuna.storages.RDBStorage(url)
     except Exception as exc:  # any driver or connection error: the URL is what is wrong
-        reason = " ".join(str(exc).split())[:300]
-        raise ValueError(
-            f"--storage {url!r}: cannot open the storage ({type(exc).__name__}: {reason})"
+        reason = _reason(exc) if isinstance(exc, STORAGE_ERRORS) else " ".join(str(exc).split())
+        raise TuneStorageError(
+            f"{label or f'--storage {url!r}'}: cannot open the storage "
+            f"({type(exc).__name__}: {reason[:300]})"
         ) from None
     if storage.engine.name == "sqlite":
         _fast_sqlite(storage.engine)
@@ -80,6 +146,8 @@ class WriteThrough:
     def __init__(self, storage: optuna.storages.BaseStorage, study_name: str) -> None:
         self.storage = storage
         self.study_id = storage.get_study_id_from_name(study_name)
+        #: Trials stored so far by this writer (0: the storage holds none of this run's).
+        self.written = 0
         #: Running trials: number in memory -> (trial id in the storage, what it holds).
         self._running: dict[int, tuple[int, FrozenTrial]] = {}
 
@@ -89,11 +157,13 @@ class WriteThrough:
         template.state = TrialState.RUNNING
         trial_id = self.storage.create_new_trial(self.study_id, template_trial=template)
         self._running[trial.number] = (trial_id, template)
+        self.written += 1
 
     def finished(self, trial: FrozenTrial) -> None:
         """Store the end of a trial (whole, in one transaction, if :meth:`started` did not)."""
         if trial.number not in self._running:
             self.storage.create_new_trial(self.study_id, template_trial=trial)
+            self.written += 1
             return
         trial_id, stored = self._running.pop(trial.number)
         for key, value in trial.user_attrs.items():
