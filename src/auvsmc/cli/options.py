@@ -8,10 +8,19 @@ from typing import Annotated
 
 import typer
 
-__all__ = ["ALLOW_IMPORT", "FORMATS", "OUT_DIR", "OVERWRITE", "STYLE"]
+__all__ = ["ALLOW_IMPORT", "FORMATS", "OUT_DIR", "OVERWRITE", "STYLE", "out_path"]
+
+
+def out_path(value: str) -> Path:
+    """An ``--out`` path; an empty one is refused (as a path it would be ``.``, the current
+    directory)."""
+    if not value.strip():
+        raise typer.BadParameter("an empty path; give the output directory", param_hint="--out")
+    return Path(value)
+
 
 #: ``--out`` of the commands that write a directory of outputs.
-OUT_DIR = Annotated[Path, typer.Option(help="Output directory.")]
+OUT_DIR = Annotated[Path, typer.Option(help="Output directory.", parser=out_path)]
 #: ``--force`` of the commands that write a directory of outputs.
 OVERWRITE = Annotated[bool, typer.Option(help="Overwrite existing outputs.")]
 #: ``--format`` of the commands that draw figures.

@@ -3,7 +3,8 @@
 
 Bad input exits with code 2 naming the field, before anything runs; Ctrl-C stops after the
 trial being told (a second one at once), exits with code 130, and ``--resume`` continues the
-same study.
+same study. A tune whose every trial failed writes its tables (no figures), says why on one
+line (``all N trials failed: REASON``) and exits with code 1, as a failed ``run`` does.
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from rich.progress import (
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
+
+from auvsmc.cli.options import out_path
 
 __all__ = ["register_tune"]
 
@@ -87,7 +90,10 @@ def tune_command(
         Path, typer.Argument(help="Scenario file (.toml) with [uncertainty] and [tune].")
     ],
     out: Annotated[
-        Path, typer.Option(help="Output directory (study.db, trials.csv, best.toml, ...).")
+        Path,
+        typer.Option(
+            help="Output directory (study.db, trials.csv, best.toml, ...).", parser=out_path
+        ),
     ],
     controller: Annotated[
         str | None, typer.Option(help="Tuned controller label ([tune] controller).")
@@ -148,6 +154,12 @@ def tune_command(
         raise typer.Exit(130) from None
     finally:
         bar.stop()
+    from auvsmc.tuning.results import all_failed
+
+    failed = all_failed(frame)
+    if failed:  # the tables are written (no figures): like a failed `run`, exit code 1
+        typer.echo(f"auvsmc: {failed}; the tables are in {out} (no figures)", err=True)
+        raise typer.Exit(1)
     _say(
         f"{len(frame)} trials in {out}; best gains in {out / 'best.toml'}, "
         f"report in {out / 'report.md'}"
@@ -156,15 +168,18 @@ def tune_command(
 
 def tune_compare_command(
     dirs: Annotated[list[Path], typer.Argument(help="Tuning directories (multi-objective runs).")],
-    out: Annotated[Path, typer.Option(help="Figure (.png) of the fronts; a .md table beside it.")],
+    out: Annotated[
+        Path, typer.Option(help="Figure of the fronts (.png, .pdf, .svg ...); a .md table beside.")
+    ],
     levels: Annotated[int, typer.Option(min=1, help="Tracking levels of the table.")] = 5,
+    force: Annotated[bool, typer.Option(help="Overwrite the figure and its table.")] = False,
 ) -> None:
     """Overlay several laws' tracking-vs-chattering fronts (on their holdout samples)."""
     _optuna()
     from auvsmc.tuning.compare import compare_fronts
 
     try:
-        written = compare_fronts(dirs, out, levels)
+        written = compare_fronts(dirs, out, levels, force)
     except (OSError, ValueError, KeyError) as exc:
         raise _fail(str(exc)) from None
     _say(f"wrote {', '.join(map(str, written))}")

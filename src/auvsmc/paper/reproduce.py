@@ -11,7 +11,7 @@ from typing import Any
 import pandas as pd
 
 from auvsmc.control.controllers import PAPER_CONTROLLERS, controller
-from auvsmc.io import check_new, write_atomic
+from auvsmc.io import check_output_dir, mark_output_dir, write_atomic
 from auvsmc.model.scenario import paper_scenario
 from auvsmc.paper.claims import CHATTER_AMPLITUDE, Claim, evaluate_claims
 from auvsmc.paper.claims_report import spec_link, to_latex, to_markdown
@@ -20,7 +20,10 @@ from auvsmc.sim.engine import simulate
 from auvsmc.sim.metrics import noise_sensitivity, summary
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["PAPER_CONTROLLERS", "Reproduction", "reproduce"]
+__all__ = ["COMMAND", "PAPER_CONTROLLERS", "Reproduction", "planned_files", "reproduce"]
+
+#: The command named by the marker of a reproduction's directory.
+COMMAND = "reproduce"
 
 
 @dataclass
@@ -55,7 +58,8 @@ def reproduce(
     Parameters
     ----------
     out : path
-        Output directory (created).
+        Output directory (created): new, empty, or an earlier reproduction's (its
+        ``_auvsmc_output.json`` names ``reproduce``); never a study's or another command's.
     seed : int
         Noise seed shared by the four noisy runs.
     figures : bool
@@ -64,7 +68,8 @@ def reproduce(
         Called with a short description before each step.
     force : bool
         Overwrite the files of an earlier reproduction in ``out``; if false, an existing
-        ``metrics.csv`` or ``claims.md`` is an error (:class:`~auvsmc.io.OutputExistsError`).
+        output is an error (:class:`~auvsmc.io.OutputExistsError`). A directory that is not
+        a reproduction's is refused either way (:class:`~auvsmc.io.ForeignDirectoryError`).
     noise : bool
         Draw the figures from the runs with noise (the paper's) or, if false, from the
         noise-free runs; the claims are decided from both either way.
@@ -78,15 +83,13 @@ def reproduce(
     -------
     Reproduction
     """
-    out = Path(out)
-    for name in ("metrics.csv", "claims.md", "claims.json"):
-        check_new(out / name, force)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output_dir(out, COMMAND, planned_files(figures, formats), force)
     say = progress or (lambda _msg: None)
     record = provenance(seed=seed)
     noisy, clean = _paper_runs(seed, say)
     rows = _metric_rows(noisy, clean, seed)
     metrics = pd.DataFrame(rows)
+    mark_output_dir(out, COMMAND)
     files = [write_atomic(out / "metrics.csv", metrics.to_csv(index=False))]
 
     by_name = {r["controller"]: r for r in rows if r["noise"]}
@@ -103,6 +106,14 @@ def reproduce(
         files += _figures(noisy if noise else clean, out, formats, style, record, say)
     files.append(write_atomic(out / PROVENANCE_FILE, provenance_json(record, files)))
     return Reproduction(noisy=noisy, clean=clean, metrics=metrics, claims=claims, files=files)
+
+
+def planned_files(figures: bool = True, formats: Sequence[str] = ("png", "svg")) -> list[str]:
+    """The names of the files :func:`reproduce` writes."""
+    from auvsmc.paper.figures import FIGURES
+
+    names = ["metrics.csv", "claims.md", "claims.tex", "claims.json", PROVENANCE_FILE]
+    return names + ([f"{stem}.{ext}" for stem in FIGURES for ext in formats] if figures else [])
 
 
 def _figures(

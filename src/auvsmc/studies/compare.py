@@ -23,7 +23,7 @@ from pathlib import Path
 import pandas as pd
 
 from auvsmc.files.scenario_file import ScenarioFile, load
-from auvsmc.io import check_new, write_atomic
+from auvsmc.io import check_output_dir, mark_output_dir, write_atomic
 from auvsmc.provenance import PROVENANCE_FILE, provenance, provenance_json
 from auvsmc.sim.engine import simulate
 from auvsmc.sim.labels import HEADLINE_METRICS, latex_text
@@ -163,7 +163,8 @@ def compare(
     file : path or ScenarioFile
         The scenario file (loaded and validated if a path).
     out : path
-        Output directory (created).
+        Output directory (created): new, empty or an earlier comparison's (its
+        ``_auvsmc_output.json``); never a study's or another command's.
     controllers : sequence of str, optional
         Controller sections to run (default: all of the file, in its order).
     force : bool
@@ -190,8 +191,7 @@ def compare(
     say = progress or (lambda _msg: None)
     chosen = {name: spec.controller(name) for name in _chosen(spec, controllers)}
     planned = planned_files(out, formats if figures else (), list(chosen))
-    for path in planned:
-        check_new(path, force)
+    check_output_dir(out, "compare", [p.name for p in planned], force)
     results: dict[str, SimulationResult] = {}
     for name, ctrl in chosen.items():
         say(f"simulating {name}")
@@ -199,6 +199,7 @@ def compare(
     frame = pd.DataFrame([spec.metrics.summary(r) for r in results.values()], index=list(results))
     frame.index.name = "controller"
     record = provenance(seed=spec.seed)
+    mark_output_dir(out, "compare")
     csv, md, json, tex = planned[: len(METRICS_FILES)]
     written = [
         write_atomic(csv, frame.to_csv()),

@@ -30,7 +30,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from auvsmc.io import check_new, write_atomic
+from auvsmc.io import check_output_dir, mark_output_dir, write_atomic
 from auvsmc.plotting import controller_colors, save_figure
 from auvsmc.provenance import provenance, provenance_lines
 from auvsmc.sim.metrics import summary_columns
@@ -379,7 +379,9 @@ def write_report(
 ) -> list[Path]:
     """Write the report of the study in ``results`` to the directory ``out``.
 
-    ``formats`` are the figure formats (e.g. ``("png", "svg", "pdf")``).
+    ``formats`` are the figure formats (e.g. ``("png", "svg", "pdf")``). ``out`` must be new,
+    empty or an earlier report's (its ``_auvsmc_output.json``); never a study's results
+    (:class:`~auvsmc.io.ForeignDirectoryError`).
 
     Returns
     -------
@@ -407,8 +409,8 @@ def write_report(
     ]
     if snr is not None:
         names += ["noise_sensitivity.csv", *(f"noise_sensitivity.{ext}" for ext in formats)]
-    for name in names:
-        check_new(out / name, force)
+    check_output_dir(out, "report", names, force)  # never a study's or another command's
+    mark_output_dir(out, "report")
     stats = statistics(frame)
     fails = failures(frame)
     written = [

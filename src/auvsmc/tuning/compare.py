@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from auvsmc.io import write_atomic
+from auvsmc.io import check_new, write_atomic
 from auvsmc.plotting import save_figure
 from auvsmc.tuning.figures import fronts_figure
 
@@ -69,9 +69,32 @@ def _table(fronts: dict[str, pd.DataFrame], levels: np.ndarray) -> list[str]:
     return lines
 
 
-def compare_fronts(dirs: Sequence[Path], out: Path, levels: int = 5) -> list[Path]:
-    """Overlay the holdout fronts of several tuning runs; write ``out`` (a .png) and a table
-    (``out`` with ``.md``) of each law's chattering at common tracking levels."""
+def _targets(out: Path, force: bool) -> tuple[Path, Path, str]:
+    """The figure ``out``, its table (``.md`` beside it) and the figure's format (its
+    suffix), after checking that neither exists (unless ``force``)."""
+    from matplotlib.figure import Figure
+
+    supported = Figure().canvas.get_supported_filetypes()
+    ext = out.suffix.lower().lstrip(".")
+    if ext not in supported or ext == "md":
+        raise ValueError(
+            f"--out {str(out)!r}: not a figure file; give a name ending in one of "
+            f"{', '.join(f'.{e}' for e in sorted(supported))}"
+        )
+    out, table = out.with_suffix(f".{ext}"), out.with_suffix(".md")  # as save_figure names it
+    for path in (out, table):
+        check_new(path, force)
+    return out, table, ext
+
+
+def compare_fronts(
+    dirs: Sequence[Path], out: Path, levels: int = 5, force: bool = False
+) -> list[Path]:
+    """Overlay the holdout fronts of several tuning runs; write the figure ``out`` (in the
+    format of its suffix: .png, .pdf, .svg ...) and a table (``out`` with ``.md``) of each
+    law's chattering at common tracking levels. Existing files are replaced only if
+    ``force``."""
+    out, table, ext = _targets(Path(out), force)
     fronts: dict[str, pd.DataFrame] = {}
     baselines: dict[str, tuple[float, float]] = {}
     names: list[str] = []
@@ -102,8 +125,7 @@ def compare_fronts(dirs: Sequence[Path], out: Path, levels: int = 5) -> list[Pat
         f"chattering: {names[1]}",
         "Each law at its best gains: holdout fronts (lines) and the file's gains (squares)",
     )
-    out = Path(out)
-    written = save_figure(fig, out.parent, out.stem, ("png",))
+    written = save_figure(fig, out.parent, out.stem, (ext,))
     lines = [
         f"Least chattering ({names[1]}) at tracking ({names[0]}) <= each level, holdout samples:",
         "",
@@ -113,5 +135,5 @@ def compare_fronts(dirs: Sequence[Path], out: Path, levels: int = 5) -> list[Pat
         + "; ".join(f"{k} ({v[0]:.4g}, {v[1]:.4g})" for k, v in baselines.items()),
         "",
     ]
-    written.append(write_atomic(out.with_suffix(".md"), "\n".join(lines)))
+    written.append(write_atomic(table, "\n".join(lines)))
     return written

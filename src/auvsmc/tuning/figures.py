@@ -99,11 +99,21 @@ def pareto_figure(
         )
     ax.set_xlabel(names[0])
     ax.set_ylabel(names[1])
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    # Log axes only for positive data: with no feasible trial, matplotlib refuses them.
+    if _loggable(feasible[x]):
+        ax.set_xscale("log")
+    if _loggable(feasible[y]):
+        ax.set_yscale("log")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     return fig
+
+
+def _loggable(values: pd.Series) -> bool:
+    """Whether ``values`` can be drawn on a log axis: some finite values, all positive."""
+    finite = values.to_numpy(dtype=float)
+    finite = finite[np.isfinite(finite)]
+    return bool(finite.size) and bool((finite > 0).all())
 
 
 def fronts_figure(

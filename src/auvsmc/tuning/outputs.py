@@ -18,6 +18,7 @@ from auvsmc.provenance import provenance, provenance_lines
 from auvsmc.tuning.evaluate import Evaluator, Score
 from auvsmc.tuning.figures import history_figure, importance_figure, pareto_figure
 from auvsmc.tuning.results import (
+    all_failed,
     best_row,
     knee,
     objective_columns,
@@ -82,6 +83,7 @@ def _score_rows(
 
 def _report(
     settings: TuneSettings,
+    frame: pd.DataFrame,
     evaluator: Evaluator,
     best: pd.Series | None,
     scores: Mapping[str, Score],
@@ -98,7 +100,9 @@ def _report(
         "",
     ]
     if best is None:
-        return "\n".join([*lines, "No feasible trial: nothing to report.", ""])
+        failed = all_failed(frame)
+        why = f"{failed[0].upper()}{failed[1:]}: no figures." if failed else "No feasible trial."
+        return "\n".join([*lines, f"{why} Nothing to report (trials.csv has every trial).", ""])
     what = "knee of the Pareto front" if settings.multi else "best feasible trial"
     lines += [f"## Best gains ({what}: trial {int(best['number'])})", ""]
     lines += ["| parameter | range | file's value | tuned |", "|---|---|---|---|"]
@@ -130,7 +134,9 @@ def write_outputs(
     write_atomic(out / "trials.csv", frame.to_csv(index=False))
     columns = objective_columns(settings)
     names = [o.name for o in settings.objectives]
-    if not frame.empty:
+    # With every trial failed there is no value to draw: the tables say why, no figure.
+    draw = not frame.empty and all_failed(frame) is None
+    if draw:
         save_figure(history_figure(frame, columns, names), out, "history", ("png",))
         save_figure(importance_figure(study, names), out, "importance", ("png",))
     best = best_row(frame, settings)
@@ -139,7 +145,9 @@ def write_outputs(
         front = _holdout_front(pareto_front(frame, settings), evaluator, settings)
         write_atomic(out / "pareto.csv", front.to_csv(index=False))
         index = knee(front[columns].to_numpy()) if len(front) else None
-        save_figure(pareto_figure(frame, front, columns, names, index), out, "pareto", ("png",))
+        if draw:
+            figure = pareto_figure(frame, front, columns, names, index)
+            save_figure(figure, out, "pareto", ("png",))
     scores: dict[str, Score] = {}
     if best is not None:
         scores = _compare(
@@ -155,7 +163,9 @@ def write_outputs(
                 out / "best.toml",
                 write_best(text, evaluator.study.definition.document, settings, params, note),
             )
-    write_atomic(out / "report.md", _report(settings, evaluator, best, scores, front, source))
+    write_atomic(
+        out / "report.md", _report(settings, frame, evaluator, best, scores, front, source)
+    )
     record = {
         "controller": settings.controller,
         "objectives": [o.name for o in settings.objectives],

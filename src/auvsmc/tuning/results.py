@@ -23,7 +23,15 @@ from auvsmc.files.fieldpaths import assign, split
 from auvsmc.tuning.runner import counted, index_of, result_of
 from auvsmc.tuning.settings import METRICS, TuneSettings
 
-__all__ = ["best_row", "knee", "objective_columns", "pareto_front", "trials_frame", "write_best"]
+__all__ = [
+    "all_failed",
+    "best_row",
+    "knee",
+    "objective_columns",
+    "pareto_front",
+    "trials_frame",
+    "write_best",
+]
 
 
 def objective_columns(settings: TuneSettings) -> list[str]:
@@ -89,6 +97,29 @@ def pareto_front(frame: pd.DataFrame, settings: TuneSettings) -> pd.DataFrame:
     keep = [not np.any(np.all(values <= v, axis=1) & np.any(values < v, axis=1)) for v in values]
     front = usable[np.array(keep, dtype=bool)] if len(usable) else usable
     return front.sort_values(columns[0], kind="stable").reset_index(drop=True)
+
+
+def all_failed(frame: pd.DataFrame) -> str | None:
+    """``all N trials failed: REASON (k of N, e.g. ...)`` if no trial completed (every one
+    failed, so there is nothing to draw), with the commonest stop reason; else ``None``.
+
+    Examples
+    --------
+    >>> frame = pd.DataFrame({"state": ["FAIL"] * 2, "reason": ["singular: a", "diverged: b"]})
+    >>> all_failed(frame)
+    'all 2 trials failed: singular (1 of 2 trials; first: singular: a)'
+    """
+    if len(frame) == 0 or (frame["state"] == "COMPLETE").any():
+        return None
+    reasons = [str(r) if isinstance(r, str) and r else "" for r in frame["reason"]]
+    kinds = [r.split(":")[0].strip() or "no finite objective value" for r in reasons]
+    commonest = max(dict.fromkeys(kinds), key=kinds.count)  # ties: the first to occur
+    example = next((r for r, k in zip(reasons, kinds, strict=True) if k == commonest and r), "")
+    detail = f"; first: {' '.join(example.split())[:200]}" if example else ""
+    return (
+        f"all {len(frame)} trials failed: {commonest} "
+        f"({kinds.count(commonest)} of {len(frame)} trials{detail})"
+    )
 
 
 def knee(values: np.ndarray) -> int:
