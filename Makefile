@@ -56,7 +56,7 @@ tune-fronts: $(STAMP)
 	for law in $(TUNED_LAWS); do \
 	  $(BIN)/auvsmc tune examples/tune_$$law.toml --out tune-$$law --workers 2 --force || exit 1; \
 	done
-	$(BIN)/auvsmc tune-compare $(addprefix tune-,$(TUNED_LAWS)) --out docs/tune_fronts.png --levels 6
+	$(BIN)/auvsmc tune-compare $(addprefix tune-,$(TUNED_LAWS)) --out docs/tune_fronts.png --levels 6 --force
 	$(BIN)/auvsmc tune examples/tune_blc_weighted.toml --out tune-blc-weighted --workers 2 --force
 
 $(DOCS_STAMP): $(STAMP)
