@@ -251,6 +251,22 @@ def test_item14_a_tune_that_fails_at_start_on_a_full_disk_leaves_nothing(
     assert _tune(file, out) == 0
 
 
+def test_item14_a_disk_full_when_the_lock_is_recorded_leaves_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import errno
+
+    import auvsmc.io
+
+    def full(path: object, data: object) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr(auvsmc.io, "write_atomic", full)  # the lock's holder record fails
+    assert _tune(_file(tmp_path), tmp_path / "out") == 2
+    assert "No space left on device" in _one_line_error(capsys.readouterr().err)
+    assert not (tmp_path / "out").exists()
+
+
 # --- item 20: tune-compare's --out ----------------------------------------------------------
 
 

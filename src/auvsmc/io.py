@@ -248,8 +248,11 @@ def provisional_writer(directory: str | Path) -> Iterator[Provisional]:
                 if not state.kept:
                     state.undo()
                 raise
-    except BaseException:
-        if state is not None and not state.kept and not existed:
+    except BaseException as exc:
+        if state is None and not isinstance(exc, DirectoryLockedError) and not lock_existed:
+            # The lock was taken, then recording its holder failed (a full disk): its file.
+            (directory / WRITER_LOCK).unlink(missing_ok=True)
+        if not existed and (state is None or not state.kept):
             with suppress(OSError):  # not empty: another process wrote into it meanwhile
                 directory.rmdir()
         raise
