@@ -288,7 +288,8 @@ def check_output_dir(
     A new or empty directory, or one whose marker names ``command``, may receive the outputs
     (replacing earlier ones only with ``force``). A directory holding a study's results, or
     another command's marker, never may; nor may a directory without a marker that holds files
-    named like the outputs (they are the user's), or any non-empty one with ``force``.
+    named like the outputs (they are the user's) or a tuning run's ``study.db``, or any
+    non-empty one with ``force``. The lock files of :func:`exclusive_writer` do not count.
 
     Raises
     ------
