@@ -20,7 +20,7 @@ def out_path(value: str) -> Path:
 
 
 #: ``--out`` of the commands that write a directory of outputs.
-OUT_DIR = Annotated[Path, typer.Option(help="Output directory.", parser=out_path)]
+OUT_DIR = Annotated[Path, typer.Option(help="Output directory.", parser=out_path, metavar="<path>")]
 #: ``--force`` of the commands that write a directory of outputs.
 OVERWRITE = Annotated[bool, typer.Option(help="Overwrite existing outputs.")]
 #: ``--format`` of the commands that draw figures.

@@ -92,7 +92,9 @@ def tune_command(
     out: Annotated[
         Path,
         typer.Option(
-            help="Output directory (study.db, trials.csv, best.toml, ...).", parser=out_path
+            help="Output directory (study.db, trials.csv, best.toml, ...).",
+            parser=out_path,
+            metavar="<path>",
         ),
     ],
     controller: Annotated[
