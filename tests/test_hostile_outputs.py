@@ -329,3 +329,25 @@ def test_item21d_an_empty_out_is_refused(
     assert _tune(_file(tmp_path), "") == 2
     assert "--out" in _one_line_error(capsys.readouterr().err)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["tune.toml"]
+
+
+def test_item13_a_reproduction_of_an_older_auvsmc_is_replaced_only_if_every_file_is_its_own(
+    tmp_path: Path,
+) -> None:
+    # auvsmc 0.2.0 wrote no marker: its provenance.json names the command and lists the files.
+    from auvsmc.io import check_output_dir, output_owner
+
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "claims.md").write_text("# Claims (0.2.0)\n")
+    (out / "provenance.json").write_text(
+        json.dumps({"command": ".venv/bin/auvsmc reproduce --out results", "files": ["claims.md"]})
+    )
+    assert output_owner(out) == "reproduce"
+    check_output_dir(out, "reproduce", ["claims.md"], force=True)  # make reproduce goes on
+    with pytest.raises(FileExistsError, match="auvsmc reproduce"):
+        check_output_dir(out, "report", ["claims.md"], force=True)
+    (out / "notes.txt").write_text("the user's")
+    assert output_owner(out) is None
+    with pytest.raises(FileExistsError, match=r"no _auvsmc_output\.json"):
+        check_output_dir(out, "reproduce", ["claims.md"], force=True)

@@ -11,6 +11,7 @@ command's files (:func:`check_output_dir`, :func:`mark_output_dir`).
 from __future__ import annotations
 
 import datetime
+import itertools
 import json
 import os
 import socket
@@ -267,10 +268,47 @@ def _holder(directory: Path) -> str:
         return "another process"
 
 
-def output_owner(directory: str | Path) -> str | None:
-    """The command that the marker of ``directory`` names, or ``None`` (no valid marker)."""
+def _provenance_owner(directory: Path) -> str | None:
+    """The command of an output directory written before markers existed (auvsmc 0.2.0), or
+    ``None``: its ``provenance.json`` names the command that wrote it and lists every file in
+    it, so no file of the user's can be among them.
+
+    >>> import tempfile, pathlib
+    >>> out = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (out / "provenance.json").write_text(
+    ...     '{"command": ".venv/bin/auvsmc reproduce --out results", "files": ["claims.md"]}')
+    >>> _ = (out / "claims.md").write_text("# Claims")
+    >>> _provenance_owner(out)
+    'reproduce'
+    >>> _ = (out / "notes.txt").write_text("mine")
+    >>> _provenance_owner(out) is None
+    True
+    """
     try:
-        data = json.loads((Path(directory) / OUTPUT_MARKER).read_text(encoding="utf-8"))
+        data = json.loads((directory / "provenance.json").read_text(encoding="utf-8"))
+        listed = set(data["files"]) | {"provenance.json", *_LOCK_FILES}
+        words = str(data["command"]).split()
+        present = {p.name for p in directory.iterdir()}
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if not present <= listed:
+        return None
+    programs = ("auvsmc", "auvsmc.cli")  # the console script, or python -m auvsmc.cli
+    after = [word for prev, word in itertools.pairwise(words) if Path(prev).name in programs]
+    return after[0] if after else None
+
+
+def output_owner(directory: str | Path) -> str | None:
+    """The command that the marker of ``directory`` names, or ``None`` (no valid marker).
+
+    A directory that an auvsmc older than the markers wrote has none; its ``provenance.json``
+    then names its command, if it lists every file in the directory.
+    """
+    marker = Path(directory) / OUTPUT_MARKER
+    if not marker.exists() and Path(directory).is_dir():
+        return _provenance_owner(Path(directory))
+    try:
+        data = json.loads(marker.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     if not isinstance(data, dict) or data.get("format") != _MARKER_FORMAT:
@@ -351,7 +389,7 @@ def mark_output_dir(directory: str | Path, command: str) -> Path:
     """Create ``directory`` if needed and write its marker naming ``command`` (atomically,
     once); returns the marker's path."""
     marker = Path(directory) / OUTPUT_MARKER
-    if output_owner(directory) != command:
+    if not marker.exists() or output_owner(directory) != command:
         Path(directory).mkdir(parents=True, exist_ok=True)
         write_atomic(marker, json.dumps({"format": _MARKER_FORMAT, "command": command}) + "\n")
     return marker
