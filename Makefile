@@ -37,14 +37,16 @@ test-baseline: $(STAMP)
 		$(BIN)/python -m pytest -p no:cacheprovider -q $(BASELINE_TESTS)
 
 # The test suite on the lowest versions pyproject.toml allows (uv's lowest-direct resolution:
-# every direct dependency at its lower bound), in a venv of its own.
+# every direct dependency at its lower bound, the others at their newest), in a venv of its
+# own. Old releases warn about their newer dependencies (matplotlib 3.9 about pyparsing's
+# renamed functions): those DeprecationWarnings are not errors here, every other warning is.
 MIN_VENV := .venv-min
 test-min:
 	$(PYTHON) -m venv $(MIN_VENV)
 	$(MIN_VENV)/bin/python -m pip install --quiet "uv>=0.5"
 	$(MIN_VENV)/bin/uv pip install --quiet --python $(MIN_VENV)/bin/python \
 		--resolution lowest-direct -e ".[test]"
-	$(MIN_VENV)/bin/python -m pytest -p no:cacheprovider -q
+	$(MIN_VENV)/bin/python -m pytest -p no:cacheprovider -q -W ignore::DeprecationWarning
 
 # Rewrite the lock from pyproject.toml's ranges (the newest versions that satisfy them, for
 # every Python the project supports); commit it with the versions that changed.
