@@ -8,6 +8,7 @@ on disk), never after a number of seconds.
 import contextlib
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -492,3 +493,122 @@ def test_item13_ctrl_c_with_dask_is_quiet(scenario_file, tmp_path):
     # Before: 102 lines of stderr with 5 KeyboardInterrupt tracebacks from the workers.
     assert "Traceback" not in text and "KeyboardInterrupt" not in text, text[-3000:]
     assert "interrupted" in text
+
+
+# --- issue 22: manifests and parts that were edited, --force on user files ---------------------
+
+
+def _edit_manifest(out: Path, **fields) -> None:
+    manifest = json.loads((out / "_study.json").read_text())
+    manifest.update(fields)
+    (out / "_study.json").write_text(json.dumps(manifest))
+
+
+@pytest.mark.parametrize(
+    ("fields", "named"),
+    [
+        ({"definition": "x"}, "definition"),
+        ({"total_runs": 10**12, "complete": True}, "total_runs"),  # before: MemoryError
+        ({"total_runs": 3}, "total_runs"),  # not a whole number of samples
+        ({"total_runs": "4"}, "total_runs"),
+        ({"study_id": "0" * 16}, "study_id"),
+        ({"complete": "yes"}, "complete"),
+        ({"definition": {"seed": "2"}}, "definition"),
+    ],
+)
+def test_i22_item7_a_corrupt_manifest_is_refused_naming_the_field(tmp_path, fields, named):
+    out = tmp_path / "m.parquet"
+    run_study(_study(runs=2), out, workers=1)
+    _edit_manifest(out, **fields)
+    for attempt in (
+        lambda: read_results(out),
+        lambda: run_study(_study(runs=2), out, workers=1, resume=True),
+    ):
+        with pytest.raises(StudyMismatchError, match=rf"_study\.json: {named}"):
+            attempt()
+
+
+def test_i22_item7_resume_and_report_on_a_corrupt_manifest_exit_2(scenario_file, tmp_path, capsys):
+    out = tmp_path / "m.parquet"
+    args = ["montecarlo", str(scenario_file), "--runs", "2", "--out", str(out)]
+    assert main(args) == 0
+    _edit_manifest(out, definition="x")  # before: AttributeError: 'str' object has no attribute
+    capsys.readouterr()
+    assert main([*args, "--resume"]) == 2
+    assert main(["report", str(out), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("_study.json: definition") == 2 and "Traceback" not in err
+
+
+@pytest.mark.parametrize("name", ["part-mine.parquet", ".notes.tmp", "part-x.parquet.corrupt"])
+def test_i22_item15_force_keeps_user_files_named_like_the_study_s(tmp_path, name):
+    out = tmp_path / "f.parquet"
+    run_study(_study(runs=2), out, workers=1)
+    (out / name).write_text("mine")
+    before = sorted(p.name for p in out.iterdir())
+    with pytest.raises(StudyMismatchError, match=re.escape(name)):
+        run_study(_study(runs=2, seed=1), out, workers=1, force=True)
+    assert (out / name).read_text() == "mine"
+    assert sorted(p.name for p in out.iterdir()) == before
+
+
+def test_i22_item15_force_keeps_a_directory_or_a_foreign_part_named_like_a_part(tmp_path):
+    out, other = tmp_path / "f.parquet", tmp_path / "o.parquet"
+    run_study(_study(runs=2), out, workers=1)
+    before = sorted(p.name for p in out.iterdir())
+    folder = out / "part-000000000100-000000000101.parquet"
+    folder.mkdir()
+    (folder / "data.bin").write_text("mine")
+    # Before: the manifest and the parts deleted, then IsADirectoryError.
+    with pytest.raises(StudyMismatchError, match=folder.name):
+        run_study(_study(runs=2, seed=1), out, workers=1, force=True)
+    assert (folder / "data.bin").exists()
+    assert sorted(p.name for p in out.iterdir()) == sorted([*before, folder.name])
+    shutil.rmtree(folder)
+    run_study(_study(runs=4, seed=1), other, workers=1, chunk_size=2)
+    foreign = _parts(other)[-1]  # a real part, of another study, with a name of this one's
+    shutil.copy(foreign, out / "part-000000000100-000000000101.parquet")
+    with pytest.raises(StudyMismatchError, match="not the study's"):
+        run_study(_study(runs=2, seed=1), out, workers=1, force=True)
+    assert len(list(out.glob("part-*.parquet"))) == len(before) - 2 + 1
+
+
+def _rewrite_part(part: Path, drop=(), meta_updates=None, rms=None) -> None:
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(part)
+    meta = {k: v for k, v in (table.schema.metadata or {}).items() if k not in drop}
+    meta.update(meta_updates or {})
+    if rms is not None:
+        values = table.column("rms_y").to_pylist()
+        values[0] = rms
+        table = table.set_column(table.column_names.index("rms_y"), "rms_y", [values])
+    pq.write_table(table.replace_schema_metadata(meta), part)
+
+
+def test_i22_item19_a_part_whose_checksum_was_removed_is_refused(tmp_path, scenario_file, capsys):
+    out = tmp_path / "x.parquet"
+    run_study(_study(runs=2), out, workers=1)
+    part = _parts(out)[0]
+    _rewrite_part(part, drop=[b"auvsmc.checksum"], rms=123.0)
+    with pytest.raises(StudyMismatchError, match=rf"{re.escape(part.name)}: .*without a checksum"):
+        read_results(out)
+    with pytest.raises(StudyMismatchError, match="without a checksum"):
+        run_study(_study(runs=2), out, workers=1, resume=True)
+    capsys.readouterr()
+    assert main(["report", str(out), "--out", str(tmp_path / "r")]) == 2
+    assert part.name in capsys.readouterr().err and not (tmp_path / "r").exists()
+
+
+def test_i22_item21f_a_part_with_a_garbage_run_record_is_named(tmp_path, expected, capsys):
+    out = tmp_path / "g.parquet"
+    run_study(_study(), out, workers=1, chunk_size=4)
+    part = _parts(out)[1]
+    _rewrite_part(part, meta_updates={b"auvsmc.runs": b"\xff garbage"})
+    assert main(["report", str(out), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert part.name in err and "run record" in err and "Expecting value" not in err
+    notices = []
+    outcome = run_study(_study(), out, workers=1, chunk_size=4, resume=True, notice=notices.append)
+    assert outcome.computed == 4 and part.name in notices[0]
+    pd.testing.assert_frame_equal(read_results(out), expected)

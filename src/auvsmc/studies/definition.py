@@ -23,14 +23,20 @@ from functools import cached_property
 from typing import Any
 
 import pyarrow as pa
-from pydantic import TypeAdapter, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, ValidationError
 
 from auvsmc.files.distributions import Distribution
 from auvsmc.files.fieldpaths import controller_label
 from auvsmc.files.sections import SweepAxis, axis_values
 from auvsmc.sim.metrics import MetricSettings, summary_columns
 
-__all__ = ["KEY_COLUMNS", "DefinitionError", "StudyDefinition", "differences"]
+__all__ = [
+    "KEY_COLUMNS",
+    "DefinitionError",
+    "StoredDefinition",
+    "StudyDefinition",
+    "differences",
+]
 
 #: Columns that identify a run, first in every row, with their Arrow types.
 KEY_COLUMNS: dict[str, pa.DataType] = {
@@ -41,11 +47,30 @@ KEY_COLUMNS: dict[str, pa.DataType] = {
     "noise_seed": pa.int64(),
 }
 
-_DISTRIBUTION: TypeAdapter[Any] = TypeAdapter(Distribution)
-
 
 class DefinitionError(ValueError):
     """A stored study definition that cannot be read (missing or malformed field)."""
+
+
+class _StoredAxis(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    paths: list[StrictStr] = Field(min_length=1)
+    values: list[Any] = Field(min_length=1)
+
+
+class StoredDefinition(BaseModel):
+    """The JSON form of a :class:`StudyDefinition` (what ``_study.json`` holds), checked
+    field by field with the models the study itself uses (distributions, metric settings)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    document: dict[StrictStr, Any]
+    controllers: list[tuple[StrictStr, StrictStr]] = Field(min_length=1)
+    uncertainty: list[tuple[StrictStr, Distribution]]
+    axes: list[_StoredAxis]
+    metrics: MetricSettings
+    seed: StrictInt = Field(ge=0)
 
 
 @dataclass(frozen=True)
@@ -99,25 +124,23 @@ class StudyDefinition:
         """
         if not isinstance(data, Mapping):
             raise DefinitionError("definition: missing or not a table")
-        missing = [k for k in ("document", "controllers", "uncertainty", "axes", "metrics", "seed")]
-        missing = [k for k in missing if k not in data]
+        missing = [k for k in StoredDefinition.model_fields if k not in data]
         if missing:
             raise DefinitionError(f"definition: missing {', '.join(missing)}")
         try:
-            return cls(
-                document=data["document"],
-                controllers=tuple((str(a), str(b)) for a, b in data["controllers"]),
-                uncertainty=tuple(
-                    (str(path), _DISTRIBUTION.validate_python(dist))
-                    for path, dist in data["uncertainty"]
-                ),
-                axes=tuple(SweepAxis(tuple(a["paths"]), tuple(a["values"])) for a in data["axes"]),
-                metrics=MetricSettings.model_validate(data["metrics"]),
-                seed=int(data["seed"]),
-            )
-        except (TypeError, ValueError, KeyError, ValidationError) as exc:
-            text = str(exc).splitlines()[0]
-            raise DefinitionError(f"definition: malformed ({type(exc).__name__}: {text})") from None
+            stored = StoredDefinition.model_validate(data)
+        except ValidationError as exc:
+            first = exc.errors()[0]
+            where = ".".join(str(p) for p in ("definition", *first["loc"]))
+            raise DefinitionError(f"{where}: malformed ({first['msg']})") from None
+        return cls(
+            document=stored.document,
+            controllers=tuple(stored.controllers),
+            uncertainty=tuple(stored.uncertainty),
+            axes=tuple(SweepAxis(tuple(a.paths), tuple(a.values)) for a in stored.axes),
+            metrics=stored.metrics,
+            seed=stored.seed,
+        )
 
     @cached_property
     def study_id(self) -> str:

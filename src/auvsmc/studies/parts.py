@@ -5,8 +5,9 @@ Each part records, in its Parquet metadata, the id of the study it belongs to (t
 definition, :attr:`auvsmc.studies.definition.StudyDefinition.study_id`), the ids of its runs,
 a checksum of its values and the provenance of the command that wrote it. :func:`check_parts`
 reads every part of a results directory and sorts them into good ones and corrupt ones
-(unreadable, truncated, checksum wrong), and refuses a part of another study, a part with no
-record, or two parts holding the same run, naming the files.
+(unreadable, truncated, checksum wrong, run record unreadable), and refuses a part of another
+study, a part with no record or no checksum, an entry named like a part that is not a regular
+file, or two parts holding the same run, naming the files.
 """
 
 from __future__ import annotations
@@ -24,7 +25,15 @@ import pyarrow.parquet as pq
 
 from auvsmc.io import atomic_path
 
-__all__ = ["PartError", "PartsCheck", "check_parts", "checksum", "part_files", "write_part"]
+__all__ = [
+    "PartError",
+    "PartsCheck",
+    "check_parts",
+    "checksum",
+    "part_files",
+    "part_study_id",
+    "write_part",
+]
 
 _STUDY_ID = b"auvsmc.study_id"
 _RUNS = b"auvsmc.runs"
@@ -92,16 +101,53 @@ class PartsCheck:
     corrupt: dict[Path, str] = field(default_factory=dict)
 
 
+def part_study_id(path: Path) -> str | None:
+    """The study id a part file records (read from its footer only), or ``None`` for a file
+    that is not a readable part."""
+    try:
+        meta = pq.read_schema(path).metadata or {}
+        return meta[_STUDY_ID].decode() if _STUDY_ID in meta else None
+    except (OSError, pa.ArrowException, ValueError):
+        return None
+
+
+def _first_line(exc: BaseException) -> str:
+    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+
+
 def _read(path: Path) -> tuple[pa.Table | None, str]:
-    """A part's table, or ``None`` and why it is corrupt."""
+    """A part's table, or ``None`` and why it is corrupt.
+
+    Raises
+    ------
+    PartError
+        For a part with no checksum: without one its values cannot be trusted (a part whose
+        checksum was removed and whose values were edited), and recomputing it would hide that.
+    """
+    if path.is_symlink() or not path.is_file():
+        raise PartError(f"{path}: named like a part but not a regular file; remove it")
     try:
         table = pq.read_table(path)
     except (OSError, pa.ArrowException, ValueError) as exc:
-        return None, f"unreadable ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
+        return None, f"unreadable ({_first_line(exc)})"
     meta = table.schema.metadata or {}
-    if _CHECKSUM in meta and checksum(table.replace_schema_metadata()) != meta[_CHECKSUM].decode():
+    if _CHECKSUM not in meta:
+        raise PartError(
+            f"{path}: a part without a checksum ({_CHECKSUM.decode()}); its values cannot be "
+            "checked, so it is not read; remove it (--resume then recomputes its runs)"
+        )
+    if checksum(table.replace_schema_metadata()).encode() != meta[_CHECKSUM]:
         return None, "its values do not match its checksum"
     return table, ""
+
+
+def _recorded_runs(meta: Mapping[bytes, bytes]) -> list[Any] | None:
+    """The run ids a part records, or ``None`` if the record is not a JSON list."""
+    try:
+        runs = json.loads(meta[_RUNS])
+    except ValueError:  # not JSON, or not UTF-8
+        return None
+    return runs if isinstance(runs, list) else None
 
 
 def check_parts(directory: Path, study_id: str, total: int | None = None) -> PartsCheck:
@@ -124,13 +170,18 @@ def check_parts(directory: Path, study_id: str, total: int | None = None) -> Par
         meta = table.schema.metadata or {}
         if _STUDY_ID not in meta or _RUNS not in meta:
             raise PartError(f"{path}: not a part of an auvsmc study (no study record); remove it")
-        if meta[_STUDY_ID].decode() != study_id:
+        if meta[_STUDY_ID] != study_id.encode():
+            found_id = meta[_STUDY_ID].decode(errors="replace")
             raise PartError(
-                f"{path}: a part of another study (id {meta[_STUDY_ID].decode()}, this study "
-                f"is {study_id}); remove it"
+                f"{path}: a part of another study (id {found_id}, this study is {study_id}); "
+                "remove it"
             )
-        runs = table.column("run").to_pylist()
-        if runs != json.loads(meta[_RUNS]):
+        recorded = _recorded_runs(meta)
+        if recorded is None:
+            found.corrupt[path] = f"its run record ({_RUNS.decode()}) is not a list of runs"
+            continue
+        runs = table.column("run").to_pylist() if "run" in table.column_names else None
+        if runs != recorded:
             found.corrupt[path] = "its runs are not the ones it records"
             continue
         outside = [r for r in runs if total is not None and not 0 <= r < total]

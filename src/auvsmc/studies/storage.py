@@ -16,6 +16,7 @@ directory that holds a study and nothing else, and keeps the lock file while it 
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -24,13 +25,13 @@ import pandas as pd
 import pyarrow as pa
 
 from auvsmc.io import WRITER_LOCK, OutputExistsError, write_atomic
-from auvsmc.studies.definition import DefinitionError, StudyDefinition, differences
-from auvsmc.studies.parts import CORRUPT_SUFFIX, PartError, check_parts, move_aside
+from auvsmc.studies.definition import StudyDefinition, differences
+from auvsmc.studies.manifest import FORMAT, Manifest, ManifestError, checked_manifest
+from auvsmc.studies.parts import CORRUPT_SUFFIX, PartError, check_parts, move_aside, part_study_id
 
 __all__ = ["MANIFEST", "ResultStore", "StudyMismatchError", "read_results", "stored_runs"]
 
 MANIFEST = "_study.json"
-FORMAT = "auvsmc-study/2"
 #: Formats that --force may replace (their manifest says they are a study's results).
 _KNOWN_FORMATS = ("auvsmc-study/1", FORMAT)
 
@@ -39,13 +40,28 @@ class StudyMismatchError(ValueError):
     """Results that are not the study asked for (another study, bad parts, no results)."""
 
 
-def _is_own_file(name: str) -> bool:
-    """A file a study's results directory may hold (manifest, parts, lock, temporaries)."""
-    return (
-        name in (MANIFEST, WRITER_LOCK, "_writer.json")
-        or (name.startswith("part-") and (name.endswith(".parquet") or CORRUPT_SUFFIX in name))
-        or (name.startswith(".") and name.endswith(".tmp"))
-    )
+#: Names of the files a study writes: parts (``part-<first run>-<last run>.parquet``), parts
+#: moved aside as corrupt, and the temporaries of atomic writes (:func:`auvsmc.io.atomic_path`).
+_PART_NAME = re.compile(r"part-\d{12}-\d{12}\.parquet")
+_MOVED_NAME = re.compile(r"part-\d{12}-\d{12}\.parquet" + re.escape(CORRUPT_SUFFIX) + r"(\.\d+)?")
+_TEMP_NAME = re.compile(r"\.(part-\d{12}-\d{12}\.parquet|_study\.json|_writer\.json)\.\w+\.tmp")
+_LOCK_FILES = (WRITER_LOCK, "_writer.json")
+
+
+def _is_own_file(entry: Path, study_id: object) -> bool:
+    """Whether ``entry`` is a file the study ``study_id`` wrote in its results directory: a
+    regular file (never a directory or a link) with the name of one, and, for a part, its
+    footer recording that study. Anything else is the user's and is never removed."""
+    if entry.is_symlink() or not entry.is_file():
+        return False
+    name = entry.name
+    if (
+        name in (MANIFEST, *_LOCK_FILES)
+        or _MOVED_NAME.fullmatch(name)
+        or _TEMP_NAME.fullmatch(name)
+    ):
+        return True
+    return bool(_PART_NAME.fullmatch(name)) and part_study_id(entry) == study_id
 
 
 class ResultStore:
@@ -59,7 +75,15 @@ class ResultStore:
         return self.path / MANIFEST
 
     def manifest(self) -> dict[str, Any]:
-        """The stored manifest (format, definition, study id, total runs, status)."""
+        """The stored manifest (format, definition, study id, total runs, status), validated
+        (:func:`~auvsmc.studies.manifest.checked_manifest`)."""
+        return self._checked()[0].model_dump()
+
+    def definition(self) -> StudyDefinition:
+        """The stored study definition (typed)."""
+        return self._checked()[1]
+
+    def _checked(self) -> tuple[Manifest, StudyDefinition]:
         try:
             data = json.loads(self.manifest_path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
@@ -74,15 +98,10 @@ class ResultStore:
                 f"{self.path}: results of an older auvsmc ({data['format']}); run the study "
                 "again with --force"
             )
-        return data
-
-    def definition(self) -> StudyDefinition:
-        """The stored study definition (typed)."""
-        data = self.manifest()
         try:
-            return StudyDefinition.from_json(data.get("definition"))
-        except DefinitionError as exc:
-            raise StudyMismatchError(f"{self.manifest_path}: {exc}") from None
+            return checked_manifest(self.manifest_path, data)
+        except ManifestError as exc:
+            raise StudyMismatchError(f"{exc}; not readable as a study's results") from None
 
     def write_manifest(self, data: Mapping[str, Any]) -> None:
         write_atomic(self.manifest_path, json.dumps(data, indent=2, sort_keys=True))
@@ -138,7 +157,8 @@ class ResultStore:
                 f"{self.path} holds no study (no valid {MANIFEST}); --force replaces only a "
                 "study's results, so nothing was removed"
             )
-        others = sorted(p.name for p in self.path.iterdir() if not _is_own_file(p.name))
+        study_id = data.get("study_id")
+        others = sorted(p.name for p in self.path.iterdir() if not _is_own_file(p, study_id))
         if others:
             raise StudyMismatchError(
                 f"{self.path} holds files that are not the study's ({', '.join(others[:5])}); "
@@ -151,15 +171,13 @@ class ResultStore:
                 f"{self.path}: no results to resume (start the study without --resume)"
             )
         data = self.manifest()
-        if "definition" not in data:
-            raise StudyMismatchError(f"{self.manifest_path}: no definition; not resumable")
         changed = differences(data["definition"], json.loads(json.dumps(definition.to_json())))
         if changed:
             raise StudyMismatchError(
                 f"{self.path} holds a different study; --resume continues only the same one:\n"
                 + "\n".join(f"  {line}" for line in changed)
             )
-        stored_total = int(data.get("total_runs", 0))
+        stored_total = int(data["total_runs"])
         if total < stored_total:
             raise StudyMismatchError(
                 f"{self.path} holds a study of {stored_total:,} runs; --resume can keep or "
@@ -177,9 +195,10 @@ class ResultStore:
         resume: bool,
     ) -> None:
         """Write the manifest of a new (or replaced, or resumed) study; marks it incomplete."""
-        if not resume:
+        if not resume:  # --force, checked under the lock: only the old study's own files
+            old_id = self._stored_id()
             for entry in list(self.path.iterdir()):
-                if entry.name not in (WRITER_LOCK, "_writer.json") and _is_own_file(entry.name):
+                if entry.name not in _LOCK_FILES and _is_own_file(entry, old_id):
                     entry.unlink()
         data = {
             "format": FORMAT,
@@ -191,6 +210,14 @@ class ResultStore:
             "provenance": dict(provenance),
         }
         self.write_manifest(data)
+
+    def _stored_id(self) -> object:
+        """The study id the manifest records (not checked: --force replaces a damaged one)."""
+        try:
+            data = json.loads(self.manifest_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+        return data.get("study_id") if isinstance(data, dict) else None
 
     def finish(self) -> None:
         """Mark the study complete (every run stored)."""
@@ -216,7 +243,7 @@ def read_results(path: str | Path) -> pd.DataFrame:
     store = ResultStore(path)
     manifest = store.manifest()
     definition = store.definition()
-    total = int(manifest.get("total_runs", 0))
+    total = int(manifest["total_runs"])
     try:
         found = check_parts(store.path, definition.study_id, total)
     except PartError as exc:
@@ -228,12 +255,14 @@ def read_results(path: str | Path) -> pd.DataFrame:
             "its runs"
         )
     if manifest.get("complete") and len(found.runs) != total:
-        missing = sorted(set(range(total)) - found.runs)
+        # Every stored run is in 0..total-1 (check_parts): the first missing one is found
+        # without building the set of all runs.
+        first = next(run for run in range(total) if run not in found.runs)
         raise StudyMismatchError(
-            f"{store.path}: {len(missing):,} runs missing from a complete study (run "
-            f"{missing[0]} first); a part was removed? rerun with --resume"
+            f"{store.path}: {total - len(found.runs):,} runs missing from a complete study "
+            f"(run {first} first); a part was removed? rerun with --resume"
         )
-    columns = manifest.get("columns", ["run"])
+    columns = manifest["columns"]
     if not found.tables:
         return pd.DataFrame(columns=columns)
     table = pa.concat_tables(found.tables)
