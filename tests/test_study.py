@@ -221,7 +221,7 @@ def test_study_refuses_unknown_controllers_and_bad_counts():
     spec = loads(BASE)
     with pytest.raises(ValueError, match="smc not in the file"):
         Study(spec, controllers=["smc"])
-    with pytest.raises(ValueError, match="runs: must be >= 1"):
+    with pytest.raises(ValueError, match=r"runs: must be in 1\.\."):
         Study(spec, runs=0)
 
 

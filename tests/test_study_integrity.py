@@ -612,3 +612,80 @@ def test_i22_item21f_a_part_with_a_garbage_run_record_is_named(tmp_path, expecte
     outcome = run_study(_study(), out, workers=1, chunk_size=4, resume=True, notice=notices.append)
     assert outcome.computed == 4 and part.name in notices[0]
     pd.testing.assert_frame_equal(read_results(out), expected)
+
+
+# --- issue 22, item 10: bounded memory, and studies too large refused with the estimate --------
+
+
+class _StopError(Exception):
+    pass
+
+
+def test_i22_item10_a_study_of_1e8_samples_streams_with_bounded_memory(tmp_path):
+    import tracemalloc
+
+    from auvsmc.studies.runner import missing_chunks
+
+    assert next(missing_chunks(10**12, {0, 2}, 3)) == [1, 3, 4]  # lazy: no list of 10**12
+
+    def stop(done, total):
+        if done:  # the first chunk is stored
+            raise _StopError
+
+    run_study(_study(runs=1), tmp_path / "warm.parquet", workers=1)  # numba compiled, untraced
+    study = _study(runs=10**8)  # 2e8 runs: before, a list of 2e8 run ids (about 8 GB)
+    tracemalloc.start()
+    try:
+        with pytest.raises(_StopError):
+            run_study(study, tmp_path / "big.parquet", workers=1, chunk_size=2, progress=stop,
+                      max_memory=2**62, max_disk=2**62)  # fmt: skip
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 64 * 2**20
+    assert len(read_results(tmp_path / "big.parquet")) == 2
+
+
+def test_i22_item10_1e8_runs_are_refused_with_the_estimate_before_anything(
+    scenario_file, tmp_path, capsys
+):
+    import tracemalloc
+
+    out = tmp_path / "huge.parquet"
+    args = ["montecarlo", str(scenario_file), "--runs", "100000000", "--out", str(out)]
+    tracemalloc.start()
+    try:
+        code = main([*args, "--max-memory", "1G"])
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    err = " ".join(capsys.readouterr().err.split())
+    assert code == 2 and not out.exists() and peak < 64 * 2**20
+    assert "200,000,000 rows x" in err and "bytes per row" in err and "--max-memory" in err
+
+
+@pytest.mark.parametrize(
+    ("limits", "refused", "named"),
+    [
+        (["--max-memory", "1k"], True, "rows x"),
+        (["--max-disk", "1k"], True, "rows x"),
+        (
+            ["--max-disk", "50k", "--trajectories", "0-1"],
+            True,
+            "4 trajectories x 1,001 samples x 20 signals",
+        ),
+        (["--max-memory", "1G", "--max-disk", "1G", "--trajectories", "0-1"], False, ""),
+        (["--max-memory", "lots"], True, "--max-memory: a size"),
+    ],
+)
+def test_i22_item10_max_memory_and_max_disk_both_ways(
+    scenario_file, tmp_path, capsys, limits, refused, named
+):
+    out, store = tmp_path / "s.parquet", tmp_path / "t.zarr"
+    args = ["montecarlo", str(scenario_file), "--runs", "2", "--out", str(out), "--workers", "1"]
+    code = main([*args, "--trajectory-store", str(store), *limits])
+    err = " ".join(capsys.readouterr().err.split())
+    if refused:
+        assert code == 2 and named in err and not out.exists() and not store.exists()
+    else:
+        assert code == 0 and len(read_results(out)) == 4

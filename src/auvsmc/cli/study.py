@@ -80,11 +80,11 @@ def _study_table(frame: Any, title: str, point_labels: list[str] | None = None) 
     return table
 
 
-def _samples(text: str | None, runs: int) -> list[int]:
-    """``--trajectories 0-9,42`` as sample indices."""
+def _sample_ranges(text: str | None, runs: int) -> list[range]:
+    """``--trajectories 0-9,42`` as ranges of sample indices (not yet expanded)."""
     if not text:
         return []
-    out: list[int] = []
+    out: list[range] = []
     for part in text.split(","):
         first, sep, last = part.strip().partition("-")
         try:
@@ -96,8 +96,22 @@ def _samples(text: str | None, runs: int) -> list[int]:
             ) from None
         if not 0 <= lo <= hi < runs:
             raise UserError(f"--trajectories: samples must be in 0..{runs - 1}, got {part!r}")
-        out += range(lo, hi + 1)
-    return sorted(set(out))
+        out.append(range(lo, hi + 1))
+    return out
+
+
+def _count(ranges: list[range]) -> int:
+    """How many samples the ranges hold (overlaps once), without expanding them."""
+    count, end = 0, 0
+    for r in sorted(ranges, key=lambda r: r.start):
+        count += max(0, r.stop - max(r.start, end))
+        end = max(end, r.stop)
+    return count
+
+
+def _samples(ranges: list[range]) -> list[int]:
+    """The sample indices of :func:`_sample_ranges`, sorted, each once."""
+    return sorted({s for r in ranges for s in r})
 
 
 @dataclass(frozen=True)
@@ -121,6 +135,21 @@ class StudyOptions:
     need_axes: bool = False
     #: Import the code the file names (``law = "module:Class"``).
     allow_import: bool = False
+    #: ``--max-memory`` / ``--max-disk`` as given (sizes such as ``8G``).
+    max_memory: str | None = None
+    max_disk: str | None = None
+
+    def limits(self) -> dict[str, int | None]:
+        """``max_memory`` and ``max_disk`` in bytes (``None``: the defaults)."""
+        from auvsmc.studies.budget import parse_size
+
+        try:
+            return {
+                key: None if text is None else parse_size(text, f"--{key.replace('_', '-')}")
+                for key, text in (("max_memory", self.max_memory), ("max_disk", self.max_disk))
+            }
+        except ValueError as exc:
+            raise UserError(str(exc)) from None
 
     def check(self) -> None:
         """Raise :class:`UserError` for options that contradict each other or are out of
@@ -131,11 +160,13 @@ class StudyOptions:
             raise UserError(f"--workers: must be >= 1, got {self.workers}")
         if self.chunk_size < 1:
             raise UserError(f"--chunk-size: must be >= 1, got {self.chunk_size}")
+        self.limits()
 
 
 def _plan(opts: StudyOptions) -> tuple[Any, list[int]]:
     """The study of the options and its trajectory samples; every usage error as UserError."""
     from auvsmc.files.sections import parse_set
+    from auvsmc.studies.runner import check_study_budget
     from auvsmc.studies.study import Study, check_study_run
 
     opts.check()
@@ -150,10 +181,17 @@ def _plan(opts: StudyOptions) -> tuple[Any, list[int]]:
         raise UserError(str(exc)) from None
     if opts.need_axes and not study.axes:
         raise UserError("sweep: no axis; give --set PATH=V1,V2,... (or a [sweep] section)")
-    samples = _samples(opts.trajectories, study.runs)
-    if samples and opts.trajectory_store is None:
+    ranges = _sample_ranges(opts.trajectories, study.runs)
+    if ranges and opts.trajectory_store is None:
         raise UserError("--trajectories: give the store with --trajectory-store PATH.zarr")
     try:  # every refusal comes before the plan is printed
+        # The size first, from the count: 0-99999999 is not expanded before it is refused.
+        count = _count(ranges)
+        limits = opts.limits()
+        check_study_budget(
+            study, opts.out, opts.trajectory_store, count, chunk_size=opts.chunk_size, **limits
+        )
+        samples = _samples(ranges)
         check_study_run(
             study,
             opts.out,
@@ -163,6 +201,7 @@ def _plan(opts: StudyOptions) -> tuple[Any, list[int]]:
             force=opts.force,
             trajectories=opts.trajectory_store,
             trajectory_samples=samples,
+            **limits,
         )
     except ValueError as exc:
         raise UserError(str(exc)) from None
@@ -203,6 +242,7 @@ def _execute(
         "trajectories": opts.trajectory_store,
         "trajectory_samples": samples,
         "progress": progress,
+        **opts.limits(),
     }
     if opts.dask is None:
         return run_study(study, opts.out, **options)
@@ -293,6 +333,20 @@ _TRAJ = Annotated[
     typer.Option("--trajectories", help="Samples whose full signals to keep, e.g. 0-9,42."),
 ]
 _STORE = Annotated[Path | None, typer.Option(help="Zarr store of the trajectories (.zarr).")]
+_MAX_MEMORY = Annotated[
+    str | None,
+    typer.Option(
+        help="Most memory the results table may take, e.g. 8G (default: the memory "
+        "available); a larger study is refused before it starts, with the estimate."
+    ),
+]
+_MAX_DISK = Annotated[
+    str | None,
+    typer.Option(
+        help="Most disk space the results and trajectories may take, e.g. 50G (default: the "
+        "free space); a larger study is refused before it starts, with the estimate."
+    ),
+]
 
 
 @app.command()
@@ -311,6 +365,8 @@ def montecarlo(
     force: _FORCE = False,
     trajectories: _TRAJ = None,
     trajectory_store: _STORE = None,
+    max_memory: _MAX_MEMORY = None,
+    max_disk: _MAX_DISK = None,
     allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Monte Carlo study: the file's controllers on RUNS samples of its [uncertainty] and
@@ -332,6 +388,8 @@ def montecarlo(
             trajectories=trajectories,
             trajectory_store=trajectory_store,
             allow_import=allow_import,
+            max_memory=max_memory,
+            max_disk=max_disk,
         )
     )
 
@@ -363,6 +421,8 @@ def sweep(
     force: _FORCE = False,
     trajectories: _TRAJ = None,
     trajectory_store: _STORE = None,
+    max_memory: _MAX_MEMORY = None,
+    max_disk: _MAX_DISK = None,
     allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Sweep: the file's controllers on a full grid of field values (times RUNS Monte Carlo
@@ -384,6 +444,8 @@ def sweep(
             trajectory_store=trajectory_store,
             need_axes=True,
             allow_import=allow_import,
+            max_memory=max_memory,
+            max_disk=max_disk,
         )
     )
 

@@ -24,6 +24,7 @@ from auvsmc.files.scenario_file import ScenarioFile
 from auvsmc.files.sections import SweepAxis
 from auvsmc.studies.chunks import controller_at
 from auvsmc.studies.definition import StudyDefinition
+from auvsmc.studies.manifest import MAX_SAMPLES
 
 __all__ = ["PlannedRun", "Study"]
 
@@ -99,8 +100,8 @@ class Study:
     Raises
     ------
     ValueError
-        For no controller, an unknown label, ``runs < 1``, a field both swept and drawn, or
-        the same axis given twice.
+        For no controller, an unknown label, ``runs`` not in ``1 .. MAX_SAMPLES``, a field
+        both swept and drawn, or the same axis given twice.
     """
 
     def __init__(
@@ -113,8 +114,8 @@ class Study:
     ) -> None:
         self.source = source
         self.runs = int(runs if runs is not None else source.study.runs or 1)
-        if self.runs < 1:
-            raise ValueError(f"runs: must be >= 1, got {self.runs}")
+        if not 1 <= self.runs <= MAX_SAMPLES:
+            raise ValueError(f"runs: must be in 1..{MAX_SAMPLES:,} (samples), got {self.runs:,}")
         study_seed = seed if seed is not None else source.study.seed
         seed_value = int(study_seed if study_seed is not None else source.seed)
         if seed_value < 0:

@@ -11,7 +11,7 @@ counts as done.
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Container, Iterable, Iterator
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,13 +21,20 @@ from auvsmc.io import exclusive_writer
 from auvsmc.provenance import provenance
 from auvsmc.sim.batch import CHUNK_SIZE, check_parallelism, run_chunks
 from auvsmc.sim.result import SimulationResult
+from auvsmc.studies.budget import Estimate, check_budget
 from auvsmc.studies.chunks import ChunkContext, run_chunk
 from auvsmc.studies.parts import write_part
 from auvsmc.studies.plan import Study
 from auvsmc.studies.storage import ResultStore, stored_runs
 from auvsmc.studies.trajectories import TRAJECTORY_SIGNALS, TrajectoryStore, check_store_path
 
-__all__ = ["StudyOutcome", "check_study_run", "run_study"]
+__all__ = [
+    "StudyOutcome",
+    "check_study_budget",
+    "check_study_run",
+    "missing_chunks",
+    "run_study",
+]
 
 
 @dataclass
@@ -54,14 +61,17 @@ def check_study_run(
     force: bool = False,
     trajectories: str | Path | None = None,
     trajectory_samples: Iterable[int] | None = None,
+    max_memory: int | None = None,
+    max_disk: int | None = None,
 ) -> None:
     """Check the arguments of :func:`run_study` and its outputs, creating nothing.
 
     Raises
     ------
     ValueError
-        A bad argument (naming it), or results that ``resume``/``force`` may not take
-        (:class:`~auvsmc.studies.storage.StudyMismatchError`).
+        A bad argument (naming it), results that ``resume``/``force`` may not take
+        (:class:`~auvsmc.studies.storage.StudyMismatchError`), or a study too large for the
+        memory or the disk (:class:`~auvsmc.studies.budget.BudgetError`, with the estimate).
     OutputExistsError
         ``out`` exists and neither ``resume`` nor ``force`` is given.
     """
@@ -80,6 +90,43 @@ def check_study_run(
     if trajectories is not None and samples:
         check_store_path(Path(trajectories), resume, force)
     ResultStore.check_target(out, study.definition, study.n_runs, resume=resume, force=force)
+    check_study_budget(
+        study,
+        out,
+        trajectories,
+        len(samples),
+        chunk_size=chunk_size,
+        max_memory=max_memory,
+        max_disk=max_disk,
+    )
+
+
+def check_study_budget(
+    study: Study,
+    out: str | Path,
+    trajectories: str | Path | None,
+    n_samples: int,
+    *,
+    chunk_size: int = CHUNK_SIZE,
+    max_memory: int | None = None,
+    max_disk: int | None = None,
+) -> None:
+    """Refuse a study whose table, or the trajectories of ``n_samples`` samples, the memory
+    or the disk cannot hold (:func:`auvsmc.studies.budget.check_budget`).
+
+    Raises
+    ------
+    BudgetError
+        With the estimate (rows x bytes per row; trajectories x samples x signals).
+    """
+    shape: dict[str, int] = {"chunk_size": chunk_size}
+    if trajectories is not None and n_samples:
+        variables, steps = _trajectory_shape(study)
+        per_sample = study.n_points * len(study.labels)
+        shape.update(trajectories=n_samples * per_sample, steps=steps, signals=len(variables) + 1)
+    estimate = Estimate.of(study.definition, study.n_runs, **shape)
+    store = Path(trajectories) if trajectories is not None else None
+    check_budget(estimate, Path(out), store, max_memory=max_memory, max_disk=max_disk)
 
 
 def run_study(
@@ -93,6 +140,8 @@ def run_study(
     force: bool = False,
     trajectories: str | Path | None = None,
     trajectory_samples: Iterable[int] | None = None,
+    max_memory: int | None = None,
+    max_disk: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     max_pending: int | None = None,
     notice: Callable[[str], None] | None = None,
@@ -121,6 +170,10 @@ def run_study(
         Zarr store for the full signals of the runs of ``trajectory_samples``.
     trajectory_samples : iterable of int, optional
         Samples whose runs (all controllers and grid points) keep their trajectories.
+    max_memory, max_disk : int, optional
+        Bytes the study's table may take in memory, and its outputs on disk (default: the
+        memory available, the free space); a larger study is refused before anything is
+        written (:mod:`auvsmc.studies.budget`).
     progress : callable, optional
         Called as ``progress(done, total)`` at the start and after each stored chunk.
     max_pending : int, optional
@@ -148,6 +201,8 @@ def run_study(
         "force": force,
         "trajectories": trajectories,
         "trajectory_samples": trajectory_samples,
+        "max_memory": max_memory,
+        "max_disk": max_disk,
     }
     check_study_run(study, out, **options)
     with exclusive_writer(out):
@@ -185,7 +240,6 @@ def _run_locked(
     store.start(definition, total, record, resume=resume)
     traj_store, keep = _trajectories(study, options)
     outcome = StudyOutcome(store.path, total, len(done))
-    todo = [run for run in range(total) if run not in done]
     context = ChunkContext(
         definition.study_id,
         definition.document,
@@ -212,19 +266,53 @@ def _run_locked(
             progress(outcome.done, total)
 
     size = options["chunk_size"]
-    starts = range(0, len(todo), size)
     run_chunks(
         run_chunk,
         context,
-        (study.planned_runs(todo[i : i + size]) for i in starts),
+        (study.planned_runs(ids) for ids in missing_chunks(total, done, size)),
         store_chunk,
-        n_chunks=len(starts),
+        n_chunks=-(-(total - len(done)) // size),
         executor=executor,
         workers=options["workers"],
         max_pending=max_pending,
     )
     store.finish()
     return outcome
+
+
+def missing_chunks(total: int, done: Container[int], size: int) -> Iterator[list[int]]:
+    """The ids of the runs of ``0 .. total-1`` not in ``done``, in chunks of ``size``, made
+    as they are consumed (a study of 10**8 runs is never a list of 10**8 ids).
+
+    Examples
+    --------
+    >>> list(missing_chunks(7, {1, 2}, 2))
+    [[0, 3], [4, 5], [6]]
+    """
+    chunk: list[int] = []
+    for run in range(total):
+        if run in done:
+            continue
+        chunk.append(run)
+        if len(chunk) == size:
+            yield chunk
+            chunk = []
+    if chunk:
+        yield chunk
+
+
+def _trajectory_shape(study: Study) -> tuple[tuple[str, ...], int]:
+    """The variables stored for a trajectory (besides ``t``) and its samples (the longest
+    grid point's)."""
+    states: list[str] = []
+    for ctrl in study.controllers.values():
+        states += [n for n in ctrl.state_names if n not in states]
+    scenario = study.source.scenario
+    steps = max(
+        round(point.get("duration", scenario.duration) / point.get("ts", scenario.ts)) + 1
+        for point in study.points
+    )
+    return (*TRAJECTORY_SIGNALS, *states), steps
 
 
 def _trajectories(
@@ -234,15 +322,8 @@ def _trajectories(
     samples = {int(s) for s in options["trajectory_samples"] or ()}
     if options["trajectories"] is None or not samples:
         return None, frozenset()
-    states: list[str] = []
-    for ctrl in study.controllers.values():
-        states += [n for n in ctrl.state_names if n not in states]
-    scenario = study.source.scenario
-    steps = max(
-        round(point.get("duration", scenario.duration) / point.get("ts", scenario.ts)) + 1
-        for point in study.points
-    )
-    store = TrajectoryStore(Path(options["trajectories"]), (*TRAJECTORY_SIGNALS, *states), steps)
+    variables, steps = _trajectory_shape(study)
+    store = TrajectoryStore(Path(options["trajectories"]), variables, steps)
     store.open(replace=bool(options["force"]))
     runs = frozenset(
         study.run_id(p, s, c)
