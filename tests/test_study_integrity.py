@@ -689,3 +689,39 @@ def test_i22_item10_max_memory_and_max_disk_both_ways(
         assert code == 2 and named in err and not out.exists() and not store.exists()
     else:
         assert code == 0 and len(read_results(out)) == 4
+
+
+# --- issue 22, item 12: a trajectory store has one writer and one study ------------------------
+
+
+def test_i22_item12_a_store_being_written_is_refused(scenario_file, tmp_path, capsys):
+    store = tmp_path / "t.zarr"
+    out = tmp_path / "b.parquet"
+    args = ["montecarlo", str(scenario_file), "--runs", "2", "--out", str(out), "--seed", "1"]
+    with exclusive_writer(store):  # study A is writing the store
+        code = main([*args, "--trajectories", "0", "--trajectory-store", str(store)])
+    err = " ".join(capsys.readouterr().err.split())
+    assert code == 2 and "is being written by" in err and str(store) in err
+    assert sorted(p.name for p in store.iterdir()) == ["_writer.lock"]
+    assert not list(out.glob("part-*"))
+    # The refused start left nothing in the way: the same command now runs.
+    assert main([*args, "--trajectories", "0", "--trajectory-store", str(store)]) == 0
+
+
+def test_i22_item12_a_store_of_another_study_is_refused(scenario_file, tmp_path, capsys):
+    pytest.importorskip("zarr")
+    from auvsmc.studies.trajectories import read_trajectories
+
+    store = tmp_path / "t.zarr"
+    a, b = tmp_path / "a.parquet", tmp_path / "b.parquet"
+    keep = ["--trajectories", "0", "--trajectory-store", str(store)]
+    base = ["montecarlo", str(scenario_file), "--workers", "1"]
+    assert main([*base, "--runs", "2", "--out", str(a), "--seed", "0", *keep]) == 0
+    runs_a = sorted(read_trajectories(store)["run"].values.tolist())
+    assert main([*base, "--runs", "1", "--out", str(b), "--seed", "1"]) == 0
+    capsys.readouterr()
+    code = main([*base, "--runs", "2", "--out", str(b), "--seed", "1", "--resume", *keep])
+    err = " ".join(capsys.readouterr().err.split())
+    assert code == 2 and "another study" in err and str(store) in err
+    assert sorted(read_trajectories(store)["run"].values.tolist()) == runs_a
+    assert len(read_results(b)) == 2  # B was not continued either

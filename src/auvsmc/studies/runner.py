@@ -1,11 +1,12 @@
 """Running a study: check everything, take the results directory, run the missing chunks.
 
 :func:`run_study` checks every argument and the results directory first
-(:func:`check_study_run`: nothing is created for a command that would be refused), then holds
-the directory's writer lock (:func:`auvsmc.io.exclusive_writer`) for the whole run, sends
-chunks of planned runs to an executor through :func:`auvsmc.sim.batch.run_chunks` (default: a
-local process pool), and stores each finished chunk (:mod:`auvsmc.studies.parts`) before it
-counts as done.
+(:func:`check_study_run`: nothing is created for a command that would be refused, nor a study
+too large for the memory or the disk), then holds the writer locks
+(:func:`auvsmc.io.exclusive_writer`) of the directory and of the trajectory store for the
+whole run, sends lazy chunks of planned runs to an executor through
+:func:`auvsmc.sim.batch.run_chunks` (default: a local process pool), and stores each finished
+chunk (:mod:`auvsmc.studies.parts`) before it counts as done.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Container, Iterable, Iterator
 from concurrent.futures import Executor
+from contextlib import nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -88,7 +90,7 @@ def check_study_run(
     if samples and trajectories is None:
         raise ValueError("trajectories: give a store (a .zarr path) for the kept trajectories")
     if trajectories is not None and samples:
-        check_store_path(Path(trajectories), resume, force)
+        check_store_path(Path(trajectories), resume, force, study.definition.study_id)
     ResultStore.check_target(out, study.definition, study.n_runs, resume=resume, force=force)
     check_study_budget(
         study,
@@ -194,19 +196,22 @@ def run_study(
         exception (``KeyboardInterrupt``, a dead worker) propagates after the pending chunks
         are cancelled; every chunk stored stays, and ``resume=True`` continues.
     """
+    samples = sorted({int(s) for s in trajectory_samples or ()})
     options: dict[str, Any] = {
         "workers": workers,
         "chunk_size": chunk_size,
         "resume": resume,
         "force": force,
         "trajectories": trajectories,
-        "trajectory_samples": trajectory_samples,
+        "trajectory_samples": samples,
         "max_memory": max_memory,
         "max_disk": max_disk,
     }
     check_study_run(study, out, **options)
-    with exclusive_writer(out):
-        # Checked again under the lock: the directory may have changed since.
+    # The trajectory store is an output as the results are: one writer (and one study) only.
+    store_lock = exclusive_writer(trajectories) if trajectories and samples else nullcontext()
+    with exclusive_writer(out), store_lock:
+        # Checked again under the locks: the directories may have changed since.
         check_study_run(study, out, **options)
         return _run_locked(
             study,
@@ -324,7 +329,7 @@ def _trajectories(
         return None, frozenset()
     variables, steps = _trajectory_shape(study)
     store = TrajectoryStore(Path(options["trajectories"]), variables, steps)
-    store.open(replace=bool(options["force"]))
+    store.open(replace=bool(options["force"]), study_id=study.definition.study_id)
     runs = frozenset(
         study.run_id(p, s, c)
         for s in samples

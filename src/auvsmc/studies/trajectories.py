@@ -3,10 +3,15 @@
 Each group is written to a temporary directory and renamed (whole or not at all);
 :func:`read_trajectories` returns every group as one :class:`xarray.Dataset` with dimensions
 ``(run, step)`` and the time ``t`` as a (run, step) coordinate.
+
+A store belongs to one study, as its results directory does: its root group records the
+study's id (:data:`STUDY_ATTR`), a study continues (``--resume``) only its own store, and
+one process writes it at a time (:func:`auvsmc.io.exclusive_writer`, held by the runner).
 """
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import tempfile
@@ -16,10 +21,15 @@ from typing import Any
 
 import numpy as np
 
-from auvsmc.io import OutputExistsError, apply_umask
+from auvsmc.io import WRITER_LOCK, OutputExistsError, apply_umask
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["TRAJECTORY_SIGNALS", "TrajectoryStore", "read_trajectories"]
+__all__ = ["STUDY_ATTR", "TRAJECTORY_SIGNALS", "TrajectoryStore", "read_trajectories"]
+
+#: Attribute of the store's root group: the id of the study whose trajectories it holds.
+STUDY_ATTR = "auvsmc_study_id"
+#: Files of the writer lock (:func:`auvsmc.io.exclusive_writer`) kept in the store.
+_LOCK_FILES = (WRITER_LOCK, "_writer.json")
 
 #: Signals stored for a trajectory (SPEC §5), besides the controllers' own states and ``t``.
 TRAJECTORY_SIGNALS = (
@@ -43,23 +53,49 @@ TRAJECTORY_SIGNALS = (
 )
 
 
-def check_store_path(path: Path, resume: bool, force: bool) -> None:
+def _holds_nothing(path: Path) -> bool:
+    """A directory with nothing but a (stale) writer lock: what a refused start leaves."""
+    return path.is_dir() and all(p.name in _LOCK_FILES for p in path.iterdir())
+
+
+def _owner(path: Path) -> str | None:
+    """The study id recorded by a store's root group, or ``None``."""
+    try:
+        attrs = json.loads((path / ".zattrs").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    owner = attrs.get(STUDY_ATTR) if isinstance(attrs, dict) else None
+    return owner if isinstance(owner, str) else None
+
+
+def check_store_path(path: Path, resume: bool, force: bool, study_id: str | None = None) -> None:
     """Check a trajectory store path before anything is written.
 
     Raises
     ------
     ValueError
-        Not a ``.zarr`` path, or ``force`` on something that is not a Zarr store.
+        Not a ``.zarr`` path, ``force`` on something that is not a Zarr store, or ``resume``
+        on the store of another study (``study_id`` is this study's).
     OutputExistsError
         It exists and neither ``resume`` nor ``force`` is given.
     """
     if path.suffix != ".zarr":
         raise ValueError(f"trajectories: the store must be a .zarr path, got {str(path)!r}")
-    if not path.exists() or resume:
+    if not path.exists() or _holds_nothing(path):
+        return
+    is_store = not path.is_symlink() and path.is_dir() and (path / ".zgroup").exists()
+    if resume:
+        owner = _owner(path) if is_store else None
+        if study_id is not None and owner != study_id:
+            whose = f"of another study (id {owner})" if owner else "of no study that auvsmc knows"
+            raise ValueError(
+                f"trajectories: {path} holds the trajectories {whose}, not of this one "
+                f"({study_id}); give this study's store, or --force to replace it"
+            )
         return
     if not force:
         raise OutputExistsError(f"{path} exists; use --resume or --force")
-    if path.is_symlink() or not path.is_dir() or not (path / ".zgroup").exists():
+    if not is_store:
         raise ValueError(f"trajectories: {path} is not a Zarr store; --force replaces only one")
 
 
@@ -76,12 +112,22 @@ class TrajectoryStore:
         self.variables = tuple(variables)
         self.steps = steps
 
-    def open(self, replace: bool = False) -> TrajectoryStore:
+    def open(self, replace: bool = False, study_id: str | None = None) -> TrajectoryStore:
+        """Create (or, with ``replace``, empty) the store, recording ``study_id`` as its
+        owner; the writer lock's files are kept."""
         import zarr
 
-        if replace and self.path.exists():
-            shutil.rmtree(self.path)
-        zarr.open_group(str(self.path), mode="a", zarr_format=2)
+        if replace and self.path.is_dir():
+            for entry in self.path.iterdir():
+                if entry.name in _LOCK_FILES:
+                    continue
+                if entry.is_dir() and not entry.is_symlink():
+                    shutil.rmtree(entry)
+                else:
+                    entry.unlink()
+        group = zarr.open_group(str(self.path), mode="a", zarr_format=2)
+        if study_id is not None:
+            group.attrs[STUDY_ATTR] = study_id
         return self
 
     def runs(self) -> set[int]:
