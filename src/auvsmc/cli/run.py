@@ -177,13 +177,50 @@ def compare(
         raise typer.Exit(1)
 
 
-def _read_result(path: Path) -> Any:
-    """A result file of ``run``/``simulate`` as a :class:`SimulationResult` (its scenario, if
-    the Parquet metadata holds it, for the disturbance windows)."""
+def _read_frame(path: Path) -> tuple[Any, dict[str, Any]]:
+    """The signals table of a result file and its ``auvsmc`` metadata (``{}`` if none).
+
+    Raises
+    ------
+    UserError
+        Naming the file, for anything that is not a table of numbers (empty, not text, not
+        Parquet, a column that is not numeric) or metadata that is not a JSON table.
+    """
     import json
 
     import pandas as pd
+    import pyarrow as pa
 
+    def refuse(reason: str) -> UserError:
+        return UserError(f"RESULT_FILE: {path} is not a result of auvsmc ({reason})")
+
+    meta: Any = {}
+    try:
+        if path.suffix.lower() == ".parquet":
+            import pyarrow.parquet as pq
+
+            raw = (pq.read_schema(path).metadata or {}).get(b"auvsmc")
+            frame = pd.read_parquet(path)
+            meta = json.loads(raw) if raw else {}
+        else:
+            frame = pd.read_csv(path)
+    except (OSError, ValueError, pa.ArrowException, pd.errors.ParserError) as exc:
+        # EmptyDataError, UnicodeDecodeError, JSONDecodeError and ArrowInvalid among them.
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise refuse(f"{type(exc).__name__}: {text}") from None
+    if not isinstance(meta, dict):
+        raise refuse(f"its 'auvsmc' metadata is a {type(meta).__name__}, not a table")
+    if "t" not in frame.columns:
+        raise UserError(f"RESULT_FILE: {path} has no column 't'; not a result of auvsmc")
+    bad = [str(c) for c in frame.columns if not pd.api.types.is_numeric_dtype(frame[c])]
+    if bad:
+        raise refuse(f"column {bad[0]!r} is not numeric")
+    return frame, meta
+
+
+def _read_result(path: Path) -> Any:
+    """A result file of ``run``/``simulate`` as a :class:`SimulationResult` (its scenario, if
+    the Parquet metadata holds it, for the disturbance windows)."""
     from auvsmc.control.controllers import law_class
     from auvsmc.model.scenario import Scenario
     from auvsmc.sim.result import SimulationResult
@@ -193,17 +230,7 @@ def _read_result(path: Path) -> Any:
         raise UserError(f"RESULT_FILE: must end in .csv or .parquet, got {str(path)!r}")
     if not path.is_file():
         raise UserError(f"RESULT_FILE: no such file {str(path)!r}")
-    meta: dict[str, Any] = {}
-    if suffix == ".parquet":
-        import pyarrow.parquet as pq
-
-        raw = (pq.read_schema(path).metadata or {}).get(b"auvsmc")
-        meta = json.loads(raw) if raw else {}
-        frame = pd.read_parquet(path)
-    else:
-        frame = pd.read_csv(path)
-    if "t" not in frame.columns:
-        raise UserError(f"RESULT_FILE: {path} has no column 't'; not a result of auvsmc")
+    frame, meta = _read_frame(path)
     scenario = None
     try:
         scenario = Scenario.model_validate(meta["settings"]["scenario"])
@@ -215,9 +242,9 @@ def _read_result(path: Path) -> Any:
         ctrl = law_class(params.pop("controller")).model_validate(params)
     except (KeyError, TypeError, ValueError):
         pass  # the title then says "run"
-    signals = {c: frame[c].to_numpy(dtype=float) for c in frame.columns}
+    signals = {str(c): frame[c].to_numpy(dtype=float) for c in frame.columns}
     status, message = meta.get("status", "ok"), meta.get("message", "")
-    return SimulationResult(signals, status, message, scenario=scenario, controller=ctrl)
+    return SimulationResult(signals, str(status), str(message), scenario=scenario, controller=ctrl)
 
 
 @app.command()
