@@ -725,3 +725,22 @@ def test_i22_item12_a_store_of_another_study_is_refused(scenario_file, tmp_path,
     assert code == 2 and "another study" in err and str(store) in err
     assert sorted(read_trajectories(store)["run"].values.tolist()) == runs_a
     assert len(read_results(b)) == 2  # B was not continued either
+
+
+def test_i22_item21a_after_a_failure_the_stored_runs_are_counted_on_disk(
+    scenario_file, tmp_path, capsys
+):
+    out = tmp_path / "l.parquet"
+    args = ["montecarlo", str(scenario_file), "--out", str(out), "--workers", "1"]
+    assert main([*args, "--runs", "2"]) == 0
+    (out / "_writer.lock").unlink()
+    (out / "_writer.lock").mkdir()  # the lock cannot be taken: the command fails at start
+    capsys.readouterr()
+    assert main([*args, "--runs", "2", "--resume"]) == 1
+    err = " ".join(capsys.readouterr().err.split())
+    assert "all 4 runs are stored" in err and "0 of 4" not in err and "--resume" not in err
+    _edit_manifest(out, total_runs=8, complete=False)  # as if interrupted: 4 of 8 runs stored
+    capsys.readouterr()
+    assert main([*args, "--runs", "4", "--resume"]) == 1
+    err = " ".join(capsys.readouterr().err.split())
+    assert "4 of 8 runs are stored" in err and "--resume to finish" in err

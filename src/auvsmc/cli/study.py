@@ -252,6 +252,25 @@ def _execute(
         return run_study(study, opts.out, executor=executor, **options)
 
 
+def _say_stored(out: Path) -> None:
+    """After a failure: how many runs are on disk (counted there, not what this command
+    stored: it may have failed before its first chunk, on a complete study), and whether
+    ``--resume`` has anything left to do."""
+    from auvsmc.studies.storage import count_stored
+
+    counts = count_stored(out)
+    if counts is None:  # no study there: nothing to resume
+        return
+    stored, total = counts
+    if stored >= total:
+        say(f"all {total:,} runs are stored in {out}; the study is complete")
+    else:
+        say(
+            f"{stored:,} of {total:,} runs are stored in {out}; run the same command with "
+            "--resume to finish"
+        )
+
+
 def _study_command(opts: StudyOptions) -> None:
     """Shared body of ``montecarlo`` and ``sweep``."""
     from auvsmc.io import DirectoryLockedError
@@ -292,10 +311,8 @@ def _study_command(opts: StudyOptions) -> None:
             raise typer.Exit(130) from None
         except Exception as exc:
             bar.stop()
-            stored = f"{state['done']:,} of {state['total']:,} runs are stored in {opts.out}"
             say(f"stopped: {type(exc).__name__}: {exc}", style="red")
-            if (opts.out / "_study.json").is_file():  # only then is there something to resume
-                say(f"{stored}; run the same command with --resume to finish")
+            _say_stored(opts.out)
             raise typer.Exit(1) from None
     elapsed = time.perf_counter() - start
     frame = read_results(opts.out)

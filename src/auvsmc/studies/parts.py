@@ -32,6 +32,7 @@ __all__ = [
     "checksum",
     "part_files",
     "part_study_id",
+    "recorded_run_count",
     "write_part",
 ]
 
@@ -109,6 +110,20 @@ def part_study_id(path: Path) -> str | None:
         return meta[_STUDY_ID].decode() if _STUDY_ID in meta else None
     except (OSError, pa.ArrowException, ValueError):
         return None
+
+
+def recorded_run_count(directory: Path, study_id: str) -> int:
+    """How many runs the parts of ``study_id`` in ``directory`` record, from their footers
+    only (quick, for a message: the parts' values are not checked)."""
+    count = 0
+    for path in part_files(directory):
+        try:
+            meta = pq.read_schema(path).metadata or {}
+        except (OSError, pa.ArrowException, ValueError):
+            continue
+        runs = _recorded_runs(meta) if meta.get(_STUDY_ID) == study_id.encode() else None
+        count += len(runs or ())
+    return count
 
 
 def _first_line(exc: BaseException) -> str:

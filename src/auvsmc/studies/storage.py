@@ -27,9 +27,23 @@ import pyarrow as pa
 from auvsmc.io import WRITER_LOCK, OutputExistsError, write_atomic
 from auvsmc.studies.definition import StudyDefinition, differences
 from auvsmc.studies.manifest import FORMAT, Manifest, ManifestError, checked_manifest
-from auvsmc.studies.parts import CORRUPT_SUFFIX, PartError, check_parts, move_aside, part_study_id
+from auvsmc.studies.parts import (
+    CORRUPT_SUFFIX,
+    PartError,
+    check_parts,
+    move_aside,
+    part_study_id,
+    recorded_run_count,
+)
 
-__all__ = ["MANIFEST", "ResultStore", "StudyMismatchError", "read_results", "stored_runs"]
+__all__ = [
+    "MANIFEST",
+    "ResultStore",
+    "StudyMismatchError",
+    "count_stored",
+    "read_results",
+    "stored_runs",
+]
 
 MANIFEST = "_study.json"
 #: Formats that --force may replace (their manifest says they are a study's results).
@@ -268,6 +282,18 @@ def read_results(path: str | Path) -> pd.DataFrame:
     table = pa.concat_tables(found.tables)
     frame = table.to_pandas()
     return frame.sort_values("run", kind="stable").reset_index(drop=True)
+
+
+def count_stored(path: str | Path) -> tuple[int, int] | None:
+    """``(runs stored, runs of the study)`` in a results directory, from its manifest and its
+    parts' footers (read only, nothing checked or moved), or ``None`` without a readable
+    manifest. For messages after a failure: what is there, whatever failed."""
+    store = ResultStore(path)
+    try:
+        manifest = store.manifest()
+        return recorded_run_count(store.path, manifest["study_id"]), manifest["total_runs"]
+    except (StudyMismatchError, OSError):
+        return None
 
 
 def stored_runs(
