@@ -174,9 +174,12 @@ class ResultStore:
         study_id = data.get("study_id")
         others = sorted(p.name for p in self.path.iterdir() if not _is_own_file(p, study_id))
         if others:
+            named = any(_PART_NAME.fullmatch(name) for name in others)
+            hint = "; a part among them is not readable as this study's (--resume says why)"
+            hint = hint if named else ""
             raise StudyMismatchError(
                 f"{self.path} holds files that are not the study's ({', '.join(others[:5])}); "
-                "nothing was removed"
+                f"nothing was removed{hint}"
             )
 
     def _check_resumable(self, definition: StudyDefinition, total: int) -> None:
