@@ -8,6 +8,7 @@ on disk), never after a number of seconds.
 import contextlib
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -492,3 +493,254 @@ def test_item13_ctrl_c_with_dask_is_quiet(scenario_file, tmp_path):
     # Before: 102 lines of stderr with 5 KeyboardInterrupt tracebacks from the workers.
     assert "Traceback" not in text and "KeyboardInterrupt" not in text, text[-3000:]
     assert "interrupted" in text
+
+
+# --- issue 22: manifests and parts that were edited, --force on user files ---------------------
+
+
+def _edit_manifest(out: Path, **fields) -> None:
+    manifest = json.loads((out / "_study.json").read_text())
+    manifest.update(fields)
+    (out / "_study.json").write_text(json.dumps(manifest))
+
+
+@pytest.mark.parametrize(
+    ("fields", "named"),
+    [
+        ({"definition": "x"}, "definition"),
+        ({"total_runs": 10**12, "complete": True}, "total_runs"),  # before: MemoryError
+        ({"total_runs": 3}, "total_runs"),  # not a whole number of samples
+        ({"total_runs": "4"}, "total_runs"),
+        ({"study_id": "0" * 16}, "study_id"),
+        ({"complete": "yes"}, "complete"),
+        ({"definition": {"seed": "2"}}, "definition"),
+    ],
+)
+def test_i22_item7_a_corrupt_manifest_is_refused_naming_the_field(tmp_path, fields, named):
+    out = tmp_path / "m.parquet"
+    run_study(_study(runs=2), out, workers=1)
+    _edit_manifest(out, **fields)
+    for attempt in (
+        lambda: read_results(out),
+        lambda: run_study(_study(runs=2), out, workers=1, resume=True),
+    ):
+        with pytest.raises(StudyMismatchError, match=rf"_study\.json: {named}"):
+            attempt()
+
+
+def test_i22_item7_resume_and_report_on_a_corrupt_manifest_exit_2(scenario_file, tmp_path, capsys):
+    out = tmp_path / "m.parquet"
+    args = ["montecarlo", str(scenario_file), "--runs", "2", "--out", str(out)]
+    assert main(args) == 0
+    _edit_manifest(out, definition="x")  # before: AttributeError: 'str' object has no attribute
+    capsys.readouterr()
+    assert main([*args, "--resume"]) == 2
+    assert main(["report", str(out), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("_study.json: definition") == 2 and "Traceback" not in err
+
+
+@pytest.mark.parametrize("name", ["part-mine.parquet", ".notes.tmp", "part-x.parquet.corrupt"])
+def test_i22_item15_force_keeps_user_files_named_like_the_study_s(tmp_path, name):
+    out = tmp_path / "f.parquet"
+    run_study(_study(runs=2), out, workers=1)
+    (out / name).write_text("mine")
+    before = sorted(p.name for p in out.iterdir())
+    with pytest.raises(StudyMismatchError, match=re.escape(name)):
+        run_study(_study(runs=2, seed=1), out, workers=1, force=True)
+    assert (out / name).read_text() == "mine"
+    assert sorted(p.name for p in out.iterdir()) == before
+
+
+def test_i22_item15_force_keeps_a_directory_or_a_foreign_part_named_like_a_part(tmp_path):
+    out, other = tmp_path / "f.parquet", tmp_path / "o.parquet"
+    run_study(_study(runs=2), out, workers=1)
+    before = sorted(p.name for p in out.iterdir())
+    folder = out / "part-000000000100-000000000101.parquet"
+    folder.mkdir()
+    (folder / "data.bin").write_text("mine")
+    # Before: the manifest and the parts deleted, then IsADirectoryError.
+    with pytest.raises(StudyMismatchError, match=folder.name):
+        run_study(_study(runs=2, seed=1), out, workers=1, force=True)
+    assert (folder / "data.bin").exists()
+    assert sorted(p.name for p in out.iterdir()) == sorted([*before, folder.name])
+    shutil.rmtree(folder)
+    run_study(_study(runs=4, seed=1), other, workers=1, chunk_size=2)
+    foreign = _parts(other)[-1]  # a real part, of another study, with a name of this one's
+    shutil.copy(foreign, out / "part-000000000100-000000000101.parquet")
+    with pytest.raises(StudyMismatchError, match="not the study's"):
+        run_study(_study(runs=2, seed=1), out, workers=1, force=True)
+    assert len(list(out.glob("part-*.parquet"))) == len(before) - 2 + 1
+
+
+def _rewrite_part(part: Path, drop=(), meta_updates=None, rms=None) -> None:
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(part)
+    meta = {k: v for k, v in (table.schema.metadata or {}).items() if k not in drop}
+    meta.update(meta_updates or {})
+    if rms is not None:
+        values = table.column("rms_y").to_pylist()
+        values[0] = rms
+        table = table.set_column(table.column_names.index("rms_y"), "rms_y", [values])
+    pq.write_table(table.replace_schema_metadata(meta), part)
+
+
+def test_i22_item19_a_part_whose_checksum_was_removed_is_refused(tmp_path, scenario_file, capsys):
+    out = tmp_path / "x.parquet"
+    run_study(_study(runs=2), out, workers=1)
+    part = _parts(out)[0]
+    _rewrite_part(part, drop=[b"auvsmc.checksum"], rms=123.0)
+    with pytest.raises(StudyMismatchError, match=rf"{re.escape(part.name)}: .*without a checksum"):
+        read_results(out)
+    with pytest.raises(StudyMismatchError, match="without a checksum"):
+        run_study(_study(runs=2), out, workers=1, resume=True)
+    capsys.readouterr()
+    assert main(["report", str(out), "--out", str(tmp_path / "r")]) == 2
+    assert part.name in capsys.readouterr().err and not (tmp_path / "r").exists()
+
+
+def test_i22_item21f_a_part_with_a_garbage_run_record_is_named(tmp_path, expected, capsys):
+    out = tmp_path / "g.parquet"
+    run_study(_study(), out, workers=1, chunk_size=4)
+    part = _parts(out)[1]
+    _rewrite_part(part, meta_updates={b"auvsmc.runs": b"\xff garbage"})
+    assert main(["report", str(out), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert part.name in err and "run record" in err and "Expecting value" not in err
+    notices = []
+    outcome = run_study(_study(), out, workers=1, chunk_size=4, resume=True, notice=notices.append)
+    assert outcome.computed == 4 and part.name in notices[0]
+    pd.testing.assert_frame_equal(read_results(out), expected)
+
+
+# --- issue 22, item 10: bounded memory, and studies too large refused with the estimate --------
+
+
+class _StopError(Exception):
+    pass
+
+
+def test_i22_item10_a_study_of_1e8_samples_streams_with_bounded_memory(tmp_path):
+    import tracemalloc
+
+    from auvsmc.studies.runner import missing_chunks
+
+    assert next(missing_chunks(10**12, {0, 2}, 3)) == [1, 3, 4]  # lazy: no list of 10**12
+
+    def stop(done, total):
+        if done:  # the first chunk is stored
+            raise _StopError
+
+    run_study(_study(runs=1), tmp_path / "warm.parquet", workers=1)  # numba compiled, untraced
+    study = _study(runs=10**8)  # 2e8 runs: before, a list of 2e8 run ids (about 8 GB)
+    tracemalloc.start()
+    try:
+        with pytest.raises(_StopError):
+            run_study(study, tmp_path / "big.parquet", workers=1, chunk_size=2, progress=stop,
+                      max_memory=2**62, max_disk=2**62)  # fmt: skip
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 64 * 2**20
+    assert len(read_results(tmp_path / "big.parquet")) == 2
+
+
+def test_i22_item10_1e8_runs_are_refused_with_the_estimate_before_anything(
+    scenario_file, tmp_path, capsys
+):
+    import tracemalloc
+
+    out = tmp_path / "huge.parquet"
+    args = ["montecarlo", str(scenario_file), "--runs", "100000000", "--out", str(out)]
+    tracemalloc.start()
+    try:
+        code = main([*args, "--max-memory", "1G"])
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    err = " ".join(capsys.readouterr().err.split())
+    assert code == 2 and not out.exists() and peak < 64 * 2**20
+    assert "200,000,000 rows x" in err and "bytes per row" in err and "--max-memory" in err
+
+
+@pytest.mark.parametrize(
+    ("limits", "refused", "named"),
+    [
+        (["--max-memory", "1k"], True, "rows x"),
+        (["--max-disk", "1k"], True, "rows x"),
+        (
+            ["--max-disk", "50k", "--trajectories", "0-1"],
+            True,
+            "4 trajectories x 1,001 samples x 20 signals",
+        ),
+        (["--max-memory", "1G", "--max-disk", "1G", "--trajectories", "0-1"], False, ""),
+        (["--max-memory", "lots"], True, "--max-memory: a size"),
+    ],
+)
+def test_i22_item10_max_memory_and_max_disk_both_ways(
+    scenario_file, tmp_path, capsys, limits, refused, named
+):
+    out, store = tmp_path / "s.parquet", tmp_path / "t.zarr"
+    args = ["montecarlo", str(scenario_file), "--runs", "2", "--out", str(out), "--workers", "1"]
+    code = main([*args, "--trajectory-store", str(store), *limits])
+    err = " ".join(capsys.readouterr().err.split())
+    if refused:
+        assert code == 2 and named in err and not out.exists() and not store.exists()
+    else:
+        assert code == 0 and len(read_results(out)) == 4
+
+
+# --- issue 22, item 12: a trajectory store has one writer and one study ------------------------
+
+
+def test_i22_item12_a_store_being_written_is_refused(scenario_file, tmp_path, capsys):
+    store = tmp_path / "t.zarr"
+    out = tmp_path / "b.parquet"
+    args = ["montecarlo", str(scenario_file), "--runs", "2", "--out", str(out), "--seed", "1"]
+    with exclusive_writer(store):  # study A is writing the store
+        code = main([*args, "--trajectories", "0", "--trajectory-store", str(store)])
+    err = " ".join(capsys.readouterr().err.split())
+    assert code == 2 and "is being written by" in err and str(store) in err
+    assert sorted(p.name for p in store.iterdir()) == ["_writer.lock"]
+    assert not list(out.glob("part-*"))
+    # The refused start left nothing in the way: the same command now runs.
+    assert main([*args, "--trajectories", "0", "--trajectory-store", str(store)]) == 0
+
+
+def test_i22_item12_a_store_of_another_study_is_refused(scenario_file, tmp_path, capsys):
+    pytest.importorskip("zarr")
+    from auvsmc.studies.trajectories import read_trajectories
+
+    store = tmp_path / "t.zarr"
+    a, b = tmp_path / "a.parquet", tmp_path / "b.parquet"
+    keep = ["--trajectories", "0", "--trajectory-store", str(store)]
+    base = ["montecarlo", str(scenario_file), "--workers", "1"]
+    assert main([*base, "--runs", "2", "--out", str(a), "--seed", "0", *keep]) == 0
+    runs_a = sorted(read_trajectories(store)["run"].values.tolist())
+    assert main([*base, "--runs", "1", "--out", str(b), "--seed", "1"]) == 0
+    capsys.readouterr()
+    code = main([*base, "--runs", "2", "--out", str(b), "--seed", "1", "--resume", *keep])
+    err = " ".join(capsys.readouterr().err.split())
+    assert code == 2 and "another study" in err and str(store) in err
+    assert sorted(read_trajectories(store)["run"].values.tolist()) == runs_a
+    assert len(read_results(b)) == 2  # B was not continued either
+
+
+def test_i22_item21a_after_a_failure_the_stored_runs_are_counted_on_disk(
+    scenario_file, tmp_path, capsys
+):
+    out = tmp_path / "l.parquet"
+    args = ["montecarlo", str(scenario_file), "--out", str(out), "--workers", "1"]
+    assert main([*args, "--runs", "2"]) == 0
+    (out / "_writer.lock").unlink()
+    (out / "_writer.lock").mkdir()  # the lock cannot be taken: the command fails at start
+    capsys.readouterr()
+    assert main([*args, "--runs", "2", "--resume"]) == 1
+    err = " ".join(capsys.readouterr().err.split())
+    assert "all 4 runs are stored" in err and "0 of 4" not in err and "--resume" not in err
+    _edit_manifest(out, total_runs=8, complete=False)  # as if interrupted: 4 of 8 runs stored
+    capsys.readouterr()
+    assert main([*args, "--runs", "4", "--resume"]) == 1
+    err = " ".join(capsys.readouterr().err.split())
+    assert "4 of 8 runs are stored" in err and "--resume to finish" in err

@@ -6,7 +6,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -37,6 +36,7 @@ from auvsmc.cli.common import (
     show,
 )
 from auvsmc.cli.options import ALLOW_IMPORT, FORMATS, OUT_DIR, OVERWRITE, STYLE
+from auvsmc.cli.study_plan import StudyOptions, plan_study
 from auvsmc.io import OutputExistsError
 from auvsmc.sim.batch import CHUNK_SIZE
 
@@ -80,95 +80,6 @@ def _study_table(frame: Any, title: str, point_labels: list[str] | None = None) 
     return table
 
 
-def _samples(text: str | None, runs: int) -> list[int]:
-    """``--trajectories 0-9,42`` as sample indices."""
-    if not text:
-        return []
-    out: list[int] = []
-    for part in text.split(","):
-        first, sep, last = part.strip().partition("-")
-        try:
-            lo = int(first)
-            hi = int(last) if sep else lo
-        except ValueError:
-            raise UserError(
-                f"--trajectories: expected sample numbers such as 0-9,42, got {part!r}"
-            ) from None
-        if not 0 <= lo <= hi < runs:
-            raise UserError(f"--trajectories: samples must be in 0..{runs - 1}, got {part!r}")
-        out += range(lo, hi + 1)
-    return sorted(set(out))
-
-
-@dataclass(frozen=True)
-class StudyOptions:
-    """The options of ``montecarlo`` and ``sweep``, as given on the command line."""
-
-    file: Path
-    out: Path
-    runs: int | None = None
-    seed: int | None = None
-    sets: list[str] = field(default_factory=list)
-    controllers: str | None = None
-    workers: int | None = None
-    dask: str | None = None
-    chunk_size: int = CHUNK_SIZE
-    resume: bool = False
-    force: bool = False
-    trajectories: str | None = None
-    trajectory_store: Path | None = None
-    #: ``sweep``: at least one axis is required.
-    need_axes: bool = False
-    #: Import the code the file names (``law = "module:Class"``).
-    allow_import: bool = False
-
-    def check(self) -> None:
-        """Raise :class:`UserError` for options that contradict each other or are out of
-        range (before the file is read)."""
-        if self.resume and self.force:
-            raise UserError("--resume and --force: give one (continue the study, or start again)")
-        if self.workers is not None and self.workers < 1:
-            raise UserError(f"--workers: must be >= 1, got {self.workers}")
-        if self.chunk_size < 1:
-            raise UserError(f"--chunk-size: must be >= 1, got {self.chunk_size}")
-
-
-def _plan(opts: StudyOptions) -> tuple[Any, list[int]]:
-    """The study of the options and its trajectory samples; every usage error as UserError."""
-    from auvsmc.files.sections import parse_set
-    from auvsmc.studies.study import Study, check_study_run
-
-    opts.check()
-    spec = load_file(opts.file, opts.allow_import)
-    doc = spec.document()
-    try:
-        axes = [parse_set(text, doc, spec.controllers) for text in opts.sets]
-        names = opts.controllers
-        labels = [n.strip() for n in names.split(",") if n.strip()] if names else None
-        study = Study(spec, runs=opts.runs, seed=opts.seed, axes=axes, controllers=labels)
-    except ValueError as exc:
-        raise UserError(str(exc)) from None
-    if opts.need_axes and not study.axes:
-        raise UserError("sweep: no axis; give --set PATH=V1,V2,... (or a [sweep] section)")
-    samples = _samples(opts.trajectories, study.runs)
-    if samples and opts.trajectory_store is None:
-        raise UserError("--trajectories: give the store with --trajectory-store PATH.zarr")
-    try:  # every refusal comes before the plan is printed
-        check_study_run(
-            study,
-            opts.out,
-            workers=opts.workers,
-            chunk_size=opts.chunk_size,
-            resume=opts.resume,
-            force=opts.force,
-            trajectories=opts.trajectory_store,
-            trajectory_samples=samples,
-        )
-    except ValueError as exc:
-        raise UserError(str(exc)) from None
-    return study, samples
-
-
 @contextmanager
 def _progress_bar(total: int) -> Iterator[tuple[Progress, Any]]:
     columns = (
@@ -203,6 +114,7 @@ def _execute(
         "trajectories": opts.trajectory_store,
         "trajectory_samples": samples,
         "progress": progress,
+        **opts.limits(),
     }
     if opts.dask is None:
         return run_study(study, opts.out, **options)
@@ -212,12 +124,31 @@ def _execute(
         return run_study(study, opts.out, executor=executor, **options)
 
 
+def _say_stored(out: Path) -> None:
+    """After a failure: how many runs are on disk (counted there, not what this command
+    stored: it may have failed before its first chunk, on a complete study), and whether
+    ``--resume`` has anything left to do."""
+    from auvsmc.studies.storage import count_stored
+
+    counts = count_stored(out)
+    if counts is None:  # no study there: nothing to resume
+        return
+    stored, total = counts
+    if stored >= total:
+        say(f"all {total:,} runs are stored in {out}; the study is complete")
+    else:
+        say(
+            f"{stored:,} of {total:,} runs are stored in {out}; run the same command with "
+            "--resume to finish"
+        )
+
+
 def _study_command(opts: StudyOptions) -> None:
     """Shared body of ``montecarlo`` and ``sweep``."""
     from auvsmc.io import DirectoryLockedError
     from auvsmc.studies.storage import StudyMismatchError, read_results
 
-    study, samples = _plan(opts)
+    study, samples = plan_study(opts)
     for reason in study.sampling_warnings():
         say(f"warning: {reason}", style="yellow")
     say(
@@ -252,10 +183,8 @@ def _study_command(opts: StudyOptions) -> None:
             raise typer.Exit(130) from None
         except Exception as exc:
             bar.stop()
-            stored = f"{state['done']:,} of {state['total']:,} runs are stored in {opts.out}"
             say(f"stopped: {type(exc).__name__}: {exc}", style="red")
-            if (opts.out / "_study.json").is_file():  # only then is there something to resume
-                say(f"{stored}; run the same command with --resume to finish")
+            _say_stored(opts.out)
             raise typer.Exit(1) from None
     elapsed = time.perf_counter() - start
     frame = read_results(opts.out)
@@ -293,6 +222,20 @@ _TRAJ = Annotated[
     typer.Option("--trajectories", help="Samples whose full signals to keep, e.g. 0-9,42."),
 ]
 _STORE = Annotated[Path | None, typer.Option(help="Zarr store of the trajectories (.zarr).")]
+_MAX_MEMORY = Annotated[
+    str | None,
+    typer.Option(
+        help="Most memory the results table may take, e.g. 8G (default: the memory "
+        "available); a larger study is refused before it starts, with the estimate."
+    ),
+]
+_MAX_DISK = Annotated[
+    str | None,
+    typer.Option(
+        help="Most disk space the results and trajectories may take, e.g. 50G (default: the "
+        "free space); a larger study is refused before it starts, with the estimate."
+    ),
+]
 
 
 @app.command()
@@ -311,6 +254,8 @@ def montecarlo(
     force: _FORCE = False,
     trajectories: _TRAJ = None,
     trajectory_store: _STORE = None,
+    max_memory: _MAX_MEMORY = None,
+    max_disk: _MAX_DISK = None,
     allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Monte Carlo study: the file's controllers on RUNS samples of its [uncertainty] and
@@ -332,6 +277,8 @@ def montecarlo(
             trajectories=trajectories,
             trajectory_store=trajectory_store,
             allow_import=allow_import,
+            max_memory=max_memory,
+            max_disk=max_disk,
         )
     )
 
@@ -363,6 +310,8 @@ def sweep(
     force: _FORCE = False,
     trajectories: _TRAJ = None,
     trajectory_store: _STORE = None,
+    max_memory: _MAX_MEMORY = None,
+    max_disk: _MAX_DISK = None,
     allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Sweep: the file's controllers on a full grid of field values (times RUNS Monte Carlo
@@ -384,6 +333,8 @@ def sweep(
             trajectory_store=trajectory_store,
             need_axes=True,
             allow_import=allow_import,
+            max_memory=max_memory,
+            max_disk=max_disk,
         )
     )
 
