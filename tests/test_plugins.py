@@ -160,3 +160,61 @@ def test_module_path_is_imported_only_with_allow_import(
     bad.write_text(SHORT + '[controllers.x]\nlaw = "marker_laws:NotALaw"\n')
     assert main(["validate", str(bad), "--allow-import"]) == 2
     assert "not a SlidingModeController subclass" in capsys.readouterr().err
+
+
+# --- modules that fail at import (issue #22) ----------------------------------------------------
+
+BROKEN_MODULES = {
+    "syntax": ("def reach(self, s:\n", "SyntaxError: "),
+    "runtime": (
+        'raise RuntimeError("no licence server\\nsee the log")\n',
+        "RuntimeError: no licence server",
+    ),
+}
+
+
+@pytest.mark.parametrize("kind", list(BROKEN_MODULES))
+def test_a_module_path_that_fails_at_import_is_one_line(
+    kind: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    source, first_line = BROKEN_MODULES[kind]
+    (tmp_path / f"broken_{kind}.py").write_text(source)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    file = tmp_path / "b.toml"
+    file.write_text(SHORT + f'[controllers.mine]\nlaw = "broken_{kind}:Law"\n')
+    assert main(["validate", str(file), "--allow-import"]) == 2
+    err = capsys.readouterr().err
+    line = next(x for x in err.splitlines() if "controllers.mine.law" in x)
+    assert line.startswith(
+        f"  controllers.mine.law: cannot import 'broken_{kind}:Law': {first_line}"
+    )
+    assert "see the log" not in err and "Traceback" not in err
+
+
+@pytest.fixture
+def broken_plugin(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
+    """An installed plug-in whose module raises at import."""
+    (tmp_path / "failing_laws.py").write_text(BROKEN_MODULES["runtime"][0])
+    info = tmp_path / "failing_laws-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: failing-laws\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[auvsmc.laws]\nfailing = failing_laws:Law\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    try:
+        assert controllers.register_plugins() == []
+        yield tmp_path
+    finally:
+        plugins.PLUGIN_ERRORS.clear()
+
+
+def test_a_plugin_that_fails_at_import_is_named_with_its_error(
+    broken_plugin: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    reason = "failing_laws:Law: RuntimeError: no licence server"
+    assert plugins.PLUGIN_ERRORS["failing"] == reason  # the first line only
+    file = broken_plugin / "p.toml"
+    file.write_text(SHORT + "[controllers.failing]\n")
+    assert main(["validate", str(file)]) == 2
+    err = capsys.readouterr().err
+    assert f"  controllers.failing: plug-in law 'failing' not loaded: {reason}\n" in err
+    assert "unknown controller" not in err

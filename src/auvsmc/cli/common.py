@@ -150,13 +150,12 @@ def load_file(file: Path, allow_import: bool) -> Any:
 def code_sources(file: Path, allow_import: bool) -> list[str]:
     """What code running ``file`` would import, one line per controller that is not built in:
     installed plug-ins, and ``module:Class`` paths (refused without ``--allow-import``)."""
-    import tomllib
-
     from auvsmc.control.plugins import is_import_path, plugin_sources
+    from auvsmc.files.scenario_file import ConfigError, read_document
 
     try:
-        sections = tomllib.loads(file.read_text()).get("controllers", {})
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, AttributeError):
+        sections = read_document(file).get("controllers", {})
+    except ConfigError:
         return []  # load() reports the problem
     plugins = plugin_sources()
     lines = []

@@ -114,6 +114,8 @@ def run_file(
 
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise UserError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
+    if out.resolve() == file.resolve() or (out.exists() and file.exists() and out.samefile(file)):
+        raise UserError(f"--out: {str(out)!r} is the scenario file itself; give another file")
     check_new(out, force)
     spec = load_file(file, allow_import)
     ctrl = spec.controller(controller)

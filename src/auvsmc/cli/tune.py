@@ -110,8 +110,11 @@ def tune_command(
     """Tune a controller's gains under Monte Carlo with optuna ([tune] section of FILE)."""
     _optuna()
     from auvsmc.cli.common import deferred_interrupt
+    from auvsmc.files.scenario_file import read_document
     from auvsmc.io import DirectoryLockedError
     from auvsmc.tuning import tune
+
+    read_document(file)  # a device, a huge or a too deeply nested file: refused before tune()
 
     bar = _TrialsBar()
     options: dict[str, Any] = {"holdout": holdout, "seed": seed}

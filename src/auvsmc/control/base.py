@@ -19,7 +19,7 @@ from typing import Annotated, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, Field
 
 from auvsmc.control.laws import (
     ADAPT_EULER,
@@ -27,6 +27,7 @@ from auvsmc.control.laws import (
     Params,
     law_terms,
 )
+from auvsmc.model.bounds import STRICT_NUMBERS, FromList
 
 __all__ = [
     "NonNegativePair",
@@ -48,12 +49,15 @@ def _per_channel(value: Any) -> Any:
     return value
 
 
+# A pair takes a list too (TOML has no tuples), with strict entries (``true`` is not a gain).
 PositivePair = Annotated[
     tuple[Annotated[float, Field(gt=0)], Annotated[float, Field(gt=0)]],
+    FromList,
     BeforeValidator(_per_channel),
 ]
 NonNegativePair = Annotated[
     tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(ge=0)]],
+    FromList,
     BeforeValidator(_per_channel),
 ]
 
@@ -73,7 +77,8 @@ class SlidingModeController(BaseModel):
         Name shown in tables and plots; empty means the registry name.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    # Strict numbers, as every model of a scenario file (auvsmc.model.bounds.STRICT_NUMBERS).
+    model_config = STRICT_NUMBERS
 
     #: Registry name of the controller.
     name: ClassVar[str] = "custom"

@@ -426,7 +426,7 @@ def law_class(name: str) -> type[SlidingModeController]:
     raise ValueError(f"controller: unknown name {name!r}; allowed: {', '.join(CONTROLLERS)}")
 
 
-def controller(name: str, **params: Any) -> SlidingModeController:
+def controller(name: str, /, **params: Any) -> SlidingModeController:
     """Build a registered controller with the paper's parameters, overriding some.
 
     Parameters
@@ -437,7 +437,8 @@ def controller(name: str, **params: Any) -> SlidingModeController:
         ``exponential``, ``super-twisting``, then installed plug-ins; or a ``module:Class`` path
         inside :func:`auvsmc.control.plugins.allowing_imports`.
     **params
-        Parameters of the controller model; unknown names are an error.
+        Parameters of the controller model; unknown names are an error (``name`` too: it is
+        positional only, so that ``name = 1`` in a file is an unknown parameter).
 
     Raises
     ------

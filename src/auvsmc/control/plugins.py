@@ -35,6 +35,7 @@ __all__ = [
     "PLUGIN_GROUP",
     "ImportNotAllowedError",
     "allowing_imports",
+    "failure",
     "import_law",
     "is_import_path",
     "load_plugins",
@@ -56,6 +57,18 @@ Registry = MutableMapping[str, tuple[type[SlidingModeController], dict[str, Any]
 
 class ImportNotAllowedError(ValueError):
     """A scenario file names Python code to import, and imports were not allowed."""
+
+
+def failure(exc: BaseException) -> str:
+    """An exception as one line: its type and the first line of its message.
+
+    Examples
+    --------
+    >>> failure(RuntimeError("no licence server\nretry later"))
+    'RuntimeError: no licence server'
+    """
+    lines = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {lines[0]}" if lines else type(exc).__name__
 
 
 def _controller_class(obj: Any, source: str) -> type[SlidingModeController]:
@@ -81,7 +94,7 @@ def load_plugins(registry: Registry) -> list[str]:
         try:
             cls = _controller_class(point.load(), source)
         except Exception as exc:  # a broken plug-in must not break auvsmc
-            PLUGIN_ERRORS[name] = f"{source}: {type(exc).__name__}: {exc}"
+            PLUGIN_ERRORS[name] = f"{source}: {failure(exc)}"
             continue
         PLUGIN_ERRORS.pop(name, None)
         _SOURCES[name] = source
@@ -119,7 +132,9 @@ def import_law(path: str) -> type[SlidingModeController]:
     ImportNotAllowedError
         Outside :func:`allowing_imports`.
     ValueError
-        If the path cannot be imported or is not a controller class (the message says which).
+        If the path cannot be imported (whatever its module raises at import: a
+        ``SyntaxError``, a ``RuntimeError`` ...) or is not a controller class; the message names
+        the path and the first line of the error.
     """
     if not _ALLOW_IMPORT.get():
         raise ImportNotAllowedError(
@@ -132,5 +147,5 @@ def import_law(path: str) -> type[SlidingModeController]:
         for part in qualname.split("."):
             obj = getattr(obj, part)
         return _controller_class(obj, path)
-    except (ImportError, AttributeError, TypeError) as exc:
-        raise ValueError(f"cannot import {path!r}: {type(exc).__name__}: {exc}") from None
+    except Exception as exc:  # the module's own code runs at import: any error can come
+        raise ValueError(f"cannot import {path!r}: {failure(exc)}") from None

@@ -20,14 +20,16 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, Field, model_validator
 from scipy import stats
+
+from auvsmc.model.bounds import STRICT_NUMBERS, FromList
 
 __all__ = ["Choice", "Distribution", "Normal", "TruncatedNormal", "Uniform"]
 
 
 class _Dist(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    model_config = STRICT_NUMBERS
 
     def draw(self, rng: np.random.Generator) -> float:
         """One value drawn with ``rng``."""
@@ -104,7 +106,9 @@ class Choice(_Dist):
     """One of ``values``, each equally likely."""
 
     dist: Literal["choice"] = "choice"
-    values: tuple[float, ...] = Field(min_length=1, description="values to choose from")
+    values: Annotated[tuple[float, ...], FromList] = Field(
+        min_length=1, description="values to choose from"
+    )
 
     def draw(self, rng: np.random.Generator) -> float:
         return float(self.values[int(rng.integers(len(self.values)))])

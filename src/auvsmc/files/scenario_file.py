@@ -18,7 +18,6 @@ value and what is allowed; unknown keys get a "did you mean" hint.
 from __future__ import annotations
 
 import difflib
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,9 +33,10 @@ from auvsmc.control.controllers import (
     controller,
     law_class,
 )
-from auvsmc.control.plugins import is_import_path
+from auvsmc.control.plugins import PLUGIN_ERRORS, is_import_path
 from auvsmc.files.distributions import Distribution
 from auvsmc.files.fieldpaths import document as document_of
+from auvsmc.files.reading import UnreadableFileError, parse, read_text
 from auvsmc.files.sections import (
     StudySettings,
     SweepAxis,
@@ -48,7 +48,7 @@ from auvsmc.files.validation import format_error, shown, user_errors
 from auvsmc.model.scenario import Off, Scenario, paper_scenario
 from auvsmc.sim.metrics import MetricSettings
 
-__all__ = ["ConfigError", "ScenarioFile", "load", "loads", "paper_file"]
+__all__ = ["ConfigError", "ScenarioFile", "load", "loads", "paper_file", "read_document"]
 
 
 class ConfigError(ValueError):
@@ -138,12 +138,11 @@ def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController],
                 errors.append(f"controllers.{label}.law: {exc}")
                 continue
         elif law not in CONTROLLERS:
+            where = f"controllers.{label}" + (".law" if "law" in sections[label] else "")
+            if law in PLUGIN_ERRORS:  # installed, but its import failed
+                errors.append(f"{where}: plug-in law {law!r} not loaded: {PLUGIN_ERRORS[law]}")
+                continue
             hint = difflib.get_close_matches(str(law), list(CONTROLLERS), n=1)
-            where = (
-                f"controllers.{label}.law"
-                if "law" in dict(sections[label])
-                else f"controllers.{label}"
-            )
             errors.append(
                 f"{where}: unknown controller {law!r}"
                 + (f"; did you mean {hint[0]!r}?" if hint else "")
@@ -219,20 +218,30 @@ def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
 def loads(text: str, source: str = "") -> ScenarioFile:
     """Parse and validate a scenario file's text."""
     try:
-        document = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError([f"not valid TOML: {exc}"], source) from None
+        document = parse(text)
+    except UnreadableFileError as exc:
+        raise ConfigError([str(exc)], source) from None
     return validate(document, source)
+
+
+def read_document(path: str | Path) -> dict[str, Any]:
+    """The parsed TOML document of a file, read within the bounds of
+    :mod:`auvsmc.files.reading` (a regular file of at most 10 MB, 32 levels deep).
+
+    Raises
+    ------
+    ConfigError
+        Saying why the file is not read.
+    """
+    try:
+        return parse(read_text(path))
+    except UnreadableFileError as exc:
+        raise ConfigError([str(exc)], str(path)) from None
 
 
 def load(path: str | Path) -> ScenarioFile:
     """Read, parse and validate a scenario file."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError([f"cannot read the file: {exc}"], str(path)) from None
-    return loads(text, str(path))
+    return validate(read_document(path), str(path))
 
 
 # --- writing -----------------------------------------------------------------------------------

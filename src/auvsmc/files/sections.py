@@ -54,7 +54,7 @@ _DISTRIBUTIONS: dict[str, type[BaseModel]] = {
 class StudySettings(BaseModel):
     """The ``[study]`` section."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
 
     runs: int | None = Field(
         None, ge=1, le=100_000_000, description="Monte Carlo samples per grid point (1..1e8)"

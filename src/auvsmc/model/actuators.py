@@ -26,10 +26,11 @@ import numpy as np
 from pydantic import Field, StrictInt, model_validator
 
 from auvsmc._jit import jit_inline
-from auvsmc.model.bounds import PositiveOrInfinite, StrictModel
+from auvsmc.model.bounds import FromList, PositiveOrInfinite, StrictModel
 
 __all__ = [
     "MAX_DELAY",
+    "MIN_TIME_CONSTANT_STEPS",
     "RudderLimits",
     "apply_rate_limit",
     "command_to_input",
@@ -39,6 +40,10 @@ __all__ = [
 
 #: Longest transport delay of the rudders, in controller samples.
 MAX_DELAY = 10_000
+#: Shortest servo time constant, in RK4 steps ``h = ts / n_sub``. Far below the step (RK4 is
+#: unstable beyond ``h / T = 2.79``) a servo is an ideal rudder, ``time_constant = 0``, that the
+#: arithmetic cannot integrate: ``1 / T`` overflows for ``T`` near 1e-308.
+MIN_TIME_CONSTANT_STEPS = 1e-3
 
 NonNegative = Annotated[float, Field(ge=0)]
 Delay = Annotated[StrictInt, Field(ge=0, le=MAX_DELAY)]
@@ -69,25 +74,25 @@ class RudderLimits(StrictModel):
         none).
     """
 
-    max_angle: tuple[PositiveOrInfinite, PositiveOrInfinite] = Field(
+    max_angle: Annotated[tuple[PositiveOrInfinite, PositiveOrInfinite], FromList] = Field(
         (math.inf, math.inf),
         description="saturation of the rudder position, stern and bow (rad, > 0; inf: none)",
     )
-    max_rate: tuple[PositiveOrInfinite, PositiveOrInfinite] = Field(
+    max_rate: Annotated[tuple[PositiveOrInfinite, PositiveOrInfinite], FromList] = Field(
         (math.inf, math.inf),
         description="limit of the rudder speed (rad per normalized time, > 0; inf: none)",
     )
-    time_constant: tuple[NonNegative, NonNegative] = Field(
+    time_constant: Annotated[tuple[NonNegative, NonNegative], FromList] = Field(
         (0.0, 0.0),
         description="first-order servo time constant T (normalized time, >= 0; 0: ideal)",
     )
-    delay: tuple[Delay, Delay] = Field(
+    delay: Annotated[tuple[Delay, Delay], FromList] = Field(
         (0, 0), description="transport delay of the command (whole controller samples, 0..10000)"
     )
-    dead_band: tuple[NonNegative, NonNegative] = Field(
+    dead_band: Annotated[tuple[NonNegative, NonNegative], FromList] = Field(
         (0.0, 0.0), description="a command below this magnitude gives 0 (rad, 0..max_angle)"
     )
-    quantum: tuple[NonNegative, NonNegative] = Field(
+    quantum: Annotated[tuple[NonNegative, NonNegative], FromList] = Field(
         (0.0, 0.0), description="the command is rounded to a multiple of this (rad, 0..max_angle)"
     )
 
@@ -111,6 +116,18 @@ class RudderLimits(StrictModel):
             and max(self.dead_band) == 0.0
             and max(self.quantum) == 0.0
         )
+
+    def step_errors(self, ts: float, n_sub: int = 1) -> list[str]:
+        """Servo time constants too small for the RK4 step ``h = ts / n_sub`` (empty: none):
+        each must be 0 or at least :data:`MIN_TIME_CONSTANT_STEPS` ``h``."""
+        shortest = MIN_TIME_CONSTANT_STEPS * ts / n_sub
+        return [
+            f"rudders.time_constant.{i}: must be 0 (an ideal servo) or at least "
+            f"{shortest:g} = h / {1 / MIN_TIME_CONSTANT_STEPS:g} (h = ts / n_sub, the RK4 "
+            f"step), got {tau:g}"
+            for i, tau in enumerate(self.time_constant)
+            if 0.0 < tau < shortest
+        ]
 
     def sampling_warnings(self, ts: float, n_sub: int = 1) -> list[str]:
         """Reasons why the RK4 step is too coarse for the servo (empty: none).

@@ -1,9 +1,11 @@
 """The validation vocabulary shared by the scenario parts (SPEC §4): bounds and field types.
 
 The numeric bounds of every amplitude, frequency and SNR, the frozen :class:`StrictModel`
-base that rejects NaN and infinity, the may-be-infinite float types, and :data:`Off` (``false``
-in a file switches a part off). :mod:`auvsmc.model.parts`, :mod:`auvsmc.model.disturbances`
-and :mod:`auvsmc.model.actuators` build on it.
+base that rejects NaN and infinity and validates in pydantic's strict mode (a bool or a string
+is not a number), :data:`FromList` for the tuple fields that a file spells as lists, the
+may-be-infinite float types, and :data:`Off` (``false`` in a file switches a part off).
+:mod:`auvsmc.model.parts`, :mod:`auvsmc.model.disturbances` and :mod:`auvsmc.model.actuators`
+build on it.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any
 
-from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, Strict
 
 __all__ = [
     "BIG",
@@ -19,8 +21,10 @@ __all__ = [
     "MAX_RELATIVE",
     "MAX_SNR_DB",
     "MIN_SNR_DB",
+    "STRICT_NUMBERS",
     "AngularFrequency",
     "Finite",
+    "FromList",
     "MaybeInfinite",
     "Off",
     "Phase",
@@ -46,9 +50,18 @@ Finite = Annotated[float, Field(ge=-BIG, le=BIG)]
 Weight = Finite
 
 
+#: The configuration of every model a file is validated with: frozen, no unknown key, no NaN or
+#: infinity (unless a field says so), and pydantic's strict mode: ``true`` or ``"0.2"`` is not
+#: a number (an int is still a float), and ``1.0`` is not an int.
+STRICT_NUMBERS = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False, strict=True)
+#: Marks a tuple field (a pair, a list of parts) of a strict model: it also takes a list, as
+#: TOML and JSON have no tuples. Its entries stay strict.
+FromList = Strict(False)
+
+
 class StrictModel(BaseModel):
     # NaN and infinity are rejected except where a field says so (limits and end times).
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    model_config = STRICT_NUMBERS
 
 
 def _not_nan(value: float) -> float:

@@ -12,13 +12,14 @@ static derivation here and by the time-varying plant (variation of the Table-1 c
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, Field
 
 from auvsmc._jit import jit_inline
+from auvsmc.model.bounds import STRICT_NUMBERS, FromList
 
 __all__ = [
     "HYDRODYNAMIC_NAMES",
@@ -86,7 +87,7 @@ class HydrodynamicCoefficients(BaseModel):
     so on; ``Yds``/``Ydb`` are the stern/bow rudder sway-force derivatives.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    model_config = STRICT_NUMBERS
 
     m: float = Field(0.0358, gt=0, description="mass (normalized)")
     Iz: float = Field(0.0022, gt=0, description="yaw moment of inertia (normalized)")
@@ -144,7 +145,8 @@ class HydrodynamicCoefficients(BaseModel):
 #: Table 1 of the paper.
 TABLE1 = HydrodynamicCoefficients()
 
-Matrix2 = tuple[tuple[float, float], tuple[float, float]]
+Row2 = Annotated[tuple[float, float], FromList]
+Matrix2 = Annotated[tuple[Row2, Row2], FromList]
 
 
 class PlantCoefficients(BaseModel):
@@ -153,7 +155,7 @@ class PlantCoefficients(BaseModel):
     Defaults are the matrices printed in the paper (SPEC §1, source ``printed``).
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    model_config = STRICT_NUMBERS
 
     A: Matrix2 = Field(
         ((-1.4776, -0.3083), (-1.8673, -1.2682)),

@@ -20,6 +20,7 @@ from auvsmc.model.bounds import (
     MAX_FREQUENCY,
     AngularFrequency,
     Finite,
+    FromList,
     MaybeInfinite,
     Phase,
     StrictModel,
@@ -41,7 +42,9 @@ Entry = Literal["acceleration", "rudder", "output"]
 EntryField = Annotated[Entry, Field(description="where it enters: acceleration, rudder, output")]
 #: The weights of the two channels of an entry: ``(1, 1)`` both, matched; ``(1, 0)`` the first.
 Channels = Annotated[
-    tuple[Weight, Weight], Field(description="weights of the two channels of the entry (1)")
+    tuple[Weight, Weight],
+    FromList,
+    Field(description="weights of the two channels of the entry (1)"),
 ]
 Start = Annotated[Finite, Field(description="start time (normalized time)")]
 Stop = Annotated[MaybeInfinite, Field(description="end time (normalized time; inf: never)")]

@@ -24,6 +24,7 @@ from auvsmc.model.bounds import (
     MIN_SNR_DB,
     AngularFrequency,
     Finite,
+    FromList,
     Off,
     Phase,
     StrictModel,
@@ -129,10 +130,10 @@ class Reference(StrictModel):
     Default: the paper's ``[y_d, psi_d] = [2 sin t, sin t]``.
     """
 
-    y: tuple[ReferenceTerm, ...] = Field(
+    y: Annotated[tuple[ReferenceTerm, ...], FromList] = Field(
         (SinusoidTerm(amplitude=2.0),), description="terms of y_d (normalized length)"
     )
-    psi: tuple[ReferenceTerm, ...] = Field(
+    psi: Annotated[tuple[ReferenceTerm, ...], FromList] = Field(
         (SinusoidTerm(amplitude=1.0),), description="terms of psi_d (rad)"
     )
 
@@ -202,7 +203,7 @@ class ParameterVariation(StrictModel):
     omega: VariationFrequency = 0.5
     phase: Phase = 0.0
     offset: RelativeOffset = 0.0
-    coefficients: tuple[str, ...] | None = Field(
+    coefficients: Annotated[tuple[str, ...], FromList] | None = Field(
         None, description="names of the coefficients to vary (not set: all)"
     )
     per_coefficient: dict[str, CoefficientVariation] = Field(

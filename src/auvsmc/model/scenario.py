@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, Field, model_validator
 
 from auvsmc.model.actuators import RudderLimits
+from auvsmc.model.bounds import FromList
 from auvsmc.model.coefficients import (
     CoefficientSource,
     HydrodynamicCoefficients,
@@ -200,7 +201,7 @@ class Scenario(StrictModel):
     variation: Annotated[ParameterVariation | None, Off] = Field(
         ParameterVariation(), description="time variation of the true plant; false: none"
     )
-    disturbances: tuple[Disturbance, ...] = Field(
+    disturbances: Annotated[tuple[Disturbance, ...], FromList] = Field(
         (StepDisturbance(),), description="disturbances (summed)"
     )
     current: Annotated[OceanCurrent | None, Off] = Field(
@@ -239,6 +240,9 @@ class Scenario(StrictModel):
                 f"duration / ts * n_sub: at most {MAX_PLANT_STEPS:.0e} RK4 steps, got "
                 f"{steps * self.n_sub:.3g}"
             )
+        servo_errors = self.rudders.step_errors(self.ts, self.n_sub)
+        if servo_errors:
+            raise ValueError(servo_errors[0])
         if (
             self.variation is not None
             and self.variation.target == "table1"

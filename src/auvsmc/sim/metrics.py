@@ -13,10 +13,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, Field
 from scipy.fft import rfft, rfftfreq
 from scipy.signal import get_window
 
+from auvsmc.model.bounds import STRICT_NUMBERS
 from auvsmc.sim.result import SimulationResult
 
 __all__ = [
@@ -413,7 +414,7 @@ class MetricSettings(BaseModel):
     than a window's start gives NaN for that metric, so short scenarios set their own starts.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    model_config = STRICT_NUMBERS
 
     steady_start: float = Field(STEADY_START, ge=0, description="start of the RMS window")
     chattering_start: float = Field(

@@ -47,7 +47,7 @@ METRICS = tuple(name for name in summary_columns() if name != "status")
 class _Section(BaseModel):
     """The scalar keys of ``[tune]`` (validated by pydantic, so errors have ranges)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)  # "2" is not a count
 
     controller: str | None = Field(None, description="label of the tuned [controllers.*]")
     trials: int = Field(100, ge=1, le=1_000_000, description="optuna trials (1..1e6)")
