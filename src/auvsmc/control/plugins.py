@@ -64,7 +64,7 @@ def failure(exc: BaseException) -> str:
 
     Examples
     --------
-    >>> failure(RuntimeError("no licence server\nretry later"))
+    >>> failure(RuntimeError("no licence server\\nretry later"))
     'RuntimeError: no licence server'
     """
     lines = str(exc).strip().splitlines()
