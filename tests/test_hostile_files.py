@@ -409,3 +409,18 @@ def test_run_refuses_to_write_over_its_input(
     assert main(["run", str(source), "--out", str(out), "--force"]) == 2
     assert "is the scenario file itself" in capsys.readouterr().err
     assert source.read_bytes() == before
+
+
+def test_the_python_tune_reads_its_file_within_the_same_bounds(tmp_path: Path) -> None:
+    # auvsmc.tune(path) reads the file itself (not through the CLI's check): /dev/zero would
+    # be read until memory runs out, and a deep document would raise RecursionError.
+    pytest.importorskip("optuna")
+    from auvsmc.files.scenario_file import ConfigError
+    from auvsmc.tuning.api import load_settings
+
+    with pytest.raises(ConfigError, match=r"not a regular file \(a character device\)"):
+        load_settings("/dev/zero")
+    deep = tmp_path / "deep.toml"
+    deep.write_text("a = " + "{b = " * 500 + "1" + "}" * 500 + "\n")
+    with pytest.raises(ConfigError, match="nested deeper than 32 levels"):
+        load_settings(deep)

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import tomllib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,6 +13,7 @@ from typing import Any
 import optuna
 import pandas as pd
 
+from auvsmc.files.reading import UnreadableFileError, parse, read_text
 from auvsmc.files.scenario_file import ConfigError, ScenarioFile, validate
 from auvsmc.io import (
     STUDY_MANIFEST,
@@ -57,11 +57,11 @@ def load_settings(
         spec, section, text, name = source, {}, None, "a ScenarioFile"
     else:
         name = str(source)
-        try:
-            text = Path(source).read_text(encoding="utf-8")
-            document = tomllib.loads(text)
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-            raise ConfigError([f"cannot read the file: {exc}"], name) from None
+        try:  # within the bounds of every file read (a regular file, 10 MB, 32 levels)
+            text = read_text(source)
+            document = parse(text)
+        except UnreadableFileError as exc:
+            raise ConfigError([str(exc)], name) from None
         spec = validate(document, name)
         section = document.get("tune", {})
     settings, errors = parse_tune(section, spec, overrides)
