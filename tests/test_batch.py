@@ -85,6 +85,36 @@ def test_bad_arguments(kwargs: dict, fragment: str) -> None:
         auvsmc.simulate_many(SHORT, auvsmc.controller("blc"), **kwargs)
 
 
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"seeds": [1.5]}, "seeds: each seed must be a non-negative integer, got 1.5"),
+        ({"seeds": [0, "1"]}, "seeds: each seed must be a non-negative integer, got '1'"),
+        ({"seeds": [True]}, "seeds: each seed must be a non-negative integer, got True"),
+        (
+            {"seeds": 2.0},
+            "seeds: must be a count (an integer >= 1) or an iterable of non-negative "
+            "integers, got 2.0",
+        ),
+        ({"workers": 1.5}, "workers: must be a positive integer or None (all cores), got 1.5"),
+        ({"workers": True}, "workers: must be a positive integer or None (all cores), got True"),
+        ({"chunk_size": 2.5}, "chunk_size: must be a positive integer, got 2.5"),
+    ],
+)
+def test_non_integer_seeds_and_workers_are_refused(kwargs: dict, message: str) -> None:
+    # Issue 22 item 21: seeds=[1.5] ran seed 1 and workers=1.5 was accepted.
+    with pytest.raises(ValueError) as caught:
+        auvsmc.simulate_many(SHORT, auvsmc.controller("blc"), **kwargs)
+    assert str(caught.value) == message
+
+
+def test_integer_like_seeds_and_workers_are_accepted() -> None:
+    frame = auvsmc.simulate_many(
+        SHORT, auvsmc.controller("blc"), seeds=[np.int64(3)], workers=np.int64(1)
+    )
+    assert list(frame["seed"]) == [3]
+
+
 def test_bad_objects() -> None:
     with pytest.raises(ValueError, match="controllers"):
         auvsmc.simulate_many(SHORT, [], seeds=1)

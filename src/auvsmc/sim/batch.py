@@ -49,18 +49,26 @@ _Payload = TypeVar("_Payload")
 _Result = TypeVar("_Result")
 
 
+def _is_integer(value: object) -> bool:
+    # An integer (Python's or numpy's), not a bool: 1.5 or True as a count or a seed is a
+    # caller's mistake, not something to round.
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
 def check_parallelism(workers: int | None, chunk_size: int) -> None:
     """Check a worker count (``None``: every core) and a chunk size.
 
     Raises
     ------
     ValueError
-        Naming the argument and its allowed range.
+        Naming the argument and its allowed range (positive integers).
     """
-    if workers is not None and (isinstance(workers, bool) or workers < 1):
-        raise ValueError(f"workers: must be >= 1 or None (all cores), got {workers}")
-    if isinstance(chunk_size, bool) or chunk_size < 1:
-        raise ValueError(f"chunk_size: must be >= 1, got {chunk_size}")
+    if workers is not None and not (_is_integer(workers) and workers >= 1):
+        raise ValueError(
+            f"workers: must be a positive integer or None (all cores), got {workers!r}"
+        )
+    if not (_is_integer(chunk_size) and chunk_size >= 1):
+        raise ValueError(f"chunk_size: must be a positive integer, got {chunk_size!r}")
 
 
 def _as_list(value: Any, kind: type, name: str) -> list[Any]:
@@ -74,13 +82,22 @@ def _as_list(value: Any, kind: type, name: str) -> list[Any]:
 
 
 def _seeds(seeds: int | Iterable[int]) -> list[int]:
-    if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool):
-        seeds = int(seeds)
-        if seeds < 1:
-            raise ValueError(f"seeds: a count must be >= 1, got {seeds}")
-        return list(range(seeds))
-    out = [int(s) for s in seeds]  # type: ignore[union-attr]
-    if not out or min(out) < 0:
+    if _is_integer(seeds):
+        count = int(seeds)  # type: ignore[arg-type]
+        if count < 1:
+            raise ValueError(f"seeds: a count must be >= 1, got {count}")
+        return list(range(count))
+    if isinstance(seeds, str | bytes) or not isinstance(seeds, Iterable):
+        raise ValueError(
+            "seeds: must be a count (an integer >= 1) or an iterable of non-negative "
+            f"integers, got {seeds!r}"
+        )
+    out = []
+    for seed in seeds:
+        if not (_is_integer(seed) and seed >= 0):
+            raise ValueError(f"seeds: each seed must be a non-negative integer, got {seed!r}")
+        out.append(int(seed))
+    if not out:
         raise ValueError("seeds: give at least one seed, each a non-negative integer")
     return out
 
