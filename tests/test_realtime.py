@@ -8,7 +8,11 @@ import numpy as np
 import pytest
 
 from auvsmc import SlidingModeController, controller, paper_scenario, simulate
-from auvsmc.interfaces.realtime import RealTimeController, SingularControlError
+from auvsmc.interfaces.realtime import (
+    NonFiniteControlError,
+    RealTimeController,
+    SingularControlError,
+)
 from auvsmc.model.plant import plant_derivative
 
 
@@ -121,3 +125,64 @@ def test_sampling_advice_never_suggests_an_impossible_sample_time() -> None:
     assert "use Ts <" not in reason and "use phi > k Ts = 0.008" in reason
     (reason,) = BoundaryLayerSMC(phi=0.001).sampling_warnings(1e-3)
     assert "use Ts < 0.000125 (or phi > k Ts = 0.008)" in reason
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"ts": True}, "ts: must be a finite number > 0, got True"),
+        ({"ts": "0.001"}, "ts: must be a finite number > 0, got '0.001'"),
+        ({"ts": 1e-3, "surge_speed": math.inf}, "surge_speed: must be a finite number > 0"),
+        ({"ts": 1e-3, "singular_tol": 2}, "singular_tol: must be a number in (0, 1)"),
+        ({"ts": 1e-3, "singular_tol": 1.0}, "singular_tol: must be a number in (0, 1)"),
+        ({"ts": 1e-3, "singular_tol": False}, "singular_tol: must be a number in (0, 1)"),
+        ({"ts": 1e-3, "max_angle": (True, 1.0)}, "max_angle: must be two numbers > 0"),
+        ({"ts": 1e-3, "max_rate": (math.nan, 1.0)}, "max_rate: must be two numbers > 0"),
+        ({"ts": 1e-3, "max_rate": 5.0}, "max_rate: must be two numbers > 0"),
+        ({"ts": 1e-3, "rudders": (0.4, 0.4)}, "rudders: expected a RudderLimits"),
+    ],
+)
+def test_construction_arguments_are_checked(kwargs: dict, message: str) -> None:
+    # Issue 22 item 17: singular_tol=2 made every step raise, ts=True was a sample time of 1.
+    with pytest.raises((ValueError, TypeError)) as caught:
+        RealTimeController(controller("asmc"), **kwargs)
+    assert str(caught.value).startswith(message)
+
+
+def test_a_non_finite_reset_state_is_refused() -> None:
+    # Issue 22 item 17: reset(state=(nan, nan)) was accepted and every step then gave (nan, nan).
+    rt = RealTimeController(controller("asmc"), ts=1e-3)
+    with pytest.raises(ValueError, match="state: k_hat_2 must be a finite number, got nan"):
+        rt.reset(state=(0.5, math.nan))
+    with pytest.raises(ValueError, match="state: needs 2 entries"):
+        rt.reset(state=(0.5,))
+    with pytest.raises(ValueError, match="hold: delta_b must be a finite number"):
+        rt.hold(0.0, math.inf)
+    assert rt.state == (0.0, 0.0)
+
+
+@pytest.mark.parametrize(
+    ("measurement", "state"),
+    [
+        ((1e308, 1e308, 0.1, 1e308), None),  # the command overflows
+        ((0.0, 1e200, 0.1, 0.0), None),  # the command is finite, Khat's update overflows
+        ((0.0, 0.0, 0.1, 1.0), (1e308, 1e308)),  # a huge (finite) state given to reset
+    ],
+)
+def test_a_non_finite_command_raises_and_keeps_the_state(
+    measurement: tuple[float, ...], state: tuple[float, float] | None
+) -> None:
+    # Issue 22 item 17: a measurement of 1e308 returned (nan, nan) without a word: every step
+    # now returns finite rudders or raises, with the controller as it was before the step.
+    rt = RealTimeController(controller("asmc"), ts=1e-3, max_angle=(0.4, 0.4))
+    rt.reset(state)
+    if state is None:  # a first step, so that there is a command to keep
+        rt.step(0.0, (0.0, 0.0, 0.1, 1.0), (0, 0, 0, 0, 0, 0))
+    before = (rt.state, rt.command)
+    with pytest.raises(NonFiniteControlError, match=r"t = 0\.001: .* not finite") as caught:
+        rt.step(1e-3, measurement, (0, 0, 0, 0, 0, 0))
+    assert isinstance(caught.value, ValueError)
+    assert "measurement (v, r, psi, y)" in str(caught.value)
+    assert (rt.state, rt.command) == before
+    rt.reset()
+    assert all(math.isfinite(d) for d in rt.step(0.0, (0.0, 0.0, 0.1, 1.0), (0,) * 6))

@@ -45,6 +45,7 @@ from numpy.typing import NDArray
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, LAW_NONE, N_STATE
+from auvsmc.interfaces.arguments import check_finite, check_pair, check_positive, is_number
 from auvsmc.model.actuators import RudderLimits, servo_rate
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
 from auvsmc.sim.kernel import (
@@ -57,22 +58,25 @@ from auvsmc.sim.kernel import (
     nominal_tuple,
 )
 
-__all__ = ["RealTimeController", "SingularControlError"]
-
-
-def _check_finite(name: str, values: Sequence[float], fields: tuple[str, ...]) -> None:
-    """Raise ValueError naming the entry of ``values`` that is missing or not finite."""
-    if len(values) != len(fields):
-        raise ValueError(
-            f"{name}: needs {len(fields)} entries ({', '.join(fields)}), got {len(values)}"
-        )
-    for field, value in zip(fields, values, strict=True):
-        if not math.isfinite(value):
-            raise ValueError(f"{name}: {field} must be a finite number, got {value}")
+__all__ = ["NonFiniteControlError", "RealTimeController", "SingularControlError"]
 
 
 class SingularControlError(RuntimeError):
     """B_n of eq. (18) cannot be inverted at this measurement (|cos psi| too small)."""
+
+
+class NonFiniteControlError(ValueError):
+    """The step's rudder command or next controller state is not finite.
+
+    The measurement, the reference and the controller state are finite but beyond what the
+    law can act on (e.g. a sensor reading of 1e308 overflows the command to ``inf``, then
+    ``nan``). The controller is left as it was before the step.
+    """
+
+
+# The kernel's answer when the command, the held rudders or the next controller state are
+# not finite (a code of this module only: the simulation reports divergence instead).
+_STATUS_NOT_FINITE = -1
 
 
 # The memory of a controller between samples, one float array updated in place.
@@ -111,6 +115,15 @@ def _step(
     memory[_S2] = s2
     if code != STATUS_OK:
         return code
+    # The next controller state, checked with the command before anything is written: a step
+    # that fails leaves the controller as it was (the delay line's row k is written again by
+    # the next step, as k does not move).
+    c0 = memory[_C0] + ts * rate0 if n_state > 0 else memory[_C0]
+    c1 = memory[_C1] + ts * rate1 if n_state > 1 else memory[_C1]
+    if not (
+        math.isfinite(cmd_s) and math.isfinite(cmd_b) and math.isfinite(c0) and math.isfinite(c1)
+    ):
+        return _STATUS_NOT_FINITE
     k = int(memory[_K])
     held_s, held_b, _, _, _, _ = actuator_step(
         (cmd_s, cmd_b),
@@ -121,16 +134,16 @@ def _step(
         (0.0, 0.0),
         ts,
     )
+    if not (math.isfinite(held_s) and math.isfinite(held_b)):
+        return _STATUS_NOT_FINITE
     memory[_HELD_S] = held_s
     memory[_HELD_B] = held_b
     memory[_CMD_S] = cmd_s
     memory[_CMD_B] = cmd_b
     memory[_K] = k + 1
     memory[_COS_PREV] = cos_m
-    if n_state > 0:
-        memory[_C0] += ts * rate0
-    if n_state > 1:
-        memory[_C1] += ts * rate1
+    memory[_C0] = c0
+    memory[_C1] = c1
     return code
 
 
@@ -151,7 +164,7 @@ class RealTimeController:
     max_angle, max_rate : (float, float)
         Rudder limits (rad, rad per unit time); ``inf``: none. Ignored if ``rudders`` is given.
     singular_tol : float
-        ``step`` raises :class:`SingularControlError` when ``|cos psi| <`` this.
+        ``step`` raises :class:`SingularControlError` when ``|cos psi| <`` this; in (0, 1).
     rudders : RudderLimits, optional
         The rudders' actuator model (SPEC §9), e.g. a scenario's ``rudders``. The controller
         applies quantisation, dead band, delay and saturation to the law's command; an ideal
@@ -159,8 +172,26 @@ class RealTimeController:
         (``time_constant > 0``) belongs to the outside loop: ``step`` then returns the servo
         input ``u_k``, and :meth:`servo_rate` gives the servo's equation to integrate.
 
+    Raises
+    ------
+    ValueError
+        If an argument is out of its range (the message names it and the range): ``ts`` and
+        ``surge_speed`` finite numbers > 0 (not a bool), ``singular_tol`` in (0, 1) (a
+        tolerance of 1 or more makes every step singular), the limits two numbers > 0.
+    TypeError
+        If ``controller`` or ``rudders`` is not of its type.
+
     Notes
     -----
+    Every :meth:`step` either returns finite rudders or raises: the controller never hands a
+    NaN to the rudders, and it has no status flag to poll. A non-finite or wrong-length
+    measurement, reference, ``reset`` state or ``hold`` angle is a ``ValueError`` naming the
+    entry; finite inputs that the law cannot act on (the command or the next controller state
+    overflows, e.g. a measurement of 1e308) raise :class:`NonFiniteControlError` (a
+    ``ValueError``), and a singular heading :class:`SingularControlError`. A step that raises
+    leaves the controller as it was, so a loop that catches the error can hold its last
+    rudders, or stop, and go on with the next sample.
+
     The compiled step is loaded from numba's on-disk cache on first use, which takes about
     0.2 s: call :meth:`warmup` before a loop with a deadline.
     """
@@ -180,20 +211,19 @@ class RealTimeController:
             raise TypeError(
                 f"controller: expected a SlidingModeController, got {type(controller).__name__}"
             )
-        for name, value in (
-            ("ts", ts),
-            ("surge_speed", surge_speed),
-            ("singular_tol", singular_tol),
-        ):
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
+        check_positive("ts", ts)
+        check_positive("surge_speed", surge_speed)
+        if not (is_number(singular_tol) and 0 < singular_tol < 1):
+            raise ValueError(
+                "singular_tol: must be a number in (0, 1) (|cos psi| is at most 1: a larger "
+                f"tolerance makes every step singular), got {singular_tol!r}"
+            )
         if rudders is None:
-            for name, pair in (("max_angle", max_angle), ("max_rate", max_rate)):
-                if len(pair) != 2 or not all(v > 0 for v in pair):
-                    raise ValueError(
-                        f"{name}: must be two numbers > 0 (inf: no limit), got {pair!r}"
-                    )
+            check_pair("max_angle", max_angle)
+            check_pair("max_rate", max_rate)
             rudders = RudderLimits(max_angle=max_angle, max_rate=max_rate)
+        elif not isinstance(rudders, RudderLimits):
+            raise TypeError(f"rudders: expected a RudderLimits, got {type(rudders).__name__}")
         if controller.adaptation_mode != ADAPT_EULER:
             raise ValueError(
                 "controller.adaptation: a real-time loop integrates the controller "
@@ -240,13 +270,19 @@ class RealTimeController:
 
     def reset(self, state: Sequence[float] | None = None) -> None:
         """Start again: controller state at its initial value (or ``state``), rudders at rest,
-        the delay line empty."""
-        initial = self.controller.initial_state() if state is None else np.asarray(state)
-        if len(initial) != self._n_state:
-            raise ValueError(
-                f"state: needs {self._n_state} entries "
-                f"({', '.join(self.controller.state_names) or 'none'})"
-            )
+        the delay line empty.
+
+        Raises
+        ------
+        ValueError
+            If ``state`` has not one finite number per state entry (the controller is then
+            left as it was).
+        """
+        if state is None:
+            initial = np.asarray(self.controller.initial_state(), dtype=np.float64)
+        else:
+            check_finite("state", state, tuple(self.controller.state_names))
+            initial = np.asarray(state, dtype=np.float64)
         self._memory[:] = 0.0
         self._memory[: self._n_state] = initial
         self._memory[_COS_PREV] = 0.0  # sign of cos psi unknown before the first sample
@@ -288,7 +324,14 @@ class RealTimeController:
 
     def hold(self, delta_s: float, delta_b: float) -> None:
         """Tell the controller the rudder angles actually applied (e.g. limited by the
-        actuator): the rate limit of an ideal rudder's next step starts from them."""
+        actuator): the rate limit of an ideal rudder's next step starts from them.
+
+        Raises
+        ------
+        ValueError
+            If an angle is not a finite number.
+        """
+        check_finite("hold", (delta_s, delta_b), ("delta_s", "delta_b"))
         self._memory[_HELD_S] = delta_s
         self._memory[_HELD_B] = delta_b
 
@@ -352,20 +395,23 @@ class RealTimeController:
         ------
         SingularControlError
             If ``|cos psi| < singular_tol`` or the heading crossed +-pi/2 since the last step.
+        NonFiniteControlError
+            If the command, the held rudders or the next controller state is not finite
+            (finite inputs beyond what the law can act on, e.g. a measurement of 1e308).
         ValueError
             If ``t`` is not finite or goes backwards, or a measurement or reference entry is
-            not finite (a NaN from a sensor would otherwise give NaN rudders silently); the
-            controller's state is then left as it was.
+            not finite (a NaN from a sensor would otherwise give NaN rudders silently).
+
+        A step that raises leaves the controller's state as it was.
         """
-        if not math.isfinite(t) or (self._last_t is not None and t < self._last_t):
+        if not (is_number(t) and math.isfinite(t)) or (
+            self._last_t is not None and t < self._last_t
+        ):
             raise ValueError(
                 f"t: must be finite and not before the last step (t = {self._last_t}), got {t}"
             )
-        _check_finite("measurement", measurement, ("v", "r", "psi", "y"))
-        _check_finite(
-            "reference", reference, ("y_d", "y_d'", "y_d''", "psi_d", "psi_d'", "psi_d''")
-        )
-        self._last_t = float(t)
+        check_finite("measurement", measurement, ("v", "r", "psi", "y"))
+        check_finite("reference", reference, ("y_d", "y_d'", "y_d''", "psi_d", "psi_d'", "psi_d''"))
         self._measurement[:] = measurement
         self._ref[:] = reference
         code = self._kernel(
@@ -380,6 +426,13 @@ class RealTimeController:
             self._memory,
             self._queue,
         )
+        if code == _STATUS_NOT_FINITE:
+            raise NonFiniteControlError(
+                f"t = {t:g}: the command or the next controller state is not finite at "
+                f"measurement (v, r, psi, y) = {tuple(measurement)} and controller state "
+                f"{self.state}: the measurement, the reference or the state (reset) is beyond "
+                "what the law can act on; the controller is left as it was"
+            )
         if code != STATUS_OK:
             reason = (
                 f"|cos psi| < {self._tol:g}"
@@ -390,4 +443,5 @@ class RealTimeController:
                 f"t = {t:g}: B_n (eq. 18) is singular at psi = {self._measurement[2]:.6g} "
                 f"({reason})"
             )
+        self._last_t = float(t)
         return float(self._memory[_HELD_S]), float(self._memory[_HELD_B])
