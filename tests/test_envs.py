@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -88,4 +90,72 @@ def test_step_after_the_end_is_refused() -> None:
     while not truncated:
         _, _, _, truncated, _ = env.step(np.zeros(2))
     with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(2))
+
+
+@pytest.mark.parametrize(
+    ("action", "message"),
+    [
+        (np.array([np.nan, 0.0]), "action: must be finite, got [nan, 0.0]"),
+        (np.array([0.0, -np.inf]), "action: must be finite, got [0.0, -inf]"),
+        (np.zeros(3), "action: must have the action space's shape (2,), got shape (3,)"),
+        (np.zeros(1), "action: must have the action space's shape (2,), got shape (1,)"),
+        (np.zeros((2, 1)), "action: must have the action space's shape (2,), got shape (2, 1)"),
+        (0.5, "action: must have the action space's shape (2,), got shape ()"),
+        (None, "action: must be an array of 2 real numbers, got None"),
+        (["a", "b"], "action: must be an array of 2 real numbers, got ['a', 'b']"),
+        (np.array([1j, 0]), "action: must be an array of 2 real numbers, got array([0.+1.j"),
+        ([True, False], "action: must be an array of 2 real numbers, got [True, False]"),
+    ],
+)
+def test_an_action_outside_the_action_space_is_refused(action: object, message: str) -> None:
+    # Issue 22 item 18: a NaN action was integrated and ended the episode as a divergence
+    # (reward -1e6), a (3,) action was truncated, a (1,) action, a scalar or None raised
+    # IndexError. The episode is left as it was.
+    env = HorizontalPlaneTrackingEnv(auvsmc.paper_scenario(duration=0.1))
+    env.reset(seed=0)
+    env.step(np.array([0.1, -0.1]))
+    before = env.unwrapped._info()
+    with pytest.raises(ValueError) as caught:
+        env.step(action)  # type: ignore[arg-type]
+    assert str(caught.value).startswith(message)
+    after = env.unwrapped._info()
+    assert after["t"] == before["t"] and np.array_equal(after["state"], before["state"])
+    # A list, an integer or a float32 action of the right shape is fine; beyond +-1 is clipped.
+    for good in ([0.1, -0.1], np.array([1, 0]), np.array([0.1, 5.0], dtype=np.float32)):
+        obs, reward, *_ = env.step(good)  # type: ignore[arg-type]
+        assert np.all(np.isfinite(obs)) and math.isfinite(reward)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"effort": math.nan}, "effort: must be a finite number >= 0, got nan"),
+        ({"effort": math.inf}, "effort: must be a finite number >= 0, got inf"),
+        ({"effort": -1.0}, "effort: must be a finite number >= 0, got -1.0"),
+        ({"effort": True}, "effort: must be a finite number >= 0, got True"),
+        ({"lam": (0, 0)}, "lam: must be two finite numbers > 0, got (0, 0)"),
+        ({"lam": (5.0, 5.0, 5.0)}, "lam: must be two finite numbers > 0, got (5.0, 5.0, 5.0)"),
+        ({"lam": (5.0, math.inf)}, "lam: must be two finite numbers > 0, got (5.0, inf)"),
+        ({"lam": 5.0}, "lam: must be two finite numbers > 0, got 5.0"),
+        ({"max_angle": True}, "max_angle: must be a finite number > 0, got True"),
+        ({"max_angle": math.inf}, "max_angle: must be a finite number > 0, got inf"),
+        ({"reward": 1.0}, "reward: must be a callable"),
+        ({"scenario": "paper"}, "scenario: expected a Scenario"),
+    ],
+)
+def test_constructor_arguments_are_checked(kwargs: dict, message: str) -> None:
+    # Issue 22 item 18: effort = nan/inf gave NaN/-inf rewards, lam = (0, 0) or 3 entries were
+    # accepted.
+    with pytest.raises((ValueError, TypeError)) as caught:
+        HorizontalPlaneTrackingEnv(**kwargs)
+    assert str(caught.value).startswith(message)
+
+
+def test_a_reward_function_returning_nan_is_an_error() -> None:
+    env = HorizontalPlaneTrackingEnv(
+        auvsmc.paper_scenario(duration=0.1), reward=lambda obs, act: math.nan
+    )
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="reward: the reward function returned nan"):
         env.step(np.zeros(2))

@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.surfaces import sliding_variables
+from auvsmc.interfaces.arguments import check_pair, check_positive, is_number
 from auvsmc.interfaces.realtime import RealTimeController, SingularControlError
 from auvsmc.model.scenario import Scenario, paper_scenario
 from auvsmc.sim.engine import kernel_limits, measurement_noise
@@ -91,6 +92,20 @@ def _rudders_and_plant(
     x[5], x[6] = z[7], z[8]
 
 
+def _checked_action(action: object) -> NDArray[np.float64]:
+    """The action as a float array, or a ValueError saying how it differs from the action
+    space (Gymnasium's ``Box(-1, 1, (2,))``; bounds are clipped by the caller, not refused)."""
+    arr = np.asarray(action)
+    if arr.dtype.kind not in "iuf":
+        raise ValueError(f"action: must be an array of 2 real numbers, got {action!r}")
+    if arr.shape != (2,):
+        raise ValueError(f"action: must have the action space's shape (2,), got shape {arr.shape}")
+    out = arr.astype(np.float64)
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"action: must be finite, got {out.tolist()}")
+    return out
+
+
 Reward = Callable[[NDArray[np.float64], NDArray[np.float64]], float]
 
 
@@ -111,7 +126,17 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         ``reward(observation, action) -> float``; default
         ``-(e_y^2 + e_psi^2) - effort * (delta_s^2 + delta_b^2)``.
     effort : float
-        Weight of the rudders in the default reward (1e-4).
+        Weight of the rudders in the default reward (1e-4), a finite number >= 0.
+
+    Raises
+    ------
+    ValueError
+        If an argument is out of its range (the message names it and the range):
+        ``max_angle`` a finite number > 0, ``lam`` two finite numbers > 0, ``effort`` a
+        finite number >= 0 (bools are not numbers).
+    TypeError
+        If ``scenario`` is not a :class:`~auvsmc.model.scenario.Scenario` or ``reward`` is
+        neither None nor a callable.
     """
 
     metadata = {"render_modes": []}  # noqa: RUF012 - gymnasium's class attribute
@@ -124,10 +149,14 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         reward: Reward | None = None,
         effort: float = 1e-4,
     ) -> None:
-        if not (math.isfinite(max_angle) and max_angle > 0):
-            raise ValueError(f"max_angle: must be a finite number > 0, got {max_angle!r}")
-        if effort < 0:
-            raise ValueError(f"effort: must be >= 0, got {effort!r}")
+        check_positive("max_angle", max_angle)
+        check_pair("lam", lam, finite=True)
+        if not (is_number(effort) and math.isfinite(effort) and effort >= 0):
+            raise ValueError(f"effort: must be a finite number >= 0, got {effort!r}")
+        if reward is not None and not callable(reward):
+            raise TypeError(f"reward: must be a callable or None, got {type(reward).__name__}")
+        if scenario is not None and not isinstance(scenario, Scenario):
+            raise TypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
         self.scenario = scenario if scenario is not None else paper_scenario()
         self.max_angle = float(max_angle)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
@@ -193,8 +222,18 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
     def step(
         self, action: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], float, bool, bool, dict[str, Any]]:
-        """Hold the rudders ``action * max_angle`` for one sample time; integrate the plant."""
-        act = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0) * self.max_angle
+        """Hold the rudders ``action * max_angle`` for one sample time; integrate the plant.
+
+        Raises
+        ------
+        ValueError
+            If ``action`` is not in the action space's form: an array of two finite real
+            numbers (shape ``(2,)``). Entries beyond ``[-1, 1]`` are clipped, as RL libraries
+            expect. The episode is then left as it was.
+        RuntimeError
+            If the episode is over.
+        """
+        act = np.clip(_checked_action(action), -1.0, 1.0) * self.max_angle
         p = self._packed
         if self._k >= p.n_samples - 1:
             raise RuntimeError(
@@ -211,6 +250,8 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         truncated = self._k >= p.n_samples - 1
         if self._reward is not None:
             reward = float(self._reward(obs, act))
+            if not math.isfinite(reward):
+                raise ValueError(f"reward: the reward function returned {reward}")
         else:
             reward = -float(obs[0] ** 2 + obs[1] ** 2) - self._effort * float(act @ act)
         if failed:
