@@ -22,7 +22,7 @@ test: $(STAMP)
 
 # The fuzz tests with Hypothesis's "fuzz" profile (many more examples; tests/conftest.py).
 fuzz: $(STAMP)
-	HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest -p no:cacheprovider -q tests/test_fuzz_documents.py tests/test_law_formulas.py
+	HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest -p no:cacheprovider -q tests/test_fuzz_documents.py tests/test_fuzz_cli.py tests/test_law_formulas.py
 
 # Mutation score of the math modules (cosmic-ray; slow, not part of CI). See tests/MUTANTS.md.
 # E.g. make mutants MUTANTS_ARGS="laws surfaces --sample 150 --work .mutants"
