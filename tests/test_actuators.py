@@ -161,6 +161,20 @@ def test_an_option_on_one_rudder_acts_on_that_rudder(option: str, rudder: int) -
         np.testing.assert_allclose(after / value, np.rint(after / value), rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("quantum", [5e-324, 1e-310, 1e-300])
+def test_a_quantum_finer_than_the_float_spacing_leaves_the_command_as_it_is(
+    quantum: float,
+) -> None:
+    # Issue 22, found by the CLI fuzz: quantum = 5e-324 made command / quantum overflow to inf,
+    # so the rudders were inf and the run "diverged" with a NaN state at its first sample. A
+    # quantum this fine rounds nothing a double can hold: the run is the ideal one.
+    ideal = simulate(_nominal(), controller("asmc"), seed=0)
+    res = simulate(_nominal(quantum=(quantum, quantum)), controller("asmc"), seed=0)
+    assert res.status == "ok", res.message
+    np.testing.assert_allclose(res.delta_s, ideal.delta_s, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(res.delta_b, ideal.delta_b, rtol=1e-9, atol=1e-12)
+
+
 def test_dead_band_and_quantum_through_the_real_time_controller() -> None:
     # The real-time controller returns the held servo input u_k itself, so the chain can be
     # checked exactly against its definition, command by command.

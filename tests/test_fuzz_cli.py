@@ -156,24 +156,37 @@ VALUES = st.one_of(
 
 
 def changed(doc: dict[str, Any], path: tuple[str | int, ...], value: Any) -> dict[str, Any]:
-    """A copy of ``doc`` with the field at ``path`` set to ``value`` (or removed)."""
-    doc = copy.deepcopy(doc)
+    """A copy of ``doc`` with the field at ``path`` set to ``value`` (or removed); ``doc``
+    itself if an earlier change made the path impossible (a table that is now a list)."""
+    original, doc = doc, copy.deepcopy(doc)
     node: Any = doc
-    for key in path[:-1]:
+    *parents, last = path
+    for key in parents:
+        if not _fits(node, key):
+            return original
         child = node[key] if _has(node, key) else None
         if not isinstance(child, dict | list):
             child = {}
-            node[key] = child
+            if isinstance(node, list) and not _has(node, key):
+                node.append(child)
+            else:
+                node[key] = child
         node = child
-    last = path[-1]
+    if not _fits(node, last):
+        return original
     if value is MISSING:
         if _has(node, last):
             del node[last]
-    elif isinstance(node, list) and isinstance(last, int) and last >= len(node):
+    elif isinstance(node, list) and not _has(node, last):
         node.append(value)
-    elif isinstance(node, dict) or isinstance(last, int):
+    else:
         node[last] = value
     return doc
+
+
+def _fits(node: dict[str, Any] | list[Any], key: str | int) -> bool:
+    # A table takes any key, a list only an index.
+    return isinstance(node, dict) or isinstance(key, int)
 
 
 def _has(node: Any, key: str | int) -> bool:

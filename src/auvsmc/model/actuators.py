@@ -143,7 +143,12 @@ def command_to_input(command: float, quantum: float, dead_band: float) -> float:
     """Steps 1-2 of the chain: the quantised command, zero inside the dead band."""
     q = command
     if quantum > 0.0:
-        q = quantum * np.rint(command / quantum)
+        steps = command / quantum
+        # A quantum finer than the float spacing (5e-324) can put command / quantum beyond the
+        # float range: it rounds nothing a double holds, so the command stays as it is (the
+        # product would be inf).
+        if math.isfinite(steps):
+            q = quantum * np.rint(steps)
     if abs(q) < dead_band:
         q = 0.0
     return q
