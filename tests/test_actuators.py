@@ -165,7 +165,7 @@ def test_an_option_on_one_rudder_acts_on_that_rudder(option: str, rudder: int) -
 def test_a_quantum_finer_than_the_float_spacing_leaves_the_command_as_it_is(
     quantum: float,
 ) -> None:
-    # Issue 22, found by the CLI fuzz: quantum = 5e-324 made command / quantum overflow to inf,
+    # Issue 22, found fuzzing the CLI: quantum = 5e-324 made command / quantum overflow to inf,
     # so the rudders were inf and the run "diverged" with a NaN state at its first sample. A
     # quantum this fine rounds nothing a double can hold: the run is the ideal one.
     ideal = simulate(_nominal(), controller("asmc"), seed=0)
