@@ -22,6 +22,8 @@ def _quiet_logs() -> None:
     """Silence distributed's log in this (worker or nanny) process: the command stops it, and
     a worker that meets the closing scheduler would log a traceback of the broken heartbeat."""
     logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    # tornado's loop logs the callbacks of the futures cancelled as the cluster closes.
+    logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
 
 
 @contextlib.contextmanager
