@@ -134,7 +134,9 @@ def pytest_terminal_summary(terminalreporter: Any) -> None:
     ):
         for name, value in getattr(report, "user_properties", []):
             if name == "fuzz counts":
-                counts = value  # cumulative: the last one holds every fuzz test so far
+                # Cumulative per fuzz module (each keeps its own counter, with its own keys):
+                # the later reports of a module hold its earlier counts.
+                counts.update(value)
     if counts:
         terminalreporter.section("fuzz cases")
         for key, value in sorted(counts.items()):
