@@ -82,7 +82,8 @@ class _TrialsBar:
         )
 
     def stop(self) -> None:
-        self.bar.stop()
+        if self.bar.live.is_started:  # stopping a bar never shown prints an empty line
+            self.bar.stop()
 
 
 def tune_command(
@@ -118,11 +119,8 @@ def tune_command(
     """Tune a controller's gains under Monte Carlo with optuna ([tune] section of FILE)."""
     _optuna()
     from auvsmc.cli.common import deferred_interrupt
-    from auvsmc.files.scenario_file import read_document
     from auvsmc.io import DirectoryLockedError
     from auvsmc.tuning import TuneStorageError, tune
-
-    read_document(file)  # a device, a huge or a too deeply nested file: refused before tune()
 
     bar = _TrialsBar()
     options: dict[str, Any] = {"holdout": holdout, "seed": seed}
@@ -161,8 +159,7 @@ def tune_command(
         bar.stop()
     from auvsmc.tuning.results import all_failed
 
-    failed = all_failed(frame)
-    if failed:  # the tables are written (no figures): like a failed `run`, exit code 1
+    if failed := all_failed(frame):  # the tables are written (no figures): like `run`, exit 1
         typer.echo(f"auvsmc: {failed}; the tables are in {out} (no figures)", err=True)
         raise typer.Exit(1)
     _say(

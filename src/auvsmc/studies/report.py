@@ -379,9 +379,8 @@ def write_report(
 ) -> list[Path]:
     """Write the report of the study in ``results`` to the directory ``out``.
 
-    ``formats`` are the figure formats (e.g. ``("png", "svg", "pdf")``). ``out`` must be new,
-    empty or an earlier report's (its ``_auvsmc_output.json``); never a study's results
-    (:class:`~auvsmc.io.ForeignDirectoryError`).
+    ``formats`` are the figure formats (e.g. ``("png", "svg")``). ``out`` is new, empty or an
+    earlier report's, never a study's results (:func:`~auvsmc.io.check_output_dir`).
 
     Returns
     -------
@@ -409,8 +408,7 @@ def write_report(
     ]
     if snr is not None:
         names += ["noise_sensitivity.csv", *(f"noise_sensitivity.{ext}" for ext in formats)]
-    check_output_dir(out, "report", names, force)  # never a study's or another command's
-    mark_output_dir(out, "report")
+    mark_output_dir(check_output_dir(out, "report", names, force), "report")
     stats = statistics(frame)
     fails = failures(frame)
     written = [

@@ -152,37 +152,26 @@ def run_study(
 
     Parameters
     ----------
-    study : Study
-        What to run.
-    out : path
-        Results directory (``RESULTS.parquet``); see :mod:`auvsmc.studies.storage`.
+    study, out : Study, path
+        What to run; the results directory (:mod:`auvsmc.studies.storage`).
     executor : concurrent.futures.Executor, optional
-        Where chunks run (a process pool, :func:`~auvsmc.studies.executors.dask_executor`,
-        ...); not shut down here. ``None``: a local process pool of ``workers`` processes, or
-        this process if ``workers == 1``.
+        Where chunks run (a process pool, :func:`~auvsmc.studies.executors.dask_executor`);
+        not shut down here. ``None``: ``workers`` processes, or this one if ``workers == 1``.
     workers, chunk_size : int, optional
         Processes of the default pool (``None``: every core); runs per task.
-    resume : bool
-        Continue the study in ``out``: run exactly the runs that have no row there. The study
-        must be the same (its definition is stored with the results); ``runs`` may grow. A
-        corrupt part is moved aside and its runs recomputed.
-    force : bool
-        Replace the results of a study in ``out`` (never anything else).
-    trajectories : path, optional
-        Zarr store for the full signals of the runs of ``trajectory_samples``.
-    trajectory_samples : iterable of int, optional
-        Samples whose runs (all controllers and grid points) keep their trajectories.
+    resume, force : bool
+        Continue the same study in ``out`` (its definition is stored; ``runs`` may grow): run
+        the runs with no row there, a corrupt part's again. Or replace the study's results.
+    trajectories, trajectory_samples : path, iterable of int, optional
+        Zarr store for the signals of the runs (every controller and point) of these samples.
     max_memory, max_disk : int, optional
-        Bytes the study's table may take in memory, and its outputs on disk (default: the
-        memory available, the free space); a larger study is refused before anything is
-        written (:mod:`auvsmc.studies.budget`).
-    progress : callable, optional
-        Called as ``progress(done, total)`` at the start and after each stored chunk.
+        Bytes the table may take in memory, and the outputs on disk (default: the memory
+        available, the free space); a larger study is refused before anything is written.
+    progress, notice : callable, optional
+        ``progress(done, total)`` at the start and after each stored chunk; ``notice(text)``
+        with each message about the stored results (default: standard error).
     max_pending : int, optional
         Chunks submitted ahead of the finished ones (default: twice the workers).
-    notice : callable, optional
-        Called with each message about the stored results (a corrupt part moved aside);
-        default: written to standard error.
 
     Returns
     -------
@@ -192,9 +181,8 @@ def run_study(
     Raises
     ------
     auvsmc.io.DirectoryLockedError
-        Another process is writing ``out`` (the message names its PID and host). Any other
-        exception (``KeyboardInterrupt``, a dead worker) propagates after the pending chunks
-        are cancelled; every chunk stored stays, and ``resume=True`` continues.
+        Another process is writing ``out`` or the store. Any other exception (Ctrl-C, a dead
+        worker) propagates after the pending chunks are cancelled; every stored chunk stays.
     """
     samples = sorted({int(s) for s in trajectory_samples or ()})
     options: dict[str, Any] = {
@@ -209,9 +197,9 @@ def run_study(
     }
     check_study_run(study, out, **options)
     # The trajectory store is an output as the results are: one writer (and one study) only.
+    # Checked again under the locks: the directories may have changed since.
     store_lock = exclusive_writer(trajectories) if trajectories and samples else nullcontext()
     with exclusive_writer(out), store_lock:
-        # Checked again under the locks: the directories may have changed since.
         check_study_run(study, out, **options)
         return _run_locked(
             study,
