@@ -159,3 +159,25 @@ def test_a_reward_function_returning_nan_is_an_error() -> None:
     env.reset(seed=0)
     with pytest.raises(ValueError, match="reward: the reward function returned nan"):
         env.step(np.zeros(2))
+
+
+def test_a_diverged_step_ends_with_the_penalty_whatever_the_reward_function_says() -> None:
+    # The state is beyond the bound (perhaps NaN) when the plant diverges: a reward function
+    # of it may well return NaN, and the episode must still end as a divergence, not raise.
+    def episode(reward=None) -> tuple[int, float]:
+        env = HorizontalPlaneTrackingEnv(auvsmc.paper_scenario(divergence_bound=0.9), reward=reward)
+        env.reset(seed=0)
+        for k in range(1, 2001):
+            _, value, terminated, _, _ = env.step(np.array([1.0, -1.0]))
+            if terminated:
+                return k, value
+        raise AssertionError("the episode did not diverge")
+
+    diverged_at, _ = episode()  # the same episode with the default reward
+    calls: list[int] = []
+
+    def nan_at_the_diverged_step(obs, act):
+        calls.append(1)
+        return math.nan if len(calls) >= diverged_at else -float(obs @ obs)
+
+    assert episode(nan_at_the_diverged_step) == (diverged_at, -1e6)

@@ -89,13 +89,21 @@ def test_the_cpu_path_asked_for_is_the_one_in_use() -> None:
     # compiling for a generic CPU: the run proves nothing unless both took effect.
     import os
 
-    from numba.core.registry import cpu_target
+    import numpy as np
+    from numba import njit
 
     from cpu_dispatch import dispatched
 
     disabled = os.environ.get("NPY_DISABLE_CPU_FEATURES", "").replace(",", " ").split()
     assert not set(disabled) & set(dispatched())
-    codegen = cpu_target.target_context.codegen()
-    assert codegen._get_host_cpu_name() == os.environ.get(
-        "NUMBA_CPU_NAME", codegen._get_host_cpu_name()
-    )
+
+    @njit(cache=False)
+    def axpy(a: float, x: np.ndarray, y: np.ndarray) -> None:
+        for i in range(x.size):
+            y[i] += a * x[i]
+
+    axpy(2.0, np.ones(64), np.ones(64))
+    assembly = "".join(axpy.inspect_asm().values())
+    assert "ret" in assembly
+    if os.environ.get("NUMBA_CPU_NAME") == "generic":  # x86-64 baseline: SSE2, no AVX
+        assert "ymm" not in assembly and "zmm" not in assembly

@@ -207,9 +207,13 @@ class Provisional:
         self._before.discard(name)
 
     def undo(self) -> None:
-        """Remove the files (never directories) that were not there before the block."""
+        """Remove the files (never directories) that were not there before the block, but
+        the lock's: removed while held, its path would let a second writer in at once, whose
+        new files this loop would then remove (:func:`provisional_writer` removes it later)."""
         for entry in os.scandir(self.directory):
-            if entry.name not in self._before and not entry.is_dir(follow_symlinks=False):
+            if entry.name in (WRITER_LOCK, _WRITER_INFO) or entry.name in self._before:
+                continue
+            if not entry.is_dir(follow_symlinks=False):
                 Path(entry.path).unlink(missing_ok=True)
 
 
@@ -218,8 +222,8 @@ def provisional_writer(directory: str | Path) -> Iterator[Provisional]:
     """:func:`exclusive_writer` for a command that leaves nothing behind if it fails early.
 
     If the block raises before :meth:`Provisional.keep`, the files it added are removed (the
-    lock file too, while still held) and so is ``directory`` if it was created here and is
-    empty. Files that were there before are never touched (unless :meth:`Provisional.discard`
+    lock file once released) and so is ``directory`` if it was created here and is empty.
+    Files that were there before are never touched (unless :meth:`Provisional.discard`
     removed them in the block).
 
     Examples
@@ -250,8 +254,13 @@ def provisional_writer(directory: str | Path) -> Iterator[Provisional]:
                     state.undo()
                 raise
     except BaseException as exc:
-        if state is None and not isinstance(exc, DirectoryLockedError) and not lock_existed:
-            # The lock was taken, then recording its holder failed (a full disk): its file.
+        undone = state is not None and not state.kept
+        taken = state is not None or not isinstance(exc, DirectoryLockedError)
+        if taken and not lock_existed and (state is None or undone):
+            # The lock file this block made, once released (or when recording its holder
+            # failed on a full disk). Another command that takes the lock between the release
+            # and this line loses it to a third: a window of microseconds, for commands that
+            # failed at their start.
             (directory / WRITER_LOCK).unlink(missing_ok=True)
         if not existed and (state is None or not state.kept):
             with suppress(OSError):  # not empty: another process wrote into it meanwhile
@@ -293,8 +302,8 @@ def _provenance_owner(directory: Path) -> str | None:
         return None
     if not present <= listed:
         return None
-    programs = ("auvsmc", "auvsmc.cli")  # the console script, or python -m auvsmc.cli
-    after = [word for prev, word in itertools.pairwise(words) if Path(prev).name in programs]
+    # The word after the console script (0.2.0 wrote sys.argv: ".venv/bin/auvsmc reproduce").
+    after = [word for prev, word in itertools.pairwise(words) if Path(prev).name == "auvsmc"]
     return after[0] if after else None
 
 

@@ -229,7 +229,8 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         ValueError
             If ``action`` is not in the action space's form: an array of two finite real
             numbers (shape ``(2,)``). Entries beyond ``[-1, 1]`` are clipped, as RL libraries
-            expect. The episode is then left as it was.
+            expect. The episode is then left as it was. Also if the reward function returns
+            NaN or infinity on a step that did not diverge (the step is taken).
         RuntimeError
             If the episode is over.
         """
@@ -248,15 +249,15 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         obs = self._observe()
         failed = not np.all(np.abs(self._x[:5]) <= p.divergence_bound)
         truncated = self._k >= p.n_samples - 1
-        if self._reward is not None:
+        if failed:  # whatever the reward function would say of a NaN state
+            obs = np.clip(np.nan_to_num(obs, nan=0.0), -self._bound, self._bound)
+            reward = -1e6
+        elif self._reward is not None:
             reward = float(self._reward(obs, act))
             if not math.isfinite(reward):
                 raise ValueError(f"reward: the reward function returned {reward}")
         else:
             reward = -float(obs[0] ** 2 + obs[1] ** 2) - self._effort * float(act @ act)
-        if failed:
-            obs = np.clip(np.nan_to_num(obs, nan=0.0), -self._bound, self._bound)
-            reward = -1e6
         return obs, reward, failed, truncated and not failed, self._info()
 
 

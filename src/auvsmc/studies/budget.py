@@ -50,7 +50,7 @@ def parse_size(text: str, option: str) -> int:
         raise ValueError(f"{option}: a size such as 512M, 8G or 1000 (bytes), got {text!r}")
     value = float(match.group(1)) * _UNITS[match.group(2).upper()]
     if not 1 <= value < 2**63:
-        raise ValueError(f"{option}: must be at least 1 byte, got {text!r}")
+        raise ValueError(f"{option}: must be in 1 byte .. 8 EB (2**63 bytes), got {text!r}")
     return int(value)
 
 

@@ -117,6 +117,8 @@ def recorded_run_count(directory: Path, study_id: str) -> int:
     only (quick, for a message: the parts' values are not checked)."""
     count = 0
     for path in part_files(directory):
+        if not path.is_file():  # a directory or a named pipe called like a part: not read
+            continue
         try:
             meta = pq.read_schema(path).metadata or {}
         except (OSError, pa.ArrowException, ValueError):
