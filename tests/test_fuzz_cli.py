@@ -26,21 +26,18 @@ import contextlib
 import copy
 import functools
 import math
-import tempfile
 from collections import Counter
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
 import tomlkit
-from click.testing import CliRunner
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import auvsmc
-from auvsmc.cli import main
 from auvsmc.files import scenario_file
+from in_process import cli, workdir
 
 COUNTS: Counter[str] = Counter()
 
@@ -57,23 +54,6 @@ DURATION = 0.5
 
 
 # --- running the CLI ---------------------------------------------------------------------------
-
-
-def cli(*argv: str) -> tuple[int, str, str]:
-    """``auvsmc ARGV`` in this process: (exit code, stdout, stderr). An exception escaping
-    :func:`main` fails the test here: the user would see its traceback."""
-    runner = CliRunner()
-    with runner.isolation() as (out, err, *_):
-        code = main(list(argv))
-        return code, out.getvalue().decode(), err.getvalue().decode()
-
-
-@contextlib.contextmanager
-def workdir() -> Iterator[Path]:
-    # Hypothesis runs many examples per test, and function-scoped fixtures (tmp_path) are
-    # shared between them: a fresh directory per example.
-    with tempfile.TemporaryDirectory(prefix="auvsmc-fuzz-cli-") as tmp:
-        yield Path(tmp)
 
 
 def assert_clean_exit(argv: list[str], code: int, out: str, err: str, fresh: list[Path]) -> None:
@@ -99,7 +79,7 @@ def assert_clean_exit(argv: list[str], code: int, out: str, err: str, fresh: lis
 @functools.cache
 def init_document() -> dict[str, Any]:
     """``auvsmc init``'s file as plain data, with T = 0.5 and the metric windows inside it."""
-    with workdir() as tmp:
+    with workdir("auvsmc-fuzz-cli-") as tmp:
         file = tmp / "init.toml"
         code, _, err = cli("init", str(file))
         assert code == 0, err
@@ -308,7 +288,7 @@ def _changed_init_files(changes: list[tuple[tuple[str | int, ...], Any]], data: 
     names = list(doc.get("controllers", {})) if isinstance(doc.get("controllers"), dict) else []
     command = data.draw(st.sampled_from(["validate", "run"]), label="command")
     COUNTS["changed files"] += 1
-    with workdir() as tmp:
+    with workdir("auvsmc-fuzz-cli-") as tmp:
         file = tmp / "s.toml"
         write_document(doc, file)
         flags = data.draw(st.lists(st.sampled_from(["--allow-import", "--bogus"]), max_size=1))
@@ -333,7 +313,7 @@ def test_changed_init_files_are_refused_clearly_or_run(record_property: Any) -> 
 @given(simulate_options(), st.booleans())
 def _simulate_options(options: list[str], existing: bool) -> None:
     COUNTS["simulate cases"] += 1
-    with workdir() as tmp:
+    with workdir("auvsmc-fuzz-cli-") as tmp:
         argv, fresh = _expand(options, tmp)
         # Only valid but slow runs are left out (more than MAX_STEPS steps, fewer than the
         # 1e6 that the CLI refuses up front): larger and unparsable values are kept.
@@ -359,7 +339,7 @@ def test_simulate_options_are_refused_clearly_or_run(record_property: Any) -> No
     st.lists(st.sampled_from(["--force", "--no-force", "--bogus", "extra"]), max_size=2),
 )
 def _init_options(name: str, flags: list[str]) -> None:
-    with workdir() as tmp:
+    with workdir("auvsmc-fuzz-cli-") as tmp:
         (tmp / "existing.toml").write_text("user = 1\n")
         (tmp / "dir").mkdir()
         target = tmp / name if name else tmp
@@ -383,7 +363,7 @@ def test_init_options_are_refused_clearly_or_write_a_valid_file(record_property:
 def test_each_field_of_init_removed_is_accepted_or_refused_clearly(path: tuple) -> None:
     # The deterministic edge of the fuzz: each field of `auvsmc init` removed in turn (every
     # key is optional, the file says so; a pair with one entry left is not).
-    with workdir() as tmp:
+    with workdir("auvsmc-fuzz-cli-") as tmp:
         file = tmp / "s.toml"
         write_document(changed(init_document(), path, MISSING), file)
         argv = ["validate", str(file)]

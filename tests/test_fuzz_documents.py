@@ -22,12 +22,9 @@ float range, an empty controller list) are pinned by the cases at the end of thi
 
 from __future__ import annotations
 
-import contextlib
 import math
-import tempfile
 import warnings
 from collections import Counter
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -35,13 +32,12 @@ import numpy as np
 import pandas as pd
 import pytest
 import tomlkit
-from click.testing import CliRunner
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import auvsmc
-from auvsmc.cli import main
 from auvsmc.files import scenario_file
+from in_process import cli, workdir
 
 COUNTS: Counter[str] = Counter()
 
@@ -58,22 +54,6 @@ STATUSES = {"ok", "singular", "diverged"}
 
 
 # --- running the CLI ---------------------------------------------------------------------------
-
-
-def cli(*argv: str) -> tuple[int, str, str]:
-    """``auvsmc ARGV`` in this process: (exit code, stdout, stderr). An exception escaping
-    :func:`main` is a traceback the user would see: it fails the test here."""
-    runner = CliRunner()
-    with runner.isolation() as (out, err, *_):
-        code = main(list(argv))
-        return code, out.getvalue().decode(), err.getvalue().decode()
-
-
-@contextlib.contextmanager
-def workdir() -> Iterator[Path]:
-    # Hypothesis runs many examples per test: a fresh directory each (tmp_path is per test).
-    with tempfile.TemporaryDirectory(prefix="auvsmc-fuzz-") as tmp:
-        yield Path(tmp)
 
 
 def assert_clean_exit(code: int, out: str, err: str, allow_failed_run: bool = True) -> None:
