@@ -11,7 +11,7 @@ import importlib
 import logging
 import os
 from collections.abc import Iterator
-from concurrent.futures import Executor
+from concurrent.futures import Executor, InvalidStateError
 
 from auvsmc.sim.batch import ignore_interrupts
 
@@ -24,6 +24,13 @@ def _quiet_logs() -> None:
     logging.getLogger("distributed").setLevel(logging.CRITICAL)
     # tornado's loop logs the callbacks of the futures cancelled as the cluster closes.
     logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
+
+
+def _not_a_cancelled_future(record: logging.LogRecord) -> bool:
+    """False for distributed's known noise: its executor sets the result of a future that the
+    study had cancelled (after Ctrl-C), and tornado's loop logs the InvalidStateError."""
+    exc = record.exc_info[1] if record.exc_info else None
+    return not isinstance(exc, InvalidStateError)
 
 
 @contextlib.contextmanager
@@ -49,6 +56,9 @@ def dask_executor(address: str | None = None, workers: int | None = None) -> Ite
     except ImportError:
         raise ImportError("--dask needs dask.distributed: pip install 'auvsmc[dask]'") from None
     with contextlib.ExitStack() as stack:
+        tornado_log = logging.getLogger("tornado.application")
+        tornado_log.addFilter(_not_a_cancelled_future)
+        stack.callback(tornado_log.removeFilter, _not_a_cancelled_future)
         if address is None:
             # The workers' statistical profiler samples every thread's stack every 10 ms;
             # measured here, it costs about a tenth of the throughput of these short tasks.
