@@ -38,14 +38,19 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import auvsmc
 from auvsmc.control.laws import law_terms
-from auvsmc.control.surfaces import control_from_reaching, sliding_variables
+from auvsmc.control.surfaces import (
+    Measured,
+    NominalModel,
+    control_from_reaching,
+    sliding_variables,
+)
 from auvsmc.model.inputs import (
     current_at,
     disturbance_components,
     disturbance_on_plant,
     reference_at,
 )
-from auvsmc.model.plant import effective_coefficients, plant_derivative
+from auvsmc.model.plant import Forcing, effective_coefficients, plant_derivative
 from auvsmc.sim.batch import CHUNK_SIZE
 from auvsmc.sim.engine import measurement_noise
 from handwritten import simulate_handwritten
@@ -82,14 +87,16 @@ def closed_loop_rhs(
         c0, c1 = (z[5], z[6]) if stateful else (0.0, 0.0)
         reference_at(t, p.ref_terms, ref)
         rt = tuple(ref)
-        s1, s2, y_dot = sliding_variables(v, r, psi, y, rt, lam1, lam2, p.u)
+        s1, s2, y_dot = sliding_variables(Measured(v, r, psi, y), rt, (lam1, lam2), p.u)
         r1, r2, d0, d1 = law_terms(law, s1, s2, c0, c1, params)
-        ds, db = control_from_reaching(v, r, psi, y_dot, rt, lam1, lam2, nominal, p.u, r1, r2)
+        ds, db = control_from_reaching(
+            Measured(v, r, psi, y), y_dot, rt, (lam1, lam2), NominalModel(nominal, p.u), (r1, r2)
+        )
         effective_coefficients(t, p.variation_tables, scratch, coef)
         acc_v, acc_r, out_y, out_psi = disturbance_components(t, p.dist_terms, coef, p.u)
         dv, dr = disturbance_on_plant(acc_v, acc_r, out_y, out_psi, psi)
         cx, cy = current_at(t, p.current)
-        dx = plant_derivative(v, r, psi, ds, db, tuple(coef), p.u, dv, dr, cx, cy)
+        dx = plant_derivative(v, r, psi, (ds, db), tuple(coef), p.u, Forcing(dv, dr, cx, cy))
         return np.array([*dx, d0, d1]) if stateful else np.array(dx)
 
     z0 = np.concatenate([p.x0, ctrl.initial_state()])

@@ -16,8 +16,8 @@ from auvsmc import RudderLimits, SamplingWarning, controller, paper_scenario, si
 from auvsmc.control.controllers import PAPER_CONTROLLERS
 from auvsmc.interfaces.realtime import RealTimeController
 from auvsmc.model.inputs import TABLE_COEF, TABLE_WIDTH
-from auvsmc.model.plant import plant_derivative
-from auvsmc.sim.kernel import Servo, integrate_sample, plant_only
+from auvsmc.model.plant import NO_FORCING, plant_derivative
+from auvsmc.sim.kernel import SampleSetup, Servo, integrate_sample, plant_only
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 
@@ -75,7 +75,8 @@ def _servo_response(tau: float, max_rate: float, h: float, t_end: float) -> np.n
     z = (0.0,) * 9
     out = [0.0]
     for _ in range(round(t_end / h)):
-        z = integrate_sample(table, ref, 0, z, 1, h, 1.0, 1.0, (0.0,) * 5, plant_only(), servo, 3.0)
+        setup = SampleSetup(table, ref, 1, h, servo, 3.0)
+        z = integrate_sample(setup, 0, z, (1.0, 1.0), (0.0,) * 5, plant_only())
         out.append(z[7])
     return np.array(out)
 
@@ -268,7 +269,7 @@ def test_real_time_controller_with_a_servo_in_an_outside_loop_agrees() -> None:
     coef, ts = rt.coefficients, sc.ts
 
     def f(z: np.ndarray, u: tuple[float, float]) -> np.ndarray:
-        plant = plant_derivative(z[0], z[1], z[2], z[5], z[6], coef, 3.0, 0.0, 0.0, 0.0, 0.0)
+        plant = plant_derivative(z[0], z[1], z[2], (z[5], z[6]), coef, 3.0, NO_FORCING)
         return np.array([*plant, *rt.servo_rate(u, (z[5], z[6]))])
 
     z = np.array([0.0, 0.0, -math.pi / 6, 0.0, 0.8, 0.0, 0.0])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 
 import numpy as np
@@ -14,6 +13,7 @@ from auvsmc.model.parts import CoefficientVariation
 from auvsmc.model.plant import (
     VARY_HYDRODYNAMIC,
     VARY_MATRICES,
+    Forcing,
     VariationTables,
     effective_coefficients,
     plant_derivative,
@@ -23,29 +23,9 @@ NOMINAL = plant_coefficients().as_array()
 
 
 def _rhs(x, ds, db, coef, u, d_v, d_r, cx, cy) -> np.ndarray:
-    """Call plant_derivative whichever of its two calling conventions is in place.
-
-    (The kernels were being refactored while these tests were written: the array form
-    ``(x, delta0, delta1, coef, u, d_acc, current, out)`` and the scalar form
-    ``(v, r, psi, delta_s, delta_b, coef, u, d_v, d_r, current_x, current_y) -> tuple``.)
-    """
-    # py_func: the Python source of the dispatcher (absent under NUMBA_DISABLE_JIT=1).
-    python_function = getattr(plant_derivative, "py_func", plant_derivative)
-    params = list(inspect.signature(python_function).parameters)
-    if params[0] == "x":
-        out = np.empty(5)
-        plant_derivative(
-            np.asarray(x, dtype=float),
-            ds,
-            db,
-            coef,
-            u,
-            np.array([d_v, d_r]),
-            np.array([cx, cy]),
-            out,
-        )
-        return out
-    return np.array(plant_derivative(x[0], x[1], x[2], ds, db, coef, u, d_v, d_r, cx, cy))
+    """plant_derivative on a state array, as an array."""
+    forcing = Forcing(d_v, d_r, cx, cy)
+    return np.array(plant_derivative(x[0], x[1], x[2], (ds, db), coef, u, forcing))
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

@@ -13,7 +13,7 @@ from auvsmc.interfaces.realtime import (
     RealTimeController,
     SingularControlError,
 )
-from auvsmc.model.plant import plant_derivative
+from auvsmc.model.plant import NO_FORCING, plant_derivative
 
 
 def _loop(rt: RealTimeController, n: int, x0: list[float]) -> tuple[np.ndarray, np.ndarray]:
@@ -24,7 +24,7 @@ def _loop(rt: RealTimeController, n: int, x0: list[float]) -> tuple[np.ndarray, 
 
     def f(x: np.ndarray, d: tuple[float, float]) -> np.ndarray:
         return np.array(
-            plant_derivative(x[0], x[1], x[2], d[0], d[1], rt.coefficients, 3.0, 0.0, 0.0, 0.0, 0.0)
+            plant_derivative(x[0], x[1], x[2], (d[0], d[1]), rt.coefficients, 3.0, NO_FORCING)
         )
 
     for k in range(n):

@@ -17,7 +17,7 @@ import pytest
 from auvsmc import ParameterVariation, SamplingWarning, controller, paper_scenario, simulate
 from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.parts import InitialState
-from auvsmc.sim.engine import Workspace
+from auvsmc.sim.workspace import Workspace
 
 ENGINES = ["compiled", "python"]
 STATE = ("v", "r", "psi", "x_n", "y")

@@ -16,7 +16,12 @@ import numpy as np
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from auvsmc.control.surfaces import control_from_reaching, sliding_variables
+from auvsmc.control.surfaces import (
+    Measured,
+    NominalModel,
+    control_from_reaching,
+    sliding_variables,
+)
 
 value = st.floats(min_value=-5.0, max_value=5.0)
 positive = st.floats(min_value=0.1, max_value=10.0)
@@ -43,7 +48,7 @@ def accelerations(v, r, psi, delta, coef, u):  # type: ignore[no-untyped-def]
     u=positive,
 )
 def test_sliding_variables_are_eqs_19_20(v, r, psi, y, ref, lam, u) -> None:  # type: ignore[no-untyped-def]
-    s1, s2, y_dot = sliding_variables(v, r, psi, y, ref, lam[0], lam[1], u)
+    s1, s2, y_dot = sliding_variables(Measured(v, r, psi, y), ref, (lam[0], lam[1]), u)
     want_y_dot = u * math.sin(psi) + v * math.cos(psi)
     assert math.isclose(y_dot, want_y_dot, rel_tol=1e-12, abs_tol=1e-12)
     assert math.isclose(
@@ -69,7 +74,7 @@ def test_equivalent_control_makes_the_outputs_follow_nr_plus_r(  # type: ignore[
     assume(abs(det_b) > 0.05 and abs(math.cos(psi)) > 0.15)
     y_dot = u * math.sin(psi) + v * math.cos(psi)
     delta = control_from_reaching(
-        v, r, psi, y_dot, ref, lam[0], lam[1], coef, u, reach[0], reach[1]
+        Measured(v, r, psi, 0.0), y_dot, ref, (lam[0], lam[1]), NominalModel(coef, u), reach
     )
     nr = (ref[2] - lam[0] * (y_dot - ref[1]), ref[5] - lam[1] * (r - ref[4]))
     got = accelerations(v, r, psi, delta, coef, u)

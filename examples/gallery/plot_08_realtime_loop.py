@@ -18,7 +18,7 @@ import numpy as np
 
 from auvsmc import controller
 from auvsmc.interfaces.realtime import RealTimeController
-from auvsmc.model.plant import plant_derivative
+from auvsmc.model.plant import NO_FORCING, plant_derivative
 
 TS, STEPS = 1e-3, 4000
 rt = RealTimeController(controller("asmc"), ts=TS)
@@ -27,7 +27,7 @@ coef = rt.coefficients
 
 
 def f(x, d):
-    return np.array(plant_derivative(x[0], x[1], x[2], d[0], d[1], coef, 3.0, 0, 0, 0, 0))
+    return np.array(plant_derivative(x[0], x[1], x[2], (d[0], d[1]), coef, 3.0, NO_FORCING))
 
 
 x = np.array([0.0, 0.0, -math.pi / 6, 0.0, 0.8])  # the paper's initial state

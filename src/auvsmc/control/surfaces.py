@@ -13,38 +13,57 @@ With the measured state and the desired outputs ``N_d = [y_d, psi_d]``:
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 from auvsmc._jit import jit_inline
 from auvsmc.model.plant import CoefficientTuple
 
-__all__ = ["ReferenceSample", "control_from_reaching", "sliding_variables"]
+__all__ = [
+    "Measured",
+    "NominalModel",
+    "ReferenceSample",
+    "control_from_reaching",
+    "sliding_variables",
+]
 
 #: The desired outputs and their derivatives at one instant:
 #: ``(y_d, y_d', y_d'', psi_d, psi_d', psi_d'')``.
 ReferenceSample = tuple[float, float, float, float, float, float]
 
 
+class Measured(NamedTuple):
+    """What the controller measures at one sample (state plus noise, SPEC §4)."""
+
+    #: Sway velocity, yaw rate, heading (rad) and cross-track position.
+    v: float
+    r: float
+    psi: float
+    y: float
+
+
+class NominalModel(NamedTuple):
+    """The plant model the controller inverts (eq. (18)): never the varied plant."""
+
+    #: Nominal ``a11 .. b22``.
+    coef: CoefficientTuple
+    #: Surge speed u.
+    u: float
+
+
 @jit_inline
 def sliding_variables(
-    v: float,
-    r: float,
-    psi: float,
-    y: float,
-    ref: ReferenceSample,
-    lam1: float,
-    lam2: float,
-    u: float,
+    measured: Measured, ref: ReferenceSample, lam: tuple[float, float], u: float
 ) -> tuple[float, float, float]:
     """Sliding variables ``s1, s2`` of eqs. (19)-(20).
 
     Parameters
     ----------
-    v, r, psi, y : float
+    measured : Measured
         Measured sway velocity, yaw rate, heading (rad) and cross-track position.
     ref : tuple of 6 float
         ``(y_d, y_d', y_d'', psi_d, psi_d', psi_d'')``.
-    lam1, lam2 : float
-        Surface slopes (> 0).
+    lam : (float, float)
+        Surface slopes ``(lam1, lam2)`` (> 0).
     u : float
         Surge speed.
 
@@ -54,6 +73,8 @@ def sliding_variables(
         The sliding variables and the cross-track rate ``y' = u sin psi + v cos psi`` (eq. (7))
         used for ``s1``.
     """
+    v, r, psi, y = measured
+    lam1, lam2 = lam
     y_dot = u * math.sin(psi) + v * math.cos(psi)
     s1 = (y_dot - ref[1]) + lam1 * (y - ref[0])
     s2 = (r - ref[4]) + lam2 * (psi - ref[3])
@@ -62,35 +83,29 @@ def sliding_variables(
 
 @jit_inline
 def control_from_reaching(
-    v: float,
-    r: float,
-    psi: float,
+    measured: Measured,
     y_dot: float,
     ref: ReferenceSample,
-    lam1: float,
-    lam2: float,
-    coef: CoefficientTuple,
-    u: float,
-    reach1: float,
-    reach2: float,
+    lam: tuple[float, float],
+    nominal: NominalModel,
+    reach: tuple[float, float],
 ) -> tuple[float, float]:
     """Rudder angles ``delta = B_n^-1 (N_r'' - A_n [v, r] + R)`` (eqs. (13), (18), (21), (23)).
 
     Parameters
     ----------
-    v, r, psi : float
-        Measured sway velocity, yaw rate and heading (rad).
+    measured : Measured
+        Measured sway velocity, yaw rate and heading (rad) (``y`` does not enter).
     y_dot : float
         ``u sin psi + v cos psi`` as returned by :func:`sliding_variables`.
     ref : tuple of 6 float
         Desired outputs and derivatives.
-    lam1, lam2 : float
+    lam : (float, float)
         Surface slopes.
-    coef : tuple of 8 float
-        Nominal ``a11 .. b22`` (the controller never sees the varied plant).
-    u : float
-        Surge speed.
-    reach1, reach2 : float
+    nominal : NominalModel
+        Nominal ``a11 .. b22`` and the surge speed (the controller never sees the varied
+        plant).
+    reach : (float, float)
         Reaching term ``R(S)`` in acceleration space.
 
     Returns
@@ -102,6 +117,10 @@ def control_from_reaching(
     -----
     ``det B_n = u^4 cos(psi) (b11 b22 - b12 b21)``: the caller checks ``|cos psi|`` first.
     """
+    v, r, psi, _ = measured
+    lam1, lam2 = lam
+    coef, u = nominal
+    reach1, reach2 = reach
     sn, cs = math.sin(psi), math.cos(psi)
     uu = u * u
     # N_r'' (21)

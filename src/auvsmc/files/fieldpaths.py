@@ -25,7 +25,9 @@ from auvsmc.model.coefficients import (
     HydrodynamicCoefficients,
     PlantCoefficients,
 )
+from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.scenario import Scenario
+from auvsmc.sim.families import family_of
 
 __all__ = ["PathError", "assign", "controller_label", "document", "is_number", "lookup", "split"]
 
@@ -44,10 +46,14 @@ def _tuples_as_lists(value: Any) -> Any:
 
 
 def document(
-    scenario: Scenario, controllers: Mapping[str, SlidingModeController]
+    scenario: Scenario | Any, controllers: Mapping[str, SlidingModeController]
 ) -> dict[str, Any]:
-    """The full document of a scenario file: every scenario field and every controller's."""
+    """The full document of a scenario file: every scenario field and every controller's,
+    and the ``family`` of a scenario that is not the paper's."""
     doc = _tuples_as_lists(scenario.model_dump(mode="python"))
+    family = family_of(scenario).spec.family
+    if family != PAPER_SPEC.family:  # the paper's documents (and study ids) stay as they were
+        doc = {"family": family, **doc}
     doc["controllers"] = {
         label: _tuples_as_lists(ctrl.model_dump(mode="python"))
         for label, ctrl in controllers.items()

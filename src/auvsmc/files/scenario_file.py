@@ -45,7 +45,9 @@ from auvsmc.files.sections import (
     parse_uncertainty,
 )
 from auvsmc.files.validation import format_error, shown, user_errors
+from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.scenario import Off, Scenario, paper_scenario
+from auvsmc.sim.families import families, family_named
 from auvsmc.sim.metrics import MetricSettings
 
 __all__ = ["ConfigError", "ScenarioFile", "load", "loads", "paper_file", "read_document"]
@@ -69,7 +71,8 @@ class ScenarioFile:
     """A validated scenario file: the scenario, the seed, the controllers (by label) and the
     metric settings."""
 
-    scenario: Scenario
+    #: The scenario: a :class:`Scenario` for the paper's family, else the family's own class.
+    scenario: Scenario | Any
     seed: int = 0
     controllers: dict[str, SlidingModeController] = field(default_factory=dict)
     metrics: MetricSettings = field(default_factory=MetricSettings)
@@ -108,7 +111,16 @@ class ScenarioFile:
 
 # --- validation --------------------------------------------------------------------------------
 
-_TOP_KEYS = ("seed", "controllers", "metrics", "study", "uncertainty", "sweep", "tune")
+_TOP_KEYS = (
+    "family",
+    "seed",
+    "controllers",
+    "metrics",
+    "study",
+    "uncertainty",
+    "sweep",
+    "tune",
+)
 
 
 def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController], list[str]]:
@@ -162,6 +174,14 @@ def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController],
     return built, errors
 
 
+def _scenario_type(name: object) -> tuple[type[BaseModel], list[str]]:
+    """The scenario class of the file's ``family`` (the paper's if it names none we know)."""
+    known = [f.spec.family for f in families()]
+    if not isinstance(name, str) or name not in known:
+        return Scenario, [f"family: must be one of {', '.join(known)} (got {shown(name)})"]
+    return family_named(name).scenario_type, []
+
+
 def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
     """Validate a parsed scenario document; raise :class:`ConfigError` with every error."""
     if not isinstance(document, Mapping):
@@ -181,11 +201,14 @@ def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
             for loc, e in user_errors(MetricSettings, exc.errors())
         ]
     scenario = None
+    scenario_type, family_errors = _scenario_type(document.get("family", PAPER_SPEC.family))
+    errors += family_errors
     try:
-        scenario = Scenario.model_validate(body)
+        scenario = scenario_type.model_validate(body)
     except ValidationError as exc:
         errors += [
-            format_error(loc, e, (), Scenario) for loc, e in user_errors(Scenario, exc.errors())
+            format_error(loc, e, (), scenario_type)
+            for loc, e in user_errors(scenario_type, exc.errors())
         ]
     errors += ctrl_errors
     study, study_errors = parse_settings(document.get("study", {}))

@@ -11,7 +11,7 @@ import numbers
 from collections.abc import Sequence
 from typing import TypeGuard
 
-__all__ = ["check_finite", "check_pair", "check_positive", "is_number"]
+__all__ = ["check_finite", "check_pair", "check_positive", "check_slopes", "is_number"]
 
 
 def is_number(value: object) -> TypeGuard[float]:
@@ -54,3 +54,17 @@ def check_pair(name: str, pair: object, *, finite: bool = False) -> None:
     if not ok:
         what = "two finite numbers > 0" if finite else "two numbers > 0 (inf: no limit)"
         raise ValueError(f"{name}: must be {what}, got {pair!r}")
+
+
+def check_slopes(lam: object, n: int) -> None:
+    """Raise ValueError unless ``lam`` is ``n`` finite numbers > 0 (one slope per surface)."""
+    if n == 2:
+        check_pair("lam", lam, finite=True)
+        return
+    ok = (
+        isinstance(lam, Sequence)
+        and len(lam) == n
+        and all(is_number(v) and v > 0 and math.isfinite(v) for v in lam)
+    )
+    if not ok:
+        raise ValueError(f"lam: must be {n} finite numbers > 0 (one per surface), got {lam!r}")

@@ -32,74 +32,35 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
-from auvsmc.control.surfaces import sliding_variables
-from auvsmc.interfaces.arguments import check_pair, check_positive, is_number
+from auvsmc.control.surfaces import Measured
+from auvsmc.interfaces.arguments import check_positive, check_slopes, is_number
 from auvsmc.interfaces.realtime import RealTimeController, SingularControlError
+from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.scenario import Scenario, paper_scenario
-from auvsmc.sim.engine import kernel_limits, measurement_noise
-from auvsmc.sim.kernel import (
-    LimitInputs,
-    TimeInputs,
-    actuator_step,
-    integrate_sample,
-    measure,
-    plant_only,
-    servo_model,
-)
+from auvsmc.sim.families import family_of
 
 __all__ = ["ControllerPolicy", "HorizontalPlaneTrackingEnv"]
 
 ENV_ID = "auvsmc/HorizontalPlaneTracking-v0"
 
-# The loop's measurement model (state + noise), on the environment's arrays.
-_measure = interpreted(measure)
-
-#: Observation components, in order.
-OBSERVATION = ("e_y", "e_psi", "s_1", "s_2", "v", "r", "psi", "x_n", "y")
-
-
-@jit
-def _rudders_and_plant(
-    times: TimeInputs,
-    k: int,
-    x: NDArray[np.float64],
-    command: tuple[float, float],
-    u: float,
-    limits: LimitInputs,
-    queue: NDArray[np.float64],
-    held: NDArray[np.float64],
-) -> None:
-    # The simulation's own sample: the rudders' actuator model on the command (held: the last
-    # held values, updated in place), then its sample step (integrate_sample) without a
-    # controller: no controller state, so the stages need no measurement noise. x holds the
-    # plant state and the servo positions, updated in place.
-    held_s, held_b, _, _, _, _ = actuator_step(
-        command, k, queue, limits, (held[0], held[1]), (x[5], x[6]), times.ts
-    )
-    held[0], held[1] = held_s, held_b
-    z = (x[0], x[1], x[2], x[3], x[4], 0.0, 0.0, x[5], x[6])
-    no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
-    servo = servo_model(limits.time_constant, limits.rate_max)
-    n_sub = times.n_sub
-    z = integrate_sample(
-        times.table, times.ref_table, k * 2 * n_sub, z, n_sub, times.ts / n_sub, held_s, held_b,
-        no_noise, plant_only(), servo, u,
-    )  # fmt: skip
-    for i in range(5):
-        x[i] = z[i]
-    x[5], x[6] = z[7], z[8]
+#: Observation components of the paper's vehicle, in order (another family's are its
+#: ``spec.observation``).
+OBSERVATION = PAPER_SPEC.observation
+# Where the observation holds what RealTimeController measures, (v, r, psi, y).
+_MEASURED_AT = tuple(OBSERVATION.index(name) for name in Measured._fields)
 
 
-def _checked_action(action: object) -> NDArray[np.float64]:
+def _checked_action(action: object, n: int) -> NDArray[np.float64]:
     """The action as a float array, or a ValueError saying how it differs from the action
-    space (Gymnasium's ``Box(-1, 1, (2,))``; bounds are clipped by the caller, not refused)."""
+    space (Gymnasium's ``Box(-1, 1, (n,))``; bounds are clipped by the caller, not refused)."""
     arr = np.asarray(action)
     if arr.dtype.kind not in "iuf":
-        raise ValueError(f"action: must be an array of 2 real numbers, got {action!r}")
-    if arr.shape != (2,):
-        raise ValueError(f"action: must have the action space's shape (2,), got shape {arr.shape}")
+        raise ValueError(f"action: must be an array of {n} real numbers, got {action!r}")
+    if arr.shape != (n,):
+        raise ValueError(
+            f"action: must have the action space's shape ({n},), got shape {arr.shape}"
+        )
     out = arr.astype(np.float64)
     if not np.all(np.isfinite(out)):
         raise ValueError(f"action: must be finite, got {out.tolist()}")
@@ -110,21 +71,27 @@ Reward = Callable[[NDArray[np.float64], NDArray[np.float64]], float]
 
 
 class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
-    """Track ``[y_d, psi_d]`` with the two rudders, one controller sample per step.
+    """Track the desired outputs with the vehicle's rudders, one controller sample per step.
+
+    The vehicle family of the scenario (:mod:`auvsmc.sim.families`) decides the spaces: one
+    action per input of its spec, the observation its ``spec.observation`` (for the paper's
+    vehicle ``[e_y, e_psi, s_1, s_2, v, r, psi, x_n, y]`` and the two rudders).
 
     Parameters
     ----------
-    scenario : Scenario, optional
+    scenario : Scenario or another family's scenario, optional
         The test condition (default: the paper's, with variation, disturbance and noise).
     max_angle : float
         Rudder angle (rad) of a full action: the action is normalized, ``[-1, 1]`` per rudder
         as RL libraries expect, and the rudders are ``action * max_angle`` (default 20; the
         paper's rudders reach about 17 rad in its normalized model).
-    lam : (float, float)
-        Surface slopes of the observed sliding variables (default the paper's 5, 5).
+    lam : tuple of float, optional
+        Surface slopes of the observed sliding variables, one per surface (default 5 each:
+        the paper's 5, 5).
     reward : callable or None
-        ``reward(observation, action) -> float``; default
-        ``-(e_y^2 + e_psi^2) - effort * (delta_s^2 + delta_b^2)``.
+        ``reward(observation, action) -> float``; default minus the squared errors and
+        ``effort`` times the squared rudders (``-(e_y^2 + e_psi^2) - effort * (delta_s^2 +
+        delta_b^2)`` for the paper's vehicle).
     effort : float
         Weight of the rudders in the default reward (1e-4), a finite number >= 0.
 
@@ -132,77 +99,62 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
     ------
     ValueError
         If an argument is out of its range (the message names it and the range):
-        ``max_angle`` a finite number > 0, ``lam`` two finite numbers > 0, ``effort`` a
-        finite number >= 0 (bools are not numbers).
+        ``max_angle`` a finite number > 0, ``lam`` one finite number > 0 per surface,
+        ``effort`` a finite number >= 0 (bools are not numbers).
     TypeError
-        If ``scenario`` is not a :class:`~auvsmc.model.scenario.Scenario` or ``reward`` is
-        neither None nor a callable.
+        If ``scenario`` is no registered family's scenario (or its family has no episode) or
+        ``reward`` is neither None nor a callable.
     """
 
     metadata = {"render_modes": []}  # noqa: RUF012 - gymnasium's class attribute
 
     def __init__(
         self,
-        scenario: Scenario | None = None,
+        scenario: Scenario | Any = None,
         max_angle: float = 20.0,
-        lam: tuple[float, float] = (5.0, 5.0),
+        lam: tuple[float, ...] | None = None,
         reward: Reward | None = None,
         effort: float = 1e-4,
     ) -> None:
         check_positive("max_angle", max_angle)
-        check_pair("lam", lam, finite=True)
         if not (is_number(effort) and math.isfinite(effort) and effort >= 0):
             raise ValueError(f"effort: must be a finite number >= 0, got {effort!r}")
         if reward is not None and not callable(reward):
             raise TypeError(f"reward: must be a callable or None, got {type(reward).__name__}")
-        if scenario is not None and not isinstance(scenario, Scenario):
-            raise TypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
         self.scenario = scenario if scenario is not None else paper_scenario()
+        family = family_of(self.scenario)  # TypeError for what is no family's scenario
+        if family.episode is None:
+            raise TypeError(f"scenario: the {family.spec.family!r} family has no episode")
+        self.model_spec = spec = family.spec
+        self._episode_of = family.episode
+        lam = lam if lam is not None else (5.0,) * len(spec.surfaces)
+        check_slopes(lam, len(spec.surfaces))
         self.max_angle = float(max_angle)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
+        n_in = len(spec.inputs)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(n_in,), dtype=np.float64)
         # Finite bounds: an episode ends before a state passes the divergence bound, and the
         # errors and sliding variables stay within (lam + 2) times it (margin for the
         # reference and the noise).
-        self._bound = (max(lam) + 2.0) * self.scenario.divergence_bound
+        self._divergence = getattr(self.scenario, "divergence_bound", spec.divergence_bound)
+        self._bound = (max(lam) + 2.0) * self._divergence
         self.observation_space = gym.spaces.Box(
-            -self._bound, self._bound, shape=(len(OBSERVATION),), dtype=np.float64
+            -self._bound, self._bound, shape=(len(spec.observation),), dtype=np.float64
         )
-        self.lam = (float(lam[0]), float(lam[1]))
+        self.lam = tuple(float(x) for x in lam)
         self._reward = reward
         self._effort = float(effort)
-        self._packed = self.scenario.packed
-        self._limits = kernel_limits(self._packed)
-        # The plant state and the servo positions; the held rudders; the delay line.
-        self._x = np.zeros(7)
-        self._held = np.zeros(2)
-        self._queue = np.zeros((max(self.scenario.rudders.delay) + 1, 2))
-        self._noise = measurement_noise(self._packed, 0)
-        self._k = 0
-
-    def _rudder_positions(self) -> tuple[float, float]:
-        # The servo position of a rudder with a servo, else the angle held over the sample.
-        servo = self.scenario.rudders.time_constant
-        s = self._x[5] if servo[0] > 0.0 else self._held[0]
-        b = self._x[6] if servo[1] > 0.0 else self._held[1]
-        return float(s), float(b)
-
-    def _reference(self) -> tuple[float, float, float, float, float, float]:
-        r = self._packed.ref_grid[self._k]
-        return (float(r[0]), float(r[1]), float(r[2]), float(r[3]), float(r[4]), float(r[5]))
+        self._episode = self._episode_of(self.scenario, np.random.SeedSequence(0))
 
     def _observe(self) -> NDArray[np.float64]:
-        n = self._noise[self._k]
-        v, r, psi, y = (float(m) for m in _measure(self._x, n))
-        ref = self._reference()
-        s1, s2, _ = sliding_variables(v, r, psi, y, ref, self.lam[0], self.lam[1], self._packed.u)
-        return np.array([y - ref[0], psi - ref[3], s1, s2, v, r, psi, self._x[3] + n[3], y])
+        return self._episode.observe(self.lam)
 
     def _info(self) -> dict[str, Any]:
+        ep = self._episode
         return {
-            "t": self._k * self._packed.ts,
-            "reference": self._reference(),
-            "state": self._x[:5].copy(),
-            "rudders": self._rudder_positions(),
+            "t": ep.k * self.scenario.ts,
+            "reference": ep.reference(),
+            "state": ep.state.copy(),
+            "rudders": tuple(float(x) for x in ep.rudders),
         }
 
     def reset(
@@ -211,12 +163,7 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         """Start an episode; ``seed`` draws the measurement noise as ``simulate(seed=...)``."""
         super().reset(seed=seed)
         noise_seed = seed if seed is not None else int(self.np_random.integers(2**63))
-        self._noise = measurement_noise(self._packed, noise_seed)
-        self._x[:] = 0.0
-        self._x[:5] = self._packed.x0
-        self._held[:] = 0.0
-        self._queue[:] = 0.0
-        self._k = 0
+        self._episode = self._episode_of(self.scenario, np.random.SeedSequence(noise_seed))
         return self._observe(), self._info()
 
     def step(
@@ -227,28 +174,25 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         Raises
         ------
         ValueError
-            If ``action`` is not in the action space's form: an array of two finite real
-            numbers (shape ``(2,)``). Entries beyond ``[-1, 1]`` are clipped, as RL libraries
-            expect. The episode is then left as it was. Also if the reward function returns
-            NaN or infinity on a step that did not diverge (the step is taken).
+            If ``action`` is not in the action space's form: an array of one finite real
+            number per input (shape ``(2,)`` for the paper's vehicle). Entries beyond
+            ``[-1, 1]`` are clipped, as RL libraries expect. The episode is then left as it
+            was. Also if the reward function returns NaN or infinity on a step that did not
+            diverge (the step is taken).
         RuntimeError
             If the episode is over.
         """
-        act = np.clip(_checked_action(action), -1.0, 1.0) * self.max_angle
-        p = self._packed
-        if self._k >= p.n_samples - 1:
+        n_in = len(self.model_spec.inputs)
+        act = np.clip(_checked_action(action, n_in), -1.0, 1.0) * self.max_angle
+        ep = self._episode
+        if ep.done:
             raise RuntimeError(
                 "the episode is over (truncated at the scenario's end); call reset()"
             )
-        times = TimeInputs(p.table, p.ref_table, self._noise, p.ts, p.n_sub)
-        command = (float(act[0]), float(act[1]))
-        _rudders_and_plant(
-            times, self._k, self._x, command, p.u, self._limits, self._queue, self._held
-        )
-        self._k += 1
+        ep.step(act)
         obs = self._observe()
-        failed = not np.all(np.abs(self._x[:5]) <= p.divergence_bound)
-        truncated = self._k >= p.n_samples - 1
+        failed = not np.all(np.abs(ep.state) <= self._divergence)
+        truncated = ep.done
         if failed:  # whatever the reward function would say of a NaN state
             obs = np.clip(np.nan_to_num(obs, nan=0.0), -self._bound, self._bound)
             reward = -1e6
@@ -257,7 +201,8 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
             if not math.isfinite(reward):
                 raise ValueError(f"reward: the reward function returned {reward}")
         else:
-            reward = -float(obs[0] ** 2 + obs[1] ** 2) - self._effort * float(act @ act)
+            errors = obs[: len(self.model_spec.outputs)]
+            reward = -float(errors @ errors) - self._effort * float(act @ act)
         return obs, reward, failed, truncated and not failed, self._info()
 
 
@@ -276,6 +221,11 @@ class ControllerPolicy:
         base = env.unwrapped
         if not isinstance(base, HorizontalPlaneTrackingEnv):
             raise TypeError("env: expected an auvsmc HorizontalPlaneTrackingEnv")
+        if base.model_spec is not PAPER_SPEC:
+            raise TypeError(
+                f"env: ControllerPolicy runs RealTimeController, which drives the paper's "
+                f"vehicle, not the {base.model_spec.family!r} family"
+            )
         sc = base.scenario
         # Ideal rudders here: the environment applies the scenario's actuator model to the
         # action, as the simulation does to the law's command.
@@ -297,7 +247,7 @@ class ControllerPolicy:
     def __call__(
         self, observation: NDArray[np.float64], info: dict[str, Any]
     ) -> NDArray[np.float64]:
-        v, r, psi, y = observation[4], observation[5], observation[6], observation[8]
+        v, r, psi, y = (observation[i] for i in _MEASURED_AT)
         try:
             rudders = self._rt.step(info["t"], (v, r, psi, y), info["reference"])
             self._last = np.clip(np.array(rudders) / self._scale, -1.0, 1.0)

@@ -17,13 +17,25 @@ from numpy.typing import NDArray
 
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, LAW_NONE
+from auvsmc.control.surfaces import Measured, NominalModel
 from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
 from auvsmc.model.inputs import TABLE_COEF, TABLE_WIDTH
-from auvsmc.model.plant import STATE_NAMES, CoefficientTuple, plant_derivative
+from auvsmc.model.plant import (
+    NO_FORCING,
+    PAPER_SPEC,
+    PSI,
+    STATE_NAMES,
+    CoefficientTuple,
+    R,
+    V,
+    Y,
+    plant_derivative,
+)
 from auvsmc.sim.kernel import (
     STATUS_OK,
     LimitInputs,
+    SampleSetup,
     StageLaw,
     actuator_step,
     controller_step,
@@ -35,7 +47,9 @@ from auvsmc.sim.kernel import (
 __all__ = ["LOOP_STATES", "closed_loop_system", "plant_jacobian", "plant_system"]
 
 #: Inputs of the closed loop: the reference and its first two derivatives.
-REFERENCE_INPUTS = ("y_d", "y_d_dot", "y_d_ddot", "psi_d", "psi_d_dot", "psi_d_ddot")
+REFERENCE_INPUTS = tuple(
+    f"{PAPER_SPEC.desired(o)}{d}" for o in PAPER_SPEC.outputs for d in ("", "_dot", "_ddot")
+)
 
 
 def _control() -> Any:
@@ -86,14 +100,14 @@ def plant_system(
         t: float, x: NDArray[np.float64], delta: NDArray[np.float64], params: Any
     ) -> NDArray[np.float64]:
         return _vector(
-            plant_derivative(x[0], x[1], x[2], delta[0], delta[1], coef, u, 0.0, 0.0, 0.0, 0.0)
+            plant_derivative(x[0], x[1], x[2], (delta[0], delta[1]), coef, u, NO_FORCING)
         )
 
     return control.nlsys(
         update,
         None,
         states=list(STATE_NAMES),
-        inputs=["delta_s", "delta_b"],
+        inputs=list(PAPER_SPEC.inputs),
         outputs=list(STATE_NAMES),
         name=name,
     )
@@ -153,11 +167,9 @@ LOOP_STATES = (
     *STATE_NAMES,
     "c0",
     "c1",
-    "delta_s_held",
-    "delta_b_held",
+    *(f"{name}_held" for name in PAPER_SPEC.inputs),
     "cos_psi_prev",
-    "delta_s_act",
-    "delta_b_act",
+    *PAPER_SPEC.positions,
     "sample",
 )
 
@@ -204,11 +216,14 @@ def closed_loop_system(
     coef = _coefficients(coefficients)
     u = float(surge_speed)
     law = controller.law_id if controller.law_id is not None else LAW_NONE
-    stage_law = StageLaw(law, controller._params(), 0, *map(float, controller.lam))
+    lam1, lam2 = map(float, controller.lam)
+    stage_law = StageLaw(law, controller._params(), 0, (lam1, lam2))
     n_state = len(controller.state_names)
     limits = _limits(rudders)
     servo = servo_model(limits.time_constant, limits.rate_max)
     table, ref_table = _nominal_tables(coef, n_sub)
+    setup = SampleSetup(table, ref_table, n_sub, ts / n_sub, servo, u)
+    nominal = NominalModel(coef, u)
     rows = max(rudders.delay) + 1
     n_loop = len(LOOP_STATES)
     no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
@@ -216,8 +231,9 @@ def closed_loop_system(
     def update(
         t: float, z: NDArray[np.float64], ref: NDArray[np.float64], p: Any
     ) -> NDArray[np.float64]:
+        measured = Measured(z[V], z[R], z[PSI], z[Y])
         code, _, _, cmd_s, cmd_b, rate0, rate1, cos_m = controller_step(
-            stage_law, coef, u, (z[0], z[1], z[2], z[4]), tuple(ref), z[5], z[6], 1e-3, z[9]
+            stage_law, nominal, measured, tuple(ref), (z[5], z[6]), 1e-3, z[9]
         )
         if code != STATUS_OK:
             return np.full(z.shape, np.nan)
@@ -227,10 +243,7 @@ def closed_loop_system(
             (cmd_s, cmd_b), k, queue, limits, (z[7], z[8]), (z[10], z[11]), ts
         )
         start = (z[0], z[1], z[2], z[3], z[4], 0.0, 0.0, z[10], z[11])
-        x = integrate_sample(
-            table, ref_table, 0, start, n_sub, ts / n_sub, held_s, held_b, no_noise,
-            plant_only(), servo, u,
-        )  # fmt: skip
+        x = integrate_sample(setup, 0, start, (held_s, held_b), no_noise, plant_only())
         c0 = z[5] + ts * rate0 if n_state > 0 else 0.0
         c1 = z[6] + ts * rate1 if n_state > 1 else 0.0
         head = [*x[:5], c0, c1, held_s, held_b, cos_m, x[7], x[8], k + 1]
@@ -250,6 +263,6 @@ def closed_loop_system(
         dt=ts,
         name=name,
         inputs=list(REFERENCE_INPUTS),
-        outputs=["y", "psi", "delta_s", "delta_b", "delta_s_act", "delta_b_act"],
+        outputs=[*PAPER_SPEC.outputs, *PAPER_SPEC.inputs, *PAPER_SPEC.positions],
         states=[*LOOP_STATES, *queue_names],
     )

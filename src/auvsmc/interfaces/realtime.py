@@ -12,12 +12,12 @@ sample, rudders held), tracking the paper's reference:
 
 >>> import math
 >>> from auvsmc import controller
->>> from auvsmc.model.plant import plant_derivative
+>>> from auvsmc.model.plant import NO_FORCING, plant_derivative
 >>> from auvsmc.interfaces.realtime import RealTimeController
 >>> rt = RealTimeController(controller("blc"), ts=1e-3)
 >>> x, coef = [0.0, 0.0, -math.pi / 6, 0.0, 0.8], rt.coefficients
 >>> def f(x, d):
-...     return plant_derivative(x[0], x[1], x[2], d[0], d[1], coef, 3.0, 0.0, 0.0, 0.0, 0.0)
+...     return plant_derivative(x[0], x[1], x[2], d, coef, 3.0, NO_FORCING)
 >>> for k in range(2000):
 ...     t = k * 1e-3
 ...     ref = (2 * math.sin(t), 2 * math.cos(t), -2 * math.sin(t),
@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,9 +45,11 @@ from numpy.typing import NDArray
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, LAW_NONE, N_STATE
+from auvsmc.control.surfaces import Measured, NominalModel
 from auvsmc.interfaces.arguments import check_finite, check_pair, check_positive, is_number
 from auvsmc.model.actuators import RudderLimits, servo_rate
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
+from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.sim.kernel import (
     STATUS_OK,
     STATUS_SINGULAR_COS,
@@ -55,7 +57,6 @@ from auvsmc.sim.kernel import (
     StageLaw,
     actuator_step,
     controller_step,
-    nominal_tuple,
 )
 
 __all__ = ["NonFiniteControlError", "RealTimeController", "SingularControlError"]
@@ -74,6 +75,11 @@ class NonFiniteControlError(ValueError):
     """
 
 
+# The reference's entries, in order: each output's desired value and two derivatives.
+_REFERENCE_NAMES = tuple(
+    f"{PAPER_SPEC.desired(o)}{d}" for o in PAPER_SPEC.outputs for d in ("", "'", "''")
+)
+
 # The kernel's answer when the command, the held rudders or the next controller state are
 # not finite (a code of this module only: the simulation reports divergence instead).
 _STATUS_NOT_FINITE = -1
@@ -84,30 +90,39 @@ _C0, _C1, _HELD_S, _HELD_B, _COS_PREV, _S1, _S2, _K, _CMD_S, _CMD_B = range(10)
 _MEMORY = 10
 
 
+class _Sampling(NamedTuple):
+    """The loop's sample time and the controller's state count, as the step needs them."""
+
+    ts: float
+    n_state: int
+
+
+def _pair(values: Any) -> tuple[float, float]:
+    first, second = values
+    return float(first), float(second)
+
+
 @jit
 def _step(
     law: StageLaw,
-    nominal_array: NDArray[np.float64],
-    u: float,
+    nominal: NominalModel,
     measurement: NDArray[np.float64],
     ref_array: NDArray[np.float64],
     limits: LimitInputs,
-    ts: float,
-    n_state: int,
+    sampling: _Sampling,
     memory: NDArray[np.float64],
     queue: NDArray[np.float64],
 ) -> int:
     # The loop's sample: controller step, then the rudders' actuator model (the servo positions
     # are the outside loop's, so only the held values are used).
     ref = (ref_array[0], ref_array[1], ref_array[2], ref_array[3], ref_array[4], ref_array[5])
+    ts, n_state = sampling
     code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_m = controller_step(
         law,
-        nominal_tuple(nominal_array),
-        u,
-        (measurement[0], measurement[1], measurement[2], measurement[3]),
+        nominal,
+        Measured(measurement[0], measurement[1], measurement[2], measurement[3]),
         ref,
-        memory[_C0],
-        memory[_C1],
+        (memory[_C0], memory[_C1]),
         limits.singular_tol,
         memory[_COS_PREV],
     )
@@ -240,10 +255,11 @@ class RealTimeController:
         )
         #: The nominal coefficients as a tuple (a11 ... b22), for a caller's plant model.
         self.coefficients = tuple(float(c) for c in plant.as_array())
-        self._nominal = plant.as_array()
-        self._u = float(surge_speed)
+        a = [float(c) for c in plant.as_array()]
+        coef = (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7])
+        self._model = NominalModel(coef, float(surge_speed))
         law = LAW_NONE if controller.law_id is None else controller.law_id
-        self._law = StageLaw(law, controller._params(), 0, *map(float, controller.lam))
+        self._law = StageLaw(law, controller._params(), 0, _pair(controller.lam))
         self._limits = LimitInputs(
             np.array(rudders.max_angle, dtype=np.float64),
             np.array(rudders.max_rate, dtype=np.float64),
@@ -258,6 +274,7 @@ class RealTimeController:
         self._n_state = len(controller.state_names)
         if self._n_state > N_STATE:
             raise ValueError(f"controller: at most {N_STATE} state entries")
+        self._sampling = _Sampling(self.ts, self._n_state)
         self._measurement = np.empty(4)
         self._ref = np.empty(6)
         self._memory = np.zeros(_MEMORY)
@@ -304,13 +321,11 @@ class RealTimeController:
         memory, queue = self._memory.copy(), self._queue.copy()
         self._kernel(
             self._law,
-            self._nominal,
-            self._u,
+            self._model,
             np.zeros(4),
             np.zeros(6),
             self._limits,
-            self.ts,
-            self._n_state,
+            self._sampling,
             memory,
             queue,
         )
@@ -331,7 +346,7 @@ class RealTimeController:
         ValueError
             If an angle is not a finite number.
         """
-        check_finite("hold", (delta_s, delta_b), ("delta_s", "delta_b"))
+        check_finite("hold", (delta_s, delta_b), PAPER_SPEC.inputs)
         self._memory[_HELD_S] = delta_s
         self._memory[_HELD_B] = delta_b
 
@@ -410,19 +425,17 @@ class RealTimeController:
             raise ValueError(
                 f"t: must be finite and not before the last step (t = {self._last_t}), got {t}"
             )
-        check_finite("measurement", measurement, ("v", "r", "psi", "y"))
-        check_finite("reference", reference, ("y_d", "y_d'", "y_d''", "psi_d", "psi_d'", "psi_d''"))
+        check_finite("measurement", measurement, Measured._fields)
+        check_finite("reference", reference, _REFERENCE_NAMES)
         self._measurement[:] = measurement
         self._ref[:] = reference
         code = self._kernel(
             self._law,
-            self._nominal,
-            self._u,
+            self._model,
             self._measurement,
             self._ref,
             self._limits,
-            self.ts,
-            self._n_state,
+            self._sampling,
             self._memory,
             self._queue,
         )

@@ -15,13 +15,22 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import jit_inline
 from auvsmc.model.coefficients import matrices_from_hydrodynamic
+from auvsmc.model.spec import ModelSpec, register_spec
 
 __all__ = [
+    "NO_FORCING",
+    "PAPER_SPEC",
+    "PSI",
     "STATE_NAMES",
     "VARY_HYDRODYNAMIC",
     "VARY_MATRICES",
+    "X_N",
     "CoefficientTuple",
+    "Forcing",
+    "R",
+    "V",
     "VariationTables",
+    "Y",
     "effective_coefficients",
     "plant_derivative",
 ]
@@ -33,8 +42,68 @@ CoefficientTuple = tuple[float, float, float, float, float, float, float, float]
 #: A float64 array (the variation's nominal values, amplitudes, offsets, frequencies, phases).
 FloatArray = NDArray[np.float64]
 
+#: The paper's model (SPEC §1) as a vehicle family: its names, units, labels and checks.
+PAPER_SPEC = register_spec(
+    ModelSpec(
+        family="paper",
+        title="the paper's normalized sway-yaw model with stern and bow rudders (eqs. (3)-(7))",
+        states=("v", "r", "psi", "x_n", "y"),
+        inputs=("delta_s", "delta_b"),
+        input_keys=("s", "b"),
+        outputs=("y", "psi"),
+        surfaces=("s_1", "s_2"),
+        disturbances=("d_v", "d_r"),
+        units={
+            "t": "normalized",
+            "v": "normalized",
+            "r": "rad per unit time",
+            "psi": "rad",
+            "x_n": "normalized",
+            "y": "normalized",
+            "s_1": "normalized",
+            "s_2": "rad per unit time",
+            "delta_s": "rad",
+            "delta_b": "rad",
+            "d_v": "normalized",
+            "d_r": "rad per unit time²",
+        },
+        labels={
+            "psi": "ψ (rad)",
+            "y": "y (normalized)",
+            "delta_b": "δ_b (rad)",
+            "delta_s": "δ_s (rad)",
+            "s_1": "$s_1$ (normalized)",
+            "s_2": "$s_2$ (rad per unit time)",
+        },
+        symbols={"y": "y", "psi": "ψ", "delta_s": "δs", "delta_b": "δb"},
+        time_label="t (normalized)",
+        divergence_bound=1e6,
+        singular_checks=(
+            "|cos psi_m| below the singularity tolerance: B_n of eq. (18) is not invertible",
+            "cos psi_m changed sign since the previous sample (psi_m crossed +-pi/2)",
+        ),
+    )
+)
+
 #: Names of the plant state components, in order.
-STATE_NAMES = ("v", "r", "psi", "x_n", "y")
+STATE_NAMES = PAPER_SPEC.states
+#: Positions of the state components (the kernel's ``x[Y]``).
+V, R, PSI, X_N, Y = (PAPER_SPEC.index(name) for name in STATE_NAMES)
+
+
+class Forcing(NamedTuple):
+    """What acts on the plant besides the rudders at one instant (SPEC §1)."""
+
+    #: Disturbance accelerations added to v' and r'.
+    d_v: float
+    d_r: float
+    #: Ocean current velocity in the earth frame, added to the kinematics (6)-(7).
+    current_x: float
+    current_y: float
+
+
+#: No disturbance, no current.
+NO_FORCING = Forcing(0.0, 0.0, 0.0, 0.0)
 
 #: Variation applies to the eight matrix coefficients a_ij, b_ij.
 VARY_MATRICES = 0
@@ -74,14 +143,10 @@ def plant_derivative(
     v: float,
     r: float,
     psi: float,
-    delta_s: float,
-    delta_b: float,
+    rudders: tuple[float, float],
     coef: CoefficientTuple,
     u: float,
-    d_v: float,
-    d_r: float,
-    current_x: float,
-    current_y: float,
+    forcing: Forcing,
 ) -> tuple[float, float, float, float, float]:
     """Right-hand side of eqs. (3)-(7), with additive accelerations and an ocean current.
 
@@ -89,23 +154,24 @@ def plant_derivative(
     ----------
     v, r, psi : float
         Sway velocity, yaw rate and heading (rad); ``x_n`` and ``y`` do not enter.
-    delta_s, delta_b : float
-        Stern and bow rudder angles (rad).
+    rudders : (float, float)
+        Stern and bow rudder angles ``(delta_s, delta_b)`` (rad).
     coef : tuple of 8 float
         ``a11, a12, a21, a22, b11, b12, b21, b22`` at this instant.
     u : float
         Surge speed (normalized, 3 in the paper).
-    d_v, d_r : float
-        Disturbance accelerations added to v' and r' (SPEC §1).
-    current_x, current_y : float
-        Ocean current velocity in the earth frame, added to the kinematics (6)-(7) (v and r are
-        relative to the water, so the dynamics (3)-(4) do not see it).
+    forcing : Forcing
+        Disturbance accelerations ``d_v, d_r`` added to v' and r' (SPEC §1) and the ocean
+        current in the earth frame, added to the kinematics (6)-(7) (v and r are relative to
+        the water, so the dynamics (3)-(4) do not see it).
 
     Returns
     -------
     tuple of float
         ``(v', r', psi', x_n', y')``.
     """
+    delta_s, delta_b = rudders
+    d_v, d_r, current_x, current_y = forcing
     uu = u * u
     v_dot = coef[0] * u * v + coef[1] * u * r + coef[4] * uu * delta_s + coef[5] * uu * delta_b
     r_dot = coef[2] * u * v + coef[3] * u * r + coef[6] * uu * delta_s + coef[7] * uu * delta_b

@@ -25,10 +25,11 @@ import pandas as pd
 
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.model.scenario import Scenario
-from auvsmc.sim.engine import Workspace, simulate
+from auvsmc.sim.engine import simulate
 from auvsmc.sim.metrics import MetricSettings, summary
 from auvsmc.sim.pool_lifetime import POOL_OWNER, arm_worker
 from auvsmc.sim.result import SimulationResult
+from auvsmc.sim.workspace import Workspace
 
 __all__ = [
     "CHUNK_SIZE",

@@ -33,7 +33,13 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import jit, jit_inline
 from auvsmc.control.laws import ADAPT_CONTINUOUS, Params, law_terms
-from auvsmc.control.surfaces import ReferenceSample, control_from_reaching, sliding_variables
+from auvsmc.control.surfaces import (
+    Measured,
+    NominalModel,
+    ReferenceSample,
+    control_from_reaching,
+    sliding_variables,
+)
 from auvsmc.model.actuators import apply_rate_limit, saturate
 from auvsmc.model.inputs import TABLE_DIST, disturbance_on_plant
 from auvsmc.model.plant import CoefficientTuple
@@ -46,8 +52,9 @@ from auvsmc.sim.kernel_inputs import (
     STATUS_SINGULAR_SIGN,
     LawInputs,
     LimitInputs,
+    NominalInputs,
     Outputs,
-    PlantInputs,
+    SampleSetup,
     Servo,  # noqa: F401 (re-exported)
     StageLaw,
     TimeInputs,
@@ -80,12 +87,10 @@ __all__ += kernel_inputs.__all__
 @jit_inline
 def controller_step(
     law: StageLaw,
-    nominal: CoefficientTuple,
-    u: float,
-    measured: tuple[float, float, float, float],
+    nominal: NominalModel,
+    measured: Measured,
     ref: ReferenceSample,
-    c0: float,
-    c1: float,
+    state: tuple[float, float],
     singular_tol: float,
     cos_prev: float,
 ) -> tuple[int, float, float, float, float, float, float, float]:
@@ -94,9 +99,9 @@ def controller_step(
     the python-control system). The rudders' actuator model acts on the returned command
     (:func:`actuator_step`).
 
-    Parameters are the law (:class:`StageLaw`), the controller's plant model ``nominal`` and
-    ``u``, the measured ``(v, r, psi, y)`` (:func:`measure`), the reference tuple, the controller
-    state ``c0, c1``, the singularity tolerance and ``cos psi_m`` at the previous sample.
+    Parameters are the law (:class:`StageLaw`), the controller's plant model, the measured
+    ``(v, r, psi, y)`` (:func:`measure`), the reference tuple, the controller state
+    ``(c0, c1)``, the singularity tolerance and ``cos psi_m`` at the previous sample.
 
     Returns
     -------
@@ -106,17 +111,14 @@ def controller_step(
         :data:`STATUS_SINGULAR_SIGN` (``cos psi_m`` changed sign since the previous sample:
         the heading crossed +-pi/2 in between); the command is then NaN.
     """
-    v_m, r_m, psi_m, y_m = measured
-    s1, s2, y_dot = sliding_variables(v_m, r_m, psi_m, y_m, ref, law.lam1, law.lam2, u)
-    cos_m = math.cos(psi_m)
+    s1, s2, y_dot = sliding_variables(measured, ref, law.lam, nominal.u)
+    cos_m = math.cos(measured.psi)
     if not abs(cos_m) >= singular_tol:
         return STATUS_SINGULAR_COS, s1, s2, math.nan, math.nan, 0.0, 0.0, cos_m
     if cos_m * cos_prev < 0.0:
         return STATUS_SINGULAR_SIGN, s1, s2, math.nan, math.nan, 0.0, 0.0, cos_m
-    reach1, reach2, rate0, rate1 = law_terms(law.law, s1, s2, c0, c1, law.p)
-    cmd_s, cmd_b = control_from_reaching(
-        v_m, r_m, psi_m, y_dot, ref, law.lam1, law.lam2, nominal, u, reach1, reach2
-    )
+    reach1, reach2, rate0, rate1 = law_terms(law.law, s1, s2, state[0], state[1], law.p)
+    cmd_s, cmd_b = control_from_reaching(measured, y_dot, ref, law.lam, nominal, (reach1, reach2))
     return STATUS_OK, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_m
 
 
@@ -135,7 +137,7 @@ def nominal_tuple(a: NDArray[np.float64]) -> CoefficientTuple:
 @jit
 def closed_loop(
     law: LawInputs,
-    plant: PlantInputs,
+    plant: NominalInputs,
     times: TimeInputs,
     limits: LimitInputs,
     out: Outputs,
@@ -146,7 +148,7 @@ def closed_loop(
     ----------
     law : LawInputs
         The controller: law id, parameters, initial state, adaptation mode, surface slopes.
-    plant : PlantInputs
+    plant : NominalInputs
         The controller's nominal plant model, the surge speed and the initial state.
     times : TimeInputs
         Time tables, measurement noise, sample time and RK4 steps per sample.
@@ -167,8 +169,9 @@ def closed_loop(
     ts, n_sub, u = times.ts, times.n_sub, plant.u
     h = ts / n_sub
     per_step = 2 * n_sub
-    stage_law = StageLaw(law.law, params_tuple(law.params), n_int, law.lam[0], law.lam[1])
+    stage_law = StageLaw(law.law, params_tuple(law.params), n_int, (law.lam[0], law.lam[1]))
     servo = servo_model(limits.time_constant, limits.rate_max)
+    setup = SampleSetup(table, times.ref_table, n_sub, h, servo, u)
     plain = (
         not (servo.on_s or servo.on_b)
         and limits.delay[0] == 0
@@ -181,7 +184,7 @@ def closed_loop(
     max_s, max_b = limits.delta_max[0], limits.delta_max[1]
     rate_s, rate_b = limits.rate_max[0], limits.rate_max[1]
     limited = not plain or min(max_s, max_b, rate_s, rate_b) < math.inf
-    nominal = nominal_tuple(plant.coef_nominal)
+    nominal = NominalModel(nominal_tuple(plant.coef_nominal), u)
     bound = limits.divergence_bound
     x0 = plant.x0
     c0 = law.state0[0] if n_state > 0 else 0.0
@@ -216,18 +219,16 @@ def closed_loop(
         code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_prev = controller_step(
             stage_law,
             nominal,
-            u,
             measure(z, noise_k),
             reference_sample(times.ref_table, row),
-            c0,
-            c1,
+            (c0, c1),
             limits.singular_tol,
             cos_prev,
         )
         out.s[k, 0] = s1
         out.s[k, 1] = s2
         if code != STATUS_OK:
-            out.delta[k, 0] = out.delta[k, 1] = math.nan
+            out.held[k, 0] = out.held[k, 1] = math.nan
             if not plain:
                 out.delta_act[k, 0] = z[7] if servo.on_s else math.nan
                 out.delta_act[k, 1] = z[8] if servo.on_b else math.nan
@@ -249,8 +250,8 @@ def closed_loop(
             delta_s, delta_b, act_s, act_b, lim_s, lim_b = actuator_step(
                 (cmd_s, cmd_b), k, out.queue, limits, (delta_s, delta_b), (z[7], z[8]), ts
             )
-        out.delta[k, 0] = cmd_s if servo.on_s else delta_s
-        out.delta[k, 1] = cmd_b if servo.on_b else delta_b
+        out.held[k, 0] = cmd_s if servo.on_s else delta_s
+        out.held[k, 1] = cmd_b if servo.on_b else delta_b
         # Logged only where they can differ from the rudders and from 0 (see Outputs).
         if not plain:
             out.delta_act[k, 0] = act_s
@@ -265,9 +266,7 @@ def closed_loop(
             if n_state > 1:
                 c1 += ts * rate1
 
-        z = integrate_sample(
-            table, times.ref_table, row, z, n_sub, h, delta_s, delta_b, noise_k, stage_law, servo, u
-        )
+        z = integrate_sample(setup, row, z, (delta_s, delta_b), noise_k, stage_law)
         if not (
             abs(z[0]) <= bound
             and abs(z[1]) <= bound

@@ -1,12 +1,13 @@
 """The named inputs and stop codes of the closed-loop kernel (:mod:`auvsmc.sim.kernel`).
 
 :func:`auvsmc.sim.kernel.closed_loop` takes five structures instead of a long list of
-positional arrays: the controller (:class:`LawInputs`), the controller's plant model and the
-start (:class:`PlantInputs`), everything tabulated in time (:class:`TimeInputs`), the rudder
+positional arrays: the controller (:class:`LawInputs`), the controller's nominal model and the
+start (:class:`NominalInputs`), everything tabulated in time (:class:`TimeInputs`), the rudder
 limits and stop criteria (:class:`LimitInputs`) and the output arrays (:class:`Outputs`).
 They are named tuples, which numba compiles to plain structs (an attribute costs nothing in
-the loop) and whose types it can cache on disk. :class:`StageLaw` is what one sample step needs
-of the controller, built inside the kernel.
+the loop) and whose types it can cache on disk. :class:`StageLaw`, :class:`Servo` and
+:class:`SampleSetup` are what one sample step needs of the controller, the servos and the run,
+built inside the kernel.
 """
 
 from __future__ import annotations
@@ -26,8 +27,9 @@ __all__ = [
     "STATUS_SINGULAR_SIGN",
     "LawInputs",
     "LimitInputs",
+    "NominalInputs",
     "Outputs",
-    "PlantInputs",
+    "SampleSetup",
     "Servo",
     "StageLaw",
     "TimeInputs",
@@ -66,8 +68,8 @@ class LawInputs(NamedTuple):
     lam: NDArray[np.float64]
 
 
-class PlantInputs(NamedTuple):
-    """The controller's plant model and the initial state."""
+class NominalInputs(NamedTuple):
+    """The controller's nominal plant model (eq. (18)) and the plant's initial state."""
 
     #: Nominal coefficients ``a11 ... b22`` (the controller's model, eq. (18)).
     coef_nominal: NDArray[np.float64]
@@ -121,16 +123,17 @@ class Outputs(NamedTuple):
     x: NDArray[np.float64]
     #: Sliding variables ``[s1, s2]``.
     s: NDArray[np.float64]
-    #: Rudder commands ``[delta_s, delta_b]``: for an ideal rudder the applied rudder (after
-    #: saturation and rate limit, as before the servo model), for a servo the law's command
-    #: (NaN at a singular sample).
-    delta: NDArray[np.float64]
+    #: What the zero-order hold holds, ``[delta_s, delta_b]``: for an ideal rudder the applied
+    #: rudder (after saturation and rate limit, as before the servo model), for a servo the
+    #: law's command, the servo's input (NaN at a singular sample). The result's ``delta_s``,
+    #: ``delta_b`` signals.
+    held: NDArray[np.float64]
     #: Controller state (one column per entry).
     state: NDArray[np.float64]
     #: Disturbance accelerations ``[d_v, d_r]`` on the plant.
     d: NDArray[np.float64]
     #: Rudder positions at ``t_k`` (the applied rudder; the servo position). Not written with
-    #: only saturation and rate limit (they are then ``delta``).
+    #: only saturation and rate limit (they are then ``held``).
     delta_act: NDArray[np.float64]
     #: 1 where a limit acts on the rudder at ``t_k`` (input saturated or rate limited), else 0.
     #: Not written for ideal, unlimited rudders (all 0).
@@ -148,9 +151,8 @@ class StageLaw(NamedTuple):
     p: Params
     #: Controller-state entries integrated with the plant (0: none, Euler or static).
     n_int: int
-    #: Surface slopes.
-    lam1: float
-    lam2: float
+    #: Surface slopes ``(lam1, lam2)``.
+    lam: tuple[float, float]
 
 
 class Servo(NamedTuple):
@@ -165,3 +167,20 @@ class Servo(NamedTuple):
     #: Rate limits of the servo positions.
     rate_s: float
     rate_b: float
+
+
+class SampleSetup(NamedTuple):
+    """What every sample step of a run shares (built inside the kernel)."""
+
+    #: True-plant coefficients, disturbance and current at every RK4 node
+    #: (:attr:`TimeInputs.table`).
+    table: NDArray[np.float64]
+    #: The reference and its derivatives at every RK4 node.
+    ref_table: NDArray[np.float64]
+    #: RK4 steps per sample and their size ``Ts / n_sub``.
+    n_sub: int
+    h: float
+    #: The rudders' servos.
+    servo: Servo
+    #: Surge speed u.
+    u: float

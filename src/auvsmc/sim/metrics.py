@@ -18,6 +18,8 @@ from scipy.fft import rfft, rfftfreq
 from scipy.signal import get_window
 
 from auvsmc.model.bounds import STRICT_NUMBERS
+from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.spec import ModelSpec
 from auvsmc.sim.result import SimulationResult
 
 __all__ = [
@@ -38,14 +40,10 @@ __all__ = [
     "summary",
 ]
 
-_ERRORS = {"y": "e_y", "psi": "e_psi"}
 #: Start of the steady window [15, T] of the RMS error (SPEC §6).
 STEADY_START = 15.0
 #: Start of the window [12, T] of the chattering measures (SPEC §6).
 CHATTERING_START = 12.0
-_RUDDERS = ("delta_s", "delta_b")
-#: The rudder positions (SPEC §9): their chattering metrics carry the suffix ``_act``.
-_POSITIONS = ("delta_s_act", "delta_b_act")
 
 
 def _window(res: SimulationResult, window: tuple[float, float] | None) -> slice:
@@ -85,10 +83,12 @@ def _covers(res: SimulationResult, window: tuple[float, float] | None) -> bool:
 
 
 def _error(res: SimulationResult, channel: str) -> NDArray[np.float64]:
-    try:
-        return res[_ERRORS[channel]]
-    except KeyError:
-        raise ValueError(f"channel: must be 'y' or 'psi', got {channel!r}") from None
+    # The tracking error of an output channel, named by the run's model spec.
+    outputs = res.spec.outputs
+    if channel not in outputs:
+        allowed = " or ".join(repr(o) for o in outputs)
+        raise ValueError(f"channel: must be {allowed}, got {channel!r}")
+    return res[res.spec.error(channel)]
 
 
 def _integral(t: NDArray[np.float64], f: NDArray[np.float64]) -> float:
@@ -169,19 +169,21 @@ def convergence_time(
 
 def disturbance_onset(res: SimulationResult) -> float:
     """t_dist of SPEC §6: the earliest disturbance start of the run's scenario, else T."""
-    sc = res.scenario
-    starts = [d.start for d in sc.disturbances] if sc is not None else []
+    # A family without disturbances (no such field) has its window up to T.
+    starts = [d.start for d in getattr(res.scenario, "disturbances", ())]
     return min(starts) if starts else _end(res)
 
 
 def reaching_time(res: SimulationResult, index: int, tol: float = 1e-3) -> float:
     """First ``t`` at which ``s_i`` changes sign from ``s_i(0)``, or ``|s_i| <= tol``.
 
-    ``index`` is 1 or 2; returns ``inf`` if neither happens.
+    ``index`` counts the run's surfaces from 1 (1 or 2 for the paper's); returns ``inf`` if
+    neither happens.
     """
-    if index not in (1, 2):
-        raise ValueError(f"index: must be 1 or 2, got {index}")
-    s = res[f"s_{index}"]
+    surfaces = res.spec.surfaces
+    if not (isinstance(index, int) and 1 <= index <= len(surfaces)):
+        raise ValueError(f"index: must be in 1..{len(surfaces)}, got {index}")
+    s = res[surfaces[index - 1]]
     if s.size == 0:
         return math.nan
     sign0 = np.sign(s[0])
@@ -212,10 +214,10 @@ def control_effort(res: SimulationResult, rudder: str) -> dict[str, float]:
 
 
 def _rudder(res: SimulationResult, rudder: str) -> NDArray[np.float64]:
-    if rudder not in _RUDDERS + _POSITIONS:
-        raise ValueError(
-            f"rudder: must be one of {', '.join(_RUDDERS + _POSITIONS)}, got {rudder!r}"
-        )
+    # An input of the run's spec, or its position.
+    allowed = (*res.spec.inputs, *res.spec.positions)
+    if rudder not in allowed:
+        raise ValueError(f"rudder: must be one of {', '.join(allowed)}, got {rudder!r}")
     return res[rudder]
 
 
@@ -328,14 +330,14 @@ def adaptive_gain(res: SimulationResult, index: int) -> dict[str, float]:
     return {"final": float(k[-1]), "max": float(np.max(k))}
 
 
-def summary_columns() -> tuple[str, ...]:
-    """The keys of :func:`summary`, in its order (the columns of a study's results)."""
+def summary_columns(spec: ModelSpec = PAPER_SPEC) -> tuple[str, ...]:
+    """The keys of :func:`summary` for a family, in its order (the columns of a study's
+    results): per output, per surface, per input, per adaptive gain, per input position."""
     names = ["status"]
-    for ch in ("y", "psi"):
+    for ch in spec.outputs:
         names += [f"iae_{ch}", f"ise_{ch}", f"itae_{ch}", f"rms_{ch}", f"convergence_time_{ch}"]
-    names += ["reaching_time_s1", "reaching_time_s2"]
-    for rudder in _RUDDERS:
-        short = rudder.split("_")[1]
+    names += [f"reaching_time_s{i}" for i in range(1, len(spec.surfaces) + 1)]
+    for short in spec.input_keys:
         names += [
             f"effort_{short}",
             f"max_abs_{short}",
@@ -344,11 +346,11 @@ def summary_columns() -> tuple[str, ...]:
             f"hf_share_{short}",
             f"hf_amplitude_{short}",
         ]
-    names += ["k_hat_1_final", "k_hat_1_max", "k_hat_2_final", "k_hat_2_max"]
-    for rudder in _POSITIONS:
-        short = rudder.split("_", 1)[1]
-        names += [f"chattering_{short}", f"hf_share_{short}", f"hf_amplitude_{short}"]
-    names += ["saturated_s", "saturated_b"]
+    for i in range(1, len(spec.surfaces) + 1):
+        names += [f"k_hat_{i}_final", f"k_hat_{i}_max"]
+    for short in spec.input_keys:
+        names += [f"chattering_{short}_act", f"hf_share_{short}_act", f"hf_amplitude_{short}_act"]
+    names += [f"saturated_{short}" for short in spec.input_keys]
     return tuple(names)
 
 
@@ -363,44 +365,44 @@ def summary(
     """Every SPEC §6 metric of one run as one flat row (the noise sensitivity needs two runs).
 
     Windows default to ``[15, T]`` (RMS) and ``[12, T]`` (chattering). The rudder metrics are
-    computed for the command (``delta_s``, ``delta_b``) and the chattering ones also for the
-    rudder positions (suffix ``_act``, SPEC §9); ``saturated_s``, ``saturated_b`` are the share
-    of the samples at which a rudder limit acts.
+    computed for each input of the run's spec (the paper's ``delta_s``, ``delta_b``) and the
+    chattering ones also for their positions (suffix ``_act``, SPEC §9); ``saturated_<key>``
+    is the share of the samples at which a limit acts on that input.
     """
+    spec = res.spec
     row: dict[str, Any] = {"status": res.status}
-    for ch in ("y", "psi"):
+    for ch in spec.outputs:
         row[f"iae_{ch}"] = iae(res, ch)
         row[f"ise_{ch}"] = ise(res, ch)
         row[f"itae_{ch}"] = itae(res, ch)
         row[f"rms_{ch}"] = rms(res, ch, steady_window)
         row[f"convergence_time_{ch}"] = convergence_time(res, ch, tol, until)
-    for i in (1, 2):
+    for i in range(1, len(spec.surfaces) + 1):
         row[f"reaching_time_s{i}"] = reaching_time(res, i)
-    for rudder in _RUDDERS:
-        short = rudder.split("_")[1]
+    for rudder, short in zip(spec.inputs, spec.input_keys, strict=True):
         for key, value in control_effort(res, rudder).items():
             row[f"{key}_{short}"] = value
         row[f"chattering_{short}"] = chattering_index(res, rudder, chattering_window)
         share, amplitude = high_frequency_content(res, rudder, chattering_window, cutoff)
         row[f"hf_share_{short}"] = share
         row[f"hf_amplitude_{short}"] = amplitude
-    for i in (1, 2):
+    for i in range(1, len(spec.surfaces) + 1):
         gain = adaptive_gain(res, i)
         row[f"k_hat_{i}_final"] = gain["final"]
         row[f"k_hat_{i}_max"] = gain["max"]
-    for rudder in _POSITIONS:
-        short = rudder.split("_", 1)[1]
-        known = rudder in res.signals  # results saved before the actuator model lack it
-        row[f"chattering_{short}"] = (
-            chattering_index(res, rudder, chattering_window) if known else math.nan
+    for rudder, short in zip(spec.inputs, spec.input_keys, strict=True):
+        position = spec.position(rudder)
+        known = position in res.signals  # results saved before the actuator model lack it
+        row[f"chattering_{short}_act"] = (
+            chattering_index(res, position, chattering_window) if known else math.nan
         )
-        spectrum = _spectrum(res, rudder, chattering_window) if known else None
+        spectrum = _spectrum(res, position, chattering_window) if known else None
         share, amplitude = _content(spectrum, cutoff)
-        row[f"hf_share_{short}"] = share
-        row[f"hf_amplitude_{short}"] = amplitude
-    for short in ("s", "b"):
-        flags = res.signals.get(f"saturated_{short}")
-        row[f"saturated_{short}"] = (
+        row[f"hf_share_{short}_act"] = share
+        row[f"hf_amplitude_{short}_act"] = amplitude
+    for rudder in spec.inputs:
+        flags = res.signals.get(spec.saturated(rudder))
+        row[spec.saturated(rudder)] = (
             float(np.mean(flags)) if flags is not None and flags.size else math.nan
         )
     return row

@@ -14,6 +14,8 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from auvsmc.io import check_new, write_atomic
+from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.spec import ModelSpec
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -52,6 +54,9 @@ class SimulationResult:
         Time of the failure (``None`` if ``ok``).
     failure_state : dict or None
         State at the failure.
+    spec : ModelSpec
+        The vehicle family's spec: what the signals are named and measured in (the paper's
+        for a result read from a file of the paper's layout).
     """
 
     signals: dict[str, NDArray[np.float64]]
@@ -64,6 +69,7 @@ class SimulationResult:
     engine: str = ""
     failure_time: float | None = None
     failure_state: dict[str, float] | None = None
+    spec: ModelSpec = PAPER_SPEC
 
     @property
     def ok(self) -> bool:

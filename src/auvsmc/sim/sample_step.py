@@ -16,14 +16,15 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import jit_inline
 from auvsmc.control.laws import LAW_NONE, NO_PARAMS, law_terms
-from auvsmc.control.surfaces import ReferenceSample, sliding_variables
+from auvsmc.control.surfaces import Measured, ReferenceSample, sliding_variables
 from auvsmc.model.actuators import servo_rate
 from auvsmc.model.inputs import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
-from auvsmc.model.plant import CoefficientTuple, plant_derivative
-from auvsmc.sim.kernel_inputs import Servo, StageLaw
+from auvsmc.model.plant import PSI, CoefficientTuple, Forcing, R, V, Y, plant_derivative
+from auvsmc.sim.kernel_inputs import SampleSetup, Servo, StageLaw
 
 __all__ = [
-    "Noise",
+    "NoiseSample",
+    "SampleSetup",
     "State",
     "integrate_sample",
     "measure",
@@ -45,8 +46,9 @@ _RK_WEIGHTS = (1.0, 2.0, 2.0, 1.0)
 # reference-count operations per call.
 State = tuple[float, float, float, float, float, float, float, float, float]
 PlantState = tuple[float, float, float, float, float, float, float]
-#: Measurement noise of one sample on ``[v, r, psi, x_n, y]``.
-Noise = tuple[float, float, float, float, float]
+#: Measurement noise of one sample on ``[v, r, psi, x_n, y]`` (the scenario's ``[noise]`` part,
+#: :class:`auvsmc.model.parts.Noise`, is its distribution).
+NoiseSample = tuple[float, float, float, float, float]
 
 
 @jit_inline
@@ -106,7 +108,7 @@ def reference_sample(ref_table: NDArray[np.float64], row: int) -> ReferenceSampl
 
 
 @jit_inline
-def measure(x: Any, noise: Any) -> tuple[Any, Any, Any, Any]:
+def measure(x: Any, noise: Any) -> Measured:
     """What the controller measures, ``(v_m, r_m, psi_m, y_m)``: the state plus its noise.
 
     The one measurement model (SPEC §4), used by the loop, by :func:`auvsmc.simulate` for its
@@ -114,13 +116,13 @@ def measure(x: Any, noise: Any) -> tuple[Any, Any, Any, Any]:
     indexed by the state layout ``[v, r, psi, x_n, y]`` (a longer integrated state is fine);
     their entries may be numbers (one sample) or arrays (one row of samples per channel).
     """
-    return x[0] + noise[0], x[1] + noise[1], x[2] + noise[2], x[4] + noise[4]
+    return Measured(x[V] + noise[V], x[R] + noise[R], x[PSI] + noise[PSI], x[Y] + noise[Y])
 
 
 @jit_inline
 def plant_only() -> StageLaw:
     """The :class:`StageLaw` of a loop without a controller (the plant alone)."""
-    return StageLaw(LAW_NONE, NO_PARAMS, 0, 0.0, 0.0)
+    return StageLaw(LAW_NONE, NO_PARAMS, 0, (0.0, 0.0))
 
 
 @jit_inline
@@ -138,18 +140,16 @@ def servo_model(time_constant: NDArray[np.float64], max_rate: NDArray[np.float64
 
 @jit_inline
 def _derivative(
-    table: NDArray[np.float64],
-    ref_table: NDArray[np.float64],
+    setup: SampleSetup,
     row: int,
     z: Any,
-    delta_s: float,
-    delta_b: float,
-    noise: Noise,
+    rudders: tuple[float, float],
+    noise: NoiseSample,
     law: StageLaw,
-    u: float,
 ) -> PlantState:
-    """Plant and controller-state right-hand side at the node time of ``table[row]``, with the
-    rudders ``delta_s, delta_b`` (``z`` is the 7- or 9-entry state)."""
+    """Plant and controller-state right-hand side at the node time of ``setup.table[row]``,
+    with the rudders ``(delta_s, delta_b)`` (``z`` is the 7- or 9-entry state)."""
+    table, u = setup.table, setup.u
     coef = _coefficients(table, row)
     d_v, d_r = disturbance_on_plant(
         table[row, TABLE_DIST],
@@ -158,26 +158,16 @@ def _derivative(
         table[row, TABLE_DIST + 3],
         z[2],
     )
+    forcing = Forcing(d_v, d_r, table[row, TABLE_CURRENT], table[row, TABLE_CURRENT + 1])
     v_dot, r_dot, psi_dot, x_dot, y_dot = plant_derivative(
-        z[0],
-        z[1],
-        z[2],
-        delta_s,
-        delta_b,
-        coef,
-        u,
-        d_v,
-        d_r,
-        table[row, TABLE_CURRENT],
-        table[row, TABLE_CURRENT + 1],
+        z[0], z[1], z[2], rudders, coef, u, forcing
     )
     c0_dot = c1_dot = 0.0
     if law.n_int > 0:
         # Continuous adaptation: the law's state moves with S of the stage state, measured with
         # the noise sample held since t_k.
-        v_m, r_m, psi_m, y_m = measure(z, noise)
         s1, s2, _ = sliding_variables(
-            v_m, r_m, psi_m, y_m, reference_sample(ref_table, row), law.lam1, law.lam2, u
+            measure(z, noise), reference_sample(setup.ref_table, row), law.lam, u
         )
         _, _, c0_dot, c1_dot = law_terms(law.law, s1, s2, z[5], z[6], law.p)
         if law.n_int < 2:
@@ -187,18 +177,16 @@ def _derivative(
 
 @jit_inline
 def _servo_derivative(
-    table: NDArray[np.float64],
-    ref_table: NDArray[np.float64],
+    setup: SampleSetup,
     row: int,
     z: State,
-    held_s: float,
-    held_b: float,
-    noise: Noise,
+    held: tuple[float, float],
+    noise: NoiseSample,
     law: StageLaw,
-    servo: Servo,
-    u: float,
 ) -> State:
     # With a servo the plant sees its position z[7|8], which follows the held input.
+    servo = setup.servo
+    held_s, held_b = held
     rudder_s, rudder_b = held_s, held_b
     servo_s_dot = servo_b_dot = 0.0
     if servo.on_s:
@@ -207,50 +195,37 @@ def _servo_derivative(
     if servo.on_b:
         rudder_b = z[8]
         servo_b_dot = servo_rate(held_b, z[8], servo.t_b, servo.rate_b)
-    d = _derivative(table, ref_table, row, z, rudder_s, rudder_b, noise, law, u)
+    d = _derivative(setup, row, z, (rudder_s, rudder_b), noise, law)
     return (d[0], d[1], d[2], d[3], d[4], d[5], d[6], servo_s_dot, servo_b_dot)
 
 
 @jit_inline
 def integrate_sample(
-    table: NDArray[np.float64],
-    ref_table: NDArray[np.float64],
+    setup: SampleSetup,
     row: int,
     z: State,
-    n_sub: int,
-    h: float,
-    delta_s: float,
-    delta_b: float,
-    noise: Noise,
+    held: tuple[float, float],
+    noise: NoiseSample,
     law: StageLaw,
-    servo: Servo,
-    u: float,
 ) -> State:
     """The plant (with a continuously integrated controller state and the servos) over one
     sample.
 
-    ``n_sub`` classical RK4 steps of size ``h`` from the node ``row`` of the time tables, the
-    rudders (or the servo inputs) held (zero-order hold); ``noise`` is the sample's
-    measurement noise on ``[v, r, psi, x_n, y]``, ``law`` what the stages need of the controller
-    (:func:`plant_only` for none) and ``servo`` the rudders' servos. In each loop the four
-    stages share one call site, so that the inlined right-hand side is compiled once per loop.
+    ``setup.n_sub`` classical RK4 steps of size ``setup.h`` from the node ``row`` of the time
+    tables, the rudders (or the servo inputs) ``held`` (zero-order hold); ``noise`` is the
+    sample's measurement noise on ``[v, r, psi, x_n, y]``, ``law`` what the stages need of the
+    controller (:func:`plant_only` for none) and ``setup.servo`` the rudders' servos. In each
+    loop the four stages share one call site, so that the inlined right-hand side is compiled
+    once per loop.
     """
-    if servo.on_s or servo.on_b:
+    n_sub, h = setup.n_sub, setup.h
+    if setup.servo.on_s or setup.servo.on_b:
         for j in range(n_sub):
             zs = z
             acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             for stage in range(4):
                 kst = _servo_derivative(
-                    table,
-                    ref_table,
-                    row + 2 * j + _RK_HALF_STEPS[stage],
-                    zs,
-                    delta_s,
-                    delta_b,
-                    noise,
-                    law,
-                    servo,
-                    u,
+                    setup, row + 2 * j + _RK_HALF_STEPS[stage], zs, held, noise, law
                 )
                 acc = _axpy9(acc, _RK_WEIGHTS[stage], kst)
                 if stage < 3:
@@ -263,17 +238,7 @@ def integrate_sample(
         ys = y
         acc7 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for stage in range(4):
-            kst7 = _derivative(
-                table,
-                ref_table,
-                row + 2 * j + _RK_HALF_STEPS[stage],
-                ys,
-                delta_s,
-                delta_b,
-                noise,
-                law,
-                u,
-            )
+            kst7 = _derivative(setup, row + 2 * j + _RK_HALF_STEPS[stage], ys, held, noise, law)
             acc7 = _axpy7(acc7, _RK_WEIGHTS[stage], kst7)
             if stage < 3:
                 ys = _axpy7(y, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst7)

@@ -23,11 +23,15 @@ from pydantic import ValidationError
 from auvsmc.control.controllers import SamplingWarning, SlidingModeController
 from auvsmc.files.fieldpaths import assign
 from auvsmc.files.validation import format_error, user_errors
+from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.scenario import Scenario
+from auvsmc.model.spec import spec_of
 from auvsmc.sim.batch import gc_paused
-from auvsmc.sim.engine import Workspace, simulate
+from auvsmc.sim.engine import simulate
+from auvsmc.sim.families import family_named
 from auvsmc.sim.metrics import MetricSettings, summary_columns
 from auvsmc.sim.result import SimulationResult
+from auvsmc.sim.workspace import Workspace
 
 if TYPE_CHECKING:
     from auvsmc.studies.plan import PlannedRun
@@ -97,12 +101,15 @@ def _scenario(context: ChunkContext, values: Mapping[str, Any]) -> Scenario | st
     if key in _SCENARIOS:
         _SCENARIOS.move_to_end(key)
         return _SCENARIOS[key]
-    body = {k: v for k, v in assign(context.doc, own).items() if k != "controllers"}
-    built: Scenario | str
+    body = assign(context.doc, own)
+    # The document's family (the paper's unless it names another) says what to validate into.
+    kind = family_named(body.get("family", PAPER_SPEC.family)).scenario_type
+    body = {k: v for k, v in body.items() if k not in ("controllers", "family")}
+    built: Any  # the family's scenario, or the validation errors
     try:
-        built = Scenario.model_validate(body)
+        built = kind.model_validate(body)
     except ValidationError as exc:
-        built = _errors_text(exc, Scenario, ())
+        built = _errors_text(exc, kind, ())
     _evict(SCENARIO_CACHE_BYTES - _scenario_bytes(built))
     _SCENARIOS[key] = built
     return built
@@ -126,8 +133,9 @@ def controller_at(
         return _errors_text(exc, type(base), ("controllers", label))
 
 
-def _failed_row(status: str, message: str) -> dict[str, Any]:
-    row: dict[str, Any] = dict.fromkeys(summary_columns(), math.nan)
+def _failed_row(doc: Mapping[str, Any], status: str, message: str) -> dict[str, Any]:
+    columns = summary_columns(spec_of(doc.get("family", PAPER_SPEC.family)))
+    row: dict[str, Any] = dict.fromkeys(columns, math.nan)
     row.update(status=status, message=message, failure_time=math.nan)
     return row
 
@@ -205,7 +213,7 @@ def _run_one(
     )
     if isinstance(scenario, str) or isinstance(ctrl, str):
         reason = "; ".join(x for x in (scenario, ctrl) if isinstance(x, str))
-        return {**head, **_failed_row("invalid", f"invalid values: {reason}")}
+        return {**head, **_failed_row(context.doc, "invalid", f"invalid values: {reason}")}
     keep = item.run in context.keep
     try:
         result = simulate(
@@ -213,7 +221,7 @@ def _run_one(
         )
         metrics = context.metrics.summary(result)
     except Exception as exc:  # a study never stops for one run; the row says what happened
-        return {**head, **_failed_row("error", f"{type(exc).__name__}: {exc}")}
+        return {**head, **_failed_row(context.doc, "error", f"{type(exc).__name__}: {exc}")}
     if keep:
         kept.append((item.run, result))
     failure = result.failure_time

@@ -28,6 +28,8 @@ from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, Validat
 from auvsmc.files.distributions import Distribution
 from auvsmc.files.fieldpaths import controller_label
 from auvsmc.files.sections import SweepAxis, axis_values
+from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.spec import ModelSpec, spec_of
 from auvsmc.sim.metrics import MetricSettings, summary_columns
 
 __all__ = [
@@ -211,6 +213,11 @@ class StudyDefinition:
             if not all(isinstance(v, float) for v in axis.values)
         )
 
+    @property
+    def spec(self) -> ModelSpec:
+        """The model spec of the study's vehicle family (the document's ``family``)."""
+        return spec_of(self.document.get("family", PAPER_SPEC.family))
+
     def schema(self) -> pa.Schema:
         """The Parquet schema of the results: fixed types, whatever a chunk holds."""
         text = self.text_columns
@@ -218,7 +225,7 @@ class StudyDefinition:
         fields += [pa.field(p, pa.string() if p in text else pa.float64()) for p in self.varied]
         fields += [
             pa.field(name, pa.string() if name == "status" else pa.float64())
-            for name in summary_columns()
+            for name in summary_columns(self.spec)
         ]
         fields += [pa.field("message", pa.string()), pa.field("failure_time", pa.float64())]
         return pa.schema(fields)

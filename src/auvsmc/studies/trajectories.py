@@ -22,35 +22,33 @@ from typing import Any
 import numpy as np
 
 from auvsmc.io import WRITER_LOCK, OutputExistsError, apply_umask
+from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.spec import ModelSpec
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["STUDY_ATTR", "TRAJECTORY_SIGNALS", "TrajectoryStore", "read_trajectories"]
+__all__ = [
+    "STUDY_ATTR",
+    "TRAJECTORY_SIGNALS",
+    "TrajectoryStore",
+    "read_trajectories",
+    "trajectory_signals",
+]
 
 #: Attribute of the store's root group: the id of the study whose trajectories it holds.
 STUDY_ATTR = "auvsmc_study_id"
 #: Files of the writer lock (:func:`auvsmc.io.exclusive_writer`) kept in the store.
 _LOCK_FILES = (WRITER_LOCK, "_writer.json")
 
-#: Signals stored for a trajectory (SPEC §5), besides the controllers' own states and ``t``.
-TRAJECTORY_SIGNALS = (
-    "v",
-    "r",
-    "psi",
-    "x_n",
-    "y",
-    "y_m",
-    "psi_m",
-    "y_d",
-    "psi_d",
-    "e_y",
-    "e_psi",
-    "s_1",
-    "s_2",
-    "delta_s",
-    "delta_b",
-    "d_v",
-    "d_r",
-)
+
+def trajectory_signals(spec: ModelSpec = PAPER_SPEC) -> tuple[str, ...]:
+    """Signals stored for a trajectory of a family (SPEC §5), besides the controllers' own
+    states and ``t``: the spec's signals without the actuator positions and flags."""
+    skip = {"t", *spec.positions, *(spec.saturated(name) for name in spec.inputs)}
+    return tuple(name for name in spec.signal_names() if name not in skip)
+
+
+#: The paper family's trajectory signals.
+TRAJECTORY_SIGNALS = trajectory_signals()
 
 
 def _holds_nothing(path: Path) -> bool:

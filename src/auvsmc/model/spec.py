@@ -1,0 +1,214 @@
+"""The model spec of a vehicle family: every name, size, unit and check of one model, owned once.
+
+A *vehicle family* is one model (SPEC §10): its state, input, output and sliding-surface
+names, the signals a run returns, their units and axis labels, the metric channels, the
+divergence bound and the singularity checks. Every layer above ``model`` reads these from the
+family's :class:`ModelSpec` (a result carries its spec as ``result.spec``) instead of
+repeating the layout by position. The plant derivative, the nominal model the controller
+inverts, the packing into kernel inputs and the kernel itself belong to the family's own
+modules; the simulation layer registers them with the spec
+(:func:`auvsmc.sim.families.register_family`).
+
+The paper's model (SPEC §1, :data:`auvsmc.model.plant.PAPER_SPEC`) is the first family.
+
+Examples
+--------
+>>> from auvsmc.model.plant import PAPER_SPEC
+>>> PAPER_SPEC.states, PAPER_SPEC.inputs
+(('v', 'r', 'psi', 'x_n', 'y'), ('delta_s', 'delta_b'))
+>>> PAPER_SPEC.error("psi"), PAPER_SPEC.position("delta_b"), PAPER_SPEC.saturated("delta_b")
+('e_psi', 'delta_b_act', 'saturated_b')
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+__all__ = ["ModelSpec", "family_names", "register_spec", "spec_of"]
+
+
+@dataclass(frozen=True, eq=False)
+class ModelSpec:
+    """The names, sizes, units and checks of one vehicle family.
+
+    Attributes
+    ----------
+    family : str
+        The family's name (``paper``): the ``family`` key of a scenario file.
+    title : str
+        One line for listings and reports.
+    states : tuple of str
+        Plant state names, in the kernel's order (index ``i`` is ``states[i]``).
+    inputs : tuple of str
+        Actuator (rudder) names, in order.
+    input_keys : tuple of str
+        One short key per input, the suffix of its metric columns (``max_abs_b``).
+    outputs : tuple of str
+        Tracked outputs (state names), in order; their errors, desired and measured values
+        are named by :meth:`error`, :meth:`desired` and :meth:`measured`.
+    surfaces : tuple of str
+        Sliding-variable names, one per output channel of the controller.
+    disturbances : tuple of str
+        Disturbance signals the result logs (accelerations on the plant).
+    units : mapping of str to str
+        Unit of every signal the result returns (SI symbols, or ``normalized``).
+    labels : mapping of str to str
+        Axis label of every plotted signal, with its unit.
+    symbols : mapping of str to str
+        Display symbol of an output or input in tables (``psi`` -> ``ψ``); default the name.
+    time_label : str
+        Axis label of time.
+    divergence_bound : float
+        Default state magnitude beyond which a run stops as diverged.
+    singular_checks : tuple of str
+        What stops a run as ``singular``, one sentence each (empty: nothing).
+    """
+
+    family: str
+    title: str
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+    input_keys: tuple[str, ...]
+    outputs: tuple[str, ...]
+    surfaces: tuple[str, ...]
+    disturbances: tuple[str, ...]
+    units: Mapping[str, str] = field(default_factory=dict)
+    labels: Mapping[str, str] = field(default_factory=dict)
+    symbols: Mapping[str, str] = field(default_factory=dict)
+    time_label: str = "t"
+    divergence_bound: float = 1e6
+    singular_checks: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if len(self.input_keys) != len(self.inputs):
+            raise ValueError(f"{self.family}: input_keys must name each of {self.inputs}")
+        if not set(self.outputs) <= set(self.states):
+            raise ValueError(f"{self.family}: outputs {self.outputs} must be states")
+        if len(self.surfaces) != len(self.outputs):
+            raise ValueError(f"{self.family}: one surface per output, got {self.surfaces}")
+
+    def __reduce__(self) -> tuple[object, tuple[str]]:
+        # A spec travels (to worker processes, in pickled results) by its family name: the
+        # receiving process has the one registered instance.
+        return spec_of, (self.family,)
+
+    # --- derived names: the one convention of every family ------------------------------------
+
+    def index(self, state: str) -> int:
+        """Position of ``state`` in the state vector."""
+        return self.states.index(state)
+
+    @staticmethod
+    def error(output: str) -> str:
+        """The tracking error signal of an output, ``e_<output>`` (output minus desired)."""
+        return f"e_{output}"
+
+    @staticmethod
+    def desired(output: str) -> str:
+        """The desired-output signal, ``<output>_d``."""
+        return f"{output}_d"
+
+    @staticmethod
+    def measured(output: str) -> str:
+        """The measured-output signal (state plus noise), ``<output>_m``."""
+        return f"{output}_m"
+
+    @staticmethod
+    def position(name: str) -> str:
+        """The applied position of an input (the actuator's output), ``<input>_act``."""
+        return f"{name}_act"
+
+    def key(self, name: str) -> str:
+        """The metric suffix of an input (``delta_b`` -> ``b``)."""
+        return self.input_keys[self.inputs.index(name)]
+
+    def saturated(self, name: str) -> str:
+        """The signal flagging samples at which a limit acts on an input."""
+        return f"saturated_{self.key(name)}"
+
+    @property
+    def errors(self) -> tuple[str, ...]:
+        """The error signals, one per output."""
+        return tuple(self.error(o) for o in self.outputs)
+
+    @property
+    def positions(self) -> tuple[str, ...]:
+        """The applied-position signals, one per input."""
+        return tuple(self.position(i) for i in self.inputs)
+
+    @property
+    def observation(self) -> tuple[str, ...]:
+        """What a controller observes, in order: errors, surfaces, then the states."""
+        return (*self.errors, *self.surfaces, *self.states)
+
+    def signal_names(self, controller_states: tuple[str, ...] = ()) -> tuple[str, ...]:
+        """Every signal of a run, in export order (SPEC §5, then the actuators of SPEC §9).
+
+        ``t``, the states, the measured, desired and error signals of the outputs, the
+        surfaces, the inputs, the controller's states, the disturbances, the input positions
+        and the saturation flags.
+        """
+        return (
+            "t",
+            *self.states,
+            *(self.measured(o) for o in self.outputs),
+            *(self.desired(o) for o in self.outputs),
+            *self.errors,
+            *self.surfaces,
+            *self.inputs,
+            *controller_states,
+            *self.disturbances,
+            *self.positions,
+            *(self.saturated(i) for i in self.inputs),
+        )
+
+    def unit(self, signal: str) -> str:
+        """The unit of a signal (derived signals take their base's unit; ``""`` if unknown)."""
+        if signal in self.units:
+            return self.units[signal]
+        for prefix, suffix in (("e_", ""), ("", "_d"), ("", "_m"), ("", "_act")):
+            base = signal.removeprefix(prefix).removesuffix(suffix)
+            if base != signal and base in self.units:
+                return self.units[base]
+        if signal.startswith("saturated_"):
+            return "1"
+        return ""
+
+
+_SPECS: dict[str, ModelSpec] = {}
+
+
+def register_spec(spec: ModelSpec) -> ModelSpec:
+    """Make ``spec`` known by its family name (registering the same spec again is a no-op).
+
+    Raises
+    ------
+    ValueError
+        If another spec already has that family name.
+    """
+    known = _SPECS.get(spec.family)
+    if known is not None and known is not spec:
+        raise ValueError(f"family: {spec.family!r} is already registered with another spec")
+    _SPECS[spec.family] = spec
+    return spec
+
+
+def spec_of(family: str) -> ModelSpec:
+    """The spec of a registered family.
+
+    Raises
+    ------
+    ValueError
+        Naming the family and the known ones.
+    """
+    try:
+        return _SPECS[family]
+    except KeyError:
+        known = ", ".join(sorted(_SPECS))
+        raise ValueError(f"family: unknown vehicle family {family!r}; known: {known}") from None
+
+
+def family_names() -> tuple[str, ...]:
+    """The registered families, in registration order."""
+    return tuple(_SPECS)
