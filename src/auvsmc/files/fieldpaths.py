@@ -65,7 +65,9 @@ def split(path: str) -> tuple[str | int, ...]:
     """The parts of a dotted path; integer parts are list indices.
 
     Coefficient aliases become the parts of the model field (``coefficients.a21`` ->
-    ``("coefficients", "A", 1, 0)``).
+    ``("coefficients", "A", 1, 0)``); a rudder's name (an input of the paper family's spec)
+    indexes the per-rudder fields of ``rudders`` (``rudders.max_angle.delta_b`` ->
+    ``("rudders", "max_angle", 1)``).
 
     Examples
     --------
@@ -73,6 +75,8 @@ def split(path: str) -> tuple[str | int, ...]:
     ('disturbances', 0, 'amplitude')
     >>> split("coefficients.b12")
     ('coefficients', 'B', 0, 1)
+    >>> split("rudders.time_constant.delta_s")
+    ('rudders', 'time_constant', 0)
     """
     if not isinstance(path, str) or not path or any(not p for p in path.split(".")):
         raise PathError(f"{path!r}: a path is dot-separated field names, such as 'noise.y.snr_db'")
@@ -80,6 +84,8 @@ def split(path: str) -> tuple[str | int, ...]:
     if len(parts) == 2 and parts[0] == "coefficients" and parts[1] in MATRIX_NAMES:
         name = str(parts[1])
         parts = ["coefficients", name[0].upper(), int(name[1]) - 1, int(name[2]) - 1]
+    if len(parts) == 3 and parts[0] == "rudders" and parts[2] in PAPER_SPEC.inputs:
+        parts[2] = PAPER_SPEC.inputs.index(str(parts[2]))
     return tuple(parts)
 
 

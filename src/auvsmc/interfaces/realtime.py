@@ -12,24 +12,24 @@ sample, rudders held), tracking the paper's reference:
 
 >>> import math
 >>> from auvsmc import controller
->>> from auvsmc.model.plant import NO_FORCING, plant_derivative
+>>> from auvsmc.model.plant import NO_FORCING, PSI, R, V, Y, plant_derivative
 >>> from auvsmc.interfaces.realtime import RealTimeController
 >>> rt = RealTimeController(controller("blc"), ts=1e-3)
 >>> x, coef = [0.0, 0.0, -math.pi / 6, 0.0, 0.8], rt.coefficients
 >>> def f(x, d):
-...     return plant_derivative(x[0], x[1], x[2], d, coef, 3.0, NO_FORCING)
+...     return plant_derivative(x[V], x[R], x[PSI], d, coef, 3.0, NO_FORCING)
 >>> for k in range(2000):
 ...     t = k * 1e-3
 ...     ref = (2 * math.sin(t), 2 * math.cos(t), -2 * math.sin(t),
 ...            math.sin(t), math.cos(t), -math.sin(t))
-...     d = rt.step(t, (x[0], x[1], x[2], x[4]), ref)   # measurement: v, r, psi, y
+...     d = rt.step(t, (x[V], x[R], x[PSI], x[Y]), ref)   # measurement: v, r, psi, y
 ...     k1 = f(x, d)
 ...     k2 = f([a + 5e-4 * b for a, b in zip(x, k1)], d)
 ...     k3 = f([a + 5e-4 * b for a, b in zip(x, k2)], d)
 ...     k4 = f([a + 1e-3 * b for a, b in zip(x, k3)], d)
 ...     x = [a + 1e-3 / 6 * (b + 2 * c + 2 * e + g)
 ...          for a, b, c, e, g in zip(x, k1, k2, k3, k4)]
->>> abs(x[4] - 2 * math.sin(2.0)) < 0.01     # on track after 2 s
+>>> abs(x[Y] - 2 * math.sin(2.0)) < 0.01     # on track after 2 s
 True
 """
 

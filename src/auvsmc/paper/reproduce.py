@@ -12,6 +12,7 @@ import pandas as pd
 
 from auvsmc.control.controllers import PAPER_CONTROLLERS, controller
 from auvsmc.io import check_output_dir, mark_output_dir, write_atomic
+from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.scenario import paper_scenario
 from auvsmc.paper.claims import CHATTER_AMPLITUDE, Claim, evaluate_claims
 from auvsmc.paper.claims_report import spec_link, to_latex, to_markdown
@@ -157,7 +158,7 @@ def _metric_rows(noisy: Runs, clean: Runs, seed: int) -> list[dict[str, Any]]:
         for with_noise, store in ((True, noisy), (False, clean)):
             row: dict[str, Any] = {"controller": name, "noise": with_noise, "seed": seed}
             row.update(summary(store[name]))
-            for rud, short in (("delta_s", "s"), ("delta_b", "b")):
+            for rud, short in zip(PAPER_SPEC.inputs, PAPER_SPEC.input_keys, strict=True):
                 row[f"noise_sensitivity_{short}"] = (
                     noise_sensitivity(noisy[name], clean[name], rud) if with_noise else 1.0
                 )
