@@ -17,7 +17,7 @@ from auvsmc.control.controllers import PAPER_CONTROLLERS
 from auvsmc.interfaces.realtime import RealTimeController
 from auvsmc.model.inputs import TABLE_COEF, TABLE_WIDTH
 from auvsmc.model.plant import NO_FORCING, plant_derivative
-from auvsmc.sim.kernel import SampleSetup, Servo, integrate_sample, plant_only
+from auvsmc.sim.kernel import SampleSetup, Servo, TimeInputs, integrate_sample, plant_only
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 
@@ -75,7 +75,7 @@ def _servo_response(tau: float, max_rate: float, h: float, t_end: float) -> np.n
     z = (0.0,) * 9
     out = [0.0]
     for _ in range(round(t_end / h)):
-        setup = SampleSetup(table, ref, 1, h, servo, 3.0)
+        setup = SampleSetup(TimeInputs(table, ref, np.zeros((1, 5)), h, 1), h, servo, 3.0)
         z = integrate_sample(setup, 0, z, (1.0, 1.0), (0.0,) * 5, plant_only())
         out.append(z[7])
     return np.array(out)

@@ -37,6 +37,7 @@ from auvsmc.sim.kernel import (
     LimitInputs,
     SampleSetup,
     StageLaw,
+    TimeInputs,
     actuator_step,
     controller_step,
     integrate_sample,
@@ -222,7 +223,8 @@ def closed_loop_system(
     limits = _limits(rudders)
     servo = servo_model(limits.time_constant, limits.rate_max)
     table, ref_table = _nominal_tables(coef, n_sub)
-    setup = SampleSetup(table, ref_table, n_sub, ts / n_sub, servo, u)
+    times = TimeInputs(table, ref_table, np.zeros((1, 5)), ts, n_sub)
+    setup = SampleSetup(times, ts / n_sub, servo, u)
     nominal = NominalModel(coef, u)
     rows = max(rudders.delay) + 1
     n_loop = len(LOOP_STATES)

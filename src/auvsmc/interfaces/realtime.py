@@ -90,11 +90,24 @@ _C0, _C1, _HELD_S, _HELD_B, _COS_PREV, _S1, _S2, _K, _CMD_S, _CMD_B = range(10)
 _MEMORY = 10
 
 
-class _Sampling(NamedTuple):
-    """The loop's sample time and the controller's state count, as the step needs them."""
+class _Controller(NamedTuple):
+    """What the step needs of the controller: fixed between samples."""
 
+    law: StageLaw
+    nominal: NominalModel
+    limits: LimitInputs
+    #: The loop's sample time and the controller's state count.
     ts: float
     n_state: int
+
+
+class _Arrays(NamedTuple):
+    """What the step reads and updates in place: the sample's inputs and the memory."""
+
+    measurement: NDArray[np.float64]
+    ref: NDArray[np.float64]
+    memory: NDArray[np.float64]
+    queue: NDArray[np.float64]
 
 
 def _pair(values: Any) -> tuple[float, float]:
@@ -103,20 +116,12 @@ def _pair(values: Any) -> tuple[float, float]:
 
 
 @jit
-def _step(
-    law: StageLaw,
-    nominal: NominalModel,
-    measurement: NDArray[np.float64],
-    ref_array: NDArray[np.float64],
-    limits: LimitInputs,
-    sampling: _Sampling,
-    memory: NDArray[np.float64],
-    queue: NDArray[np.float64],
-) -> int:
+def _step(ctrl: _Controller, arrays: _Arrays) -> int:
     # The loop's sample: controller step, then the rudders' actuator model (the servo positions
     # are the outside loop's, so only the held values are used).
+    law, nominal, limits, ts, n_state = ctrl
+    measurement, ref_array, memory, queue = arrays
     ref = (ref_array[0], ref_array[1], ref_array[2], ref_array[3], ref_array[4], ref_array[5])
-    ts, n_state = sampling
     code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_m = controller_step(
         law,
         nominal,
@@ -274,7 +279,7 @@ class RealTimeController:
         self._n_state = len(controller.state_names)
         if self._n_state > N_STATE:
             raise ValueError(f"controller: at most {N_STATE} state entries")
-        self._sampling = _Sampling(self.ts, self._n_state)
+        self._ctrl = _Controller(self._law, self._model, self._limits, self.ts, self._n_state)
         self._measurement = np.empty(4)
         self._ref = np.empty(6)
         self._memory = np.zeros(_MEMORY)
@@ -319,16 +324,7 @@ class RealTimeController:
         (0.0, 0.0)
         """
         memory, queue = self._memory.copy(), self._queue.copy()
-        self._kernel(
-            self._law,
-            self._model,
-            np.zeros(4),
-            np.zeros(6),
-            self._limits,
-            self._sampling,
-            memory,
-            queue,
-        )
+        self._kernel(self._ctrl, _Arrays(np.zeros(4), np.zeros(6), memory, queue))
 
     @property
     def compiled(self) -> bool:
@@ -429,16 +425,8 @@ class RealTimeController:
         check_finite("reference", reference, _REFERENCE_NAMES)
         self._measurement[:] = measurement
         self._ref[:] = reference
-        code = self._kernel(
-            self._law,
-            self._model,
-            self._measurement,
-            self._ref,
-            self._limits,
-            self._sampling,
-            self._memory,
-            self._queue,
-        )
+        arrays = _Arrays(self._measurement, self._ref, self._memory, self._queue)
+        code = self._kernel(self._ctrl, arrays)
         if code == _STATUS_NOT_FINITE:
             raise NonFiniteControlError(
                 f"t = {t:g}: the command or the next controller state is not finite at "

@@ -99,25 +99,16 @@ class ModelSpec:
         """Position of ``state`` in the state vector."""
         return self.states.index(state)
 
-    @staticmethod
-    def error(output: str) -> str:
-        """The tracking error signal of an output, ``e_<output>`` (output minus desired)."""
-        return f"e_{output}"
-
-    @staticmethod
-    def desired(output: str) -> str:
-        """The desired-output signal, ``<output>_d``."""
-        return f"{output}_d"
-
-    @staticmethod
-    def measured(output: str) -> str:
-        """The measured-output signal (state plus noise), ``<output>_m``."""
-        return f"{output}_m"
-
-    @staticmethod
-    def position(name: str) -> str:
-        """The applied position of an input (the actuator's output), ``<input>_act``."""
-        return f"{name}_act"
+    # The names derived from a base signal (one convention for every family).
+    #: ``error(output)``: the tracking error, ``e_<output>`` (output minus desired).
+    error = staticmethod("e_{}".format)
+    #: ``desired(output)``: the desired output, ``<output>_d``.
+    desired = staticmethod("{}_d".format)
+    #: ``measured(output)``: the measured output (state plus noise), ``<output>_m``.
+    measured = staticmethod("{}_m".format)
+    #: ``position(input)``: the applied position of an input (the actuator's output),
+    #: ``<input>_act``.
+    position = staticmethod("{}_act".format)
 
     def key(self, name: str) -> str:
         """The metric suffix of an input (``delta_b`` -> ``b``)."""

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 from pydantic import BaseModel
 
-from auvsmc.model.spec import ModelSpec, register_spec
+from auvsmc.model.spec import ModelSpec, register_spec, spec_of
 
 if TYPE_CHECKING:
     from auvsmc.control.controllers import SlidingModeController
@@ -169,18 +169,12 @@ def register_family(family: Family) -> Family:
 
 
 def family_named(name: str) -> Family:
-    """The registered family ``name``.
-
-    Raises
-    ------
-    ValueError
-        Naming the family and the known ones.
-    """
-    try:
-        return _builtin()[name]
-    except KeyError:
-        known = ", ".join(sorted(_FAMILIES))
-        raise ValueError(f"family: unknown vehicle family {name!r}; known: {known}") from None
+    """The registered family ``name``; a ValueError for another name lists the known ones."""
+    registered = _builtin()
+    if name not in registered:
+        spec_of(name)  # an unknown name: the error names the known families
+        raise ValueError(f"family: {name!r} has a spec but no engine (register_family)")
+    return registered[name]
 
 
 def family_of(scenario: object) -> Family:

@@ -171,7 +171,7 @@ def closed_loop(
     per_step = 2 * n_sub
     stage_law = StageLaw(law.law, params_tuple(law.params), n_int, (law.lam[0], law.lam[1]))
     servo = servo_model(limits.time_constant, limits.rate_max)
-    setup = SampleSetup(table, times.ref_table, n_sub, h, servo, u)
+    setup = SampleSetup(times, h, servo, u)
     plain = (
         not (servo.on_s or servo.on_b)
         and limits.delay[0] == 0

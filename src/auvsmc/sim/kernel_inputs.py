@@ -172,13 +172,9 @@ class Servo(NamedTuple):
 class SampleSetup(NamedTuple):
     """What every sample step of a run shares (built inside the kernel)."""
 
-    #: True-plant coefficients, disturbance and current at every RK4 node
-    #: (:attr:`TimeInputs.table`).
-    table: NDArray[np.float64]
-    #: The reference and its derivatives at every RK4 node.
-    ref_table: NDArray[np.float64]
-    #: RK4 steps per sample and their size ``Ts / n_sub``.
-    n_sub: int
+    #: The time tables, the sample time and the RK4 steps per sample.
+    times: TimeInputs
+    #: The RK4 step ``Ts / n_sub``.
     h: float
     #: The rudders' servos.
     servo: Servo

@@ -57,7 +57,7 @@ def _rudders_and_plant(
     no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
     servo = servo_model(limits.time_constant, limits.rate_max)
     n_sub = times.n_sub
-    setup = SampleSetup(times.table, times.ref_table, n_sub, times.ts / n_sub, servo, u)
+    setup = SampleSetup(times, times.ts / n_sub, servo, u)
     z = integrate_sample(setup, k * 2 * n_sub, z, (held_s, held_b), no_noise, plant_only())
     for i in range(5):
         x[i] = z[i]

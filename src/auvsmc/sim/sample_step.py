@@ -147,9 +147,9 @@ def _derivative(
     noise: NoiseSample,
     law: StageLaw,
 ) -> PlantState:
-    """Plant and controller-state right-hand side at the node time of ``setup.table[row]``,
+    """Plant and controller-state right-hand side at the node time of ``setup.times.table[row]``,
     with the rudders ``(delta_s, delta_b)`` (``z`` is the 7- or 9-entry state)."""
-    table, u = setup.table, setup.u
+    table, u = setup.times.table, setup.u
     coef = _coefficients(table, row)
     d_v, d_r = disturbance_on_plant(
         table[row, TABLE_DIST],
@@ -167,7 +167,7 @@ def _derivative(
         # Continuous adaptation: the law's state moves with S of the stage state, measured with
         # the noise sample held since t_k.
         s1, s2, _ = sliding_variables(
-            measure(z, noise), reference_sample(setup.ref_table, row), law.lam, u
+            measure(z, noise), reference_sample(setup.times.ref_table, row), law.lam, u
         )
         _, _, c0_dot, c1_dot = law_terms(law.law, s1, s2, z[5], z[6], law.p)
         if law.n_int < 2:
@@ -211,14 +211,14 @@ def integrate_sample(
     """The plant (with a continuously integrated controller state and the servos) over one
     sample.
 
-    ``setup.n_sub`` classical RK4 steps of size ``setup.h`` from the node ``row`` of the time
+    ``setup.times.n_sub`` classical RK4 steps of size ``setup.h`` from the node ``row`` of the time
     tables, the rudders (or the servo inputs) ``held`` (zero-order hold); ``noise`` is the
     sample's measurement noise on ``[v, r, psi, x_n, y]``, ``law`` what the stages need of the
     controller (:func:`plant_only` for none) and ``setup.servo`` the rudders' servos. In each
     loop the four stages share one call site, so that the inlined right-hand side is compiled
     once per loop.
     """
-    n_sub, h = setup.n_sub, setup.h
+    n_sub, h = setup.times.n_sub, setup.h
     if setup.servo.on_s or setup.servo.on_b:
         for j in range(n_sub):
             zs = z
