@@ -128,7 +128,7 @@ def deferred_interrupt() -> Iterator[list[int]]:
 
 def figure_options(formats: str, style: str) -> list[str]:
     """The ``--format`` list, after checking both options (a :class:`UserError` if bad)."""
-    from auvsmc.plotting import STYLES, parse_formats
+    from auvsmc.plots.style import STYLES, parse_formats
 
     if style not in STYLES:
         raise UserError(f"--style: must be one of {', '.join(STYLES)}, got {style!r}")

@@ -262,7 +262,7 @@ def plot(
     """Plot one run: outputs with references, errors, rudders, sliding variables and the
     controller state, the disturbance window shaded (SimulationResult.plot)."""
     from auvsmc.io import check_new
-    from auvsmc.plotting import figure_style, save_figure
+    from auvsmc.plots.style import figure_style, save_figure
 
     chosen = figure_options(formats, style)
     directory = out if out is not None else result_file.parent

@@ -351,7 +351,7 @@ def report(
     """Report of a study: statistics and failure rates per controller and grid point, box
     plots, metrics against each swept value, the noise-sensitivity curve (when an SNR is
     swept), a LaTeX table of the headline medians and a Markdown summary."""
-    from auvsmc.plotting import figure_style
+    from auvsmc.plots.style import figure_style
     from auvsmc.studies.report import write_report
     from auvsmc.studies.storage import StudyMismatchError
 

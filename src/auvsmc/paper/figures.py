@@ -19,23 +19,11 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from auvsmc.control.controllers import SlidingModeController, controller
-from auvsmc.plotting import (
-    AXIS_LABELS,
-    ONE_PANEL,
-    PAPER_COLORS,
-    figure_legend,
-    finish_axes,
-)
-from auvsmc.sim.figures import (
-    LABELS,
-    FigureLayout,
-    mark_failure,
-    new_figure,
-    outputs_figure,
-    rudder_figure,
-    run_label,
-    time_span,
-)
+from auvsmc.paper.style import PAPER_COLORS, PAPER_LABELS
+from auvsmc.plots.figures import outputs_figure
+from auvsmc.plots.layout import FigureLayout, mark_failure, new_figure, run_label, time_span
+from auvsmc.plots.rudders import rudder_figure
+from auvsmc.plots.style import AXIS_LABELS, ONE_PANEL, figure_legend, finish_axes
 from auvsmc.sim.result import SimulationResult
 
 __all__ = ["FIGURES", "paper_figures"]
@@ -110,7 +98,7 @@ def _gain_levels(results: Mapping[str, SimulationResult]) -> list[tuple[str, flo
         if values is None:
             continue
         for value in sorted(set(values)):
-            levels.append((name, float(value), f"{LABELS[name]}: {tex} = {value:g}"))
+            levels.append((name, float(value), f"{PAPER_LABELS[name]}: {tex} = {value:g}"))
     return levels
 
 
@@ -130,7 +118,7 @@ def _gains_figure(results: Mapping[str, SimulationResult], spec: FigureLayout) -
                 res[signal],
                 color=color,
                 linewidth=1.6,
-                label=f"{tex} ({run_label('asmc', res)})",
+                label=f"{tex} ({run_label('asmc', res, PAPER_LABELS)})",
                 zorder=5,
             )
             handles.append(line)
@@ -171,14 +159,14 @@ def paper_figures(results: Mapping[str, SimulationResult]) -> dict[str, Figure]:
     -------
     dict of str to matplotlib.figure.Figure
         Keyed ``fig02`` ... ``fig10`` as in :data:`FIGURES`; write them with
-        :func:`save_figure`.
+        :func:`auvsmc.plots.save_figure`.
 
     Raises
     ------
     ValueError
         If a controller is missing from ``results`` (the message names it and its figures).
     """
-    missing = [n for n in LABELS if n not in results]
+    missing = [n for n in PAPER_LABELS if n not in results]
     if missing:
         need = {n: [f for f, s in LAYOUTS.items() if n in s.names] for n in missing}
         raise ValueError(
@@ -189,19 +177,28 @@ def paper_figures(results: Mapping[str, SimulationResult]) -> dict[str, Figure]:
     figures: dict[str, Figure] = {}
     for fig_id, spec in LAYOUTS.items():
         if spec.kind == "outputs":
-            figures[fig_id] = outputs_figure(results, spec)
+            figures[fig_id] = outputs_figure(
+                results, spec, colors=PAPER_COLORS, labels=PAPER_LABELS
+            )
         elif spec.kind == "rudders":
             (name,) = spec.names
             figures[fig_id] = rudder_figure(
-                results, [(name, "delta_b"), (name, "delta_s")], spec.title
+                results,
+                [(name, "delta_b"), (name, "delta_s")],
+                spec.title,
+                PAPER_COLORS,
+                labels=PAPER_LABELS,
             )
         elif spec.kind == "delta_b":
+            # One y axis while the three laws' rudders are comparable (the paper's figure);
+            # each its own if one diverges (rudder_figure's default).
             figures[fig_id] = rudder_figure(
-                results, [(name, "delta_b") for name in spec.names], spec.title
+                results,
+                [(name, "delta_b") for name in spec.names],
+                spec.title,
+                PAPER_COLORS,
+                labels=PAPER_LABELS,
             )
         else:
             figures[fig_id] = _gains_figure(results, spec)
     return figures
-
-
-#: Figures of a comparison (``auvsmc compare``): id -> caption.

@@ -76,7 +76,7 @@ def reproduce(
     formats : sequence of str
         Figure formats (``png``, ``svg``, ``pdf``, ...).
     style : str
-        Figure style of :data:`auvsmc.plotting.STYLES` (``screen``, or ``paper``: single
+        Figure style of :data:`auvsmc.plots.STYLES` (``screen``, or ``paper``: single
         column, serif).
 
     Returns
@@ -125,7 +125,7 @@ def _figures(
     say: Callable[[str], None],
 ) -> list[Path]:
     from auvsmc.paper.figures import paper_figures
-    from auvsmc.plotting import figure_style, save_figure
+    from auvsmc.plots.style import figure_style, save_figure
 
     say("drawing figures 2-10")
     files: list[Path] = []

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 from collections.abc import Iterator, Sequence
@@ -134,13 +135,16 @@ class SimulationResult:
     def plot(self, panels: Sequence[str] | None = None) -> Figure:
         """The standard figure of this run: the named panels ``outputs`` (y, ψ and their
         references), ``errors``, ``rudders``, ``sliding`` and ``state`` (the controller state,
-        if any), the disturbance windows shaded (:func:`auvsmc.sim.panels.run_figure`).
+        if any), the disturbance windows shaded (:func:`auvsmc.plots.run_figure`).
 
-        Save it with ``fig.savefig("run.png")`` or :func:`auvsmc.plotting.save_figure`.
+        Save it with ``fig.savefig("run.png")`` or :func:`auvsmc.plots.save_figure`.
         """
-        from auvsmc.sim.panels import run_figure
-
-        return run_figure(self, panels)
+        # The presentation layer sits above sim, so sim may not import it: it is loaded by name
+        # when a figure is asked for, the way pandas' DataFrame.plot loads its plotting backend
+        # (pandas.plotting._core._get_plot_backend). Simulating never imports matplotlib.
+        backend = importlib.import_module("auvsmc.plots")
+        figure: Figure = backend.run_figure(self, panels)
+        return figure
 
     @property
     def settings(self) -> dict[str, Any]:

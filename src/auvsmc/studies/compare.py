@@ -93,7 +93,7 @@ def planned_files(
 ) -> list[Path]:
     """Every file :func:`compare` may write in ``out``: the tables, the comparison figures,
     one run figure per controller (:meth:`SimulationResult.plot`) and ``provenance.json``."""
-    from auvsmc.sim.figures import COMPARISON_FIGURES
+    from auvsmc.plots.figures import COMPARISON_FIGURES
 
     stems = [*COMPARISON_FIGURES, *run_stems(names).values()]
     tables = [out / f"metrics.{ext}" for ext in METRICS_FILES]
@@ -171,11 +171,11 @@ def compare(
         Overwrite existing outputs; if false, any existing output is an error
         (:class:`~auvsmc.io.OutputExistsError`) raised before anything runs.
     figures : bool
-        Draw the figures of :data:`auvsmc.sim.figures.COMPARISON_FIGURES`.
+        Draw the figures of :data:`auvsmc.plots.COMPARISON_FIGURES`.
     formats : sequence of str
         Figure file formats (``png``, ``svg``, ``pdf``, ...).
     style : str
-        Figure style of :data:`auvsmc.plotting.STYLES` (``screen`` or ``paper``).
+        Figure style of :data:`auvsmc.plots.STYLES` (``screen`` or ``paper``).
     progress : callable, optional
         Called with a short description before each step.
 
@@ -208,8 +208,8 @@ def compare(
         write_atomic(tex, headline_latex(frame)),
     ]
     if figures:
-        from auvsmc.plotting import figure_style, save_figure
-        from auvsmc.sim.figures import comparison_figures
+        from auvsmc.plots.figures import comparison_figures
+        from auvsmc.plots.style import figure_style, save_figure
 
         say("drawing figures")
         with figure_style(style):

@@ -31,7 +31,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from auvsmc.io import check_output_dir, mark_output_dir, write_atomic
-from auvsmc.plotting import controller_colors, save_figure
+from auvsmc.plots.style import controller_colors, save_figure
 from auvsmc.provenance import provenance, provenance_lines
 from auvsmc.sim.metrics import summary_columns
 from auvsmc.studies.definition import StudyDefinition

@@ -19,7 +19,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from auvsmc.io import check_new
-from auvsmc.plotting import controller_colors, save_figure
+from auvsmc.plots.style import controller_colors, save_figure
 
 __all__ = [
     "SWEEP_METRICS",

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from auvsmc.io import check_new, write_atomic
-from auvsmc.plotting import save_figure
+from auvsmc.plots.style import save_figure
 from auvsmc.tuning.figures import fronts_figure
 
 __all__ = ["chattering_at", "compare_fronts", "holdout_front"]

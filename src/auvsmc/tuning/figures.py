@@ -12,7 +12,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from optuna.trial import FrozenTrial
 
-from auvsmc.plotting import ONE_PANEL, controller_colors
+from auvsmc.plots.style import ONE_PANEL, controller_colors
 
 __all__ = ["fronts_figure", "history_figure", "importance_figure", "pareto_figure"]
 

@@ -13,7 +13,7 @@ import optuna
 import pandas as pd
 
 from auvsmc.io import write_atomic
-from auvsmc.plotting import save_figure
+from auvsmc.plots.style import save_figure
 from auvsmc.provenance import provenance, provenance_lines
 from auvsmc.tuning.evaluate import Evaluator, Score
 from auvsmc.tuning.figures import history_figure, importance_figure, pareto_figure

@@ -20,15 +20,18 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from auvsmc.plotting import AXIS_LABELS, LW_CHATTER, LW_OUTPUT, finish_axes
-from auvsmc.sim.figures import (
+from auvsmc.plots.layout import (
     RUDDER_NOTE,
+    applied_signal,
+    fit_to_applied,
     mark_failure,
     new_figure,
     run_label,
     time_span,
     unlimited_rudders,
 )
+from auvsmc.plots.rudders import COMMAND_STYLE
+from auvsmc.plots.style import AXIS_LABELS, LW_CHATTER, LW_OUTPUT, finish_axes
 from auvsmc.sim.result import SimulationResult
 
 __all__ = ["PANELS", "disturbance_windows", "run_figure", "state_signals"]
@@ -41,9 +44,11 @@ PANELS: dict[str, tuple[tuple[str, ...], str]] = {
     "sliding": (("s_1", "s_2"), "s_1, s_2"),
     "state": ((), "controller state"),
 }
-# Signals every run has (SPEC §5 and the disturbance inputs): the rest is controller state.
+# Signals every run has (SPEC §5, the disturbance inputs and the actuators of SPEC §9): the
+# rest is controller state.
 _COMMON = frozenset(
-    "t v r psi x_n y y_m psi_m y_d psi_d e_y e_psi s_1 s_2 delta_s delta_b d_v d_r".split()
+    "t v r psi x_n y y_m psi_m y_d psi_d e_y e_psi s_1 s_2 delta_s delta_b d_v d_r "
+    "delta_s_act delta_b_act saturated_s saturated_b".split()
 )
 _STYLE: dict[str, dict[str, Any]] = {
     "y": {"color": "tab:blue"},
@@ -84,6 +89,28 @@ def _draw(ax: Axes, res: SimulationResult, signals: Sequence[str], fine: bool) -
         ax.legend(loc="upper right", fontsize="small", ncols=min(len(drawn), 4))
 
 
+def _draw_rudders(ax: Axes, res: SimulationResult, signals: Sequence[str]) -> None:
+    """The rudders: where actuators are modelled, the applied rudders (``delta_s_act``...)
+    first, and each command under it, thin and faint in its colour, labelled ``command``."""
+    applied = {n: applied_signal(res, n) for n in signals if n in res.signals}
+    if not any(applied.values()):
+        _draw(ax, res, signals, fine=True)
+        return
+    for name, act in applied.items():
+        (line,) = ax.plot(res.t, res[act or name], label=f"{name} applied", linewidth=LW_CHATTER)
+        if act is not None:
+            ax.plot(
+                res.t,
+                res[name],
+                label=f"{name} command",
+                **{**COMMAND_STYLE, "color": line.get_color(), "alpha": 0.35},  # type: ignore[arg-type]
+            )
+    fit_to_applied(
+        ax, [res[a or n] for n, a in applied.items()], [res[n] for n, a in applied.items() if a]
+    )
+    ax.legend(loc="upper right", fontsize="small", ncols=min(2 * len(applied), 4))
+
+
 def run_figure(res: SimulationResult, panels: Sequence[str] | None = None) -> Figure:
     """The standard figure of one run: one named panel per entry of :data:`PANELS`.
 
@@ -119,7 +146,10 @@ def run_figure(res: SimulationResult, panels: Sequence[str] | None = None) -> Fi
             ylabel = AXIS_LABELS.get("k_hat", ylabel) if "k_hat_1" in states else ylabel
         for start, stop in windows:
             ax.axvspan(start, stop, color="0.88", zorder=0, linewidth=0)
-        _draw(ax, res, signals, fine=panel in ("rudders", "sliding"))
+        if panel == "rudders":
+            _draw_rudders(ax, res, signals)
+        else:
+            _draw(ax, res, signals, fine=panel == "sliding")
         if panel == "rudders" and unlimited_rudders([res]):
             ax.set_title(RUDDER_NOTE, fontsize="small", loc="left")
         mark_failure(ax, res)

@@ -1,9 +1,12 @@
-"""Shared figure style: colours per controller, axis labels, sizes, and writing figures.
+"""Shared figure style: colours per controller, axis labels, sizes, legends, writing figures.
 
 Figures are built as :class:`matplotlib.figure.Figure` objects directly, so auvsmc needs no
-pyplot and never switches the user's backend. The figures themselves live with what they draw:
-runs and comparisons in :mod:`auvsmc.sim.figures`, the paper's Figs. 2-10 in
-:mod:`auvsmc.paper.figures`, study reports in :mod:`auvsmc.studies.report`.
+pyplot and never switches the user's backend. This module knows no controller: colours come
+from :data:`PALETTE` in order, and a caller that has its own (the paper's, in
+:mod:`auvsmc.paper.style`) passes them to :func:`controller_colors`. The figures live with what
+they draw: runs and comparisons in :mod:`auvsmc.plots.figures` and :mod:`auvsmc.plots.panels`,
+the paper's Figs. 2-10 in :mod:`auvsmc.paper.figures`, study reports in
+:mod:`auvsmc.studies.report`.
 """
 
 from __future__ import annotations
@@ -15,9 +18,9 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib as mpl
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
 from auvsmc.io import write_atomic
@@ -25,6 +28,7 @@ from auvsmc.io import write_atomic
 __all__ = [
     "AXIS_LABELS",
     "DPI",
+    "PALETTE",
     "STYLES",
     "controller_colors",
     "figure_legend",
@@ -35,15 +39,13 @@ __all__ = [
     "sized",
 ]
 
-# Colours of the paper's controllers.
-PAPER_COLORS = {
-    "asmc": "tab:blue",
-    "blc": "tab:green",
-    "bartoszewicz-1": "tab:orange",
-    "bartoszewicz-2": "tab:red",
-}
-# Colours for other labels (variants in a comparison), in order.
-EXTRA_COLORS = (
+#: Colours of the controllers of a figure, in the order they are handed out (matplotlib's ten,
+#: then four darker ones).
+PALETTE = (
+    "tab:blue",
+    "tab:orange",
+    "tab:green",
+    "tab:red",
     "tab:purple",
     "tab:brown",
     "tab:pink",
@@ -164,11 +166,28 @@ def _metadata(ext: str, record: Mapping[str, Any]) -> dict[str, Any]:
     return {}
 
 
-def controller_colors(names: Sequence[str]) -> dict[str, str]:
-    """A colour per controller label: the paper's controllers keep theirs, other labels take
-    the unused ones in order."""
-    spare = iter(c for c in EXTRA_COLORS if c not in PAPER_COLORS.values())
-    return {n: PAPER_COLORS[n] if n in PAPER_COLORS else next(spare, "0.3") for n in names}
+def controller_colors(
+    names: Sequence[str], known: Mapping[str, str] | None = None
+) -> dict[str, str]:
+    """A colour per controller label.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The labels, in the order of the figure.
+    known : mapping of str to str, optional
+        Colours some labels keep (e.g. :data:`auvsmc.paper.style.PAPER_COLORS`); the other
+        labels take the colours of :data:`PALETTE` that ``known`` does not use, in order, and
+        grey once those run out.
+
+    Examples
+    --------
+    >>> controller_colors(["a", "b", "c"], known={"b": "tab:blue"})
+    {'a': 'tab:orange', 'b': 'tab:blue', 'c': 'tab:green'}
+    """
+    known = known or {}
+    spare = iter(c for c in PALETTE if c not in known.values())
+    return {n: known[n] if n in known else next(spare, "0.3") for n in names}
 
 
 def finish_axes(ax: Axes, ylabel: str | None, xlabel: bool) -> None:
@@ -181,14 +200,22 @@ def finish_axes(ax: Axes, ylabel: str | None, xlabel: bool) -> None:
     ax.xaxis.set_major_locator(MaxNLocator(nbins="auto", steps=[1, 2, 5, 10]))
 
 
-def figure_legend(fig: Figure, handles: Sequence[Line2D], ncols: int | None = None) -> None:
-    """One legend for the whole figure, below the panels, so that it hides no data."""
-    fig.legend(
-        handles=list(handles),
-        loc="outside lower center",
-        ncols=ncols or min(len(handles), 4),
-        frameon=False,
-    )
+def figure_legend(fig: Figure, handles: Sequence[Artist], ncols: int | None = None) -> None:
+    """One legend for the whole figure, below the panels, so that it hides no data.
+
+    It takes ``ncols`` columns (default: up to 4) or fewer, as many as fit the figure's width:
+    constrained layout makes room below the panels but cannot narrow a legend, so a wide one
+    (long labels, or the 3.5 in ``paper`` style) would be cut off at both sides.
+    """
+    ncols = ncols or min(len(handles), 4)
+    while True:
+        legend = fig.legend(
+            handles=list(handles), loc="outside lower center", ncols=ncols, frameon=False
+        )
+        if ncols == 1 or legend.get_window_extent().width <= fig.bbox.width:
+            return
+        legend.remove()
+        ncols -= 1
 
 
 def save_figure(
