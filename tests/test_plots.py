@@ -126,6 +126,7 @@ def test_rudder_figures_show_the_applied_rudder_first_and_the_command_labelled()
     assert applied.get_zorder() > command.get_zorder()
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["blc", "command"]
     assert "applied rudder" in fig.get_suptitle()
+    assert "as in the paper" not in fig.get_suptitle()  # a servo is not the paper's rudder
     # the standard run figure: applied rudders first, the commands labelled as such
     panel = {a.get_label(): a for a in res.plot().axes}["rudders"]
     labels = [line.get_label() for line in panel.get_lines()]

@@ -81,12 +81,13 @@ def conditions_text(res: SimulationResult) -> str:
 
 
 def unlimited_rudders(runs: Sequence[SimulationResult]) -> bool:
-    """``True`` if every run's scenario leaves both rudders without angle and rate limits."""
+    """``True`` if every run's scenario leaves both rudders ideal (no servo, delay, dead band or
+    quantum) and without angle and rate limits: the paper's rudders."""
     for res in runs:
         if res.scenario is None:
             continue
         limits = res.scenario.rudders
-        if any(math.isfinite(x) for x in (*limits.max_angle, *limits.max_rate)):
+        if not limits.ideal or any(math.isfinite(x) for x in (*limits.max_angle, *limits.max_rate)):
             return False
     return True
 
@@ -173,5 +174,7 @@ def fit_to_applied(
         transform=ax.transAxes,
         fontsize="small",
         va="top",
-        color="0.35",
+        color="0.25",
+        zorder=5,
+        bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1.5},
     )
