@@ -14,18 +14,14 @@ from __future__ import annotations
 
 __all__ = ["PAPER_COLORS", "PAPER_LABELS"]
 
-#: Colours of the paper's controllers, by registry name.
-PAPER_COLORS: dict[str, str] = {
-    "asmc": "tab:blue",
-    "blc": "tab:green",
-    "bartoszewicz-1": "tab:orange",
-    "bartoszewicz-2": "tab:red",
+#: Legend name and colour of each of the paper's controllers, by registry name.
+_PAPER: dict[str, tuple[str, str]] = {
+    "asmc": ("proposed ASMC", "tab:blue"),
+    "blc": ("BLC", "tab:green"),
+    "bartoszewicz-1": ("Bartoszewicz case 1", "tab:orange"),
+    "bartoszewicz-2": ("Bartoszewicz case 2", "tab:red"),
 }
-
 #: Legend names of the paper's controllers, by registry name.
-PAPER_LABELS: dict[str, str] = {
-    "asmc": "proposed ASMC",
-    "blc": "BLC",
-    "bartoszewicz-1": "Bartoszewicz case 1",
-    "bartoszewicz-2": "Bartoszewicz case 2",
-}
+PAPER_LABELS: dict[str, str] = {name: label for name, (label, _) in _PAPER.items()}
+#: Colours of the paper's controllers, by registry name.
+PAPER_COLORS: dict[str, str] = {name: color for name, (_, color) in _PAPER.items()}

@@ -182,13 +182,12 @@ def _overlay_figure(
 
 def _path_figure(
     results: Mapping[str, SimulationResult],
-    title: str,
     colors: Mapping[str, str],
     labels: Mapping[str, str] | None,
 ) -> Figure:
     """The vehicle's path y(x_n) of each run, and the desired y_d along the first run's x_n."""
     runs = list(results.values())
-    fig = new_figure(ONE_PANEL, title, runs)
+    fig = new_figure(ONE_PANEL, "Path in the horizontal plane", runs)
     ax = fig.subplots()
     handles = []
     for name, res in results.items():
@@ -266,5 +265,5 @@ def comparison_figures(
         figures["gains"] = _overlay_figure(
             adaptive, ("k_hat_1", "k_hat_2"), "Adaptive gains", palette, labels
         )
-    figures["path"] = _path_figure(results, "Path in the horizontal plane", palette, labels)
+    figures["path"] = _path_figure(results, palette, labels)
     return figures

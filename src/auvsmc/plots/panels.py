@@ -20,17 +20,8 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from auvsmc.plots.layout import (
-    RUDDER_NOTE,
-    applied_signal,
-    fit_to_applied,
-    mark_failure,
-    new_figure,
-    run_label,
-    time_span,
-    unlimited_rudders,
-)
-from auvsmc.plots.rudders import COMMAND_STYLE
+from auvsmc.plots.layout import mark_failure, new_figure, run_label, time_span
+from auvsmc.plots.rudders import rudders_panel
 from auvsmc.plots.style import AXIS_LABELS, LW_CHATTER, LW_OUTPUT, finish_axes
 from auvsmc.sim.result import SimulationResult
 
@@ -89,28 +80,6 @@ def _draw(ax: Axes, res: SimulationResult, signals: Sequence[str], fine: bool) -
         ax.legend(loc="upper right", fontsize="small", ncols=min(len(drawn), 4))
 
 
-def _draw_rudders(ax: Axes, res: SimulationResult, signals: Sequence[str]) -> None:
-    """The rudders: where actuators are modelled, the applied rudders (``delta_s_act``...)
-    first, and each command under it, thin and faint in its colour, labelled ``command``."""
-    applied = {n: applied_signal(res, n) for n in signals if n in res.signals}
-    if not any(applied.values()):
-        _draw(ax, res, signals, fine=True)
-        return
-    for name, act in applied.items():
-        (line,) = ax.plot(res.t, res[act or name], label=f"{name} applied", linewidth=LW_CHATTER)
-        if act is not None:
-            ax.plot(
-                res.t,
-                res[name],
-                label=f"{name} command",
-                **{**COMMAND_STYLE, "color": line.get_color(), "alpha": 0.35},  # type: ignore[arg-type]
-            )
-    fit_to_applied(
-        ax, [res[a or n] for n, a in applied.items()], [res[n] for n, a in applied.items() if a]
-    )
-    ax.legend(loc="upper right", fontsize="small", ncols=min(2 * len(applied), 4))
-
-
 def run_figure(res: SimulationResult, panels: Sequence[str] | None = None) -> Figure:
     """The standard figure of one run: one named panel per entry of :data:`PANELS`.
 
@@ -147,11 +116,9 @@ def run_figure(res: SimulationResult, panels: Sequence[str] | None = None) -> Fi
         for start, stop in windows:
             ax.axvspan(start, stop, color="0.88", zorder=0, linewidth=0)
         if panel == "rudders":
-            _draw_rudders(ax, res, signals)
+            rudders_panel(ax, res, signals)
         else:
             _draw(ax, res, signals, fine=panel == "sliding")
-        if panel == "rudders" and unlimited_rudders([res]):
-            ax.set_title(RUDDER_NOTE, fontsize="small", loc="left")
         mark_failure(ax, res)
         span = time_span([res])
         ax.set_xlim(0.0, span if math.isfinite(span) else 1.0)

@@ -41,7 +41,7 @@ from auvsmc.plots.style import (
 )
 from auvsmc.sim.result import SimulationResult
 
-__all__ = ["COMMAND_STYLE", "rudder_figure"]
+__all__ = ["COMMAND_STYLE", "rudder_figure", "rudders_panel"]
 
 #: The command where the applied rudder is drawn too: thin and grey, under it.
 COMMAND_STYLE = {"color": "0.55", "linewidth": 0.5, "alpha": 0.8, "zorder": 1}
@@ -62,6 +62,32 @@ def _rudder_panel(
         fit_to_applied(ax, [res[applied]], [res[signal]])
     mark_failure(ax, res)
     return line, command
+
+
+def rudders_panel(ax: Axes, res: SimulationResult, signals: Sequence[str]) -> None:
+    """The ``rudders`` panel of :func:`~auvsmc.plots.panels.run_figure`: every rudder of
+    ``signals`` in its own colour; where actuators are modelled, the applied rudder first
+    (``delta_s applied``) and its command under it, thin and faint in the same colour
+    (``delta_s command``)."""
+    applied = {n: applied_signal(res, n) for n in signals if n in res.signals}
+    modelled = any(applied.values())
+    for name, act in applied.items():
+        (line,) = ax.plot(
+            res.t,
+            res[act or name],
+            label=f"{name} applied" if modelled else name,
+            linewidth=LW_CHATTER,
+        )
+        if act is not None:
+            style = {**COMMAND_STYLE, "color": line.get_color(), "alpha": 0.35}
+            ax.plot(res.t, res[name], label=f"{name} command", **style)  # type: ignore[arg-type]
+    if modelled:
+        commands = [res[n] for n, a in applied.items() if a is not None]
+        fit_to_applied(ax, [res[a or n] for n, a in applied.items()], commands)
+    if applied:
+        ax.legend(loc="upper right", fontsize="small", ncols=min(len(ax.get_lines()), 4))
+    if unlimited_rudders([res]):
+        ax.set_title(RUDDER_NOTE, fontsize="small", loc="left")
 
 
 def rudder_figure(
