@@ -118,7 +118,8 @@ def outputs_figure(
 ) -> Figure:
     """ψ (top) and y (bottom) vs desired over the whole run; with ``zoom``, a right column
     repeats them on ``0 <= t <= zoom``. ``colors`` and ``labels`` name and colour each
-    controller (default: :func:`controller_colors` in order, and the label itself)."""
+    controller (default: :func:`~auvsmc.plots.style.controller_colors` in order, and the
+    label itself)."""
     runs = [results[n] for n in spec.names]
     colors = colors if colors is not None else controller_colors(spec.names)
     fig = new_figure(WIDE if zoom else TWO_ROWS, spec.title, runs)

@@ -110,8 +110,8 @@ def rudder_figure(
     title : str
         Figure title (the test conditions and the rudder notes are added below it).
     colors, labels : mapping of str to str, optional
-        Colour and legend name per controller (default: :func:`controller_colors` in order,
-        and the label itself).
+        Colour and legend name per controller (default:
+        :func:`~auvsmc.plots.style.controller_colors` in order, and the label itself).
     sharey : bool, optional
         Share one y axis between the panels. Default: when every row is the same signal and
         no row's peak exceeds another's :data:`~auvsmc.plots.layout.RANGE_RATIO` times, so

@@ -232,7 +232,7 @@ def save_figure(
     Parameters
     ----------
     fig : matplotlib.figure.Figure
-        The figure (e.g. one of :func:`paper_figures`).
+        The figure (e.g. one of :func:`auvsmc.paper.figures.paper_figures`).
     directory : pathlib.Path
         Output folder, created if needed.
     stem : str
