@@ -20,15 +20,9 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from auvsmc.plotting import AXIS_LABELS, LW_CHATTER, LW_OUTPUT, finish_axes
-from auvsmc.sim.figures import (
-    RUDDER_NOTE,
-    mark_failure,
-    new_figure,
-    run_label,
-    time_span,
-    unlimited_rudders,
-)
+from auvsmc.plots.layout import mark_failure, new_figure, run_label, time_span
+from auvsmc.plots.rudders import rudders_panel
+from auvsmc.plots.style import AXIS_LABELS, LW_CHATTER, LW_OUTPUT, finish_axes
 from auvsmc.sim.result import SimulationResult
 
 __all__ = ["PANELS", "disturbance_windows", "run_figure", "state_signals"]
@@ -41,9 +35,11 @@ PANELS: dict[str, tuple[tuple[str, ...], str]] = {
     "sliding": (("s_1", "s_2"), "s_1, s_2"),
     "state": ((), "controller state"),
 }
-# Signals every run has (SPEC §5 and the disturbance inputs): the rest is controller state.
+# Signals every run has (SPEC §5, the disturbance inputs and the actuators of SPEC §9): the
+# rest is controller state.
 _COMMON = frozenset(
-    "t v r psi x_n y y_m psi_m y_d psi_d e_y e_psi s_1 s_2 delta_s delta_b d_v d_r".split()
+    "t v r psi x_n y y_m psi_m y_d psi_d e_y e_psi s_1 s_2 delta_s delta_b d_v d_r "
+    "delta_s_act delta_b_act saturated_s saturated_b".split()
 )
 _STYLE: dict[str, dict[str, Any]] = {
     "y": {"color": "tab:blue"},
@@ -119,9 +115,10 @@ def run_figure(res: SimulationResult, panels: Sequence[str] | None = None) -> Fi
             ylabel = AXIS_LABELS.get("k_hat", ylabel) if "k_hat_1" in states else ylabel
         for start, stop in windows:
             ax.axvspan(start, stop, color="0.88", zorder=0, linewidth=0)
-        _draw(ax, res, signals, fine=panel in ("rudders", "sliding"))
-        if panel == "rudders" and unlimited_rudders([res]):
-            ax.set_title(RUDDER_NOTE, fontsize="small", loc="left")
+        if panel == "rudders":
+            rudders_panel(ax, res, signals)
+        else:
+            _draw(ax, res, signals, fine=panel == "sliding")
         mark_failure(ax, res)
         span = time_span([res])
         ax.set_xlim(0.0, span if math.isfinite(span) else 1.0)
