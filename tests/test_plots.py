@@ -156,7 +156,13 @@ def test_a_runaway_command_leaves_the_axis_of_the_applied_rudder() -> None:
 
 
 def test_colours_come_from_the_palette_or_the_caller() -> None:
-    assert controller_colors(["x", "y"]) == {"x": "tab:blue", "y": "tab:orange"}
+    # The built-in laws keep their colours everywhere (the paper's); other labels take the
+    # palette's remaining colours in order.
+    assert controller_colors(["x", "y"]) == {"x": "tab:purple", "y": "tab:brown"}
+    assert controller_colors(["bartoszewicz-2", "x"]) == {
+        "bartoszewicz-2": "tab:red",
+        "x": "tab:purple",
+    }
     from auvsmc.paper.style import PAPER_COLORS
 
     given = controller_colors(["blc", "mine", "asmc"], PAPER_COLORS)

@@ -132,3 +132,22 @@ def test_the_gymnasium_env_steps_the_toy_with_a_built_in_law() -> None:
     assert truncated and not done
     assert max(errors[-200:]) <= ctrl.phi / ctrl.lam[0]  # the same boundary layer as simulate
     assert ref.shape == (3,)
+
+
+def test_the_toy_runs_plot_by_their_spec() -> None:
+    from auvsmc.plots import comparison_figures
+
+    runs = {n: simulate(ToyScenario(duration=2.0), controller(n), seed=0) for n in ("blc", "asmc")}
+    fig = runs["asmc"].plot()
+    assert [ax.get_label() for ax in fig.axes] == [
+        "outputs",
+        "errors",
+        "rudders",
+        "sliding",
+        "state",
+    ]
+    assert fig.axes[0].get_xlabel() == "" and fig.axes[-1].get_xlabel() == "t (s)"
+    figures = comparison_figures(runs)
+    # One rudder figure per input of the spec; no path (the toy has no plane position).
+    assert sorted(figures) == ["delta", "gains", "outputs", "sliding"]
+    assert figures["delta"].axes[0].get_ylabel() == "δ (rad)"

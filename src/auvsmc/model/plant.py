@@ -74,8 +74,11 @@ PAPER_SPEC = register_spec(
             "delta_s": "δ_s (rad)",
             "s_1": "$s_1$ (normalized)",
             "s_2": "$s_2$ (rad per unit time)",
+            "x_n": "x_n (normalized)",
         },
         symbols={"y": "y", "psi": "ψ", "delta_s": "δs", "delta_b": "δb"},
+        titles={"delta_s": "Stern rudder δ_s", "delta_b": "Bow rudder δ_b"},
+        path=("x_n", "y"),
         time_label="t (normalized)",
         divergence_bound=1e6,
         singular_checks=(

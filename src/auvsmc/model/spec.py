@@ -57,6 +57,11 @@ class ModelSpec:
         Axis label of every plotted signal, with its unit.
     symbols : mapping of str to str
         Display symbol of an output or input in tables (``psi`` -> ``ψ``); default the name.
+    titles : mapping of str to str
+        Figure title of an input's figure (``Stern rudder δ_s``); default its label.
+    path : (str, str) or None
+        The states of the position in the horizontal plane (north, east) drawn as the path;
+        None: the family has no path figure.
     time_label : str
         Axis label of time.
     divergence_bound : float
@@ -76,6 +81,8 @@ class ModelSpec:
     units: Mapping[str, str] = field(default_factory=dict)
     labels: Mapping[str, str] = field(default_factory=dict)
     symbols: Mapping[str, str] = field(default_factory=dict)
+    titles: Mapping[str, str] = field(default_factory=dict)
+    path: tuple[str, str] | None = None
     time_label: str = "t"
     divergence_bound: float = 1e6
     singular_checks: tuple[str, ...] = ()
@@ -153,6 +160,13 @@ class ModelSpec:
             *self.positions,
             *(self.saturated(i) for i in self.inputs),
         )
+
+    def label(self, signal: str) -> str:
+        """The axis label of a signal (its name and unit if the spec gives no label)."""
+        if signal in self.labels:
+            return self.labels[signal]
+        unit = self.unit(signal)
+        return f"{signal} ({unit})" if unit else signal
 
     def unit(self, signal: str) -> str:
         """The unit of a signal (derived signals take their base's unit; ``""`` if unknown)."""

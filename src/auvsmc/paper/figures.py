@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from auvsmc.control.controllers import SlidingModeController, controller
+from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.paper.style import PAPER_COLORS, PAPER_LABELS
 from auvsmc.plots.figures import outputs_figure
 from auvsmc.plots.layout import FigureLayout, mark_failure, new_figure, run_label, time_span
@@ -27,6 +28,9 @@ from auvsmc.plots.style import AXIS_LABELS, ONE_PANEL, figure_legend, finish_axe
 from auvsmc.sim.result import SimulationResult
 
 __all__ = ["FIGURES", "paper_figures"]
+
+#: The paper's rudders: stern and bow (its figures put the bow rudder first).
+STERN, BOW = PAPER_SPEC.inputs
 
 #: Figure id -> one-line caption (the paper's Figs. 2-10; every run with parameter variation,
 #: the step disturbance and measurement noise).
@@ -71,7 +75,7 @@ LAYOUTS: dict[str, FigureLayout] = {
         "Fig. 9 — adaptive gains K̂₁, K̂₂ of the proposed ASMC",
     ),
     "fig10": FigureLayout(
-        "delta_b",
+        BOW,
         ("asmc", "bartoszewicz-1", "blc"),
         "Fig. 10 — bow rudder δ_b: proposed ASMC, Bartoszewicz case 1, BLC",
     ),
@@ -184,17 +188,17 @@ def paper_figures(results: Mapping[str, SimulationResult]) -> dict[str, Figure]:
             (name,) = spec.names
             figures[fig_id] = rudder_figure(
                 results,
-                [(name, "delta_b"), (name, "delta_s")],
+                [(name, BOW), (name, STERN)],
                 spec.title,
                 PAPER_COLORS,
                 labels=PAPER_LABELS,
             )
-        elif spec.kind == "delta_b":
+        elif spec.kind == BOW:
             # One y axis while the three laws' rudders are comparable (the paper's figure);
             # each its own if one diverges (rudder_figure's default).
             figures[fig_id] = rudder_figure(
                 results,
-                [(name, "delta_b") for name in spec.names],
+                [(name, BOW) for name in spec.names],
                 spec.title,
                 PAPER_COLORS,
                 labels=PAPER_LABELS,

@@ -18,6 +18,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.spec import ModelSpec
 from auvsmc.plots.layout import (
     FigureLayout,
     mark_failure,
@@ -28,13 +30,13 @@ from auvsmc.plots.layout import (
 )
 from auvsmc.plots.rudders import rudder_figure
 from auvsmc.plots.style import (
-    AXIS_LABELS,
     LW_CHATTER,
     LW_OUTPUT,
     ONE_PANEL,
     TWO_ROWS,
     WIDE,
     ZOOM,
+    axis_label,
     controller_colors,
     figure_legend,
     finish_axes,
@@ -43,14 +45,24 @@ from auvsmc.sim.result import SimulationResult
 
 __all__ = [
     "COMPARISON_FIGURES",
+    "comparison_figure_names",
     "comparison_figures",
     "outputs_figure",
     "rudder_figure",
 ]
 
 
-DESIRED = {"psi": "psi_d", "y": "y_d"}
-DESIRED_LABEL = "desired (ψ_d, y_d)"
+def _desired_label(spec: ModelSpec) -> str:
+    # The legend entry of the dashed desired outputs, headings first as in the paper.
+    names = ", ".join(spec.desired(o) for o in _rows(spec))
+    for o in spec.outputs:  # the display symbols: ψ_d
+        names = names.replace(spec.desired(o), f"{spec.symbols.get(o, o)}_d")
+    return f"desired ({names})"
+
+
+def _rows(spec: ModelSpec) -> tuple[str, ...]:
+    # The outputs figure's rows: the spec's outputs, last first (the paper's psi above y).
+    return tuple(reversed(spec.outputs))
 
 
 def _plot_run(
@@ -102,9 +114,10 @@ def outputs_panel(
         handles.insert(0, line)
         mark_failure(ax, res)
     longest = max((results[n] for n in names), key=len)
-    t, xd = signal_window(longest, DESIRED[signal], t_end)
+    t, xd = signal_window(longest, longest.spec.desired(signal), t_end)
+    label = _desired_label(longest.spec)
     (desired,) = ax.plot(
-        t, xd, color="black", linestyle="--", linewidth=1.1, label=DESIRED_LABEL, zorder=10
+        t, xd, color="black", linestyle="--", linewidth=1.1, label=label, zorder=10
     )
     return [desired, *handles]
 
@@ -125,7 +138,7 @@ def outputs_figure(
     fig = new_figure(WIDE if zoom else TWO_ROWS, spec.title, runs)
     ncols = 2 if zoom else 1
     axes = fig.subplots(
-        2,
+        len(runs[0].spec.outputs),
         ncols,
         squeeze=False,
         sharex="col",
@@ -133,14 +146,17 @@ def outputs_figure(
     )
     span = time_span(runs)
     handles: list[Line2D] = []
-    for row, signal in enumerate(("psi", "y")):
+    model = runs[0].spec
+    rows = _rows(model)
+    for row, signal in enumerate(rows):
+        last = row == len(rows) - 1
         handles = outputs_panel(axes[row, 0], signal, results, spec.names, None, colors, labels)
         axes[row, 0].set_xlim(0.0, span)
-        finish_axes(axes[row, 0], AXIS_LABELS[signal], xlabel=row == 1)
+        finish_axes(axes[row, 0], axis_label(signal, model), last, model.time_label)
         if zoom:
             outputs_panel(axes[row, 1], signal, results, spec.names, zoom, colors, labels)
             axes[row, 1].set_xlim(0.0, zoom)
-            finish_axes(axes[row, 1], None, xlabel=row == 1)
+            finish_axes(axes[row, 1], None, last, model.time_label)
     if zoom:
         axes[0, 1].set_title(f"zoom: 0 ≤ t ≤ {zoom:g}", fontsize="medium")
         axes[0, 0].set_title("whole run", fontsize="medium")
@@ -148,14 +164,21 @@ def outputs_figure(
     return fig
 
 
-COMPARISON_FIGURES: dict[str, str] = {
-    "outputs": "Heading psi and sway position y vs desired, every controller",
-    "delta_s": "Stern rudder delta_s, one panel per controller",
-    "delta_b": "Bow rudder delta_b, one panel per controller",
-    "sliding": "Sliding variables s_1, s_2",
-    "gains": "Adaptive gains Khat_1, Khat_2 (controllers that have them)",
-    "path": "Path in the horizontal plane: y against x_n, and the desired y_d",
-}
+def comparison_figure_names(spec: ModelSpec) -> dict[str, str]:
+    """The figures of :func:`comparison_figures` for a family: file stem -> what it shows."""
+    names = {"outputs": f"{', '.join(spec.outputs)} vs desired, every controller"}
+    for signal in spec.inputs:
+        names[signal] = f"{spec.titles.get(signal, signal)}, one panel per controller"
+    names["sliding"] = f"Sliding variables {', '.join(spec.surfaces)}"
+    names["gains"] = "Adaptive gains (controllers that have them)"
+    if spec.path is not None:
+        north, east = spec.path
+        names["path"] = f"Path in the horizontal plane: {east} against {north}, and desired"
+    return names
+
+
+#: The comparison figures of the paper family's runs.
+COMPARISON_FIGURES = comparison_figure_names(PAPER_SPEC)
 
 
 def _overlay_figure(
@@ -176,7 +199,9 @@ def _overlay_figure(
                 continue
             _plot_run(ax, name, res, signal, colors.get(name), handles, labels)
         ax.set_xlim(0.0, time_span(runs))
-        finish_axes(ax, AXIS_LABELS[signal], xlabel=i == len(signals) - 1)
+        model = runs[0].spec
+        last = i == len(signals) - 1
+        finish_axes(ax, axis_label(signal, model), last, model.time_label)
     figure_legend(fig, list(handles.values()))
     return fig
 
@@ -186,15 +211,19 @@ def _path_figure(
     colors: Mapping[str, str],
     labels: Mapping[str, str] | None,
 ) -> Figure:
-    """The vehicle's path y(x_n) of each run, and the desired y_d along the first run's x_n."""
+    """The vehicle's path (the paper's y against x_n) of each run, and the desired cross-track
+    position along the longest run's along-track one."""
     runs = list(results.values())
+    model = runs[0].spec
+    assert model.path is not None  # the caller draws a path only for a family that has one
+    north, east = model.path
     fig = new_figure(ONE_PANEL, "Path in the horizontal plane", runs)
     ax = fig.subplots()
     handles = []
     for name, res in results.items():
         (line,) = ax.plot(
-            res["x_n"],
-            res["y"],
+            res[north],
+            res[east],
             color=colors.get(name),
             linewidth=LW_OUTPUT,
             label=run_label(name, res, labels),
@@ -202,17 +231,17 @@ def _path_figure(
         handles.append(line)
     longest = max(runs, key=len)
     (desired,) = ax.plot(
-        longest["x_n"],
-        longest["y_d"],
+        longest[north],
+        longest[model.desired(east)],
         color="black",
         linestyle="--",
         linewidth=1.1,
-        label="desired y_d",
+        label=f"desired {model.desired(east)}",
         zorder=10,
     )
     ax.grid(True, linewidth=0.4, alpha=0.5)
-    ax.set_xlabel("x_n (normalized)")
-    ax.set_ylabel(AXIS_LABELS["y"])
+    ax.set_xlabel(model.label(north))
+    ax.set_ylabel(model.label(east))
     figure_legend(fig, [desired, *handles])
     return fig
 
@@ -223,8 +252,9 @@ def comparison_figures(
     colors: Mapping[str, str] | None = None,
     labels: Mapping[str, str] | None = None,
 ) -> dict[str, Figure]:
-    """Figures comparing any set of runs (``auvsmc compare``), keyed as in
-    :data:`COMPARISON_FIGURES`; ``gains`` only if a run has adaptive gains.
+    """Figures comparing any set of runs of one family (``auvsmc compare``), keyed as in
+    :data:`COMPARISON_FIGURES` (one rudder figure per input of the family's spec); ``gains``
+    only if a run has adaptive gains, ``path`` only if the family has a path.
 
     Parameters
     ----------
@@ -255,16 +285,18 @@ def comparison_figures(
             labels=labels,
         ),
     }
-    for signal, title in (("delta_s", "Stern rudder δ_s"), ("delta_b", "Bow rudder δ_b")):
+    model = next(iter(results.values())).spec
+    for signal in model.inputs:
         rows = [(n, signal) for n in names]
+        title = model.titles.get(signal, model.label(signal))
         figures[signal] = rudder_figure(results, rows, title, palette, labels=labels, sharey=False)
     figures["sliding"] = _overlay_figure(
-        results, ("s_1", "s_2"), "Sliding variables", palette, labels
+        results, model.surfaces, "Sliding variables", palette, labels
     )
-    adaptive = {n: r for n, r in results.items() if "k_hat_1" in r.signals}
+    gains = tuple(f"k_hat_{i}" for i in range(1, len(model.surfaces) + 1))
+    adaptive = {n: r for n, r in results.items() if gains[0] in r.signals}
     if adaptive:
-        figures["gains"] = _overlay_figure(
-            adaptive, ("k_hat_1", "k_hat_2"), "Adaptive gains", palette, labels
-        )
-    figures["path"] = _path_figure(results, palette, labels)
+        figures["gains"] = _overlay_figure(adaptive, gains, "Adaptive gains", palette, labels)
+    if model.path is not None:
+        figures["path"] = _path_figure(results, palette, labels)
     return figures

@@ -20,6 +20,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
+from auvsmc.model.scenario import Scenario
 from auvsmc.plots.style import DPI, sized
 from auvsmc.sim.result import SimulationResult
 
@@ -63,10 +64,14 @@ def run_label(name: str, res: SimulationResult, labels: Mapping[str, str] | None
 
 
 def conditions_text(res: SimulationResult) -> str:
-    """Test conditions of a run's scenario, e.g. ``parameter variation + disturbance + noise``."""
+    """Test conditions of a run's scenario, e.g. ``parameter variation + disturbance + noise``
+    (for another family's scenario, its ``conditions()`` if it has one)."""
     sc = res.scenario
     if sc is None:
         return ""
+    if not isinstance(sc, Scenario):
+        describe = getattr(sc, "conditions", None)
+        return str(describe()) if callable(describe) else ""
     parts = [
         text
         for on, text in (
@@ -86,6 +91,8 @@ def unlimited_rudders(runs: Sequence[SimulationResult]) -> bool:
     for res in runs:
         if res.scenario is None:
             continue
+        if not isinstance(res.scenario, Scenario):  # another family: not the paper's rudders
+            return False
         limits = res.scenario.rudders
         if not limits.ideal or any(math.isfinite(x) for x in (*limits.max_angle, *limits.max_rate)):
             return False
@@ -132,7 +139,7 @@ def applied_signal(res: SimulationResult, command: str) -> str | None:
     """The signal of the applied rudder (``delta_s_act`` for ``delta_s``) if the run models its
     rudders as actuators, i.e. if the position differs from the command; ``None`` for ideal
     rudders, where the two are one signal."""
-    name = f"{command}_act"
+    name = res.spec.position(command)
     if name not in res.signals or command not in res.signals:
         return None
     return None if np.array_equal(res[name], res[command], equal_nan=True) else name

@@ -32,9 +32,9 @@ from auvsmc.plots.layout import (
     unlimited_rudders,
 )
 from auvsmc.plots.style import (
-    AXIS_LABELS,
     LW_CHATTER,
     TWO_ROWS,
+    axis_label,
     controller_colors,
     figure_legend,
     finish_axes,
@@ -150,7 +150,8 @@ def rudder_figure(
         handles.setdefault(name, line)
         command = command or cmd
         ax.set_xlim(0.0, time_span(runs))
-        finish_axes(ax, AXIS_LABELS[signal], xlabel=i == len(rows) - 1)
+        last = i == len(rows) - 1
+        finish_axes(ax, axis_label(signal, res.spec), xlabel=last, time_label=res.spec.time_label)
         if same_signal:
             ax.set_title(label, fontsize="medium", loc="left")
     figure_legend(fig, [*handles.values(), *([command] if command is not None else [])])

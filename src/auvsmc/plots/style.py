@@ -24,12 +24,17 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from auvsmc.io import write_atomic
+from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.spec import ModelSpec
 
 __all__ = [
     "AXIS_LABELS",
     "DPI",
+    "LAW_COLORS",
     "PALETTE",
+    "STATE_LABELS",
     "STYLES",
+    "axis_label",
     "controller_colors",
     "figure_legend",
     "figure_style",
@@ -57,19 +62,23 @@ PALETTE = (
     "teal",
     "crimson",
 )
-# Axis labels of the plotted signals.
-AXIS_LABELS = {
-    "psi": "ψ (rad)",
-    "y": "y (normalized)",
-    "delta_b": "δ_b (rad)",
-    "delta_s": "δ_s (rad)",
+#: Colours the built-in laws keep in every figure (by registry name), so that a law looks the
+#: same in a comparison, a study report and the paper's figures.
+LAW_COLORS = {
+    "asmc": "tab:blue",
+    "blc": "tab:green",
+    "bartoszewicz-1": "tab:orange",
+    "bartoszewicz-2": "tab:red",
+}
+#: Axis labels of the controllers' states (the vehicle's signals are labelled by its spec).
+STATE_LABELS = {
     "k_hat": r"$\hat{K}_1$, $\hat{K}_2$ (normalized)",
-    "s_1": "$s_1$ (normalized)",
-    "s_2": "$s_2$ (rad per unit time)",
     "k_hat_1": r"$\hat{K}_1$ (normalized)",
     "k_hat_2": r"$\hat{K}_2$ (normalized)",
 }
-TIME_LABEL = "t (normalized)"
+#: Axis labels of the paper family's signals and of the controllers' states.
+AXIS_LABELS = {**PAPER_SPEC.labels, **STATE_LABELS}
+TIME_LABEL = PAPER_SPEC.time_label
 
 DPI = 150
 WIDE = (11.0, 6.5)  # outputs with a zoom column
@@ -176,27 +185,32 @@ def controller_colors(
     names : sequence of str
         The labels, in the order of the figure.
     known : mapping of str to str, optional
-        Colours some labels keep (e.g. :data:`auvsmc.paper.style.PAPER_COLORS`); the other
-        labels take the colours of :data:`PALETTE` that ``known`` does not use, in order, and
+        Colours some labels keep besides the built-in laws' (:data:`LAW_COLORS`); the other
+        labels take the colours of :data:`PALETTE` that no kept colour uses, in order, and
         grey once those run out.
 
     Examples
     --------
-    >>> controller_colors(["a", "b", "c"], known={"b": "tab:blue"})
-    {'a': 'tab:orange', 'b': 'tab:blue', 'c': 'tab:green'}
+    >>> controller_colors(["blc", "a", "b"], known={"b": "tab:pink"})
+    {'blc': 'tab:green', 'a': 'tab:purple', 'b': 'tab:pink'}
     """
-    known = known or {}
+    known = {**LAW_COLORS, **(known or {})}
     spare = iter(c for c in PALETTE if c not in known.values())
     return {n: known[n] if n in known else next(spare, "0.3") for n in names}
 
 
-def finish_axes(ax: Axes, ylabel: str | None, xlabel: bool) -> None:
-    """Grid, y label and (on the bottom row) the time label."""
+def axis_label(signal: str, spec: ModelSpec = PAPER_SPEC) -> str:
+    """The y label of a signal: a controller state's, else the family's spec's."""
+    return STATE_LABELS.get(signal) or spec.label(signal)
+
+
+def finish_axes(ax: Axes, ylabel: str | None, xlabel: bool, time_label: str = TIME_LABEL) -> None:
+    """Grid, y label and (on the bottom row) the time label (default the paper family's)."""
     ax.grid(True, linewidth=0.4, alpha=0.5)
     if ylabel is not None:
         ax.set_ylabel(ylabel)
     if xlabel:
-        ax.set_xlabel(TIME_LABEL)
+        ax.set_xlabel(time_label)
     ax.xaxis.set_major_locator(MaxNLocator(nbins="auto", steps=[1, 2, 5, 10]))
 
 
