@@ -22,6 +22,8 @@ from pathlib import Path
 
 import filelock
 
+from auvsmc.errors import DirectoryLockedError, ForeignDirectoryError, OutputExistsError
+
 __all__ = [
     "OUTPUT_MARKER",
     "STUDY_MANIFEST",
@@ -56,19 +58,6 @@ _WORKING_FILES = ("study.db",)
 # The lock files of exclusive_writer: they make no directory non-empty (a writer's lock says
 # who writes, not whose the directory is).
 _LOCK_FILES = (WRITER_LOCK, _WRITER_INFO)
-
-
-class OutputExistsError(FileExistsError):
-    """An output file exists and overwriting was not allowed."""
-
-
-class ForeignDirectoryError(OutputExistsError):
-    """An output directory that is not the command's: a study's results, another command's
-    outputs, or a user's directory holding files named like the outputs."""
-
-
-class DirectoryLockedError(RuntimeError):
-    """Another process is writing into the directory (see :func:`exclusive_writer`)."""
 
 
 def check_new(path: str | Path, force: bool = False) -> Path:
@@ -354,7 +343,7 @@ def check_output_dir(
     >>> check_output_dir(out, "compare")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    auvsmc.io.ForeignDirectoryError: ... holds the outputs of `auvsmc report`; ...
+    auvsmc.errors.ForeignDirectoryError: ... holds the outputs of `auvsmc report`; ...
     """
     if not str(directory).strip():
         raise ForeignDirectoryError("--out: an empty path; give the output directory")

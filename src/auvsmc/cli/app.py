@@ -15,9 +15,8 @@ from typing import Annotated
 
 import typer
 
-from auvsmc.cli.common import UserError, app
-from auvsmc.files.scenario_file import ConfigError
-from auvsmc.io import OutputExistsError
+from auvsmc.cli.common import app
+from auvsmc.errors import AuvsmcError
 
 __all__ = ["app", "main"]
 
@@ -68,15 +67,16 @@ def _dask_flag(argv: list[str]) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``auvsmc`` console script; returns the exit code.
 
-    Usage errors are reported on one line (exit code 2) instead of click's usage block.
+    Usage errors and every :class:`~auvsmc.errors.AuvsmcError` are reported on one line (exit
+    code 2; an invalid scenario file, one line per error) instead of click's usage block or a
+    traceback.
     """
     argv = _dask_flag(list(sys.argv[1:] if argv is None else argv))
     try:
         code = app(args=argv, standalone_mode=False)
-    except (UserError, ConfigError, OutputExistsError) as exc:
-        typer.echo(f"auvsmc: error: {exc}", err=True)
-        return 2
-    except OSError as exc:  # an output path that cannot be written (a directory, no access)
+    except (AuvsmcError, OSError) as exc:
+        # Every error of the package (a bad argument or file, an output that exists), and an
+        # output path that cannot be written (a directory, no access): its message alone.
         typer.echo(f"auvsmc: error: {exc}", err=True)
         return 2
     except typer.Abort:

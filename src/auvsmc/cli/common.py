@@ -25,6 +25,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from auvsmc.control.controllers import CONTROLLERS
+from auvsmc.errors import UserError
 
 __all__ = [
     "ControllerName",
@@ -78,10 +79,6 @@ def say(text: str, style: str | None = None) -> None:
 ControllerName = StrEnum(  # type: ignore[misc]
     "ControllerName", [(name.replace("-", "_"), name) for name in CONTROLLERS]
 )
-
-
-class UserError(Exception):
-    """An error in the user's input: reported on one line, exit code 2."""
 
 
 def one_line(exc: ValidationError) -> str:

@@ -37,7 +37,7 @@ from auvsmc.cli.common import (
 )
 from auvsmc.cli.options import ALLOW_IMPORT, FORMATS, OUT_DIR, OVERWRITE, STYLE
 from auvsmc.cli.study_plan import StudyOptions, plan_study
-from auvsmc.io import OutputExistsError
+from auvsmc.errors import AuvsmcError
 from auvsmc.sim.batch import CHUNK_SIZE
 
 __all__ = ["StudyOptions", "montecarlo", "report", "sweep"]
@@ -145,8 +145,7 @@ def _say_stored(out: Path) -> None:
 
 def _study_command(opts: StudyOptions) -> None:
     """Shared body of ``montecarlo`` and ``sweep``."""
-    from auvsmc.io import DirectoryLockedError
-    from auvsmc.studies.storage import StudyMismatchError, read_results
+    from auvsmc.studies.storage import read_results
 
     study, samples = plan_study(opts)
     for reason in study.sampling_warnings():
@@ -172,10 +171,8 @@ def _study_command(opts: StudyOptions) -> None:
             if opts.dask is not None:
                 bar.update(task, description="starting Dask")
             outcome = _execute(study, opts, samples, progress, started)
-        except (StudyMismatchError, ImportError, ValueError, DirectoryLockedError) as exc:
+        except (AuvsmcError, ImportError, ValueError) as exc:
             raise UserError(str(exc)) from None
-        except OutputExistsError:
-            raise
         except KeyboardInterrupt:
             bar.stop()
             stored = f"{state['done']:,} of {state['total']:,} runs are stored in {opts.out}"
@@ -353,12 +350,11 @@ def report(
     swept), a LaTeX table of the headline medians and a Markdown summary."""
     from auvsmc.plotting import figure_style
     from auvsmc.studies.report import write_report
-    from auvsmc.studies.storage import StudyMismatchError
 
     chosen = figure_options(formats, style)
     try:
         with console.status("writing the report"), figure_style(style):
             written = write_report(results, out, force=force, violin=violin, formats=chosen)
-    except (StudyMismatchError, ValueError) as exc:
+    except (AuvsmcError, ValueError) as exc:
         raise UserError(str(exc)) from None
     say(f"wrote {len(written)} files to {out} (start with {out / 'summary.md'})")

@@ -119,8 +119,8 @@ def tune_command(
     """Tune a controller's gains under Monte Carlo with optuna ([tune] section of FILE)."""
     _optuna()
     from auvsmc.cli.common import deferred_interrupt
-    from auvsmc.io import DirectoryLockedError
-    from auvsmc.tuning import TuneStorageError, tune
+    from auvsmc.errors import AuvsmcError
+    from auvsmc.tuning import tune
 
     bar = _TrialsBar()
     options: dict[str, Any] = {"holdout": holdout, "seed": seed}
@@ -146,7 +146,7 @@ def tune_command(
                 on_ready=bar.ready,
                 **{k: v for k, v in options.items() if v is not None},
             )
-    except (DirectoryLockedError, TuneStorageError) as exc:
+    except AuvsmcError as exc:
         raise _fail(str(exc)) from None
     except KeyboardInterrupt:
         bar.stop()

@@ -27,6 +27,7 @@ from auvsmc.control.laws import (
     Params,
     law_terms,
 )
+from auvsmc.errors import SamplingWarning
 from auvsmc.model.bounds import STRICT_NUMBERS, FromList
 
 __all__ = [
@@ -36,10 +37,6 @@ __all__ = [
     "SlidingModeController",
     "sampling_advice",
 ]
-
-
-class SamplingWarning(UserWarning):
-    """The controller sample time is too coarse for the law (see ``sampling_warnings``)."""
 
 
 def _per_channel(value: Any) -> Any:

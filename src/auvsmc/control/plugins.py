@@ -29,6 +29,7 @@ from importlib.metadata import entry_points
 from typing import Any
 
 from auvsmc.control.base import SlidingModeController
+from auvsmc.errors import ImportNotAllowedError
 
 __all__ = [
     "PLUGIN_ERRORS",
@@ -53,10 +54,6 @@ _ALLOW_IMPORT: ContextVar[bool] = ContextVar("allow_import", default=False)
 _PATH = re.compile(r"^[A-Za-z_][\w.]*:[A-Za-z_][\w.]*$")
 
 Registry = MutableMapping[str, tuple[type[SlidingModeController], dict[str, Any]]]
-
-
-class ImportNotAllowedError(ValueError):
-    """A scenario file names Python code to import, and imports were not allowed."""
 
 
 def failure(exc: BaseException) -> str:

@@ -18,6 +18,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from auvsmc.control.controllers import SlidingModeController
+from auvsmc.errors import PathError
 from auvsmc.model.coefficients import (
     HYDRODYNAMIC_NAMES,
     MATRIX_NAMES,
@@ -28,10 +29,6 @@ from auvsmc.model.coefficients import (
 from auvsmc.model.scenario import Scenario
 
 __all__ = ["PathError", "assign", "controller_label", "document", "is_number", "lookup", "split"]
-
-
-class PathError(ValueError):
-    """A field path that does not name a field of the scenario file."""
 
 
 def _tuples_as_lists(value: Any) -> Any:

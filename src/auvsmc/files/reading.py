@@ -16,6 +16,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from auvsmc.errors import UnreadableFileError
+
 __all__ = ["MAX_DEPTH", "MAX_FILE_BYTES", "UnreadableFileError", "parse", "read_text"]
 
 #: Largest file read (bytes): the longest example file is a few kB.
@@ -30,10 +32,6 @@ _KINDS = (
     (stat.S_ISFIFO, "a named pipe"),
     (stat.S_ISSOCK, "a socket"),
 )
-
-
-class UnreadableFileError(ValueError):
-    """A file that is not read: not a regular file, too large, not UTF-8 or TOML, too deep."""
 
 
 def read_text(path: str | Path) -> str:

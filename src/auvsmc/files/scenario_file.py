@@ -34,6 +34,7 @@ from auvsmc.control.controllers import (
     law_class,
 )
 from auvsmc.control.plugins import PLUGIN_ERRORS, is_import_path
+from auvsmc.errors import ConfigError
 from auvsmc.files.distributions import Distribution
 from auvsmc.files.fieldpaths import document as document_of
 from auvsmc.files.reading import UnreadableFileError, parse, read_text
@@ -49,19 +50,6 @@ from auvsmc.model.scenario import Off, Scenario, paper_scenario
 from auvsmc.sim.metrics import MetricSettings
 
 __all__ = ["ConfigError", "ScenarioFile", "load", "loads", "paper_file", "read_document"]
-
-
-class ConfigError(ValueError):
-    """A scenario file that is not valid; ``errors`` lists every problem, one line each."""
-
-    def __init__(self, errors: list[str], source: str = "") -> None:
-        self.errors = errors
-        self.source = source
-        where = f"{source}: " if source else ""
-        super().__init__(
-            f"{where}{len(errors)} error{'s' if len(errors) != 1 else ''}:\n"
-            + "\n".join(f"  {e}" for e in errors)
-        )
 
 
 @dataclass(frozen=True)

@@ -45,6 +45,7 @@ from numpy.typing import NDArray
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, LAW_NONE, N_STATE
+from auvsmc.errors import NonFiniteControlError, SingularControlError
 from auvsmc.interfaces.arguments import check_finite, check_pair, check_positive, is_number
 from auvsmc.model.actuators import RudderLimits, servo_rate
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
@@ -59,19 +60,6 @@ from auvsmc.sim.kernel import (
 )
 
 __all__ = ["NonFiniteControlError", "RealTimeController", "SingularControlError"]
-
-
-class SingularControlError(RuntimeError):
-    """B_n of eq. (18) cannot be inverted at this measurement (|cos psi| too small)."""
-
-
-class NonFiniteControlError(ValueError):
-    """The step's rudder command or next controller state is not finite.
-
-    The measurement, the reference and the controller state are finite but beyond what the
-    law can act on (e.g. a sensor reading of 1e308 overflows the command to ``inf``, then
-    ``nan``). The controller is left as it was before the step.
-    """
 
 
 # The kernel's answer when the command, the held rudders or the next controller state are

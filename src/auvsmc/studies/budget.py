@@ -20,6 +20,7 @@ from pathlib import Path
 
 import pyarrow as pa
 
+from auvsmc.errors import BudgetError
 from auvsmc.studies.definition import StudyDefinition
 
 __all__ = ["BudgetError", "Estimate", "available_memory", "check_budget", "parse_size"]
@@ -29,10 +30,6 @@ _TEXT_BYTES = 64
 #: Bytes per number in the table and in a trajectory (float64, int64).
 _NUMBER_BYTES = 8
 _UNITS = {"": 1, "K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}
-
-
-class BudgetError(ValueError):
-    """A study that the memory or the disk cannot hold (the message gives the estimate)."""
 
 
 def parse_size(text: str, option: str) -> int:

@@ -25,6 +25,7 @@ from typing import Any
 import pyarrow as pa
 from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, ValidationError
 
+from auvsmc.errors import DefinitionError
 from auvsmc.files.distributions import Distribution
 from auvsmc.files.fieldpaths import controller_label
 from auvsmc.files.sections import SweepAxis, axis_values
@@ -46,10 +47,6 @@ KEY_COLUMNS: dict[str, pa.DataType] = {
     "controller": pa.string(),
     "noise_seed": pa.int64(),
 }
-
-
-class DefinitionError(ValueError):
-    """A stored study definition that cannot be read (missing or malformed field)."""
 
 
 class _StoredAxis(BaseModel):

@@ -17,6 +17,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictInt, StrictStr, ValidationError
 
+from auvsmc.errors import ManifestError
 from auvsmc.studies.definition import DefinitionError, StudyDefinition
 
 __all__ = ["FORMAT", "MAX_SAMPLES", "Manifest", "ManifestError", "checked_manifest"]
@@ -25,10 +26,6 @@ __all__ = ["FORMAT", "MAX_SAMPLES", "Manifest", "ManifestError", "checked_manife
 FORMAT = "auvsmc-study/2"
 #: Most Monte Carlo samples per grid point (the bound of ``[study] runs``).
 MAX_SAMPLES = 100_000_000
-
-
-class ManifestError(ValueError):
-    """A manifest whose fields are missing, malformed or contradict each other."""
 
 
 class Manifest(BaseModel):

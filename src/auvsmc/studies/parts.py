@@ -23,6 +23,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from auvsmc.errors import PartError
 from auvsmc.io import atomic_path
 
 __all__ = [
@@ -42,10 +43,6 @@ _CHECKSUM = b"auvsmc.checksum"
 _PROVENANCE = b"auvsmc.provenance"
 #: Suffix of a corrupt part moved aside (kept for inspection, never read).
 CORRUPT_SUFFIX = ".corrupt"
-
-
-class PartError(ValueError):
-    """A part that is not this study's, or two parts with the same runs."""
 
 
 def part_files(directory: Path) -> list[Path]:

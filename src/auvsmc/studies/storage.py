@@ -24,6 +24,7 @@ from typing import Any
 import pandas as pd
 import pyarrow as pa
 
+from auvsmc.errors import StudyMismatchError
 from auvsmc.io import WRITER_LOCK, OutputExistsError, write_atomic
 from auvsmc.studies.definition import StudyDefinition, differences
 from auvsmc.studies.manifest import FORMAT, Manifest, ManifestError, checked_manifest
@@ -48,10 +49,6 @@ __all__ = [
 MANIFEST = "_study.json"
 #: Formats that --force may replace (their manifest says they are a study's results).
 _KNOWN_FORMATS = ("auvsmc-study/1", FORMAT)
-
-
-class StudyMismatchError(ValueError):
-    """Results that are not the study asked for (another study, bad parts, no results)."""
 
 
 #: Names of the files a study writes: parts (``part-<first run>-<last run>.parquet``), parts

@@ -13,6 +13,7 @@ from typing import Any
 import optuna
 import pandas as pd
 
+from auvsmc.errors import TuneConfigError
 from auvsmc.files.reading import UnreadableFileError, parse, read_text
 from auvsmc.files.scenario_file import ConfigError, ScenarioFile, validate
 from auvsmc.io import (
@@ -37,10 +38,6 @@ COMMAND = "tune"
 _DB = "study.db"
 # The SQLite file of the study and the files SQLite keeps beside it.
 _DB_FILES = (_DB, f"{_DB}-wal", f"{_DB}-shm", f"{_DB}-journal")
-
-
-class TuneConfigError(ConfigError):
-    """A ``[tune]`` section (or option) that is not valid; every error, one line each."""
 
 
 def load_settings(

@@ -31,6 +31,7 @@ import numpy as np
 import optuna
 from optuna.trial import FrozenTrial, TrialState
 
+from auvsmc.errors import TuneMismatchError
 from auvsmc.tuning.evaluate import Evaluator, PendingScore, Score
 from auvsmc.tuning.settings import TuneSettings
 from auvsmc.tuning.storage import WriteThrough, replica
@@ -45,10 +46,6 @@ RESULT = "auvsmc"
 INDEX = "auvsmc_index"
 #: Trials asked and not yet told: the one running and the next, whose runs wait in the queue.
 IN_FLIGHT = 2
-
-
-class TuneMismatchError(ValueError):
-    """``--resume`` of a study that was started from a different file or ``[tune]``."""
 
 
 def _flat(value: Any, prefix: str = "") -> dict[str, Any]:

@@ -29,6 +29,8 @@ import optuna
 import sqlalchemy
 from optuna.trial import FrozenTrial, TrialState
 
+from auvsmc.errors import TuneStorageError
+
 __all__ = [
     "TuneStorageError",
     "WriteThrough",
@@ -37,10 +39,6 @@ __all__ = [
     "sqlite_url",
     "storage_errors",
 ]
-
-
-class TuneStorageError(RuntimeError):
-    """The storage of a tuning study failed (full disk, corrupt file); one line, its reason."""
 
 
 def sqlite_url(path: str | Path) -> str:
