@@ -12,9 +12,9 @@ import difflib
 from collections.abc import Mapping
 from typing import Any
 
-from pydantic import BaseModel
+from pydantic import BaseModel, ValidationError
 
-__all__ = ["format_error", "keys_at", "shown", "user_errors"]
+__all__ = ["format_error", "keys_at", "one_line_errors", "shown", "user_errors"]
 
 
 def shown(value: Any) -> str:
@@ -139,3 +139,11 @@ def format_error(
             return f"{path + '.' if path else ''}{head}: {rest}"
         return f"{path or '(file)'}: {msg}"
     return f"{path or '(file)'}: {msg} (got {shown(err['input'])})"
+
+
+def one_line_errors(exc: ValidationError, model: type[BaseModel], prefix: tuple[Any, ...]) -> str:
+    """Every error of ``exc`` (raised validating ``model`` at ``prefix`` of the document) in
+    the user's terms, on one line: ``path: what is wrong; path: ...``."""
+    return "; ".join(
+        format_error(loc, e, prefix, model) for loc, e in user_errors(model, exc.errors())
+    )

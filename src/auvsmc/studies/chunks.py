@@ -15,22 +15,20 @@ import warnings
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from pydantic import ValidationError
 
 from auvsmc.control.controllers import SamplingWarning, SlidingModeController
 from auvsmc.files.fieldpaths import assign
-from auvsmc.files.validation import format_error, user_errors
+from auvsmc.files.validation import one_line_errors
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.batch import gc_paused
 from auvsmc.sim.engine import Workspace, simulate
 from auvsmc.sim.metrics import MetricSettings, summary_columns
 from auvsmc.sim.result import SimulationResult
-
-if TYPE_CHECKING:
-    from auvsmc.studies.plan import PlannedRun
+from auvsmc.studies.planned_run import PlannedRun, controller_at
 
 __all__ = ["SCENARIO_CACHE_BYTES", "ChunkContext", "controller_at", "run_chunk"]
 
@@ -85,12 +83,6 @@ def _evict(budget: int) -> None:
         total -= _scenario_bytes(oldest)
 
 
-def _errors_text(exc: ValidationError, model: type[Any], prefix: tuple[str, ...]) -> str:
-    return "; ".join(
-        format_error(loc, e, prefix, model) for loc, e in user_errors(model, exc.errors())
-    )
-
-
 def _scenario(context: ChunkContext, values: Mapping[str, Any]) -> Scenario | str:
     own = {p: v for p, v in values.items() if context.owners[p] is None}
     key = (context.study_id, json.dumps(own, sort_keys=True, default=str))
@@ -102,28 +94,10 @@ def _scenario(context: ChunkContext, values: Mapping[str, Any]) -> Scenario | st
     try:
         built = Scenario.model_validate(body)
     except ValidationError as exc:
-        built = _errors_text(exc, Scenario, ())
+        built = one_line_errors(exc, Scenario, ())
     _evict(SCENARIO_CACHE_BYTES - _scenario_bytes(built))
     _SCENARIOS[key] = built
     return built
-
-
-def controller_at(
-    base: SlidingModeController,
-    doc: Mapping[str, Any],
-    label: str,
-    values: Mapping[str, Any],
-    owners: Mapping[str, str | None],
-) -> SlidingModeController | str:
-    """Controller ``label`` with the run's values of its own fields, or the validation error."""
-    own = {p: v for p, v in values.items() if owners[p] == label}
-    if not own:
-        return base
-    params = assign(doc, own)["controllers"][label]
-    try:
-        return type(base).model_validate(params)
-    except ValidationError as exc:
-        return _errors_text(exc, type(base), ("controllers", label))
 
 
 def _failed_row(status: str, message: str) -> dict[str, Any]:

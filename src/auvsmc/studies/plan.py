@@ -12,8 +12,7 @@ already done.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -22,23 +21,11 @@ from auvsmc.control.controllers import SlidingModeController
 from auvsmc.files.fieldpaths import lookup
 from auvsmc.files.scenario_file import ScenarioFile
 from auvsmc.files.sections import SweepAxis
-from auvsmc.studies.chunks import controller_at
 from auvsmc.studies.definition import StudyDefinition
 from auvsmc.studies.manifest import MAX_SAMPLES
+from auvsmc.studies.planned_run import PlannedRun, controller_at
 
 __all__ = ["PlannedRun", "Study"]
-
-
-@dataclass(frozen=True)
-class PlannedRun:
-    """One run of a study: where it is in the study, its noise seed and its varied values."""
-
-    run: int
-    point: int
-    sample: int
-    controller: str
-    noise_seed: int
-    values: Mapping[str, Any]
 
 
 def _axes(source: ScenarioFile, axes: Sequence[SweepAxis]) -> tuple[SweepAxis, ...]:

@@ -26,7 +26,8 @@ from auvsmc.files.scenario_file import ScenarioFile
 from auvsmc.files.sections import SweepAxis
 from auvsmc.sim.batch import worker_pool
 from auvsmc.studies.chunks import ChunkContext, run_chunk
-from auvsmc.studies.plan import PlannedRun, Study
+from auvsmc.studies.plan import Study
+from auvsmc.studies.planned_run import PlannedRun
 from auvsmc.tuning.settings import METRICS, TuneSettings
 
 __all__ = ["HOLDOUT_START", "Evaluator", "PendingRows", "PendingScore", "Score"]
