@@ -37,7 +37,7 @@ from auvsmc.sim.metrics import summary_columns
 from auvsmc.studies.definition import StudyDefinition
 from auvsmc.studies.latex import metrics_latex
 from auvsmc.studies.pairwise import pairwise, pairwise_markdown
-from auvsmc.studies.storage import ResultStore, read_results
+from auvsmc.studies.storage import ResultStore, StudyMismatchError, read_results
 from auvsmc.studies.sweep_plot import write_sweep_figures
 
 __all__ = ["HEADLINE", "failures", "noise_curve", "statistics", "write_report"]
@@ -393,7 +393,7 @@ def write_report(
     definition = store.definition()
     frame = read_results(results)
     if frame.empty:
-        raise ValueError(f"{results}: no finished runs yet")
+        raise StudyMismatchError(f"{results}: no finished runs yet")
     point_labels = definition.point_labels()
     short_labels = definition.point_labels(short=True)
     grid_title = definition.grid_title
