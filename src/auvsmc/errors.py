@@ -42,7 +42,11 @@ __all__ = [
 
 class AuvsmcError(Exception):
     """The base of every error the package raises on purpose; its message is one line,
-    except a :class:`ConfigError`'s, which lists every problem of a file, one per line."""
+    except a :class:`ConfigError`'s, which lists every problem of a file, one per line.
+
+    A bad field of a pydantic model (``Scenario``, a controller) raises pydantic's own
+    ``ValidationError`` (a ``ValueError``), not an :class:`AuvsmcError`.
+    """
 
 
 class AuvsmcWarning(UserWarning):
