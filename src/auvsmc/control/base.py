@@ -27,7 +27,7 @@ from auvsmc.control.laws import (
     Params,
     law_terms,
 )
-from auvsmc.errors import SamplingWarning
+from auvsmc.errors import InputError, SamplingWarning
 from auvsmc.model.bounds import STRICT_NUMBERS, FromList
 
 __all__ = [
@@ -143,7 +143,7 @@ class SlidingModeController(BaseModel):
         """``law_parameters()`` zero-padded to the loop's :data:`~auvsmc.control.laws.N_PARAMS`."""
         params = np.asarray(self.law_parameters(), dtype=np.float64)
         if params.size > N_PARAMS:
-            raise ValueError(
+            raise InputError(
                 f"{type(self).__name__}.law_parameters: at most {N_PARAMS} values, "
                 f"got {params.size}"
             )

@@ -42,6 +42,7 @@ from auvsmc.control.laws import (
     pack_parameters,
 )
 from auvsmc.control.plugins import import_law, is_import_path, load_plugins
+from auvsmc.errors import InputError
 
 __all__ = [
     "CONTROLLERS",
@@ -122,7 +123,7 @@ class AdaptiveSMC(SlidingModeController):
     @model_validator(mode="after")
     def _k_max_is_a_number(self) -> AdaptiveSMC:
         if math.isnan(self.k_max):
-            raise ValueError("k_max: must be a number > 0 or inf, not NaN")
+            raise InputError("k_max: must be a number > 0 or inf, not NaN")
         return self
 
     def law_parameters(self) -> NDArray[np.float64]:
@@ -423,7 +424,7 @@ def law_class(name: str) -> type[SlidingModeController]:
         return CONTROLLERS[name][0]
     if is_import_path(name):
         return import_law(name)
-    raise ValueError(f"controller: unknown name {name!r}; allowed: {', '.join(CONTROLLERS)}")
+    raise InputError(f"controller: unknown name {name!r}; allowed: {', '.join(CONTROLLERS)}")
 
 
 def controller(name: str, /, **params: Any) -> SlidingModeController:

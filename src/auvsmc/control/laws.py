@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import jit_inline
+from auvsmc.errors import InputError
 
 __all__ = [
     "ADAPT_CONTINUOUS",
@@ -150,7 +151,7 @@ def pack_parameters(law: int, **values: float) -> NDArray[np.float64]:
     if set(values) != set(layout):
         missing = sorted(set(layout) - set(values))
         extra = sorted(set(values) - set(layout))
-        raise ValueError(f"law {law}: parameters missing {missing}, unknown {extra}")
+        raise InputError(f"law {law}: parameters missing {missing}, unknown {extra}")
     out = np.zeros(len(layout))
     for name, value in values.items():
         out[layout[name]] = value

@@ -29,7 +29,7 @@ from importlib.metadata import entry_points
 from typing import Any
 
 from auvsmc.control.base import SlidingModeController
-from auvsmc.errors import ImportNotAllowedError
+from auvsmc.errors import ImportNotAllowedError, InputError, InputTypeError
 
 __all__ = [
     "PLUGIN_ERRORS",
@@ -70,7 +70,7 @@ def failure(exc: BaseException) -> str:
 
 def _controller_class(obj: Any, source: str) -> type[SlidingModeController]:
     if not (isinstance(obj, type) and issubclass(obj, SlidingModeController)):
-        raise TypeError(f"{source} is not a SlidingModeController subclass (got {obj!r})")
+        raise InputTypeError(f"{source} is not a SlidingModeController subclass (got {obj!r})")
     return obj
 
 
@@ -145,4 +145,4 @@ def import_law(path: str) -> type[SlidingModeController]:
             obj = getattr(obj, part)
         return _controller_class(obj, path)
     except Exception as exc:  # the module's own code runs at import: any error can come
-        raise ValueError(f"cannot import {path!r}: {failure(exc)}") from None
+        raise InputError(f"cannot import {path!r}: {failure(exc)}") from None

@@ -23,6 +23,7 @@ import numpy as np
 from pydantic import BaseModel, Field, model_validator
 from scipy import stats
 
+from auvsmc.errors import InputError
 from auvsmc.model.bounds import STRICT_NUMBERS, FromList
 
 __all__ = ["Choice", "Distribution", "Normal", "TruncatedNormal", "Uniform"]
@@ -53,9 +54,9 @@ class _Bounded(_Dist):
     def _ordered(self) -> _Bounded:
         low, high = getattr(self, "low"), getattr(self, "high")  # noqa: B009
         if not high > low:
-            raise ValueError(f"high: must be > low = {low:g}, got {high:g}")
+            raise InputError(f"high: must be > low = {low:g}, got {high:g}")
         if not math.isfinite(high - low):
-            raise ValueError(
+            raise InputError(
                 f"high - low: must be finite (a draw over it overflows), got [{low:g}, {high:g}]"
             )
         return self

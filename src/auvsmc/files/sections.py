@@ -32,6 +32,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from auvsmc.control.controllers import SlidingModeController
+from auvsmc.errors import InputError
 from auvsmc.files.distributions import Choice, Normal, TruncatedNormal, Uniform
 from auvsmc.files.fieldpaths import PathError, assign, controller_label, is_number, lookup, split
 from auvsmc.files.validation import format_error, shown, user_errors
@@ -260,14 +261,14 @@ def parse_set(
     """
     key, sep, rest = text.partition("=")
     if not sep or not key.strip() or not rest.strip():
-        raise ValueError(f"--set {text!r}: expected PATH=V1,V2,... such as noise.y.snr_db=60,50,40")
+        raise InputError(f"--set {text!r}: expected PATH=V1,V2,... such as noise.y.snr_db=60,50,40")
     values = [_literal(v.strip()) for v in rest.split(",") if v.strip()]
     if not values:
-        raise ValueError(f"--set {text!r}: no value; give at least one, e.g. {key.strip()}=60,50")
+        raise InputError(f"--set {text!r}: no value; give at least one, e.g. {key.strip()}=60,50")
     axis = SweepAxis(tuple(p.strip() for p in key.split(",")), _numbers_as_float(values))
     errors = _axis_errors(doc, controllers, axis, "--set ")
     if errors:
-        raise ValueError("\n".join(errors))
+        raise InputError("\n".join(errors))
     return axis
 
 

@@ -11,6 +11,8 @@ import numbers
 from collections.abc import Sequence
 from typing import TypeGuard
 
+from auvsmc.errors import InputError
+
 __all__ = ["check_finite", "check_pair", "check_positive", "check_slopes", "is_number"]
 
 
@@ -25,7 +27,7 @@ def is_number(value: object) -> TypeGuard[float]:
 def check_positive(name: str, value: object) -> None:
     """Raise ValueError unless ``value`` is a finite number > 0."""
     if not (is_number(value) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
+        raise InputError(f"{name}: must be a finite number > 0, got {value!r}")
 
 
 def check_finite(name: str, values: Sequence[float], fields: tuple[str, ...]) -> None:
@@ -36,12 +38,12 @@ def check_finite(name: str, values: Sequence[float], fields: tuple[str, ...]) ->
         count = -1
     if count != len(fields):
         got = f"{count}" if count >= 0 else repr(values)
-        raise ValueError(
+        raise InputError(
             f"{name}: needs {len(fields)} entries ({', '.join(fields) or 'none'}), got {got}"
         )
     for field, value in zip(fields, values, strict=True):
         if not (is_number(value) and math.isfinite(value)):
-            raise ValueError(f"{name}: {field} must be a finite number, got {value!r}")
+            raise InputError(f"{name}: {field} must be a finite number, got {value!r}")
 
 
 def check_pair(name: str, pair: object, *, finite: bool = False) -> None:
@@ -53,7 +55,7 @@ def check_pair(name: str, pair: object, *, finite: bool = False) -> None:
     )
     if not ok:
         what = "two finite numbers > 0" if finite else "two numbers > 0 (inf: no limit)"
-        raise ValueError(f"{name}: must be {what}, got {pair!r}")
+        raise InputError(f"{name}: must be {what}, got {pair!r}")
 
 
 def check_slopes(lam: object, n: int) -> None:
@@ -67,4 +69,4 @@ def check_slopes(lam: object, n: int) -> None:
         and all(is_number(v) and v > 0 and math.isfinite(v) for v in lam)
     )
     if not ok:
-        raise ValueError(f"lam: must be {n} finite numbers > 0 (one per surface), got {lam!r}")
+        raise InputError(f"lam: must be {n} finite numbers > 0 (one per surface), got {lam!r}")

@@ -34,6 +34,7 @@ from numpy.typing import NDArray
 
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.surfaces import Measured
+from auvsmc.errors import InputError, InputTypeError
 from auvsmc.interfaces.arguments import check_positive, check_slopes, is_number
 from auvsmc.interfaces.realtime import RealTimeController, SingularControlError
 from auvsmc.model.plant import PAPER_SPEC
@@ -56,14 +57,14 @@ def _checked_action(action: object, n: int) -> NDArray[np.float64]:
     space (Gymnasium's ``Box(-1, 1, (n,))``; bounds are clipped by the caller, not refused)."""
     arr = np.asarray(action)
     if arr.dtype.kind not in "iuf":
-        raise ValueError(f"action: must be an array of {n} real numbers, got {action!r}")
+        raise InputError(f"action: must be an array of {n} real numbers, got {action!r}")
     if arr.shape != (n,):
-        raise ValueError(
+        raise InputError(
             f"action: must have the action space's shape ({n},), got shape {arr.shape}"
         )
     out = arr.astype(np.float64)
     if not np.all(np.isfinite(out)):
-        raise ValueError(f"action: must be finite, got {out.tolist()}")
+        raise InputError(f"action: must be finite, got {out.tolist()}")
     return out
 
 
@@ -118,13 +119,13 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
     ) -> None:
         check_positive("max_angle", max_angle)
         if not (is_number(effort) and math.isfinite(effort) and effort >= 0):
-            raise ValueError(f"effort: must be a finite number >= 0, got {effort!r}")
+            raise InputError(f"effort: must be a finite number >= 0, got {effort!r}")
         if reward is not None and not callable(reward):
-            raise TypeError(f"reward: must be a callable or None, got {type(reward).__name__}")
+            raise InputTypeError(f"reward: must be a callable or None, got {type(reward).__name__}")
         self.scenario = scenario if scenario is not None else paper_scenario()
         family = family_of(self.scenario)  # TypeError for what is no family's scenario
         if family.episode is None:
-            raise TypeError(f"scenario: the {family.spec.family!r} family has no episode")
+            raise InputTypeError(f"scenario: the {family.spec.family!r} family has no episode")
         self.model_spec = spec = family.spec
         self._episode_of = family.episode
         lam = lam if lam is not None else (5.0,) * len(spec.surfaces)
@@ -199,7 +200,7 @@ class HorizontalPlaneTrackingEnv(gym.Env[NDArray[np.float64], NDArray[np.float64
         elif self._reward is not None:
             reward = float(self._reward(obs, act))
             if not math.isfinite(reward):
-                raise ValueError(f"reward: the reward function returned {reward}")
+                raise InputError(f"reward: the reward function returned {reward}")
         else:
             errors = obs[: len(self.model_spec.outputs)]
             reward = -float(errors @ errors) - self._effort * float(act @ act)
@@ -220,9 +221,9 @@ class ControllerPolicy:
     ) -> None:
         base = env.unwrapped
         if not isinstance(base, HorizontalPlaneTrackingEnv):
-            raise TypeError("env: expected an auvsmc HorizontalPlaneTrackingEnv")
+            raise InputTypeError("env: expected an auvsmc HorizontalPlaneTrackingEnv")
         if base.model_spec is not PAPER_SPEC:
-            raise TypeError(
+            raise InputTypeError(
                 f"env: ControllerPolicy runs RealTimeController, which drives the paper's "
                 f"vehicle, not the {base.model_spec.family!r} family"
             )

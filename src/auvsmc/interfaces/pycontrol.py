@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, LAW_NONE
 from auvsmc.control.surfaces import Measured, NominalModel
+from auvsmc.errors import InputError
 from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
 from auvsmc.model.inputs import TABLE_COEF, TABLE_WIDTH
@@ -178,14 +179,14 @@ LOOP_STATES = (
 def _check_discrete_loop(controller: SlidingModeController, ts: float, n_sub: int) -> None:
     # What the discrete closed loop can run: Euler adaptation at ts, a built-in law.
     if controller.adaptation_mode != ADAPT_EULER:
-        raise ValueError(
+        raise InputError(
             "controller.adaptation: the discrete system integrates the controller "
             "state by forward Euler at ts; use adaptation='euler'"
         )
     if not (math.isfinite(ts) and ts > 0) or n_sub < 1:
-        raise ValueError(f"ts: must be > 0 and n_sub >= 1, got {ts!r} and {n_sub!r}")
+        raise InputError(f"ts: must be > 0 and n_sub >= 1, got {ts!r} and {n_sub!r}")
     if controller.has_own_law:
-        raise ValueError(
+        raise InputError(
             "controller: the discrete system runs built-in laws only (this one "
             "writes its own reach/rate)"
         )

@@ -46,7 +46,7 @@ from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, LAW_NONE, N_STATE
 from auvsmc.control.surfaces import Measured, NominalModel
-from auvsmc.errors import NonFiniteControlError, SingularControlError
+from auvsmc.errors import InputError, InputTypeError, NonFiniteControlError, SingularControlError
 from auvsmc.interfaces.arguments import check_finite, check_pair, check_positive, is_number
 from auvsmc.model.actuators import RudderLimits, servo_rate
 from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
@@ -216,13 +216,13 @@ class RealTimeController:
         rudders: RudderLimits | None = None,
     ) -> None:
         if not isinstance(controller, SlidingModeController):
-            raise TypeError(
+            raise InputTypeError(
                 f"controller: expected a SlidingModeController, got {type(controller).__name__}"
             )
         check_positive("ts", ts)
         check_positive("surge_speed", surge_speed)
         if not (is_number(singular_tol) and 0 < singular_tol < 1):
-            raise ValueError(
+            raise InputError(
                 "singular_tol: must be a number in (0, 1) (|cos psi| is at most 1: a larger "
                 f"tolerance makes every step singular), got {singular_tol!r}"
             )
@@ -231,9 +231,9 @@ class RealTimeController:
             check_pair("max_rate", max_rate)
             rudders = RudderLimits(max_angle=max_angle, max_rate=max_rate)
         elif not isinstance(rudders, RudderLimits):
-            raise TypeError(f"rudders: expected a RudderLimits, got {type(rudders).__name__}")
+            raise InputTypeError(f"rudders: expected a RudderLimits, got {type(rudders).__name__}")
         if controller.adaptation_mode != ADAPT_EULER:
-            raise ValueError(
+            raise InputError(
                 "controller.adaptation: a real-time loop integrates the controller "
                 "state by forward Euler at ts; use adaptation='euler'"
             )
@@ -266,7 +266,7 @@ class RealTimeController:
         self._tol = float(singular_tol)
         self._n_state = len(controller.state_names)
         if self._n_state > N_STATE:
-            raise ValueError(f"controller: at most {N_STATE} state entries")
+            raise InputError(f"controller: at most {N_STATE} state entries")
         self._ctrl = _Controller(self._law, self._model, self._limits, self.ts, self._n_state)
         self._measurement = np.empty(4)
         self._ref = np.empty(6)
@@ -406,7 +406,7 @@ class RealTimeController:
         if not (is_number(t) and math.isfinite(t)) or (
             self._last_t is not None and t < self._last_t
         ):
-            raise ValueError(
+            raise InputError(
                 f"t: must be finite and not before the last step (t = {self._last_t}), got {t}"
             )
         check_finite("measurement", measurement, Measured._fields)

@@ -26,6 +26,7 @@ import numpy as np
 from pydantic import Field, StrictInt, model_validator
 
 from auvsmc._jit import jit_inline
+from auvsmc.errors import InputError
 from auvsmc.model.bounds import FromList, PositiveOrInfinite, StrictModel
 
 __all__ = [
@@ -101,7 +102,7 @@ class RudderLimits(StrictModel):
         for name in ("dead_band", "quantum"):
             for i, value in enumerate(getattr(self, name)):
                 if value > self.max_angle[i]:
-                    raise ValueError(
+                    raise InputError(
                         f"{name}[{i}]: must be at most max_angle[{i}] = {self.max_angle[i]:g} "
                         f"rad, got {value:g}"
                     )

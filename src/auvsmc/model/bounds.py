@@ -15,6 +15,8 @@ from typing import Annotated, Any
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, Strict
 
+from auvsmc.errors import InputError
+
 __all__ = [
     "BIG",
     "MAX_FREQUENCY",
@@ -66,7 +68,7 @@ class StrictModel(BaseModel):
 
 def _not_nan(value: float) -> float:
     if math.isnan(value):
-        raise ValueError("must be a number, not NaN")
+        raise InputError("must be a number, not NaN")
     return value
 
 

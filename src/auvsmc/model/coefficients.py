@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, Field
 
 from auvsmc._jit import jit_inline
+from auvsmc.errors import InputError
 from auvsmc.model.bounds import STRICT_NUMBERS, FromList
 
 __all__ = [
@@ -131,7 +132,7 @@ class HydrodynamicCoefficients(BaseModel):
             self.m * self.xG - self.Nvdot
         )
         if det == 0.0:
-            raise ValueError(
+            raise InputError(
                 "coefficients: the mass matrix M = [[m - Yvdot, m xG - Yrdot], "
                 "[m xG - Nvdot, Iz - Nrdot]] of eqs. (1)-(2) is singular"
             )
@@ -197,4 +198,4 @@ def plant_coefficients(source: CoefficientSource = "printed") -> PlantCoefficien
         return PlantCoefficients()
     if source == "table1":
         return TABLE1.to_plant()
-    raise ValueError(f"coefficients: must be 'printed' or 'table1', got {source!r}")
+    raise InputError(f"coefficients: must be 'printed' or 'table1', got {source!r}")

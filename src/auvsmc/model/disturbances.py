@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import Field, model_validator
 
+from auvsmc.errors import InputError
 from auvsmc.model.bounds import (
     BIG,
     MAX_FREQUENCY,
@@ -57,7 +58,7 @@ class _Windowed(StrictModel):
     def _window(self) -> _Windowed:
         start, stop = getattr(self, "start"), getattr(self, "stop")  # noqa: B009
         if not start < stop:
-            raise ValueError(f"stop: must be after start = {start:g}, got {stop:g}")
+            raise InputError(f"stop: must be after start = {start:g}, got {stop:g}")
         return self
 
 

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import Field, model_validator
 
+from auvsmc.errors import InputError
 from auvsmc.model.bounds import (
     BIG,
     MAX_FREQUENCY,
@@ -219,7 +220,7 @@ class ParameterVariation(StrictModel):
         for field in ("coefficients", "per_coefficient"):
             for name in getattr(self, field) or ():
                 if name not in self.names:
-                    raise ValueError(
+                    raise InputError(
                         f"{field}: unknown coefficient {name!r} for target {self.target!r}; "
                         f"allowed: {', '.join(self.names)}"
                     )
@@ -279,7 +280,7 @@ class ChannelNoise(StrictModel):
     @model_validator(mode="after")
     def _one_of(self) -> ChannelNoise:
         if (self.snr_db is None) == (self.std is None):
-            raise ValueError("give exactly one of snr_db and std")
+            raise InputError("give exactly one of snr_db and std")
         return self
 
 
@@ -306,14 +307,14 @@ class Noise(StrictModel):
     @model_validator(mode="after")
     def _snr_needs_reference(self) -> Noise:
         if self.x_n is not None:
-            raise ValueError(
+            raise InputError(
                 "x_n: the controller does not measure x_n (eqs. (19)-(21) use v, r, "
                 "psi and y), so noise on it would change nothing; remove it"
             )
         for name in ("v", "r"):
             channel = getattr(self, name)
             if channel is not None and channel.snr_db is not None:
-                raise ValueError(
+                raise InputError(
                     f"{name}.snr_db: an SNR needs a reference signal, which only y and psi "
                     f"have; give {name}.std instead"
                 )

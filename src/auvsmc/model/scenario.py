@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, Field, model_validator
 
+from auvsmc.errors import InputError, InputTypeError
 from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.bounds import FromList
 from auvsmc.model.coefficients import (
@@ -223,33 +224,33 @@ class Scenario(StrictModel):
     def _consistent(self) -> Scenario:
         steps = self.duration / self.ts
         if not math.isfinite(steps) or steps * self.n_sub > 2 * MAX_PLANT_STEPS:
-            raise ValueError(
+            raise InputError(
                 f"duration / ts * n_sub: at most {MAX_PLANT_STEPS:.0e} RK4 steps, got "
                 f"{steps * self.n_sub:.3g}"
             )
         if round(steps) < 1:
-            raise ValueError(
+            raise InputError(
                 f"duration: must be at least one sample time ts = {self.ts}, got {self.duration}"
             )
         if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
-            raise ValueError(
+            raise InputError(
                 f"duration: must be an integer multiple of ts = {self.ts}, got {self.duration}"
             )
         if round(steps) * self.n_sub > MAX_PLANT_STEPS:
-            raise ValueError(
+            raise InputError(
                 f"duration / ts * n_sub: at most {MAX_PLANT_STEPS:.0e} RK4 steps, got "
                 f"{steps * self.n_sub:.3g}"
             )
         servo_errors = self.rudders.step_errors(self.ts, self.n_sub)
         if servo_errors:
-            raise ValueError(servo_errors[0])
+            raise InputError(servo_errors[0])
         if (
             self.variation is not None
             and self.variation.target == "table1"
             and not isinstance(self.coefficients, HydrodynamicCoefficients)
             and self.coefficients != "table1"
         ):
-            raise ValueError(
+            raise InputError(
                 "variation.target: 'table1' varies the Table-1 quantities, so coefficients "
                 "must be 'table1' or a HydrodynamicCoefficients set"
             )
@@ -264,12 +265,12 @@ class Scenario(StrictModel):
             power = self.reference_power
             for name in snr_channels:
                 if power[name] == 0.0:
-                    raise ValueError(
+                    raise InputError(
                         f"noise.{name}.snr_db: the reference {name}_d is 0 over the run, so an "
                         f"SNR defines no noise; give noise.{name}.std instead"
                     )
         if self.plant_coefficients.b_determinant == 0.0:
-            raise ValueError("coefficients: b11 b22 - b12 b21 = 0, the rudders cannot steer")
+            raise InputError("coefficients: b11 b22 - b12 b21 = 0, the rudders cannot steer")
         return self
 
     @cached_property
@@ -331,7 +332,7 @@ def _part(name: str, value: Any, kind: type[BaseModel]) -> Any:
         return kind.model_validate(value)
     if value is None or isinstance(value, bool):
         return kind() if value else None
-    raise TypeError(
+    raise InputTypeError(
         f"{name}: give True (the paper's), False (none) or a {kind.__name__}, "
         f"got {type(value).__name__}"
     )
@@ -344,7 +345,7 @@ def _disturbances(value: Any) -> tuple[Any, ...]:
     items = tuple(Scenario.model_validate({"disturbances": items}).disturbances)
     allowed = (StepDisturbance, SineDisturbance, RandomDisturbance)
     if not all(isinstance(item, allowed) for item in items):
-        raise TypeError(
+        raise InputTypeError(
             "disturbance: give True (the paper's step), False (none), or a StepDisturbance, "
             "SineDisturbance, RandomDisturbance or a sequence of them"
         )

@@ -25,6 +25,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from auvsmc.errors import InputError
+
 __all__ = ["ModelSpec", "family_names", "register_spec", "spec_of"]
 
 
@@ -89,11 +91,11 @@ class ModelSpec:
 
     def __post_init__(self) -> None:
         if len(self.input_keys) != len(self.inputs):
-            raise ValueError(f"{self.family}: input_keys must name each of {self.inputs}")
+            raise InputError(f"{self.family}: input_keys must name each of {self.inputs}")
         if not set(self.outputs) <= set(self.states):
-            raise ValueError(f"{self.family}: outputs {self.outputs} must be states")
+            raise InputError(f"{self.family}: outputs {self.outputs} must be states")
         if len(self.surfaces) != len(self.outputs):
-            raise ValueError(f"{self.family}: one surface per output, got {self.surfaces}")
+            raise InputError(f"{self.family}: one surface per output, got {self.surfaces}")
 
     def __reduce__(self) -> tuple[object, tuple[str]]:
         # A spec travels (to worker processes, in pickled results) by its family name: the
@@ -194,7 +196,7 @@ def register_spec(spec: ModelSpec) -> ModelSpec:
     """
     known = _SPECS.get(spec.family)
     if known is not None and known is not spec:
-        raise ValueError(f"family: {spec.family!r} is already registered with another spec")
+        raise InputError(f"family: {spec.family!r} is already registered with another spec")
     _SPECS[spec.family] = spec
     return spec
 
@@ -211,7 +213,7 @@ def spec_of(family: str) -> ModelSpec:
         return _SPECS[family]
     except KeyError:
         known = ", ".join(sorted(_SPECS))
-        raise ValueError(f"family: unknown vehicle family {family!r}; known: {known}") from None
+        raise InputError(f"family: unknown vehicle family {family!r}; known: {known}") from None
 
 
 def family_names() -> tuple[str, ...]:

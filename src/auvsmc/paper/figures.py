@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from auvsmc.control.controllers import SlidingModeController, controller
+from auvsmc.errors import InputError
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.paper.style import PAPER_COLORS, PAPER_LABELS
 from auvsmc.plots.figures import outputs_figure
@@ -173,7 +174,7 @@ def paper_figures(results: Mapping[str, SimulationResult]) -> dict[str, Figure]:
     missing = [n for n in PAPER_LABELS if n not in results]
     if missing:
         need = {n: [f for f, s in LAYOUTS.items() if n in s.names] for n in missing}
-        raise ValueError(
+        raise InputError(
             "results: missing controller "
             + "; ".join(f"{n!r} (needed by {', '.join(figs)})" for n, figs in need.items())
             + f"; given: {', '.join(map(repr, results)) or 'none'}"

@@ -18,6 +18,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from auvsmc.errors import InputError
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.spec import ModelSpec
 from auvsmc.plots.layout import (
@@ -274,7 +275,7 @@ def comparison_figures(
         (:func:`~auvsmc.plots.rudders.rudder_figure`).
     """
     if not results:
-        raise ValueError("results: give at least one run")
+        raise InputError("results: give at least one run")
     names = tuple(results)
     palette = controller_colors(names, colors)
     figures = {

@@ -20,6 +20,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from auvsmc.errors import InputError
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.spec import ModelSpec
 from auvsmc.plots.layout import mark_failure, new_figure, run_label, time_span
@@ -121,7 +122,7 @@ def run_figure(res: SimulationResult, panels: Sequence[str] | None = None) -> Fi
     names = list(panels) if panels is not None else list(known)
     unknown = [p for p in names if p not in known]
     if unknown:
-        raise ValueError(f"panels: unknown {', '.join(unknown)}; allowed: {', '.join(known)}")
+        raise InputError(f"panels: unknown {', '.join(unknown)}; allowed: {', '.join(known)}")
     states = state_signals(res)
     if panels is None and not states:
         names.remove("state")

@@ -23,6 +23,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from auvsmc.errors import InputError
 from auvsmc.io import write_atomic
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.spec import ModelSpec
@@ -125,7 +126,7 @@ def figure_style(name: str = "screen") -> Iterator[None]:
     (3.5, 2.625)
     """
     if name not in STYLES:
-        raise ValueError(f"style: must be one of {', '.join(STYLES)}, got {name!r}")
+        raise InputError(f"style: must be one of {', '.join(STYLES)}, got {name!r}")
     width, rc = STYLES[name]
     token = _WIDTH.set(width)
     try:
@@ -153,7 +154,7 @@ def parse_formats(text: str) -> list[str]:
     supported = Figure().canvas.get_supported_filetypes()
     bad = [f for f in formats if f not in supported]
     if bad or not formats:
-        raise ValueError(
+        raise InputError(
             f"--format: cannot write {', '.join(map(repr, bad)) or 'nothing'}; "
             f"give a comma-separated list of {', '.join(sorted(supported))}"
         )
@@ -274,7 +275,7 @@ def save_figure(
     exts = [f.lower().lstrip(".") for f in formats]
     bad = [f for f in exts if f not in supported]
     if bad:
-        raise ValueError(
+        raise InputError(
             f"formats: cannot write {', '.join(map(repr, bad))}; "
             f"supported: {', '.join(sorted(supported))}"
         )

@@ -24,6 +24,7 @@ from typing import Any, TypeVar
 import pandas as pd
 
 from auvsmc.control.controllers import SlidingModeController
+from auvsmc.errors import InputError, InputTypeError
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.engine import simulate
 from auvsmc.sim.metrics import MetricSettings, summary
@@ -65,20 +66,22 @@ def check_parallelism(workers: int | None, chunk_size: int) -> None:
         Naming the argument and its allowed range (positive integers).
     """
     if workers is not None and not (_is_integer(workers) and workers >= 1):
-        raise ValueError(
+        raise InputError(
             f"workers: must be a positive integer or None (all cores), got {workers!r}"
         )
     if not (_is_integer(chunk_size) and chunk_size >= 1):
-        raise ValueError(f"chunk_size: must be a positive integer, got {chunk_size!r}")
+        raise InputError(f"chunk_size: must be a positive integer, got {chunk_size!r}")
 
 
 def _as_list(value: Any, kind: type, name: str) -> list[Any]:
     items = [value] if isinstance(value, kind) else list(value)
     if not items:
-        raise ValueError(f"{name}: give at least one")
+        raise InputError(f"{name}: give at least one")
     for item in items:
         if not isinstance(item, kind):
-            raise TypeError(f"{name}: expected {kind.__name__} objects, got {type(item).__name__}")
+            raise InputTypeError(
+                f"{name}: expected {kind.__name__} objects, got {type(item).__name__}"
+            )
     return items
 
 
@@ -86,20 +89,20 @@ def _seeds(seeds: int | Iterable[int]) -> list[int]:
     if _is_integer(seeds):
         count = int(seeds)  # type: ignore[arg-type]
         if count < 1:
-            raise ValueError(f"seeds: a count must be >= 1, got {count}")
+            raise InputError(f"seeds: a count must be >= 1, got {count}")
         return list(range(count))
     if isinstance(seeds, str | bytes) or not isinstance(seeds, Iterable):
-        raise ValueError(
+        raise InputError(
             "seeds: must be a count (an integer >= 1) or an iterable of non-negative "
             f"integers, got {seeds!r}"
         )
     out = []
     for seed in seeds:
         if not (_is_integer(seed) and seed >= 0):
-            raise ValueError(f"seeds: each seed must be a non-negative integer, got {seed!r}")
+            raise InputError(f"seeds: each seed must be a non-negative integer, got {seed!r}")
         out.append(int(seed))
     if not out:
-        raise ValueError("seeds: give at least one seed, each a non-negative integer")
+        raise InputError("seeds: give at least one seed, each a non-negative integer")
     return out
 
 
@@ -347,7 +350,7 @@ def simulate_many(
     seed_list = _seeds(seeds)
     check_parallelism(workers, chunk_size)
     if metrics is not None and not isinstance(metrics, MetricSettings):
-        raise TypeError(f"metrics: expected MetricSettings, got {type(metrics).__name__}")
+        raise InputTypeError(f"metrics: expected MetricSettings, got {type(metrics).__name__}")
     runs: list[_Run] = [
         (i, si, ci, seed)
         for i, (si, ci, seed) in enumerate(

@@ -11,6 +11,7 @@ import warnings
 from typing import Any, Literal
 
 from auvsmc.control.controllers import SamplingWarning, SlidingModeController
+from auvsmc.errors import InputError, InputTypeError
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.families import Family, RunRequest, SeedLike, family_of, seed_sequence
 from auvsmc.sim.paper_engine import (
@@ -97,14 +98,14 @@ def _check_run(
 ) -> bool:
     """Validate the arguments of :func:`simulate`, warn about the sampling; True: interpreted."""
     if not isinstance(controller, SlidingModeController):
-        raise TypeError(
+        raise InputTypeError(
             f"controller: expected a SlidingModeController, got {type(controller).__name__}"
         )
     if engine not in ("auto", "compiled", "python"):
-        raise ValueError(f"engine: must be 'auto', 'compiled' or 'python', got {engine!r}")
+        raise InputError(f"engine: must be 'auto', 'compiled' or 'python', got {engine!r}")
     own_law = controller.has_own_law
     if engine == "compiled" and own_law:
-        raise ValueError(
+        raise InputError(
             f"engine: 'compiled' needs a built-in law; {type(controller).__name__} writes its "
             "own reach/rate in plain Python, use engine='python' or 'auto'"
         )

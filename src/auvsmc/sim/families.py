@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 from pydantic import BaseModel
 
+from auvsmc.errors import InputError, InputTypeError
 from auvsmc.model.spec import ModelSpec, register_spec, spec_of
 
 if TYPE_CHECKING:
@@ -52,7 +53,7 @@ def seed_sequence(seed: SeedLike) -> np.random.SeedSequence:
     if isinstance(seed, np.random.SeedSequence):
         return seed
     if seed is not None and (not isinstance(seed, int | np.integer) or seed < 0):
-        raise ValueError(f"seed: must be a non-negative integer or a SeedSequence, got {seed!r}")
+        raise InputError(f"seed: must be a non-negative integer or a SeedSequence, got {seed!r}")
     return np.random.SeedSequence(seed)
 
 
@@ -157,10 +158,10 @@ def register_family(family: Family) -> Family:
     name = family.spec.family
     known = _FAMILIES.get(name)
     if known is not None and known is not family:
-        raise ValueError(f"family: {name!r} is already registered")
+        raise InputError(f"family: {name!r} is already registered")
     for other in _FAMILIES.values():
         if other.spec.family != name and other.scenario_type is family.scenario_type:
-            raise ValueError(
+            raise InputError(
                 f"family: {family.scenario_type.__name__} already belongs to {other.spec.family!r}"
             )
     register_spec(family.spec)
@@ -173,7 +174,7 @@ def family_named(name: str) -> Family:
     registered = _builtin()
     if name not in registered:
         spec_of(name)  # an unknown name: the error names the known families
-        raise ValueError(f"family: {name!r} has a spec but no engine (register_family)")
+        raise InputError(f"family: {name!r} has a spec but no engine (register_family)")
     return registered[name]
 
 
@@ -189,7 +190,7 @@ def family_of(scenario: object) -> Family:
         if isinstance(scenario, family.scenario_type):
             return family
     kinds = ", ".join(f.scenario_type.__name__ for f in _FAMILIES.values())
-    raise TypeError(f"scenario: expected a {kinds}, got {type(scenario).__name__}")
+    raise InputTypeError(f"scenario: expected a {kinds}, got {type(scenario).__name__}")
 
 
 def families() -> tuple[Family, ...]:

@@ -17,6 +17,7 @@ from pydantic import BaseModel, Field
 from scipy.fft import rfft, rfftfreq
 from scipy.signal import get_window
 
+from auvsmc.errors import InputError
 from auvsmc.model.bounds import STRICT_NUMBERS
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.spec import ModelSpec
@@ -53,7 +54,7 @@ def _window(res: SimulationResult, window: tuple[float, float] | None) -> slice:
         return slice(0, t.size)
     lo, hi = window
     if lo > hi:
-        raise ValueError(f"window: start must not exceed end, got {window}")
+        raise InputError(f"window: start must not exceed end, got {window}")
     return slice(
         int(np.searchsorted(t, lo - 1e-9, "left")), int(np.searchsorted(t, hi + 1e-9, "right"))
     )
@@ -87,7 +88,7 @@ def _error(res: SimulationResult, channel: str) -> NDArray[np.float64]:
     outputs = res.spec.outputs
     if channel not in outputs:
         allowed = " or ".join(repr(o) for o in outputs)
-        raise ValueError(f"channel: must be {allowed}, got {channel!r}")
+        raise InputError(f"channel: must be {allowed}, got {channel!r}")
     return res[res.spec.error(channel)]
 
 
@@ -152,7 +153,7 @@ def convergence_time(
     if until is None:
         until = disturbance_onset(res)
     if tol <= 0:
-        raise ValueError(f"tol: must be > 0, got {tol}")
+        raise InputError(f"tol: must be > 0, got {tol}")
     if not _covers(res, (0.0, until)):
         return math.nan
     t = res["t"]
@@ -182,7 +183,7 @@ def reaching_time(res: SimulationResult, index: int, tol: float = 1e-3) -> float
     """
     surfaces = res.spec.surfaces
     if not (isinstance(index, int) and 1 <= index <= len(surfaces)):
-        raise ValueError(f"index: must be in 1..{len(surfaces)}, got {index}")
+        raise InputError(f"index: must be in 1..{len(surfaces)}, got {index}")
     s = res[surfaces[index - 1]]
     if s.size == 0:
         return math.nan
@@ -217,7 +218,7 @@ def _rudder(res: SimulationResult, rudder: str) -> NDArray[np.float64]:
     # An input of the run's spec, or its position.
     allowed = (*res.spec.inputs, *res.spec.positions)
     if rudder not in allowed:
-        raise ValueError(f"rudder: must be one of {', '.join(allowed)}, got {rudder!r}")
+        raise InputError(f"rudder: must be one of {', '.join(allowed)}, got {rudder!r}")
     return res[rudder]
 
 

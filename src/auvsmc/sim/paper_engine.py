@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from auvsmc._jit import interpreted
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import LAW_NONE, N_STATE
+from auvsmc.errors import InputError
 from auvsmc.model.plant import PAPER_SPEC, STATE_NAMES
 from auvsmc.model.scenario import PackedScenario, Scenario
 from auvsmc.sim.families import RunRequest, SeedLike, seed_sequence
@@ -111,7 +112,7 @@ def pack_run(
     state0 = np.asarray(controller.initial_state(), dtype=np.float64)
     n_state = state0.shape[0]
     if n_state != len(controller.state_names) or n_state > N_STATE:
-        raise ValueError(
+        raise InputError(
             f"{type(controller).__name__}: initial_state() must have one entry per state name "
             f"and at most {N_STATE}, got {n_state} for {controller.state_names}"
         )

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
+from auvsmc.errors import InputError
 from auvsmc.io import check_new, write_atomic
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.spec import ModelSpec
@@ -134,7 +135,7 @@ class SimulationResult:
         """
         suffix = Path(path).suffix.lower()
         if suffix not in (".csv", ".parquet"):
-            raise ValueError(f"path: must end in .csv or .parquet, got {str(path)!r}")
+            raise InputError(f"path: must end in .csv or .parquet, got {str(path)!r}")
         check_new(path, force)
         return self.to_csv(path) if suffix == ".csv" else self.to_parquet(path)
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pyarrow as pa
 
-from auvsmc.errors import BudgetError
+from auvsmc.errors import BudgetError, InputError
 from auvsmc.studies.definition import StudyDefinition
 
 __all__ = ["BudgetError", "Estimate", "available_memory", "check_budget", "parse_size"]
@@ -44,10 +44,10 @@ def parse_size(text: str, option: str) -> int:
     """
     match = re.fullmatch(r"\s*(\d+(?:\.\d*)?)\s*([KMGT]?)(?:I?B)?\s*", text, re.IGNORECASE)
     if match is None:
-        raise ValueError(f"{option}: a size such as 512M, 8G or 1000 (bytes), got {text!r}")
+        raise InputError(f"{option}: a size such as 512M, 8G or 1000 (bytes), got {text!r}")
     value = float(match.group(1)) * _UNITS[match.group(2).upper()]
     if not 1 <= value < 2**63:
-        raise ValueError(f"{option}: must be in 1 byte .. 8 EB (2**63 bytes), got {text!r}")
+        raise InputError(f"{option}: must be in 1 byte .. 8 EB (2**63 bytes), got {text!r}")
     return int(value)
 
 

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from auvsmc.control.controllers import SlidingModeController
+from auvsmc.errors import InputError
 from auvsmc.files.fieldpaths import lookup
 from auvsmc.files.scenario_file import ScenarioFile
 from auvsmc.files.sections import SweepAxis
@@ -34,17 +35,17 @@ def _axes(source: ScenarioFile, axes: Sequence[SweepAxis]) -> tuple[SweepAxis, .
     keys = [axis.key for axis in axes]
     twice = sorted({k for k in keys if keys.count(k) > 1})
     if twice:
-        raise ValueError(f"--set: {', '.join(twice)} given twice; give each path once")
+        raise InputError(f"--set: {', '.join(twice)} given twice; give each path once")
     merged = {axis.key: axis for axis in source.sweep}
     merged.update({axis.key: axis for axis in axes})
     out = tuple(merged.values())
     swept = [p for axis in out for p in axis.paths]
     repeated = sorted({p for p in swept if swept.count(p) > 1})
     if repeated:
-        raise ValueError(f"sweep: {', '.join(repeated)} on more than one axis")
+        raise InputError(f"sweep: {', '.join(repeated)} on more than one axis")
     both = sorted(set(swept) & set(source.uncertainty))
     if both:
-        raise ValueError(
+        raise InputError(
             f"sweep: {', '.join(both)} also in [uncertainty]; a field is either swept or drawn"
         )
     return out
@@ -53,13 +54,13 @@ def _axes(source: ScenarioFile, axes: Sequence[SweepAxis]) -> tuple[SweepAxis, .
 def _labels(source: ScenarioFile, controllers: Sequence[str] | None) -> tuple[str, ...]:
     labels = list(controllers) if controllers is not None else list(source.controllers)
     if not labels:
-        raise ValueError(
+        raise InputError(
             "controllers: the study runs no controller; add a "
             "[controllers.asmc] section (or blc, bartoszewicz-1, ...)"
         )
     unknown = [label for label in labels if label not in source.controllers]
     if unknown:
-        raise ValueError(
+        raise InputError(
             f"controllers: {', '.join(unknown)} not in the file; the file has "
             f"{', '.join(source.controllers)}"
         )
@@ -102,11 +103,11 @@ class Study:
         self.source = source
         self.runs = int(runs if runs is not None else source.study.runs or 1)
         if not 1 <= self.runs <= MAX_SAMPLES:
-            raise ValueError(f"runs: must be in 1..{MAX_SAMPLES:,} (samples), got {self.runs:,}")
+            raise InputError(f"runs: must be in 1..{MAX_SAMPLES:,} (samples), got {self.runs:,}")
         study_seed = seed if seed is not None else source.study.seed
         seed_value = int(study_seed if study_seed is not None else source.seed)
         if seed_value < 0:
-            raise ValueError(f"seed: must be a non-negative integer, got {seed_value}")
+            raise InputError(f"seed: must be a non-negative integer, got {seed_value}")
         labels = _labels(source, controllers)
         self.controllers: dict[str, SlidingModeController] = {
             label: source.controllers[label] for label in labels

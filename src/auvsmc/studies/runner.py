@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from auvsmc.errors import InputError
 from auvsmc.io import exclusive_writer
 from auvsmc.provenance import provenance
 from auvsmc.sim.batch import CHUNK_SIZE, check_parallelism, run_chunks
@@ -79,16 +80,16 @@ def check_study_run(
     """
     check_parallelism(workers, chunk_size)
     if resume and force:
-        raise ValueError("resume and force: give one (continue the study, or start again)")
+        raise InputError("resume and force: give one (continue the study, or start again)")
     samples = {int(s) for s in trajectory_samples or ()}
     bad = sorted(s for s in samples if not 0 <= s < study.runs)
     if bad:
-        raise ValueError(
+        raise InputError(
             f"trajectory samples: must be in 0..{study.runs - 1}, got "
             f"{', '.join(map(str, bad[:5]))}"
         )
     if samples and trajectories is None:
-        raise ValueError("trajectories: give a store (a .zarr path) for the kept trajectories")
+        raise InputError("trajectories: give a store (a .zarr path) for the kept trajectories")
     if trajectories is not None and samples:
         check_store_path(Path(trajectories), resume, force, study.definition.study_id)
     ResultStore.check_target(out, study.definition, study.n_runs, resume=resume, force=force)

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from auvsmc.errors import InputError
 from auvsmc.io import WRITER_LOCK, OutputExistsError, apply_umask
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.spec import ModelSpec
@@ -78,7 +79,7 @@ def check_store_path(path: Path, resume: bool, force: bool, study_id: str | None
         It exists and neither ``resume`` nor ``force`` is given.
     """
     if path.suffix != ".zarr":
-        raise ValueError(f"trajectories: the store must be a .zarr path, got {str(path)!r}")
+        raise InputError(f"trajectories: the store must be a .zarr path, got {str(path)!r}")
     if not path.exists() or _holds_nothing(path):
         return
     is_store = not path.is_symlink() and path.is_dir() and (path / ".zgroup").exists()
@@ -86,7 +87,7 @@ def check_store_path(path: Path, resume: bool, force: bool, study_id: str | None
         owner = _owner(path) if is_store else None
         if study_id is not None and owner != study_id:
             whose = f"of another study (id {owner})" if owner else "of no study that auvsmc knows"
-            raise ValueError(
+            raise InputError(
                 f"trajectories: {path} holds the trajectories {whose}, not of this one "
                 f"({study_id}); give this study's store, or --force to replace it"
             )
@@ -94,7 +95,7 @@ def check_store_path(path: Path, resume: bool, force: bool, study_id: str | None
     if not force:
         raise OutputExistsError(f"{path} exists; use --resume or --force")
     if not is_store:
-        raise ValueError(f"trajectories: {path} is not a Zarr store; --force replaces only one")
+        raise InputError(f"trajectories: {path} is not a Zarr store; --force replaces only one")
 
 
 class TrajectoryStore:

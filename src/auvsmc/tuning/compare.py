@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from auvsmc.errors import InputError
 from auvsmc.io import check_new, write_atomic
 from auvsmc.plots.style import save_figure
 from auvsmc.tuning.figures import fronts_figure
@@ -30,7 +31,7 @@ def holdout_front(pareto: pd.DataFrame) -> pd.DataFrame:
     first objective, ``y``: second), sorted by ``x``; feasible on the holdout only."""
     x, y = "holdout_objective_0", "holdout_objective_1"
     if x not in pareto:
-        raise ValueError("pareto.csv has no holdout objectives (a run with holdout = 0?)")
+        raise InputError("pareto.csv has no holdout objectives (a run with holdout = 0?)")
     finite = np.isfinite(pareto[[x, y]].to_numpy(dtype=float)).all(axis=1)
     ok = pareto[(pareto["holdout_failure_rate"].to_numpy() == 0) & finite]
     points = ok[[x, y]].to_numpy(dtype=float)
@@ -77,7 +78,7 @@ def _targets(out: Path, force: bool) -> tuple[Path, Path, str]:
     supported = Figure().canvas.get_supported_filetypes()
     ext = out.suffix.lower().lstrip(".")
     if ext not in supported or ext == "md":
-        raise ValueError(
+        raise InputError(
             f"--out {str(out)!r}: not a figure file; give a name ending in one of "
             f"{', '.join(f'.{e}' for e in sorted(supported))}"
         )
@@ -101,7 +102,7 @@ def compare_fronts(
     for directory in dirs:
         record = json.loads((Path(directory) / "scores.json").read_text())
         if len(record["objectives"]) != 2:
-            raise ValueError(f"{directory}: a front needs a run with two objectives")
+            raise InputError(f"{directory}: a front needs a run with two objectives")
         label = record["controller"]
         names = record["objectives"]
         fronts[label] = holdout_front(pd.read_csv(Path(directory) / "pareto.csv"))
@@ -111,7 +112,7 @@ def compare_fronts(
     reachable = [f["x"].min() for f in fronts.values() if len(f)]
     widest = [f["x"].max() for f in fronts.values() if len(f)]
     if not reachable:
-        raise ValueError("no front has a point without failures on the holdout samples")
+        raise InputError("no front has a point without failures on the holdout samples")
     # Levels where every front has points on both sides (the range all laws explored), else
     # the union of the ranges.
     low, high = max(reachable), min(widest)
