@@ -5,7 +5,7 @@ Examples
 --------
 >>> from auvsmc import controller, paper_scenario, simulate
 >>> res = simulate(paper_scenario(duration=1), controller("blc"), seed=0)
->>> run_label("blc", res, {"blc": "BLC"}), applied_signal(res, "delta_b")
+>>> run_label("blc", res, {"blc": "BLC"}), applied_signal(res, res.spec.inputs[1])
 ('BLC', None)
 """
 
@@ -38,7 +38,7 @@ __all__ = [
 class FigureLayout:
     """One figure: its kind, the controllers it draws and its title."""
 
-    kind: str  # "outputs", "rudders", "delta_b" or "gains"
+    kind: str  # "outputs", "rudders", "gains" or an input's name (one rudder, every law)
     names: tuple[str, ...]
     title: str
 

@@ -6,7 +6,8 @@ Examples
 --------
 >>> from auvsmc import controller, paper_scenario, simulate
 >>> runs = {n: simulate(paper_scenario(duration=1), controller(n), seed=0) for n in ("asmc", "blc")}
->>> fig = rudder_figure(runs, [("asmc", "delta_b"), ("blc", "delta_b")], "δ_b", sharey=False)
+>>> bow = runs["asmc"].spec.inputs[1]
+>>> fig = rudder_figure(runs, [("asmc", bow), ("blc", bow)], "δ_b", sharey=False)
 >>> len(fig.axes)
 2
 """
@@ -106,7 +107,7 @@ def rudder_figure(
     results : mapping of str to SimulationResult
         Runs keyed by controller label.
     rows : sequence of (str, str)
-        ``(controller, rudder signal)`` per panel, top to bottom, e.g. ``("asmc", "delta_b")``.
+        ``(controller, rudder signal)`` per panel, top to bottom, e.g. ``("asmc", spec.inputs[1])``.
     title : str
         Figure title (the test conditions and the rudder notes are added below it).
     colors, labels : mapping of str to str, optional

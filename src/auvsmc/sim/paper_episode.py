@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.surfaces import Measured, ReferenceSample, sliding_variables
-from auvsmc.model.plant import X_N
+from auvsmc.model.plant import PSI, X_N, R, V, Y
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.families import Episode
 from auvsmc.sim.kernel import (
@@ -53,7 +53,7 @@ def _rudders_and_plant(
         command, k, queue, limits, (held[0], held[1]), (x[5], x[6]), times.ts
     )
     held[0], held[1] = held_s, held_b
-    z = (x[0], x[1], x[2], x[3], x[4], 0.0, 0.0, x[5], x[6])
+    z = (x[V], x[R], x[PSI], x[X_N], x[Y], 0.0, 0.0, x[5], x[6])
     no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
     servo = servo_model(limits.time_constant, limits.rate_max)
     n_sub = times.n_sub
