@@ -119,17 +119,43 @@ class SimulationResult:
         table = table.replace_schema_metadata(meta)
         return write_atomic(path, lambda tmp: pq.write_table(table, tmp))
 
+    def to_xarray(self) -> Any:
+        """The signals as an :class:`xarray.Dataset`: ``t`` the index coordinate, each signal a
+        variable with ``units`` and ``long_name``, the status, message, law, seed, settings
+        and provenance as attributes (:func:`auvsmc.sim.export.to_xarray`; needs xarray)."""
+        from auvsmc.sim.export import to_xarray
+
+        return to_xarray(self)
+
     def save(self, path: str | Path, force: bool = True) -> Path:
-        """Write to ``.csv`` or ``.parquet`` by the file's extension.
+        """Write by the file's extension: ``.csv``, ``.parquet``, ``.nc`` (NetCDF-4 of
+        :meth:`to_xarray`; the ``netcdf`` extra) or ``.mat`` (MATLAB, one column per signal
+        and a struct ``meta``; :func:`auvsmc.sim.export.to_mat`).
 
         With ``force=False`` an existing file is an error
         (:class:`~auvsmc.io.OutputExistsError`).
         """
+        from auvsmc.sim.export import SAVE_FORMATS, to_mat, to_netcdf
+
         suffix = Path(path).suffix.lower()
-        if suffix not in (".csv", ".parquet"):
-            raise ValueError(f"path: must end in .csv or .parquet, got {str(path)!r}")
+        if suffix not in SAVE_FORMATS:
+            raise ValueError(
+                f"path: must end in {', '.join(SAVE_FORMATS[:-1])} or {SAVE_FORMATS[-1]}, "
+                f"got {str(path)!r}"
+            )
         check_new(path, force)
+        if suffix == ".nc":
+            return to_netcdf(self, path)
+        if suffix == ".mat":
+            return to_mat(self, path)
         return self.to_csv(path) if suffix == ".csv" else self.to_parquet(path)
+
+    def _repr_html_(self) -> str:
+        """The notebook view: status, duration, law, the headline metrics and a small plot
+        of ``y`` and ``y_d`` (hand-made SVG; :func:`auvsmc.sim.export.result_html`)."""
+        from auvsmc.sim.export import result_html
+
+        return result_html(self)
 
     def plot(self, panels: Sequence[str] | None = None) -> Figure:
         """The standard figure of this run: the named panels ``outputs`` (y, ψ and their
