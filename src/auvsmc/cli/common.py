@@ -205,11 +205,15 @@ def window_warnings(metrics: Any, duration: float) -> list[str]:
     return out
 
 
-def header(key: str) -> str:
-    """A table header: the metric's name, and its unit on a second line."""
-    from auvsmc.sim.labels import METRIC_LABELS
+def header(key: str, actuated: bool = False) -> str:
+    """A table header: the metric's name (``command`` for a command metric with ``actuated``),
+    and its unit on a second line."""
+    from auvsmc.sim.labels import METRIC_LABELS, metric_label
 
-    name, unit = METRIC_LABELS.get(key, (key, ""))
+    name, unit = (
+        metric_label(key, unit=False, actuated=actuated),
+        METRIC_LABELS.get(key, ("", ""))[1],
+    )
     return f"{name}\n({unit})" if unit else name
 
 
@@ -226,10 +230,13 @@ def cell(key: str, value: Any) -> str:
     return f"{x:.3g}"
 
 
-def metrics_table(frame: Any, title: str, where: str) -> Table:
-    """The terminal table of single runs: one row per controller, the headline metrics;
-    ``where`` says where the other metrics are."""
-    from auvsmc.sim.labels import HEADLINE_METRICS
+def metrics_table(frame: Any, title: str, where: str, actuated: bool = False) -> Table:
+    """The terminal table of single runs: one row per controller, the headline metrics (with
+    ``actuated``, the applied rudder first and the command second); ``where`` says where the
+    other metrics are."""
+    from auvsmc.sim.labels import headline_metrics
+
+    keys = [key for key in headline_metrics(actuated) if key in frame.columns]
 
     table = Table(
         title=escape(title),
@@ -237,9 +244,9 @@ def metrics_table(frame: Any, title: str, where: str) -> Table:
         f"–: not defined (e.g. an empty window); {where}",
     )
     table.add_column("controller", overflow="fold", min_width=14)
-    for key in HEADLINE_METRICS:
-        table.add_column(escape(header(key)), justify="right")
+    for key in keys:
+        table.add_column(escape(header(key, actuated)), justify="right")
     for label, row in frame.iterrows():
-        cells = [cell(key, row[key]) for key in HEADLINE_METRICS]
+        cells = [cell(key, row[key]) for key in keys]
         table.add_row(escape(str(label)), *cells)
     return table

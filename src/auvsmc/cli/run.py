@@ -27,7 +27,15 @@ from auvsmc.cli.options import ALLOW_IMPORT, FORMATS, OUT_DIR, OVERWRITE, STYLE
 from auvsmc.control.controllers import CONTROLLERS
 from auvsmc.control.plugins import PLUGIN_ERRORS, plugin_sources
 
-__all__ = ["compare", "init", "list_controllers", "plot", "run_file", "validate"]
+__all__ = [
+    "compare",
+    "feasibility_warnings",
+    "init",
+    "list_controllers",
+    "plot",
+    "run_file",
+    "validate",
+]
 
 
 @app.command(name="controllers")
@@ -94,12 +102,22 @@ def validate(
             say(f"warning: {reason}", style="yellow")
     for reason in window_warnings(spec.metrics, sc.duration):
         say(f"warning: {reason}", style="yellow")
+    feasibility_warnings(sc)
+
+
+def feasibility_warnings(scenario: Any) -> None:
+    """Warn (yellow, one line each) where the reference needs more rudder angle or rate than
+    ``[rudders]`` allows (:func:`auvsmc.sim.feasibility.reference_feasibility`)."""
+    from auvsmc.sim.feasibility import reference_feasibility
+
+    for demand in reference_feasibility(scenario):
+        say(f"warning: {demand.message()}", style="yellow")
 
 
 @app.command(name="run")
 def run_file(
     file: Annotated[Path, typer.Argument(help="Scenario file (.toml).")],
-    out: Annotated[Path, typer.Option(help="Output file, .csv or .parquet.")],
+    out: Annotated[Path, typer.Option(help="Output file: .csv, .parquet, .nc or .mat.")],
     controller: Annotated[
         str | None, typer.Option(help="Controller section of the file (default: the first).")
     ] = None,
@@ -107,13 +125,15 @@ def run_file(
     allow_import: ALLOW_IMPORT = False,
 ) -> None:
     """Run one controller of a scenario file and write every signal (SPEC §5 names)."""
-    import pandas as pd
 
     from auvsmc.io import check_new
     from auvsmc.sim.engine import simulate
+    from auvsmc.sim.export import SAVE_FORMATS
+    from auvsmc.sim.feasibility import actuators_modelled
+    from auvsmc.studies.compare import single_run_metrics
 
-    if out.suffix.lower() not in (".csv", ".parquet"):
-        raise UserError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
+    if out.suffix.lower() not in SAVE_FORMATS:
+        raise UserError(f"--out: must end in {', '.join(SAVE_FORMATS)}, got {str(out)!r}")
     if out.resolve() == file.resolve() or (out.exists() and file.exists() and out.samefile(file)):
         raise UserError(f"--out: {str(out)!r} is the scenario file itself; give another file")
     check_new(out, force)
@@ -121,12 +141,17 @@ def run_file(
     ctrl = spec.controller(controller)
     for reason in window_warnings(spec.metrics, spec.scenario.duration):
         say(f"warning: {reason}", style="yellow")
+    feasibility_warnings(spec.scenario)
     with reporting_warnings():
         result = simulate(spec.scenario, ctrl, seed=spec.seed)
-    result.save(out)
-    frame = pd.DataFrame([spec.metrics.summary(result)], index=[ctrl.display_name])
+    try:
+        result.save(out)
+    except ImportError as exc:  # .nc without netCDF4: the message says what to install
+        raise UserError(f"--out: {exc}") from None
+    frame = single_run_metrics(spec.metrics, {ctrl.display_name: result})
     where = "the output file holds the signals; `auvsmc compare` tabulates every metric"
-    show(metrics_table(frame, f"{file}: {ctrl.display_name}", where))
+    actuated = actuators_modelled(spec.scenario)
+    show(metrics_table(frame, f"{file}: {ctrl.display_name}", where, actuated))
     say(f"{result.message}; wrote {len(result)} samples to {out}")
     if not result.ok:
         raise typer.Exit(1)
@@ -157,6 +182,7 @@ def compare(
     spec = load_file(file, allow_import)
     for reason in window_warnings(spec.metrics, spec.scenario.duration):
         say(f"warning: {reason}", style="yellow")
+    feasibility_warnings(spec.scenario)
     with console.status("simulating") as status, reporting_warnings():
         comparison = run(
             spec,
@@ -169,7 +195,10 @@ def compare(
         )
     show(
         metrics_table(
-            comparison.metrics, f"{file}", f"every metric: {escape(str(out / 'metrics.csv'))}"
+            comparison.metrics,
+            f"{file}",
+            f"every metric: {escape(str(out / 'metrics.csv'))}",
+            comparison.actuated,
         )
     )
     say(f"wrote {len(comparison.files)} files to {out}")

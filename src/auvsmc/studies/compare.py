@@ -18,16 +18,23 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from math import nan
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import numpy as np
 import pandas as pd
 
 from auvsmc.files.scenario_file import ScenarioFile, load
 from auvsmc.io import check_output_dir, mark_output_dir, write_atomic
 from auvsmc.provenance import PROVENANCE_FILE, provenance, provenance_json
 from auvsmc.sim.engine import simulate
-from auvsmc.sim.labels import HEADLINE_METRICS, latex_text
+from auvsmc.sim.feasibility import actuators_modelled
+from auvsmc.sim.labels import HEADLINE_METRICS, headline_metrics, latex_text
 from auvsmc.sim.result import SimulationResult
+
+if TYPE_CHECKING:
+    from auvsmc.sim.metrics import MetricSettings
 
 __all__ = [
     "HEADLINE",
@@ -38,12 +45,15 @@ __all__ = [
     "headline_markdown",
     "planned_files",
     "run_stems",
+    "single_run_metrics",
 ]
 
 #: The tables :func:`compare` writes, by extension: every metric in ``csv`` and ``json``, the
 #: headline metrics (:data:`HEADLINE`) in ``md`` and ``tex``.
 METRICS_FILES = ("csv", "md", "json", "tex")
-#: The headline metrics of ``metrics.md`` and ``metrics.tex`` (and of the terminal table).
+#: The headline metrics of ``metrics.md`` and ``metrics.tex`` (and of the terminal table)
+#: with ideal rudders; where actuators are modelled, :data:`auvsmc.sim.labels.HEADLINE_ACTUATED`
+#: (the applied rudder first, then the command).
 HEADLINE = HEADLINE_METRICS
 
 
@@ -55,6 +65,9 @@ class Comparison:
     results: dict[str, SimulationResult]
     metrics: pd.DataFrame
     files: list[Path] = field(default_factory=list)
+    #: Actuators are modelled (:func:`~auvsmc.sim.feasibility.actuators_modelled`): the
+    #: tables show the applied rudder first and the command second.
+    actuated: bool = False
 
     @property
     def ok(self) -> bool:
@@ -101,29 +114,57 @@ def planned_files(
     return [*tables, *figures, out / PROVENANCE_FILE]
 
 
-def _headline(frame: pd.DataFrame, unit: Callable[[str], str]) -> pd.DataFrame:
+def single_run_metrics(
+    settings: MetricSettings, results: dict[str, SimulationResult]
+) -> pd.DataFrame:
+    """Every metric of each run (one row per controller label, index ``controller``): the
+    keys of :func:`auvsmc.sim.metrics.summary` and ``max_abs_s_act``, ``max_abs_b_act``, the
+    largest rudder positions (SPEC §9; NaN for a result without them), before the other
+    metrics of the applied rudder."""
+    rows = []
+    for res in results.values():
+        row = settings.summary(res)
+        applied = {}
+        for short in ("s", "b"):
+            position = res.signals.get(f"delta_{short}_act")
+            finite = position[np.isfinite(position)] if position is not None else np.empty(0)
+            applied[f"max_abs_{short}_act"] = float(np.abs(finite).max()) if finite.size else nan
+        at = list(row).index("chattering_s_act") if "chattering_s_act" in row else len(row)
+        items = list(row.items())
+        rows.append(dict(items[:at] + list(applied.items()) + items[at:]))
+    frame = pd.DataFrame(rows, index=list(results))
+    frame.index.name = "controller"
+    return frame
+
+
+def _headline(
+    frame: pd.DataFrame, unit: Callable[[str], str], actuated: bool = False
+) -> pd.DataFrame:
     from auvsmc.sim.labels import metric_label
 
-    table = frame[[key for key in HEADLINE if key in frame.columns]].copy()
-    table.columns = [unit(metric_label(key)) for key in table.columns]
+    keys = [key for key in headline_metrics(actuated) if key in frame.columns]
+    table = frame[keys].copy()
+    table.columns = [unit(metric_label(key, actuated=actuated)) for key in keys]
     return table
 
 
-def headline_markdown(frame: pd.DataFrame) -> str:
-    """``metrics.md``: the headline metrics, names with units, one row per controller.
+def headline_markdown(frame: pd.DataFrame, actuated: bool = False) -> str:
+    """``metrics.md``: the headline metrics, names with units, one row per controller; with
+    ``actuated`` the applied rudder first and the command second, labelled ``command``.
 
     Each value is that one run's (no statistic: the first column says so); ``inf`` for a
     convergence time means never within the tolerance; every metric is in ``metrics.csv``.
     """
-    table = _headline(frame, str)
+    table = _headline(frame, str, actuated)
     table.index.name = "controller (one run each)"
     return table.to_markdown(floatfmt=".4g") + "\n"
 
 
-def headline_latex(frame: pd.DataFrame) -> str:
-    """``metrics.tex``: the headline metrics as a booktabs table, units in the headers."""
+def headline_latex(frame: pd.DataFrame, actuated: bool = False) -> str:
+    """``metrics.tex``: the headline metrics as a booktabs table, units in the headers (with
+    ``actuated`` as :func:`headline_markdown`)."""
 
-    table = _headline(frame, latex_text)
+    table = _headline(frame, latex_text, actuated)
     table.index = [latex_text(str(i)) for i in table.index]
     table.index.name = "controller"
     numeric = table.select_dtypes("number").columns
@@ -196,16 +237,16 @@ def compare(
     for name, ctrl in chosen.items():
         say(f"simulating {name}")
         results[name] = simulate(spec.scenario, ctrl, seed=spec.seed)
-    frame = pd.DataFrame([spec.metrics.summary(r) for r in results.values()], index=list(results))
-    frame.index.name = "controller"
+    frame = single_run_metrics(spec.metrics, results)
+    actuated = actuators_modelled(spec.scenario)
     record = provenance(seed=spec.seed)
     mark_output_dir(out, "compare")
     csv, md, json, tex = planned[: len(METRICS_FILES)]
     written = [
         write_atomic(csv, frame.to_csv()),
-        write_atomic(md, headline_markdown(frame)),
+        write_atomic(md, headline_markdown(frame, actuated)),
         write_atomic(json, frame.reset_index().to_json(orient="records", indent=2)),
-        write_atomic(tex, headline_latex(frame)),
+        write_atomic(tex, headline_latex(frame, actuated)),
     ]
     if figures:
         from auvsmc.plotting import figure_style, save_figure
@@ -219,4 +260,4 @@ def compare(
             for stem, fig in drawn.items():
                 written += save_figure(fig, out, stem, formats, provenance=record)
     written.append(write_atomic(out / PROVENANCE_FILE, provenance_json(record, written)))
-    return Comparison(results=results, metrics=frame, files=written)
+    return Comparison(results=results, metrics=frame, files=written, actuated=actuated)
