@@ -94,6 +94,7 @@ EXTRAS = {
     "gym": "gymnasium",
     "dask": "distributed",
     "store": "zarr",
+    "netcdf": "netCDF4",
 }
 
 # Tests in files that do not mark themselves, by name -> the extra they need.

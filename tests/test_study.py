@@ -403,7 +403,8 @@ def test_trajectories_of_selected_samples_go_to_one_store(tmp_path):
     ds = read_trajectories(store)
     frame = read_results(out)
     kept = frame[frame["sample"].isin([1, 3])]
-    assert ds["run"].values.tolist() == kept["run"].tolist()  # each once, resume included
+    # each once, resume included: (controller, sample) cells, in the study's run order
+    assert sorted(ds["run"].values.ravel().tolist()) == kept["run"].tolist()
     row = kept.iloc[-1]
     spec = loads(UNCERTAIN)
     ctrl = (
@@ -418,9 +419,9 @@ def test_trajectories_of_selected_samples_go_to_one_store(tmp_path):
         }
     )
     res = simulate(scenario, ctrl, seed=int(row["noise_seed"]))
-    stored = ds.sel(run=row["run"])
+    stored = ds.sel(controller=row["controller"], sample=row["sample"])
+    assert int(stored["run"]) == row["run"]
     np.testing.assert_array_equal(stored["y"].values, res["y"])
     np.testing.assert_array_equal(stored["delta_b"].values, res["delta_b"])
-    assert str(stored["controller"].values) == row["controller"]
     with pytest.raises(ValueError, match=r"samples: must be in 0\.\.3"):
         run_study(study, tmp_path / "x.parquet", trajectories=store, trajectory_samples=[9])

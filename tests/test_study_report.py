@@ -97,8 +97,8 @@ def test_trajectories_have_time_as_a_coordinate(tmp_path):
     store = tmp_path / "t.zarr"
     run_study(study, tmp_path / "r.parquet", workers=1, trajectories=store, trajectory_samples=[1])
     ds = read_trajectories(store)
-    assert "t" in ds.coords and ds["t"].dims == ("run", "step")
-    np.testing.assert_allclose(ds["t"].values[0, :3], [0.0, 1e-3, 2e-3])
+    assert "t" in ds.coords and ds["t"].dims == ("t",) and ds["t"].attrs["units"] == "normalized"
+    np.testing.assert_allclose(ds["t"].values[:3], [0.0, 1e-3, 2e-3])
 
 
 def test_simulate_many_takes_the_metric_windows():

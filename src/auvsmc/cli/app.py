@@ -24,7 +24,7 @@ __all__ = ["app", "main"]
 # Each command module registers its commands on ``app`` (``@app.command()``, with ``app`` from
 # auvsmc.cli.common or from here) when imported: a new command module is one more name on
 # this line. It comes after ``app`` is bound, so that a module may import it from either.
-from auvsmc.cli import paper, run, study  # noqa: F401
+from auvsmc.cli import export, paper, run, study  # noqa: F401
 from auvsmc.cli.tune import register_tune  # tune, tune-compare
 
 register_tune(app)

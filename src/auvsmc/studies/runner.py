@@ -269,6 +269,8 @@ def _run_locked(
         workers=options["workers"],
         max_pending=max_pending,
     )
+    if traj_store is not None:
+        traj_store.consolidate()
     store.finish()
     return outcome
 
