@@ -76,7 +76,7 @@ def reproduce(
 @app.command()
 def simulate(
     controller: Annotated[ControllerName, typer.Option(help="Controller to run.")],
-    out: Annotated[Path, typer.Option(help="Output file, .csv or .parquet.")],
+    out: Annotated[Path, typer.Option(help="Output file: .csv, .parquet, .nc or .mat.")],
     noise: Annotated[bool, typer.Option(help="40 dB output noise.")] = True,
     disturbance: Annotated[bool, typer.Option(help="Step disturbance on 5 <= t < 10.")] = True,
     variation: Annotated[bool, typer.Option(help="50 % parameter variation.")] = True,
@@ -93,9 +93,10 @@ def simulate(
     from auvsmc.io import check_new
     from auvsmc.model.scenario import paper_scenario
     from auvsmc.sim.engine import simulate as run
+    from auvsmc.sim.export import SAVE_FORMATS
 
-    if out.suffix.lower() not in (".csv", ".parquet"):
-        raise UserError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
+    if out.suffix.lower() not in SAVE_FORMATS:
+        raise UserError(f"--out: must end in {', '.join(SAVE_FORMATS)}, got {str(out)!r}")
     check_new(out, force)
     if duration <= 0 or dt <= 0:
         raise UserError(f"--duration and --dt: must be > 0, got {duration:g} and {dt:g}")
@@ -112,7 +113,10 @@ def simulate(
         raise UserError(one_line(exc)) from None
     with reporting_warnings():
         result = run(scenario, make_controller(controller.value), seed=seed)
-    result.save(out)
+    try:
+        result.save(out)
+    except ImportError as exc:  # .nc without netCDF4: the message says what to install
+        raise UserError(f"--out: {exc}") from None
     say(f"{result.message}; wrote {len(result)} samples to {out}")
     if not result.ok:
         raise typer.Exit(1)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -68,7 +68,7 @@ def equivalent_control(scenario: Scenario) -> tuple[NDArray[np.float64], NDArray
     v = (ref[:, 1] - u * np.sin(psi)) / np.where(singular, 1.0, cos)
     coef = tuple(float(c) for c in scenario.plant_coefficients.as_array())
     # The laws' own function, on whole arrays: numpy's sin and cos for math's.
-    on_arrays = interpreted(control_from_reaching, math=np)
+    on_arrays = interpreted(control_from_reaching, math=cast(Any, np))
     refs = tuple(ref[:, i] for i in range(6))
     d_s, d_b = on_arrays(v, psi_dot, psi, ref[:, 1], refs, 1.0, 1.0, coef, u, 0.0, 0.0)
     delta = np.column_stack([d_s, d_b]).astype(np.float64)
