@@ -214,3 +214,46 @@ def test_export_refuses_a_file_that_is_not_a_study(tmp_path):
     assert len(stderr.strip().splitlines()) == 1
     code, _, stderr = cli("export", str(tmp_path), "--format", "mat")
     assert code == 2 and "not the results of an auvsmc study" in stderr
+
+
+def _parts(points, ts, steps=5):
+    """A ``(run, step)`` dataset as the chunk groups hold it: one controller, two samples per
+    grid point, each point with its own sample time (NaN after a shorter run's end)."""
+    rows, t, y = [], [], []
+    for p, h in zip(points, ts, strict=True):
+        n = round(0.002 / h) + 1
+        for s in (0, 1):
+            rows.append((len(rows), p, s))
+            t.append(np.r_[np.arange(n) * h, np.full(steps - n, np.nan)])
+            y.append(np.r_[np.arange(n) + 10.0 * p + s, np.full(steps - n, np.nan)])
+    ds = xr.Dataset(
+        {"t": (("run", "step"), np.array(t)), "y": (("run", "step"), np.array(y))},
+        coords={"run": [r for r, _, _ in rows]},
+    )
+    ds["point"] = ("run", np.array([p for _, p, _ in rows]))
+    ds["sample"] = ("run", np.array([s for _, _, s in rows]))
+    ds["noise_seed"] = ("run", np.arange(len(rows)))
+    ds["controller"] = ("run", np.array(["blc"] * len(rows)))
+    ds["status"] = ("run", np.array(["ok"] * len(rows)))
+    return ds
+
+
+def test_a_sweep_keeps_the_point_dimension_and_one_time_axis():
+    from auvsmc.studies.trajectories import trajectory_dataset
+
+    ds = trajectory_dataset(_parts([0, 1], [1e-3, 1e-3]))
+    assert ds["y"].dims == ("point", "controller", "sample", "t")
+    np.testing.assert_array_equal(ds["t"].values, [0.0, 1e-3, 2e-3])
+    assert ds["y"].sel(point=1, controller="blc", sample=1).values.tolist() == [11, 12, 13]
+    assert ds["run"].sel(point=1).values.tolist() == [[2, 3]]
+
+
+def test_grid_points_of_different_ts_keep_a_time_per_point():
+    from auvsmc.studies.trajectories import trajectory_dataset
+
+    ds = trajectory_dataset(_parts([0, 1], [1e-3, 5e-4]))
+    assert ds["y"].dims == ("point", "controller", "sample", "step")
+    assert ds["t"].dims == ("point", "step")
+    np.testing.assert_array_equal(ds["t"].sel(point=1).values, [0, 5e-4, 1e-3, 1.5e-3, 2e-3])
+    np.testing.assert_array_equal(ds["t"].sel(point=0).values[:3], [0, 1e-3, 2e-3])
+    assert np.isnan(ds["y"].sel(point=0, controller="blc", sample=0).values[3:]).all()
