@@ -89,7 +89,9 @@ class Estimate:
 
     @property
     def trajectory_bytes(self) -> int:
-        return self.trajectories * self.steps * self.signals * _NUMBER_BYTES
+        """Two copies: the chunk groups and the root dataset written when the study ends
+        (:meth:`auvsmc.studies.trajectories.TrajectoryStore.consolidate`)."""
+        return 2 * self.trajectories * self.steps * self.signals * _NUMBER_BYTES
 
     @property
     def memory_bytes(self) -> int:
@@ -104,7 +106,8 @@ class Estimate:
     def trajectory_text(self) -> str:
         return (
             f"{self.trajectories:,} trajectories x {self.steps:,} samples x {self.signals} "
-            f"signals x {_NUMBER_BYTES} bytes = {_size(self.trajectory_bytes)}"
+            f"signals x {_NUMBER_BYTES} bytes x 2 (chunk groups and root dataset) = "
+            f"{_size(self.trajectory_bytes)}"
         )
 
 
