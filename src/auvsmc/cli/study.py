@@ -52,6 +52,23 @@ class _RateColumn(ProgressColumn):
 
 
 _STUDY_SHOWN = ("rms_y", "rms_psi", "chattering_s", "chattering_b", "hf_amplitude_b")
+#: Where the applied rudder differs from the command: the rudder first, then the command.
+_STUDY_SHOWN_ACTUATED = (
+    "rms_y",
+    "rms_psi",
+    "hf_amplitude_b_act",
+    "saturated_b",
+    "chattering_b",
+    "hf_amplitude_b",
+)
+
+
+def _actuated(frame: Any) -> bool:
+    """Runs where a rudder limit acted, or whose rudder position differs from the command."""
+    if "saturated_b" not in frame or "hf_amplitude_b_act" not in frame:
+        return False
+    moved = (frame["hf_amplitude_b_act"] - frame["hf_amplitude_b"]).abs().gt(0).any()
+    return bool(moved or frame[["saturated_s", "saturated_b"]].gt(0).any(axis=None))
 
 
 def _study_table(frame: Any, title: str, point_labels: list[str] | None = None) -> Table:
@@ -66,17 +83,18 @@ def _study_table(frame: Any, title: str, point_labels: list[str] | None = None) 
     table.add_column("controller", overflow="fold", min_width=14)
     table.add_column("runs", justify="right")
     table.add_column("failed", justify="right")
-    for key in _STUDY_SHOWN:
-        table.add_column(escape(header(key)), justify="right")
+    actuated = _actuated(frame)
+    shown = _STUDY_SHOWN_ACTUATED if actuated else _STUDY_SHOWN
+    for key in shown:
+        table.add_column(escape(header(key, actuated)), justify="right")
     keys = ["point", "controller"] if per_point else ["controller"]
     for key, group in frame.groupby(keys, sort=per_point):
         ok = group[group["status"] == "ok"]
-        cells = [f"{ok[name].median():.3g}" if len(ok) else "–" for name in _STUDY_SHOWN]
+        cells = [f"{ok[name].median():.3g}" if len(ok) else "–" for name in shown]
         failed = 1.0 - len(ok) / len(group)
         labels = point_labels or []
         head = [labels[int(key[0])], str(key[1])] if per_point else [str(key[0])]
-        shown = [escape(h) for h in head]
-        table.add_row(*shown, str(len(group)), f"{100 * failed:.1f} %", *cells)
+        table.add_row(*[escape(h) for h in head], str(len(group)), f"{100 * failed:.1f} %", *cells)
     return table
 
 
