@@ -59,6 +59,8 @@ class ModelSpec:
         Axis label of every plotted signal, with its unit.
     symbols : mapping of str to str
         Display symbol of an output or input in tables (``psi`` -> ``ψ``); default the name.
+    descriptions : mapping of str to str
+        Long name of every signal the result returns (the ``long_name`` of an export).
     titles : mapping of str to str
         Figure title of an input's figure (``Stern rudder δ_s``); default its label.
     path : (str, str) or None
@@ -83,6 +85,7 @@ class ModelSpec:
     units: Mapping[str, str] = field(default_factory=dict)
     labels: Mapping[str, str] = field(default_factory=dict)
     symbols: Mapping[str, str] = field(default_factory=dict)
+    descriptions: Mapping[str, str] = field(default_factory=dict)
     titles: Mapping[str, str] = field(default_factory=dict)
     path: tuple[str, str] | None = None
     time_label: str = "t"
