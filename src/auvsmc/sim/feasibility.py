@@ -66,12 +66,14 @@ def equivalent_control(scenario: Scenario) -> tuple[NDArray[np.float64], NDArray
     singular = np.abs(cos) < 1e-9
     # y' = u sin psi + v cos psi = y_d' (eq. (7)) gives the sway speed on the reference.
     v = (ref[:, 1] - u * np.sin(psi)) / np.where(singular, 1.0, cos)
-    coef = tuple(float(c) for c in scenario.plant_coefficients.as_array())
+    a = [float(c) for c in scenario.plant_coefficients.as_array()]
+    coef = (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7])
     # The laws' own function, on whole arrays: numpy's sin and cos for math's.
     on_arrays = interpreted(control_from_reaching, math=cast(Any, np))
     refs = tuple(ref[:, i] for i in range(6))
     # On the reference: r = psi_d', y' = y_d', no reaching term (the slopes then do not enter).
-    measured = Measured(v, psi_dot, psi, ref[:, 0])
+    # (whole signals where the compiled loop has numbers: the interpreted source takes both)
+    measured = Measured(*cast(Any, (v, psi_dot, psi, ref[:, 0])))
     nominal = NominalModel(coef, u)
     d_s, d_b = on_arrays(measured, ref[:, 1], refs, (1.0, 1.0), nominal, (0.0, 0.0))
     delta = np.column_stack([d_s, d_b]).astype(np.float64)
