@@ -15,7 +15,8 @@ import pytest
 from auvsmc.cli.app import _dask_flag, main
 from auvsmc.files.scenario_file import loads
 from auvsmc.files.sections import parse_set
-from auvsmc.studies.report import failures, noise_curve, statistics
+from auvsmc.studies.report import noise_curve
+from auvsmc.studies.statistics import failures, statistics
 from auvsmc.studies.storage import read_results
 from auvsmc.studies.study import Study, run_study
 
@@ -266,7 +267,7 @@ def sweep_results(tmp_path_factory):
 
 
 def test_statistics_are_those_of_the_finished_rows(sweep_results):
-    stats = statistics(sweep_results)
+    stats = statistics(sweep_results, "exclude")
     rows = sweep_results[
         (sweep_results["point"] == 1)
         & (sweep_results["controller"] == "blc")

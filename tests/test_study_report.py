@@ -14,7 +14,8 @@ import auvsmc
 from auvsmc.files.scenario_file import loads
 from auvsmc.sim.metrics import MetricSettings
 from auvsmc.studies.pairwise import pairwise
-from auvsmc.studies.report import HEADLINE, _distributions_figure, write_report
+from auvsmc.studies.report import HEADLINE, write_report
+from auvsmc.studies.report_figures import distributions_figure
 from auvsmc.studies.storage import read_results
 from auvsmc.studies.study import Study, run_study
 from auvsmc.studies.trajectories import read_trajectories
@@ -87,7 +88,7 @@ def test_box_plots_count_the_infinite_values():
         {"point": 0, "sample": s, "controller": "asmc", "status": "ok", "convergence_time_y": v}
         for s, v in enumerate([1.0, 2.0, math.inf, math.inf, math.inf])
     ]
-    fig = _distributions_figure(pd.DataFrame(rows), ["nominal"], "", violin=False)
+    fig = distributions_figure(pd.DataFrame(rows), ["nominal"], "", False, HEADLINE)
     texts = [t.get_text() for ax in fig.axes for t in ax.texts]
     assert "∞ 3" in texts
 

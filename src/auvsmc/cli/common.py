@@ -27,6 +27,7 @@ from rich.table import Table
 from auvsmc.control.controllers import CONTROLLERS
 
 __all__ = [
+    "PIPE_WIDTH",
     "ControllerName",
     "UserError",
     "app",
@@ -52,21 +53,22 @@ app = typer.Typer(
     # Help texts are plain text: "[uncertainty]" and "auvsmc[dask]" are words, not Rich markup.
     rich_markup_mode=None,
 )
-# Wide enough for the metrics table when the output is not a terminal (a log, a pipe).
-console = Console(stderr=True, width=None if sys.stderr.isatty() else 120)
+#: Columns of a table or line when the output is not a terminal (a log, a pipe, a file): the
+#: width of a review or a mail, where a wider table would wrap line by line.
+PIPE_WIDTH = 100
+console = Console(stderr=True, width=None if sys.stderr.isatty() else PIPE_WIDTH)
 
 
 def show(renderable: Any) -> None:
     """Print a result (a table, a verdict) to stdout, so that ``> file`` captures it.
 
-    On a terminal it fits the terminal; in a pipe or a file it takes the width it needs, so
-    that ``auvsmc controllers | less -S`` shows whole rows.
+    On a terminal it fits the terminal; in a pipe or a file it fits :data:`PIPE_WIDTH`
+    columns (long cells fold inside their column).
     """
-    out = Console(highlight=False)
-    if not sys.stdout.isatty():
-        width = out.measure(renderable, options=out.options.update_width(10_000)).maximum
-        out = Console(highlight=False, width=max(80, width))
-    out.print(renderable)
+    width = None if sys.stdout.isatty() else PIPE_WIDTH
+    if width is not None and isinstance(renderable, Table):
+        renderable.collapse_padding = True  # one space between cells, not two: 9 columns fit
+    Console(highlight=False, width=width).print(renderable)
 
 
 def say(text: str, style: str | None = None) -> None:
@@ -230,16 +232,21 @@ def metrics_table(frame: Any, title: str, where: str) -> Table:
     """The terminal table of single runs: one row per controller, the headline metrics;
     ``where`` says where the other metrics are."""
     from auvsmc.sim.labels import HEADLINE_METRICS
+    from auvsmc.studies.compare import ON_REFERENCE, on_reference
 
     table = Table(
         title=escape(title),
         caption="one run per controller; t: normalized time; never: not within the tolerance; "
+        f"{ON_REFERENCE[0]}: within it from t = 0 (e.g. the run starts on the reference); "
         f"–: not defined (e.g. an empty window); {where}",
     )
-    table.add_column("controller", overflow="fold", min_width=14)
+    table.add_column("controller", overflow="fold", min_width=10)
     for key in HEADLINE_METRICS:
         table.add_column(escape(header(key)), justify="right")
     for label, row in frame.iterrows():
-        cells = [cell(key, row[key]) for key in HEADLINE_METRICS]
+        cells = [
+            ON_REFERENCE[0] if on_reference(row, key) else cell(key, row[key])
+            for key in HEADLINE_METRICS
+        ]
         table.add_row(escape(str(label)), *cells)
     return table

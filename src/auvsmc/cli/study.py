@@ -55,28 +55,67 @@ _STUDY_SHOWN = ("rms_y", "rms_psi", "chattering_s", "chattering_b", "hf_amplitud
 
 
 def _study_table(frame: Any, title: str, point_labels: list[str] | None = None) -> Table:
+    """Per controller (and grid point of a sweep): runs, failure rate with its interval and
+    the medians of a few metrics, a failed run counting as +inf."""
+    from auvsmc.studies.report_text import fmt
+    from auvsmc.studies.statistics import apply_policy
+
     table = Table(
         title=escape(title),
-        caption="medians over the finished runs (`auvsmc report` gives mean ± std and "
-        "quantiles); t: normalized time",
+        caption="medians over all runs, a failed run counting as +∞ (ranks last); failed: "
+        "share of runs not ok [95 % Wilson interval]; `auvsmc report` gives quantiles, "
+        "rankings and failure drivers; t: normalized time",
     )
     per_point = point_labels is not None and len(point_labels) > 1
     if per_point:  # a sweep: one row per grid point and controller, never pooled
         table.add_column("grid point", overflow="fold")
-    table.add_column("controller", overflow="fold", min_width=14)
+    table.add_column("controller", overflow="fold", min_width=10)
     table.add_column("runs", justify="right")
     table.add_column("failed", justify="right")
     for key in _STUDY_SHOWN:
-        table.add_column(escape(header(key)), justify="right")
+        table.add_column(escape(header(key)), justify="right", overflow="fold")
     keys = ["point", "controller"] if per_point else ["controller"]
-    for key, group in frame.groupby(keys, sort=per_point):
-        ok = group[group["status"] == "ok"]
-        cells = [f"{ok[name].median():.3g}" if len(ok) else "–" for name in _STUDY_SHOWN]
-        failed = 1.0 - len(ok) / len(group)
+    counted = apply_policy(frame, list(_STUDY_SHOWN), "last")
+    for group_key, group in counted.groupby(keys, sort=per_point):
+        cells = [fmt(group[name].median()) for name in _STUDY_SHOWN]
         labels = point_labels or []
-        head = [labels[int(key[0])], str(key[1])] if per_point else [str(key[0])]
-        shown = [escape(h) for h in head]
-        table.add_row(*shown, str(len(group)), f"{100 * failed:.1f} %", *cells)
+        at: Any = group_key
+        head = [labels[int(at[0])], str(at[1])] if per_point else [str(at[0])]
+        shown = [*(escape(h) for h in head), str(len(group)), _failed_cell(group)]
+        table.add_row(*shown, *cells)
+    return table
+
+
+def _failed_cell(group: Any) -> str:
+    """The failure rate of a group of runs and its Wilson interval, in whole percent."""
+    from auvsmc.studies.statistics import wilson_interval
+
+    failed = int((group["status"] != "ok").sum())
+    low, high = wilson_interval(failed, len(group))
+    return f"{100 * failed / len(group):.0f} % [{100 * low:.0f}, {100 * high:.0f}]"
+
+
+def _failures_table(analysis: Any) -> Table:
+    """The terminal failures of a report: runs, failure rate with its interval and the runs
+    per stop reason, per controller (and grid point)."""
+    fails = analysis.fails
+    labels = analysis.definition.point_labels(short=True)
+    per_point = len(labels) > 1
+    table = Table(title="failures (95 % Wilson interval)")
+    if per_point:
+        table.add_column("grid point", overflow="fold")
+    table.add_column("controller", overflow="fold")
+    table.add_column("runs", justify="right")
+    table.add_column("failed", justify="right")
+    table.add_column("stop reasons", overflow="fold")
+    reasons = [c for c in fails.columns[fails.columns.get_loc("runs") + 1 :] if c != "failed"]
+    reasons = reasons[: reasons.index("failure_rate")]
+    for _, row in fails.iterrows():
+        stops = ", ".join(f"{int(row[r])} {r}" for r in reasons if row[r])
+        head = [escape(labels[int(row["point"])])] if per_point else []
+        rate = f"{100 * row['failure_rate']:.1f} % [{100 * row['ci_low']:.1f}, "
+        rate += f"{100 * row['ci_high']:.1f}]"
+        table.add_row(*head, escape(str(row["controller"])), str(row["runs"]), rate, stops)
     return table
 
 
@@ -339,26 +378,73 @@ def sweep(
     )
 
 
+_POLICY = Annotated[
+    str,
+    typer.Option(
+        "--failures",
+        help="Failure policy: last (a failed run counts as +inf and ranks last) or exclude "
+        "(statistics over the finished runs; every table says over how many).",
+    ),
+]
+
+
+def _ranking_table(analysis: Any) -> Table:
+    """The terminal ranking: each law's probability of being best per headline metric."""
+    from auvsmc.studies.statistics import policy_text
+
+    ranks = analysis.ranks
+    labels = analysis.definition.point_labels(short=True)
+    table = Table(
+        title="probability of being best (lowest median; paired bootstrap over the samples)",
+        caption=policy_text(analysis.policy),
+    )
+    per_point = len(labels) > 1
+    if per_point:
+        table.add_column("grid point", overflow="fold")
+    table.add_column("metric", overflow="fold")
+    controllers = list(dict.fromkeys(ranks["controller"]))
+    for ctrl in controllers:
+        table.add_column(escape(ctrl), justify="right", overflow="fold")
+    for (point, metric), group in ranks.groupby(["point", "metric"], sort=False):
+        shares = dict(zip(group["controller"], group["p_best"], strict=True))
+        cells = [f"{100 * shares[c]:.0f} %" if shares[c] == shares[c] else "–" for c in controllers]
+        head = [escape(labels[int(point)])] if per_point else []
+        table.add_row(*head, escape(str(metric)), *cells)
+    return table
+
+
 @app.command()
 def report(
     results: Annotated[Path, typer.Argument(help="Results of montecarlo or sweep.")],
     out: OUT_DIR,
     violin: Annotated[bool, typer.Option(help="Violin plots instead of box plots.")] = False,
+    failures: _POLICY = "last",
     force: OVERWRITE = False,
     formats: FORMATS = "png,svg",
     style: STYLE = "screen",
 ) -> None:
-    """Report of a study: statistics and failure rates per controller and grid point, box
-    plots, metrics against each swept value, the noise-sensitivity curve (when an SNR is
-    swept), a LaTeX table of the headline medians and a Markdown summary."""
+    """Report of a study: failure rates with intervals per controller and grid point, what
+    drives them, statistics under a stated failure policy, rank probabilities, paired
+    comparisons, box plots, metrics against each swept value, the noise-sensitivity curve
+    (when an SNR is swept), a LaTeX table of the headline medians and a Markdown summary."""
     from auvsmc.plotting import figure_style
-    from auvsmc.studies.report import write_report
+    from auvsmc.studies.report import analyse, write_report
+    from auvsmc.studies.statistics import POLICIES
     from auvsmc.studies.storage import StudyMismatchError
 
+    if failures not in POLICIES:
+        raise UserError(f"--failures: must be one of {', '.join(POLICIES)}, got {failures!r}")
     chosen = figure_options(formats, style)
     try:
         with console.status("writing the report"), figure_style(style):
-            written = write_report(results, out, force=force, violin=violin, formats=chosen)
+            analysis = analyse(results, failures)
+            written = write_report(
+                results, out, force=force, violin=violin, formats=chosen, analysis=analysis
+            )
     except (StudyMismatchError, ValueError) as exc:
         raise UserError(str(exc)) from None
+    show(_failures_table(analysis))
+    show(_ranking_table(analysis))
+    if analysis.driver is not None:
+        say(analysis.driver.sentence().replace("`", ""))
     say(f"wrote {len(written)} files to {out} (start with {out / 'summary.md'})")

@@ -29,7 +29,9 @@ from auvsmc.cli.options import out_path
 
 __all__ = ["register_tune"]
 
-_console = Console(stderr=True, width=None if sys.stderr.isatty() else 120)
+_console = Console(
+    stderr=True, width=None if sys.stderr.isatty() else 100
+)  # = cli.common.PIPE_WIDTH
 
 
 def _say(text: str, style: str | None = None) -> None:

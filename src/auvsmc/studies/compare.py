@@ -19,6 +19,7 @@ import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
@@ -32,10 +33,12 @@ from auvsmc.sim.result import SimulationResult
 __all__ = [
     "HEADLINE",
     "METRICS_FILES",
+    "ON_REFERENCE",
     "Comparison",
     "compare",
     "headline_latex",
     "headline_markdown",
+    "on_reference",
     "planned_files",
     "run_stems",
 ]
@@ -45,6 +48,20 @@ __all__ = [
 METRICS_FILES = ("csv", "md", "json", "tex")
 #: The headline metrics of ``metrics.md`` and ``metrics.tex`` (and of the terminal table).
 HEADLINE = HEADLINE_METRICS
+#: A convergence time of 0 of a finished run: its error is within the tolerance from t = 0
+#: (e.g. the scenario starts on the reference), so the time measures nothing.
+ON_REFERENCE = "— (on the reference from t = 0)"
+
+
+def on_reference(row: Any, key: str) -> bool:
+    """Whether ``key`` of the metrics ``row`` of one run is a convergence time of 0 of a
+    finished run (shown as :data:`ON_REFERENCE`, not as 0)."""
+    return (
+        key.startswith("convergence_time_")
+        and row.get("status") == "ok"
+        and isinstance(row.get(key), float | int)
+        and float(row[key]) == 0.0
+    )
 
 
 @dataclass
@@ -113,9 +130,18 @@ def headline_markdown(frame: pd.DataFrame) -> str:
     """``metrics.md``: the headline metrics, names with units, one row per controller.
 
     Each value is that one run's (no statistic: the first column says so); ``inf`` for a
-    convergence time means never within the tolerance; every metric is in ``metrics.csv``.
+    convergence time means never within the tolerance, :data:`ON_REFERENCE` within it from
+    t = 0; every metric is in ``metrics.csv``.
     """
-    table = _headline(frame, str)
+    shown = frame.copy()
+    for key in (k for k in HEADLINE if k in frame):
+        flags = [on_reference(row, key) for _, row in frame.iterrows()]
+        if any(flags):  # a text column: its numbers formatted here as tabulate would
+            shown[key] = [
+                ON_REFERENCE if flag else f"{value:.4g}"
+                for flag, value in zip(flags, frame[key], strict=True)
+            ]
+    table = _headline(shown, str)
     table.index.name = "controller (one run each)"
     return table.to_markdown(floatfmt=".4g") + "\n"
 

@@ -40,6 +40,14 @@ def holdout_front(pareto: pd.DataFrame) -> pd.DataFrame:
     return front.sort_values("x", kind="stable").reset_index(drop=True)
 
 
+def _failed_points(pareto: pd.DataFrame) -> int:
+    """The points of a tuning front that :func:`holdout_front` leaves out for a failure: a
+    failed holdout run or an objective that is not finite."""
+    values = pareto[["holdout_objective_0", "holdout_objective_1"]].to_numpy(dtype=float)
+    failed = (pareto["holdout_failure_rate"].to_numpy() != 0) | ~np.isfinite(values).all(axis=1)
+    return int(failed.sum())
+
+
 def chattering_at(front: pd.DataFrame, level: float) -> float:
     """The least chattering (``y``) of the points with tracking (``x``) <= ``level``; NaN if
     the law never tracks that well.
@@ -96,6 +104,7 @@ def compare_fronts(
     ``force``."""
     out, table, ext = _targets(Path(out), force)
     fronts: dict[str, pd.DataFrame] = {}
+    excluded: dict[str, tuple[int, int]] = {}  # label -> (points left out, points)
     baselines: dict[str, tuple[float, float]] = {}
     names: list[str] = []
     for directory in dirs:
@@ -104,7 +113,9 @@ def compare_fronts(
             raise ValueError(f"{directory}: a front needs a run with two objectives")
         label = record["controller"]
         names = record["objectives"]
-        fronts[label] = holdout_front(pd.read_csv(Path(directory) / "pareto.csv"))
+        pareto = pd.read_csv(Path(directory) / "pareto.csv")
+        fronts[label] = holdout_front(pareto)
+        excluded[label] = (_failed_points(pareto), len(pareto))
         file_scores = record["scores"].get("file@holdout")
         if file_scores:
             baselines[label] = (file_scores["values"][0], file_scores["values"][1])
@@ -133,6 +144,10 @@ def compare_fronts(
         "",
         "File's own gains on the holdout samples (tracking, chattering): "
         + "; ".join(f"{k} ({v[0]:.4g}, {v[1]:.4g})" for k, v in baselines.items()),
+        "",
+        "Failure policy: exclude. A front point with a failed holdout run (or an undefined "
+        "objective) is left out of its law's holdout front: "
+        + "; ".join(f"{k} {n} of {m} points" for k, (n, m) in excluded.items()),
         "",
     ]
     written.append(write_atomic(table, "\n".join(lines)))
