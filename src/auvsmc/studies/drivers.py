@@ -148,5 +148,7 @@ def drivers_figure(table: pd.DataFrame, driver: Driver | None = None) -> Figure:
         ax.set_visible(False)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 5))
-    fig.suptitle("Failure rate against each drawn field (quantile bins, 95 % Wilson interval)")
+    fig.suptitle(
+        "Failure rate per quantile bin of each drawn field\n(95 % Wilson interval)", fontsize=10
+    )
     return fig

@@ -118,10 +118,15 @@ def distributions_figure(
     for ax in axes[len(shown) :]:
         ax.set_visible(False)
     handles = [Patch(color=colors[c], label=c) for c in controllers]
-    fig.legend(handles=handles, loc="outside upper center", ncols=min(len(controllers), 5))
+    fig.legend(
+        handles=handles,
+        loc="outside upper center",
+        ncols=min(len(controllers), 5),
+        title=f"{policy_text(policy)}; ∞ n: runs at +∞",
+        title_fontsize=9,
+    )
     if len(points) > 1:
         fig.supxlabel(f"grid point: {grid_title}", fontsize=9)
-    fig.suptitle(f"Distributions {policy_text(policy)}; ∞ n: runs at +∞", fontsize=9)
     return fig
 
 
@@ -169,35 +174,33 @@ def noise_figure(curve: pd.DataFrame, metrics: Sequence[str]) -> Figure:
 def rank_figure(
     ranks: pd.DataFrame, titles: Mapping[str, str], point_labels: Sequence[str]
 ) -> Figure:
-    """One panel per metric: each controller's probability of being best (bars), per grid
-    point (groups), from :func:`~auvsmc.studies.statistics.rank_table`."""
+    """One panel per grid point: each controller's probability of being best (bars) on each
+    metric (groups), from :func:`~auvsmc.studies.statistics.rank_table`."""
     metrics = [m for m in titles if m in set(ranks["metric"])]
     controllers = list(dict.fromkeys(ranks["controller"]))
     points = sorted(ranks["point"].unique())
     colors = controller_colors(controllers)
-    cols = 2 if len(metrics) > 1 else 1
-    rows = max(1, math.ceil(len(metrics) / cols))
-    fig = Figure(figsize=(5.5 * cols, 2.6 * rows + 1.0), layout="constrained")
-    axes = fig.subplots(rows, cols, squeeze=False).ravel()
+    fig = Figure(figsize=(10.0, 2.4 * max(len(points), 1) + 1.4), layout="constrained")
+    axes = fig.subplots(max(len(points), 1), 1, squeeze=False, sharex=True)[:, 0]
     width = 0.8 / max(len(controllers), 1)
-    for ax, metric in zip(axes, metrics, strict=False):
-        part = ranks[ranks["metric"] == metric]
+    for ax, point in zip(axes, points, strict=False):
+        part = ranks[ranks["point"] == point]
         for j, ctrl in enumerate(controllers):
-            mine = part[part["controller"] == ctrl].set_index("point").reindex(points)
-            x = np.arange(len(points)) + (j - (len(controllers) - 1) / 2) * width
+            mine = part[part["controller"] == ctrl].set_index("metric").reindex(metrics)
+            x = np.arange(len(metrics)) + (j - (len(controllers) - 1) / 2) * width
             ax.bar(x, 100 * mine["p_best"].to_numpy(dtype=float), width, color=colors[ctrl])
-        ax.set_title(titles[metric], fontsize=9)
         ax.set_ylabel("P(best) (%)", fontsize=8)
         ax.set_ylim(0, 105)
-        ax.set_xticks(range(len(points)))
-        shown = [point_labels[int(p)] for p in points] if len(points) > 1 else [""]
-        ax.set_xticklabels(shown, fontsize=8, rotation=20 if len(points) > 4 else 0)
+        if len(points) > 1:
+            ax.set_title(point_labels[int(point)], fontsize=9)
         ax.grid(True, axis="y", alpha=0.3)
-    for ax in axes[len(metrics) :]:
-        ax.set_visible(False)
+    axes[-1].set_xticks(range(len(metrics)))
+    axes[-1].set_xticklabels(metrics, fontsize=8, rotation=20, ha="right")
     policy = str(ranks["policy"].iloc[0]) if len(ranks) else "last"
     fig.suptitle(
-        f"Probability of the lowest median (paired bootstrap), {policy_text(policy)}", fontsize=9
+        f"Probability of the lowest median (paired bootstrap over the samples), "
+        f"{policy_text(policy)}",
+        fontsize=9,
     )
     handles = [Patch(color=colors[c], label=c) for c in controllers]
     fig.legend(handles=handles, loc="outside lower center", ncols=min(len(controllers), 5))
