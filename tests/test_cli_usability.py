@@ -117,8 +117,14 @@ def test_compare_table_goes_to_stdout(tmp_path: Path) -> None:
 
 
 def test_controllers_table_in_a_pipe_is_not_cut(capsys: pytest.CaptureFixture[str]) -> None:
+    # Issue 27: a piped table fits 100 columns; long cells fold inside their column, so every
+    # parameter of asmc is there (on the lines of its row), none cut off with an ellipsis.
     assert main(["controllers"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    asmc = next(line for line in lines if line.startswith("│ asmc "))
-    # every parameter of asmc on its one row: nothing folded to a second line
-    assert "k_max=inf" in asmc and "sigma=0.0" in asmc
+    assert max(len(line) for line in lines) <= 100
+    start = next(
+        i for i, line in enumerate(lines) if line.startswith("│asmc ") or line.startswith("│ asmc ")
+    )
+    end = next(i for i in range(start + 1, len(lines)) if lines[i].split("│")[1].strip())
+    row = "".join(line.split("│")[3].strip() for line in lines[start:end])
+    assert "k_max=inf" in row and "sigma=0.0" in row and "…" not in row

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import pandas as pd
 
 from auvsmc.sim.labels import latex_text, metric_label
+from auvsmc.studies.statistics import policy_text
 
 __all__ = ["metrics_latex"]
 
@@ -15,7 +16,8 @@ def metrics_latex(stats: pd.DataFrame, point_labels: Sequence[str], metrics: Seq
     """``metrics.tex``: the median of each of ``metrics`` per grid point and controller, as a
     booktabs table with the units in the headers.
 
-    ``stats`` is the table of :func:`auvsmc.studies.report.statistics` (its ``p50`` column);
+    ``stats`` is the table of :func:`auvsmc.studies.statistics.statistics` (its ``p50`` column,
+    under the failure policy of its ``policy`` column, which the caption states);
     ``point_labels`` name the grid points (a single point is left out of the row names).
     """
     medians = stats[stats["metric"].isin(list(metrics))].pivot_table(
@@ -30,8 +32,12 @@ def metrics_latex(stats: pd.DataFrame, point_labels: Sequence[str], metrics: Seq
     else:
         medians.index = [latex_text(str(c)) for _, c in medians.index]
     medians.index.name = "controller"
+    shown = stats.loc[stats["metric"].isin(list(metrics)), "policy"]
+    caption = (
+        f"Headline metrics: medians {policy_text(str(shown.iloc[0]) if len(shown) else 'last')}"
+    )
     return (
         medians.style.format("{:.4g}")
         .format_index(escape=None)
-        .to_latex(hrules=True, caption="Headline metrics: medians over the finished runs")
+        .to_latex(hrules=True, caption=latex_text(caption).replace("+∞", r"$+\infty$"))
     )

@@ -175,7 +175,8 @@ def _noise_section(snr: str | None) -> list[str]:
         )
     else:
         text = (
-            f"Chattering index and RMS tracking error against `{snr}`: "
+            f"Chattering index and RMS tracking error against `{snr}` (medians over the "
+            "finished runs; the failures are in the Failures section): "
             "![noise sensitivity](noise_sensitivity.png) (data: `noise_sensitivity.csv`)"
         )
     return ["## Noise sensitivity", "", text, ""]

@@ -165,7 +165,7 @@ def noise_figure(curve: pd.DataFrame, metrics: Sequence[str]) -> Figure:
     axes[0].invert_xaxis()  # more noise to the right (the axes share x: invert once)
     for ax in axes[2:]:
         ax.set_xlabel("SNR (dB); noise grows to the right")
-    fig.suptitle("Noise sensitivity: median over Monte Carlo samples, 25-75 % band")
+    fig.suptitle("Noise sensitivity: median over the finished runs, 25-75 % band")
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 5))
     return fig
