@@ -112,13 +112,18 @@ def test_pairwise_counts_a_failure_as_a_loss_and_a_double_failure_as_a_tie() -> 
 
 
 def _bootstrap_by_hand(values: np.ndarray, replicates: int, seed: int) -> np.ndarray:
-    """The rank bootstrap, written out replicate by replicate."""
+    """The rank bootstrap, written out replicate by replicate: rank the laws in each sample
+    (average ranks for ties, +inf last), then the lowest mean rank over the drawn samples."""
+    ranks = np.empty_like(values)
+    for i, row in enumerate(values):
+        for j, v in enumerate(row):
+            ranks[i, j] = 1 + (row < v).sum() + ((row == v).sum() - 1) / 2
     rng = np.random.default_rng(seed)
     rows = rng.integers(0, values.shape[0], size=(replicates, values.shape[0]))
     wins = np.zeros(values.shape[1])
     for b in range(replicates):
-        medians = [np.median(values[rows[b], j]) for j in range(values.shape[1])]
-        best = [j for j, m in enumerate(medians) if m == min(medians)]
+        means = [ranks[rows[b], j].mean() for j in range(values.shape[1])]
+        best = [j for j, m in enumerate(means) if m == min(means)]
         for j in best:
             wins[j] += 1 / len(best)
     return wins / replicates
@@ -128,9 +133,23 @@ def test_rank_probabilities_are_the_paired_bootstrap_written_out() -> None:
     rng = np.random.default_rng(5)
     values = rng.lognormal(size=(15, 3)) + np.array([0.0, 0.2, 0.3])
     values[[2, 7], 1] = math.inf  # two failures of the second law (ranked last)
+    values[7, 2] = math.inf  # and a double failure (the last places shared)
     got = rank_probabilities(values, replicates=300, seed=11)
     np.testing.assert_allclose(got, _bootstrap_by_hand(values, 300, 11), atol=1e-12)
     assert got.sum() == pytest.approx(1.0) and 0 < got[0] < 1
+
+
+def test_a_law_that_fails_less_is_ranked_above_one_failing_in_most_samples() -> None:
+    # a fails in 12 of 20 samples, b in 16: both medians are +inf, but by hand the ranks are
+    # 1.5 each where both failed (12 samples) and a 1, b 2 elsewhere (8): a's mean rank is
+    # 1.3, b's 1.7, and a is never worse in a sample, so a is best unless a replicate draws
+    # only double failures ((12/20)^20 < 1e-4).
+    rows = []
+    for s in range(20):
+        rows += [(s, "a", "singular" if s < 12 else "ok", 1.0)]
+        rows += [(s, "b", "singular" if s < 16 else "ok", 2.0)]
+    ranks = rank_table(_runs(rows), ["m"], seed=1, replicates=500).set_index("controller")
+    assert ranks.loc["a", "p_best"] > 0.99 and ranks["p_best"].sum() == pytest.approx(1.0)
 
 
 def test_a_law_better_on_every_sample_is_best_with_probability_one() -> None:

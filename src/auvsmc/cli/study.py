@@ -395,7 +395,7 @@ def _ranking_table(analysis: Any) -> Table:
     ranks = analysis.ranks
     labels = analysis.definition.point_labels(short=True)
     table = Table(
-        title="probability of being best (lowest median; paired bootstrap over the samples)",
+        title="probability of being best (lowest mean rank; paired bootstrap over the samples)",
         caption=policy_text(analysis.policy),
     )
     per_point = len(labels) > 1

@@ -198,7 +198,7 @@ def rank_figure(
     axes[-1].set_xticklabels(metrics, fontsize=8, rotation=20, ha="right")
     policy = str(ranks["policy"].iloc[0]) if len(ranks) else "last"
     fig.suptitle(
-        f"Probability of the lowest median (paired bootstrap over the samples), "
+        f"Probability of the lowest mean rank (paired bootstrap over the samples), "
         f"{policy_text(policy)}",
         fontsize=9,
     )

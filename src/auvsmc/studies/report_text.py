@@ -172,8 +172,9 @@ def ranking_section(ranks: pd.DataFrame, point_labels: Sequence[str]) -> list[st
     lines = [
         "## Ranking",
         "",
-        "Probability of being best (lowest median) per metric, by a seeded paired bootstrap "
-        f"over the samples, {policy_text(policy)}: ![rank probabilities](rank_probabilities.png)"
+        "Probability of being best per metric: the lowest mean rank over the samples (each "
+        "sample ranks the laws, ties share a rank), by a seeded paired bootstrap over the "
+        f"samples, {policy_text(policy)}: ![rank probabilities](rank_probabilities.png)"
         " (data: `rank_probabilities.csv`).",
         "",
     ]

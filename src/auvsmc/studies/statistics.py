@@ -10,8 +10,8 @@ Owns how a failed run (status other than ``ok``) enters every number of a report
 - :func:`failures`: per grid point and controller, the runs per stop reason and the failure
   rate with its interval;
 - :func:`statistics`: per grid point, controller and metric, counts and order statistics;
-- :func:`rank_probabilities`: each controller's probability of being best on a metric, by a
-  seeded paired bootstrap over the samples;
+- :func:`rank_probabilities`: each controller's probability of being best on a metric (the
+  lowest mean rank over the samples), by a seeded paired bootstrap over the samples;
 - :func:`starts_on_reference`: the convergence channels whose error is within the tolerance
   from the start (a convergence time of 0 says nothing about the law).
 """
@@ -40,6 +40,7 @@ __all__ = [
     "policy_text",
     "rank_probabilities",
     "rank_table",
+    "sample_ranks",
     "starts_on_reference",
     "statistics",
     "wilson_interval",
@@ -200,26 +201,36 @@ def paired_values(
     return np.asarray(table.to_numpy(dtype=float))
 
 
-def _best_shares(medians: np.ndarray) -> np.ndarray:
-    """Per replicate (rows) a share of 1 for the controller with the lowest median, split
+def _best_shares(means: np.ndarray) -> np.ndarray:
+    """Per replicate (rows) a share of 1 for the controller with the lowest mean rank, split
     equally among ties; a replicate where no controller has a value counts for none."""
-    filled = np.where(np.isnan(medians), np.inf, medians)
+    filled = np.where(np.isnan(means), np.inf, means)
     best = filled.min(axis=1, keepdims=True)
-    winners = (filled == best) & ~np.isnan(medians)
+    winners = (filled == best) & ~np.isnan(means)
     count = winners.sum(axis=1, keepdims=True)
     return np.divide(winners, count, out=np.zeros(winners.shape), where=count > 0)
+
+
+def sample_ranks(values: np.ndarray) -> np.ndarray:
+    """Each sample's ranks of the controllers (1 = lowest value; ties share the average rank,
+    so runs at +inf, failed under ``last``, share the last places; NaN stays NaN)."""
+    if values.size == 0:
+        return np.asarray(values, dtype=float)
+    return np.asarray(scipy_stats.rankdata(values, axis=1, nan_policy="omit"), dtype=float)
 
 
 def rank_probabilities(
     values: np.ndarray, replicates: int = BOOTSTRAP_REPLICATES, seed: int = 0
 ) -> np.ndarray:
-    """Each column's probability of having the lowest median, by a paired bootstrap.
+    """Each column's probability of being best, by a paired bootstrap over the samples.
 
-    ``values`` is (samples, controllers) (:func:`paired_values`). Replicate ``b`` draws the
-    sample indices ``rng.integers(0, samples, size=(replicates, samples))[b]`` of
-    ``rng = np.random.default_rng(seed)`` (the same rows for every controller: the samples are
-    paired), takes each controller's median over those rows (NaN left out) and gives the
-    replicate to the lowest (split among equal medians). Returns the shares of replicates.
+    ``values`` is (samples, controllers) (:func:`paired_values`); each sample ranks the
+    controllers (:func:`sample_ranks`). Replicate ``b`` draws the sample indices
+    ``rng.integers(0, samples, size=(replicates, samples))[b]`` of
+    ``rng = np.random.default_rng(seed)`` (the same rows for every controller: the samples
+    are paired), takes each controller's mean rank over those rows (NaN left out) and gives
+    the replicate to the lowest (split among equal means). Returns the shares of replicates.
+    A mean rank, unlike a median, still orders laws that fail in more than half the samples.
 
     Examples
     --------
@@ -230,16 +241,16 @@ def rank_probabilities(
     samples, controllers = values.shape
     if samples == 0:
         return np.full(controllers, math.nan)
+    ranks = sample_ranks(values)
     rng = np.random.default_rng(seed)
     rows = rng.integers(0, samples, size=(replicates, samples))
     wins = np.zeros(controllers)
     for start in range(0, replicates, _BATCH):
-        drawn = values[rows[start : start + _BATCH]]  # (batch, samples, controllers)
-        all_nan = np.isnan(drawn).all(axis=1)
-        filled = np.where(all_nan[:, None, :], np.inf, drawn)  # no warning for empty columns
-        medians = np.nanmedian(filled, axis=1)
-        medians[all_nan] = math.nan
-        wins += _best_shares(medians).sum(axis=0)
+        drawn = ranks[rows[start : start + _BATCH]]  # (batch, samples, controllers)
+        counted = (~np.isnan(drawn)).sum(axis=1)
+        total = np.nansum(drawn, axis=1)
+        means = np.divide(total, counted, out=np.full(total.shape, math.nan), where=counted > 0)
+        wins += _best_shares(means).sum(axis=0)
     return np.asarray(wins / replicates)
 
 
@@ -250,8 +261,9 @@ def rank_table(
     seed: int = 0,
     replicates: int = BOOTSTRAP_REPLICATES,
 ) -> pd.DataFrame:
-    """Per grid point, metric and controller: the probability of being best (lowest median)
-    by :func:`rank_probabilities`, with the failure policy and the paired samples used.
+    """Per grid point, metric and controller: the probability of being best (lowest mean
+    rank over the samples) by :func:`rank_probabilities`, with the failure policy and the
+    paired samples used.
 
     Each (point, metric) draws from its own generator, seeded from ``seed``, the point and
     the metric's position in ``metrics``, so that adding a metric changes no other's numbers.
