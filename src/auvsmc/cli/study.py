@@ -10,7 +10,6 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.markup import escape
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -21,7 +20,6 @@ from rich.progress import (
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
-from rich.table import Table
 from rich.text import Text
 
 from auvsmc.cli.common import (
@@ -30,13 +28,13 @@ from auvsmc.cli.common import (
     console,
     deferred_interrupt,
     figure_options,
-    header,
     load_file,
     say,
     show,
 )
 from auvsmc.cli.options import ALLOW_IMPORT, FORMATS, OUT_DIR, OVERWRITE, STYLE
 from auvsmc.cli.study_plan import StudyOptions, plan_study
+from auvsmc.cli.study_tables import failures_table, ranking_table, study_table
 from auvsmc.errors import AuvsmcError
 from auvsmc.sim.batch import CHUNK_SIZE
 
@@ -49,53 +47,6 @@ class _RateColumn(ProgressColumn):
     def render(self, task: Task) -> Text:
         speed = task.speed
         return Text(f"{speed:,.0f} runs/s" if speed else "… runs/s", style="progress.data.speed")
-
-
-_STUDY_SHOWN = ("rms_y", "rms_psi", "chattering_s", "chattering_b", "hf_amplitude_b")
-#: Where the applied rudder differs from the command: the rudder first, then the command.
-_STUDY_SHOWN_ACTUATED = (
-    "rms_y",
-    "rms_psi",
-    "hf_amplitude_b_act",
-    "saturated_b",
-    "chattering_b",
-    "hf_amplitude_b",
-)
-
-
-def _actuated(frame: Any) -> bool:
-    """Runs where a rudder limit acted, or whose rudder position differs from the command."""
-    if "saturated_b" not in frame or "hf_amplitude_b_act" not in frame:
-        return False
-    moved = (frame["hf_amplitude_b_act"] - frame["hf_amplitude_b"]).abs().gt(0).any()
-    return bool(moved or frame[["saturated_s", "saturated_b"]].gt(0).any(axis=None))
-
-
-def _study_table(frame: Any, title: str, point_labels: list[str] | None = None) -> Table:
-    table = Table(
-        title=escape(title),
-        caption="medians over the finished runs (`auvsmc report` gives mean ± std and "
-        "quantiles); t: normalized time",
-    )
-    per_point = point_labels is not None and len(point_labels) > 1
-    if per_point:  # a sweep: one row per grid point and controller, never pooled
-        table.add_column("grid point", overflow="fold")
-    table.add_column("controller", overflow="fold", min_width=14)
-    table.add_column("runs", justify="right")
-    table.add_column("failed", justify="right")
-    actuated = _actuated(frame)
-    shown = _STUDY_SHOWN_ACTUATED if actuated else _STUDY_SHOWN
-    for key in shown:
-        table.add_column(escape(header(key, actuated)), justify="right")
-    keys = ["point", "controller"] if per_point else ["controller"]
-    for key, group in frame.groupby(keys, sort=per_point):
-        ok = group[group["status"] == "ok"]
-        cells = [f"{ok[name].median():.3g}" if len(ok) else "–" for name in shown]
-        failed = 1.0 - len(ok) / len(group)
-        labels = point_labels or []
-        head = [labels[int(key[0])], str(key[1])] if per_point else [str(key[0])]
-        table.add_row(*[escape(h) for h in head], str(len(group)), f"{100 * failed:.1f} %", *cells)
-    return table
 
 
 @contextmanager
@@ -204,7 +155,7 @@ def _study_command(opts: StudyOptions) -> None:
     elapsed = time.perf_counter() - start
     frame = read_results(opts.out)
     labels = study.definition.point_labels(short=True)
-    show(_study_table(frame, f"{opts.file}: {len(frame):,} runs", labels))
+    show(study_table(frame, f"{opts.file}: {len(frame):,} runs", labels))
     rate = outcome.computed / elapsed if elapsed > 0 else 0.0
     say(
         f"computed {outcome.computed:,} runs in {elapsed:.1f} s ({rate:,.0f} runs/s); "
@@ -354,25 +305,47 @@ def sweep(
     )
 
 
+_POLICY = Annotated[
+    str,
+    typer.Option(
+        "--failures",
+        help="Failure policy: last (a failed run counts as +inf and ranks last) or exclude "
+        "(statistics over the finished runs; every table says over how many).",
+    ),
+]
+
+
 @app.command()
 def report(
     results: Annotated[Path, typer.Argument(help="Results of montecarlo or sweep.")],
     out: OUT_DIR,
     violin: Annotated[bool, typer.Option(help="Violin plots instead of box plots.")] = False,
+    failures: _POLICY = "last",
     force: OVERWRITE = False,
     formats: FORMATS = "png,svg",
     style: STYLE = "screen",
 ) -> None:
-    """Report of a study: statistics and failure rates per controller and grid point, box
-    plots, metrics against each swept value, the noise-sensitivity curve (when an SNR is
-    swept), a LaTeX table of the headline medians and a Markdown summary."""
+    """Report of a study: failure rates with intervals per controller and grid point, what
+    drives them, statistics under a stated failure policy, rank probabilities, paired
+    comparisons, box plots, metrics against each swept value, the noise-sensitivity curve
+    (when an SNR is swept), a LaTeX table of the headline medians and a Markdown summary."""
     from auvsmc.plots.style import figure_style
-    from auvsmc.studies.report import write_report
+    from auvsmc.studies.report import analyse, write_report
+    from auvsmc.studies.statistics import POLICIES
 
+    if failures not in POLICIES:
+        raise UserError(f"--failures: must be one of {', '.join(POLICIES)}, got {failures!r}")
     chosen = figure_options(formats, style)
     try:
         with console.status("writing the report"), figure_style(style):
-            written = write_report(results, out, force=force, violin=violin, formats=chosen)
+            analysis = analyse(results, failures)
+            written = write_report(
+                results, out, force=force, violin=violin, formats=chosen, analysis=analysis
+            )
     except (AuvsmcError, ValueError) as exc:
         raise UserError(str(exc)) from None
+    show(failures_table(analysis))
+    show(ranking_table(analysis))
+    if analysis.driver is not None:
+        say(analysis.driver.sentence().replace("`", ""))
     say(f"wrote {len(written)} files to {out} (start with {out / 'summary.md'})")

@@ -20,7 +20,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from math import nan
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -39,10 +39,12 @@ if TYPE_CHECKING:
 __all__ = [
     "HEADLINE",
     "METRICS_FILES",
+    "ON_REFERENCE",
     "Comparison",
     "compare",
     "headline_latex",
     "headline_markdown",
+    "on_reference",
     "planned_files",
     "run_stems",
     "single_run_metrics",
@@ -55,6 +57,20 @@ METRICS_FILES = ("csv", "md", "json", "tex")
 #: with ideal rudders; where actuators are modelled, :data:`auvsmc.sim.labels.HEADLINE_ACTUATED`
 #: (the applied rudder first, then the command).
 HEADLINE = HEADLINE_METRICS
+#: A convergence time of 0 of a finished run: its error is within the tolerance from t = 0
+#: (e.g. the scenario starts on the reference), so the time measures nothing.
+ON_REFERENCE = "— (on the reference from t = 0)"
+
+
+def on_reference(row: Any, key: str) -> bool:
+    """Whether ``key`` of the metrics ``row`` of one run is a convergence time of 0 of a
+    finished run (shown as :data:`ON_REFERENCE`, not as 0)."""
+    return (
+        key.startswith("convergence_time_")
+        and row.get("status") == "ok"
+        and isinstance(row.get(key), float | int)
+        and float(row[key]) == 0.0
+    )
 
 
 @dataclass
@@ -153,9 +169,18 @@ def headline_markdown(frame: pd.DataFrame, actuated: bool = False) -> str:
     ``actuated`` the applied rudder first and the command second, labelled ``command``.
 
     Each value is that one run's (no statistic: the first column says so); ``inf`` for a
-    convergence time means never within the tolerance; every metric is in ``metrics.csv``.
+    convergence time means never within the tolerance, :data:`ON_REFERENCE` within it from
+    t = 0; every metric is in ``metrics.csv``.
     """
-    table = _headline(frame, str, actuated)
+    shown = frame.copy()
+    for key in (k for k in HEADLINE if k in frame):
+        flags = [on_reference(row, key) for _, row in frame.iterrows()]
+        if any(flags):  # a text column: its numbers formatted here as tabulate would
+            shown[key] = [
+                ON_REFERENCE if flag else f"{value:.4g}"
+                for flag, value in zip(flags, frame[key], strict=True)
+            ]
+    table = _headline(shown, str, actuated)
     table.index.name = "controller (one run each)"
     return table.to_markdown(floatfmt=".4g") + "\n"
 
