@@ -23,7 +23,7 @@ from collections.abc import Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from auvsmc._jit import jit_inline
+from auvsmc._jit import jit, jit_inline
 
 __all__ = [
     "ADAPT_CONTINUOUS",
@@ -314,7 +314,11 @@ def super_twisting_law(
     return r1, r2, -p[ST_K2_1] * sgn(s1), -p[ST_K2_2] * sgn(s2)
 
 
-@jit_inline
+# Compiled once as a function of its own, not inlined: the loop calls it from three places
+# (the sample step and both RK4 paths), and inlining every law three times was two thirds of a
+# cold start's compile time (measured: 38 s of numba's inlining pass, 16 s in all with this;
+# the runs are as fast, within the noise of a loaded machine).
+@jit
 def law_terms(
     law: int, s1: float, s2: float, c0: float, c1: float, p: Params
 ) -> tuple[float, float, float, float]:
