@@ -103,10 +103,12 @@ $(DOCS_STAMP): $(STAMP)
 	touch $(DOCS_STAMP)
 
 # The documentation site (warnings are errors, every reference resolved), then the check that
-# every local link and image of the built pages exists.
+# every local link and image of the built pages exists. Sphinx reads on every core (-j auto);
+# docs/gallery is kept between builds, so that sphinx-gallery runs only the examples whose
+# source changed (its .md5 files): `make clean` or `rm -rf docs/gallery` runs them all again.
 docs: $(DOCS_STAMP)
-	rm -rf $(DOCS_OUT) docs/reference/generated docs/gallery
-	MPLBACKEND=Agg $(BIN)/sphinx-build -W --keep-going -n -q -b html docs $(DOCS_OUT)
+	rm -rf $(DOCS_OUT) docs/reference/generated
+	MPLBACKEND=Agg $(BIN)/sphinx-build -j auto -W --keep-going -n -q -b html docs $(DOCS_OUT)
 	$(BIN)/python -m pytest -q -p no:cacheprovider tests/test_docs.py -k link
 
 # Headless Chromium screenshots of the home page and of a gallery page (Debian: apt-get install chromium).

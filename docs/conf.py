@@ -122,6 +122,6 @@ sphinx_gallery_conf = {
     "plot_gallery": "True",
     "abort_on_example_error": True,
     "reference_url": {"auvsmc": None},
-    "image_scrapers": ("matplotlib",),
+    "image_scrapers": ("figure_scraper.auvsmc_figures",),
     "write_computation_times": False,  # its page loads scripts from a CDN
 }

@@ -137,11 +137,11 @@ def test_force_on_a_study_with_a_stray_file_symlink_or_empty_name_is_refused(tmp
         run_study(_study(runs=1), "", workers=1, force=True)
 
 
-def test_force_replaces_a_study_and_keeps_the_lock_file(tmp_path, expected):
+def test_force_replaces_a_study_and_leaves_no_lock_file(tmp_path, expected):
     out = tmp_path / "f.parquet"
     run_study(_study(seed=1), out, workers=1, chunk_size=5)
     run_study(_study(), out, workers=1, chunk_size=4, force=True)
-    assert (out / "_writer.lock").exists()
+    assert not list(out.glob("*.lock")) and not (out / "_writer.json").exists()
     pd.testing.assert_frame_equal(read_results(out), expected)
 
 
@@ -702,7 +702,7 @@ def test_i22_item12_a_store_being_written_is_refused(scenario_file, tmp_path, ca
         code = main([*args, "--trajectories", "0", "--trajectory-store", str(store)])
     err = " ".join(capsys.readouterr().err.split())
     assert code == 2 and "is being written by" in err and str(store) in err
-    assert sorted(p.name for p in store.iterdir()) == ["_writer.lock"]
+    assert sorted(p.name for p in store.iterdir()) == []  # study A's lock went with it
     assert not list(out.glob("part-*"))
     # The refused start left nothing in the way: the same command now runs.
     assert main([*args, "--trajectories", "0", "--trajectory-store", str(store)]) == 0
@@ -733,7 +733,6 @@ def test_i22_item21a_after_a_failure_the_stored_runs_are_counted_on_disk(
     out = tmp_path / "l.parquet"
     args = ["montecarlo", str(scenario_file), "--out", str(out), "--workers", "1"]
     assert main([*args, "--runs", "2"]) == 0
-    (out / "_writer.lock").unlink()
     (out / "_writer.lock").mkdir()  # the lock cannot be taken: the command fails at start
     capsys.readouterr()
     assert main([*args, "--runs", "2", "--resume"]) == 1

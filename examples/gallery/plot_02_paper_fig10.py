@@ -8,13 +8,9 @@ noise. We run the paper's four controllers on the paper scenario (T = 20, seed 0
 ``auvsmc reproduce`` does) and draw Fig. 10 with :func:`auvsmc.paper.figures.paper_figures`.
 """
 
-import io
-
-import matplotlib.pyplot as plt
-
 import auvsmc
-from auvsmc.paper.figures import paper_figures
-from auvsmc.sim.metrics import summary
+from auvsmc.paper import paper_figures
+from auvsmc.sim import summary
 
 scenario = auvsmc.paper_scenario()
 runs = {
@@ -24,16 +20,9 @@ runs = {
 figures = paper_figures(runs)  # matplotlib Figures fig02 ... fig10, outside pyplot
 
 # %%
-# ``auvsmc reproduce`` saves each figure (``results/fig10.png``); here Fig. 10 is saved to
-# memory and shown.
-buffer = io.BytesIO()
-figures["fig10"].savefig(buffer, format="png", dpi=110)
-buffer.seek(0)
-image = plt.imread(buffer)
-fig, ax = plt.subplots(figsize=(8, 8 * image.shape[0] / image.shape[1]), layout="constrained")
-ax.imshow(image)
-ax.set_axis_off()
-plt.show()
+# ``auvsmc reproduce`` saves each figure (``results/fig10.png``); here Fig. 10 is shown as it
+# is (``fig.savefig("fig10.png")`` would save it).
+fig = figures["fig10"]
 
 # %%
 # The chattering amplitude (RMS of δ_b above 1 cycle per unit time over [12, 20], rad) and

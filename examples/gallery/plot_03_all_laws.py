@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 import auvsmc
-from auvsmc.sim.metrics import summary
+from auvsmc.sim import summary
 
 scenario = auvsmc.paper_scenario()
 rows = []

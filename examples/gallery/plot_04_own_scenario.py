@@ -13,7 +13,7 @@ listed in the :doc:`scenario-file reference <../reference/scenario_file>`.
 import matplotlib.pyplot as plt
 
 import auvsmc
-from auvsmc.files.scenario_file import ConfigError, loads
+from auvsmc.files import ConfigError, loads
 
 TEXT = """
 seed = 4

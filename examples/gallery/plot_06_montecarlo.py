@@ -15,18 +15,16 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from auvsmc.files.scenario_file import load
-from auvsmc.studies.report import write_report
-from auvsmc.studies.storage import read_results
-from auvsmc.studies.study import Study, run_study
+import auvsmc
+from auvsmc.studies import write_report
 
 # The repository's examples/ folder: this page runs in examples/gallery, a script from the root.
 EXAMPLES = Path("..") if Path("../montecarlo.toml").exists() else Path("examples")
 work = Path(tempfile.mkdtemp())
 
-study = Study(load(EXAMPLES / "montecarlo.toml"), runs=6)
-outcome = run_study(study, work / "mc.parquet", workers=1)
-table = read_results(work / "mc.parquet")
+study = auvsmc.Study(auvsmc.load(EXAMPLES / "montecarlo.toml"), runs=6)
+outcome = auvsmc.run_study(study, work / "mc.parquet", workers=1)
+table = auvsmc.read_results(work / "mc.parquet")
 print(f"{len(table)} runs, status: {table['status'].value_counts().to_dict()}")
 print(table.pivot(index="sample", columns="controller", values="hf_amplitude_b").round(3))
 
@@ -37,9 +35,10 @@ print(sorted(p.name for p in written))
 print((work / "report" / "summary.md").read_text()[:1200])
 
 # %%
-# ``distributions.png``, the box plots of the report:
-image = plt.imread(work / "report" / "distributions.png")
-fig, ax = plt.subplots(figsize=(9, 9 * image.shape[0] / image.shape[1]), layout="constrained")
-ax.imshow(image)
-ax.set_axis_off()
+# The report's ``distributions.png`` has a box plot per headline metric; the table is a pandas
+# DataFrame, so one of them by hand is:
+fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
+table.boxplot(column="hf_amplitude_b", by="controller", ax=ax)
+ax.set_ylabel("chattering amplitude of delta_b (rad)")
+fig.suptitle("")
 plt.show()

@@ -14,16 +14,14 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from auvsmc.files.scenario_file import load
-from auvsmc.studies.storage import read_results
-from auvsmc.studies.study import Study, run_study
+import auvsmc
 
 # The repository's examples/ folder: this page runs in examples/gallery, a script from the root.
 EXAMPLES = Path("..") if Path("../montecarlo.toml").exists() else Path("examples")
 out = Path(tempfile.mkdtemp()) / "noise.parquet"
-study = Study(load(EXAMPLES / "noise_sweep.toml"), runs=3)
-run_study(study, out, workers=1)
-table = read_results(out)
+study = auvsmc.Study(auvsmc.load(EXAMPLES / "noise_sweep.toml"), runs=3)
+auvsmc.run_study(study, out, workers=1)
+table = auvsmc.read_results(out)
 snr = "noise.y.snr_db"
 median = table.pivot_table(index=snr, columns="controller", values="chattering_b", aggfunc="median")
 print(median.round(0))

@@ -17,8 +17,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from auvsmc import controller
-from auvsmc.interfaces.realtime import RealTimeController
-from auvsmc.model.plant import plant_derivative
+from auvsmc.interfaces import RealTimeController
+from auvsmc.model import plant_derivative
 
 TS, STEPS = 1e-3, 4000
 rt = RealTimeController(controller("asmc"), ts=TS)

@@ -15,8 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import auvsmc
-import auvsmc.interfaces.envs
-from auvsmc.interfaces.envs import ControllerPolicy
+from auvsmc.interfaces import ControllerPolicy  # registers the environment
 
 env = gym.make("auvsmc/HorizontalPlaneTracking-v0", scenario=auvsmc.paper_scenario(duration=2.0))
 policy = ControllerPolicy(auvsmc.controller("asmc"), env)

@@ -14,7 +14,7 @@ import control
 import matplotlib.pyplot as plt
 import numpy as np
 
-from auvsmc.interfaces.pycontrol import plant_jacobian, plant_system
+from auvsmc.interfaces import plant_jacobian, plant_system
 
 plant = plant_system()
 lin = control.linearize(plant, np.zeros(5), np.zeros(2))  # straight-line motion, psi = 0

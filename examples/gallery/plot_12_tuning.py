@@ -14,7 +14,7 @@ version (100 trials x 16 samples of the 20 s paper run); the tuning guide has it
 import matplotlib.pyplot as plt
 import optuna
 
-from auvsmc.files.scenario_file import validate
+from auvsmc.files import validate
 from auvsmc.tuning import tune
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)  # no line per trial

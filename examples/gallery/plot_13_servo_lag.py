@@ -10,31 +10,26 @@ the table of the real-rudders guide; this page runs a small version through the 
 sweep figure of ``auvsmc report`` (:func:`auvsmc.studies.sweep_plot.sweep_figure`).
 """
 
-import io
 import tempfile
 from pathlib import Path
 
-import matplotlib.pyplot as plt
-
-from auvsmc.files.scenario_file import load
-from auvsmc.files.sections import SweepAxis
-from auvsmc.studies.storage import read_results
-from auvsmc.studies.study import Study, run_study
-from auvsmc.studies.sweep_plot import sweep_figure
+import auvsmc
+from auvsmc.files import SweepAxis
+from auvsmc.studies import sweep_figure
 
 # The repository's examples/ folder: this page runs in examples/gallery, a script from the root.
 EXAMPLES = Path("..") if Path("../servo_sweep.toml").exists() else Path("examples")
 paths = ("rudders.time_constant.0", "rudders.time_constant.1")
 axis = paths[0]  # each swept field is a column; both rudders take the same value
-study = Study(
-    load(EXAMPLES / "servo_sweep.toml"),
+study = auvsmc.Study(
+    auvsmc.load(EXAMPLES / "servo_sweep.toml"),
     runs=3,
     axes=[SweepAxis(paths, (0.0, 0.02, 0.1, 0.2))],  # replaces the file's 7 values
     controllers=["asmc", "blc", "bartoszewicz-2"],
 )
 out = Path(tempfile.mkdtemp()) / "servo.parquet"
-run_study(study, out, workers=1)
-table = read_results(out)
+auvsmc.run_study(study, out, workers=1)
+table = auvsmc.read_results(out)
 print(
     table.groupby([axis, "controller"])["status"].value_counts().unstack(fill_value=0).to_string()
 )
@@ -46,15 +41,6 @@ print(median.to_string(float_format="{:.2g}".format))
 
 # %%
 # The sweep figure: each headline metric against T, one line per law (median over the finished
-# runs, 25-75 % band), and the share of failed runs in the last panel. ``sweep_figure`` builds
-# a Figure outside pyplot; it is drawn to an image and shown through pyplot so that this page
-# captures it.
-figure = sweep_figure(table, axis)
-buffer = io.BytesIO()
-figure.savefig(buffer, format="png", dpi=90)
-buffer.seek(0)
-image = plt.imread(buffer)
-fig, ax = plt.subplots(figsize=(8, 8 * image.shape[0] / image.shape[1]), layout="constrained")
-ax.imshow(image)
-ax.set_axis_off()
-plt.show()
+# runs, 25-75 % band), and the share of failed runs in the last panel (a matplotlib Figure:
+# ``fig.savefig("sweep.png")`` saves it).
+fig = sweep_figure(table, axis)

@@ -10,51 +10,59 @@ Examples
 >>> res = auvsmc.simulate(auvsmc.paper_scenario(), auvsmc.controller("asmc"), seed=0)
 >>> res.status
 'ok'
+
+The names below are imported on first use (PEP 562), so ``import auvsmc`` is quick and loads
+neither numba nor scipy, pandas or matplotlib.
 """
 
 from importlib import metadata as _metadata
+from typing import TYPE_CHECKING
 
-from auvsmc.control.controllers import (
-    CONTROLLERS,
-    AdaptiveSMC,
-    BartoszewiczSMC,
-    BoundaryLayerSMC,
-    ConstantProportionalSMC,
-    ConstantRateSMC,
-    ExponentialSMC,
-    PowerRateSMC,
-    SamplingWarning,
-    SlidingModeController,
-    SuperTwistingSMC,
-    controller,
-    controller_names,
-)
-from auvsmc.model.coefficients import (
-    HydrodynamicCoefficients,
-    PlantCoefficients,
-    plant_coefficients,
-)
-from auvsmc.model.scenario import (
-    ChannelNoise,
-    ConstantTerm,
-    InitialState,
-    Noise,
-    OceanCurrent,
-    ParameterVariation,
-    RandomDisturbance,
-    Reference,
-    RudderLimits,
-    Scenario,
-    SineDisturbance,
-    SinusoidTerm,
-    SmoothRampTerm,
-    SmoothStepTerm,
-    StepDisturbance,
-    paper_scenario,
-)
-from auvsmc.sim.batch import simulate_many
-from auvsmc.sim.engine import simulate
-from auvsmc.sim.result import SimulationResult
+from auvsmc._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from auvsmc.control.controllers import (
+        CONTROLLERS,
+        AdaptiveSMC,
+        BartoszewiczSMC,
+        BoundaryLayerSMC,
+        ConstantProportionalSMC,
+        ConstantRateSMC,
+        ExponentialSMC,
+        PowerRateSMC,
+        SamplingWarning,
+        SlidingModeController,
+        SuperTwistingSMC,
+        controller,
+        controller_names,
+    )
+    from auvsmc.model.coefficients import (
+        HydrodynamicCoefficients,
+        PlantCoefficients,
+        plant_coefficients,
+    )
+    from auvsmc.model.scenario import (
+        ChannelNoise,
+        ConstantTerm,
+        InitialState,
+        Noise,
+        OceanCurrent,
+        ParameterVariation,
+        RandomDisturbance,
+        Reference,
+        RudderLimits,
+        Scenario,
+        SineDisturbance,
+        SinusoidTerm,
+        SmoothRampTerm,
+        SmoothStepTerm,
+        StepDisturbance,
+        paper_scenario,
+    )
+    from auvsmc.sim.batch import simulate_many
+    from auvsmc.sim.engine import simulate
+    from auvsmc.sim.result import SimulationResult
+    from auvsmc.tuning import tune  # noqa: F401 (auvsmc.tune: not in __all__, needs optuna)
 
 __version__ = _metadata.version("auvsmc")
 
@@ -97,12 +105,71 @@ __all__ = [
     "simulate_many",
 ]
 
+#: Where each public name is defined (imported on first access).
+_EXPORTS = {
+    **dict.fromkeys(
+        [
+            "CONTROLLERS",
+            "AdaptiveSMC",
+            "BartoszewiczSMC",
+            "BoundaryLayerSMC",
+            "ConstantProportionalSMC",
+            "ConstantRateSMC",
+            "ExponentialSMC",
+            "PowerRateSMC",
+            "SamplingWarning",
+            "SlidingModeController",
+            "SuperTwistingSMC",
+            "controller",
+            "controller_names",
+        ],
+        "auvsmc.control.controllers",
+    ),
+    **dict.fromkeys(
+        ["HydrodynamicCoefficients", "PlantCoefficients", "plant_coefficients"],
+        "auvsmc.model.coefficients",
+    ),
+    **dict.fromkeys(
+        [
+            "ChannelNoise",
+            "ConstantTerm",
+            "InitialState",
+            "Noise",
+            "OceanCurrent",
+            "ParameterVariation",
+            "RandomDisturbance",
+            "Reference",
+            "RudderLimits",
+            "Scenario",
+            "SineDisturbance",
+            "SinusoidTerm",
+            "SmoothRampTerm",
+            "SmoothStepTerm",
+            "StepDisturbance",
+            "paper_scenario",
+        ],
+        "auvsmc.model.scenario",
+    ),
+    "simulate_many": "auvsmc.sim.batch",
+    "simulate": "auvsmc.sim.engine",
+    "SimulationResult": "auvsmc.sim.result",
+    # ``tune`` needs optuna (``pip install 'auvsmc[tune]'``), imported on first use.
+    "tune": "auvsmc.tuning",
+}
 
-def __getattr__(name: str) -> object:
-    """``auvsmc.tune`` (:func:`auvsmc.tuning.tune`), imported on first use: it needs optuna
-    (``pip install 'auvsmc[tune]'``), which ``import auvsmc`` does not."""
-    if name == "tune":
-        from auvsmc.tuning import tune
+# The user's verbs on scenario and study files: load a file, plan a study, run it, read its
+# results back (tune is above).
+if TYPE_CHECKING:
+    from auvsmc.files import load
+    from auvsmc.studies import Study, read_results, run_study
+__all__ += ["Study", "load", "read_results", "run_study"]
+_EXPORTS.update(
+    {
+        "Study": "auvsmc.studies",
+        "load": "auvsmc.files",
+        "read_results": "auvsmc.studies",
+        "run_study": "auvsmc.studies",
+    }
+)
 
-        return tune
-    raise AttributeError(f"module 'auvsmc' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -145,7 +145,10 @@ def exclusive_writer(directory: str | Path) -> Iterator[Path]:
     The lock is an OS file lock (:mod:`filelock`) on ``directory/_writer.lock``: the operating
     system releases it when its holder exits, however it exits (even ``kill -9``), so a lock
     left by a dead process is simply taken over. Its holder (PID, host, start, command line) is
-    recorded beside it for the message of the next writer.
+    recorded beside it for the message of the next writer. The block's end removes the lock
+    file, while still holding it: a command leaves no lock file behind. A writer that locked
+    the file just before its removal sees that the path no longer names the file it locked,
+    and takes the lock again on the new one (so two writers never hold "the" lock).
 
     Raises
     ------
@@ -162,14 +165,7 @@ def exclusive_writer(directory: str | Path) -> Iterator[Path]:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     lock_path = directory / WRITER_LOCK
-    lock = filelock.FileLock(lock_path, timeout=0)
-    try:
-        lock.acquire()
-    except filelock.Timeout:
-        raise DirectoryLockedError(
-            f"{directory} is being written by {_holder(directory)}; wait for it to finish "
-            "or stop it, then run the command again"
-        ) from None
+    lock = _take_lock(directory, lock_path)
     try:
         info = {
             "pid": os.getpid(),
@@ -180,7 +176,40 @@ def exclusive_writer(directory: str | Path) -> Iterator[Path]:
         yield lock_path
     finally:
         (directory / _WRITER_INFO).unlink(missing_ok=True)
+        with suppress(OSError):  # Windows: filelock removes it on release
+            lock_path.unlink()
         lock.release()
+
+
+def _take_lock(directory: Path, lock_path: Path) -> filelock.BaseFileLock:
+    """The held lock on ``lock_path``: the file the path names once the lock is taken (a
+    file unlinked by its previous holder meanwhile is locked in vain, and let go)."""
+    for _ in range(100):  # each retry needs another writer to finish in between
+        lock = filelock.FileLock(lock_path, timeout=0)
+        try:
+            lock.acquire()
+        except filelock.Timeout:
+            raise DirectoryLockedError(
+                f"{directory} is being written by {_holder(directory)}; wait for it to "
+                "finish or stop it, then run the command again"
+            ) from None
+        if _locks_path(lock, lock_path):
+            return lock
+        lock.release()
+    raise DirectoryLockedError(f"{directory}: its lock changed hands 100 times; try again")
+
+
+def _locks_path(lock: filelock.BaseFileLock, lock_path: Path) -> bool:
+    # The descriptor's file is the path's (same device and inode); no descriptor to compare
+    # (another platform's lock): trust the lock.
+    fd = getattr(getattr(lock, "_context", None), "lock_file_fd", None)
+    if not isinstance(fd, int):
+        return True
+    try:
+        held, named = os.fstat(fd), os.stat(lock_path)
+    except OSError:
+        return False
+    return (held.st_dev, held.st_ino) == (named.st_dev, named.st_ino)
 
 
 class Provisional:
@@ -208,8 +237,7 @@ class Provisional:
 
     def undo(self) -> None:
         """Remove the files (never directories) that were not there before the block, but
-        the lock's: removed while held, its path would let a second writer in at once, whose
-        new files this loop would then remove (:func:`provisional_writer` removes it later)."""
+        the lock's (:func:`exclusive_writer` removes it at the block's end, still holding it)."""
         for entry in os.scandir(self.directory):
             if entry.name in (WRITER_LOCK, _WRITER_INFO) or entry.name in self._before:
                 continue
@@ -222,7 +250,8 @@ def provisional_writer(directory: str | Path) -> Iterator[Provisional]:
     """:func:`exclusive_writer` for a command that leaves nothing behind if it fails early.
 
     If the block raises before :meth:`Provisional.keep`, the files it added are removed (the
-    lock file once released) and so is ``directory`` if it was created here and is empty.
+    lock file as always, by :func:`exclusive_writer`) and so is ``directory`` if it was created
+    here and is empty.
     Files that were there before are never touched (unless :meth:`Provisional.discard`
     removed them in the block).
 
@@ -241,27 +270,18 @@ def provisional_writer(directory: str | Path) -> Iterator[Provisional]:
     """
     directory = Path(directory)
     existed = directory.exists()
-    lock_existed = (directory / WRITER_LOCK).exists()
     state: Provisional | None = None
     try:
         with exclusive_writer(directory):
             before = set(os.listdir(directory)) - {WRITER_LOCK, _WRITER_INFO}
-            state = Provisional(directory, before | ({WRITER_LOCK} if lock_existed else set()))
+            state = Provisional(directory, before)
             try:
                 yield state
             except BaseException:
                 if not state.kept:
                     state.undo()
                 raise
-    except BaseException as exc:
-        undone = state is not None and not state.kept
-        taken = state is not None or not isinstance(exc, DirectoryLockedError)
-        if taken and not lock_existed and (state is None or undone):
-            # The lock file this block made, once released (or when recording its holder
-            # failed on a full disk). Another command that takes the lock between the release
-            # and this line loses it to a third: a window of microseconds, for commands that
-            # failed at their start.
-            (directory / WRITER_LOCK).unlink(missing_ok=True)
+    except BaseException:
         if not existed and (state is None or not state.kept):
             with suppress(OSError):  # not empty: another process wrote into it meanwhile
                 directory.rmdir()

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import signal
 import sys
+import time
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -28,6 +29,7 @@ from auvsmc.control.controllers import CONTROLLERS
 
 __all__ = [
     "ControllerName",
+    "Throughput",
     "UserError",
     "app",
     "code_sources",
@@ -243,3 +245,37 @@ def metrics_table(frame: Any, title: str, where: str) -> Table:
         cells = [cell(key, row[key]) for key in HEADLINE_METRICS]
         table.add_row(escape(str(label)), *cells)
     return table
+
+
+class Throughput:
+    """Runs per second of a command: the one computation behind its progress bar and its
+    summary line (the bar once showed rich's recent-window speed, 125 runs/s, while the summary
+    said 42 runs/s over the whole command).
+
+    The rate is the runs computed since :meth:`restart` (or creation) over the time since
+    then, both taken at the last :meth:`update`.
+    """
+
+    def __init__(self) -> None:
+        self.start = time.perf_counter()
+        self.runs = 0
+        self.elapsed = 0.0
+
+    def restart(self) -> None:
+        """Count from now (e.g. once the command's checks passed)."""
+        self.start = time.perf_counter()
+        self.runs, self.elapsed = 0, 0.0
+
+    def update(self, runs: int) -> None:
+        """``runs`` runs computed so far (s)."""
+        self.runs = runs
+        self.elapsed = time.perf_counter() - self.start
+
+    @property
+    def rate(self) -> float:
+        """Runs per second at the last update (0 before the first run)."""
+        return self.runs / self.elapsed if self.runs and self.elapsed > 0 else 0.0
+
+    def text(self) -> str:
+        """The rate as the bar and the summary print it (``…`` before the first run)."""
+        return f"{self.rate:,.0f}" if self.runs else "…"

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -25,6 +24,7 @@ from rich.table import Table
 from rich.text import Text
 
 from auvsmc.cli.common import (
+    Throughput,
     UserError,
     app,
     console,
@@ -44,11 +44,10 @@ __all__ = ["StudyOptions", "montecarlo", "report", "sweep"]
 
 
 class _RateColumn(ProgressColumn):
-    """Runs per second of a progress task."""
+    """Runs per second of a progress task: its ``rate`` field, from :class:`Throughput`."""
 
     def render(self, task: Task) -> Text:
-        speed = task.speed
-        return Text(f"{speed:,.0f} runs/s" if speed else "… runs/s", style="progress.data.speed")
+        return Text(f"{task.fields.get('rate', '…')} runs/s", style="progress.data.speed")
 
 
 _STUDY_SHOWN = ("rms_y", "rms_psi", "chattering_s", "chattering_b", "hf_amplitude_b")
@@ -92,7 +91,7 @@ def _progress_bar(total: int) -> Iterator[tuple[Progress, Any]]:
         TimeRemainingColumn(),
     )
     with Progress(*columns, console=console, transient=False) as bar:
-        yield bar, bar.add_task("runs", total=total)
+        yield bar, bar.add_task("runs", total=total, rate="…")
 
 
 def _execute(
@@ -155,15 +154,18 @@ def _study_command(opts: StudyOptions) -> None:
         f"{opts.file}: {study.n_runs:,} runs = {study.n_points} grid point(s) x "
         f"{study.runs:,} sample(s) x {len(study.labels)} controller(s); study seed {study.seed}"
     )
-    state = {"done": 0, "total": study.n_runs}
-    start = time.perf_counter()
+    state: dict[str, Any] = {"done": 0, "total": study.n_runs, "first": None}
+    throughput = Throughput()
     with _progress_bar(study.n_runs) as (bar, task), deferred_interrupt() as interrupted:
 
         def progress(done: int, total: int) -> None:
             if interrupted:  # Ctrl-C stops here, after a stored chunk
                 raise KeyboardInterrupt
             state.update(done=done, total=total)
-            bar.update(task, completed=done, total=total)
+            if state["first"] is None:  # the first call: the runs stored before this command
+                state["first"] = done
+            throughput.update(done - state["first"])
+            bar.update(task, completed=done, total=total, rate=throughput.text())
 
         def started() -> None:
             bar.update(task, description="runs")
@@ -172,6 +174,9 @@ def _study_command(opts: StudyOptions) -> None:
             if opts.dask is not None:
                 bar.update(task, description="starting Dask")
             outcome = _execute(study, opts, samples, progress, started)
+            # The bar's last rate is the summary's: both from this one update.
+            throughput.update(outcome.computed)
+            bar.update(task, rate=throughput.text())
         except (StudyMismatchError, ImportError, ValueError, DirectoryLockedError) as exc:
             raise UserError(str(exc)) from None
         except OutputExistsError:
@@ -186,13 +191,12 @@ def _study_command(opts: StudyOptions) -> None:
             say(f"stopped: {type(exc).__name__}: {exc}", style="red")
             _say_stored(opts.out)
             raise typer.Exit(1) from None
-    elapsed = time.perf_counter() - start
     frame = read_results(opts.out)
     labels = study.definition.point_labels(short=True)
     show(_study_table(frame, f"{opts.file}: {len(frame):,} runs", labels))
-    rate = outcome.computed / elapsed if elapsed > 0 else 0.0
     say(
-        f"computed {outcome.computed:,} runs in {elapsed:.1f} s ({rate:,.0f} runs/s); "
+        f"computed {outcome.computed:,} runs in {throughput.elapsed:.1f} s "
+        f"({throughput.text()} runs/s); "
         f"{outcome.done:,} of {outcome.total:,} are in {opts.out}"
     )
 

@@ -10,7 +10,6 @@ line (``all N trials failed: REASON``) and exits with code 1, as a failed ``run`
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -25,6 +24,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
+from auvsmc.cli.common import Throughput
 from auvsmc.cli.options import out_path
 
 __all__ = ["register_tune"]
@@ -64,21 +64,25 @@ class _TrialsBar:
             TimeRemainingColumn(),
         )
         self.bar = Progress(*columns, console=_console, transient=False)
-        self.task = self.bar.add_task("trials", total=None, best="-", rate="-")
+        self.task = self.bar.add_task("trials", total=None, best="-", rate="…")
         self.done = 0
-        self.start = time.perf_counter()
+        self.throughput = Throughput()
 
     def ready(self, settings: Any) -> None:
         # Shown only once every check passed: bad input gets its error alone.
         self.bar.update(self.task, total=settings.trials)
         self.bar.start()
-        self.start = time.perf_counter()
+        self.throughput.restart()
 
     def progress(self, done: int, total: int, best: float, runs: int) -> None:
         self.done = done
-        rate = runs / max(time.perf_counter() - self.start, 1e-9)
+        self.throughput.update(runs)
         self.bar.update(
-            self.task, completed=done, total=total, best=f"{best:.4g}", rate=f"{rate:,.0f}"
+            self.task,
+            completed=done,
+            total=total,
+            best=f"{best:.4g}",
+            rate=self.throughput.text(),
         )
 
     def stop(self) -> None:

@@ -21,7 +21,6 @@ from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import BaseModel, Field, model_validator
-from scipy import stats
 
 from auvsmc.model.bounds import STRICT_NUMBERS, FromList
 
@@ -96,6 +95,10 @@ class TruncatedNormal(_Bounded):
     high: float = Field(description="upper truncation bound, > low (the field's unit)")
 
     def draw(self, rng: np.random.Generator) -> float:
+        # scipy.stats on the first draw: importing it costs a second, which every command
+        # (and ``auvsmc --help``) would otherwise pay.
+        from scipy import stats
+
         a = (self.low - self.mean) / self.std
         b = (self.high - self.mean) / self.std
         value = stats.truncnorm.rvs(a, b, loc=self.mean, scale=self.std, random_state=rng)

@@ -10,3 +10,91 @@ current), ``actuators`` (the rudders); ``scenario`` composes and packs them.
 
 May import: :mod:`auvsmc._jit` and :mod:`auvsmc.io` only; nothing of the other layers.
 """
+
+# The public names, imported on first access (:mod:`auvsmc._lazy`): importing one module of
+# the package loads none of the others.
+from typing import TYPE_CHECKING
+
+from auvsmc._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from auvsmc.model.coefficients import (
+        TABLE1,
+        HydrodynamicCoefficients,
+        PlantCoefficients,
+        plant_coefficients,
+    )
+    from auvsmc.model.plant import STATE_NAMES, plant_derivative
+    from auvsmc.model.scenario import (
+        ChannelNoise,
+        ConstantTerm,
+        InitialState,
+        Noise,
+        OceanCurrent,
+        PackedScenario,
+        ParameterVariation,
+        RandomDisturbance,
+        Reference,
+        RudderLimits,
+        Scenario,
+        SineDisturbance,
+        SinusoidTerm,
+        SmoothRampTerm,
+        SmoothStepTerm,
+        StepDisturbance,
+        paper_scenario,
+    )
+
+__all__ = [
+    "STATE_NAMES",
+    "TABLE1",
+    "ChannelNoise",
+    "ConstantTerm",
+    "HydrodynamicCoefficients",
+    "InitialState",
+    "Noise",
+    "OceanCurrent",
+    "PackedScenario",
+    "ParameterVariation",
+    "PlantCoefficients",
+    "RandomDisturbance",
+    "Reference",
+    "RudderLimits",
+    "Scenario",
+    "SineDisturbance",
+    "SinusoidTerm",
+    "SmoothRampTerm",
+    "SmoothStepTerm",
+    "StepDisturbance",
+    "paper_scenario",
+    "plant_coefficients",
+    "plant_derivative",
+]
+
+_EXPORTS = {
+    "TABLE1": "auvsmc.model.coefficients",
+    "HydrodynamicCoefficients": "auvsmc.model.coefficients",
+    "PlantCoefficients": "auvsmc.model.coefficients",
+    "plant_coefficients": "auvsmc.model.coefficients",
+    "ChannelNoise": "auvsmc.model.scenario",
+    "ConstantTerm": "auvsmc.model.scenario",
+    "InitialState": "auvsmc.model.scenario",
+    "Noise": "auvsmc.model.scenario",
+    "OceanCurrent": "auvsmc.model.scenario",
+    "PackedScenario": "auvsmc.model.scenario",
+    "ParameterVariation": "auvsmc.model.scenario",
+    "RandomDisturbance": "auvsmc.model.scenario",
+    "Reference": "auvsmc.model.scenario",
+    "RudderLimits": "auvsmc.model.scenario",
+    "Scenario": "auvsmc.model.scenario",
+    "SineDisturbance": "auvsmc.model.scenario",
+    "SinusoidTerm": "auvsmc.model.scenario",
+    "SmoothRampTerm": "auvsmc.model.scenario",
+    "SmoothStepTerm": "auvsmc.model.scenario",
+    "StepDisturbance": "auvsmc.model.scenario",
+    "paper_scenario": "auvsmc.model.scenario",
+    "STATE_NAMES": "auvsmc.model.plant",
+    "plant_derivative": "auvsmc.model.plant",
+}
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

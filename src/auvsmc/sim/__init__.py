@@ -6,3 +6,79 @@ sample step in ``sample_step``, the rudders' actuator step in ``rudders``), :fun
 
 May import: :mod:`auvsmc.model`, :mod:`auvsmc.control` and the top-level helpers.
 """
+
+# The public names, imported on first access (:mod:`auvsmc._lazy`): importing one module of
+# the package loads none of the others.
+from typing import TYPE_CHECKING
+
+from auvsmc._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from auvsmc.sim.batch import CHUNK_SIZE, simulate_many
+    from auvsmc.sim.engine import Workspace, simulate
+    from auvsmc.sim.kernel_inputs import STATUS_CODES
+    from auvsmc.sim.metrics import (
+        HighFrequencyContent,
+        MetricSettings,
+        adaptive_gain,
+        chattering_index,
+        control_effort,
+        convergence_time,
+        high_frequency_content,
+        iae,
+        ise,
+        itae,
+        noise_sensitivity,
+        reaching_time,
+        rms,
+        summary,
+    )
+    from auvsmc.sim.result import SimulationResult
+
+__all__ = [
+    "CHUNK_SIZE",
+    "STATUS_CODES",
+    "HighFrequencyContent",
+    "MetricSettings",
+    "SimulationResult",
+    "Workspace",
+    "adaptive_gain",
+    "chattering_index",
+    "control_effort",
+    "convergence_time",
+    "high_frequency_content",
+    "iae",
+    "ise",
+    "itae",
+    "noise_sensitivity",
+    "reaching_time",
+    "rms",
+    "simulate",
+    "simulate_many",
+    "summary",
+]
+
+_EXPORTS = {
+    "Workspace": "auvsmc.sim.engine",
+    "simulate": "auvsmc.sim.engine",
+    "CHUNK_SIZE": "auvsmc.sim.batch",
+    "simulate_many": "auvsmc.sim.batch",
+    "SimulationResult": "auvsmc.sim.result",
+    "STATUS_CODES": "auvsmc.sim.kernel_inputs",
+    "HighFrequencyContent": "auvsmc.sim.metrics",
+    "MetricSettings": "auvsmc.sim.metrics",
+    "adaptive_gain": "auvsmc.sim.metrics",
+    "chattering_index": "auvsmc.sim.metrics",
+    "control_effort": "auvsmc.sim.metrics",
+    "convergence_time": "auvsmc.sim.metrics",
+    "high_frequency_content": "auvsmc.sim.metrics",
+    "iae": "auvsmc.sim.metrics",
+    "ise": "auvsmc.sim.metrics",
+    "itae": "auvsmc.sim.metrics",
+    "noise_sensitivity": "auvsmc.sim.metrics",
+    "reaching_time": "auvsmc.sim.metrics",
+    "rms": "auvsmc.sim.metrics",
+    "summary": "auvsmc.sim.metrics",
+}
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

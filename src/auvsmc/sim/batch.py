@@ -19,9 +19,7 @@ import os
 import signal
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
-from typing import Any, TypeVar
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.model.scenario import Scenario
@@ -29,6 +27,9 @@ from auvsmc.sim.engine import Workspace, simulate
 from auvsmc.sim.metrics import MetricSettings, summary
 from auvsmc.sim.pool_lifetime import POOL_OWNER, arm_worker
 from auvsmc.sim.result import SimulationResult
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = [
     "CHUNK_SIZE",
@@ -361,6 +362,8 @@ def simulate_many(
     context: _Context = (scenario_list, controller_list, metrics, trajectories)
     run_chunks(_run_chunk, context, chunks, results.extend, n_chunks=len(chunks), workers=workers)
     results.sort(key=lambda item: item[0])
+    import pandas as pd  # here, not with ``import auvsmc`` (about half a second)
+
     frame = pd.DataFrame([row for _, row, _ in results])
     if trajectories:
         frame["result"] = pd.Series([res for _, _, res in results], dtype=object)

@@ -14,8 +14,6 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, Field
-from scipy.fft import rfft, rfftfreq
-from scipy.signal import get_window
 
 from auvsmc.model.bounds import STRICT_NUMBERS
 from auvsmc.sim.result import SimulationResult
@@ -235,6 +233,9 @@ def chattering_index(
 
 @functools.lru_cache(maxsize=8)
 def _hann(n: int) -> NDArray[np.float64]:
+    # scipy.signal is imported here, on the first spectrum, not with auvsmc (about 1 s).
+    from scipy.signal import get_window
+
     window = get_window("hann", n)
     window.setflags(write=False)
     return window
@@ -260,6 +261,8 @@ def _spectrum(
     n = d.size
     if n < 4:
         return None
+    from scipy.fft import rfft, rfftfreq
+
     fs = 1.0 / float(t[1] - t[0])
     w = _hann(n)
     psd = np.abs(rfft((d - d.mean()) * w)) ** 2 / (fs * float(np.dot(w, w)))

@@ -10,12 +10,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from numpy.typing import NDArray
 
 from auvsmc.io import check_new, write_atomic
 
 if TYPE_CHECKING:
+    import pandas as pd
     from matplotlib.figure import Figure
 
     from auvsmc.control.controllers import SlidingModeController
@@ -101,6 +101,8 @@ class SimulationResult:
 
     def to_dataframe(self) -> pd.DataFrame:
         """All signals as columns (SPEC §5 names), one row per sample."""
+        import pandas as pd  # on first use: not with ``import auvsmc``
+
         return pd.DataFrame(self.signals)
 
     def to_csv(self, path: str | Path) -> Path:
