@@ -570,7 +570,8 @@ def test_i22_item15_force_keeps_a_directory_or_a_foreign_part_named_like_a_part(
     shutil.copy(foreign, out / "part-000000000100-000000000101.parquet")
     with pytest.raises(StudyMismatchError, match="not the study's"):
         run_study(_study(runs=2, seed=1), out, workers=1, force=True)
-    assert len(list(out.glob("part-*.parquet"))) == len(before) - 2 + 1
+    parts_before = [name for name in before if name.startswith("part-")]
+    assert len(list(out.glob("part-*.parquet"))) == len(parts_before) + 1
 
 
 def _rewrite_part(part: Path, drop=(), meta_updates=None, rms=None) -> None:
