@@ -37,6 +37,7 @@ extensions = [
     "cli_reference",
     "auvsmc_autodoc",
     "scenario_reference",
+    "gallery_links",
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}

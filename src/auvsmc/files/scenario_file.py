@@ -44,7 +44,7 @@ from auvsmc.files.sections import (
     parse_sweep,
     parse_uncertainty,
 )
-from auvsmc.files.validation import format_error, shown, user_errors
+from auvsmc.files.validation import errors_past_fields, format_error, shown, user_errors
 from auvsmc.model.scenario import Off, Scenario, paper_scenario
 from auvsmc.sim.metrics import MetricSettings
 
@@ -180,20 +180,23 @@ def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
             format_error(loc, e, ("metrics",), MetricSettings)
             for loc, e in user_errors(MetricSettings, exc.errors())
         ]
-    scenario = None
+    scenario = checked = None
     try:
-        scenario = Scenario.model_validate(body)
+        scenario = checked = Scenario.model_validate(body)
     except ValidationError as exc:
-        errors += [
-            format_error(loc, e, (), Scenario) for loc, e in user_errors(Scenario, exc.errors())
-        ]
+        found = user_errors(Scenario, exc.errors())
+        errors += [format_error(loc, e, (), Scenario) for loc, e in found]
+        # Every stage at once: the checks the first errors stopped, on the other fields.
+        checked, more = errors_past_fields(Scenario, body, [loc for loc, _ in found])
+        errors += [e for e in more if e not in errors]
     errors += ctrl_errors
     study, study_errors = parse_settings(document.get("study", {}))
     errors += study_errors
-    if scenario is None or ctrl_errors:
+    if checked is None or ctrl_errors:
         raise ConfigError(errors, source)
-    # The paths of the study sections address the validated document: checked after it.
-    doc = document_of(scenario, controllers)
+    # The paths of the study sections address the validated document (the bad fields at
+    # their defaults if there were any): checked after it.
+    doc = document_of(checked, controllers)
     uncertainty, uncertainty_errors = parse_uncertainty(document.get("uncertainty", {}), doc)
     sweep, sweep_errors = parse_sweep(document.get("sweep", {}), doc, controllers)
     errors += uncertainty_errors + sweep_errors
@@ -202,7 +205,7 @@ def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
         f"sweep.{path}: is also in [uncertainty]; a field is either swept or drawn"
         for path in sorted(drawn_and_swept)
     ]
-    if errors:
+    if errors or scenario is None:
         raise ConfigError(errors, source)
     return ScenarioFile(
         scenario=scenario,

@@ -8,13 +8,14 @@ for unknown keys. Used by scenario files (:mod:`auvsmc.files.scenario_file`) and
 
 from __future__ import annotations
 
+import copy
 import difflib
 from collections.abc import Mapping
 from typing import Any
 
-from pydantic import BaseModel
+from pydantic import BaseModel, ValidationError
 
-__all__ = ["format_error", "keys_at", "shown", "user_errors"]
+__all__ = ["errors_past_fields", "format_error", "keys_at", "shown", "user_errors"]
 
 
 def shown(value: Any) -> str:
@@ -139,3 +140,69 @@ def format_error(
             return f"{path + '.' if path else ''}{head}: {rest}"
         return f"{path or '(file)'}: {msg}"
     return f"{path or '(file)'}: {msg} (got {shown(err['input'])})"
+
+
+#: Passes of :func:`errors_past_fields`: each resets the fields that failed in the one before.
+_PASSES = 4
+
+
+def _drop(document: dict[str, Any], loc: tuple[Any, ...]) -> tuple[Any, ...] | None:
+    """Remove the deepest table key on ``loc`` from ``document``; the path removed."""
+    parent: Any = None
+    key: Any = None
+    path: tuple[Any, ...] = ()
+    node: Any = document
+    for i, part in enumerate(loc):
+        if isinstance(node, dict) and part in node:
+            parent, key, path = node, part, loc[: i + 1]
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
+            node = node[part]  # into an array; what is removed stays the key holding it
+        else:
+            break
+    if parent is None:
+        return None
+    del parent[key]
+    return path
+
+
+def errors_past_fields(
+    model: type[BaseModel], document: Mapping[str, Any], failed: list[tuple[Any, ...]]
+) -> tuple[BaseModel | None, list[str]]:
+    """The errors that a first error hid: ``model``'s checks across fields (e.g. a singular B)
+    run only once every field is valid, so a file with a bad field and a singular B would
+    report the singular B only once the field is fixed.
+
+    ``document`` is validated again with the fields at the paths ``failed`` (the first pass's
+    errors) removed, i.e. at their defaults, and again (at most four passes) while removing
+    a field fails in turn. The errors found past the removed fields are returned, formatted;
+    they are about the user's other values (a check across a removed field and others sees
+    the removed one at its default).
+
+    Returns
+    -------
+    (model or None, errors)
+        The validated model of the last pass (the removed fields at their defaults) if it
+        validated, and the new errors.
+    """
+    trial = copy.deepcopy(dict(document))
+    removed: list[tuple[Any, ...]] = []
+    found: list[str] = []
+    pending = [loc for loc in failed if loc]
+    for _ in range(_PASSES):
+        dropped = [_drop(trial, loc) for loc in pending]
+        removed += [path for path in dropped if path is not None]
+        if not any(dropped):
+            return None, found
+        try:
+            return model.model_validate(trial), found
+        except ValidationError as exc:
+            errors = user_errors(model, exc.errors())
+        pending = []
+        for loc, err in errors:
+            if any(loc[: len(path)] == path for path in removed):
+                continue  # about a field at its default: an artifact of this pass
+            found.append(format_error(loc, err, (), model))
+            if loc:  # a field of its own (a required one without its table: the table)
+                pending.append(loc[:-1] if err["type"] == "missing" else loc)
+    return None, found

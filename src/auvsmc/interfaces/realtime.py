@@ -47,7 +47,12 @@ from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, LAW_NONE, N_STATE
 from auvsmc.interfaces.arguments import check_finite, check_pair, check_positive, is_number
 from auvsmc.model.actuators import RudderLimits, servo_rate
-from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
+from auvsmc.model.coefficients import (
+    CoefficientSource,
+    HydrodynamicCoefficients,
+    PlantCoefficients,
+    plant_coefficients,
+)
 from auvsmc.sim.kernel import (
     STATUS_OK,
     STATUS_SINGULAR_COS,
@@ -157,8 +162,9 @@ class RealTimeController:
     ts : float
         Sample time of the loop (> 0); the controller state (e.g. Khat) moves by forward Euler
         over it.
-    coefficients : {"printed", "table1"} or PlantCoefficients
-        The controller's model of the vehicle (its nominal A, B).
+    coefficients : {"printed", "table1"} or PlantCoefficients or HydrodynamicCoefficients
+        The controller's model of the vehicle (its nominal A, B), in any form a
+        :class:`~auvsmc.model.scenario.Scenario` takes (:func:`auvsmc.plant_coefficients`).
     surge_speed : float
         Surge speed u (> 0).
     max_angle, max_rate : (float, float)
@@ -200,7 +206,7 @@ class RealTimeController:
         self,
         controller: SlidingModeController,
         ts: float,
-        coefficients: CoefficientSource | PlantCoefficients = "printed",
+        coefficients: CoefficientSource | PlantCoefficients | HydrodynamicCoefficients = "printed",
         surge_speed: float = 3.0,
         max_angle: tuple[float, float] = (math.inf, math.inf),
         max_rate: tuple[float, float] = (math.inf, math.inf),
@@ -233,11 +239,7 @@ class RealTimeController:
         self.ts = float(ts)
         #: The rudders' actuator model.
         self.rudders = rudders
-        plant = (
-            coefficients
-            if isinstance(coefficients, PlantCoefficients)
-            else plant_coefficients(coefficients)
-        )
+        plant = plant_coefficients(coefficients)
         #: The nominal coefficients as a tuple (a11 ... b22), for a caller's plant model.
         self.coefficients = tuple(float(c) for c in plant.as_array())
         self._nominal = plant.as_array()

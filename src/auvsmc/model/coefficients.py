@@ -179,22 +179,36 @@ class PlantCoefficients(BaseModel):
 CoefficientSource = Literal["printed", "table1"]
 
 
-def plant_coefficients(source: CoefficientSource = "printed") -> PlantCoefficients:
-    """The plant coefficients of one of the two sources of SPEC §1.
+def plant_coefficients(
+    source: CoefficientSource | PlantCoefficients | HydrodynamicCoefficients = "printed",
+) -> PlantCoefficients:
+    """The plant coefficients (A, B) of one of the two sources of SPEC §1, or of a set of
+    coefficients in either form (the forms :class:`~auvsmc.model.scenario.Scenario` takes).
 
     Parameters
     ----------
-    source : {"printed", "table1"}
+    source : {"printed", "table1"} or PlantCoefficients or HydrodynamicCoefficients
         ``printed`` (default): the matrices printed in the paper; ``table1``: derived from
-        Table 1 through eqs. (1)-(2).
+        Table 1 through eqs. (1)-(2); a :class:`PlantCoefficients` is returned as it is, a
+        :class:`HydrodynamicCoefficients` set is derived through eqs. (1)-(2)
+        (:meth:`HydrodynamicCoefficients.to_plant`).
 
     Examples
     --------
     >>> round(plant_coefficients("table1").A[1][0], 4)
     -1.9745
+    >>> plant_coefficients(TABLE1) == plant_coefficients("table1")
+    True
     """
+    if isinstance(source, PlantCoefficients):
+        return source
+    if isinstance(source, HydrodynamicCoefficients):
+        return source.to_plant()
     if source == "printed":
         return PlantCoefficients()
     if source == "table1":
         return TABLE1.to_plant()
-    raise ValueError(f"coefficients: must be 'printed' or 'table1', got {source!r}")
+    raise ValueError(
+        "coefficients: must be 'printed', 'table1', PlantCoefficients or "
+        f"HydrodynamicCoefficients, got {source!r}"
+    )
