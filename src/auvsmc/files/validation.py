@@ -11,7 +11,7 @@ from __future__ import annotations
 import copy
 import difflib
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
@@ -142,6 +142,8 @@ def format_error(
     return f"{path or '(file)'}: {msg} (got {shown(err['input'])})"
 
 
+_Model = TypeVar("_Model", bound=BaseModel)
+
 #: Passes of :func:`errors_past_fields`: each resets the fields that failed in the one before.
 _PASSES = 4
 
@@ -166,9 +168,16 @@ def _drop(document: dict[str, Any], loc: tuple[Any, ...]) -> tuple[Any, ...] | N
     return path
 
 
+def _related(loc: tuple[Any, ...], removed: tuple[Any, ...]) -> bool:
+    # Inside the removed field, or a table holding it (whose own check, e.g. "give exactly
+    # one of snr_db and std", would be about the removed field); the whole model's checks
+    # (loc ()) are kept.
+    return loc[: len(removed)] == removed or (bool(loc) and removed[: len(loc)] == loc)
+
+
 def errors_past_fields(
-    model: type[BaseModel], document: Mapping[str, Any], failed: list[tuple[Any, ...]]
-) -> tuple[BaseModel | None, list[str]]:
+    model: type[_Model], document: Mapping[str, Any], failed: list[tuple[Any, ...]]
+) -> tuple[_Model | None, list[str]]:
     """The errors that a first error hid: ``model``'s checks across fields (e.g. a singular B)
     run only once every field is valid, so a file with a bad field and a singular B would
     report the singular B only once the field is fixed.
@@ -200,8 +209,8 @@ def errors_past_fields(
             errors = user_errors(model, exc.errors())
         pending = []
         for loc, err in errors:
-            if any(loc[: len(path)] == path for path in removed):
-                continue  # about a field at its default: an artifact of this pass
+            if any(_related(loc, path) for path in removed):
+                continue  # about a field at its default or its table: an artifact
             found.append(format_error(loc, err, (), model))
             if loc:  # a field of its own (a required one without its table: the table)
                 pending.append(loc[:-1] if err["type"] == "missing" else loc)
