@@ -123,6 +123,9 @@ sphinx_gallery_conf = {
     "plot_gallery": "True",
     "abort_on_example_error": True,
     "reference_url": {"auvsmc": None},
+    # Names come from the packages (``from auvsmc.sim import summary``): link them to the
+    # module that documents them (auvsmc.sim.metrics.summary), not to the package's page.
+    "prefer_full_module": {r"auvsmc(\..*)?"},
     "image_scrapers": ("figure_scraper.auvsmc_figures",),
     "write_computation_times": False,  # its page loads scripts from a CDN
 }
