@@ -160,17 +160,17 @@ def test_ideal_rudders_show_one_rudder(tmp_path):
 def test_the_study_summary_shows_the_applied_rudder_first():
     import pandas as pd
 
-    from auvsmc.cli.study import _study_table
+    from auvsmc.cli.study_tables import study_table
 
     row = {"controller": "blc", "status": "ok", "rms_y": 0.1, "rms_psi": 0.2}
     row |= {"chattering_s": 5.0, "chattering_b": 6.0, "hf_amplitude_b": 0.2}
     saturated = {"hf_amplitude_b_act": 0.019, "saturated_s": 0.4, "saturated_b": 0.45}
     ideal = {"hf_amplitude_b_act": 0.2, "saturated_s": 0.0, "saturated_b": 0.0}
-    table = _study_table(pd.DataFrame([row | saturated]), "mc")
+    table = study_table(pd.DataFrame([row | saturated]), "mc")
     headers = [str(c.header).replace("\n", " ") for c in table.columns]
     assert headers[5:7] == ["chattering amplitude δb applied (rad)", "saturated share δb (–)"]
     assert headers[-1] == "chattering amplitude δb command (rad)"
     assert list(table.columns[5].cells) == ["0.019"] and list(table.columns[6].cells) == ["0.45"]
-    plain = _study_table(pd.DataFrame([row | ideal]), "mc")
+    plain = study_table(pd.DataFrame([row | ideal]), "mc")
     headers = [str(c.header).replace("\n", " ") for c in plain.columns]
     assert not any("command" in h or "applied" in h for h in headers)

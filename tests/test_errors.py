@@ -115,3 +115,15 @@ def test_cli_reports_any_auvsmc_error_without_a_traceback(
         ]
     else:
         assert stderr.splitlines() == ["auvsmc: error: the reason, on one line"]
+
+
+@pytest.mark.parametrize("cls", [ConfigError, auvsmc.errors.TuneConfigError])
+def test_a_config_error_survives_pickling(cls: type[ConfigError]) -> None:
+    # Worker processes and Dask tasks send their errors pickled: the lines and the source come
+    # back, and so does the message the command line prints.
+    import pickle
+
+    error = cls(["noise.y.snr_db: must be a number (got 'x')", "seed: must be >= 0"], "a.toml")
+    back = pickle.loads(pickle.dumps(error))
+    assert type(back) is cls
+    assert (back.errors, back.source, str(back)) == (error.errors, error.source, str(error))

@@ -206,7 +206,7 @@ def test_a_channel_on_the_reference_from_the_start_shows_a_dash_with_the_reason(
 
 
 def test_compare_tables_show_a_dash_for_a_run_on_the_reference() -> None:
-    from auvsmc.studies.compare import ON_REFERENCE, headline_markdown
+    from auvsmc.studies.compare import ON_REFERENCE, headline_latex, headline_markdown
 
     frame = pd.DataFrame(
         {"status": ["ok", "ok"], "rms_y": [0.1, 0.2], "convergence_time_y": [0.0, 2.5]},
@@ -214,6 +214,12 @@ def test_compare_tables_show_a_dash_for_a_run_on_the_reference() -> None:
     )
     lines = headline_markdown(frame).splitlines()
     assert ON_REFERENCE in lines[2] and "2.5" in lines[3] and ON_REFERENCE not in lines[3]
+    rows = {line.split("&")[0].strip(): line for line in headline_latex(frame).splitlines()}
+    assert "---" in rows["a"] and "2.5" in rows["b"] and "---" not in rows["b"]
+    assert "on the reference from t = 0" in headline_latex(frame)
+    # Without a run on the reference the tables are numbers and the caption says nothing more.
+    moved = frame.assign(convergence_time_y=[1.0, 2.5])
+    assert "---" not in headline_latex(moved) and "on the reference" not in headline_latex(moved)
 
 
 def test_piped_tables_fit_100_columns(capsys: pytest.CaptureFixture[str]) -> None:

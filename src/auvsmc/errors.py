@@ -104,6 +104,11 @@ class ConfigError(AuvsmcError, ValueError):
             + "\n".join(f"  {e}" for e in errors)
         )
 
+    def __reduce__(self) -> tuple[type[ConfigError], tuple[list[str], str]]:
+        # Rebuilt from its arguments: the default would call __init__ with the message alone
+        # (a worker process that raises one, or a Dask task, sends it pickled).
+        return type(self), (self.errors, self.source)
+
 
 class PathError(AuvsmcError, ValueError):
     """A field path (``noise.y.snr_db``) that does not name a field of the scenario file:

@@ -164,6 +164,20 @@ def _headline(
     return table
 
 
+def _marked_on_reference(frame: pd.DataFrame, mark: str) -> pd.DataFrame:
+    """``frame`` with each convergence time of a run on the reference from t = 0 replaced by
+    ``mark``; a column holding one becomes text, its numbers formatted as ``.4g``."""
+    shown = frame.copy()
+    for key in (k for k in frame.columns if k.startswith("convergence_time_")):
+        flags = [on_reference(row, key) for _, row in frame.iterrows()]
+        if any(flags):
+            shown[key] = [
+                mark if flag else f"{value:.4g}"
+                for flag, value in zip(flags, frame[key], strict=True)
+            ]
+    return shown
+
+
 def headline_markdown(frame: pd.DataFrame, actuated: bool = False) -> str:
     """``metrics.md``: the headline metrics, names with units, one row per controller; with
     ``actuated`` the applied rudder first and the command second, labelled ``command``.
@@ -172,31 +186,27 @@ def headline_markdown(frame: pd.DataFrame, actuated: bool = False) -> str:
     convergence time means never within the tolerance, :data:`ON_REFERENCE` within it from
     t = 0; every metric is in ``metrics.csv``.
     """
-    shown = frame.copy()
-    for key in (k for k in HEADLINE if k in frame):
-        flags = [on_reference(row, key) for _, row in frame.iterrows()]
-        if any(flags):  # a text column: its numbers formatted here as tabulate would
-            shown[key] = [
-                ON_REFERENCE if flag else f"{value:.4g}"
-                for flag, value in zip(flags, frame[key], strict=True)
-            ]
-    table = _headline(shown, str, actuated)
+    table = _headline(_marked_on_reference(frame, ON_REFERENCE), str, actuated)
     table.index.name = "controller (one run each)"
     return table.to_markdown(floatfmt=".4g") + "\n"
 
 
 def headline_latex(frame: pd.DataFrame, actuated: bool = False) -> str:
     """``metrics.tex``: the headline metrics as a booktabs table, units in the headers (with
-    ``actuated`` as :func:`headline_markdown`)."""
-
-    table = _headline(frame, latex_text, actuated)
+    ``actuated`` as :func:`headline_markdown`); a convergence time of a run on the reference
+    from t = 0 is an em dash, which the caption explains."""
+    marked = _marked_on_reference(frame, "---")
+    table = _headline(marked, latex_text, actuated)
+    caption = "Headline metrics, one run per controller"
+    if not marked.equals(frame):
+        caption += "; ---: on the reference from t = 0 (no convergence to measure)"
     table.index = [latex_text(str(i)) for i in table.index]
     table.index.name = "controller"
     numeric = table.select_dtypes("number").columns
     return (
         table.style.format("{:.4g}", subset=list(numeric))
         .format_index(escape=None)
-        .to_latex(hrules=True, caption="Headline metrics, one run per controller", position="htbp")
+        .to_latex(hrules=True, caption=caption, position="htbp")
     )
 
 
