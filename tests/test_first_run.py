@@ -39,7 +39,7 @@ def test_import_auvsmc_loads_no_compiler_scipy_signal_pandas_or_matplotlib():
     assert not [name for name in HEAVY if name in loaded]
 
 
-def test_the_help_of_the_command_loads_no_scipy_signal_pandas_or_matplotlib():
+def test_the_help_of_the_command_loads_no_compiler_scipy_signal_pandas_or_matplotlib():
     loaded = _modules_after(
         "import contextlib, io\n"
         "from auvsmc.cli import main\n"
@@ -47,7 +47,7 @@ def test_the_help_of_the_command_loads_no_scipy_signal_pandas_or_matplotlib():
         "    assert main(['--help']) == 0"
     )
     assert "auvsmc.cli.app" in loaded
-    assert not [name for name in HEAVY[:-1] if name in loaded]
+    assert not [name for name in HEAVY if name in loaded]
 
 
 def test_the_users_verbs_are_at_the_top_level():

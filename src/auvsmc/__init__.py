@@ -19,17 +19,6 @@ from importlib import metadata as _metadata
 from typing import TYPE_CHECKING
 
 from auvsmc._lazy import lazy_exports
-from auvsmc.errors import (
-    AuvsmcError,
-    AuvsmcWarning,
-    ConfigError,
-    InputError,
-    InputTypeError,
-    NonFiniteControlError,
-    OutputExistsError,
-    SingularControlError,
-    StudyMismatchError,
-)
 
 if TYPE_CHECKING:
     from auvsmc.control.controllers import (
@@ -46,6 +35,17 @@ if TYPE_CHECKING:
         SuperTwistingSMC,
         controller,
         controller_names,
+    )
+    from auvsmc.errors import (
+        AuvsmcError,
+        AuvsmcWarning,
+        ConfigError,
+        InputError,
+        InputTypeError,
+        NonFiniteControlError,
+        OutputExistsError,
+        SingularControlError,
+        StudyMismatchError,
     )
     from auvsmc.model.coefficients import (
         HydrodynamicCoefficients,
@@ -169,6 +169,20 @@ _EXPORTS = {
             "paper_scenario",
         ],
         "auvsmc.model.scenario",
+    ),
+    **dict.fromkeys(
+        [
+            "AuvsmcError",
+            "AuvsmcWarning",
+            "ConfigError",
+            "InputError",
+            "InputTypeError",
+            "NonFiniteControlError",
+            "OutputExistsError",
+            "SingularControlError",
+            "StudyMismatchError",
+        ],
+        "auvsmc.errors",
     ),
     "simulate_many": "auvsmc.sim.batch",
     "simulate": "auvsmc.sim.engine",

@@ -15,7 +15,6 @@ import time
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
-from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -25,17 +24,17 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from auvsmc.control.controllers import CONTROLLERS
 from auvsmc.errors import UserError
 
 __all__ = [
     "PIPE_WIDTH",
-    "ControllerName",
     "Throughput",
     "UserError",
     "app",
+    "checked_controller",
     "code_sources",
     "console",
+    "controller_names",
     "deferred_interrupt",
     "figure_options",
     "load_file",
@@ -79,10 +78,23 @@ def say(text: str, style: str | None = None) -> None:
     console.print(text, markup=False, highlight=False, soft_wrap=True, style=style)
 
 
-#: The registered controllers, as the choices of ``--controller``.
-ControllerName = StrEnum(  # type: ignore[misc]
-    "ControllerName", [(name.replace("-", "_"), name) for name in CONTROLLERS]
-)
+def controller_names() -> list[str]:
+    """The registered controllers, the choices of ``--controller`` (its shell completion and
+    its check): read from the registry when a command runs, not when the command line is
+    imported, because the registry imports numba (most of a second) and ``auvsmc --help``
+    and most commands do not need it."""
+    from auvsmc.control.controllers import CONTROLLERS
+
+    return list(CONTROLLERS)
+
+
+def checked_controller(name: str) -> str:
+    """``name`` if it is a registered controller, else a :class:`UserError` naming the
+    choices."""
+    known = controller_names()
+    if name not in known:
+        raise UserError(f"--controller: must be one of {', '.join(known)}, got {name!r}")
+    return name
 
 
 def one_line(exc: ValidationError) -> str:

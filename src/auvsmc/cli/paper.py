@@ -14,10 +14,11 @@ from rich.markup import escape
 from rich.table import Table
 
 from auvsmc.cli.common import (
-    ControllerName,
     UserError,
     app,
+    checked_controller,
     console,
+    controller_names,
     figure_options,
     one_line,
     reporting_warnings,
@@ -75,7 +76,13 @@ def reproduce(
 
 @app.command()
 def simulate(
-    controller: Annotated[ControllerName, typer.Option(help="Controller to run.")],
+    controller: Annotated[
+        str,
+        typer.Option(
+            help="Controller to run (`auvsmc controllers` lists them).",
+            autocompletion=controller_names,
+        ),
+    ],
     out: Annotated[Path, typer.Option(help="Output file: .csv, .parquet, .nc or .mat.")],
     noise: Annotated[bool, typer.Option(help="40 dB output noise.")] = True,
     disturbance: Annotated[bool, typer.Option(help="Step disturbance on 5 <= t < 10.")] = True,
@@ -112,7 +119,7 @@ def simulate(
     except ValidationError as exc:
         raise UserError(one_line(exc)) from None
     with reporting_warnings():
-        result = run(scenario, make_controller(controller.value), seed=seed)
+        result = run(scenario, make_controller(checked_controller(controller)), seed=seed)
     try:
         result.save(out)
     except ImportError as exc:  # .nc without netCDF4: the message says what to install

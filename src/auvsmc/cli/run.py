@@ -24,8 +24,6 @@ from auvsmc.cli.common import (
     window_warnings,
 )
 from auvsmc.cli.options import ALLOW_IMPORT, FORMATS, OUT_DIR, OVERWRITE, STYLE
-from auvsmc.control.controllers import CONTROLLERS
-from auvsmc.control.plugins import PLUGIN_ERRORS, plugin_sources
 
 __all__ = [
     "compare",
@@ -41,6 +39,9 @@ __all__ = [
 @app.command(name="controllers")
 def list_controllers() -> None:
     """List every registered controller with its parameters and defaults."""
+    from auvsmc.control.controllers import CONTROLLERS
+    from auvsmc.control.plugins import PLUGIN_ERRORS, plugin_sources
+
     table = Table(title="auvsmc controllers (defaults are the paper's where it gives them)")
     table.add_column("name", no_wrap=True)
     table.add_column("law")

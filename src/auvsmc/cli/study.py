@@ -36,7 +36,7 @@ from auvsmc.cli.options import ALLOW_IMPORT, FORMATS, OUT_DIR, OVERWRITE, STYLE
 from auvsmc.cli.study_plan import StudyOptions, plan_study
 from auvsmc.cli.study_tables import failures_table, ranking_table, study_table
 from auvsmc.errors import AuvsmcError
-from auvsmc.sim.batch import CHUNK_SIZE
+from auvsmc.sim.defaults import CHUNK_SIZE
 
 __all__ = ["StudyOptions", "montecarlo", "report", "sweep"]
 

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from auvsmc.cli.common import UserError, load_file
-from auvsmc.sim.batch import CHUNK_SIZE
+from auvsmc.sim.defaults import CHUNK_SIZE
 
 __all__ = ["StudyOptions", "plan_study"]
 

@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING
 from auvsmc._lazy import lazy_exports
 
 if TYPE_CHECKING:
-    from auvsmc.sim.batch import CHUNK_SIZE, simulate_many
+    from auvsmc.sim.batch import simulate_many
+    from auvsmc.sim.defaults import CHUNK_SIZE
     from auvsmc.sim.engine import simulate
     from auvsmc.sim.kernel_inputs import STATUS_CODES
     from auvsmc.sim.metrics import (
@@ -62,7 +63,7 @@ __all__ = [
 
 _EXPORTS = {
     "simulate": "auvsmc.sim.engine",
-    "CHUNK_SIZE": "auvsmc.sim.batch",
+    "CHUNK_SIZE": "auvsmc.sim.defaults",
     "simulate_many": "auvsmc.sim.batch",
     "SimulationResult": "auvsmc.sim.result",
     "STATUS_CODES": "auvsmc.sim.kernel_inputs",

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.errors import InputError, InputTypeError
 from auvsmc.model.scenario import Scenario
+from auvsmc.sim.defaults import CHUNK_SIZE
 from auvsmc.sim.engine import simulate
 from auvsmc.sim.metrics import MetricSettings, summary
 from auvsmc.sim.pool_lifetime import POOL_OWNER, arm_worker
@@ -43,10 +44,6 @@ __all__ = [
     "worker_pool",
 ]
 
-#: Runs per task sent to a worker (the one default of every batch and study): large enough
-#: that task overhead is small against the few-millisecond runs, small enough that an
-#: interrupt loses little, the load balances and the progress bar moves.
-CHUNK_SIZE = 250
 
 _Payload = TypeVar("_Payload")
 _Result = TypeVar("_Result")

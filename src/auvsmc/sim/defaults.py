@@ -1,0 +1,12 @@
+"""The engine's defaults that a command line shows before it runs anything.
+
+A module of constants only, so that ``auvsmc --help`` and a command's options read them
+without importing the engine (numba and the compiled kernel, most of a second).
+"""
+
+__all__ = ["CHUNK_SIZE"]
+
+#: Runs per task sent to a worker (the one default of every batch and study): large enough
+#: that task overhead is small against the few-millisecond runs, small enough that an
+#: interrupt loses little, the load balances and the progress bar moves.
+CHUNK_SIZE = 250
