@@ -98,7 +98,13 @@ def plugin(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
         plugins.PLUGIN_ERRORS.clear()
 
 
-def test_plugin_law_is_a_registry_name(plugin: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_plugin_law_is_a_registry_name(
+    plugin: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import auvsmc.cli.common
+
+    # A piped table folds its cells at 100 columns: wide enough here to read a cell on one line.
+    monkeypatch.setattr(auvsmc.cli.common, "PIPE_WIDTH", 400)
     ctrl = auvsmc.controller("adaptive-blc", gamma=5.0)
     assert type(ctrl).__name__ == "AdaptiveBLC" and ctrl.display_name == "adaptive-blc"
     # a broken plug-in and a taken name are left out, with the reason
