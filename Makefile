@@ -109,7 +109,7 @@ $(DOCS_STAMP): $(STAMP)
 docs: $(DOCS_STAMP)
 	rm -rf $(DOCS_OUT) docs/reference/generated
 	MPLBACKEND=Agg $(BIN)/sphinx-build -j auto -W --keep-going -n -q -b html docs $(DOCS_OUT)
-	$(BIN)/python -m pytest -q -p no:cacheprovider tests/test_docs.py -k link
+	$(BIN)/python -m pytest -q -p no:cacheprovider tests/test_docs.py --built-site -k link
 
 # Headless Chromium screenshots of the home page and of a gallery page (Debian: apt-get install chromium).
 SCREENSHOTS := docs/_build/screenshots

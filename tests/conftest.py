@@ -105,8 +105,19 @@ _EXTRA_BY_NAME = {
 }
 
 
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption(
+        "--built-site",
+        action="store_true",
+        help="also run the tests of the built documentation site (make docs runs them)",
+    )
+
+
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", "slow: a test that takes more than a few seconds")
+    config.addinivalue_line(
+        "markers", "built_site: checks docs/_build/html; run by `make docs` (--built-site)"
+    )
     for marker, module in EXTRAS.items():
         config.addinivalue_line(
             "markers", f"{marker}: needs the optional extra '{marker}' (module {module})"
@@ -118,6 +129,12 @@ def _installed(module: str) -> bool:
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    # The built site's checks need `make docs` first: deselected (not skipped) unless asked for.
+    if not config.getoption("--built-site"):
+        site = [item for item in items if item.get_closest_marker("built_site")]
+        if site:
+            config.hook.pytest_deselected(items=site)
+            items[:] = [item for item in items if not item.get_closest_marker("built_site")]
     for item in items:
         marker_name = _EXTRA_BY_NAME.get(item.originalname if hasattr(item, "originalname") else "")
         if marker_name and not item.get_closest_marker(marker_name):

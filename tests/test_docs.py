@@ -101,11 +101,9 @@ def test_broken_links_are_found(tmp_path: Path) -> None:
     ]
 
 
-@pytest.mark.skipif(
-    not (HTML / "index.html").exists(),
-    reason="the docs are not built (docs/_build/html absent): run `make docs`, which runs this",
-)
+@pytest.mark.built_site
 def test_built_site_has_no_broken_local_link_or_image() -> None:
+    assert (HTML / "index.html").exists(), f"{HTML} has no index.html: run `make docs` first"
     pages = pages_of(HTML)
     assert len(pages) > 20, f"only {len(pages)} pages in {HTML}: is the build complete?"
     for name in ("getting_started", "paper", "reference/scenario_file", "reference/cli"):
