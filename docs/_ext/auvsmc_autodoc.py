@@ -7,6 +7,7 @@
 - ``|x|`` in a docstring is an absolute value, never a substitution reference.
 - A pydantic field shows its description, type, default, unit and range.
 - The typer application gets its own docstring instead of typer's class docstring.
+- A class documented under a re-exported name declares no canonical name (no duplicates).
 """
 
 from __future__ import annotations
@@ -21,7 +22,12 @@ from docutils import nodes
 from sphinx.addnodes import pending_xref
 from sphinx.application import Sphinx
 from sphinx.environment import BuildEnvironment
-from sphinx.ext.autodoc import ClassDocumenter, DataDocumenter, ModuleDocumenter
+from sphinx.ext.autodoc import (
+    ClassDocumenter,
+    DataDocumenter,
+    ExceptionDocumenter,
+    ModuleDocumenter,
+)
 
 _KINDS = {
     "func": ("function", "method"),
@@ -90,6 +96,29 @@ class ExportedDataDocumenter(DataDocumenter):
         if isinstance(member, types.GenericAlias):
             return True
         return not (callable(member) or isinstance(member, type | types.ModuleType))
+
+
+class ReexportedClassDocumenter(ClassDocumenter):
+    """A class documented under each name that exports it (``auvsmc.Scenario``, its module's
+    page) declares no canonical name: two pages declaring the same canonical name are a
+    "duplicate object description", reported or not depending on the order in which parallel
+    readers merge (``-j auto``). The defining module's page documents the canonical name."""
+
+    def get_canonical_fullname(self) -> str | None:
+        return None
+
+
+class ReexportedExceptionDocumenter(ExceptionDocumenter):
+    """:class:`ReexportedClassDocumenter` for exceptions and warnings."""
+
+    def get_canonical_fullname(self) -> str | None:
+        return None
+
+
+def register_class_documenters(app: Sphinx, config: Any) -> None:
+    """Replace autodoc's class and exception documenters by the two above."""
+    app.add_autodocumenter(ReexportedClassDocumenter, override=True)
+    app.add_autodocumenter(ReexportedExceptionDocumenter, override=True)
 
 
 def typer_app_docstring(
@@ -190,4 +219,6 @@ def setup(app: Sphinx) -> dict[str, Any]:
     app.connect("autodoc-process-docstring", model_field_docstring)
     app.connect("autodoc-process-docstring", absolute_values)
     app.add_autodocumenter(ExportedDataDocumenter)
+    # After autodoc's own documenters, which it registers when the configuration is read.
+    app.connect("config-inited", register_class_documenters, priority=900)
     return {"parallel_read_safe": True, "version": "1"}

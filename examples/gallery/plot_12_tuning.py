@@ -2,7 +2,7 @@
 Tuning a law
 ============
 
-``auvsmc tune`` (here :func:`auvsmc.tuning.tune`) tunes one controller's gains with optuna, each
+``auvsmc tune`` (here :func:`auvsmc.tune`) tunes one controller's gains with optuna, each
 trial scored on the same Monte Carlo samples (common random numbers). This page tunes the
 boundary-layer law's gains ``k`` (both channels) and ``phi`` for one weighted objective,
 ``rms_y + rms_psi + 0.1 hf_amplitude_b``, with a tiny budget so that it runs in seconds: 6

@@ -30,7 +30,6 @@ if TYPE_CHECKING:
         ConstantRateSMC,
         ExponentialSMC,
         PowerRateSMC,
-        SamplingWarning,
         SlidingModeController,
         SuperTwistingSMC,
         controller,
@@ -44,9 +43,11 @@ if TYPE_CHECKING:
         InputTypeError,
         NonFiniteControlError,
         OutputExistsError,
+        SamplingWarning,
         SingularControlError,
         StudyMismatchError,
     )
+    from auvsmc.model.actuators import RudderLimits
     from auvsmc.model.coefficients import (
         HydrodynamicCoefficients,
         PlantCoefficients,
@@ -61,7 +62,6 @@ if TYPE_CHECKING:
         ParameterVariation,
         RandomDisturbance,
         Reference,
-        RudderLimits,
         Scenario,
         SineDisturbance,
         SinusoidTerm,
@@ -137,7 +137,6 @@ _EXPORTS = {
             "ConstantRateSMC",
             "ExponentialSMC",
             "PowerRateSMC",
-            "SamplingWarning",
             "SlidingModeController",
             "SuperTwistingSMC",
             "controller",
@@ -159,7 +158,6 @@ _EXPORTS = {
             "ParameterVariation",
             "RandomDisturbance",
             "Reference",
-            "RudderLimits",
             "Scenario",
             "SineDisturbance",
             "SinusoidTerm",
@@ -170,6 +168,7 @@ _EXPORTS = {
         ],
         "auvsmc.model.scenario",
     ),
+    "RudderLimits": "auvsmc.model.actuators",
     **dict.fromkeys(
         [
             "AuvsmcError",
@@ -179,6 +178,7 @@ _EXPORTS = {
             "InputTypeError",
             "NonFiniteControlError",
             "OutputExistsError",
+            "SamplingWarning",
             "SingularControlError",
             "StudyMismatchError",
         ],

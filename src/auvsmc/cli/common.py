@@ -110,7 +110,7 @@ def one_line(exc: ValidationError) -> str:
 @contextmanager
 def reporting_warnings() -> Iterator[None]:
     """Print the controllers' sampling warnings of the block as warnings, not tracebacks."""
-    from auvsmc.control.controllers import SamplingWarning
+    from auvsmc.errors import SamplingWarning
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SamplingWarning)

@@ -25,7 +25,6 @@ if TYPE_CHECKING:
         ConstantRateSMC,
         ExponentialSMC,
         PowerRateSMC,
-        SamplingWarning,
         SlidingModeController,
         SuperTwistingSMC,
         controller,
@@ -33,6 +32,7 @@ if TYPE_CHECKING:
         law_class,
     )
     from auvsmc.control.plugins import ImportNotAllowedError, allowing_imports, import_law
+    from auvsmc.errors import SamplingWarning
 
 __all__ = [
     "CONTROLLERS",
@@ -65,7 +65,7 @@ _EXPORTS = {
     "ConstantRateSMC": "auvsmc.control.controllers",
     "ExponentialSMC": "auvsmc.control.controllers",
     "PowerRateSMC": "auvsmc.control.controllers",
-    "SamplingWarning": "auvsmc.control.controllers",
+    "SamplingWarning": "auvsmc.errors",
     "SlidingModeController": "auvsmc.control.controllers",
     "SuperTwistingSMC": "auvsmc.control.controllers",
     "controller": "auvsmc.control.controllers",

@@ -27,13 +27,12 @@ from auvsmc.control.laws import (
     Params,
     law_terms,
 )
-from auvsmc.errors import InputError, SamplingWarning
+from auvsmc.errors import InputError
 from auvsmc.model.bounds import STRICT_NUMBERS, FromList
 
 __all__ = [
     "NonNegativePair",
     "PositivePair",
-    "SamplingWarning",
     "SlidingModeController",
     "sampling_advice",
 ]

@@ -24,7 +24,6 @@ from pydantic import Field, model_validator
 from auvsmc.control.base import (
     NonNegativePair,
     PositivePair,
-    SamplingWarning,
     SlidingModeController,
     sampling_advice,
 )
@@ -54,7 +53,6 @@ __all__ = [
     "ConstantRateSMC",
     "ExponentialSMC",
     "PowerRateSMC",
-    "SamplingWarning",
     "SlidingModeController",
     "SuperTwistingSMC",
     "controller",

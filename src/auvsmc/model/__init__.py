@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 from auvsmc._lazy import lazy_exports
 
 if TYPE_CHECKING:
+    from auvsmc.model.actuators import RudderLimits
     from auvsmc.model.coefficients import (
         TABLE1,
         HydrodynamicCoefficients,
@@ -35,7 +36,6 @@ if TYPE_CHECKING:
         ParameterVariation,
         RandomDisturbance,
         Reference,
-        RudderLimits,
         Scenario,
         SineDisturbance,
         SinusoidTerm,
@@ -85,7 +85,7 @@ _EXPORTS = {
     "ParameterVariation": "auvsmc.model.scenario",
     "RandomDisturbance": "auvsmc.model.scenario",
     "Reference": "auvsmc.model.scenario",
-    "RudderLimits": "auvsmc.model.scenario",
+    "RudderLimits": "auvsmc.model.actuators",
     "Scenario": "auvsmc.model.scenario",
     "SineDisturbance": "auvsmc.model.scenario",
     "SinusoidTerm": "auvsmc.model.scenario",

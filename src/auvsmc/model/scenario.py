@@ -67,7 +67,6 @@ __all__ = [
     "ParameterVariation",
     "RandomDisturbance",
     "Reference",
-    "RudderLimits",
     "Scenario",
     "SineDisturbance",
     "SinusoidTerm",

@@ -164,7 +164,7 @@ def paper_figures(results: Mapping[str, SimulationResult]) -> dict[str, Figure]:
     -------
     dict of str to matplotlib.figure.Figure
         Keyed ``fig02`` ... ``fig10`` as in :data:`FIGURES`; write them with
-        :func:`auvsmc.plots.save_figure`.
+        :func:`auvsmc.plots.style.save_figure`.
 
     Raises
     ------

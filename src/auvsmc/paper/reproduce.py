@@ -77,7 +77,7 @@ def reproduce(
     formats : sequence of str
         Figure formats (``png``, ``svg``, ``pdf``, ...).
     style : str
-        Figure style of :data:`auvsmc.plots.STYLES` (``screen``, or ``paper``: single
+        Figure style of :data:`auvsmc.plots.style.STYLES` (``screen``, or ``paper``: single
         column, serif).
 
     Returns

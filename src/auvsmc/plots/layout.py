@@ -25,6 +25,7 @@ from auvsmc.plots.style import DPI, sized
 from auvsmc.sim.result import SimulationResult
 
 __all__ = [
+    "RANGE_RATIO",
     "FigureLayout",
     "applied_signal",
     "fit_to_applied",

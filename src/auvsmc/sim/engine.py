@@ -10,8 +10,10 @@ from __future__ import annotations
 import warnings
 from typing import Any, Literal
 
-from auvsmc.control.controllers import SamplingWarning, SlidingModeController
-from auvsmc.errors import InputError, InputTypeError
+# Imported for its registration: the paper's family is always known to family_of.
+import auvsmc.sim.paper_family  # noqa: F401
+from auvsmc.control.controllers import SlidingModeController
+from auvsmc.errors import InputError, InputTypeError, SamplingWarning
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.families import Family, RunRequest, SeedLike, family_of, seed_sequence
 from auvsmc.sim.paper_engine import (
@@ -20,12 +22,10 @@ from auvsmc.sim.paper_engine import (
     measurement_noise,
     pack_run,
 )
-from auvsmc.sim.paper_family import PAPER_FAMILY
 from auvsmc.sim.result import SimulationResult
 from auvsmc.sim.workspace import Workspace
 
 __all__ = [
-    "PAPER_FAMILY",
     "PackedRun",
     "Workspace",
     "kernel_limits",

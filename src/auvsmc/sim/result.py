@@ -170,9 +170,9 @@ class SimulationResult:
     def plot(self, panels: Sequence[str] | None = None) -> Figure:
         """The standard figure of this run: the named panels ``outputs`` (y, ψ and their
         references), ``errors``, ``rudders``, ``sliding`` and ``state`` (the controller state,
-        if any), the disturbance windows shaded (:func:`auvsmc.plots.run_figure`).
+        if any), the disturbance windows shaded (:func:`auvsmc.plots.panels.run_figure`).
 
-        Save it with ``fig.savefig("run.png")`` or :func:`auvsmc.plots.save_figure`.
+        Save it with ``fig.savefig("run.png")`` or :func:`auvsmc.plots.style.save_figure`.
         """
         # The presentation layer sits above sim, so sim may not import it: it is loaded by name
         # when a figure is asked for, the way pandas' DataFrame.plot loads its plotting backend

@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
-from auvsmc.control.controllers import SamplingWarning, SlidingModeController
+from auvsmc.control.controllers import SlidingModeController
+from auvsmc.errors import SamplingWarning
 from auvsmc.files.fieldpaths import assign
 from auvsmc.files.validation import one_line_errors
 from auvsmc.model.plant import PAPER_SPEC

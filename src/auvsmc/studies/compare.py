@@ -247,11 +247,11 @@ def compare(
         Overwrite existing outputs; if false, any existing output is an error
         (:class:`~auvsmc.io.OutputExistsError`) raised before anything runs.
     figures : bool
-        Draw the figures of :data:`auvsmc.plots.COMPARISON_FIGURES`.
+        Draw the figures of :data:`auvsmc.plots.figures.COMPARISON_FIGURES`.
     formats : sequence of str
         Figure file formats (``png``, ``svg``, ``pdf``, ...).
     style : str
-        Figure style of :data:`auvsmc.plots.STYLES` (``screen`` or ``paper``).
+        Figure style of :data:`auvsmc.plots.style.STYLES` (``screen`` or ``paper``).
     progress : callable, optional
         Called with a short description before each step.
 
@@ -260,7 +260,7 @@ def compare(
     Comparison
         A run that stops early (``singular``, ``diverged``) is kept with its samples; see
         :attr:`Comparison.failures`. Sampling warnings of the controllers are issued as
-        :class:`~auvsmc.control.controllers.SamplingWarning`.
+        :class:`~auvsmc.errors.SamplingWarning`.
     """
     spec = file if isinstance(file, ScenarioFile) else load(file)
     out = Path(out)
