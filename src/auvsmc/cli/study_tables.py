@@ -47,9 +47,10 @@ def study_table(frame: Any, title: str, point_labels: list[str] | None = None) -
     per_point = point_labels is not None and len(point_labels) > 1
     if per_point:  # a sweep: one row per grid point and controller, never pooled
         table.add_column("grid point", overflow="fold")
-    table.add_column("controller", overflow="fold", min_width=10)
+    # The names and the failure cells stay on one line; the metric headers fold instead.
+    table.add_column("controller", no_wrap=True)
     table.add_column("runs", justify="right")
-    table.add_column("failed", justify="right")
+    table.add_column("failed", justify="right", no_wrap=True)
     actuated = _actuated(frame)
     shown_keys = _STUDY_SHOWN_ACTUATED if actuated else _STUDY_SHOWN
     for key in shown_keys:
