@@ -140,16 +140,18 @@ def servo_model(time_constant: NDArray[np.float64], max_rate: NDArray[np.float64
 
 @jit_inline
 def _derivative(
-    setup: SampleSetup,
+    table: NDArray[np.float64],
+    ref_table: NDArray[np.float64],
     row: int,
     z: Any,
     rudders: tuple[float, float],
     noise: NoiseSample,
     law: StageLaw,
+    u: float,
 ) -> PlantState:
-    """Plant and controller-state right-hand side at the node time of ``setup.times.table[row]``,
-    with the rudders ``(delta_s, delta_b)`` (``z`` is the 7- or 9-entry state)."""
-    table, u = setup.times.table, setup.u
+    """Plant and controller-state right-hand side at the node time of ``table[row]`` (the time
+    tables, ``ref_table`` the reference's), with the rudders ``(delta_s, delta_b)`` and surge
+    speed ``u`` (``z`` is the 7- or 9-entry state)."""
     coef = _coefficients(table, row)
     d_v, d_r = disturbance_on_plant(
         table[row, TABLE_DIST],
@@ -167,7 +169,7 @@ def _derivative(
         # Continuous adaptation: the law's state moves with S of the stage state, measured with
         # the noise sample held since t_k.
         s1, s2, _ = sliding_variables(
-            measure(z, noise), reference_sample(setup.times.ref_table, row), law.lam, u
+            measure(z, noise), reference_sample(ref_table, row), law.lam, u
         )
         _, _, c0_dot, c1_dot = law_terms(law.law, s1, s2, z[5], z[6], law.p)
         if law.n_int < 2:
@@ -176,16 +178,11 @@ def _derivative(
 
 
 @jit_inline
-def _servo_derivative(
-    setup: SampleSetup,
-    row: int,
-    z: State,
-    held: tuple[float, float],
-    noise: NoiseSample,
-    law: StageLaw,
-) -> State:
-    # With a servo the plant sees its position z[7|8], which follows the held input.
-    servo = setup.servo
+def _servo_positions(
+    servo: Servo, z: State, held: tuple[float, float]
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The rudder positions the plant sees and the servos' rates: with a servo the plant sees
+    its position ``z[7|8]``, which follows the held input; without one, the held input."""
     held_s, held_b = held
     rudder_s, rudder_b = held_s, held_b
     servo_s_dot = servo_b_dot = 0.0
@@ -195,8 +192,7 @@ def _servo_derivative(
     if servo.on_b:
         rudder_b = z[8]
         servo_b_dot = servo_rate(held_b, z[8], servo.t_b, servo.rate_b)
-    d = _derivative(setup, row, z, (rudder_s, rudder_b), noise, law)
-    return (d[0], d[1], d[2], d[3], d[4], d[5], d[6], servo_s_dot, servo_b_dot)
+    return (rudder_s, rudder_b), (servo_s_dot, servo_b_dot)
 
 
 @jit_inline
@@ -219,14 +215,27 @@ def integrate_sample(
     once per loop.
     """
     n_sub, h = setup.times.n_sub, setup.h
-    if setup.servo.on_s or setup.servo.on_b:
+    # The arrays leave their tuples once per sample and branch, not once per stage: extracting
+    # them in every stage (or once before the branch) kept the loop about 10 % slower.
+    servo = setup.servo
+    if servo.on_s or servo.on_b:
+        table, ref_table, u = setup.times.table, setup.times.ref_table, setup.u
         for j in range(n_sub):
             zs = z
             acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             for stage in range(4):
-                kst = _servo_derivative(
-                    setup, row + 2 * j + _RK_HALF_STEPS[stage], zs, held, noise, law
+                rudders, rates = _servo_positions(servo, zs, held)
+                d = _derivative(
+                    table,
+                    ref_table,
+                    row + 2 * j + _RK_HALF_STEPS[stage],
+                    zs,
+                    rudders,
+                    noise,
+                    law,
+                    u,
                 )
+                kst = (d[0], d[1], d[2], d[3], d[4], d[5], d[6], rates[0], rates[1])
                 acc = _axpy9(acc, _RK_WEIGHTS[stage], kst)
                 if stage < 3:
                     zs = _axpy9(z, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst)
@@ -234,11 +243,14 @@ def integrate_sample(
         return z
     # Ideal rudders: the seven states of the plant and the controller only.
     y = (z[0], z[1], z[2], z[3], z[4], z[5], z[6])
+    table, ref_table, u = setup.times.table, setup.times.ref_table, setup.u
     for j in range(n_sub):
         ys = y
         acc7 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for stage in range(4):
-            kst7 = _derivative(setup, row + 2 * j + _RK_HALF_STEPS[stage], ys, held, noise, law)
+            kst7 = _derivative(
+                table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], ys, held, noise, law, u
+            )
             acc7 = _axpy7(acc7, _RK_WEIGHTS[stage], kst7)
             if stage < 3:
                 ys = _axpy7(y, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst7)
