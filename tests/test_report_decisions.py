@@ -50,6 +50,11 @@ def test_the_wilson_interval_is_the_closed_form(k: int, n: int) -> None:
     low, high = wilson_interval(k, n)
     want = _wilson(k, n)
     assert low == pytest.approx(want[0], abs=1e-12) and high == pytest.approx(want[1], abs=1e-12)
+    # and scipy's, an implementation of its own
+    from scipy.stats import binomtest
+
+    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    assert low == pytest.approx(ci.low, abs=1e-9) and high == pytest.approx(ci.high, abs=1e-9)
 
 
 def test_failures_count_each_stop_reason_and_give_the_rate_with_its_interval() -> None:
