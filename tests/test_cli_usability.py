@@ -85,6 +85,34 @@ def test_run_warns_and_does_not_claim_metrics_in_the_file(
     assert "the output file holds the signals" in " ".join(captured.out.split())
 
 
+def test_a_study_warns_about_empty_metric_windows_before_it_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    file = tmp_path / "short.toml"
+    file.write_text("duration = 0.5\n[controllers.blc]\n")
+    out = tmp_path / "mc.parquet"
+    assert main(["montecarlo", str(file), "--runs", "2", "--workers", "1", "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert err.index("steady_start = 15 is not before the end T = 0.5") < err.index("2 runs")
+    assert err.count("steady_start = 15 is not before") == 1
+
+
+def test_tune_warns_about_empty_metric_windows_before_any_trial(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("optuna")
+    file = tmp_path / "tune.toml"
+    file.write_text(
+        "duration = 0.5\n[controllers.blc]\n[tune]\ncontroller = 'blc'\ntrials = 2\n"
+        "samples = 1\nholdout = 0\nobjectives = [{ rms_y = 1.0 }]\n[tune.space]\n"
+        "'controllers.blc.phi' = { low = 0.05, high = 0.5 }\n"
+    )
+    # rms_y is NaN in every trial: the warning says why before the failure says that it did.
+    assert main(["tune", str(file), "--out", str(tmp_path / "t")]) == 1
+    err = capsys.readouterr().err
+    assert err.index("steady_start = 15 is not before the end T = 0.5") < err.index("all 2 trials")
+
+
 def test_compare_table_goes_to_stdout(tmp_path: Path) -> None:
     file = tmp_path / "s.toml"
     file.write_text(

@@ -31,6 +31,7 @@ from auvsmc.cli.common import (
     load_file,
     say,
     show,
+    window_warnings,
 )
 from auvsmc.cli.options import ALLOW_IMPORT, FORMATS, OUT_DIR, OVERWRITE, STYLE
 from auvsmc.cli.study_plan import StudyOptions, plan_study
@@ -117,6 +118,13 @@ def _study_command(opts: StudyOptions) -> None:
 
     study, samples = plan_study(opts)
     for reason in study.sampling_warnings():
+        say(f"warning: {reason}", style="yellow")
+    # A metric window past the end gives NaN in every run (the study would say so only after).
+    base_duration = study.source.scenario.duration
+    durations = sorted({float(point.get("duration", base_duration)) for point in study.points})
+    for reason in dict.fromkeys(
+        r for duration in durations for r in window_warnings(study.source.metrics, duration)
+    ):
         say(f"warning: {reason}", style="yellow")
     say(
         f"{opts.file}: {study.n_runs:,} runs = {study.n_points} grid point(s) x "

@@ -92,6 +92,20 @@ class _TrialsBar:
             self.bar.stop()
 
 
+def _window_warnings(file: Path) -> None:
+    """Warn, before any trial, where a metric window starts past the end of the run: an
+    objective on it is NaN in every trial (``all N trials failed`` would come only after)."""
+    from auvsmc.cli.common import load_file, window_warnings
+    from auvsmc.errors import AuvsmcError
+
+    try:
+        source = load_file(file, allow_import=False)
+    except AuvsmcError:
+        return  # tune() reports the file's problem in its own words
+    for reason in window_warnings(source.metrics, source.scenario.duration):
+        _say(f"warning: {reason}", style="yellow")
+
+
 def tune_command(
     file: Annotated[
         Path, typer.Argument(help="Scenario file (.toml) with [uncertainty] and [tune].")
@@ -128,6 +142,7 @@ def tune_command(
     from auvsmc.errors import AuvsmcError
     from auvsmc.tuning import tune
 
+    _window_warnings(file)
     bar = _TrialsBar()
     options: dict[str, Any] = {"holdout": holdout, "seed": seed}
 
