@@ -125,6 +125,7 @@ def test_every_scenario_file_field_has_a_description() -> None:
         "[controllers.asmc]",
         "[study]",
         "[rudders]",
+        "[drag]",
         "[tune]",
     ):
         assert expected in titles

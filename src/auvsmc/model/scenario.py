@@ -28,6 +28,7 @@ from auvsmc.model.coefficients import (
     PlantCoefficients,
     plant_coefficients,
 )
+from auvsmc.model.drag import CrossFlowDrag
 from auvsmc.model.inputs import (
     reference_mean_square,
     time_tables,
@@ -60,6 +61,7 @@ from auvsmc.model.plant import (
 __all__ = [
     "ChannelNoise",
     "ConstantTerm",
+    "CrossFlowDrag",
     "InitialState",
     "Noise",
     "OceanCurrent",
@@ -154,6 +156,11 @@ class PackedScenario:
                 self.noise_std[i] = math.sqrt(mean_square / 10.0 ** (channel.snr_db / 10.0))
         self.singular_tol = float(sc.singular_tol)
         self.divergence_bound = float(sc.divergence_bound)
+        #: The cross-flow drag (:meth:`CrossFlowDrag.packed`; all zeros when off), solved
+        #: through the mass matrix of the scenario's Table-1 set (Table 1 itself for
+        #: matrices given directly).
+        hydro = sc.coefficients
+        self.drag = sc.drag.packed(hydro if isinstance(hydro, HydrodynamicCoefficients) else None)
         for array in vars(self).values():
             if isinstance(array, np.ndarray):
                 array.setflags(write=False)
@@ -182,6 +189,9 @@ class Scenario(StrictModel):
     rudders : RudderLimits
         The rudders as actuators: saturation, rate limit, servo lag, delay, dead band and
         quantisation (paper: ideal rudders without limits).
+    drag : CrossFlowDrag
+        The hull's cross-flow drag d1, d2 of eqs. (1)-(2) (SPEC §10; paper: none, Remark 1,
+        ``scale = 0``) and whether the controller models it.
     duration, ts, n_sub
         Duration T (20), controller sample time Ts (1e-3, zero-order hold), RK4 steps per
         sample (1). ``duration`` must be an integer multiple of ``ts``.
@@ -212,6 +222,10 @@ class Scenario(StrictModel):
         Noise(), description="measurement noise; false: none"
     )
     rudders: RudderLimits = Field(RudderLimits(), description="rudder angle and rate limits")
+    drag: CrossFlowDrag = Field(
+        CrossFlowDrag(),
+        description="cross-flow drag d1, d2 of eqs. (1)-(2); scale = 0 (default): none",
+    )
     duration: float = Field(20.0, gt=0, description="duration T (normalized time, > 0)")
     ts: float = Field(1e-3, gt=0, description="controller sample time Ts (normalized time, > 0)")
     n_sub: int = Field(1, ge=1, le=1000, description="RK4 steps per sample (1..1000)")

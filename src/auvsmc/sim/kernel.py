@@ -41,6 +41,7 @@ from auvsmc.control.surfaces import (
     sliding_variables,
 )
 from auvsmc.model.actuators import apply_rate_limit, saturate
+from auvsmc.model.drag import DRAG_CONTROLLER, drag_acceleration
 from auvsmc.model.inputs import TABLE_DIST, disturbance_on_plant
 from auvsmc.model.plant import CoefficientTuple
 from auvsmc.sim import kernel_inputs
@@ -78,6 +79,7 @@ __all__ = [
     "params_tuple",
     "plant_only",
     "servo_model",
+    "with_nominal_drag",
 ]
 # The inputs and stop codes stay public here too (the engine and the interfaces import them
 # from the kernel).
@@ -123,6 +125,23 @@ def controller_step(
 
 
 @jit_inline
+def with_nominal_drag(
+    ref: ReferenceSample, measured: Measured, drag: NDArray[np.float64]
+) -> ReferenceSample:
+    """The reference as a controller that models the drag sees it (SPEC §10, option).
+
+    With the drag ``D = [dv, dr] = M^-1 [Y_cf, N_cf]`` in the nominal model (evaluated on the
+    measured ``v, r``, times the packed controller multiplier), eq. (18) gains ``D_n =
+    [dv cos psi, dr]`` (``y'' = v' cos psi + ...``, ``psi'' = r'``) and the equivalent control
+    becomes ``B_n^-1 (N_r'' - A_n [v, r] - D_n + R)``. ``N_r''`` of eq. (21) holds ``y_d''`` and
+    ``psi_d''`` only there, so ``-D_n`` enters as a change of those two entries: the
+    surfaces (which read neither) and :func:`controller_step` are unchanged.
+    """
+    dv, dr = drag_acceleration(measured.v, measured.r, drag, drag[DRAG_CONTROLLER])
+    return (ref[0], ref[1], ref[2] - dv * math.cos(measured.psi), ref[3], ref[4], ref[5] - dr)
+
+
+@jit_inline
 def params_tuple(a: NDArray[np.float64]) -> Params:
     """The :data:`~auvsmc.control.laws.N_PARAMS` law parameters of an array, as a tuple."""
     return (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11])
@@ -162,7 +181,7 @@ def closed_loop(
     (status, last)
         Status code (see :data:`STATUS_CODES`) and the index of the last complete sample.
     """
-    x_out, noise, table = out.x, times.noise, times.table
+    x_out, noise, table, drag = out.x, times.noise, times.table, times.drag
     n = x_out.shape[0]
     n_state = law.state0.shape[0]
     n_int = n_state if law.adapt_mode == ADAPT_CONTINUOUS else 0
@@ -216,11 +235,15 @@ def closed_loop(
 
         # Controller: measured state, surfaces, reaching term, equivalent control.
         noise_k = (noise[k, 0], noise[k, 1], noise[k, 2], noise[k, 3], noise[k, 4])
+        measured = measure(z, noise_k)
+        ref_k = reference_sample(times.ref_table, row)
+        if drag[DRAG_CONTROLLER] != 0.0:
+            ref_k = with_nominal_drag(ref_k, measured, drag)
         code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_prev = controller_step(
             stage_law,
             nominal,
-            measure(z, noise_k),
-            reference_sample(times.ref_table, row),
+            measured,
+            ref_k,
             (c0, c1),
             limits.singular_tol,
             cos_prev,

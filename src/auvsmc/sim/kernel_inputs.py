@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc.control.laws import Params
+from auvsmc.model.drag import NO_DRAG
 
 __all__ = [
     "STATUS_CODES",
@@ -93,6 +94,9 @@ class TimeInputs(NamedTuple):
     ts: float
     #: RK4 steps per sample.
     n_sub: int
+    #: The true plant's cross-flow drag and the controller's view of it, packed
+    #: (:meth:`auvsmc.model.drag.CrossFlowDrag.packed`; default none, the paper's model).
+    drag: NDArray[np.float64] = NO_DRAG
 
 
 class LimitInputs(NamedTuple):

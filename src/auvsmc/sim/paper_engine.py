@@ -123,7 +123,7 @@ def pack_run(
         int(controller.adaptation_mode),
         np.asarray(controller.lam, dtype=np.float64),
     )
-    times = TimeInputs(p.table, p.ref_table, measurement_noise(p, sequence), p.ts, p.n_sub)
+    times = TimeInputs(p.table, p.ref_table, measurement_noise(p, sequence), p.ts, p.n_sub, p.drag)
     limits = kernel_limits(p)
     out = (workspace or Workspace()).get(("paper", p.n_samples, n_state), _outputs(p, n_state))
     return PackedRun(law, NominalInputs(p.coef_nominal, p.u, p.x0), times, limits, out)

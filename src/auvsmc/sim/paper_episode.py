@@ -78,7 +78,7 @@ class PaperEpisode(Episode):
         self._x[:5] = p.x0
         self._held = np.zeros(2)
         self._queue = np.zeros((max(scenario.rudders.delay) + 1, 2))
-        self._times = TimeInputs(p.table, p.ref_table, self._noise, p.ts, p.n_sub)
+        self._times = TimeInputs(p.table, p.ref_table, self._noise, p.ts, p.n_sub, p.drag)
         self.k = 0
 
     @property

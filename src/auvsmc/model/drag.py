@@ -1,0 +1,337 @@
+"""Cross-flow drag: the terms d1(v, r), d2(v, r) of eqs. (1)-(2) that Remark 1 drops (SPEC §10).
+
+Strip theory as in Healey & Lienard (1993) and MSS ``crossFlowDrag.m`` / ``npsauv.m`` (with
+``w = q = 0``): each cross-section of the hull, at ``x`` from the origin, sees the local
+cross-flow ``w(x) = v + x r`` and contributes a drag ``Cd h(x) w|w|`` per unit length, so
+
+    Y_cf = -(rho/2) ∫ Cd h(x) (v + x r)|v + x r| dx,
+    N_cf = -(rho/2) ∫ Cd h(x) x (v + x r)|v + x r| dx      over the hull [x_tail, x_nose].
+
+**Normalization** [choice, stated once here]. Eqs. (1)-(2) are written in the paper's
+normalized units (Table 1 is in the SNAME prime system with ``L = 1``, and the surge speed
+``u = 3`` appears explicitly): every force is a force / (½ rho L²) in the model's speed unit
+squared, e.g. ``Y_v u v``; masses are / (½ rho L³). The drag is written in the same units:
+
+    Y_cf = -Cd ∫ h(x) (v + x r)|v + x r| dx,   N_cf = -Cd ∫ h(x) x (v + x r)|v + x r| dx,
+
+``rho/2`` being absorbed by the normalization, ``x`` and ``h`` in vehicle lengths, ``v`` and
+``r`` the model's (unscaled by ``u``). Both sides of (1)-(2) are then quadratic in speed, as
+the prime system needs: dividing by ``u²`` gives the SNAME primes
+``Y'_cf = -Cd ∫ h' (v' + x' r')|v' + x' r'| dx'`` with ``v' = v/u``, ``r' = r L/u``, exactly as
+``Y_v u v = u² Y'_v v'``. In these units the limits are ``Y_cf = -Cd L h v|v|`` (``r = 0``,
+constant ``h``) and ``N_cf = -Cd h (L⁴/32) r|r|`` (``v = 0``, hull ``[-L/2, L/2]``), ``L = 1``.
+
+The forces enter the right-hand sides of (1)-(2), the sides the mass matrix
+``M = [[m - Y_v', m x_G - Y_r'], [m x_G - N_v', I_z - N_r']]`` multiplies, and are solved with
+them: ``[v', r'] = A u [v, r] + B u² delta + M^-1 [Y_cf, N_cf]`` (the linear part is eqs. (3)-(4)
+unchanged). ``M`` is the nominal Table-1 matrix [choice]: the scenario's own
+:class:`~auvsmc.model.coefficients.HydrodynamicCoefficients` when it gives them, else Table 1
+(the printed matrices of eq. (7) carry no ``M``); the parameter variation of eq. (39) does not
+vary it.
+
+**Quadrature.** For constant ``h`` a closed form; for an ``h(x)`` table (linear between its
+points) Gauss–Legendre on every table segment. ``w|w|`` has a kink at the root
+``x* = -v/r`` of the cross-flow; both split the hull there, so that each piece has one sign of
+``w`` and a polynomial integrand (degree 3 and 4 for a linear ``h``): the closed form is then
+exact, and :data:`GAUSS_POINTS` = 3 Gauss–Legendre points (exact to degree 5) agree with it to
+rounding. On a piece ``[p, q]`` of midpoint ``c``, length ``l`` and ``w_c = v + c r`` the closed
+form is written about the midpoint, ``∫ w² dx = w_c² l + r² l³/12`` and
+``∫ x w² dx = c (w_c² l + r² l³/12) + w_c r l³/6``: every term of the first is non-negative, and
+nothing is divided by ``r``, so a small ``|r|`` (the root outside the hull, one piece) loses no
+digits — this is the small-``|r|`` branch.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field, model_validator
+
+from auvsmc._jit import jit_inline
+from auvsmc.errors import InputError
+from auvsmc.model.bounds import FromList, StrictModel
+from auvsmc.model.coefficients import TABLE1, HydrodynamicCoefficients
+
+__all__ = [
+    "DRAG_CONTROLLER",
+    "DRAG_SCALE",
+    "GAUSS_POINTS",
+    "NO_DRAG",
+    "CrossFlowDrag",
+    "cross_flow_drag",
+    "drag_acceleration",
+    "hull_integrals",
+    "mass_matrix_inverse",
+]
+
+# Layout of the packed drag array (:meth:`CrossFlowDrag.packed`), read by the compiled loop:
+#: Multiplier of the plant's drag (0: the plant has none).
+DRAG_SCALE = 0
+#: Multiplier of the drag in the controller's equivalent control (0: unmodelled, eq. (18)).
+DRAG_CONTROLLER = 1
+_CD = 2
+#: ``M^-1`` row by row (4 entries).
+_MINV = 3
+_X_TAIL, _X_NOSE, _H, _N_SEG, _N_GAUSS = 7, 8, 9, 10, 11
+_HEADER = 12
+
+#: Gauss–Legendre points per piece of an ``h(x)`` table: exact for the integrands (degree <= 4
+#: on a piece where ``h`` is linear and ``w`` has one sign).
+GAUSS_POINTS = 3
+
+#: No drag anywhere (the paper's model, Remark 1): the default of the kernel's inputs.
+NO_DRAG = np.zeros(_HEADER)
+NO_DRAG.setflags(write=False)
+
+#: Bound of a drag multiplier, of ``Cd`` and of a hull height (normalized).
+MAX_DRAG = 1e3
+
+HullPoint = Annotated[tuple[float, float], FromList]
+
+
+class CrossFlowDrag(StrictModel):
+    """The hull's cross-flow drag (SPEC §10; the d1, d2 of eqs. (1)-(2)); off by default.
+
+    The default hull [choice] is NPS AUV II's proportions in MSS ``npsauv.m`` scaled to the
+    paper's ``L = 1``: constant height ``h = 0.1``, ``Cd = 0.5``, ``x`` in ``[-0.5, 0.5]``.
+    ``scale`` multiplies the drag (0, the default, is the paper's model: no drag, and the runs
+    are bit-identical to a scenario without this section). Normalization and quadrature: see
+    :mod:`auvsmc.model.drag`.
+    """
+
+    scale: float = Field(
+        0.0,
+        ge=0,
+        le=MAX_DRAG,
+        description="multiplier of the drag (1; 0..1000); 0: off, the paper's model (Remark 1)",
+    )
+    cd: float = Field(
+        0.5, ge=0, le=MAX_DRAG, description="cross-flow drag coefficient Cd (1; 0..1000)"
+    )
+    h: float = Field(
+        0.1,
+        ge=0,
+        le=MAX_DRAG,
+        description="constant hull height h (vehicle lengths; 0..1000); not with h_table",
+    )
+    x_tail: float = Field(
+        -0.5, ge=-MAX_DRAG, le=MAX_DRAG, description="tail end of the hull (vehicle lengths)"
+    )
+    x_nose: float = Field(
+        0.5,
+        ge=-MAX_DRAG,
+        le=MAX_DRAG,
+        description="nose end of the hull (vehicle lengths; > x_tail)",
+    )
+    h_table: Annotated[tuple[HullPoint, ...], FromList] | None = Field(
+        None,
+        description=(
+            "hull height profile as [x, h] points (vehicle lengths; x increasing from x_tail "
+            "to x_nose, h in 0..1000), linear in between; not set: the constant h"
+        ),
+    )
+    controller: Literal["unmodelled", "nominal"] = Field(
+        "unmodelled",
+        description=(
+            "the controller's view: 'unmodelled' keeps the linear model of eq. (18); "
+            "'nominal' adds this drag (scaled) to its equivalent control"
+        ),
+    )
+
+    @model_validator(mode="after")
+    def _hull(self) -> CrossFlowDrag:
+        if not self.x_tail < self.x_nose:
+            raise InputError(
+                f"x_nose: must be greater than x_tail = {self.x_tail}, got {self.x_nose}"
+            )
+        if self.h_table is None:
+            return self
+        if "h" in self.model_fields_set:
+            raise InputError("h: give the constant h or h_table, not both")
+        xs = [p[0] for p in self.h_table]
+        if len(xs) < 2:
+            raise InputError(f"h_table: needs at least 2 points [x, h], got {len(xs)}")
+        for i, (x, h) in enumerate(self.h_table):
+            if not (0.0 <= h <= MAX_DRAG):
+                raise InputError(f"h_table.{i}: h must be in 0..{MAX_DRAG:g}, got {h}")
+            if not (self.x_tail <= x <= self.x_nose):
+                raise InputError(
+                    f"h_table.{i}: x must be on the hull [x_tail, x_nose] = "
+                    f"[{self.x_tail}, {self.x_nose}], got {x}"
+                )
+            if i > 0 and not x > xs[i - 1]:
+                raise InputError(
+                    f"h_table.{i}: x must increase (after {xs[i - 1]}), got {x}: the table is "
+                    "out of order"
+                )
+        if xs[0] != self.x_tail or xs[-1] != self.x_nose:
+            raise InputError(
+                f"h_table: must run from x_tail = {self.x_tail} to x_nose = {self.x_nose}, "
+                f"got {xs[0]} .. {xs[-1]}"
+            )
+        return self
+
+    @property
+    def on(self) -> bool:
+        """Whether the plant has drag (``scale > 0`` and a hull that produces any)."""
+        return self.scale > 0.0
+
+    def packed(self, hydrodynamic: HydrodynamicCoefficients | None = None) -> NDArray[np.float64]:
+        """The drag as the compiled loop reads it (:data:`NO_DRAG` when off).
+
+        Parameters
+        ----------
+        hydrodynamic : HydrodynamicCoefficients, optional
+            The set whose mass matrix ``M`` the drag is solved through (default Table 1).
+        """
+        if not self.on:
+            return NO_DRAG
+        header = np.zeros(_HEADER)
+        header[DRAG_SCALE] = self.scale
+        header[DRAG_CONTROLLER] = self.scale if self.controller == "nominal" else 0.0
+        header[_CD] = self.cd
+        header[_MINV : _MINV + 4] = mass_matrix_inverse(hydrodynamic or TABLE1).ravel()
+        header[_X_TAIL], header[_X_NOSE], header[_H] = self.x_tail, self.x_nose, self.h
+        parts = [header]
+        if self.h_table is not None:
+            table = np.array(self.h_table, dtype=np.float64)
+            nodes, weights = np.polynomial.legendre.leggauss(GAUSS_POINTS)
+            header[_N_SEG] = table.shape[0] - 1
+            header[_N_GAUSS] = GAUSS_POINTS
+            parts += [nodes, weights, table[:, 0], table[:, 1]]
+        out = np.concatenate(parts)
+        out.setflags(write=False)
+        return out
+
+
+def mass_matrix_inverse(hydrodynamic: HydrodynamicCoefficients) -> NDArray[np.float64]:
+    """``M^-1`` of eqs. (1)-(2), ``M = [[m - Y_v', m x_G - Y_r'], [m x_G - N_v', I_z - N_r']]``.
+
+    Examples
+    --------
+    >>> from auvsmc.model.coefficients import TABLE1
+    >>> mass_matrix_inverse(TABLE1).round(2).tolist()
+    [[14.5, -9.65], [-9.65, 391.04]]
+    """
+    h = hydrodynamic
+    mass = np.array([[h.m - h.Yvdot, h.m * h.xG - h.Yrdot], [h.m * h.xG - h.Nvdot, h.Iz - h.Nrdot]])
+    return np.linalg.inv(mass)
+
+
+@jit_inline
+def _piece(v: float, r: float, p: float, q: float) -> tuple[float, float]:
+    # ∫ w|w| dx and ∫ x w|w| dx on [p, q], where w = v + x r has one sign: about the midpoint.
+    c = 0.5 * (p + q)
+    ln = q - p
+    wc = v + c * r
+    l3 = ln * ln * ln
+    i0 = wc * wc * ln + r * r * l3 / 12.0
+    i1 = c * i0 + wc * r * l3 / 6.0
+    sign = 1.0 if wc > 0.0 else (-1.0 if wc < 0.0 else 0.0)
+    return sign * i0, sign * i1
+
+
+@jit_inline
+def _gauss_piece(
+    v: float, r: float, p: float, q: float, seg: tuple[float, float, float, float], drag: NDArray
+) -> tuple[float, float]:
+    # ∫ h w|w| dx and ∫ h x w|w| dx on [p, q] (inside one table segment, w of one sign), with h
+    # linear through the segment's ends seg = (x_a, h_a, x_b, h_b).
+    x_a, h_a, x_b, h_b = seg
+    n = int(drag[_N_GAUSS])
+    half = 0.5 * (q - p)
+    mid = 0.5 * (p + q)
+    slope = (h_b - h_a) / (x_b - x_a)
+    iy = inn = 0.0
+    for k in range(n):
+        x = mid + half * drag[_HEADER + k]
+        weight = half * drag[_HEADER + n + k]
+        w = v + x * r
+        f = (h_a + slope * (x - x_a)) * w * abs(w)
+        iy += weight * f
+        inn += weight * f * x
+    return iy, inn
+
+
+@jit_inline
+def hull_integrals(v: float, r: float, drag: NDArray) -> tuple[float, float]:
+    """``∫ h(x) w|w| dx`` and ``∫ h(x) x w|w| dx`` over the hull, ``w = v + x r``.
+
+    Parameters
+    ----------
+    v, r : float
+        Sway velocity and yaw rate (normalized, as in eqs. (1)-(2)).
+    drag : ndarray
+        The packed drag (:meth:`CrossFlowDrag.packed`).
+
+    Returns
+    -------
+    (float, float)
+        The two integrals (normalized: vehicle lengths and the model's speed unit); the hull
+        is split at the cross-flow's root ``x* = -v/r``.
+    """
+    x_tail, x_nose = drag[_X_TAIL], drag[_X_NOSE]
+    root = -v / r if r != 0.0 else math.inf
+    n_seg = int(drag[_N_SEG])
+    if n_seg == 0:
+        h = drag[_H]
+        if x_tail < root < x_nose:
+            ya, na = _piece(v, r, x_tail, root)
+            yb, nb = _piece(v, r, root, x_nose)
+            return h * (ya + yb), h * (na + nb)
+        y0, n0 = _piece(v, r, x_tail, x_nose)
+        return h * y0, h * n0
+    n = int(drag[_N_GAUSS])
+    xs = _HEADER + 2 * n
+    hs = xs + n_seg + 1
+    iy = inn = 0.0
+    for i in range(n_seg):
+        seg = (drag[xs + i], drag[hs + i], drag[xs + i + 1], drag[hs + i + 1])
+        a, b = seg[0], seg[2]
+        if a < root < b:
+            ya, na = _gauss_piece(v, r, a, root, seg, drag)
+            yb, nb = _gauss_piece(v, r, root, b, seg, drag)
+            iy += ya + yb
+            inn += na + nb
+        else:
+            y0, n0 = _gauss_piece(v, r, a, b, seg, drag)
+            iy += y0
+            inn += n0
+    return iy, inn
+
+
+@jit_inline
+def drag_acceleration(v: float, r: float, drag: NDArray, scale: float) -> tuple[float, float]:
+    """The drag's contribution to ``(v', r')``: ``scale M^-1 [Y_cf, N_cf]`` (eqs. (1)-(2)).
+
+    ``Y_cf = -Cd ∫ h w|w| dx``, ``N_cf = -Cd ∫ h x w|w| dx`` (normalized; see the module), on
+    the right-hand sides of (1)-(2), solved through the mass matrix packed with the drag.
+    """
+    iy, inn = hull_integrals(v, r, drag)
+    cd = drag[_CD]
+    y_cf = -scale * cd * iy
+    n_cf = -scale * cd * inn
+    m = _MINV
+    return drag[m] * y_cf + drag[m + 1] * n_cf, drag[m + 2] * y_cf + drag[m + 3] * n_cf
+
+
+def cross_flow_drag(v: float, r: float, drag: CrossFlowDrag) -> tuple[float, float]:
+    """The cross-flow drag ``(Y_cf, N_cf)`` of a hull at ``(v, r)``, times its ``scale``
+    (normalized force and moment of eqs. (1)-(2); see :mod:`auvsmc.model.drag`).
+
+    Examples
+    --------
+    >>> y, n = cross_flow_drag(0.2, 0.0, CrossFlowDrag(scale=1.0))
+    >>> round(y, 12)  # -Cd L h v|v| = -0.5 * 1 * 0.1 * 0.04
+    -0.002
+    >>> y, n = cross_flow_drag(0.0, 2.0, CrossFlowDrag(scale=1.0))
+    >>> round(n, 12)  # -Cd h (L^4/32) r|r| = -0.5 * 0.1 * 4 / 32
+    -0.00625
+    """
+    if not drag.on:
+        return 0.0, 0.0
+    iy, inn = hull_integrals(float(v), float(r), drag.packed())
+    return -drag.scale * drag.cd * iy, -drag.scale * drag.cd * inn
