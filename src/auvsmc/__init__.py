@@ -55,6 +55,7 @@ if TYPE_CHECKING:
     from auvsmc.model.scenario import (
         ChannelNoise,
         ConstantTerm,
+        CrossFlowDrag,
         InitialState,
         Noise,
         OceanCurrent,
@@ -89,6 +90,7 @@ __all__ = [
     "ConstantProportionalSMC",
     "ConstantRateSMC",
     "ConstantTerm",
+    "CrossFlowDrag",
     "ExponentialSMC",
     "HydrodynamicCoefficients",
     "InitialState",
@@ -153,6 +155,7 @@ _EXPORTS = {
         [
             "ChannelNoise",
             "ConstantTerm",
+            "CrossFlowDrag",
             "InitialState",
             "Noise",
             "OceanCurrent",

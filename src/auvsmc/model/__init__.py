@@ -2,7 +2,8 @@
 
 Owns the plant coefficients (Table 1, eqs. (1)-(2)), the plant's equations of motion
 (eqs. (3)-(7), variation (39)), the time-dependent inputs (references, disturbances, ocean
-current and the time tables of the loop), the rudders as actuators (limits, servo, delay, dead
+current and the time tables of the loop), the hull's cross-flow drag (``drag``, the d1, d2 of
+eqs. (1)-(2)), the rudders as actuators (limits, servo, delay, dead
 band, quantisation), and the validated :class:`Scenario` model with its packed, kernel-ready
 form. The scenario's parts: ``bounds`` (shared bounds and field types), ``parts`` (reference,
 initial state, parameter variation, noise), ``disturbances`` (disturbances and the ocean
@@ -24,10 +25,12 @@ if TYPE_CHECKING:
         PlantCoefficients,
         plant_coefficients,
     )
+    from auvsmc.model.drag import cross_flow_drag
     from auvsmc.model.plant import STATE_NAMES, plant_derivative
     from auvsmc.model.scenario import (
         ChannelNoise,
         ConstantTerm,
+        CrossFlowDrag,
         InitialState,
         Noise,
         OceanCurrent,
@@ -50,6 +53,7 @@ __all__ = [
     "TABLE1",
     "ChannelNoise",
     "ConstantTerm",
+    "CrossFlowDrag",
     "HydrodynamicCoefficients",
     "InitialState",
     "Noise",
@@ -66,6 +70,7 @@ __all__ = [
     "SmoothRampTerm",
     "SmoothStepTerm",
     "StepDisturbance",
+    "cross_flow_drag",
     "paper_scenario",
     "plant_coefficients",
     "plant_derivative",
@@ -78,6 +83,7 @@ _EXPORTS = {
     "plant_coefficients": "auvsmc.model.coefficients",
     "ChannelNoise": "auvsmc.model.scenario",
     "ConstantTerm": "auvsmc.model.scenario",
+    "CrossFlowDrag": "auvsmc.model.scenario",
     "InitialState": "auvsmc.model.scenario",
     "Noise": "auvsmc.model.scenario",
     "OceanCurrent": "auvsmc.model.scenario",
@@ -94,6 +100,7 @@ _EXPORTS = {
     "StepDisturbance": "auvsmc.model.scenario",
     "paper_scenario": "auvsmc.model.scenario",
     "STATE_NAMES": "auvsmc.model.plant",
+    "cross_flow_drag": "auvsmc.model.drag",
     "plant_derivative": "auvsmc.model.plant",
 }
 
