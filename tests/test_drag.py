@@ -115,9 +115,9 @@ def test_compiled_derivative_solves_equations_1_and_2_with_the_drag() -> None:
         drag=CrossFlowDrag(scale=2.5, cd=0.7, h=0.12),
     )
     p = sc.packed
-    times = TimeInputs(p.table, p.ref_table, np.zeros((1, 5)), p.ts, p.n_sub, p.drag)
+    times = TimeInputs(p.table, p.ref_table, np.zeros((1, 5)), p.ts, p.n_sub)
     servo = servo_model(p.time_constant, p.rate_max)
-    setup = SampleSetup(times, p.ts, servo, p.u)
+    setup = SampleSetup(times, p.ts, servo, p.u, p.drag)
     h = TABLE1
     mass = np.array([[h.m - h.Yvdot, h.m * h.xG - h.Yrdot], [h.m * h.xG - h.Nvdot, h.Iz - h.Nrdot]])
     u = 3.0

@@ -44,13 +44,15 @@ digits — this is the small-``|r|`` branch.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
+from numba import types
+from numba.extending import overload
 from numpy.typing import NDArray
 from pydantic import Field, model_validator
 
-from auvsmc._jit import jit_inline
+from auvsmc._jit import jit, jit_inline
 from auvsmc.errors import InputError
 from auvsmc.model.bounds import FromList, StrictModel
 from auvsmc.model.coefficients import TABLE1, HydrodynamicCoefficients
@@ -58,16 +60,25 @@ from auvsmc.model.coefficients import TABLE1, HydrodynamicCoefficients
 __all__ = [
     "DRAG_CONTROLLER",
     "DRAG_SCALE",
+    "DRAG_SIZE",
     "GAUSS_POINTS",
+    "MAX_TABLE_POINTS",
     "NO_DRAG",
     "CrossFlowDrag",
+    "DragTuple",
+    "controller_drag",
     "cross_flow_drag",
     "drag_acceleration",
     "hull_integrals",
     "mass_matrix_inverse",
+    "plant_drag",
 ]
 
-# Layout of the packed drag array (:meth:`CrossFlowDrag.packed`), read by the compiled loop:
+# Layout of the packed drag (:meth:`CrossFlowDrag.packed`), read by the compiled loop. It is a
+# tuple of floats, not an array: every RK4 stage receives it, and an array there costs two
+# atomic reference counts per stage (an array beside the time tables slowed the paper's runs
+# without drag by 25 %, measured); a tuple is plain values. Without drag it is None, a type of
+# its own: the kernel is then compiled without any drag code (see plant_drag).
 #: Multiplier of the plant's drag (0: the plant has none).
 DRAG_SCALE = 0
 #: Multiplier of the drag in the controller's equivalent control (0: unmodelled, eq. (18)).
@@ -75,16 +86,26 @@ DRAG_CONTROLLER = 1
 _CD = 2
 #: ``M^-1`` row by row (4 entries).
 _MINV = 3
-_X_TAIL, _X_NOSE, _H, _N_SEG, _N_GAUSS = 7, 8, 9, 10, 11
-_HEADER = 12
+_X_TAIL, _X_NOSE, _H, _N_SEG = 7, 8, 9, 10
+_HEADER = 11
 
 #: Gauss–Legendre points per piece of an ``h(x)`` table: exact for the integrands (degree <= 4
 #: on a piece where ``h`` is linear and ``w`` has one sign).
 GAUSS_POINTS = 3
+#: Most points of an ``h(x)`` table (the packed drag has a fixed size).
+MAX_TABLE_POINTS = 16
+_NODES = _HEADER
+_WEIGHTS = _NODES + GAUSS_POINTS
+_XS = _WEIGHTS + GAUSS_POINTS
+_HS = _XS + MAX_TABLE_POINTS
+#: Length of the packed drag.
+DRAG_SIZE = _HS + MAX_TABLE_POINTS
+
+#: The packed drag: :data:`DRAG_SIZE` floats.
+DragTuple = tuple[float, ...]
 
 #: No drag anywhere (the paper's model, Remark 1): the default of the kernel's inputs.
-NO_DRAG = np.zeros(_HEADER)
-NO_DRAG.setflags(write=False)
+NO_DRAG = None
 
 #: Bound of a drag multiplier, of ``Cd`` and of a hull height (normalized).
 MAX_DRAG = 1e3
@@ -152,8 +173,8 @@ class CrossFlowDrag(StrictModel):
         if "h" in self.model_fields_set:
             raise InputError("h: give the constant h or h_table, not both")
         xs = [p[0] for p in self.h_table]
-        if len(xs) < 2:
-            raise InputError(f"h_table: needs at least 2 points [x, h], got {len(xs)}")
+        if not 2 <= len(xs) <= MAX_TABLE_POINTS:
+            raise InputError(f"h_table: needs 2 to {MAX_TABLE_POINTS} points [x, h], got {len(xs)}")
         for i, (x, h) in enumerate(self.h_table):
             if not (0.0 <= h <= MAX_DRAG):
                 raise InputError(f"h_table.{i}: h must be in 0..{MAX_DRAG:g}, got {h}")
@@ -179,7 +200,7 @@ class CrossFlowDrag(StrictModel):
         """Whether the plant has drag (``scale > 0`` and a hull that produces any)."""
         return self.scale > 0.0
 
-    def packed(self, hydrodynamic: HydrodynamicCoefficients | None = None) -> NDArray[np.float64]:
+    def packed(self, hydrodynamic: HydrodynamicCoefficients | None = None) -> DragTuple | None:
         """The drag as the compiled loop reads it (:data:`NO_DRAG` when off).
 
         Parameters
@@ -188,23 +209,23 @@ class CrossFlowDrag(StrictModel):
             The set whose mass matrix ``M`` the drag is solved through (default Table 1).
         """
         if not self.on:
-            return NO_DRAG
-        header = np.zeros(_HEADER)
-        header[DRAG_SCALE] = self.scale
-        header[DRAG_CONTROLLER] = self.scale if self.controller == "nominal" else 0.0
-        header[_CD] = self.cd
-        header[_MINV : _MINV + 4] = mass_matrix_inverse(hydrodynamic or TABLE1).ravel()
-        header[_X_TAIL], header[_X_NOSE], header[_H] = self.x_tail, self.x_nose, self.h
-        parts = [header]
+            return None
+        out = np.zeros(DRAG_SIZE)
+        out[DRAG_SCALE] = self.scale
+        out[DRAG_CONTROLLER] = self.scale if self.controller == "nominal" else 0.0
+        out[_CD] = self.cd
+        out[_MINV : _MINV + 4] = mass_matrix_inverse(hydrodynamic or TABLE1).ravel()
+        out[_X_TAIL], out[_X_NOSE], out[_H] = self.x_tail, self.x_nose, self.h
         if self.h_table is not None:
             table = np.array(self.h_table, dtype=np.float64)
+            n = table.shape[0]
+            out[_N_SEG] = n - 1
             nodes, weights = np.polynomial.legendre.leggauss(GAUSS_POINTS)
-            header[_N_SEG] = table.shape[0] - 1
-            header[_N_GAUSS] = GAUSS_POINTS
-            parts += [nodes, weights, table[:, 0], table[:, 1]]
-        out = np.concatenate(parts)
-        out.setflags(write=False)
-        return out
+            out[_NODES : _NODES + GAUSS_POINTS] = nodes
+            out[_WEIGHTS : _WEIGHTS + GAUSS_POINTS] = weights
+            out[_XS : _XS + n] = table[:, 0]
+            out[_HS : _HS + n] = table[:, 1]
+        return tuple(float(x) for x in out)
 
 
 def mass_matrix_inverse(hydrodynamic: HydrodynamicCoefficients) -> NDArray[np.float64]:
@@ -236,19 +257,18 @@ def _piece(v: float, r: float, p: float, q: float) -> tuple[float, float]:
 
 @jit_inline
 def _gauss_piece(
-    v: float, r: float, p: float, q: float, seg: tuple[float, float, float, float], drag: NDArray
+    v: float, r: float, p: float, q: float, seg: tuple[float, float, float, float], drag: DragTuple
 ) -> tuple[float, float]:
     # ∫ h w|w| dx and ∫ h x w|w| dx on [p, q] (inside one table segment, w of one sign), with h
     # linear through the segment's ends seg = (x_a, h_a, x_b, h_b).
     x_a, h_a, x_b, h_b = seg
-    n = int(drag[_N_GAUSS])
     half = 0.5 * (q - p)
     mid = 0.5 * (p + q)
     slope = (h_b - h_a) / (x_b - x_a)
     iy = inn = 0.0
-    for k in range(n):
-        x = mid + half * drag[_HEADER + k]
-        weight = half * drag[_HEADER + n + k]
+    for k in range(GAUSS_POINTS):
+        x = mid + half * drag[_NODES + k]
+        weight = half * drag[_WEIGHTS + k]
         w = v + x * r
         f = (h_a + slope * (x - x_a)) * w * abs(w)
         iy += weight * f
@@ -257,14 +277,14 @@ def _gauss_piece(
 
 
 @jit_inline
-def hull_integrals(v: float, r: float, drag: NDArray) -> tuple[float, float]:
+def hull_integrals(v: float, r: float, drag: DragTuple) -> tuple[float, float]:
     """``∫ h(x) w|w| dx`` and ``∫ h(x) x w|w| dx`` over the hull, ``w = v + x r``.
 
     Parameters
     ----------
     v, r : float
         Sway velocity and yaw rate (normalized, as in eqs. (1)-(2)).
-    drag : ndarray
+    drag : tuple of float
         The packed drag (:meth:`CrossFlowDrag.packed`).
 
     Returns
@@ -284,12 +304,9 @@ def hull_integrals(v: float, r: float, drag: NDArray) -> tuple[float, float]:
             return h * (ya + yb), h * (na + nb)
         y0, n0 = _piece(v, r, x_tail, x_nose)
         return h * y0, h * n0
-    n = int(drag[_N_GAUSS])
-    xs = _HEADER + 2 * n
-    hs = xs + n_seg + 1
     iy = inn = 0.0
     for i in range(n_seg):
-        seg = (drag[xs + i], drag[hs + i], drag[xs + i + 1], drag[hs + i + 1])
+        seg = (drag[_XS + i], drag[_HS + i], drag[_XS + i + 1], drag[_HS + i + 1])
         a, b = seg[0], seg[2]
         if a < root < b:
             ya, na = _gauss_piece(v, r, a, root, seg, drag)
@@ -303,8 +320,11 @@ def hull_integrals(v: float, r: float, drag: NDArray) -> tuple[float, float]:
     return iy, inn
 
 
-@jit_inline
-def drag_acceleration(v: float, r: float, drag: NDArray, scale: float) -> tuple[float, float]:
+# Compiled once as its own function, not inlined: inlined into the RK4 loop and the controller
+# it made the first (cold) compilation of a kernel with drag 4 times longer (measured: 43 s
+# against 11 s), for 25 % of speed.
+@jit
+def drag_acceleration(v: float, r: float, drag: DragTuple, scale: float) -> tuple[float, float]:
     """The drag's contribution to ``(v', r')``: ``scale M^-1 [Y_cf, N_cf]`` (eqs. (1)-(2)).
 
     ``Y_cf = -Cd ∫ h w|w| dx``, ``N_cf = -Cd ∫ h x w|w| dx`` (normalized; see the module), on
@@ -316,6 +336,57 @@ def drag_acceleration(v: float, r: float, drag: NDArray, scale: float) -> tuple[
     n_cf = -scale * cd * inn
     m = _MINV
     return drag[m] * y_cf + drag[m + 1] * n_cf, drag[m + 2] * y_cf + drag[m + 3] * n_cf
+
+
+def plant_drag(v: float, r: float, drag: DragTuple | None) -> tuple[bool, float, float]:
+    """The plant's drag acceleration ``(on, dv, dr)`` (:func:`drag_acceleration` times the
+    plant's multiplier); ``on`` is False, and nothing is computed, without drag.
+
+    Compiled by type (:func:`numba.extending.overload`): for ``drag = None`` (no drag, the
+    paper's model) to the constant ``(False, 0.0, 0.0)``, so that a kernel without drag has no
+    drag code at all; inlined beside the paper's RK4 stages behind a run-time test, its
+    never-run code slowed them by 15 % (measured). A run with drag compiles its own kernel.
+    """
+    if drag is None or drag[DRAG_SCALE] == 0.0:
+        return False, 0.0, 0.0
+    dv, dr = drag_acceleration(v, r, drag, drag[DRAG_SCALE])
+    return True, dv, dr
+
+
+def controller_drag(v: float, r: float, drag: DragTuple | None) -> tuple[bool, float, float]:
+    """The drag acceleration in the controller's model, ``(on, dv, dr)`` (the controller's
+    multiplier, 0 when it keeps eq. (18)); compiled by type as :func:`plant_drag`."""
+    if drag is None or drag[DRAG_CONTROLLER] == 0.0:
+        return False, 0.0, 0.0
+    dv, dr = drag_acceleration(v, r, drag, drag[DRAG_CONTROLLER])
+    return True, dv, dr
+
+
+def _by_type(index: int) -> Any:
+    # The compiled forms of plant_drag and controller_drag: nothing for drag = None. (numba
+    # wants the forms' parameters, annotations included, to be the typer's.)
+    def typer(v: Any, r: Any, drag: Any) -> Any:
+        if isinstance(drag, types.NoneType):
+
+            def none(v: Any, r: Any, drag: Any) -> Any:
+                return False, 0.0, 0.0
+
+            return none
+
+        def some(v: Any, r: Any, drag: Any) -> Any:
+            scale = drag[index]
+            if scale == 0.0:
+                return False, 0.0, 0.0
+            dv, dr = drag_acceleration(v, r, drag, scale)
+            return True, dv, dr
+
+        return some
+
+    return typer
+
+
+overload(plant_drag, inline="always")(_by_type(DRAG_SCALE))
+overload(controller_drag, inline="always")(_by_type(DRAG_CONTROLLER))
 
 
 def cross_flow_drag(v: float, r: float, drag: CrossFlowDrag) -> tuple[float, float]:
@@ -331,7 +402,8 @@ def cross_flow_drag(v: float, r: float, drag: CrossFlowDrag) -> tuple[float, flo
     >>> round(n, 12)  # -Cd h (L^4/32) r|r| = -0.5 * 0.1 * 4 / 32
     -0.00625
     """
-    if not drag.on:
+    packed = drag.packed()
+    if packed is None:
         return 0.0, 0.0
-    iy, inn = hull_integrals(float(v), float(r), drag.packed())
+    iy, inn = hull_integrals(float(v), float(r), packed)
     return -drag.scale * drag.cd * iy, -drag.scale * drag.cd * inn

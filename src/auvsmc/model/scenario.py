@@ -156,7 +156,7 @@ class PackedScenario:
                 self.noise_std[i] = math.sqrt(mean_square / 10.0 ** (channel.snr_db / 10.0))
         self.singular_tol = float(sc.singular_tol)
         self.divergence_bound = float(sc.divergence_bound)
-        #: The cross-flow drag (:meth:`CrossFlowDrag.packed`; all zeros when off), solved
+        #: The cross-flow drag (:meth:`CrossFlowDrag.packed`; None when off), solved
         #: through the mass matrix of the scenario's Table-1 set (Table 1 itself for
         #: matrices given directly).
         hydro = sc.coefficients

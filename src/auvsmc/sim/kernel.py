@@ -41,7 +41,7 @@ from auvsmc.control.surfaces import (
     sliding_variables,
 )
 from auvsmc.model.actuators import apply_rate_limit, saturate
-from auvsmc.model.drag import DRAG_CONTROLLER, drag_acceleration
+from auvsmc.model.drag import controller_drag
 from auvsmc.model.inputs import TABLE_DIST, disturbance_on_plant
 from auvsmc.model.plant import CoefficientTuple
 from auvsmc.sim import kernel_inputs
@@ -126,18 +126,18 @@ def controller_step(
 
 @jit_inline
 def with_nominal_drag(
-    ref: ReferenceSample, measured: Measured, drag: NDArray[np.float64]
+    ref: ReferenceSample, measured: Measured, dv: float, dr: float
 ) -> ReferenceSample:
-    """The reference as a controller that models the drag sees it (SPEC §10, option).
+    """The reference as a controller that models the drag sees it (SPEC §10a, option).
 
-    With the drag ``D = [dv, dr] = M^-1 [Y_cf, N_cf]`` in the nominal model (evaluated on the
-    measured ``v, r``, times the packed controller multiplier), eq. (18) gains ``D_n =
-    [dv cos psi, dr]`` (``y'' = v' cos psi + ...``, ``psi'' = r'``) and the equivalent control
-    becomes ``B_n^-1 (N_r'' - A_n [v, r] - D_n + R)``. ``N_r''`` of eq. (21) holds ``y_d''`` and
-    ``psi_d''`` only there, so ``-D_n`` enters as a change of those two entries: the
-    surfaces (which read neither) and :func:`controller_step` are unchanged.
+    With the drag ``D = [dv, dr] = M^-1 [Y_cf, N_cf]`` in the nominal model (on the measured
+    ``v, r``, times the controller's multiplier: :func:`auvsmc.model.drag.controller_drag`),
+    eq. (18) gains ``D_n = [dv cos psi, dr]`` (``y'' = v' cos psi + ...``, ``psi'' = r'``)
+    and the equivalent control becomes ``B_n^-1 (N_r'' - A_n [v, r] - D_n + R)``. ``N_r''``
+    of eq. (21) holds ``y_d''`` and ``psi_d''`` only there, so ``-D_n`` enters as a change of
+    those two entries: the surfaces (which read neither) and :func:`controller_step` are
+    unchanged.
     """
-    dv, dr = drag_acceleration(measured.v, measured.r, drag, drag[DRAG_CONTROLLER])
     return (ref[0], ref[1], ref[2] - dv * math.cos(measured.psi), ref[3], ref[4], ref[5] - dr)
 
 
@@ -181,7 +181,7 @@ def closed_loop(
     (status, last)
         Status code (see :data:`STATUS_CODES`) and the index of the last complete sample.
     """
-    x_out, noise, table, drag = out.x, times.noise, times.table, times.drag
+    x_out, noise, table, drag = out.x, times.noise, times.table, plant.drag
     n = x_out.shape[0]
     n_state = law.state0.shape[0]
     n_int = n_state if law.adapt_mode == ADAPT_CONTINUOUS else 0
@@ -190,7 +190,7 @@ def closed_loop(
     per_step = 2 * n_sub
     stage_law = StageLaw(law.law, params_tuple(law.params), n_int, (law.lam[0], law.lam[1]))
     servo = servo_model(limits.time_constant, limits.rate_max)
-    setup = SampleSetup(times, h, servo, u)
+    setup = SampleSetup(times, h, servo, u, drag)
     plain = (
         not (servo.on_s or servo.on_b)
         and limits.delay[0] == 0
@@ -237,8 +237,9 @@ def closed_loop(
         noise_k = (noise[k, 0], noise[k, 1], noise[k, 2], noise[k, 3], noise[k, 4])
         measured = measure(z, noise_k)
         ref_k = reference_sample(times.ref_table, row)
-        if drag[DRAG_CONTROLLER] != 0.0:
-            ref_k = with_nominal_drag(ref_k, measured, drag)
+        modelled, dv_n, dr_n = controller_drag(measured.v, measured.r, drag)
+        if modelled:
+            ref_k = with_nominal_drag(ref_k, measured, dv_n, dr_n)
         code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_prev = controller_step(
             stage_law,
             nominal,

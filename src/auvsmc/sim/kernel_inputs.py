@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc.control.laws import Params
-from auvsmc.model.drag import NO_DRAG
+from auvsmc.model.drag import NO_DRAG, DragTuple
 
 __all__ = [
     "STATUS_CODES",
@@ -78,6 +78,10 @@ class NominalInputs(NamedTuple):
     u: float
     #: Initial state ``[v, r, psi, x_n, y]``.
     x0: NDArray[np.float64]
+    #: The true plant's cross-flow drag and the controller's view of it, packed
+    #: (:meth:`auvsmc.model.drag.CrossFlowDrag.packed`; :data:`~auvsmc.model.drag.NO_DRAG`:
+    #: none, the paper's model).
+    drag: DragTuple | None
 
 
 class TimeInputs(NamedTuple):
@@ -94,9 +98,6 @@ class TimeInputs(NamedTuple):
     ts: float
     #: RK4 steps per sample.
     n_sub: int
-    #: The true plant's cross-flow drag and the controller's view of it, packed
-    #: (:meth:`auvsmc.model.drag.CrossFlowDrag.packed`; default none, the paper's model).
-    drag: NDArray[np.float64] = NO_DRAG
 
 
 class LimitInputs(NamedTuple):
@@ -184,3 +185,5 @@ class SampleSetup(NamedTuple):
     servo: Servo
     #: Surge speed u.
     u: float
+    #: The plant's packed drag (:class:`NominalInputs`; None: no drag, compiled to nothing).
+    drag: DragTuple | None = NO_DRAG

@@ -18,6 +18,7 @@ from auvsmc.model.scenario import Scenario
 from auvsmc.sim.families import Episode
 from auvsmc.sim.kernel import (
     LimitInputs,
+    NominalInputs,
     SampleSetup,
     TimeInputs,
     actuator_step,
@@ -40,7 +41,7 @@ def _rudders_and_plant(
     k: int,
     x: NDArray[np.float64],
     command: tuple[float, float],
-    u: float,
+    plant: NominalInputs,
     limits: LimitInputs,
     queue: NDArray[np.float64],
     held: NDArray[np.float64],
@@ -57,7 +58,7 @@ def _rudders_and_plant(
     no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
     servo = servo_model(limits.time_constant, limits.rate_max)
     n_sub = times.n_sub
-    setup = SampleSetup(times, times.ts / n_sub, servo, u)
+    setup = SampleSetup(times, times.ts / n_sub, servo, plant.u, plant.drag)
     z = integrate_sample(setup, k * 2 * n_sub, z, (held_s, held_b), no_noise, plant_only())
     for i in range(5):
         x[i] = z[i]
@@ -78,7 +79,9 @@ class PaperEpisode(Episode):
         self._x[:5] = p.x0
         self._held = np.zeros(2)
         self._queue = np.zeros((max(scenario.rudders.delay) + 1, 2))
-        self._times = TimeInputs(p.table, p.ref_table, self._noise, p.ts, p.n_sub, p.drag)
+        self._times = TimeInputs(p.table, p.ref_table, self._noise, p.ts, p.n_sub)
+        # The surge speed and the drag (the coefficients and start are not read here).
+        self._plant = NominalInputs(p.coef_nominal, p.u, p.x0, p.drag)
         self.k = 0
 
     @property
@@ -104,9 +107,8 @@ class PaperEpisode(Episode):
 
     def step(self, command: NDArray[np.float64]) -> None:
         cmd = (float(command[0]), float(command[1]))
-        p = self._packed
         _rudders_and_plant(
-            self._times, self.k, self._x, cmd, p.u, self._limits, self._queue, self._held
+            self._times, self.k, self._x, cmd, self._plant, self._limits, self._queue, self._held
         )
         self.k += 1
 

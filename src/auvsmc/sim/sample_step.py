@@ -18,7 +18,7 @@ from auvsmc._jit import jit_inline
 from auvsmc.control.laws import LAW_NONE, NO_PARAMS, law_terms
 from auvsmc.control.surfaces import Measured, ReferenceSample, sliding_variables
 from auvsmc.model.actuators import servo_rate
-from auvsmc.model.drag import DRAG_SCALE, drag_acceleration
+from auvsmc.model.drag import plant_drag
 from auvsmc.model.inputs import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
 from auvsmc.model.plant import PSI, CoefficientTuple, Forcing, R, V, Y, plant_derivative
 from auvsmc.sim.kernel_inputs import SampleSetup, Servo, StageLaw
@@ -159,12 +159,11 @@ def _derivative(
         table[row, TABLE_DIST + 3],
         z[2],
     )
-    drag = setup.times.drag
-    if drag[DRAG_SCALE] != 0.0:
-        # The cross-flow drag of eqs. (1)-(2), solved through their mass matrix: an
-        # acceleration on v' and r' beside the linear terms of (3)-(4). Skipped, not added as
-        # 0, when off: the paper's runs stay bit-identical.
-        dv_cf, dr_cf = drag_acceleration(z[0], z[1], drag, drag[DRAG_SCALE])
+    # The cross-flow drag of eqs. (1)-(2), solved through their mass matrix: an acceleration
+    # on v' and r' beside the linear terms of (3)-(4). Without drag (setup.drag is None) this
+    # compiles to nothing: the paper's runs stay bit-identical and as fast.
+    on, dv_cf, dr_cf = plant_drag(z[0], z[1], setup.drag)
+    if on:
         d_v += dv_cf
         d_r += dr_cf
     forcing = Forcing(d_v, d_r, table[row, TABLE_CURRENT], table[row, TABLE_CURRENT + 1])
