@@ -219,3 +219,32 @@ def test_a_drag_section_is_read(tmp_path) -> None:
     )
     code, _, err = cli("validate", str(path))
     assert code == 0, err
+
+
+def test_the_gymnasium_plant_has_the_drag() -> None:
+    """The environment's plant is the simulation's (SPEC §10a "Everywhere"): a controller as a
+    policy on a plant with drag (unmodelled) reproduces simulate to 1e-9."""
+    pytest.importorskip("gymnasium", reason="needs the 'gym' extra")
+    from auvsmc.interfaces.envs import ControllerPolicy, HorizontalPlaneTrackingEnv
+
+    sc = paper_scenario(duration=1.0, drag=CrossFlowDrag(scale=2.0))
+    res = simulate(sc, controller("asmc"), seed=5)
+    assert not np.array_equal(
+        res.y, simulate(paper_scenario(duration=1.0), controller("asmc"), seed=5).y
+    )
+    env = HorizontalPlaneTrackingEnv(sc)
+    policy = ControllerPolicy(controller("asmc"), env)
+    obs, info = env.reset(seed=5)
+    ys, done = [info["state"][4]], False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy(obs, info))
+        ys.append(info["state"][4])
+        done = terminated or truncated
+    np.testing.assert_allclose(np.array(ys), res.y, rtol=0, atol=1e-9)
+
+
+def test_an_h_table_has_at_most_16_points() -> None:
+    xs = np.linspace(-0.5, 0.5, 17)
+    with pytest.raises(ValueError, match=r"h_table: needs 2 to 16 points \[x, h\], got 17"):
+        CrossFlowDrag(h_table=[(float(x), 0.1) for x in xs])
+    CrossFlowDrag(scale=1.0, h_table=[(float(x), 0.1) for x in np.linspace(-0.5, 0.5, 16)])
