@@ -248,3 +248,13 @@ def test_an_h_table_has_at_most_16_points() -> None:
     with pytest.raises(ValueError, match=r"h_table: needs 2 to 16 points \[x, h\], got 17"):
         CrossFlowDrag(h_table=[(float(x), 0.1) for x in xs])
     CrossFlowDrag(scale=1.0, h_table=[(float(x), 0.1) for x in np.linspace(-0.5, 0.5, 16)])
+
+
+@pytest.mark.parametrize("view", ["unmodelled", "nominal"])
+def test_the_python_engine_runs_the_same_drag(view: str) -> None:
+    # One source of truth: the interpreted engine runs the drag's plain-Python forms.
+    sc = paper_scenario(duration=0.05, drag=CrossFlowDrag(scale=3.0, controller=view))
+    a = simulate(sc, controller("asmc"), seed=1)
+    b = simulate(sc, controller("asmc"), seed=1, engine="python")
+    for name in ("v", "r", "y", "delta_b"):
+        np.testing.assert_allclose(b.signals[name], a.signals[name], rtol=1e-12, atol=1e-12)

@@ -52,7 +52,7 @@ from numba.extending import overload
 from numpy.typing import NDArray
 from pydantic import Field, model_validator
 
-from auvsmc._jit import jit, jit_inline
+from auvsmc._jit import interpreted, jit, jit_inline
 from auvsmc.errors import InputError
 from auvsmc.model.bounds import FromList, StrictModel
 from auvsmc.model.coefficients import TABLE1, HydrodynamicCoefficients
@@ -338,6 +338,11 @@ def drag_acceleration(v: float, r: float, drag: DragTuple, scale: float) -> tupl
     return drag[m] * y_cf + drag[m + 1] * n_cf, drag[m + 2] * y_cf + drag[m + 3] * n_cf
 
 
+# What the plain-Python forms below call: the interpreted engine (auvsmc._jit.interpreted)
+# runs them as they are, so they must not reach compiled code.
+_drag_acceleration_py = interpreted(drag_acceleration)
+
+
 def plant_drag(v: float, r: float, drag: DragTuple | None) -> tuple[bool, float, float]:
     """The plant's drag acceleration ``(on, dv, dr)`` (:func:`drag_acceleration` times the
     plant's multiplier); ``on`` is False, and nothing is computed, without drag.
@@ -349,7 +354,7 @@ def plant_drag(v: float, r: float, drag: DragTuple | None) -> tuple[bool, float,
     """
     if drag is None or drag[DRAG_SCALE] == 0.0:
         return False, 0.0, 0.0
-    dv, dr = drag_acceleration(v, r, drag, drag[DRAG_SCALE])
+    dv, dr = _drag_acceleration_py(v, r, drag, drag[DRAG_SCALE])
     return True, dv, dr
 
 
@@ -358,7 +363,7 @@ def controller_drag(v: float, r: float, drag: DragTuple | None) -> tuple[bool, f
     multiplier, 0 when it keeps eq. (18)); compiled by type as :func:`plant_drag`."""
     if drag is None or drag[DRAG_CONTROLLER] == 0.0:
         return False, 0.0, 0.0
-    dv, dr = drag_acceleration(v, r, drag, drag[DRAG_CONTROLLER])
+    dv, dr = _drag_acceleration_py(v, r, drag, drag[DRAG_CONTROLLER])
     return True, dv, dr
 
 

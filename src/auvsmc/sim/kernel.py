@@ -181,7 +181,8 @@ def closed_loop(
     (status, last)
         Status code (see :data:`STATUS_CODES`) and the index of the last complete sample.
     """
-    x_out, noise, table, drag = out.x, times.noise, times.table, plant.drag
+    x_out, noise, table = out.x, times.noise, times.table
+    drag = plant.drag
     n = x_out.shape[0]
     n_state = law.state0.shape[0]
     n_int = n_state if law.adapt_mode == ADAPT_CONTINUOUS else 0
