@@ -1,4 +1,4 @@
-"""Cross-flow drag: the terms d1(v, r), d2(v, r) of eqs. (1)-(2) that Remark 1 drops (SPEC §10).
+"""Cross-flow drag: the terms d1(v, r), d2(v, r) of eqs. (1)-(2) that Remark 1 drops (SPEC §10a).
 
 Strip theory as in Healey & Lienard (1993) and MSS ``crossFlowDrag.m`` / ``npsauv.m`` (with
 ``w = q = 0``): each cross-section of the hull, at ``x`` from the origin, sees the local
@@ -114,7 +114,7 @@ HullPoint = Annotated[tuple[float, float], FromList]
 
 
 class CrossFlowDrag(StrictModel):
-    """The hull's cross-flow drag (SPEC §10; the d1, d2 of eqs. (1)-(2)); off by default.
+    """The hull's cross-flow drag (SPEC §10a; the d1, d2 of eqs. (1)-(2)); off by default.
 
     The default hull [choice] is NPS AUV II's proportions in MSS ``npsauv.m`` scaled to the
     paper's ``L = 1``: constant height ``h = 0.1``, ``Cd = 0.5``, ``x`` in ``[-0.5, 0.5]``.

@@ -190,7 +190,7 @@ class Scenario(StrictModel):
         The rudders as actuators: saturation, rate limit, servo lag, delay, dead band and
         quantisation (paper: ideal rudders without limits).
     drag : CrossFlowDrag
-        The hull's cross-flow drag d1, d2 of eqs. (1)-(2) (SPEC §10; paper: none, Remark 1,
+        The hull's cross-flow drag d1, d2 of eqs. (1)-(2) (SPEC §10a; paper: none, Remark 1,
         ``scale = 0``) and whether the controller models it.
     duration, ts, n_sub
         Duration T (20), controller sample time Ts (1e-3, zero-order hold), RK4 steps per
