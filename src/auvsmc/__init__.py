@@ -56,6 +56,7 @@ if TYPE_CHECKING:
     from auvsmc.model.scenario import (
         ChannelNoise,
         ConstantTerm,
+        CrossFlowDrag,
         InitialState,
         Noise,
         OceanCurrent,
@@ -89,6 +90,7 @@ __all__ = [
     "ConstantProportionalSMC",
     "ConstantRateSMC",
     "ConstantTerm",
+    "CrossFlowDrag",
     "ExponentialSMC",
     "HydrodynamicCoefficients",
     "InitialState",
@@ -152,6 +154,7 @@ _EXPORTS = {
         [
             "ChannelNoise",
             "ConstantTerm",
+            "CrossFlowDrag",
             "InitialState",
             "Noise",
             "OceanCurrent",

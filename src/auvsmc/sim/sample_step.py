@@ -18,6 +18,7 @@ from auvsmc._jit import jit_inline
 from auvsmc.control.laws import LAW_NONE, NO_PARAMS, law_terms
 from auvsmc.control.surfaces import Measured, ReferenceSample, sliding_variables
 from auvsmc.model.actuators import servo_rate
+from auvsmc.model.drag import plant_drag
 from auvsmc.model.inputs import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
 from auvsmc.model.plant import PSI, CoefficientTuple, Forcing, R, V, Y, plant_derivative
 from auvsmc.sim.kernel_inputs import SampleSetup, Servo, StageLaw
@@ -147,11 +148,13 @@ def _derivative(
     rudders: tuple[float, float],
     noise: NoiseSample,
     law: StageLaw,
-    u: float,
+    setup: SampleSetup,
 ) -> PlantState:
     """Plant and controller-state right-hand side at the node time of ``table[row]`` (the time
-    tables, ``ref_table`` the reference's), with the rudders ``(delta_s, delta_b)`` and surge
-    speed ``u`` (``z`` is the 7- or 9-entry state)."""
+    tables, ``ref_table`` the reference's, passed apart from ``setup``, which gives the surge
+    speed and the drag), with the rudders ``(delta_s, delta_b)`` (``z`` is the 7- or 9-entry
+    state)."""
+    u = setup.u
     coef = _coefficients(table, row)
     d_v, d_r = disturbance_on_plant(
         table[row, TABLE_DIST],
@@ -160,6 +163,13 @@ def _derivative(
         table[row, TABLE_DIST + 3],
         z[2],
     )
+    # The cross-flow drag of eqs. (1)-(2), solved through their mass matrix: an acceleration
+    # on v' and r' beside the linear terms of (3)-(4). Without drag (setup.drag is None) this
+    # compiles to nothing: the paper's runs stay bit-identical and as fast.
+    on, dv_cf, dr_cf = plant_drag(z[0], z[1], setup.drag)
+    if on:
+        d_v += dv_cf
+        d_r += dr_cf
     forcing = Forcing(d_v, d_r, table[row, TABLE_CURRENT], table[row, TABLE_CURRENT + 1])
     v_dot, r_dot, psi_dot, x_dot, y_dot = plant_derivative(
         z[0], z[1], z[2], rudders, coef, u, forcing
@@ -219,7 +229,7 @@ def integrate_sample(
     # them in every stage (or once before the branch) kept the loop about 10 % slower.
     servo = setup.servo
     if servo.on_s or servo.on_b:
-        table, ref_table, u = setup.times.table, setup.times.ref_table, setup.u
+        table, ref_table = setup.times.table, setup.times.ref_table
         for j in range(n_sub):
             zs = z
             acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -233,7 +243,7 @@ def integrate_sample(
                     rudders,
                     noise,
                     law,
-                    u,
+                    setup,
                 )
                 kst = (d[0], d[1], d[2], d[3], d[4], d[5], d[6], rates[0], rates[1])
                 acc = _axpy9(acc, _RK_WEIGHTS[stage], kst)
@@ -243,13 +253,13 @@ def integrate_sample(
         return z
     # Ideal rudders: the seven states of the plant and the controller only.
     y = (z[0], z[1], z[2], z[3], z[4], z[5], z[6])
-    table, ref_table, u = setup.times.table, setup.times.ref_table, setup.u
+    table, ref_table = setup.times.table, setup.times.ref_table
     for j in range(n_sub):
         ys = y
         acc7 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for stage in range(4):
             kst7 = _derivative(
-                table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], ys, held, noise, law, u
+                table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], ys, held, noise, law, setup
             )
             acc7 = _axpy7(acc7, _RK_WEIGHTS[stage], kst7)
             if stage < 3:
