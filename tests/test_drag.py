@@ -18,7 +18,7 @@ from auvsmc.model.drag import NO_DRAG, CrossFlowDrag, cross_flow_drag, hull_inte
 from auvsmc.model.inputs import TABLE_COEF
 from auvsmc.model.plant import NO_FORCING, plant_derivative
 from auvsmc.sim.kernel_inputs import SampleSetup, TimeInputs
-from auvsmc.sim.sample_step import _derivative, plant_only, servo_model
+from auvsmc.sim.sample_step import StagePlant, _derivative, plant_only, servo_model
 
 ON = CrossFlowDrag(scale=1.0)
 #: The default hull as a two-point table: the Gauss–Legendre path on the closed form's hull.
@@ -140,7 +140,14 @@ def test_compiled_derivative_solves_equations_1_and_2_with_the_drag() -> None:
         z = (v, r, psi, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         tables = setup.times
         got = _derivative(
-            tables.table, tables.ref_table, 0, z, (ds, db), (0.0,) * 5, plant_only(), setup
+            tables.table,
+            tables.ref_table,
+            0,
+            z,
+            (ds, db),
+            (0.0,) * 5,
+            plant_only(),
+            StagePlant(setup.u, setup.drag),
         )
         np.testing.assert_allclose(got[:2], want, rtol=1e-12, atol=1e-12)
         # Only v' and r' change: the kinematics (5)-(7) are those without drag.

@@ -9,7 +9,7 @@ simulation loop (:mod:`auvsmc.sim.kernel`) and the adapters (:mod:`auvsmc.interf
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,7 +18,7 @@ from auvsmc._jit import jit_inline
 from auvsmc.control.laws import LAW_NONE, NO_PARAMS, law_terms
 from auvsmc.control.surfaces import Measured, ReferenceSample, sliding_variables
 from auvsmc.model.actuators import servo_rate
-from auvsmc.model.drag import plant_drag
+from auvsmc.model.drag import DragTuple, plant_drag
 from auvsmc.model.inputs import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
 from auvsmc.model.plant import PSI, CoefficientTuple, Forcing, R, V, Y, plant_derivative
 from auvsmc.sim.kernel_inputs import SampleSetup, Servo, StageLaw
@@ -26,6 +26,7 @@ from auvsmc.sim.kernel_inputs import SampleSetup, Servo, StageLaw
 __all__ = [
     "NoiseSample",
     "SampleSetup",
+    "StagePlant",
     "State",
     "integrate_sample",
     "measure",
@@ -139,6 +140,15 @@ def servo_model(time_constant: NDArray[np.float64], max_rate: NDArray[np.float64
     )
 
 
+class StagePlant(NamedTuple):
+    """What an RK4 stage needs of the plant besides the time tables: numbers only."""
+
+    #: Surge speed u.
+    u: float
+    #: The packed drag (None: no drag, compiled to nothing).
+    drag: DragTuple | None
+
+
 @jit_inline
 def _derivative(
     table: NDArray[np.float64],
@@ -148,13 +158,12 @@ def _derivative(
     rudders: tuple[float, float],
     noise: NoiseSample,
     law: StageLaw,
-    setup: SampleSetup,
+    plant: StagePlant,
 ) -> PlantState:
     """Plant and controller-state right-hand side at the node time of ``table[row]`` (the time
-    tables, ``ref_table`` the reference's, passed apart from ``setup``, which gives the surge
-    speed and the drag), with the rudders ``(delta_s, delta_b)`` (``z`` is the 7- or 9-entry
-    state)."""
-    u = setup.u
+    tables, ``ref_table`` the reference's), with the rudders ``(delta_s, delta_b)``, the surge
+    speed and the drag of ``plant`` (``z`` is the 7- or 9-entry state)."""
+    u = plant.u
     coef = _coefficients(table, row)
     d_v, d_r = disturbance_on_plant(
         table[row, TABLE_DIST],
@@ -164,9 +173,9 @@ def _derivative(
         z[2],
     )
     # The cross-flow drag of eqs. (1)-(2), solved through their mass matrix: an acceleration
-    # on v' and r' beside the linear terms of (3)-(4). Without drag (setup.drag is None) this
+    # on v' and r' beside the linear terms of (3)-(4). Without drag (plant.drag is None) this
     # compiles to nothing: the paper's runs stay bit-identical and as fast.
-    on, dv_cf, dr_cf = plant_drag(z[0], z[1], setup.drag)
+    on, dv_cf, dr_cf = plant_drag(z[0], z[1], plant.drag)
     if on:
         d_v += dv_cf
         d_r += dr_cf
@@ -225,9 +234,11 @@ def integrate_sample(
     once per loop.
     """
     n_sub, h = setup.times.n_sub, setup.h
-    # The arrays leave their tuples once per sample and branch, not once per stage: extracting
-    # them in every stage (or once before the branch) kept the loop about 10 % slower.
+    # The arrays leave their tuples once per sample and branch, and the stages get them apart
+    # from the numbers they need (StagePlant): binding a tuple that holds arrays in every stage
+    # costs reference counting, which kept the loop about 10 % slower.
     servo = setup.servo
+    plant = StagePlant(setup.u, setup.drag)
     if servo.on_s or servo.on_b:
         table, ref_table = setup.times.table, setup.times.ref_table
         for j in range(n_sub):
@@ -243,7 +254,7 @@ def integrate_sample(
                     rudders,
                     noise,
                     law,
-                    setup,
+                    plant,
                 )
                 kst = (d[0], d[1], d[2], d[3], d[4], d[5], d[6], rates[0], rates[1])
                 acc = _axpy9(acc, _RK_WEIGHTS[stage], kst)
@@ -259,7 +270,7 @@ def integrate_sample(
         acc7 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for stage in range(4):
             kst7 = _derivative(
-                table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], ys, held, noise, law, setup
+                table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], ys, held, noise, law, plant
             )
             acc7 = _axpy7(acc7, _RK_WEIGHTS[stage], kst7)
             if stage < 3:
