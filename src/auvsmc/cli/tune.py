@@ -144,7 +144,7 @@ def tune_command(
 
     _window_warnings(file)
     bar = _TrialsBar()
-    options: dict[str, Any] = {"holdout": holdout, "seed": seed}
+    options = {k: v for k, v in {"holdout": holdout, "seed": seed}.items() if v is not None}
 
     def progress(done: int, total: int, best: float, runs: int) -> None:
         bar.progress(done, total, best, runs)
@@ -165,7 +165,7 @@ def tune_command(
                 force=force,
                 progress=progress,
                 on_ready=bar.ready,
-                **{k: v for k, v in options.items() if v is not None},
+                **options,
             )
     except AuvsmcError as exc:
         raise _fail(str(exc)) from None
