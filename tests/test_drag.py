@@ -268,3 +268,13 @@ def test_the_python_engine_runs_the_same_drag(view: str) -> None:
     b = simulate(sc, controller("asmc"), seed=1, engine="python")
     for name in ("v", "r", "y", "delta_b"):
         np.testing.assert_allclose(b.signals[name], a.signals[name], rtol=1e-12, atol=1e-12)
+
+
+def test_validate_says_when_the_drag_is_on(tmp_path) -> None:
+    on, off = tmp_path / "on.toml", tmp_path / "off.toml"
+    on.write_text('duration = 1.0\n[controllers.blc]\n[drag]\nscale = 2\ncontroller = "nominal"\n')
+    off.write_text("duration = 1.0\n[controllers.blc]\n")
+    code, out, err = cli("validate", str(on))
+    assert code == 0 and "cross-flow drag x2, nominal by the controller" in out + err
+    code, out, err = cli("validate", str(off))
+    assert code == 0 and "drag" not in out + err  # the paper's model: nothing to say

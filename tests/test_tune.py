@@ -90,6 +90,21 @@ def test_tiny_budget_writes_a_best_toml_that_validates_and_runs(tmp_path: Path) 
         assert (tmp_path / "out" / name).stat().st_size > 0
 
 
+def test_the_trials_of_a_file_with_drag_run_with_the_drag(tmp_path: Path) -> None:
+    # The same study (seed, sampler, samples) with and without [drag]: the sampled gains are
+    # the same, the metrics are not, and best.toml keeps the section.
+    plain = _file(tmp_path)
+    dragged = tmp_path / "drag.toml"
+    dragged.write_text(plain.read_text().replace("[tune]\n", "[drag]\nscale = 2.0\n[tune]\n"))
+    assert _tune(plain, tmp_path / "plain", "--trials", "2", "--holdout", "0") == 0
+    assert _tune(dragged, tmp_path / "drag", "--trials", "2", "--holdout", "0") == 0
+    a = pd.read_csv(tmp_path / "plain" / "trials.csv")
+    b = pd.read_csv(tmp_path / "drag" / "trials.csv")
+    assert list(a["controllers.blc.phi"]) == list(b["controllers.blc.phi"])
+    assert (a["iae_y"] != b["iae_y"]).all()
+    assert load(tmp_path / "drag" / "best.toml").scenario.drag.scale == 2.0
+
+
 def test_trials_table_is_identical_for_one_and_two_workers(tmp_path: Path) -> None:
     file = _file(tmp_path)
     assert _tune(file, tmp_path / "w1", "--workers", "1") == 0

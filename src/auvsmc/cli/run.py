@@ -97,6 +97,8 @@ def validate(
         f"  T = {sc.duration:g}, Ts = {sc.ts:g}, n_sub = {sc.n_sub}, seed {spec.seed}; "
         + ", ".join(f"{name} {'on' if on else 'off'}" for name, on in parts)
     )
+    if sc.drag.scale > 0:  # the paper's model has none (Remark 1): said only when it is on
+        say(f"  cross-flow drag x{sc.drag.scale:g}, {sc.drag.controller} by the controller")
     say("  controllers: " + (", ".join(spec.controllers) or "none"))
     for ctrl in spec.controllers.values():
         for reason in ctrl.sampling_warnings(sc.ts):
