@@ -15,6 +15,8 @@ from auvsmc.interfaces.pycontrol import (  # noqa: E402
     plant_jacobian,
     plant_system,
 )
+from auvsmc.model.coefficients import TABLE1  # noqa: E402
+from auvsmc.model.drag import CrossFlowDrag, cross_flow_drag  # noqa: E402
 
 pytestmark = pytest.mark.control
 
@@ -76,3 +78,40 @@ def test_discrete_system_refuses_a_plug_in_law() -> None:
     # Silently running the compiled BLC instead of the subclass's law would be wrong.
     with pytest.raises(ValueError, match="built-in laws only"):
         closed_loop_system(Silent(), ts=1e-3)
+
+
+@pytest.mark.parametrize("view", ["unmodelled", "nominal"])
+def test_discrete_closed_loop_with_drag_is_the_simulation(view: str) -> None:
+    drag = CrossFlowDrag(scale=2.0, controller=view)
+    sc = paper_scenario(noise=False, disturbance=False, variation=False, duration=0.5, drag=drag)
+    res = simulate(sc, controller("blc"), seed=0)
+    assert not np.allclose(
+        res.y,
+        simulate(sc.model_copy(update={"drag": CrossFlowDrag()}), controller("blc"), seed=0).y,
+        rtol=0,
+        atol=1e-9,
+    )
+    sys = closed_loop_system(controller("blc"), ts=sc.ts, drag=drag)
+    t = res.t
+    ref = np.vstack(
+        [2 * np.sin(t), 2 * np.cos(t), -2 * np.sin(t), np.sin(t), np.cos(t), -np.sin(t)]
+    )
+    x0 = [0.0, 0.0, -math.pi / 6, 0.0, 0.8, 0.0, 0.0, 0.0, 0.0, 0.0]
+    out = control.input_output_response(sys, t, ref, X0=x0)
+    np.testing.assert_allclose(out.states[4], res.y, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(out.states[2], res.psi, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(out.states[8][1:], res.delta_b[:-1], rtol=0, atol=1e-9)
+
+
+def test_the_plant_system_with_drag_adds_the_drag_solved_through_m() -> None:
+    drag = CrossFlowDrag(scale=1.5)
+    x, delta = np.array([0.4, -0.7, 0.3, 0.0, 0.1]), np.array([0.02, -0.05])
+    with_drag = plant_system(drag=drag).updfcn(0.0, x, delta, None)
+    without = plant_system().updfcn(0.0, x, delta, None)
+    # The drag force and moment of eqs. (1)-(2), solved through Table 1's mass matrix.
+    y_cf, n_cf = cross_flow_drag(x[0], x[1], drag)
+    h = TABLE1
+    mass = np.array([[h.m - h.Yvdot, h.m * h.xG - h.Yrdot], [h.m * h.xG - h.Nvdot, h.Iz - h.Nrdot]])
+    want = np.linalg.solve(mass, [y_cf, n_cf])
+    np.testing.assert_allclose(with_drag[:2] - without[:2], want, rtol=1e-12, atol=1e-15)
+    np.testing.assert_array_equal(with_drag[2:], without[2:])  # the kinematics (5)-(7)

@@ -20,7 +20,13 @@ from auvsmc.control.laws import ADAPT_EULER, LAW_NONE
 from auvsmc.control.surfaces import Measured, NominalModel
 from auvsmc.errors import InputError
 from auvsmc.model.actuators import RudderLimits
-from auvsmc.model.coefficients import CoefficientSource, PlantCoefficients, plant_coefficients
+from auvsmc.model.coefficients import (
+    CoefficientSource,
+    HydrodynamicCoefficients,
+    PlantCoefficients,
+    plant_coefficients,
+)
+from auvsmc.model.drag import CrossFlowDrag, DragTuple, controller_drag, plant_drag
 from auvsmc.model.inputs import TABLE_COEF, TABLE_WIDTH
 from auvsmc.model.plant import (
     NO_FORCING,
@@ -28,6 +34,7 @@ from auvsmc.model.plant import (
     PSI,
     STATE_NAMES,
     CoefficientTuple,
+    Forcing,
     R,
     V,
     Y,
@@ -44,6 +51,7 @@ from auvsmc.sim.kernel import (
     integrate_sample,
     plant_only,
     servo_model,
+    with_nominal_drag,
 )
 
 __all__ = ["LOOP_STATES", "closed_loop_system", "plant_jacobian", "plant_system"]
@@ -74,6 +82,17 @@ def _coefficients(coefficients: CoefficientSource | PlantCoefficients) -> Coeffi
     return (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7])
 
 
+def _drag(
+    drag: CrossFlowDrag | None, coefficients: CoefficientSource | PlantCoefficients
+) -> DragTuple | None:
+    """The packed drag, solved through the mass matrix of ``coefficients`` when they are a
+    :class:`HydrodynamicCoefficients` set, else Table 1's (as a scenario does)."""
+    if drag is None:
+        return None
+    hydro = coefficients if isinstance(coefficients, HydrodynamicCoefficients) else None
+    return drag.packed(hydro)
+
+
 def _vector(values: Any) -> NDArray[np.float64]:
     return np.fromiter(values, dtype=np.float64)
 
@@ -82,10 +101,13 @@ def plant_system(
     coefficients: CoefficientSource | PlantCoefficients = "printed",
     surge_speed: float = 3.0,
     name: str = "auv",
+    drag: CrossFlowDrag | None = None,
 ) -> Any:
     """The AUV of eqs. (3)-(7) as a continuous ``control.NonlinearIOSystem``.
 
-    States ``v, r, psi, x_n, y``; inputs ``delta_s, delta_b``; outputs the states.
+    States ``v, r, psi, x_n, y``; inputs ``delta_s, delta_b``; outputs the states. With
+    ``drag``, the cross-flow drag of eqs. (1)-(2) (SPEC §10a) acts on ``v'`` and ``r'`` as in
+    the simulation.
 
     Examples
     --------
@@ -97,13 +119,14 @@ def plant_system(
     control = _control()
     coef = _coefficients(coefficients)
     u = float(surge_speed)
+    packed = _drag(drag, coefficients)
 
     def update(
         t: float, x: NDArray[np.float64], delta: NDArray[np.float64], params: Any
     ) -> NDArray[np.float64]:
-        return _vector(
-            plant_derivative(x[0], x[1], x[2], (delta[0], delta[1]), coef, u, NO_FORCING)
-        )
+        on, d_v, d_r = plant_drag(float(x[0]), float(x[1]), packed)
+        forcing = Forcing(d_v, d_r, 0.0, 0.0) if on else NO_FORCING
+        return _vector(plant_derivative(x[0], x[1], x[2], (delta[0], delta[1]), coef, u, forcing))
 
     return control.nlsys(
         update,
@@ -200,6 +223,7 @@ def closed_loop_system(
     n_sub: int = 1,
     name: str = "closed_loop",
     rudders: RudderLimits | None = None,
+    drag: CrossFlowDrag | None = None,
 ) -> Any:
     """The sampled closed loop on the nominal plant as a discrete-time ``nlsys`` (``dt = ts``).
 
@@ -210,7 +234,9 @@ def closed_loop_system(
     singularity check, the servo positions, the sample count) and the delay line; inputs: the
     reference and its derivatives (:data:`REFERENCE_INPUTS`); outputs ``y, psi, delta_s,
     delta_b`` (the held values) and ``delta_s_act, delta_b_act`` (the rudder positions). A
-    singular step gives NaN (and NaN states after it).
+    singular step gives NaN (and NaN states after it). With ``drag`` the plant has the
+    cross-flow drag of eqs. (1)-(2), and the controller models it if the drag says so (SPEC
+    §10a), as in the simulation.
     """
     control = _control()
     _check_discrete_loop(controller, ts, n_sub)
@@ -225,7 +251,8 @@ def closed_loop_system(
     servo = servo_model(limits.time_constant, limits.rate_max)
     table, ref_table = _nominal_tables(coef, n_sub)
     times = TimeInputs(table, ref_table, np.zeros((1, 5)), ts, n_sub)
-    setup = SampleSetup(times, ts / n_sub, servo, u)
+    packed = _drag(drag, coefficients)
+    setup = SampleSetup(times, ts / n_sub, servo, u, packed)
     nominal = NominalModel(coef, u)
     rows = max(rudders.delay) + 1
     n_loop = len(LOOP_STATES)
@@ -235,8 +262,13 @@ def closed_loop_system(
         t: float, z: NDArray[np.float64], ref: NDArray[np.float64], p: Any
     ) -> NDArray[np.float64]:
         measured = Measured(z[V], z[R], z[PSI], z[Y])
+        r0, r1, r2, r3, r4, r5 = (float(value) for value in ref)
+        reference = (r0, r1, r2, r3, r4, r5)
+        modelled, dv_n, dr_n = controller_drag(measured.v, measured.r, packed)
+        if modelled:  # the kernel's view of a controller that models the drag
+            reference = with_nominal_drag(reference, measured, dv_n, dr_n)
         code, _, _, cmd_s, cmd_b, rate0, rate1, cos_m = controller_step(
-            stage_law, nominal, measured, tuple(ref), (z[5], z[6]), 1e-3, z[9]
+            stage_law, nominal, measured, reference, (z[5], z[6]), 1e-3, z[9]
         )
         if code != STATUS_OK:
             return np.full(z.shape, np.nan)
