@@ -26,7 +26,7 @@ from auvsmc.model.coefficients import (
     PlantCoefficients,
     plant_coefficients,
 )
-from auvsmc.model.drag import CrossFlowDrag, DragTuple, controller_drag, plant_drag
+from auvsmc.model.drag import CrossFlowDrag, DragTuple, plant_drag
 from auvsmc.model.inputs import TABLE_COEF, TABLE_WIDTH
 from auvsmc.model.plant import (
     NO_FORCING,
@@ -47,11 +47,11 @@ from auvsmc.sim.kernel import (
     StageLaw,
     TimeInputs,
     actuator_step,
+    controller_reference,
     controller_step,
     integrate_sample,
     plant_only,
     servo_model,
-    with_nominal_drag,
 )
 
 __all__ = ["LOOP_STATES", "closed_loop_system", "plant_jacobian", "plant_system"]
@@ -264,9 +264,7 @@ def closed_loop_system(
         measured = Measured(z[V], z[R], z[PSI], z[Y])
         r0, r1, r2, r3, r4, r5 = (float(value) for value in ref)
         reference = (r0, r1, r2, r3, r4, r5)
-        modelled, dv_n, dr_n = controller_drag(measured.v, measured.r, packed)
-        if modelled:  # the kernel's view of a controller that models the drag
-            reference = with_nominal_drag(reference, measured, dv_n, dr_n)
+        reference = controller_reference(reference, measured, packed)
         code, _, _, cmd_s, cmd_b, rate0, rate1, cos_m = controller_step(
             stage_law, nominal, measured, reference, (z[5], z[6]), 1e-3, z[9]
         )

@@ -41,7 +41,7 @@ from auvsmc.control.surfaces import (
     sliding_variables,
 )
 from auvsmc.model.actuators import apply_rate_limit, saturate
-from auvsmc.model.drag import controller_drag
+from auvsmc.model.drag import DragTuple, controller_drag
 from auvsmc.model.inputs import TABLE_DIST, disturbance_on_plant
 from auvsmc.model.plant import CoefficientTuple
 from auvsmc.sim import kernel_inputs
@@ -72,6 +72,7 @@ from auvsmc.sim.sample_step import (
 __all__ = [
     "actuator_step",
     "closed_loop",
+    "controller_reference",
     "controller_step",
     "integrate_sample",
     "measure",
@@ -139,6 +140,19 @@ def with_nominal_drag(
     unchanged.
     """
     return (ref[0], ref[1], ref[2] - dv * math.cos(measured.psi), ref[3], ref[4], ref[5] - dr)
+
+
+@jit_inline
+def controller_reference(
+    ref: ReferenceSample, measured: Measured, drag: DragTuple | None
+) -> ReferenceSample:
+    """The reference :func:`controller_step` is given: ``ref`` itself, or, when the controller
+    models the drag (:func:`auvsmc.model.drag.controller_drag`), :func:`with_nominal_drag` of
+    it. Without drag (``None``) this compiles to ``ref``."""
+    modelled, dv, dr = controller_drag(measured.v, measured.r, drag)
+    if modelled:
+        return with_nominal_drag(ref, measured, dv, dr)
+    return ref
 
 
 @jit_inline
@@ -237,10 +251,7 @@ def closed_loop(
         # Controller: measured state, surfaces, reaching term, equivalent control.
         noise_k = (noise[k, 0], noise[k, 1], noise[k, 2], noise[k, 3], noise[k, 4])
         measured = measure(z, noise_k)
-        ref_k = reference_sample(times.ref_table, row)
-        modelled, dv_n, dr_n = controller_drag(measured.v, measured.r, drag)
-        if modelled:
-            ref_k = with_nominal_drag(ref_k, measured, dv_n, dr_n)
+        ref_k = controller_reference(reference_sample(times.ref_table, row), measured, drag)
         code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_prev = controller_step(
             stage_law,
             nominal,
