@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -42,17 +43,22 @@ def test_jacobian_away_from_zero() -> None:
     np.testing.assert_allclose(lin.B, ju, atol=1e-6)
 
 
+def _paper_response(sys: Any, t: np.ndarray) -> Any:
+    """The closed loop's response on the paper's reference (y_d = 2 sin t, psi_d = sin t, with
+    their derivatives) from the paper's start, at the simulation's times."""
+    ref = np.vstack(
+        [2 * np.sin(t), 2 * np.cos(t), -2 * np.sin(t), np.sin(t), np.cos(t), -np.sin(t)]
+    )
+    x0 = [0.0, 0.0, -math.pi / 6, 0.0, 0.8, 0.0, 0.0, 0.0, 0.0, 0.0]
+    return control.input_output_response(sys, t, ref, X0=x0)
+
+
 @pytest.mark.parametrize("name", ["asmc", "blc"])
 def test_discrete_closed_loop_is_the_simulation(name: str) -> None:
     sc = paper_scenario(noise=False, disturbance=False, variation=False, duration=0.5)
     res = simulate(sc, controller(name), seed=0)
     sys = closed_loop_system(controller(name), ts=sc.ts)
-    t = res.t
-    ref = np.vstack(
-        [2 * np.sin(t), 2 * np.cos(t), -2 * np.sin(t), np.sin(t), np.cos(t), -np.sin(t)]
-    )
-    x0 = [0.0, 0.0, -math.pi / 6, 0.0, 0.8, 0.0, 0.0, 0.0, 0.0, 0.0]
-    out = control.input_output_response(sys, t, ref, X0=x0)
+    out = _paper_response(sys, res.t)
     np.testing.assert_allclose(out.states[4], res.y, rtol=0, atol=1e-12)
     np.testing.assert_allclose(out.states[2], res.psi, rtol=0, atol=1e-12)
     # The held rudders at k + 1 are the rudders computed at k.
@@ -92,12 +98,7 @@ def test_discrete_closed_loop_with_drag_is_the_simulation(view: str) -> None:
         atol=1e-9,
     )
     sys = closed_loop_system(controller("blc"), ts=sc.ts, drag=drag)
-    t = res.t
-    ref = np.vstack(
-        [2 * np.sin(t), 2 * np.cos(t), -2 * np.sin(t), np.sin(t), np.cos(t), -np.sin(t)]
-    )
-    x0 = [0.0, 0.0, -math.pi / 6, 0.0, 0.8, 0.0, 0.0, 0.0, 0.0, 0.0]
-    out = control.input_output_response(sys, t, ref, X0=x0)
+    out = _paper_response(sys, res.t)
     np.testing.assert_allclose(out.states[4], res.y, rtol=0, atol=1e-9)
     np.testing.assert_allclose(out.states[2], res.psi, rtol=0, atol=1e-9)
     np.testing.assert_allclose(out.states[8][1:], res.delta_b[:-1], rtol=0, atol=1e-9)
