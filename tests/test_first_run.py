@@ -3,6 +3,7 @@ to import from, the progress bar's rate, and no lock file left behind."""
 
 from __future__ import annotations
 
+import ast
 import importlib
 import importlib.util
 import json
@@ -60,17 +61,31 @@ def test_the_users_verbs_are_at_the_top_level():
     assert auvsmc.run_study is run_study and auvsmc.read_results is read_results
     assert {"load", "Study", "run_study", "read_results"} <= set(auvsmc.__all__)
     assert "tune" in dir(auvsmc)
-    with pytest.raises(AttributeError, match="no attribute 'simulat'"):
+    with pytest.raises(AttributeError, match="simulat"):
         _ = auvsmc.simulat  # type: ignore[attr-defined]
+
+
+def _stub_homes(package_name: str) -> dict[str, str]:
+    """Public name -> defining module, read from the package's ``__init__.pyi`` with ast."""
+    package = importlib.import_module(package_name)
+    stub = Path(package.__file__).with_suffix(".pyi")
+    homes = {}
+    for node in ast.parse(stub.read_text()).body:
+        if isinstance(node, ast.ImportFrom):
+            assert node.level == 1, f"{stub}: {node.module} is not below the package"
+            homes.update({alias.name: f"{package_name}.{node.module}" for alias in node.names})
+    return homes
 
 
 @pytest.mark.parametrize("name", ["auvsmc", *(f"auvsmc.{sub}" for sub in SUBPACKAGES)])
 def test_each_public_name_of_a_package_is_the_object_its_module_defines(name):
     package = importlib.import_module(name)
+    homes = _stub_homes(name)
     assert package.__all__, f"{name} exports nothing"
+    assert set(package.__all__) - {"__version__"} <= set(homes)
     for public in set(package.__all__) - {"__version__"}:
         value = getattr(package, public)
-        home = importlib.import_module(package._EXPORTS[public].partition(":")[0])
+        home = importlib.import_module(homes[public])
         assert value is getattr(home, public), f"{name}.{public}"
         assert public in dir(package)
         # A name that is also a module's would be replaced by the module once imported.

@@ -4,31 +4,9 @@ May import: :mod:`auvsmc.sim`, :mod:`auvsmc.control`, :mod:`auvsmc.model` and th
 helpers.
 """
 
-# The public names, imported on first access (:mod:`auvsmc._lazy`): importing one module of
-# the package loads none of the others.
-from typing import TYPE_CHECKING
+# The public names are those of ``__init__.pyi``, which type checkers read; each is imported on
+# its first access (lazy_loader, scientific-python SPEC 1), so that importing one module of the
+# package loads none of the others.
+import lazy_loader
 
-from auvsmc._lazy import lazy_exports
-
-if TYPE_CHECKING:
-    from auvsmc.paper.claims import Claim, evaluate_claims
-    from auvsmc.paper.figures import FIGURES, paper_figures
-    from auvsmc.paper.reproduce import Reproduction
-
-__all__ = [
-    "FIGURES",
-    "Claim",
-    "Reproduction",
-    "evaluate_claims",
-    "paper_figures",
-]
-
-_EXPORTS = {
-    "Reproduction": "auvsmc.paper.reproduce",
-    "FIGURES": "auvsmc.paper.figures",
-    "paper_figures": "auvsmc.paper.figures",
-    "Claim": "auvsmc.paper.claims",
-    "evaluate_claims": "auvsmc.paper.claims",
-}
-
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_loader.attach_stub(__name__, __file__)

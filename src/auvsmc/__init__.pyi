@@ -1,0 +1,55 @@
+"""The public names of :mod:`auvsmc` (what its ``__init__`` imports on first use; the
+type checkers' view of the package)."""
+
+from .control.controllers import CONTROLLERS as CONTROLLERS
+from .control.controllers import AdaptiveSMC as AdaptiveSMC
+from .control.controllers import BartoszewiczSMC as BartoszewiczSMC
+from .control.controllers import BoundaryLayerSMC as BoundaryLayerSMC
+from .control.controllers import ConstantProportionalSMC as ConstantProportionalSMC
+from .control.controllers import ConstantRateSMC as ConstantRateSMC
+from .control.controllers import ExponentialSMC as ExponentialSMC
+from .control.controllers import PowerRateSMC as PowerRateSMC
+from .control.controllers import SlidingModeController as SlidingModeController
+from .control.controllers import SuperTwistingSMC as SuperTwistingSMC
+from .control.controllers import controller as controller
+from .control.controllers import controller_names as controller_names
+from .errors import AuvsmcError as AuvsmcError
+from .errors import AuvsmcWarning as AuvsmcWarning
+from .errors import ConfigError as ConfigError
+from .errors import InputError as InputError
+from .errors import InputTypeError as InputTypeError
+from .errors import NonFiniteControlError as NonFiniteControlError
+from .errors import OutputExistsError as OutputExistsError
+from .errors import SamplingWarning as SamplingWarning
+from .errors import SingularControlError as SingularControlError
+from .errors import StudyMismatchError as StudyMismatchError
+from .files import load as load
+from .model.actuators import RudderLimits as RudderLimits
+from .model.coefficients import HydrodynamicCoefficients as HydrodynamicCoefficients
+from .model.coefficients import PlantCoefficients as PlantCoefficients
+from .model.coefficients import plant_coefficients as plant_coefficients
+from .model.scenario import ChannelNoise as ChannelNoise
+from .model.scenario import ConstantTerm as ConstantTerm
+from .model.scenario import CrossFlowDrag as CrossFlowDrag
+from .model.scenario import InitialState as InitialState
+from .model.scenario import Noise as Noise
+from .model.scenario import OceanCurrent as OceanCurrent
+from .model.scenario import ParameterVariation as ParameterVariation
+from .model.scenario import RandomDisturbance as RandomDisturbance
+from .model.scenario import Reference as Reference
+from .model.scenario import Scenario as Scenario
+from .model.scenario import SineDisturbance as SineDisturbance
+from .model.scenario import SinusoidTerm as SinusoidTerm
+from .model.scenario import SmoothRampTerm as SmoothRampTerm
+from .model.scenario import SmoothStepTerm as SmoothStepTerm
+from .model.scenario import StepDisturbance as StepDisturbance
+from .model.scenario import paper_scenario as paper_scenario
+from .sim.batch import simulate_many as simulate_many
+from .sim.engine import simulate as simulate
+from .sim.result import SimulationResult as SimulationResult
+from .studies import Study as Study
+from .studies import read_results as read_results
+from .studies import run_study as run_study
+from .tuning import tune as tune
+
+__version__: str

@@ -1,0 +1,11 @@
+"""The public names of :mod:`auvsmc.interfaces` (what its ``__init__`` imports on first use; the
+type checkers' view of the package)."""
+
+from .envs import ControllerPolicy as ControllerPolicy
+from .envs import HorizontalPlaneTrackingEnv as HorizontalPlaneTrackingEnv
+from .pycontrol import closed_loop_system as closed_loop_system
+from .pycontrol import plant_jacobian as plant_jacobian
+from .pycontrol import plant_system as plant_system
+from .realtime import NonFiniteControlError as NonFiniteControlError
+from .realtime import RealTimeController as RealTimeController
+from .realtime import SingularControlError as SingularControlError

@@ -1,0 +1,35 @@
+"""The public names of :mod:`auvsmc.model` (what its ``__init__`` imports on first use; the
+type checkers' view of the package)."""
+
+from .actuators import RudderLimits as RudderLimits
+from .coefficients import TABLE1 as TABLE1
+from .coefficients import HydrodynamicCoefficients as HydrodynamicCoefficients
+from .coefficients import PlantCoefficients as PlantCoefficients
+from .coefficients import plant_coefficients as plant_coefficients
+from .drag import cross_flow_drag as cross_flow_drag
+from .plant import NO_FORCING as NO_FORCING
+from .plant import PAPER_SPEC as PAPER_SPEC
+from .plant import STATE_NAMES as STATE_NAMES
+from .plant import Forcing as Forcing
+from .plant import plant_derivative as plant_derivative
+from .scenario import ChannelNoise as ChannelNoise
+from .scenario import ConstantTerm as ConstantTerm
+from .scenario import CrossFlowDrag as CrossFlowDrag
+from .scenario import InitialState as InitialState
+from .scenario import Noise as Noise
+from .scenario import OceanCurrent as OceanCurrent
+from .scenario import PackedScenario as PackedScenario
+from .scenario import ParameterVariation as ParameterVariation
+from .scenario import RandomDisturbance as RandomDisturbance
+from .scenario import Reference as Reference
+from .scenario import Scenario as Scenario
+from .scenario import SineDisturbance as SineDisturbance
+from .scenario import SinusoidTerm as SinusoidTerm
+from .scenario import SmoothRampTerm as SmoothRampTerm
+from .scenario import SmoothStepTerm as SmoothStepTerm
+from .scenario import StepDisturbance as StepDisturbance
+from .scenario import paper_scenario as paper_scenario
+from .spec import ModelSpec as ModelSpec
+from .spec import family_names as family_names
+from .spec import register_spec as register_spec
+from .spec import spec_of as spec_of

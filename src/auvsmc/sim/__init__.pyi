@@ -1,0 +1,31 @@
+"""The public names of :mod:`auvsmc.sim` (what its ``__init__`` imports on first use; the
+type checkers' view of the package)."""
+
+from .batch import simulate_many as simulate_many
+from .defaults import CHUNK_SIZE as CHUNK_SIZE
+from .engine import simulate as simulate
+from .families import Episode as Episode
+from .families import Family as Family
+from .families import RunRequest as RunRequest
+from .families import family_named as family_named
+from .families import family_of as family_of
+from .families import register_family as register_family
+from .feasibility import equivalent_control as equivalent_control
+from .feasibility import reference_feasibility as reference_feasibility
+from .kernel_inputs import STATUS_CODES as STATUS_CODES
+from .metrics import HighFrequencyContent as HighFrequencyContent
+from .metrics import MetricSettings as MetricSettings
+from .metrics import adaptive_gain as adaptive_gain
+from .metrics import chattering_index as chattering_index
+from .metrics import control_effort as control_effort
+from .metrics import convergence_time as convergence_time
+from .metrics import high_frequency_content as high_frequency_content
+from .metrics import iae as iae
+from .metrics import ise as ise
+from .metrics import itae as itae
+from .metrics import noise_sensitivity as noise_sensitivity
+from .metrics import reaching_time as reaching_time
+from .metrics import rms as rms
+from .metrics import summary as summary
+from .result import SimulationResult as SimulationResult
+from .workspace import Workspace as Workspace
