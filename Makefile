@@ -24,8 +24,10 @@ $(STAMP): pyproject.toml $(LOCK)
 reproduce: $(STAMP)
 	$(BIN)/auvsmc reproduce --out results --force
 
+# The suite on up to 4 processes (pytest-xdist; 2 on a 2-core machine: about 2.5 min instead of 5);
+# `pytest tests/test_x.py` alone runs in one process.
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --maxprocesses 4
 
 # The golden, fidelity and determinism tests again with numpy's SIMD dispatch forced to its
 # baseline kernels (every group tests/cpu_dispatch.py finds in use) and numba compiling for a
