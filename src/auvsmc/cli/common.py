@@ -16,7 +16,7 @@ import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import typer
 from pydantic import ValidationError
@@ -25,6 +25,9 @@ from rich.markup import escape
 from rich.table import Table
 
 from auvsmc.errors import UserError
+
+if TYPE_CHECKING:
+    from auvsmc.model.spec import ModelSpec
 
 __all__ = [
     "PIPE_WIDTH",
@@ -43,6 +46,7 @@ __all__ = [
     "reporting_warnings",
     "say",
     "show",
+    "time_note",
     "window_warnings",
 ]
 
@@ -218,14 +222,16 @@ def window_warnings(metrics: Any, duration: float) -> list[str]:
     return out
 
 
-def header(key: str, actuated: bool = False) -> str:
+def header(key: str, actuated: bool = False, spec: ModelSpec | None = None) -> str:
     """A table header: the metric's name (``command`` for a command metric with ``actuated``),
-    and its unit on a second line."""
-    from auvsmc.sim.labels import METRIC_LABELS, metric_label
+    and its unit (in the units of ``spec``, default the paper family's) on a second line."""
+    from auvsmc.model.plant import PAPER_SPEC
+    from auvsmc.sim.labels import metric_label, metric_labels
 
+    model = spec or PAPER_SPEC
     name, unit = (
-        metric_label(key, unit=False, actuated=actuated),
-        METRIC_LABELS.get(key, ("", ""))[1],
+        metric_label(key, unit=False, actuated=actuated, spec=model),
+        metric_labels(model).get(key, ("", ""))[1],
     )
     return f"{name}\n({unit})" if unit else name
 
@@ -243,7 +249,14 @@ def cell(key: str, value: Any) -> str:
     return f"{x:.3g}"
 
 
-def metrics_table(frame: Any, title: str, where: str, actuated: bool = False) -> Table:
+def time_note(spec: ModelSpec | None = None) -> str:
+    """What ``t`` in a table's units means: normalized time, or seconds for an SI vehicle."""
+    return "t: s" if spec is not None and spec.unit_system == "SI" else "t: normalized time"
+
+
+def metrics_table(
+    frame: Any, title: str, where: str, actuated: bool = False, spec: ModelSpec | None = None
+) -> Table:
     """The terminal table of single runs: one row per controller, the headline metrics (with
     ``actuated``, the applied rudder first and the command second); ``where`` says where the
     other metrics are."""
@@ -254,13 +267,13 @@ def metrics_table(frame: Any, title: str, where: str, actuated: bool = False) ->
 
     table = Table(
         title=escape(title),
-        caption="one run per controller; t: normalized time; never: not within the tolerance; "
+        caption=f"one run per controller; {time_note(spec)}; never: not within the tolerance; "
         f"{ON_REFERENCE[0]}: within it from t = 0 (e.g. the run starts on the reference); "
         f"–: not defined (e.g. an empty window); {where}",
     )
     table.add_column("controller", overflow="fold", min_width=10)
     for key in keys:
-        table.add_column(escape(header(key, actuated)), justify="right")
+        table.add_column(escape(header(key, actuated, spec)), justify="right")
     for label, row in frame.iterrows():
         cells = [ON_REFERENCE[0] if on_reference(row, key) else cell(key, row[key]) for key in keys]
         table.add_row(escape(str(label)), *cells)

@@ -154,7 +154,7 @@ def run_file(
     frame = single_run_metrics(spec.metrics, {ctrl.display_name: result})
     where = "the output file holds the signals; `auvsmc compare` tabulates every metric"
     actuated = actuators_modelled(spec.scenario)
-    show(metrics_table(frame, f"{file}: {ctrl.display_name}", where, actuated))
+    show(metrics_table(frame, f"{file}: {ctrl.display_name}", where, actuated, result.spec))
     say(f"{result.message}; wrote {len(result)} samples to {out}")
     if not result.ok:
         raise typer.Exit(1)
@@ -176,6 +176,7 @@ def compare(
     """Run several controllers on a scenario file: metrics (terminal; every metric in
     metrics.csv/.json, the headline ones in metrics.md/.tex) and plots (outputs, rudders,
     sliding variables, adaptive gains, path)."""
+    from auvsmc.sim.families import spec_for
     from auvsmc.studies.compare import compare as run
 
     names = [n.strip() for n in controllers.split(",") if n.strip()] if controllers else None
@@ -202,6 +203,7 @@ def compare(
             f"{file}",
             f"every metric: {escape(str(out / 'metrics.csv'))}",
             comparison.actuated,
+            spec_for(spec.scenario),
         )
     )
     say(f"wrote {len(comparison.files)} files to {out}")

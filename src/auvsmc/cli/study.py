@@ -167,7 +167,7 @@ def _study_command(opts: StudyOptions) -> None:
             raise typer.Exit(1) from None
     frame = read_results(opts.out)
     labels = study.definition.point_labels(short=True)
-    show(study_table(frame, f"{opts.file}: {len(frame):,} runs", labels))
+    show(study_table(frame, f"{opts.file}: {len(frame):,} runs", labels, study.definition.spec))
     say(
         f"computed {outcome.computed:,} runs in {throughput.elapsed:.1f} s "
         f"({throughput.text()} runs/s); "

@@ -3,12 +3,15 @@ a report's failures with their intervals and its ranking (``montecarlo``, ``swee
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.markup import escape
 from rich.table import Table
 
-from auvsmc.cli.common import header
+from auvsmc.cli.common import header, time_note
+
+if TYPE_CHECKING:
+    from auvsmc.model.spec import ModelSpec
 
 __all__ = ["failures_table", "ranking_table", "study_table"]
 
@@ -32,7 +35,12 @@ def _actuated(frame: Any) -> bool:
     return bool(moved or frame[["saturated_s", "saturated_b"]].gt(0).any(axis=None))
 
 
-def study_table(frame: Any, title: str, point_labels: list[str] | None = None) -> Table:
+def study_table(
+    frame: Any,
+    title: str,
+    point_labels: list[str] | None = None,
+    spec: ModelSpec | None = None,
+) -> Table:
     """Per controller (and grid point of a sweep): runs, failure rate with its interval and
     the medians of a few metrics, a failed run counting as +inf."""
     from auvsmc.studies.report_text import fmt
@@ -42,7 +50,7 @@ def study_table(frame: Any, title: str, point_labels: list[str] | None = None) -
         title=escape(title),
         caption="medians over all runs, a failed run counting as +∞ (ranks last); failed: "
         "share of runs not ok [95 % Wilson interval]; `auvsmc report` gives quantiles, "
-        "rankings and failure drivers; t: normalized time",
+        f"rankings and failure drivers; {time_note(spec)}",
     )
     per_point = point_labels is not None and len(point_labels) > 1
     if per_point:  # a sweep: one row per grid point and controller, never pooled
@@ -54,7 +62,7 @@ def study_table(frame: Any, title: str, point_labels: list[str] | None = None) -
     actuated = _actuated(frame)
     shown_keys = _STUDY_SHOWN_ACTUATED if actuated else _STUDY_SHOWN
     for key in shown_keys:
-        table.add_column(escape(header(key, actuated)), justify="right", overflow="fold")
+        table.add_column(escape(header(key, actuated, spec)), justify="right", overflow="fold")
     keys = ["point", "controller"] if per_point else ["controller"]
     counted = apply_policy(frame, list(shown_keys), "last")
     for group_key, group in counted.groupby(keys, sort=per_point):

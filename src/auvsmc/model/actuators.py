@@ -53,18 +53,18 @@ Delay = Annotated[StrictInt, Field(ge=0, le=MAX_DELAY)]
 class RudderLimits(StrictModel):
     """The two rudders (stern ``s``, bow ``b``) as actuators (SPEC §9); default: ideal.
 
-    Every field is a pair, one value per rudder. Time is the model's normalized time (the
-    time to travel one vehicle length).
+    Every field is a pair, one value per rudder. Time is in the scenario's unit: normalized
+    (the paper's, SPEC §1) or seconds for an SI vehicle (SPEC §10b).
 
     Parameters
     ----------
     max_angle : (float, float)
         Saturation of the position (rad, > 0; ``inf``: none).
     max_rate : (float, float)
-        Limit of the rudder's speed (rad per normalized time, > 0; ``inf``: none). With an
+        Limit of the rudder's speed (rad per time unit, > 0; ``inf``: none). With an
         ideal servo a limit per sample, ``|delta_k - delta_k-1| <= max_rate Ts``.
     time_constant : (float, float)
-        First-order servo time constant T (normalized time, >= 0); 0: ideal, the rudder is
+        First-order servo time constant T (time: normalized or s, >= 0); 0: ideal, the rudder is
         the command.
     delay : (int, int)
         Transport delay of the command, whole controller samples (0 ... 10000).
@@ -81,11 +81,11 @@ class RudderLimits(StrictModel):
     )
     max_rate: Annotated[tuple[PositiveOrInfinite, PositiveOrInfinite], FromList] = Field(
         (math.inf, math.inf),
-        description="limit of the rudder speed (rad per normalized time, > 0; inf: none)",
+        description="limit of the rudder speed (rad per time unit, > 0; inf: none)",
     )
     time_constant: Annotated[tuple[NonNegative, NonNegative], FromList] = Field(
         (0.0, 0.0),
-        description="first-order servo time constant T (normalized time, >= 0; 0: ideal)",
+        description="first-order servo time constant T (time: normalized or s, >= 0; 0: ideal)",
     )
     delay: Annotated[tuple[Delay, Delay], FromList] = Field(
         (0, 0), description="transport delay of the command (whole controller samples, 0..10000)"

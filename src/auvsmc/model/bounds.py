@@ -39,7 +39,7 @@ __all__ = [
 #: Bound of every amplitude, offset, initial state and time (normalized units): far beyond any
 #: physical value, small enough that the tables and the RK4 steps stay finite.
 BIG = 1e9
-#: Bound of every angular frequency (rad per normalized time).
+#: Bound of every angular frequency (rad per time unit).
 MAX_FREQUENCY = 1e6
 #: Bound of a relative amplitude or offset of a coefficient variation.
 MAX_RELATIVE = 1e3
@@ -83,13 +83,13 @@ MaybeInfinite = Annotated[float, Field(allow_inf_nan=True), AfterValidator(_not_
 PositiveOrInfinite = Annotated[float, Field(gt=0, allow_inf_nan=True), AfterValidator(_not_nan)]
 #: Marks an optional part that ``false`` switches off.
 Off = BeforeValidator(_false_is_off)
-#: A signed angular frequency (rad per normalized time), within +-MAX_FREQUENCY.
+#: A signed angular frequency (rad per time unit), within +-MAX_FREQUENCY.
 AngularFrequency = Annotated[
     float,
     Field(
         ge=-MAX_FREQUENCY,
         le=MAX_FREQUENCY,
-        description="angular frequency (rad per normalized time)",
+        description="angular frequency (rad per time unit)",
     ),
 ]
 #: A phase (rad).

@@ -35,11 +35,30 @@ __all__ = [
 #: Order of the eight plant coefficients in every packed array.
 MATRIX_NAMES = ("a11", "a12", "a21", "a22", "b11", "b12", "b21", "b22")
 
+
+def coefficient_scale(length: float) -> NDArray[np.float64]:
+    """The factors that make ``a11 ... b22`` (in the order of :data:`MATRIX_NAMES`) dimensional
+    for a hull of ``length`` L (m): ``(1/L, 1, 1/L², 1/L, 1/L, 1/L, 1/L², 1/L²)`` (SPEC §10b).
+
+    ``length = 1`` gives ones (multiplying by 1 changes no bit).
+
+    Examples
+    --------
+    >>> coefficient_scale(2.0).tolist()
+    [0.5, 1.0, 0.25, 0.5, 0.5, 0.5, 0.25, 0.25]
+    """
+    inv = 1.0 / length
+    inv2 = inv * inv
+    return np.array([inv, 1.0, inv2, inv, inv, inv, inv2, inv2], dtype=np.float64)
+
+
 #: Order of the fifteen Table-1 quantities in every packed array.
 HYDRODYNAMIC_NAMES = (
     "m", "Iz", "xG", "Yvdot", "Yrdot", "Nvdot", "Nrdot",
     "Yv", "Yr", "Nv", "Nr", "Yds", "Ydb", "Nds", "Ndb",
 )  # fmt: skip
+#: The power k of L in each quantity's SI factor ½ rho L^k (``xG``: L itself).
+_HYDRODYNAMIC_POWERS = (3, 5, 1, 3, 4, 4, 5, 2, 3, 3, 4, 2, 2, 3, 3)
 
 
 @jit_inline
@@ -126,6 +145,24 @@ class HydrodynamicCoefficients(BaseModel):
         """The fifteen values in the order of :data:`HYDRODYNAMIC_NAMES`."""
         return np.array([getattr(self, name) for name in HYDRODYNAMIC_NAMES], dtype=np.float64)
 
+    def dimensional(self, length: float, density: float) -> HydrodynamicCoefficients:
+        """This prime set in SI for a hull of ``length`` L (m) in water of ``density`` rho
+        (kg/m³), in the form of eqs. (3)-(4) with ``u`` explicit (SPEC §10b).
+
+        Each quantity is multiplied by ``½ rho L^k`` (``xG`` by ``L``): ``k = 3`` for ``m`` and
+        ``Yvdot``, 4 for ``Yrdot``, ``Nvdot``, 5 for ``Iz``, ``Nrdot``; 2 for ``Yv``, ``Yds``,
+        ``Ydb``, 3 for ``Yr``, ``Nv``, ``Nds``, ``Ndb``, 4 for ``Nr``. The matrices it derives
+        (:meth:`to_plant`) are the prime ones made dimensional by ``L``
+        (:meth:`PlantCoefficients.dimensional`), to rounding.
+        """
+        q = 0.5 * density
+        powers = dict(zip(HYDRODYNAMIC_NAMES, _HYDRODYNAMIC_POWERS, strict=True))
+        values = {
+            name: getattr(self, name) * (length if name == "xG" else q * length**k)
+            for name, k in powers.items()
+        }
+        return HydrodynamicCoefficients(**values)
+
     def to_plant(self) -> PlantCoefficients:
         """Derive ``A`` and ``B`` through eqs. (1)-(2) (d1 = d2 = 0)."""
         det = (self.m - self.Yvdot) * (self.Iz - self.Nrdot) - (self.m * self.xG - self.Yrdot) * (
@@ -160,7 +197,7 @@ class PlantCoefficients(BaseModel):
 
     A: Matrix2 = Field(
         ((-1.4776, -0.3083), (-1.8673, -1.2682)),
-        description="state matrix [[a11, a12], [a21, a22]] of eqs. (3)-(4) (per normalized time)",
+        description="state matrix [[a11, a12], [a21, a22]] of eqs. (3)-(4) (per time unit)",
     )
     B: Matrix2 = Field(
         ((0.2271, 0.1454), (-1.9159, 1.2112)),
@@ -170,6 +207,18 @@ class PlantCoefficients(BaseModel):
     def as_array(self) -> NDArray[np.float64]:
         """The eight values in the order of :data:`MATRIX_NAMES`."""
         return np.array([*self.A[0], *self.A[1], *self.B[0], *self.B[1]], dtype=np.float64)
+
+    def dimensional(self, length: float) -> PlantCoefficients:
+        """These prime matrices for a hull of ``length`` L (m): ``a11, a22, b1j`` over L,
+        ``a21, b2j`` over L², ``a12`` as it is (SPEC §10b; :mod:`auvsmc.model.units`).
+
+        Examples
+        --------
+        >>> PlantCoefficients().dimensional(2.0).A[1][0]
+        -0.466825
+        """
+        a = self.as_array() * coefficient_scale(length)
+        return PlantCoefficients(A=((a[0], a[1]), (a[2], a[3])), B=((a[4], a[5]), (a[6], a[7])))
 
     @property
     def b_determinant(self) -> float:

@@ -47,8 +47,8 @@ Channels = Annotated[
     FromList,
     Field(description="weights of the two channels of the entry (1)"),
 ]
-Start = Annotated[Finite, Field(description="start time (normalized time)")]
-Stop = Annotated[MaybeInfinite, Field(description="end time (normalized time; inf: never)")]
+Start = Annotated[Finite, Field(description="start time (time: normalized or s)")]
+Stop = Annotated[MaybeInfinite, Field(description="end time (time: normalized or s; inf: never)")]
 
 
 class _Windowed(StrictModel):
@@ -114,7 +114,7 @@ class RandomDisturbance(_Windowed):
         5.0,
         gt=0,
         le=MAX_FREQUENCY,
-        description="highest angular frequency (rad per normalized time, > 0)",
+        description="highest angular frequency (rad per time unit, > 0)",
     )
     components: int = Field(32, ge=1, le=1024, description="number of sinusoids (1..1024)")
     seed: int = Field(
@@ -182,7 +182,7 @@ class OceanCurrent(StrictModel):
         0.0,
         ge=0,
         le=MAX_FREQUENCY,
-        description="angular frequency of the variation (rad per normalized time, >= 0)",
+        description="angular frequency of the variation (rad per time unit, >= 0)",
     )
     phase: Finite = Field(0.0, description="phase of the variation (rad)")
 

@@ -200,13 +200,18 @@ class CrossFlowDrag(StrictModel):
         """Whether the plant has drag (``scale > 0`` and a hull that produces any)."""
         return self.scale > 0.0
 
-    def packed(self, hydrodynamic: HydrodynamicCoefficients | None = None) -> DragTuple | None:
+    def packed(
+        self, hydrodynamic: HydrodynamicCoefficients | None = None, force_scale: float = 1.0
+    ) -> DragTuple | None:
         """The drag as the compiled loop reads it (:data:`NO_DRAG` when off).
 
         Parameters
         ----------
         hydrodynamic : HydrodynamicCoefficients, optional
             The set whose mass matrix ``M`` the drag is solved through (default Table 1).
+        force_scale : float
+            The factor of the force ``Cd ∫ h w|w| dx``: 1 in the prime system, ``rho / 2``
+            (kg/m³) in SI (SPEC §10b).
         """
         if not self.on:
             return None
@@ -214,7 +219,7 @@ class CrossFlowDrag(StrictModel):
         out[DRAG_SCALE] = self.scale
         out[DRAG_CONTROLLER] = self.scale if self.controller == "nominal" else 0.0
         out[_CD] = self.cd
-        out[_MINV : _MINV + 4] = mass_matrix_inverse(hydrodynamic or TABLE1).ravel()
+        out[_MINV : _MINV + 4] = force_scale * mass_matrix_inverse(hydrodynamic or TABLE1).ravel()
         out[_X_TAIL], out[_X_NOSE], out[_H] = self.x_tail, self.x_nose, self.h
         if self.h_table is not None:
             table = np.array(self.h_table, dtype=np.float64)

@@ -99,8 +99,8 @@ class SmoothStepTerm(StrictModel):
 
     kind: Literal["smooth_step"] = Field("smooth_step", description="kind of term or disturbance")
     height: Finite = Field(1.0, description="step height (normalized length for y, rad for psi)")
-    start: Finite = Field(0.0, description="start of the rise (normalized time)")
-    rise: float = Field(1.0, gt=0, le=BIG, description="rise time (normalized time, > 0)")
+    start: Finite = Field(0.0, description="start of the rise (time: normalized or s)")
+    rise: float = Field(1.0, gt=0, le=BIG, description="rise time (time: normalized or s, > 0)")
 
     def row(self, channel: int) -> list[float]:
         return [channel, REF_SMOOTH_STEP, self.height, self.start, self.rise, 0.0]
@@ -110,10 +110,13 @@ class SmoothRampTerm(StrictModel):
     """A ramp of ``slope`` from ``start``, its slope rising over ``rise`` (C2 smooth)."""
 
     kind: Literal["smooth_ramp"] = Field("smooth_ramp", description="kind of term or disturbance")
-    slope: Finite = Field(1.0, description="final slope (per normalized time)")
-    start: Finite = Field(0.0, description="start of the rise (normalized time)")
+    slope: Finite = Field(1.0, description="final slope (per time unit)")
+    start: Finite = Field(0.0, description="start of the rise (time: normalized or s)")
     rise: float = Field(
-        1.0, gt=0, le=BIG, description="time over which the slope rises (normalized time, > 0)"
+        1.0,
+        gt=0,
+        le=BIG,
+        description="time over which the slope rises (time: normalized or s, > 0)",
     )
 
     def row(self, channel: int) -> list[float]:
@@ -150,7 +153,7 @@ class InitialState(StrictModel):
     """Initial state; default the paper's ``v = r = 0, psi = -pi/6, x_n = 0, y = 0.8``."""
 
     v: Finite = Field(0.0, description="sway speed v (normalized)")
-    r: Finite = Field(0.0, description="yaw rate r (rad per normalized time)")
+    r: Finite = Field(0.0, description="yaw rate r (rad per time unit)")
     psi: Finite = Field(-math.pi / 6, description="heading psi (rad)")
     x_n: Finite = Field(0.0, description="position along the path x_n (normalized length)")
     y: Finite = Field(0.8, description="cross-track position y (normalized length)")
@@ -167,7 +170,7 @@ RelativeOffset = Annotated[
     float, Field(ge=-MAX_RELATIVE, le=MAX_RELATIVE, description="relative constant offset (1)")
 ]
 VariationFrequency = Annotated[
-    float, Field(ge=0, le=MAX_FREQUENCY, description="angular frequency (rad per normalized time)")
+    float, Field(ge=0, le=MAX_FREQUENCY, description="angular frequency (rad per time unit)")
 ]
 
 
@@ -291,7 +294,7 @@ class Noise(StrictModel):
         None, description="noise on the measured v (normalized speed); false: none"
     )
     r: Annotated[ChannelNoise | None, Off] = Field(
-        None, description="noise on the measured r (rad per normalized time); false: none"
+        None, description="noise on the measured r (rad per time unit); false: none"
     )
     psi: Annotated[ChannelNoise | None, Off] = Field(
         ChannelNoise(snr_db=40.0), description="noise on the measured psi (rad); false: none"

@@ -102,6 +102,41 @@ PAPER_SPEC = register_spec(
             "saturated_b": "bow rudder at a limit (0/1)",
         },
         titles={"delta_s": "Stern rudder δ_s", "delta_b": "Bow rudder δ_b"},
+        # SPEC §10b: an SI run (``[vehicle] units = "SI"``) in s, m, rad; prime -> SI factors.
+        si_units={
+            "t": "s",
+            "v": "m/s",
+            "r": "rad/s",
+            "psi": "rad",
+            "x_n": "m",
+            "y": "m",
+            "s_1": "m/s",
+            "s_2": "rad/s",
+            "delta_s": "rad",
+            "delta_b": "rad",
+            "d_v": "m/s²",
+            "d_r": "rad/s²",
+        },
+        si_labels={
+            "psi": "ψ (rad)",
+            "y": "y (m)",
+            "delta_b": "δ_b (rad)",
+            "delta_s": "δ_s (rad)",
+            "s_1": "$s_1$ (m/s)",
+            "s_2": "$s_2$ (rad/s)",
+            "x_n": "x_n (m)",
+        },
+        dimensions={
+            "t": (1, -1),
+            "v": (0, 1),
+            "r": (-1, 1),
+            "x_n": (1, 0),
+            "y": (1, 0),
+            "s_1": (0, 1),
+            "s_2": (-1, 1),
+            "d_v": (-1, 2),
+            "d_r": (-2, 2),
+        },
         path=("x_n", "y"),
         time_label="t (normalized)",
         divergence_bound=1e6,
@@ -153,7 +188,7 @@ class VariationTables(NamedTuple):
         Per-quantity oscillator (``-1``: no sinusoid), relative amplitude a/p and relative
         offset.
     omega, phase : ndarray, shape (n_osc,)
-        Angular frequency (rad per normalized time) and phase (rad) of each oscillator.
+        Angular frequency (rad per time unit) and phase (rad) of each oscillator.
     """
 
     mode: int

@@ -23,6 +23,7 @@ from auvsmc.errors import InputError, InputTypeError
 from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.bounds import FromList
 from auvsmc.model.coefficients import (
+    TABLE1,
     CoefficientSource,
     HydrodynamicCoefficients,
     PlantCoefficients,
@@ -57,6 +58,7 @@ from auvsmc.model.plant import (
     VARY_MATRICES,
     VariationTables,
 )
+from auvsmc.model.units import Vehicle, si_defaults
 
 __all__ = [
     "ChannelNoise",
@@ -75,6 +77,7 @@ __all__ = [
     "SmoothRampTerm",
     "SmoothStepTerm",
     "StepDisturbance",
+    "Vehicle",
     "paper_scenario",
 ]
 
@@ -88,10 +91,7 @@ MAX_PLANT_STEPS = 1_000_000
 def _variation_tables(sc: Scenario, coef_nominal: NDArray[np.float64]) -> VariationTables:
     """The scenario's parameter variation as arrays (no sinusoid, no offset when it has none)."""
     if sc.variation is not None and sc.variation.target == "table1":
-        hydro = sc.coefficients
-        base = (
-            hydro if isinstance(hydro, HydrodynamicCoefficients) else HydrodynamicCoefficients()
-        ).as_array()
+        base = sc.hydrodynamic_set.as_array()
         return VariationTables(VARY_HYDRODYNAMIC, base, *sc.variation.tables())
     if sc.variation:
         return VariationTables(VARY_MATRICES, coef_nominal, *sc.variation.tables())
@@ -157,9 +157,9 @@ class PackedScenario:
         self.divergence_bound = float(sc.divergence_bound)
         #: The cross-flow drag (:meth:`CrossFlowDrag.packed`; None when off), solved
         #: through the mass matrix of the scenario's Table-1 set (Table 1 itself for
-        #: matrices given directly).
-        hydro = sc.coefficients
-        self.drag = sc.drag.packed(hydro if isinstance(hydro, HydrodynamicCoefficients) else None)
+        #: matrices given directly); in SI the force carries its rho / 2 (SPEC §10b).
+        force_scale = 0.5 * sc.vehicle.density if sc.vehicle.si else 1.0
+        self.drag = sc.drag.packed(sc.hydrodynamic_set, force_scale)
         for array in vars(self).values():
             if isinstance(array, np.ndarray):
                 array.setflags(write=False)
@@ -200,11 +200,15 @@ class Scenario(StrictModel):
         The run stops as ``diverged`` when a state magnitude exceeds this (1e6) or is not finite.
     """
 
+    vehicle: Vehicle = Field(
+        Vehicle(), description="unit system: 'normalized' (the paper's) or SI with L, U, rho"
+    )
     coefficients: CoefficientSource | PlantCoefficients | HydrodynamicCoefficients = Field(
-        "printed", description="plant coefficients: 'printed', 'table1' or a set of values"
+        "printed",
+        description="plant coefficients (prime system): 'printed', 'table1' or a set of values",
     )
     surge_speed: float = Field(
-        3.0, gt=0, le=1e6, description="surge speed u (normalized speed, 0..1e6)"
+        3.0, gt=0, le=1e6, description="surge speed u (normalized, or m/s in SI: default U)"
     )
     reference: Reference = Field(Reference(), description="desired outputs y_d, psi_d")
     initial_state: InitialState = Field(InitialState(), description="state at t = 0")
@@ -225,13 +229,19 @@ class Scenario(StrictModel):
         CrossFlowDrag(),
         description="cross-flow drag d1, d2 of eqs. (1)-(2); scale = 0 (default): none",
     )
-    duration: float = Field(20.0, gt=0, description="duration T (normalized time, > 0)")
-    ts: float = Field(1e-3, gt=0, description="controller sample time Ts (normalized time, > 0)")
+    duration: float = Field(20.0, gt=0, description="duration T (normalized time or s, > 0)")
+    ts: float = Field(1e-3, gt=0, description="controller sample time Ts (normalized or s, > 0)")
     n_sub: int = Field(1, ge=1, le=1000, description="RK4 steps per sample (1..1000)")
     singular_tol: float = Field(1e-3, gt=0, lt=1, description="|cos psi| tolerance (0..1)")
     divergence_bound: float = Field(
         1e6, gt=0, le=1e100, description="state magnitude bound (state units, 0..1e100)"
     )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _unit_defaults(cls, data: Any) -> Any:
+        # An SI vehicle's own defaults: surge speed U, the default hull in metres.
+        return si_defaults(data)
 
     @model_validator(mode="after")
     def _consistent(self) -> Scenario:
@@ -302,13 +312,23 @@ class Scenario(StrictModel):
 
     @property
     def plant_coefficients(self) -> PlantCoefficients:
-        """The nominal matrices A, B of eqs. (3)-(4)."""
+        """The nominal matrices A, B of eqs. (3)-(4), in the scenario's units (SPEC §10b)."""
         c = self.coefficients
-        if isinstance(c, PlantCoefficients):
-            return c
-        if isinstance(c, HydrodynamicCoefficients):
-            return c.to_plant()
-        return plant_coefficients(c)
+        if not self.vehicle.si:
+            return plant_coefficients(c)
+        if isinstance(c, PlantCoefficients) or c == "printed":
+            return plant_coefficients(c).dimensional(self.vehicle.scale_length)
+        return self.hydrodynamic_set.to_plant()
+
+    @property
+    def hydrodynamic_set(self) -> HydrodynamicCoefficients:
+        """The scenario's Table-1 set (Table 1 itself for matrices given directly), in its
+        units: the mass matrix of the drag and the quantities ``variation.target = "table1"``
+        varies."""
+        c = self.coefficients
+        hydro = c if isinstance(c, HydrodynamicCoefficients) else TABLE1
+        vehicle = self.vehicle
+        return hydro.dimensional(vehicle.scale_length, vehicle.density) if vehicle.si else hydro
 
     @cached_property
     def packed(self) -> PackedScenario:

@@ -23,11 +23,15 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from functools import cache
+from typing import TypeVar
 
 from auvsmc.errors import InputError
 
 __all__ = ["ModelSpec", "family_names", "register_spec", "spec_of"]
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,6 +76,14 @@ class ModelSpec:
         Default state magnitude beyond which a run stops as diverged.
     singular_checks : tuple of str
         What stops a run as ``singular``, one sentence each (empty: nothing).
+    unit_system : {"normalized", "SI"}
+        The units ``units`` and ``labels`` are in (SPEC §10b); :meth:`in_units` gives the spec
+        in the other system.
+    si_units, si_labels : mapping of str to str
+        ``units`` and ``labels`` of an SI run (empty: the family has no SI reading).
+    dimensions : mapping of str to (int, int)
+        Per signal, the exponents ``(a, b)`` of the factor ``L^a U^b`` that maps its prime
+        (normalized) value to SI (:meth:`scale`); derived signals take their base's.
     """
 
     family: str
@@ -91,6 +103,10 @@ class ModelSpec:
     time_label: str = "t"
     divergence_bound: float = 1e6
     singular_checks: tuple[str, ...] = ()
+    unit_system: str = "normalized"
+    si_units: Mapping[str, str] = field(default_factory=dict)
+    si_labels: Mapping[str, str] = field(default_factory=dict)
+    dimensions: Mapping[str, tuple[int, int]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if len(self.input_keys) != len(self.inputs):
@@ -100,10 +116,26 @@ class ModelSpec:
         if len(self.surfaces) != len(self.outputs):
             raise InputError(f"{self.family}: one surface per output, got {self.surfaces}")
 
-    def __reduce__(self) -> tuple[object, tuple[str]]:
-        # A spec travels (to worker processes, in pickled results) by its family name: the
-        # receiving process has the one registered instance.
-        return spec_of, (self.family,)
+    def __reduce__(self) -> tuple[object, tuple[str, str]]:
+        # A spec travels (to worker processes, in pickled results) by its family name and unit
+        # system: the receiving process has the one registered instance and its SI view.
+        return _spec_in_units, (self.family, self.unit_system)
+
+    def in_units(self, system: str) -> ModelSpec:
+        """This family's spec with the units and labels of ``system`` ("normalized" or "SI").
+
+        Raises
+        ------
+        InputError
+            If the family has no SI reading (its spec gives no ``si_units``).
+        """
+        return _spec_in_units(self.family, system)
+
+    def scale(self, signal: str, length: float, speed: float) -> float:
+        """The factor ``L^a U^b`` that maps the prime value of ``signal`` to SI at the hull
+        length ``length`` (m) and speed ``speed`` (m/s); 1 for a signal without dimensions."""
+        a, b = self._base_entry(self.dimensions, signal) or (0, 0)
+        return float(length**a * speed**b)
 
     # --- derived names: the one convention of every family ------------------------------------
 
@@ -175,15 +207,23 @@ class ModelSpec:
 
     def unit(self, signal: str) -> str:
         """The unit of a signal (derived signals take their base's unit; ``""`` if unknown)."""
-        if signal in self.units:
-            return self.units[signal]
-        for prefix, suffix in (("e_", ""), ("", "_d"), ("", "_m"), ("", "_act")):
-            base = signal.removeprefix(prefix).removesuffix(suffix)
-            if base != signal and base in self.units:
-                return self.units[base]
+        unit = self._base_entry(self.units, signal)
+        if unit is not None:
+            return unit
         if signal.startswith("saturated_"):
             return "1"
         return ""
+
+    @staticmethod
+    def _base_entry(table: Mapping[str, T], signal: str) -> T | None:
+        # The entry of a signal, or of its base for a derived one (e_y, y_d, y_m, delta_s_act).
+        if signal in table:
+            return table[signal]
+        for prefix, suffix in (("e_", ""), ("", "_d"), ("", "_m"), ("", "_act")):
+            base = signal.removeprefix(prefix).removesuffix(suffix)
+            if base != signal and base in table:
+                return table[base]
+        return None
 
 
 _SPECS: dict[str, ModelSpec] = {}
@@ -217,6 +257,24 @@ def spec_of(family: str) -> ModelSpec:
     except KeyError:
         known = ", ".join(sorted(_SPECS))
         raise InputError(f"family: unknown vehicle family {family!r}; known: {known}") from None
+
+
+@cache
+def _spec_in_units(family: str, system: str) -> ModelSpec:
+    # One SI view per family (cached: results compare their spec by identity).
+    spec = spec_of(family)
+    if system == spec.unit_system:
+        return spec
+    if system != "SI" or not spec.si_units:
+        raise InputError(f"vehicle.units: the {family!r} family has no {system!r} reading")
+    return replace(
+        spec,
+        units=spec.si_units,
+        labels=spec.si_labels,
+        time_label="t (s)",
+        descriptions={**spec.descriptions, "t": "time"},
+        unit_system="SI",
+    )
 
 
 def family_names() -> tuple[str, ...]:

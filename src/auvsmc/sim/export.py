@@ -199,7 +199,7 @@ def result_html(res: SimulationResult) -> str:
             continue
         value = row[key]
         text = value if isinstance(value, str) else f"{float(value):.4g}"
-        label = html.escape(metric_label(key, actuated=actuated))
+        label = html.escape(metric_label(key, actuated=actuated, spec=res.spec))
         cells.append(f"<tr><th style='text-align:left'>{label}</th><td>{text}</td></tr>")
     law = html.escape(_law(res) or "–")
     seed = "–" if res.seed is None else str(res.seed)

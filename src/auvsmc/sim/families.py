@@ -37,6 +37,7 @@ __all__ = [
     "family_of",
     "register_family",
     "seed_sequence",
+    "spec_for",
 ]
 
 SeedLike = int | np.random.SeedSequence | None
@@ -196,3 +197,11 @@ def family_of(scenario: object) -> Family:
 def families() -> tuple[Family, ...]:
     """Every registered family, the paper's first."""
     return tuple(_builtin().values())
+
+
+def spec_for(scenario: object) -> ModelSpec:
+    """The spec of a scenario's family in the scenario's units (its ``vehicle.units``, SPEC
+    §10b; a family without a ``vehicle`` part is in its spec's own units)."""
+    spec = family_of(scenario).spec
+    vehicle = getattr(scenario, "vehicle", None)
+    return spec if vehicle is None else spec.in_units(vehicle.units)

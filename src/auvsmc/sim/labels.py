@@ -124,9 +124,10 @@ def metric_labels(spec: ModelSpec = PAPER_SPEC) -> dict[str, tuple[str, str]]:
         labels[f"hf_share_{short}_act"] = (f"HF power share {rud} applied", "–")
         labels[f"hf_amplitude_{short}_act"] = (f"chattering amplitude {rud} applied", unit)
         labels[f"saturated_{short}"] = (f"saturated share {rud}", "–")
+    gain = "1/s" if spec.unit_system == "SI" else "norm."  # K̂ = R(S) / S: per unit time
     for i in range(1, len(spec.surfaces) + 1):
-        labels[f"k_hat_{i}_final"] = (f"final K̂{i}", "norm.")
-        labels[f"k_hat_{i}_max"] = (f"max K̂{i}", "norm.")
+        labels[f"k_hat_{i}_final"] = (f"final K̂{i}", gain)
+        labels[f"k_hat_{i}_max"] = (f"max K̂{i}", gain)
     return labels
 
 
@@ -168,6 +169,9 @@ STATE_SIGNALS: dict[str, tuple[str, str]] = {
     "w_1": ("super-twisting integral w_1", "normalized"),
     "w_2": ("super-twisting integral w_2", "normalized"),
 }
+#: The controllers' states of an SI run (SPEC §10b): K̂ per second, the super-twisting integral
+#: in the units of its surface's rate.
+_SI_STATE_UNITS = {"k_hat_1": "1/s", "k_hat_2": "1/s", "w_1": "m/s²", "w_2": "rad/s²"}
 #: Long name and unit of every signal of the paper family's runs (SPEC §5, §9), and of the
 #: controllers' states.
 SIGNAL_UNITS: dict[str, tuple[str, str]] = {
@@ -199,6 +203,8 @@ def signal_attrs(name: str, spec: ModelSpec = PAPER_SPEC) -> dict[str, str]:
     if name in spec.descriptions:
         return {"units": spec.unit(name), "long_name": spec.descriptions[name]}
     long_name, units = STATE_SIGNALS.get(name, (name, spec.unit(name) or "normalized"))
+    if spec.unit_system == "SI":
+        units = _SI_STATE_UNITS.get(name, spec.unit(name) or "SI")
     return {"units": units, "long_name": long_name}
 
 

@@ -220,7 +220,7 @@ def _assemble_result(
         engine="python" if use_python else "compiled",
         failure_time=failure_time,
         failure_state=failure_state,
-        spec=PAPER_SPEC,
+        spec=PAPER_SPEC.in_units(scenario.vehicle.units),  # SPEC §10b: the scenario's units
     )
 
 

@@ -27,8 +27,11 @@ import pandas as pd
 
 from auvsmc.files.scenario_file import ScenarioFile, load
 from auvsmc.io import check_output_dir, mark_output_dir, write_atomic
+from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.spec import ModelSpec
 from auvsmc.provenance import PROVENANCE_FILE, provenance, provenance_json
 from auvsmc.sim.engine import simulate
+from auvsmc.sim.families import spec_for
 from auvsmc.sim.feasibility import actuators_modelled
 from auvsmc.sim.labels import HEADLINE_METRICS, headline_metrics, latex_text
 from auvsmc.sim.result import SimulationResult
@@ -154,13 +157,16 @@ def single_run_metrics(
 
 
 def _headline(
-    frame: pd.DataFrame, unit: Callable[[str], str], actuated: bool = False
+    frame: pd.DataFrame,
+    unit: Callable[[str], str],
+    actuated: bool = False,
+    spec: ModelSpec = PAPER_SPEC,
 ) -> pd.DataFrame:
     from auvsmc.sim.labels import metric_label
 
     keys = [key for key in headline_metrics(actuated) if key in frame.columns]
     table = frame[keys].copy()
-    table.columns = [unit(metric_label(key, actuated=actuated)) for key in keys]
+    table.columns = [unit(metric_label(key, actuated=actuated, spec=spec)) for key in keys]
     return table
 
 
@@ -178,7 +184,9 @@ def _marked_on_reference(frame: pd.DataFrame, mark: str) -> pd.DataFrame:
     return shown
 
 
-def headline_markdown(frame: pd.DataFrame, actuated: bool = False) -> str:
+def headline_markdown(
+    frame: pd.DataFrame, actuated: bool = False, spec: ModelSpec = PAPER_SPEC
+) -> str:
     """``metrics.md``: the headline metrics, names with units, one row per controller; with
     ``actuated`` the applied rudder first and the command second, labelled ``command``.
 
@@ -186,17 +194,19 @@ def headline_markdown(frame: pd.DataFrame, actuated: bool = False) -> str:
     convergence time means never within the tolerance, :data:`ON_REFERENCE` within it from
     t = 0; every metric is in ``metrics.csv``.
     """
-    table = _headline(_marked_on_reference(frame, ON_REFERENCE), str, actuated)
+    table = _headline(_marked_on_reference(frame, ON_REFERENCE), str, actuated, spec)
     table.index.name = "controller (one run each)"
     return table.to_markdown(floatfmt=".4g") + "\n"
 
 
-def headline_latex(frame: pd.DataFrame, actuated: bool = False) -> str:
+def headline_latex(
+    frame: pd.DataFrame, actuated: bool = False, spec: ModelSpec = PAPER_SPEC
+) -> str:
     """``metrics.tex``: the headline metrics as a booktabs table, units in the headers (with
     ``actuated`` as :func:`headline_markdown`); a convergence time of a run on the reference
     from t = 0 is an em dash, which the caption explains."""
     marked = _marked_on_reference(frame, "---")
-    table = _headline(marked, latex_text, actuated)
+    table = _headline(marked, latex_text, actuated, spec)
     caption = "Headline metrics, one run per controller"
     if not marked.equals(frame):
         caption += "; ---: on the reference from t = 0 (no convergence to measure)"
@@ -274,14 +284,15 @@ def compare(
         results[name] = simulate(spec.scenario, ctrl, seed=spec.seed)
     frame = single_run_metrics(spec.metrics, results)
     actuated = actuators_modelled(spec.scenario)
+    model = spec_for(spec.scenario)  # names and units of the tables (SPEC §10b)
     record = provenance(seed=spec.seed)
     mark_output_dir(out, "compare")
     csv, md, json, tex = planned[: len(METRICS_FILES)]
     written = [
         write_atomic(csv, frame.to_csv()),
-        write_atomic(md, headline_markdown(frame, actuated)),
+        write_atomic(md, headline_markdown(frame, actuated, model)),
         write_atomic(json, frame.reset_index().to_json(orient="records", indent=2)),
-        write_atomic(tex, headline_latex(frame, actuated)),
+        write_atomic(tex, headline_latex(frame, actuated, model)),
     ]
     if figures:
         from auvsmc.plots.figures import comparison_figures

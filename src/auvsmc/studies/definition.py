@@ -212,8 +212,12 @@ class StudyDefinition:
 
     @property
     def spec(self) -> ModelSpec:
-        """The model spec of the study's vehicle family (the document's ``family``)."""
-        return spec_of(self.document.get("family", PAPER_SPEC.family))
+        """The model spec of the study's vehicle family (the document's ``family``), in the
+        units of its ``[vehicle]`` (SPEC §10b)."""
+        spec = spec_of(self.document.get("family", PAPER_SPEC.family))
+        vehicle = self.document.get("vehicle")
+        units = vehicle.get("units", "normalized") if isinstance(vehicle, dict) else "normalized"
+        return spec.in_units(units) if units in ("normalized", "SI") else spec
 
     def schema(self) -> pa.Schema:
         """The Parquet schema of the results: fixed types, whatever a chunk holds."""
