@@ -233,7 +233,7 @@ def test_the_si_example_runs_from_the_command_line_and_reports_in_si(tmp_path, c
 
     example = Path(__file__).resolve().parents[1] / "examples" / "si_vehicle.toml"
     out = tmp_path / "si"
-    assert main(["compare", str(example), "--out", str(out), "--formats", "png"]) == 0
+    assert main(["compare", str(example), "--out", str(out), "--format", "png"]) == 0
     table = (out / "metrics.md").read_text()
     assert "RMS e_y (m)" in table and "convergence time y (s)" in table
     assert "norm." not in table
