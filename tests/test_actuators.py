@@ -333,14 +333,14 @@ def test_warmup_makes_the_first_step_use_the_compiled_loop() -> None:
     script = textwrap.dedent(
         """
         from auvsmc import controller
-        from auvsmc.interfaces import realtime
+        from auvsmc.interfaces import realtime, realtime_step
         rt = realtime.RealTimeController(controller("asmc"), ts=1e-3)
-        before = len(realtime._step.signatures)
+        before = len(realtime_step.realtime_step.signatures)
         rt.warmup()
-        after = len(realtime._step.signatures)
+        after = len(realtime_step.realtime_step.signatures)
         state = rt.state
         rt.step(0.0, (0.0, 0.0, 0.1, 0.5), (0, 0, 0, 0, 0, 0))
-        print(before, after, len(realtime._step.signatures), rt.compiled, state)
+        print(before, after, len(realtime_step.realtime_step.signatures), rt.compiled, state)
         """
     )
     out = subprocess.run(

@@ -3,7 +3,9 @@
 :class:`RealTimeController` runs the very step of the simulation loop
 (:func:`auvsmc.sim.kernel.controller_step`: surfaces, singularity check, reaching law, equivalent
 control, rudder limits, forward-Euler update of the controller state) on measurements that
-come from outside, e.g. a vehicle or another simulator, at a fixed sample time.
+come from outside, e.g. a vehicle or another simulator, at a fixed sample time. This module
+checks the caller's arguments and reports the step's failures as errors; the compiled step and
+what it is given are :mod:`auvsmc.interfaces.realtime_step`'s.
 
 Examples
 --------
@@ -37,17 +39,29 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
-from auvsmc.control.laws import ADAPT_EULER, LAW_NONE, N_STATE
-from auvsmc.control.surfaces import Measured, NominalModel
+from auvsmc.control.laws import ADAPT_EULER, N_STATE
+from auvsmc.control.surfaces import Measured
 from auvsmc.errors import InputError, InputTypeError, NonFiniteControlError, SingularControlError
 from auvsmc.interfaces.arguments import check_finite, check_pair, check_positive, is_number
+from auvsmc.interfaces.realtime_step import (
+    CMD_B,
+    CMD_S,
+    COS_PREV,
+    HELD_B,
+    HELD_S,
+    MEMORY,
+    S1,
+    S2,
+    STATUS_NOT_FINITE,
+    StepArrays,
+    step_function,
+    step_inputs,
+)
 from auvsmc.model.actuators import RudderLimits, servo_rate
 from auvsmc.model.coefficients import (
     CoefficientSource,
@@ -56,14 +70,7 @@ from auvsmc.model.coefficients import (
     plant_coefficients,
 )
 from auvsmc.model.plant import PAPER_SPEC
-from auvsmc.sim.kernel import (
-    STATUS_OK,
-    STATUS_SINGULAR_COS,
-    LimitInputs,
-    StageLaw,
-    actuator_step,
-    controller_step,
-)
+from auvsmc.sim.kernel import STATUS_OK, STATUS_SINGULAR_COS
 
 __all__ = ["NonFiniteControlError", "RealTimeController", "SingularControlError"]
 
@@ -72,92 +79,6 @@ __all__ = ["NonFiniteControlError", "RealTimeController", "SingularControlError"
 _REFERENCE_NAMES = tuple(
     f"{PAPER_SPEC.desired(o)}{d}" for o in PAPER_SPEC.outputs for d in ("", "'", "''")
 )
-
-# The kernel's answer when the command, the held rudders or the next controller state are
-# not finite (a code of this module only: the simulation reports divergence instead).
-_STATUS_NOT_FINITE = -1
-
-
-# The memory of a controller between samples, one float array updated in place.
-_C0, _C1, _HELD_S, _HELD_B, _COS_PREV, _S1, _S2, _K, _CMD_S, _CMD_B = range(10)
-_MEMORY = 10
-
-
-class _Controller(NamedTuple):
-    """What the step needs of the controller: fixed between samples."""
-
-    law: StageLaw
-    nominal: NominalModel
-    limits: LimitInputs
-    #: The loop's sample time and the controller's state count.
-    ts: float
-    n_state: int
-
-
-class _Arrays(NamedTuple):
-    """What the step reads and updates in place: the sample's inputs and the memory."""
-
-    measurement: NDArray[np.float64]
-    ref: NDArray[np.float64]
-    memory: NDArray[np.float64]
-    queue: NDArray[np.float64]
-
-
-def _pair(values: Any) -> tuple[float, float]:
-    first, second = values
-    return float(first), float(second)
-
-
-@jit
-def _step(ctrl: _Controller, arrays: _Arrays) -> int:
-    # The loop's sample: controller step, then the rudders' actuator model (the servo positions
-    # are the outside loop's, so only the held values are used).
-    law, nominal, limits, ts, n_state = ctrl
-    measurement, ref_array, memory, queue = arrays
-    ref = (ref_array[0], ref_array[1], ref_array[2], ref_array[3], ref_array[4], ref_array[5])
-    code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_m = controller_step(
-        law,
-        nominal,
-        Measured(measurement[0], measurement[1], measurement[2], measurement[3]),
-        ref,
-        (memory[_C0], memory[_C1]),
-        limits.singular_tol,
-        memory[_COS_PREV],
-    )
-    memory[_S1] = s1
-    memory[_S2] = s2
-    if code != STATUS_OK:
-        return code
-    # The next controller state, checked with the command before anything is written: a step
-    # that fails leaves the controller as it was (the delay line's row k is written again by
-    # the next step, as k does not move).
-    c0 = memory[_C0] + ts * rate0 if n_state > 0 else memory[_C0]
-    c1 = memory[_C1] + ts * rate1 if n_state > 1 else memory[_C1]
-    if not (
-        math.isfinite(cmd_s) and math.isfinite(cmd_b) and math.isfinite(c0) and math.isfinite(c1)
-    ):
-        return _STATUS_NOT_FINITE
-    k = int(memory[_K])
-    held_s, held_b, _, _, _, _ = actuator_step(
-        (cmd_s, cmd_b),
-        k,
-        queue,
-        limits,
-        (memory[_HELD_S], memory[_HELD_B]),
-        (0.0, 0.0),
-        ts,
-    )
-    if not (math.isfinite(held_s) and math.isfinite(held_b)):
-        return _STATUS_NOT_FINITE
-    memory[_HELD_S] = held_s
-    memory[_HELD_B] = held_b
-    memory[_CMD_S] = cmd_s
-    memory[_CMD_B] = cmd_b
-    memory[_K] = k + 1
-    memory[_COS_PREV] = cos_m
-    memory[_C0] = c0
-    memory[_C1] = c1
-    return code
 
 
 class RealTimeController:
@@ -247,37 +168,21 @@ class RealTimeController:
         self.ts = float(ts)
         #: The rudders' actuator model.
         self.rudders = rudders
-        plant = plant_coefficients(coefficients)
         #: The nominal coefficients as a tuple (a11 ... b22), for a caller's plant model.
-        self.coefficients = tuple(float(c) for c in plant.as_array())
-        a = [float(c) for c in plant.as_array()]
-        coef = (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7])
-        self._model = NominalModel(coef, float(surge_speed))
-        law = LAW_NONE if controller.law_id is None else controller.law_id
-        self._law = StageLaw(law, controller._params(), 0, _pair(controller.lam))
-        self._limits = LimitInputs(
-            np.array(rudders.max_angle, dtype=np.float64),
-            np.array(rudders.max_rate, dtype=np.float64),
-            float(singular_tol),
-            math.inf,
-            np.array(rudders.time_constant, dtype=np.float64),
-            np.array(rudders.delay, dtype=np.int64),
-            np.array(rudders.dead_band, dtype=np.float64),
-            np.array(rudders.quantum, dtype=np.float64),
-        )
+        self.coefficients = tuple(float(c) for c in plant_coefficients(coefficients).as_array())
         self._tol = float(singular_tol)
         self._n_state = len(controller.state_names)
         if self._n_state > N_STATE:
             raise InputError(f"controller: at most {N_STATE} state entries")
-        self._ctrl = _Controller(self._law, self._model, self._limits, self.ts, self._n_state)
+        self._ctrl = step_inputs(
+            controller, self.ts, coefficients, surge_speed, singular_tol, rudders
+        )
         self._measurement = np.empty(4)
         self._ref = np.empty(6)
-        self._memory = np.zeros(_MEMORY)
+        self._memory = np.zeros(MEMORY)
         # The delay line: a ring buffer one row longer than the longest delay.
         self._queue = np.zeros((max(rudders.delay) + 1, 2))
-        self._kernel: Any = _step
-        if controller.has_own_law:
-            self._kernel = interpreted(_step, law_terms=controller.plugin_law_terms)
+        self._kernel: Any = step_function(controller)
         self.reset()
 
     def reset(self, state: Sequence[float] | None = None) -> None:
@@ -297,7 +202,7 @@ class RealTimeController:
             initial = np.asarray(state, dtype=np.float64)
         self._memory[:] = 0.0
         self._memory[: self._n_state] = initial
-        self._memory[_COS_PREV] = 0.0  # sign of cos psi unknown before the first sample
+        self._memory[COS_PREV] = 0.0  # sign of cos psi unknown before the first sample
         self._queue[:] = 0.0
         self._last_t: float | None = None
 
@@ -314,7 +219,7 @@ class RealTimeController:
         (0.0, 0.0)
         """
         memory, queue = self._memory.copy(), self._queue.copy()
-        self._kernel(self._ctrl, _Arrays(np.zeros(4), np.zeros(6), memory, queue))
+        self._kernel(self._ctrl, StepArrays(np.zeros(4), np.zeros(6), memory, queue))
 
     @property
     def compiled(self) -> bool:
@@ -333,8 +238,8 @@ class RealTimeController:
             If an angle is not a finite number.
         """
         check_finite("hold", (delta_s, delta_b), PAPER_SPEC.inputs)
-        self._memory[_HELD_S] = delta_s
-        self._memory[_HELD_B] = delta_b
+        self._memory[HELD_S] = delta_s
+        self._memory[HELD_B] = delta_b
 
     @property
     def state(self) -> tuple[float, ...]:
@@ -344,12 +249,12 @@ class RealTimeController:
     @property
     def sliding_variables(self) -> tuple[float, float]:
         """``(s1, s2)`` of the last step."""
-        return float(self._memory[_S1]), float(self._memory[_S2])
+        return float(self._memory[S1]), float(self._memory[S2])
 
     @property
     def command(self) -> tuple[float, float]:
         """The law's command ``(delta_c_s, delta_c_b)`` of the last step, before the actuator."""
-        return float(self._memory[_CMD_S]), float(self._memory[_CMD_B])
+        return float(self._memory[CMD_S]), float(self._memory[CMD_B])
 
     def servo_rate(
         self, servo_input: Sequence[float], position: Sequence[float]
@@ -415,9 +320,9 @@ class RealTimeController:
         check_finite("reference", reference, _REFERENCE_NAMES)
         self._measurement[:] = measurement
         self._ref[:] = reference
-        arrays = _Arrays(self._measurement, self._ref, self._memory, self._queue)
+        arrays = StepArrays(self._measurement, self._ref, self._memory, self._queue)
         code = self._kernel(self._ctrl, arrays)
-        if code == _STATUS_NOT_FINITE:
+        if code == STATUS_NOT_FINITE:
             raise NonFiniteControlError(
                 f"t = {t:g}: the command or the next controller state is not finite at "
                 f"measurement (v, r, psi, y) = {tuple(measurement)} and controller state "
@@ -435,4 +340,4 @@ class RealTimeController:
                 f"({reason})"
             )
         self._last_t = float(t)
-        return float(self._memory[_HELD_S]), float(self._memory[_HELD_B])
+        return float(self._memory[HELD_S]), float(self._memory[HELD_B])
