@@ -7,24 +7,38 @@ import math
 import numpy as np
 import pytest
 
-from auvsmc import SlidingModeController, controller, paper_scenario, simulate
+from auvsmc import (
+    BoundaryLayerSMC,
+    CrossFlowDrag,
+    SlidingModeController,
+    controller,
+    paper_scenario,
+    simulate,
+)
 from auvsmc.interfaces.realtime import (
     NonFiniteControlError,
     RealTimeController,
     SingularControlError,
 )
-from auvsmc.model.plant import NO_FORCING, plant_derivative
+from auvsmc.model.coefficients import TABLE1, HydrodynamicCoefficients
+from auvsmc.model.drag import DragTuple, plant_drag
+from auvsmc.model.plant import NO_FORCING, Forcing, plant_derivative
 
 
-def _loop(rt: RealTimeController, n: int, x0: list[float]) -> tuple[np.ndarray, np.ndarray]:
-    """A caller's fixed-rate loop: the nominal plant by RK4 (written here), rudders held."""
+def _loop(
+    rt: RealTimeController, n: int, x0: list[float], drag: DragTuple | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """A caller's fixed-rate loop: the nominal plant by RK4 (written here), rudders held; with
+    ``drag`` (a scenario's packed drag) the plant has the simulation's cross-flow drag."""
     ts = rt.ts
     x = np.array(x0, dtype=float)
     deltas, states = [], []
 
     def f(x: np.ndarray, d: tuple[float, float]) -> np.ndarray:
+        on, d_v, d_r = plant_drag(float(x[0]), float(x[1]), drag)
+        forcing = Forcing(d_v, d_r, 0.0, 0.0) if on else NO_FORCING
         return np.array(
-            plant_derivative(x[0], x[1], x[2], (d[0], d[1]), rt.coefficients, 3.0, NO_FORCING)
+            plant_derivative(x[0], x[1], x[2], (d[0], d[1]), rt.coefficients, 3.0, forcing)
         )
 
     for k in range(n):
@@ -60,6 +74,102 @@ def test_outside_loop_reproduces_the_simulation(name: str) -> None:
     np.testing.assert_allclose(states[:, 4], res.y, rtol=0, atol=1e-12)
     rt.reset()
     assert rt.state == tuple(controller(name).initial_state())
+
+
+_X0 = [0.0, 0.0, -math.pi / 6, 0.0, 0.8]
+# Table 1 with a heavier vehicle: its own A, B and its own mass matrix M, which the drag is
+# solved through (Table 1's M would give another drag acceleration).
+_HEAVIER = HydrodynamicCoefficients(m=TABLE1.m * 1.2)
+
+
+@pytest.mark.parametrize("coefficients", ["printed", _HEAVIER], ids=["printed", "heavier"])
+@pytest.mark.parametrize("view", ["unmodelled", "nominal"])
+def test_outside_loop_with_drag_reproduces_the_simulation(view: str, coefficients: object) -> None:
+    # SPEC §10a: the controller models the drag exactly as the simulation's does, and the
+    # outside loop's plant is the simulation's (its drag packed by the scenario).
+    drag = CrossFlowDrag(scale=2.0, controller=view)
+    sc = paper_scenario(
+        noise=False,
+        disturbance=False,
+        variation=False,
+        duration=1.0,
+        drag=drag,
+        coefficients=coefficients,
+    )
+    res = simulate(sc, controller("asmc"), seed=0)
+    without = simulate(sc.model_copy(update={"drag": CrossFlowDrag()}), controller("asmc"), seed=0)
+    assert np.max(np.abs(res.y - without.y)) > 1e-6  # the plant's drag matters here
+    rt = RealTimeController(controller("asmc"), ts=sc.ts, coefficients=coefficients, drag=drag)
+    deltas, states = _loop(rt, len(res), _X0, sc.packed.drag)
+    np.testing.assert_allclose(deltas[:, 0], res.delta_s, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(deltas[:, 1], res.delta_b, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(states[:, 4], res.y, rtol=0, atol=1e-9)
+    if view == "nominal":
+        # The modelled drag matters to the controller: left out, the rudders differ.
+        blind = RealTimeController(controller("asmc"), ts=sc.ts, coefficients=coefficients)
+        blind_deltas, _ = _loop(blind, len(res), _X0, sc.packed.drag)
+        assert np.max(np.abs(blind_deltas[:, 1] - res.delta_b)) > 1e-6
+
+
+def _commands(rt: RealTimeController, measurements: np.ndarray) -> np.ndarray:
+    # Every output of each step on the same measurements: held rudders, command, sliding
+    # variables and next state.
+    rows = []
+    for k, m in enumerate(measurements):
+        t = k * rt.ts
+        ref = (2 * math.sin(t), 2 * math.cos(t), -2 * math.sin(t), math.sin(t), math.cos(t), 0.0)
+        held = rt.step(t, tuple(m), ref)
+        rows.append([*held, *rt.command, *rt.sliding_variables, *rt.state])
+    return np.array(rows)
+
+
+def _measurements() -> np.ndarray:
+    # v, r, psi, y well away from the singular heading, with sway and yaw rate large enough
+    # for the drag (quadratic in them) to change the command well beyond rounding.
+    rng = np.random.default_rng(7)
+    n = 200
+    return np.column_stack(
+        [
+            rng.uniform(-0.5, 0.5, n),
+            rng.uniform(-1.0, 1.0, n),
+            rng.uniform(-1.0, 1.0, n),
+            rng.uniform(-1.0, 1.0, n),
+        ]
+    )
+
+
+def test_an_unmodelled_drag_leaves_the_commands_bit_identical() -> None:
+    measurements = _measurements()
+    plain = _commands(RealTimeController(controller("asmc"), ts=1e-3), measurements)
+    for drag in (
+        None,
+        CrossFlowDrag(scale=2.0),  # "unmodelled", the default view
+        CrossFlowDrag(scale=2.0, controller="unmodelled", h=0.3),
+        CrossFlowDrag(scale=0.0, controller="nominal"),  # no drag at all
+    ):
+        rt = RealTimeController(controller("asmc"), ts=1e-3, drag=drag)
+        np.testing.assert_array_equal(_commands(rt, measurements), plain)
+    modelled = RealTimeController(
+        controller("asmc"), ts=1e-3, drag=CrossFlowDrag(scale=2.0, controller="nominal")
+    )
+    assert np.max(np.abs(_commands(modelled, measurements)[:, 2:4] - plain[:, 2:4])) > 1e-3
+
+
+def test_a_plug_in_law_models_the_drag_as_the_compiled_step() -> None:
+    # A plug-in runs the same step through the interpreter (auvsmc._jit.interpreted): the
+    # drag's plain-Python form must then act as the compiled one.
+    class PythonBlc(BoundaryLayerSMC):
+        def reach(self, s, state):  # type: ignore[no-untyped-def]
+            return super().reach(s, state)
+
+    drag = CrossFlowDrag(scale=2.0, controller="nominal")
+    measurements = _measurements()
+    compiled = _commands(RealTimeController(BoundaryLayerSMC(), ts=1e-3, drag=drag), measurements)
+    plug_in = RealTimeController(PythonBlc(), ts=1e-3, drag=drag)
+    np.testing.assert_allclose(_commands(plug_in, measurements), compiled, rtol=1e-12, atol=1e-12)
+    assert not plug_in.compiled
+    blind = _commands(RealTimeController(PythonBlc(), ts=1e-3), measurements)
+    assert np.max(np.abs(blind[:, 2:4] - compiled[:, 2:4])) > 1e-3
 
 
 def test_plug_in_law_and_limits() -> None:
@@ -140,6 +250,9 @@ def test_sampling_advice_never_suggests_an_impossible_sample_time() -> None:
         ({"ts": 1e-3, "max_rate": (math.nan, 1.0)}, "max_rate: must be two numbers > 0"),
         ({"ts": 1e-3, "max_rate": 5.0}, "max_rate: must be two numbers > 0"),
         ({"ts": 1e-3, "rudders": (0.4, 0.4)}, "rudders: expected a RudderLimits"),
+        ({"ts": 1e-3, "drag": {"scale": 2.0}}, "drag: expected a CrossFlowDrag or None, got dict"),
+        ({"ts": 1e-3, "drag": 2.0}, "drag: expected a CrossFlowDrag or None, got float"),
+        ({"ts": 1e-3, "drag": "nominal"}, "drag: expected a CrossFlowDrag or None, got str"),
     ],
 )
 def test_construction_arguments_are_checked(kwargs: dict, message: str) -> None:

@@ -69,6 +69,7 @@ from auvsmc.model.coefficients import (
     PlantCoefficients,
     plant_coefficients,
 )
+from auvsmc.model.drag import CrossFlowDrag
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.sim.kernel import STATUS_OK, STATUS_SINGULAR_COS
 
@@ -106,6 +107,15 @@ class RealTimeController:
         rudder (``time_constant = 0``) is also rate-limited here, whereas a servo
         (``time_constant > 0``) belongs to the outside loop: ``step`` then returns the servo
         input ``u_k``, and :meth:`servo_rate` gives the servo's equation to integrate.
+    drag : CrossFlowDrag, optional
+        The hull's cross-flow drag (SPEC §10a), e.g. a scenario's ``drag``. With
+        ``controller="nominal"`` (and ``scale > 0``) the equivalent control includes the
+        nominal drag ``scale M^-1 [Y_cf, N_cf]`` at the measured ``v, r`` (normalized
+        accelerations), exactly as the simulation's controller does; with ``"unmodelled"``
+        (the default) or None the controller keeps eq. (18) and its commands are those
+        without drag, bit for bit. ``M`` is that of ``coefficients`` when they are a
+        :class:`~auvsmc.model.coefficients.HydrodynamicCoefficients` set, else Table 1's, as
+        in a scenario. The drag on the vehicle itself is the outside loop's plant.
 
     Raises
     ------
@@ -114,7 +124,7 @@ class RealTimeController:
         ``surge_speed`` finite numbers > 0 (not a bool), ``singular_tol`` in (0, 1) (a
         tolerance of 1 or more makes every step singular), the limits two numbers > 0.
     TypeError
-        If ``controller`` or ``rudders`` is not of its type.
+        If ``controller``, ``rudders`` or ``drag`` is not of its type.
 
     Notes
     -----
@@ -128,7 +138,8 @@ class RealTimeController:
     rudders, or stop, and go on with the next sample.
 
     The compiled step is loaded from numba's on-disk cache on first use, which takes about
-    0.2 s: call :meth:`warmup` before a loop with a deadline.
+    0.2 s: call :meth:`warmup` before a loop with a deadline. A drag the controller models
+    has a compiled step of its own, compiled once (and then cached) on its first use.
     """
 
     def __init__(
@@ -141,6 +152,7 @@ class RealTimeController:
         max_rate: tuple[float, float] = (math.inf, math.inf),
         singular_tol: float = 1e-3,
         rudders: RudderLimits | None = None,
+        drag: CrossFlowDrag | None = None,
     ) -> None:
         if not isinstance(controller, SlidingModeController):
             raise InputTypeError(
@@ -159,6 +171,11 @@ class RealTimeController:
             rudders = RudderLimits(max_angle=max_angle, max_rate=max_rate)
         elif not isinstance(rudders, RudderLimits):
             raise InputTypeError(f"rudders: expected a RudderLimits, got {type(rudders).__name__}")
+        if not (drag is None or isinstance(drag, CrossFlowDrag)):
+            # A dict or a scale alone would otherwise fail deep in the packing, or not at all.
+            raise InputTypeError(
+                f"drag: expected a CrossFlowDrag or None, got {type(drag).__name__}"
+            )
         if controller.adaptation_mode != ADAPT_EULER:
             raise InputError(
                 "controller.adaptation: a real-time loop integrates the controller "
@@ -174,8 +191,10 @@ class RealTimeController:
         self._n_state = len(controller.state_names)
         if self._n_state > N_STATE:
             raise InputError(f"controller: at most {N_STATE} state entries")
+        #: The cross-flow drag (None: none); the controller models it if it says so.
+        self.drag = drag
         self._ctrl = step_inputs(
-            controller, self.ts, coefficients, surge_speed, singular_tol, rudders
+            controller, self.ts, coefficients, surge_speed, singular_tol, rudders, drag
         )
         self._measurement = np.empty(4)
         self._ref = np.empty(6)

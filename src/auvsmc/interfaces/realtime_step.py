@@ -4,11 +4,13 @@ is given.
 This module owns the controller's side of a real-time loop below the Python checks: the
 layout of the controller's memory between samples (:data:`MEMORY` floats updated in place),
 the inputs fixed between samples (:class:`StepInputs`, packed by :func:`step_inputs` from a
-controller, its nominal model and the rudders' actuator model), and
+controller, its nominal model, the rudders' actuator model and the cross-flow drag), and
 :func:`realtime_step`, which runs the simulation loop's own controller step and actuator
 model (:func:`auvsmc.sim.kernel.controller_step`, :func:`auvsmc.sim.kernel.actuator_step`)
-on one sample. :mod:`auvsmc.interfaces.realtime` checks the caller's arguments and turns the
-step's status codes into errors.
+on one sample, the drag the controller models folded into the reference as the simulation
+loop does it (:func:`auvsmc.sim.kernel.controller_reference`).
+:mod:`auvsmc.interfaces.realtime` checks the caller's arguments and turns the step's status
+codes into errors.
 """
 
 from __future__ import annotations
@@ -30,12 +32,14 @@ from auvsmc.model.coefficients import (
     PlantCoefficients,
     plant_coefficients,
 )
+from auvsmc.model.drag import DRAG_CONTROLLER, CrossFlowDrag, DragTuple
 from auvsmc.model.plant import CoefficientTuple
 from auvsmc.sim.kernel import (
     STATUS_OK,
     LimitInputs,
     StageLaw,
     actuator_step,
+    controller_reference,
     controller_step,
 )
 
@@ -70,6 +74,9 @@ class StepInputs(NamedTuple):
     #: The loop's sample time Ts (normalized time) and the controller's state count.
     ts: float
     n_state: int
+    #: The packed drag the controller models (:meth:`CrossFlowDrag.packed`), or None when it
+    #: models none: None compiles the step without any drag code.
+    drag: DragTuple | None
 
 
 class StepArrays(NamedTuple):
@@ -92,6 +99,24 @@ def _coefficient_tuple(plant: PlantCoefficients) -> CoefficientTuple:
     return (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7])
 
 
+def _controller_drag(
+    drag: CrossFlowDrag | None,
+    coefficients: CoefficientSource | PlantCoefficients | HydrodynamicCoefficients,
+) -> DragTuple | None:
+    # Solved through the mass matrix of a HydrodynamicCoefficients set, else Table 1's, as a
+    # scenario packs it. The controller has no plant, so a drag it does not model
+    # ("unmodelled", or scale 0) is None here: the step is then the one without drag, compiled
+    # once and bit-identical to it, instead of a second compilation that would skip the drag
+    # at run time.
+    if drag is None:
+        return None
+    hydro = coefficients if isinstance(coefficients, HydrodynamicCoefficients) else None
+    packed = drag.packed(hydro)
+    if packed is None or packed[DRAG_CONTROLLER] == 0.0:
+        return None
+    return packed
+
+
 def step_inputs(
     controller: SlidingModeController,
     ts: float,
@@ -99,6 +124,7 @@ def step_inputs(
     surge_speed: float,
     singular_tol: float,
     rudders: RudderLimits,
+    drag: CrossFlowDrag | None,
 ) -> StepInputs:
     """The step's fixed inputs, from arguments already checked by the caller.
 
@@ -109,13 +135,17 @@ def step_inputs(
     ts : float
         Sample time Ts (normalized time).
     coefficients : {"printed", "table1"} or PlantCoefficients or HydrodynamicCoefficients
-        The controller's nominal model (:func:`auvsmc.plant_coefficients`).
+        The controller's nominal model (:func:`auvsmc.plant_coefficients`); a
+        :class:`HydrodynamicCoefficients` set also gives the drag's mass matrix ``M``.
     surge_speed : float
         Surge speed u (normalized speed unit, as in eqs. (3)-(4)).
     singular_tol : float
         The singularity tolerance on ``|cos psi|`` (1).
     rudders : RudderLimits
         The rudders' actuator model (rad, rad per normalized time, normalized time, samples).
+    drag : CrossFlowDrag or None
+        The cross-flow drag; it enters the equivalent control only if its ``controller`` is
+        ``"nominal"`` (and its ``scale > 0``), as in the simulation.
     """
     nominal = NominalModel(_coefficient_tuple(plant_coefficients(coefficients)), float(surge_speed))
     law_id = LAW_NONE if controller.law_id is None else controller.law_id
@@ -132,7 +162,9 @@ def step_inputs(
         np.array(rudders.quantum, dtype=np.float64),
     )
     n_state = len(controller.state_names)
-    return StepInputs(law, nominal, limits, float(ts), n_state)
+    return StepInputs(
+        law, nominal, limits, float(ts), n_state, _controller_drag(drag, coefficients)
+    )
 
 
 @jit
@@ -155,7 +187,7 @@ def realtime_step(ctrl: StepInputs, arrays: StepArrays) -> int:
     """
     # The servo positions are the outside loop's, so only the held values of the actuator
     # model are used.
-    law, nominal, limits, ts, n_state = ctrl
+    law, nominal, limits, ts, n_state, drag = ctrl
     measurement, ref_array, memory, queue = arrays
     ref = (ref_array[0], ref_array[1], ref_array[2], ref_array[3], ref_array[4], ref_array[5])
     measured = Measured(measurement[0], measurement[1], measurement[2], measurement[3])
@@ -163,7 +195,7 @@ def realtime_step(ctrl: StepInputs, arrays: StepArrays) -> int:
         law,
         nominal,
         measured,
-        ref,
+        controller_reference(ref, measured, drag),
         (memory[C0], memory[C1]),
         limits.singular_tol,
         memory[COS_PREV],
