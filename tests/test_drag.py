@@ -231,13 +231,15 @@ def test_a_drag_section_is_read(tmp_path) -> None:
     assert code == 0, err
 
 
-def test_the_gymnasium_plant_has_the_drag() -> None:
+@pytest.mark.parametrize("view", ["unmodelled", "nominal"])
+def test_the_gymnasium_plant_has_the_drag(view: str) -> None:
     """The environment's plant is the simulation's (SPEC §10a "Everywhere"): a controller as a
-    policy on a plant with drag (unmodelled) reproduces simulate to 1e-9."""
+    policy on a plant with drag reproduces simulate to 1e-9, and models the drag as the
+    simulation's controller does."""
     pytest.importorskip("gymnasium", reason="needs the 'gym' extra")
     from auvsmc.interfaces.envs import ControllerPolicy, HorizontalPlaneTrackingEnv
 
-    sc = paper_scenario(duration=1.0, drag=CrossFlowDrag(scale=2.0))
+    sc = paper_scenario(duration=1.0, drag=CrossFlowDrag(scale=2.0, controller=view))
     res = simulate(sc, controller("asmc"), seed=5)
     assert not np.array_equal(
         res.y, simulate(paper_scenario(duration=1.0), controller("asmc"), seed=5).y

@@ -212,8 +212,9 @@ class ControllerPolicy:
 
     ``policy(observation, info) -> action``: the controller's step on the measured
     ``v, r, psi, y`` of the observation and the reference in ``info``, as in the simulation,
-    normalized by the environment's ``max_angle`` (and clipped to it). A singular measurement
-    gives the previous action.
+    normalized by the environment's ``max_angle`` (and clipped to it). The controller models
+    the scenario's cross-flow drag when its ``controller`` is ``"nominal"``, as in the
+    simulation. A singular measurement gives the previous action.
     """
 
     def __init__(
@@ -229,13 +230,16 @@ class ControllerPolicy:
             )
         sc = base.scenario
         # Ideal rudders here: the environment applies the scenario's actuator model to the
-        # action, as the simulation does to the law's command.
+        # action, as the simulation does to the law's command. The scenario's own coefficients
+        # (not only its A, B) and drag: a drag the controller models is then solved through
+        # the same mass matrix as in the simulation.
         self._rt = RealTimeController(
             controller,
             ts=sc.ts,
-            coefficients=sc.plant_coefficients,
+            coefficients=sc.coefficients,
             surge_speed=sc.surge_speed,
             singular_tol=sc.singular_tol,
+            drag=sc.drag,
         )
         self._last = np.zeros(2)
         self._scale = base.max_angle
