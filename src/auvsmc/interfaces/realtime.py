@@ -139,7 +139,8 @@ class RealTimeController:
 
     The compiled step is loaded from numba's on-disk cache on first use, which takes about
     0.2 s: call :meth:`warmup` before a loop with a deadline. A drag the controller models
-    has a compiled step of its own, compiled once (and then cached) on its first use.
+    has a compiled step of its own, compiled once on its first use (about 4 s, measured) and
+    then loaded from the cache (about 1 s).
     """
 
     def __init__(
