@@ -82,11 +82,11 @@ class StepInputs(NamedTuple):
 class StepArrays(NamedTuple):
     """What the step reads and updates in place: the sample's inputs and the memory."""
 
-    #: Measured ``v, r, psi, y`` (normalized speed, rad per normalized time, rad, vehicle
-    #: lengths).
+    #: Measured ``v, r, psi, y`` (normalized, rad per normalized time, rad, normalized: the
+    #: units of :data:`~auvsmc.model.plant.PAPER_SPEC`).
     measurement: NDArray[np.float64]
-    #: ``y_d, y_d', y_d'', psi_d, psi_d', psi_d''`` (vehicle lengths and rad, and their first
-    #: two derivatives in normalized time).
+    #: ``y_d, y_d', y_d'', psi_d, psi_d', psi_d''`` (normalized and rad, with their first two
+    #: derivatives in normalized time).
     ref: NDArray[np.float64]
     #: The controller's memory (:data:`MEMORY` floats).
     memory: NDArray[np.float64]
