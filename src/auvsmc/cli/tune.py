@@ -106,18 +106,22 @@ def _window_warnings(file: Path) -> None:
         _say(f"warning: {reason}", style="yellow")
 
 
+#: The output directory of ``tune``.
+TUNE_OUT = Annotated[
+    Path,
+    typer.Option(
+        help="Output directory (study.db, trials.csv, best.toml, ...).",
+        parser=out_path,
+        metavar="<path>",
+    ),
+]
+
+
 def tune_command(
     file: Annotated[
         Path, typer.Argument(help="Scenario file (.toml) with [uncertainty] and [tune].")
     ],
-    out: Annotated[
-        Path,
-        typer.Option(
-            help="Output directory (study.db, trials.csv, best.toml, ...).",
-            parser=out_path,
-            metavar="<path>",
-        ),
-    ],
+    out: TUNE_OUT,
     controller: Annotated[
         str | None, typer.Option(help="Tuned controller label ([tune] controller).")
     ] = None,

@@ -44,6 +44,7 @@ from auvsmc.sim.kernel import (
     STATUS_OK,
     LimitInputs,
     SampleSetup,
+    Servo,
     StageLaw,
     TimeInputs,
     actuator_step,
@@ -215,6 +216,24 @@ def _check_discrete_loop(controller: SlidingModeController, ts: float, n_sub: in
         )
 
 
+#: The closed loop's measurement: the nominal plant's state, without noise.
+_NO_NOISE = (0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def _sample_setup(
+    coef: CoefficientTuple,
+    u: float,
+    ts: float,
+    n_sub: int,
+    servo: Servo,
+    drag: DragTuple | None,
+) -> SampleSetup:
+    # The simulation's sample step on the nominal plant: its time tables, no noise.
+    table, ref_table = _nominal_tables(coef, n_sub)
+    times = TimeInputs(table, ref_table, np.zeros((1, 5)), ts, n_sub)
+    return SampleSetup(times, ts / n_sub, servo, u, drag)
+
+
 def closed_loop_system(
     controller: SlidingModeController,
     ts: float,
@@ -249,22 +268,18 @@ def closed_loop_system(
     n_state = len(controller.state_names)
     limits = _limits(rudders)
     servo = servo_model(limits.time_constant, limits.rate_max)
-    table, ref_table = _nominal_tables(coef, n_sub)
-    times = TimeInputs(table, ref_table, np.zeros((1, 5)), ts, n_sub)
     packed = _drag(drag, coefficients)
-    setup = SampleSetup(times, ts / n_sub, servo, u, packed)
+    setup = _sample_setup(coef, u, ts, n_sub, servo, packed)
     nominal = NominalModel(coef, u)
     rows = max(rudders.delay) + 1
     n_loop = len(LOOP_STATES)
-    no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
 
     def update(
         t: float, z: NDArray[np.float64], ref: NDArray[np.float64], p: Any
     ) -> NDArray[np.float64]:
         measured = Measured(z[V], z[R], z[PSI], z[Y])
         r0, r1, r2, r3, r4, r5 = (float(value) for value in ref)
-        reference = (r0, r1, r2, r3, r4, r5)
-        reference = controller_reference(reference, measured, packed)
+        reference = controller_reference((r0, r1, r2, r3, r4, r5), measured, packed)
         code, _, _, cmd_s, cmd_b, rate0, rate1, cos_m = controller_step(
             stage_law, nominal, measured, reference, (z[5], z[6]), 1e-3, z[9]
         )
@@ -276,7 +291,7 @@ def closed_loop_system(
             (cmd_s, cmd_b), k, queue, limits, (z[7], z[8]), (z[10], z[11]), ts
         )
         start = (z[0], z[1], z[2], z[3], z[4], 0.0, 0.0, z[10], z[11])
-        x = integrate_sample(setup, 0, start, (held_s, held_b), no_noise, plant_only())
+        x = integrate_sample(setup, 0, start, (held_s, held_b), _NO_NOISE, plant_only())
         c0 = z[5] + ts * rate0 if n_state > 0 else 0.0
         c1 = z[6] + ts * rate1 if n_state > 1 else 0.0
         head = [*x[:5], c0, c1, held_s, held_b, cos_m, x[7], x[8], k + 1]
