@@ -240,3 +240,109 @@ def test_the_si_example_runs_from_the_command_line_and_reports_in_si(tmp_path, c
     printed = capsys.readouterr().out
     assert "t: s" in printed and "normalized" not in printed
     assert (out / "outputs.png").exists()
+
+
+# --- every interface on an SI vehicle (issue 24, "Everywhere") -------------------------------
+
+#: A 1.6 m hull at 1.5 m/s with drag the controller models, 1 s: what the interfaces must run
+#: exactly as ``simulate`` does.
+SI_DRAG = {"units": "SI", "length": 1.6, "speed": 1.5}
+
+
+def _si_drag_scenario(**fields: Any) -> auvsmc.Scenario:
+    return paper_scenario(
+        vehicle=SI_DRAG,
+        drag={"scale": 1.0, "controller": "nominal"},
+        duration=1.0,
+        **fields,
+    )
+
+
+def test_the_gymnasium_env_and_its_policy_run_an_si_vehicle_as_simulate():
+    pytest.importorskip("gymnasium")
+    from auvsmc.interfaces.envs import ControllerPolicy, HorizontalPlaneTrackingEnv
+
+    sc = _si_drag_scenario()
+    res = simulate(sc, controller("bartoszewicz-1"), seed=5)
+    env = HorizontalPlaneTrackingEnv(sc, max_angle=50.0)  # the run's δb peaks at 37.8 rad
+    policy = ControllerPolicy(controller("bartoszewicz-1"), env)
+    obs, info = env.reset(seed=5)
+    ys, done = [info["state"][4]], False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy(obs, info))
+        ys.append(info["state"][4])
+        done = terminated or truncated
+    assert not terminated
+    np.testing.assert_allclose(np.array(ys), res.y, rtol=0, atol=1e-9)
+
+
+def test_the_real_time_controller_of_an_si_scenario_commands_what_simulate_does():
+    from auvsmc.interfaces.realtime import RealTimeController
+
+    sc = _si_drag_scenario(noise=False)
+    res = simulate(sc, controller("asmc"), seed=0)
+    rt = RealTimeController.from_scenario(controller("asmc"), sc)
+    assert rt.ts == sc.ts and rt.coefficients == tuple(sc.plant_coefficients.as_array())
+    # The reference and its derivatives at every sample, as the scenario tabulates them.
+    grid = sc.packed.ref_grid
+    commands = [
+        rt.step(float(t), (res.v[k], res.r[k], res.psi[k], res.y[k]), tuple(grid[k]))
+        for k, t in enumerate(res.t)
+    ]
+    got = np.array(commands)
+    np.testing.assert_allclose(got[:, 0], res.delta_s, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got[:, 1], res.delta_b, rtol=0, atol=1e-9)
+
+
+def test_python_controls_closed_loop_of_an_si_scenario_is_the_simulation():
+    control = pytest.importorskip("control")
+    from auvsmc.interfaces.pycontrol import closed_loop_system
+
+    sc = _si_drag_scenario(noise=False, disturbance=False, variation=False)
+    res = simulate(sc, controller("blc"), seed=0)
+    sys = closed_loop_system(controller("blc"), ts=sc.ts, scenario=sc)
+    grid = sc.packed.ref_grid.T
+    x0 = [*sc.initial_state.as_array(), 0.0, 0.0, 0.0, 0.0, 0.0]
+    out = control.input_output_response(sys, res.t, grid, X0=x0)
+    np.testing.assert_allclose(out.states[4], res.y, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(out.states[8][1:], res.delta_b[:-1], rtol=0, atol=1e-9)
+
+
+def _tune_file(path, vehicle: str = "") -> Any:
+    path.write_text(
+        "seed = 0\nduration = 2.0\n[metrics]\nsteady_start = 1.0\nchattering_start = 0.5\n"
+        '[uncertainty]\n"variation.phase" = { dist = "uniform", low = 0.0, high = 6.28 }\n'
+        '[controllers.blc]\n[tune]\ncontroller = "blc"\ntrials = 3\nsamples = 2\n'
+        "holdout = 0\nobjective = { rms_y = 1.0, rms_psi = 1.0 }\n[tune.space]\n"
+        '"controllers.blc.phi" = { low = 0.005, high = 0.5, log = true }\n' + vehicle
+    )
+    return path
+
+
+def test_a_study_and_a_tune_of_the_paper_vehicle_at_one_metre_in_si_are_the_normalized_ones(
+    tmp_path,
+):
+    # At L = 1 m and u = 3 m/s the SI vehicle is the paper's, so its Monte Carlo table and its
+    # tuned trials are the normalized ones to the bit; the outputs say SI.
+    pytest.importorskip("optuna")
+    import pandas as pd
+
+    from auvsmc.cli import main
+
+    si = '[vehicle]\nunits = "SI"\nlength = 1.0\nspeed = 3.0\n'
+    plain = _tune_file(tmp_path / "plain.toml")
+    metric = _tune_file(tmp_path / "si.toml", si)
+    for file, name in ((plain, "plain"), (metric, "si")):
+        assert (
+            main(["montecarlo", str(file), "--runs", "4", "--out", str(tmp_path / f"mc-{name}")])
+            == 0
+        )
+        assert main(["tune", str(file), "--out", str(tmp_path / f"tune-{name}")]) == 0
+    a, b = (pd.read_parquet(tmp_path / f"mc-{n}") for n in ("plain", "si"))
+    columns = [c for c in a.columns if c.startswith(("rms_", "iae_", "max_abs_"))]
+    pd.testing.assert_frame_equal(a[columns], b[columns])
+    ta, tb = (pd.read_csv(tmp_path / f"tune-{n}" / "trials.csv") for n in ("plain", "si"))
+    np.testing.assert_array_equal(ta["objective"], tb["objective"])
+    from auvsmc.files import load
+
+    assert load(tmp_path / "tune-si" / "best.toml").scenario.vehicle.si

@@ -223,7 +223,7 @@ class ControllerPolicy:
         base = env.unwrapped
         if not isinstance(base, HorizontalPlaneTrackingEnv):
             raise InputTypeError("env: expected an auvsmc HorizontalPlaneTrackingEnv")
-        if base.model_spec is not PAPER_SPEC:
+        if base.model_spec.family != PAPER_SPEC.family:
             raise InputTypeError(
                 f"env: ControllerPolicy runs RealTimeController, which drives the paper's "
                 f"vehicle, not the {base.model_spec.family!r} family"
@@ -233,14 +233,7 @@ class ControllerPolicy:
         # action, as the simulation does to the law's command. The scenario's own coefficients
         # (not only its A, B) and drag: a drag the controller models is then solved through
         # the same mass matrix as in the simulation.
-        self._rt = RealTimeController(
-            controller,
-            ts=sc.ts,
-            coefficients=sc.coefficients,
-            surge_speed=sc.surge_speed,
-            singular_tol=sc.singular_tol,
-            drag=sc.drag,
-        )
+        self._rt = RealTimeController.from_scenario(controller, sc, rudders=False)
         self._last = np.zeros(2)
         self._scale = base.max_angle
 

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, LAW_NONE
 from auvsmc.control.surfaces import Measured, NominalModel
-from auvsmc.errors import InputError
+from auvsmc.errors import InputError, InputTypeError
 from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.coefficients import (
     CoefficientSource,
@@ -40,6 +40,7 @@ from auvsmc.model.plant import (
     Y,
     plant_derivative,
 )
+from auvsmc.model.scenario import Scenario
 from auvsmc.sim.kernel import (
     STATUS_OK,
     LimitInputs,
@@ -94,6 +95,22 @@ def _drag(
     return drag.packed(hydro)
 
 
+def _plant_arguments(
+    scenario: Scenario | None,
+    coefficients: CoefficientSource | PlantCoefficients,
+    surge_speed: float,
+    drag: CrossFlowDrag | None,
+) -> tuple[CoefficientTuple, float, DragTuple | None]:
+    """The nominal coefficients, surge speed and packed drag of the arguments, or of
+    ``scenario`` when one is given: in its units (SPEC §10b) and packed as it packs them."""
+    if scenario is None:
+        return _coefficients(coefficients), float(surge_speed), _drag(drag, coefficients)
+    if not isinstance(scenario, Scenario):
+        raise InputTypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
+    coef = _coefficients(scenario.plant_coefficients)
+    return coef, float(scenario.surge_speed), scenario.packed.drag
+
+
 def _vector(values: Any) -> NDArray[np.float64]:
     return np.fromiter(values, dtype=np.float64)
 
@@ -103,12 +120,14 @@ def plant_system(
     surge_speed: float = 3.0,
     name: str = "auv",
     drag: CrossFlowDrag | None = None,
+    scenario: Scenario | None = None,
 ) -> Any:
     """The AUV of eqs. (3)-(7) as a continuous ``control.NonlinearIOSystem``.
 
     States ``v, r, psi, x_n, y``; inputs ``delta_s, delta_b``; outputs the states. With
     ``drag``, the cross-flow drag of eqs. (1)-(2) (SPEC §10a) acts on ``v'`` and ``r'`` as in
-    the simulation.
+    the simulation. With ``scenario``, its coefficients, surge speed and drag in its units
+    (SPEC §10b) replace those three arguments.
 
     Examples
     --------
@@ -118,9 +137,7 @@ def plant_system(
     ((5, 5), (5, 2))
     """
     control = _control()
-    coef = _coefficients(coefficients)
-    u = float(surge_speed)
-    packed = _drag(drag, coefficients)
+    coef, u, packed = _plant_arguments(scenario, coefficients, surge_speed, drag)
 
     def update(
         t: float, x: NDArray[np.float64], delta: NDArray[np.float64], params: Any
@@ -243,6 +260,7 @@ def closed_loop_system(
     name: str = "closed_loop",
     rudders: RudderLimits | None = None,
     drag: CrossFlowDrag | None = None,
+    scenario: Scenario | None = None,
 ) -> Any:
     """The sampled closed loop on the nominal plant as a discrete-time ``nlsys`` (``dt = ts``).
 
@@ -255,20 +273,19 @@ def closed_loop_system(
     delta_b`` (the held values) and ``delta_s_act, delta_b_act`` (the rudder positions). A
     singular step gives NaN (and NaN states after it). With ``drag`` the plant has the
     cross-flow drag of eqs. (1)-(2), and the controller models it if the drag says so (SPEC
-    §10a), as in the simulation.
+    §10a), as in the simulation. With ``scenario``: its coefficients, surge speed, drag and
+    rudders, in its units (SPEC §10b).
     """
     control = _control()
     _check_discrete_loop(controller, ts, n_sub)
-    rudders = rudders or RudderLimits()
-    coef = _coefficients(coefficients)
-    u = float(surge_speed)
+    rudders = rudders or (scenario.rudders if scenario is not None else RudderLimits())
+    coef, u, packed = _plant_arguments(scenario, coefficients, surge_speed, drag)
     law = controller.law_id if controller.law_id is not None else LAW_NONE
     lam1, lam2 = map(float, controller.lam)
     stage_law = StageLaw(law, controller._params(), 0, (lam1, lam2))
     n_state = len(controller.state_names)
     limits = _limits(rudders)
     servo = servo_model(limits.time_constant, limits.rate_max)
-    packed = _drag(drag, coefficients)
     setup = _sample_setup(coef, u, ts, n_sub, servo, packed)
     nominal = NominalModel(coef, u)
     rows = max(rudders.delay) + 1

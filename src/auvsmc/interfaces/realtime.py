@@ -59,6 +59,7 @@ from auvsmc.interfaces.realtime_step import (
     S2,
     STATUS_NOT_FINITE,
     StepArrays,
+    modelled_drag,
     step_function,
     step_inputs,
 )
@@ -71,6 +72,7 @@ from auvsmc.model.coefficients import (
 )
 from auvsmc.model.drag import CrossFlowDrag
 from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.scenario import Scenario
 from auvsmc.sim.kernel import STATUS_OK, STATUS_SINGULAR_COS
 
 __all__ = ["NonFiniteControlError", "RealTimeController", "SingularControlError"]
@@ -204,6 +206,39 @@ class RealTimeController:
         self._queue = np.zeros((max(rudders.delay) + 1, 2))
         self._kernel: Any = step_function(controller)
         self.reset()
+
+    @classmethod
+    def from_scenario(
+        cls, controller: SlidingModeController, scenario: Scenario, rudders: bool = True
+    ) -> RealTimeController:
+        """The controller of ``simulate(scenario, controller)`` for an outside loop: the
+        scenario's sample time, nominal model and surge speed in its units (SPEC §10b: SI for
+        an SI vehicle), singularity tolerance, rudders and drag as the simulation packs them.
+        ``rudders=False``: ideal rudders, for a loop that applies the actuator model itself.
+
+        Examples
+        --------
+        >>> from auvsmc import controller, paper_scenario
+        >>> sc = paper_scenario(vehicle={"units": "SI", "length": 1.6, "speed": 1.5})
+        >>> rt = RealTimeController.from_scenario(controller("blc"), sc)
+        >>> rt.ts, round(rt.coefficients[0], 4)          # s; a11 / L in 1/m
+        (0.001, -0.9235)
+        """
+        if not isinstance(scenario, Scenario):
+            raise InputTypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
+        rt = cls(
+            controller,
+            ts=scenario.ts,
+            coefficients=scenario.plant_coefficients,
+            surge_speed=scenario.surge_speed,
+            singular_tol=scenario.singular_tol,
+            rudders=scenario.rudders if rudders else None,
+        )
+        # The drag as the scenario packs it (its hull, mass matrix and units), not re-packed
+        # from the matrices, which carry no mass matrix.
+        rt.drag = scenario.drag
+        rt._ctrl = rt._ctrl._replace(drag=modelled_drag(scenario.packed.drag))
+        return rt
 
     def reset(self, state: Sequence[float] | None = None) -> None:
         """Start again: controller state at its initial value (or ``state``), rudders at rest,

@@ -111,7 +111,11 @@ def _controller_drag(
     if drag is None:
         return None
     hydro = coefficients if isinstance(coefficients, HydrodynamicCoefficients) else None
-    packed = drag.packed(hydro)
+    return modelled_drag(drag.packed(hydro))
+
+
+def modelled_drag(packed: DragTuple | None) -> DragTuple | None:
+    """The packed drag as the controller sees it: None unless it models the drag."""
     if packed is None or packed[DRAG_CONTROLLER] == 0.0:
         return None
     return packed
