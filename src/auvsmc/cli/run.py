@@ -99,6 +99,14 @@ def validate(
     )
     if sc.drag.scale > 0:  # the paper's model has none (Remark 1): said only when it is on
         say(f"  cross-flow drag x{sc.drag.scale:g}, {sc.drag.controller} by the controller")
+    vehicle = sc.vehicle
+    if vehicle.si or vehicle.thrusters:  # the paper's vehicle: said only when it is another
+        size = f"L = {vehicle.length:g} m, U = {vehicle.speed:g} m/s, " if vehicle.si else ""
+        say(f"  vehicle in {vehicle.units}: {size}inputs {', '.join(vehicle.inputs)}")
+        for line in sc.vehicle_check.lines():
+            say(f"  {line}")
+    for reason in sc.vehicle_check.warnings():
+        say(f"warning: {reason}", style="yellow")
     say("  controllers: " + (", ".join(spec.controllers) or "none"))
     for ctrl in spec.controllers.values():
         for reason in ctrl.sampling_warnings(sc.ts):

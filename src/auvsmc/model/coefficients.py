@@ -16,7 +16,7 @@ from typing import Annotated, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, model_validator
 
 from auvsmc._jit import jit_inline
 from auvsmc.errors import InputError
@@ -105,9 +105,19 @@ class HydrodynamicCoefficients(BaseModel):
 
     The defaults are the values of Table 1. ``Yvdot`` stands for Y_v-dot (added mass), and
     so on; ``Yds``/``Ydb`` are the stern/bow rudder sway-force derivatives.
+
+    ``form = "prime"`` (default): SNAME primes at ``L = 1``, as Table 1. ``form = "SI"`` (only
+    for an SI vehicle, SPEC §10c): every quantity dimensional and given (kg, kg·m², m; the
+    force and moment derivatives of eqs. (1)-(2) with ``u`` explicit: ``Yv`` in kg/m, ``Yr``,
+    ``Nv`` in kg, ``Nr`` in kg·m, a rudder's ``Yd`` in kg/m and ``Nd`` in kg per rad; a
+    thruster's ``Yd`` in N and ``Nd`` in N·m per unit command).
     """
 
     model_config = STRICT_NUMBERS
+
+    form: Literal["prime", "SI"] = Field(
+        "prime", description="'prime' (SNAME primes at L = 1, as Table 1) or 'SI' (dimensional)"
+    )
 
     m: float = Field(0.0358, gt=0, description="mass (normalized)")
     Iz: float = Field(0.0022, gt=0, description="yaw moment of inertia (normalized)")
@@ -141,6 +151,16 @@ class HydrodynamicCoefficients(BaseModel):
         0.0035, description="yaw moment per bow rudder angle N_delta_b (normalized, per rad)"
     )
 
+    @model_validator(mode="after")
+    def _complete(self) -> HydrodynamicCoefficients:
+        missing = [n for n in HYDRODYNAMIC_NAMES if n not in self.model_fields_set]
+        if self.form == "SI" and missing:
+            raise InputError(
+                f"coefficients.{missing[0]}: a set in SI form gives every quantity (Table 1's "
+                f"are primes); missing: {', '.join(missing)}"
+            )
+        return self
+
     def as_array(self) -> NDArray[np.float64]:
         """The fifteen values in the order of :data:`HYDRODYNAMIC_NAMES`."""
         return np.array([getattr(self, name) for name in HYDRODYNAMIC_NAMES], dtype=np.float64)
@@ -161,7 +181,7 @@ class HydrodynamicCoefficients(BaseModel):
             name: getattr(self, name) * (length if name == "xG" else q * length**k)
             for name, k in powers.items()
         }
-        return HydrodynamicCoefficients(**values)
+        return HydrodynamicCoefficients(form="SI", **values)
 
     def to_plant(self) -> PlantCoefficients:
         """Derive ``A`` and ``B`` through eqs. (1)-(2) (d1 = d2 = 0)."""

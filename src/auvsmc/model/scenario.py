@@ -58,7 +58,8 @@ from auvsmc.model.plant import (
     VARY_MATRICES,
     VariationTables,
 )
-from auvsmc.model.units import Vehicle, si_defaults
+from auvsmc.model.units import Vehicle, fold_thruster_derivatives, fold_thrusters, si_defaults
+from auvsmc.model.vehicle_checks import VehicleCheck, check_vehicle
 
 __all__ = [
     "ChannelNoise",
@@ -292,8 +293,7 @@ class Scenario(StrictModel):
                         f"noise.{name}.snr_db: the reference {name}_d is 0 over the run, so an "
                         f"SNR defines no noise; give noise.{name}.std instead"
                     )
-        if self.plant_coefficients.b_determinant == 0.0:
-            raise InputError("coefficients: b11 b22 - b12 b21 = 0, the rudders cannot steer")
+        _ = self.vehicle_check  # M positive definite, B invertible, thrusters with an arm
         return self
 
     @cached_property
@@ -312,23 +312,42 @@ class Scenario(StrictModel):
 
     @property
     def plant_coefficients(self) -> PlantCoefficients:
-        """The nominal matrices A, B of eqs. (3)-(4), in the scenario's units (SPEC §10b)."""
-        c = self.coefficients
-        if not self.vehicle.si:
-            return plant_coefficients(c)
-        if isinstance(c, PlantCoefficients) or c == "printed":
-            return plant_coefficients(c).dimensional(self.vehicle.scale_length)
-        return self.hydrodynamic_set.to_plant()
+        """The nominal matrices A, B of eqs. (3)-(4), in the scenario's units (SPEC §10b), a
+        thruster's column of B over ``u²`` (SPEC §10c)."""
+        c, vehicle = self.coefficients, self.vehicle
+        if isinstance(c, HydrodynamicCoefficients) or c == "table1":
+            return self.hydrodynamic_set.to_plant()
+        plant = plant_coefficients(c)
+        if vehicle.si:
+            plant = plant.dimensional(vehicle.scale_length)
+        return fold_thrusters(plant, vehicle.thrusters, self.surge_speed)
+
+    @cached_property
+    def vehicle_check(self) -> VehicleCheck:
+        """The coefficients' checks (SPEC §10c): B's condition number and the straight-line
+        stability; raises :class:`InputError` for a vehicle that cannot be (M not positive
+        definite, B singular, a thruster without an arm, an SI-form set on a normalized one)."""
+        c, vehicle = self.coefficients, self.vehicle
+        if isinstance(c, HydrodynamicCoefficients) and c.form == "SI" and not vehicle.si:
+            raise InputError("coefficients.form: 'SI' needs [vehicle] units = 'SI' with L and U")
+        table = isinstance(c, HydrodynamicCoefficients) or c == "table1"
+        hydro = self.hydrodynamic_set if table else None
+        length = vehicle.scale_length
+        si_form = hydro is not None and hydro.form == "SI"
+        c_factor = (0.5 * vehicle.density) ** 2 * length**6 if si_form else 1.0
+        rows = (length, length**2)
+        return check_vehicle(self.plant_coefficients, hydro, rows, vehicle.thrusters, c_factor)
 
     @property
     def hydrodynamic_set(self) -> HydrodynamicCoefficients:
         """The scenario's Table-1 set (Table 1 itself for matrices given directly), in its
         units: the mass matrix of the drag and the quantities ``variation.target = "table1"``
         varies."""
-        c = self.coefficients
+        c, vehicle = self.coefficients, self.vehicle
         hydro = c if isinstance(c, HydrodynamicCoefficients) else TABLE1
-        vehicle = self.vehicle
-        return hydro.dimensional(vehicle.scale_length, vehicle.density) if vehicle.si else hydro
+        if vehicle.si and hydro.form == "prime":
+            hydro = hydro.dimensional(vehicle.scale_length, vehicle.density)
+        return fold_thruster_derivatives(hydro, vehicle.thrusters, self.surge_speed)
 
     @cached_property
     def packed(self) -> PackedScenario:
@@ -337,7 +356,7 @@ class Scenario(StrictModel):
 
     # The caches are not part of the scenario: a copy (which may change fields) recomputes
     # them, and a pickle (e.g. sent to a worker process) does not carry megabytes of tables.
-    _CACHES = ("packed", "reference_power")
+    _CACHES = ("packed", "reference_power", "vehicle_check")
 
     def model_copy(
         self, *, update: Mapping[str, Any] | None = None, deep: bool = False

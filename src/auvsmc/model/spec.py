@@ -84,6 +84,9 @@ class ModelSpec:
     dimensions : mapping of str to (int, int)
         Per signal, the exponents ``(a, b)`` of the factor ``L^a U^b`` that maps its prime
         (normalized) value to SI (:meth:`scale`); derived signals take their base's.
+    thrusters : tuple of str
+        The inputs that are tunnel thrusters in this view (SPEC §10c: a command in N in SI,
+        named a thruster's); empty in a registered spec.
     """
 
     family: str
@@ -107,6 +110,7 @@ class ModelSpec:
     si_units: Mapping[str, str] = field(default_factory=dict)
     si_labels: Mapping[str, str] = field(default_factory=dict)
     dimensions: Mapping[str, tuple[int, int]] = field(default_factory=dict)
+    thrusters: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if len(self.input_keys) != len(self.inputs):
@@ -116,20 +120,21 @@ class ModelSpec:
         if len(self.surfaces) != len(self.outputs):
             raise InputError(f"{self.family}: one surface per output, got {self.surfaces}")
 
-    def __reduce__(self) -> tuple[object, tuple[str, str]]:
+    def __reduce__(self) -> tuple[object, tuple[str, str, tuple[str, ...]]]:
         # A spec travels (to worker processes, in pickled results) by its family name and unit
         # system: the receiving process has the one registered instance and its SI view.
-        return _spec_in_units, (self.family, self.unit_system)
+        return _spec_in_units, (self.family, self.unit_system, self.thrusters)
 
-    def in_units(self, system: str) -> ModelSpec:
-        """This family's spec with the units and labels of ``system`` ("normalized" or "SI").
+    def in_units(self, system: str, thrusters: tuple[str, ...] = ()) -> ModelSpec:
+        """This family's spec with the units and labels of ``system`` ("normalized" or "SI"),
+        the inputs ``thrusters`` named and measured as tunnel thrusters (SPEC §10c).
 
         Raises
         ------
         InputError
             If the family has no SI reading (its spec gives no ``si_units``).
         """
-        return _spec_in_units(self.family, system)
+        return _spec_in_units(self.family, system, tuple(thrusters))
 
     def scale(self, signal: str, length: float, speed: float) -> float:
         """The factor ``L^a U^b`` that maps the prime value of ``signal`` to SI at the hull
@@ -260,20 +265,54 @@ def spec_of(family: str) -> ModelSpec:
 
 
 @cache
-def _spec_in_units(family: str, system: str) -> ModelSpec:
-    # One SI view per family (cached: results compare their spec by identity).
+def _spec_in_units(family: str, system: str, thrusters: tuple[str, ...] = ()) -> ModelSpec:
+    # One view per family, unit system and thrusters (cached: results compare their spec by
+    # identity).
     spec = spec_of(family)
-    if system == spec.unit_system:
+    if system == spec.unit_system and not thrusters:
         return spec
-    if system != "SI" or not spec.si_units:
-        raise InputError(f"vehicle.units: the {family!r} family has no {system!r} reading")
+    if system == "SI":
+        if not spec.si_units:
+            raise InputError(f"vehicle.units: the {family!r} family has no {system!r} reading")
+        spec = replace(
+            spec,
+            units=spec.si_units,
+            labels=spec.si_labels,
+            time_label="t (s)",
+            descriptions={**spec.descriptions, "t": "time"},
+            unit_system="SI",
+        )
+    elif system != "normalized":
+        raise InputError(f"vehicle.units: must be 'normalized' or 'SI', got {system!r}")
+    return _with_thrusters(spec, thrusters) if thrusters else spec
+
+
+def _with_thrusters(spec: ModelSpec, thrusters: tuple[str, ...]) -> ModelSpec:
+    # A tunnel thruster's command: a force (N in SI), named a thruster's, not a rudder's.
+    unknown = set(thrusters) - set(spec.inputs)
+    if unknown:
+        raise InputError(f"vehicle.inputs: {sorted(unknown)} are not inputs of {spec.family!r}")
+    unit = "N" if spec.unit_system == "SI" else "normalized"
+    units, labels, symbols = dict(spec.units), dict(spec.labels), dict(spec.symbols)
+    descriptions, titles = dict(spec.descriptions), dict(spec.titles)
+    for name in thrusters:
+        key = spec.key(name)
+        units[name] = unit
+        symbols[name] = f"T{key}"
+        labels[name] = f"T_{key} ({unit})"
+        titles[name] = titles.get(name, name).replace("rudder", "thruster").replace("δ", "T")
+        for signal in (name, spec.position(name), spec.saturated(name)):
+            if signal in descriptions:
+                text = descriptions[signal].replace("rudder", "thruster")
+                descriptions[signal] = text.replace("δ", "T")
     return replace(
         spec,
-        units=spec.si_units,
-        labels=spec.si_labels,
-        time_label="t (s)",
-        descriptions={**spec.descriptions, "t": "time"},
-        unit_system="SI",
+        units=units,
+        labels=labels,
+        symbols=symbols,
+        descriptions=descriptions,
+        titles=titles,
+        thrusters=thrusters,
     )
 
 

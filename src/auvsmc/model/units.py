@@ -19,18 +19,32 @@ itself does not know units. With ``L = 1 m`` the paper's numbers read as SI are 
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
 from auvsmc.errors import InputError
-from auvsmc.model.bounds import StrictModel
+from auvsmc.model.bounds import FromList, StrictModel
+from auvsmc.model.coefficients import HydrodynamicCoefficients, PlantCoefficients
 from auvsmc.model.drag import CrossFlowDrag
+from auvsmc.model.spec import ModelSpec
 
-__all__ = ["UNIT_SYSTEMS", "UnitSystem", "Vehicle", "si_defaults"]
+__all__ = [
+    "UNIT_SYSTEMS",
+    "InputKind",
+    "UnitSystem",
+    "Vehicle",
+    "fold_thruster_derivatives",
+    "fold_thrusters",
+    "si_defaults",
+    "spec_view",
+]
 
 UnitSystem = Literal["normalized", "SI"]
 UNIT_SYSTEMS: tuple[UnitSystem, ...] = ("normalized", "SI")
+#: What a lateral input is: a rudder (its force grows with u², eqs. (3)-(4)) or a tunnel
+#: thruster (its force and moment do not depend on u).
+InputKind = Literal["rudder", "thruster"]
 
 
 class Vehicle(StrictModel):
@@ -48,12 +62,20 @@ class Vehicle(StrictModel):
         default, and the speed of the prime system that maps an SI run to a normalized one.
     density : float
         Water density rho (kg/m³, 900..1100), 1025 (sea water).
+    inputs : (str, str)
+        The kind of each lateral input (stern, bow): ``"rudder"`` (default, the paper's) or
+        ``"thruster"``, a tunnel thruster whose column of ``B`` (or ``Ydb``, ``Ndb``) is the
+        force and moment per unit command without the ``u²`` (SPEC §10c).
     """
 
     units: UnitSystem = Field("normalized", description="'normalized' (default) or 'SI'")
     length: float | None = Field(None, ge=0.1, le=500.0, description="hull length L (m, 0.1..500)")
     speed: float | None = Field(None, ge=0.01, le=50.0, description="nominal speed U (m/s)")
     density: float = Field(1025.0, ge=900.0, le=1100.0, description="rho (kg/m³, 900..1100)")
+    inputs: Annotated[tuple[InputKind, InputKind], FromList] = Field(
+        ("rudder", "rudder"),
+        description="kind of the stern and bow inputs: 'rudder' (force ~ u²) or 'thruster'",
+    )
 
     @model_validator(mode="after")
     def _complete(self) -> Vehicle:
@@ -68,6 +90,11 @@ class Vehicle(StrictModel):
                         f"vehicle.{name}: only with units = 'SI' (a normalized vehicle has L = 1)"
                     )
         return self
+
+    @property
+    def thrusters(self) -> tuple[int, ...]:
+        """The positions of the inputs that are thrusters."""
+        return tuple(i for i, kind in enumerate(self.inputs) if kind == "thruster")
 
     @property
     def si(self) -> bool:
@@ -126,3 +153,38 @@ def _hull_in_metres(drag: Any, length: float) -> Any:
             missing.pop("h", None)
         return {**missing, **drag}
     return drag
+
+
+def fold_thrusters(
+    plant: PlantCoefficients, thrusters: tuple[int, ...], u: float
+) -> PlantCoefficients:
+    """The matrices with each thruster's column of B divided by ``u²`` (SPEC §10c).
+
+    Eqs. (3)-(4) multiply B by ``u²``: a rudder's force grows with the speed, a tunnel
+    thruster's does not, so its column enters divided by ``u²`` (exact for the constant surge
+    speed of the loop). No thruster: the matrices as they are.
+    """
+    if not thrusters:
+        return plant
+    b = [list(row) for row in plant.B]
+    for j in thrusters:
+        b[0][j] /= u * u
+        b[1][j] /= u * u
+    return PlantCoefficients(A=plant.A, B=((b[0][0], b[0][1]), (b[1][0], b[1][1])))
+
+
+def fold_thruster_derivatives(
+    hydro: HydrodynamicCoefficients, thrusters: tuple[int, ...], u: float
+) -> HydrodynamicCoefficients:
+    """The Table-1-form set with each thruster's force and moment (``Yds, Nds`` or
+    ``Ydb, Ndb``) divided by ``u²``, as :func:`fold_thrusters` does to B."""
+    if not thrusters:
+        return hydro
+    names = [("Yds", "Nds"), ("Ydb", "Ndb")]
+    update = {n: getattr(hydro, n) / (u * u) for j in thrusters for n in names[j]}
+    return hydro.model_copy(update=update)
+
+
+def spec_view(spec: ModelSpec, vehicle: Vehicle) -> ModelSpec:
+    """The family's spec in the vehicle's units, its thrusters named as such (SPEC §10b-c)."""
+    return spec.in_units(vehicle.units, tuple(spec.inputs[j] for j in vehicle.thrusters))

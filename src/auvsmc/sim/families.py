@@ -202,6 +202,8 @@ def families() -> tuple[Family, ...]:
 def spec_for(scenario: object) -> ModelSpec:
     """The spec of a scenario's family in the scenario's units (its ``vehicle.units``, SPEC
     §10b; a family without a ``vehicle`` part is in its spec's own units)."""
+    from auvsmc.model.units import Vehicle, spec_view
+
     spec = family_of(scenario).spec
     vehicle = getattr(scenario, "vehicle", None)
-    return spec if vehicle is None else spec.in_units(vehicle.units)
+    return spec_view(spec, vehicle) if isinstance(vehicle, Vehicle) else spec

@@ -21,6 +21,7 @@ from auvsmc.control.laws import LAW_NONE, N_STATE
 from auvsmc.errors import InputError
 from auvsmc.model.plant import PAPER_SPEC, STATE_NAMES
 from auvsmc.model.scenario import PackedScenario, Scenario
+from auvsmc.model.units import spec_view
 from auvsmc.sim.families import RunRequest, SeedLike, seed_sequence
 from auvsmc.sim.kernel import (
     STATUS_DIVERGED,
@@ -220,7 +221,7 @@ def _assemble_result(
         engine="python" if use_python else "compiled",
         failure_time=failure_time,
         failure_state=failure_state,
-        spec=PAPER_SPEC.in_units(scenario.vehicle.units),  # SPEC §10b: the scenario's units
+        spec=spec_view(PAPER_SPEC, scenario.vehicle),  # SPEC §10b-c: the scenario's units
     )
 
 

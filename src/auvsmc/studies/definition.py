@@ -31,6 +31,7 @@ from auvsmc.files.fieldpaths import controller_label
 from auvsmc.files.sections import SweepAxis, axis_values
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.spec import ModelSpec, spec_of
+from auvsmc.model.units import Vehicle, spec_view
 from auvsmc.sim.metrics import MetricSettings, summary_columns
 
 __all__ = [
@@ -216,8 +217,9 @@ class StudyDefinition:
         units of its ``[vehicle]`` (SPEC §10b)."""
         spec = spec_of(self.document.get("family", PAPER_SPEC.family))
         vehicle = self.document.get("vehicle")
-        units = vehicle.get("units", "normalized") if isinstance(vehicle, dict) else "normalized"
-        return spec.in_units(units) if units in ("normalized", "SI") else spec
+        if not isinstance(vehicle, dict):
+            return spec
+        return spec_view(spec, Vehicle.model_validate(vehicle))
 
     def schema(self) -> pa.Schema:
         """The Parquet schema of the results: fixed types, whatever a chunk holds."""
