@@ -68,7 +68,9 @@ class Section:
     note: str = ""
 
 
-_UNIT_WORDS = re.compile(r"\(([^()]*\b(?:rad|dB|normalized time|per unit time)\b[^()]*)\)")
+_UNIT_WORDS = re.compile(
+    r"\(([^()]*\b(?:rad|dB|normalized time|per unit time|normalized or s|per time unit)\b[^()]*)\)"
+)
 
 
 def _models_in(annotation: Any) -> list[type[BaseModel]]:
