@@ -139,3 +139,19 @@ def test_the_own_vehicle_example_runs_every_paper_law_through_the_commands(tmp_p
     assert main(["tune", str(EXAMPLE), "--out", str(tune), *args]) == 0
     best = load(tune / "best.toml")
     assert best.scenario.vehicle.inputs == ("rudder", "thruster")
+
+
+def test_a_thruster_that_cannot_give_what_the_reference_needs_is_said_in_newtons():
+    from auvsmc.model.actuators import RudderLimits
+    from auvsmc.sim.feasibility import reference_feasibility
+
+    sc = paper_scenario(
+        vehicle={**SI, "inputs": ["rudder", "thruster"]},
+        coefficients=_own(),
+        rudders=RudderLimits(max_angle=(100.0, 1.0)),
+    )
+    found = reference_feasibility(sc)
+    demand = next(d for d in found if d.field == "max_angle")
+    assert demand.rudder == 1 and all(d.rudder == 1 for d in found)  # the stern rudder is free
+    assert "bow thruster force of" in demand.message() and " N at t = " in demand.message()
+    assert "rudders.max_angle.1 = 1 N allows" in demand.message()

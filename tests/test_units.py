@@ -346,3 +346,18 @@ def test_a_study_and_a_tune_of_the_paper_vehicle_at_one_metre_in_si_are_the_norm
     from auvsmc.files import load
 
     assert load(tmp_path / "tune-si" / "best.toml").scenario.vehicle.si
+
+
+@pytest.mark.parametrize(
+    ("name", "length", "speed"), [("bartoszewicz-1", 2.0, 4.0), ("bartoszewicz-2", 1.6, 1.5)]
+)
+def test_the_round_trip_with_table1_varied_through_eqs_1_2(name, length, speed):
+    # The Table-1 set made dimensional (½ rho L^k, rho = 1025 rounds) and varied in the loop,
+    # re-derived through eqs. (1)-(2) at every node: the same run to rounding (measured: 5e-15
+    # and 7.5e-14).
+    from auvsmc.model.parts import ParameterVariation
+
+    kw = {"coefficients": "table1", "variation": ParameterVariation(target="table1")}
+    prime = simulate(paper_scenario(**kw), controller(name), seed=3)
+    si = simulate(_si_scenario(length, speed, **kw), _si_controller(name, length, speed), seed=3)
+    assert _mismatch(si, prime, _factors(length, speed)) <= 1e-12

@@ -33,3 +33,4 @@ from .spec import ModelSpec as ModelSpec
 from .spec import family_names as family_names
 from .spec import register_spec as register_spec
 from .spec import spec_of as spec_of
+from .units import Vehicle as Vehicle

@@ -22,6 +22,8 @@ from numpy.typing import NDArray
 from auvsmc._jit import interpreted
 from auvsmc.control.surfaces import Measured, NominalModel, control_from_reaching
 from auvsmc.model.inputs import reference_at
+from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.units import spec_view
 
 if TYPE_CHECKING:
     from auvsmc.model.scenario import Scenario
@@ -93,16 +95,22 @@ class Demand:
     needed: float
     #: The rudders' limit.
     allowed: float
-    #: When it is first needed (normalized time).
+    #: When it is first needed (the scenario's time unit).
     t: float
+    #: What the input is (``rudder`` or ``thruster``, SPEC §10c), its unit and the time unit.
+    kind: str = "rudder"
+    unit_of_input: str = "rad"
+    time_unit: str = "t"
 
     def message(self) -> str:
         """One line: needed vs allowed, when, and the field to change."""
-        unit = "rad" if self.field == "max_angle" else "rad/t"
+        base = self.unit_of_input
+        unit = base if self.field == "max_angle" else f"{base}/{self.time_unit}"
         name = _RUDDERS[self.rudder]
-        what = "angle" if self.field == "max_angle" else "rate"
+        size = "angle" if self.kind == "rudder" else "force"
+        what = size if self.field == "max_angle" else "rate"
         return (
-            f"the reference needs a {name} rudder {what} of {self.needed:.3g} {unit} at "
+            f"the reference needs a {name} {self.kind} {what} of {self.needed:.3g} {unit} at "
             f"t = {self.t:g} (equivalent control on the nominal model), more than "
             f"rudders.{self.field}.{self.rudder} = {self.allowed:g} {unit} allows: every law "
             f"will saturate there; raise rudders.{self.field}.{self.rudder} to at least "
@@ -122,6 +130,8 @@ def reference_feasibility(scenario: Scenario) -> list[Demand]:
         return []  # nothing to exceed: no need to evaluate anything
     t, delta = equivalent_control(scenario)
     rate = np.abs(np.diff(delta, axis=0)) / scenario.ts
+    spec = spec_view(PAPER_SPEC, scenario.vehicle)
+    time_unit = "s" if scenario.vehicle.si else "t"
     found = []
     for i in range(2):
         for field, values, times, limit in (
@@ -133,5 +143,7 @@ def reference_feasibility(scenario: Scenario) -> list[Demand]:
             over = np.flatnonzero(values > limit * (1 + 1e-9))
             if over.size:
                 peak = float(np.nanmax(values))
-                found.append(Demand(field, i, peak, float(limit), float(times[over[0]])))
+                kind, unit = scenario.vehicle.inputs[i], spec.unit(spec.inputs[i])
+                when = float(times[over[0]])
+                found.append(Demand(field, i, peak, float(limit), when, kind, unit, time_unit))
     return found
