@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.integrate import quad
+from tests.episodes import policy_episode
 from tests.in_process import cli
 
 from auvsmc import controller, paper_scenario, simulate
@@ -245,14 +246,8 @@ def test_the_gymnasium_plant_has_the_drag(view: str) -> None:
         res.y, simulate(paper_scenario(duration=1.0), controller("asmc"), seed=5).y
     )
     env = HorizontalPlaneTrackingEnv(sc)
-    policy = ControllerPolicy(controller("asmc"), env)
-    obs, info = env.reset(seed=5)
-    ys, done = [info["state"][4]], False
-    while not done:
-        obs, _, terminated, truncated, info = env.step(policy(obs, info))
-        ys.append(info["state"][4])
-        done = terminated or truncated
-    np.testing.assert_allclose(np.array(ys), res.y, rtol=0, atol=1e-9)
+    ys, _ = policy_episode(env, ControllerPolicy(controller("asmc"), env), 5)
+    np.testing.assert_allclose(ys, res.y, rtol=0, atol=1e-9)
 
 
 def test_an_h_table_has_at_most_16_points() -> None:

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from tests.episodes import policy_episode
 
 import auvsmc
 from auvsmc import controller, paper_scenario, simulate
@@ -265,15 +266,9 @@ def test_the_gymnasium_env_and_its_policy_run_an_si_vehicle_as_simulate():
     sc = _si_drag_scenario()
     res = simulate(sc, controller("bartoszewicz-1"), seed=5)
     env = HorizontalPlaneTrackingEnv(sc, max_angle=50.0)  # the run's δb peaks at 37.8 rad
-    policy = ControllerPolicy(controller("bartoszewicz-1"), env)
-    obs, info = env.reset(seed=5)
-    ys, done = [info["state"][4]], False
-    while not done:
-        obs, _, terminated, truncated, info = env.step(policy(obs, info))
-        ys.append(info["state"][4])
-        done = terminated or truncated
+    ys, terminated = policy_episode(env, ControllerPolicy(controller("bartoszewicz-1"), env), 5)
     assert not terminated
-    np.testing.assert_allclose(np.array(ys), res.y, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ys, res.y, rtol=0, atol=1e-9)
 
 
 def test_the_real_time_controller_of_an_si_scenario_commands_what_simulate_does():
