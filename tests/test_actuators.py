@@ -15,7 +15,7 @@ import pytest
 from auvsmc import RudderLimits, SamplingWarning, controller, paper_scenario, simulate
 from auvsmc.control.controllers import PAPER_CONTROLLERS
 from auvsmc.interfaces.realtime import RealTimeController
-from auvsmc.model.inputs import TABLE_COEF, TABLE_WIDTH
+from auvsmc.model.inputs import TABLE_COEF, TABLE_U, TABLE_WIDTH
 from auvsmc.model.plant import NO_FORCING, plant_derivative
 from auvsmc.sim.kernel import SampleSetup, Servo, TimeInputs, integrate_sample, plant_only
 
@@ -70,6 +70,7 @@ def _servo_response(tau: float, max_rate: float, h: float, t_end: float) -> np.n
     """The servo position under a unit step of its input, by the loop's own sample step."""
     table = np.zeros((3, TABLE_WIDTH))
     table[:, TABLE_COEF : TABLE_COEF + 8] = 0.0  # no plant dynamics needed
+    table[:, TABLE_U] = 3.0  # the surge speed
     ref = np.zeros((3, 6))
     servo = Servo(True, True, tau, tau, max_rate, max_rate)
     z = (0.0,) * 9

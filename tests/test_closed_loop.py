@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
+from tests.closed_forms import blc_sliding
 
 from auvsmc import (
     AdaptiveSMC,
@@ -104,15 +105,6 @@ def test_asmc_sliding_dynamics_follow_reaching_law(ctrl: AdaptiveSMC) -> None:
     assert coarse / fine > 5.0
 
 
-def _blc_closed_form(t: np.ndarray, s0: float, k: float, phi: float) -> np.ndarray:
-    """S' = -k sat(S / Phi) from s0: linear approach at rate k, then exp(-k t / Phi)."""
-    if abs(s0) <= phi:
-        return s0 * np.exp(-k * t / phi)
-    t1 = (abs(s0) - phi) / k
-    sign = math.copysign(1.0, s0)
-    return np.where(t < t1, s0 - sign * k * t, sign * phi * np.exp(-k * (t - t1) / phi))
-
-
 @pytest.mark.parametrize(("k", "phi"), [((8.0, 8.0), 0.1), ((3.0, 12.0), 0.5)])
 def test_blc_sliding_dynamics_closed_form(k: tuple[float, float], phi: float) -> None:
     errors = []
@@ -121,8 +113,8 @@ def test_blc_sliding_dynamics_closed_form(k: tuple[float, float], phi: float) ->
         assert res.status == "ok"
         expected = np.vstack(
             [
-                _blc_closed_form(res.t, res.s_1[0], k[0], phi),
-                _blc_closed_form(res.t, res.s_2[0], k[1], phi),
+                blc_sliding(res.t, res.s_1[0], k[0], phi),
+                blc_sliding(res.t, res.s_2[0], k[1], phi),
             ]
         )
         errors.append(np.max(np.abs(sliding(res) - expected)))

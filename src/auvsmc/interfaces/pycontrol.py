@@ -27,7 +27,7 @@ from auvsmc.model.coefficients import (
     plant_coefficients,
 )
 from auvsmc.model.drag import CrossFlowDrag, DragTuple, plant_drag
-from auvsmc.model.inputs import TABLE_COEF, TABLE_WIDTH
+from auvsmc.model.inputs import TABLE_COEF, TABLE_U, TABLE_WIDTH
 from auvsmc.model.plant import (
     NO_FORCING,
     PAPER_SPEC,
@@ -183,12 +183,13 @@ def plant_jacobian(
 
 
 def _nominal_tables(
-    coef: CoefficientTuple, n_sub: int
+    coef: CoefficientTuple, n_sub: int, u: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    # The time tables of one sample on the nominal plant (no variation, disturbance, current):
-    # the simulation's own RK4 sample step then integrates it.
+    # The time tables of one sample on the nominal plant (no variation, disturbance, current;
+    # the constant surge speed u): the simulation's own RK4 sample step then integrates it.
     table = np.zeros((2 * n_sub + 1, TABLE_WIDTH))
     table[:, TABLE_COEF : TABLE_COEF + 8] = coef
+    table[:, TABLE_U] = u
     return table, np.zeros((2 * n_sub + 1, 6))
 
 
@@ -246,7 +247,7 @@ def _sample_setup(
     drag: DragTuple | None,
 ) -> SampleSetup:
     # The simulation's sample step on the nominal plant: its time tables, no noise.
-    table, ref_table = _nominal_tables(coef, n_sub)
+    table, ref_table = _nominal_tables(coef, n_sub, u)
     times = TimeInputs(table, ref_table, np.zeros((1, 5)), ts, n_sub)
     return SampleSetup(times, ts / n_sub, servo, u, drag)
 

@@ -226,6 +226,11 @@ class RealTimeController:
         """
         if not isinstance(scenario, Scenario):
             raise InputTypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
+        if scenario.surge_profile:
+            raise InputError(
+                "scenario.surge_profile: the real-time controller keeps a constant surge speed; "
+                "give the scenario a constant surge_speed"
+            )
         rt = cls(
             controller,
             ts=scenario.ts,

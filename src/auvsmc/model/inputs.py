@@ -25,6 +25,7 @@ Disturbance term row ``[kind, entry, amplitude, t_on, t_off, omega, phase, w1, w
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,7 +46,9 @@ __all__ = [
     "TABLE_COEF",
     "TABLE_CURRENT",
     "TABLE_DIST",
+    "TABLE_U",
     "TABLE_WIDTH",
+    "SurgeProfile",
     "current_at",
     "disturbance_components",
     "disturbance_on_plant",
@@ -200,11 +203,22 @@ def current_at(t: float, current: NDArray[np.float64]) -> tuple[float, float]:
     return current[0] + current[2] * wave, current[1] + current[3] * wave
 
 
-#: Columns of the plant time table: coefficients, disturbance components, ocean current.
+class SurgeProfile(NamedTuple):
+    """The surge speed over time: ``u + Σ terms(t)`` (SPEC §10c)."""
+
+    #: The constant part (the scenario's ``surge_speed``).
+    u: float
+    #: Reference terms on channel 0 (the layout of the module docstring), shape (n, 6).
+    terms: NDArray[np.float64]
+
+
+#: Columns of the plant time table: coefficients, disturbance components, ocean current and
+#: the surge speed u(t) (SPEC §10c).
 TABLE_COEF = 0
 TABLE_DIST = 8
 TABLE_CURRENT = 12
-TABLE_WIDTH = 14
+TABLE_U = 14
+TABLE_WIDTH = 15
 
 
 @jit
@@ -212,13 +226,16 @@ def time_tables(
     n_steps: int,
     ts: float,
     n_sub: int,
-    u: float,
+    speed: SurgeProfile,
     variation: VariationTables,
     dist_terms: NDArray[np.float64],
     ref_terms: NDArray[np.float64],
     current: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Every time-dependent input of the loop, evaluated at every RK4 node time.
+
+    The surge speed is ``speed.u + Σ speed.terms(t)`` (:class:`SurgeProfile`; no terms: the
+    constant ``u``, stored as it is).
 
     Row ``k (2 n_sub) + q`` holds time ``t_k + q h / 2`` (``h = Ts / n_sub``,
     ``q = 0 .. 2 n_sub - 1``); the last row holds ``t_N``. None of these inputs depends on the
@@ -229,7 +246,8 @@ def time_tables(
     plant : ndarray, shape (2 n_sub N + 1, TABLE_WIDTH)
         The eight plant coefficients under variation
         (:func:`auvsmc.model.plant.effective_coefficients`), the four disturbance components
-        (:func:`disturbance_components`) and the ocean current (:func:`current_at`).
+        (:func:`disturbance_components`), the ocean current (:func:`current_at`) and the surge
+        speed.
     reference : ndarray, shape (2 n_sub N + 1, 6)
         The reference with its derivatives (:func:`reference_at`); kept apart because the
         loop reads it at the samples only (and at every node only for continuous adaptation).
@@ -241,12 +259,20 @@ def time_tables(
     reference = np.empty((rows, 6))
     scratch = np.empty(variation.omega.shape[0] + 15)
     coef = np.empty(8)
+    u, u_terms = speed
+    u_now = np.empty(6)
+    profile = u_terms.shape[0] > 0
     for row in range(rows):
         k, q = divmod(row, per_step)
         t = k * ts + q * half
         effective_coefficients(t, variation, scratch, coef)
         reference_at(t, ref_terms, reference[row])
-        d = disturbance_components(t, dist_terms, coef, u)
+        u_t = u
+        if profile:
+            reference_at(t, u_terms, u_now)
+            u_t = u + u_now[0]
+        plant[row, TABLE_U] = u_t
+        d = disturbance_components(t, dist_terms, coef, u_t)
         for i in range(8):
             plant[row, TABLE_COEF + i] = coef[i]
         for i in range(4):

@@ -16,7 +16,6 @@ from functools import cached_property
 from typing import Annotated, Any
 
 import numpy as np
-from numpy.typing import NDArray
 from pydantic import BaseModel, Field, model_validator
 
 from auvsmc.errors import InputError, InputTypeError
@@ -30,10 +29,8 @@ from auvsmc.model.coefficients import (
     plant_coefficients,
 )
 from auvsmc.model.drag import CrossFlowDrag
-from auvsmc.model.inputs import (
-    reference_mean_square,
-    time_tables,
-)
+from auvsmc.model.inputs import TABLE_U, reference_mean_square
+from auvsmc.model.packing import PackedScenario
 from auvsmc.model.parts import (
     ChannelNoise,
     ConstantTerm,
@@ -45,18 +42,13 @@ from auvsmc.model.parts import (
     ParameterVariation,
     RandomDisturbance,
     Reference,
+    ReferenceTerm,
     SineDisturbance,
     SinusoidTerm,
     SmoothRampTerm,
     SmoothStepTerm,
     StepDisturbance,
     StrictModel,
-)
-from auvsmc.model.plant import (
-    STATE_NAMES,
-    VARY_HYDRODYNAMIC,
-    VARY_MATRICES,
-    VariationTables,
 )
 from auvsmc.model.units import Vehicle, fold_thruster_derivatives, fold_thrusters, si_defaults
 from auvsmc.model.vehicle_checks import VehicleCheck, check_vehicle
@@ -87,83 +79,6 @@ __all__ = [
 
 #: Most RK4 steps in one run: the time tables hold 2 rows of 20 floats per step (320 MB here).
 MAX_PLANT_STEPS = 1_000_000
-
-
-def _variation_tables(sc: Scenario, coef_nominal: NDArray[np.float64]) -> VariationTables:
-    """The scenario's parameter variation as arrays (no sinusoid, no offset when it has none)."""
-    if sc.variation is not None and sc.variation.target == "table1":
-        base = sc.hydrodynamic_set.as_array()
-        return VariationTables(VARY_HYDRODYNAMIC, base, *sc.variation.tables())
-    if sc.variation:
-        return VariationTables(VARY_MATRICES, coef_nominal, *sc.variation.tables())
-    no_oscillator = np.full(8, -1, dtype=np.int64)
-    empty = np.zeros(0)
-    return VariationTables(
-        VARY_MATRICES, coef_nominal, no_oscillator, np.zeros(8), np.zeros(8), empty, empty
-    )
-
-
-class PackedScenario:
-    """A scenario as the arrays of the compiled loop (built once per scenario, read-only)."""
-
-    def __init__(self, sc: Scenario) -> None:
-        coeffs = sc.plant_coefficients
-        self.coef_nominal = coeffs.as_array()
-        self.u = float(sc.surge_speed)
-        self.ts = float(sc.ts)
-        self.n_sub = int(sc.n_sub)
-        self.n_samples = sc.n_steps + 1
-        self.ref_terms = sc.reference.terms()
-        rows = [row for d in sc.disturbances for row in d.rows()]
-        self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
-        #: The variation of eq. (39) as :func:`~auvsmc.model.plant.effective_coefficients`
-        #: reads it.
-        self.variation_tables = _variation_tables(sc, self.coef_nominal)
-        #: The ocean current's parameters (:meth:`OceanCurrent.as_array`; zero: none).
-        self.current = (sc.current or OceanCurrent()).as_array()
-        #: True-plant coefficients, disturbance and current (``table``) and the reference
-        #: (``ref_table``) at every RK4 node (:func:`auvsmc.model.inputs.time_tables`).
-        self.table, self.ref_table = time_tables(
-            sc.n_steps,
-            self.ts,
-            self.n_sub,
-            self.u,
-            self.variation_tables,
-            self.dist_terms,
-            self.ref_terms,
-            self.current,
-        )
-        #: The reference at every controller instant t_k, shape (N+1, 6).
-        self.ref_grid = self.ref_table[:: 2 * self.n_sub]
-        self.x0 = sc.initial_state.as_array()
-        rudders = sc.rudders
-        self.delta_max = np.array(rudders.max_angle, dtype=np.float64)
-        self.rate_max = np.array(rudders.max_rate, dtype=np.float64)
-        self.time_constant = np.array(rudders.time_constant, dtype=np.float64)
-        self.delay = np.array(rudders.delay, dtype=np.int64)
-        self.dead_band = np.array(rudders.dead_band, dtype=np.float64)
-        self.quantum = np.array(rudders.quantum, dtype=np.float64)
-        self.noise_std = np.zeros(5)
-        noise = sc.noise
-        for i, name in enumerate(STATE_NAMES):
-            channel = getattr(noise, name) if noise is not None else None
-            if channel is None:
-                continue
-            if channel.std is not None:
-                self.noise_std[i] = channel.std
-            else:
-                mean_square = sc.reference_power[name]
-                self.noise_std[i] = math.sqrt(mean_square / 10.0 ** (channel.snr_db / 10.0))
-        self.singular_tol = float(sc.singular_tol)
-        self.divergence_bound = float(sc.divergence_bound)
-        #: The cross-flow drag (:meth:`CrossFlowDrag.packed`; None when off), solved
-        #: through the mass matrix of the scenario's Table-1 set (Table 1 itself for
-        #: matrices given directly); in SI the force carries its rho / 2 (SPEC §10b).
-        force_scale = 0.5 * sc.vehicle.density if sc.vehicle.si else 1.0
-        self.drag = sc.drag.packed(sc.hydrodynamic_set, force_scale)
-        for array in vars(self).values():
-            if isinstance(array, np.ndarray):
-                array.setflags(write=False)
 
 
 class Scenario(StrictModel):
@@ -210,6 +125,9 @@ class Scenario(StrictModel):
     )
     surge_speed: float = Field(
         3.0, gt=0, le=1e6, description="surge speed u (normalized, or m/s in SI: default U)"
+    )
+    surge_profile: Annotated[tuple[ReferenceTerm, ...], FromList] = Field(
+        (), description="terms added to surge_speed over time, u(t) (SPEC §10c); none: constant"
     )
     reference: Reference = Field(Reference(), description="desired outputs y_d, psi_d")
     initial_state: InitialState = Field(InitialState(), description="state at t = 0")
@@ -294,7 +212,25 @@ class Scenario(StrictModel):
                         f"SNR defines no noise; give noise.{name}.std instead"
                     )
         _ = self.vehicle_check  # M positive definite, B invertible, thrusters with an arm
+        if self.surge_profile:
+            self._check_surge_profile()
         return self
+
+    def _check_surge_profile(self) -> None:
+        # u(t) > 0 on every RK4 node (eqs. (3)-(7) divide by nothing, but B_n is u² B: a zero
+        # speed is a singular controller), and the thruster's u² fold needs a constant u.
+        u = self.packed.table[:, TABLE_U]
+        if not (u > 0.0).all():
+            at = int(np.argmin(u))
+            raise InputError(
+                f"surge_profile: the surge speed u(t) must stay > 0; it reaches {u[at]:.4g} at "
+                f"t = {at * 0.5 * self.ts / self.n_sub:g}"
+            )
+        if self.vehicle.thrusters:
+            raise InputError(
+                "surge_profile: not with a thruster yet (its force is folded into B at the "
+                "constant surge speed); give a constant surge_speed"
+            )
 
     @cached_property
     def reference_power(self) -> dict[str, float]:

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted
 from auvsmc.control.surfaces import Measured, NominalModel, control_from_reaching
-from auvsmc.model.inputs import reference_at
+from auvsmc.model.inputs import TABLE_U, reference_at
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.units import spec_view
 
@@ -62,7 +62,12 @@ def equivalent_control(scenario: Scenario) -> tuple[NDArray[np.float64], NDArray
     for k in range(n):  # the compiled function, called from Python: about 1 us a sample
         reference_at(float(t[k]), terms, row)
         ref[k] = row
-    u = float(scenario.surge_speed)
+    # The surge speed at each sample (u(t), SPEC §10c; the constant u without a profile).
+    u = (
+        scenario.packed.table[:: 2 * scenario.n_sub, TABLE_U][:n]
+        if scenario.surge_profile
+        else float(scenario.surge_speed)
+    )
     psi, psi_dot = ref[:, 3], ref[:, 4]
     cos = np.cos(psi)
     singular = np.abs(cos) < 1e-9
@@ -76,7 +81,7 @@ def equivalent_control(scenario: Scenario) -> tuple[NDArray[np.float64], NDArray
     # On the reference: r = psi_d', y' = y_d', no reaching term (the slopes then do not enter).
     # (whole signals where the compiled loop has numbers: the interpreted source takes both)
     measured = Measured(*cast(Any, (v, psi_dot, psi, ref[:, 0])))
-    nominal = NominalModel(coef, u)
+    nominal = NominalModel(coef, cast(Any, u))
     d_s, d_b = on_arrays(measured, ref[:, 1], refs, (1.0, 1.0), nominal, (0.0, 0.0))
     delta = np.column_stack([d_s, d_b]).astype(np.float64)
     delta[singular] = np.nan

@@ -42,7 +42,7 @@ from auvsmc.control.surfaces import (
 )
 from auvsmc.model.actuators import apply_rate_limit, saturate
 from auvsmc.model.drag import DragTuple, controller_drag
-from auvsmc.model.inputs import TABLE_DIST, disturbance_on_plant
+from auvsmc.model.inputs import TABLE_DIST, TABLE_U, disturbance_on_plant
 from auvsmc.model.plant import CoefficientTuple
 from auvsmc.sim import kernel_inputs
 from auvsmc.sim.kernel_inputs import (
@@ -218,7 +218,7 @@ def closed_loop(
     max_s, max_b = limits.delta_max[0], limits.delta_max[1]
     rate_s, rate_b = limits.rate_max[0], limits.rate_max[1]
     limited = not plain or min(max_s, max_b, rate_s, rate_b) < math.inf
-    nominal = NominalModel(nominal_tuple(plant.coef_nominal), u)
+    coef_nominal = nominal_tuple(plant.coef_nominal)
     bound = limits.divergence_bound
     x0 = plant.x0
     c0 = law.state0[0] if n_state > 0 else 0.0
@@ -248,7 +248,9 @@ def closed_loop(
             z[2],
         )
 
-        # Controller: measured state, surfaces, reaching term, equivalent control.
+        # Controller: measured state, surfaces, reaching term, equivalent control; its model
+        # at the measured surge speed u(t_k) (SPEC §10c).
+        nominal = NominalModel(coef_nominal, table[row, TABLE_U])
         noise_k = (noise[k, 0], noise[k, 1], noise[k, 2], noise[k, 3], noise[k, 4])
         measured = measure(z, noise_k)
         ref_k = controller_reference(reference_sample(times.ref_table, row), measured, drag)

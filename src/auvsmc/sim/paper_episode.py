@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.surfaces import Measured, ReferenceSample, sliding_variables
+from auvsmc.model.inputs import TABLE_U
 from auvsmc.model.plant import PSI, X_N, R, V, Y
 from auvsmc.model.scenario import Scenario
 from auvsmc.sim.families import Episode
@@ -116,5 +117,6 @@ class PaperEpisode(Episode):
         n = self._noise[self.k]
         v, r, psi, y = (float(m) for m in _measure(self._x, n))
         ref = self.reference()
-        s1, s2, _ = sliding_variables(Measured(v, r, psi, y), ref, (lam[0], lam[1]), self._packed.u)
+        u = float(self._packed.table[self.k * 2 * self._packed.n_sub, TABLE_U])  # u(t_k)
+        s1, s2, _ = sliding_variables(Measured(v, r, psi, y), ref, (lam[0], lam[1]), u)
         return np.array([y - ref[0], psi - ref[3], s1, s2, v, r, psi, self._x[X_N] + n[X_N], y])

@@ -19,7 +19,13 @@ from auvsmc.control.laws import LAW_NONE, NO_PARAMS, law_terms
 from auvsmc.control.surfaces import Measured, ReferenceSample, sliding_variables
 from auvsmc.model.actuators import servo_rate
 from auvsmc.model.drag import DragTuple, plant_drag
-from auvsmc.model.inputs import TABLE_COEF, TABLE_CURRENT, TABLE_DIST, disturbance_on_plant
+from auvsmc.model.inputs import (
+    TABLE_COEF,
+    TABLE_CURRENT,
+    TABLE_DIST,
+    TABLE_U,
+    disturbance_on_plant,
+)
 from auvsmc.model.plant import PSI, CoefficientTuple, Forcing, R, V, Y, plant_derivative
 from auvsmc.sim.kernel_inputs import SampleSetup, Servo, StageLaw
 
@@ -162,8 +168,9 @@ def _derivative(
 ) -> PlantState:
     """Plant and controller-state right-hand side at the node time of ``table[row]`` (the time
     tables, ``ref_table`` the reference's), with the rudders ``(delta_s, delta_b)``, the surge
-    speed and the drag of ``plant`` (``z`` is the 7- or 9-entry state)."""
-    u = plant.u
+    speed of the time table (u(t), SPEC §10c) and the drag of ``plant`` (``z`` is the 7- or
+    9-entry state)."""
+    u = table[row, TABLE_U]
     coef = _coefficients(table, row)
     d_v, d_r = disturbance_on_plant(
         table[row, TABLE_DIST],
