@@ -76,7 +76,7 @@ def _servo_response(tau: float, max_rate: float, h: float, t_end: float) -> np.n
     z = (0.0,) * 9
     out = [0.0]
     for _ in range(round(t_end / h)):
-        setup = SampleSetup(TimeInputs(table, ref, np.zeros((1, 5)), h, 1), h, servo, 3.0)
+        setup = SampleSetup(TimeInputs(table, ref, np.zeros((1, 5)), h, 1), h, servo)
         z = integrate_sample(setup, 0, z, (1.0, 1.0), (0.0,) * 5, plant_only())
         out.append(z[7])
     return np.array(out)

@@ -118,7 +118,7 @@ def test_compiled_derivative_solves_equations_1_and_2_with_the_drag() -> None:
     p = sc.packed
     times = TimeInputs(p.table, p.ref_table, np.zeros((1, 5)), p.ts, p.n_sub)
     servo = servo_model(p.time_constant, p.rate_max)
-    setup = SampleSetup(times, p.ts, servo, p.u, p.drag)
+    setup = SampleSetup(times, p.ts, servo, p.drag)
     h = TABLE1
     mass = np.array([[h.m - h.Yvdot, h.m * h.xG - h.Yrdot], [h.m * h.xG - h.Nvdot, h.Iz - h.Nrdot]])
     u = 3.0
@@ -148,7 +148,7 @@ def test_compiled_derivative_solves_equations_1_and_2_with_the_drag() -> None:
             (ds, db),
             (0.0,) * 5,
             plant_only(),
-            StagePlant(setup.u, setup.drag),
+            StagePlant(setup.drag),
         )
         np.testing.assert_allclose(got[:2], want, rtol=1e-12, atol=1e-12)
         # Only v' and r' change: the kinematics (5)-(7) are those without drag.

@@ -249,7 +249,7 @@ def _sample_setup(
     # The simulation's sample step on the nominal plant: its time tables, no noise.
     table, ref_table = _nominal_tables(coef, n_sub, u)
     times = TimeInputs(table, ref_table, np.zeros((1, 5)), ts, n_sub)
-    return SampleSetup(times, ts / n_sub, servo, u, drag)
+    return SampleSetup(times, ts / n_sub, servo, drag)
 
 
 def closed_loop_system(

@@ -77,7 +77,7 @@ __all__ = [
 # -------------------------------------------------------------------------------
 
 
-#: Most RK4 steps in one run: the time tables hold 2 rows of 20 floats per step (320 MB here).
+#: Most RK4 steps in one run: the time tables hold 2 rows of 21 floats per step (336 MB here).
 MAX_PLANT_STEPS = 1_000_000
 
 

@@ -200,12 +200,12 @@ def closed_loop(
     n = x_out.shape[0]
     n_state = law.state0.shape[0]
     n_int = n_state if law.adapt_mode == ADAPT_CONTINUOUS else 0
-    ts, n_sub, u = times.ts, times.n_sub, plant.u
+    ts, n_sub = times.ts, times.n_sub
     h = ts / n_sub
     per_step = 2 * n_sub
     stage_law = StageLaw(law.law, params_tuple(law.params), n_int, (law.lam[0], law.lam[1]))
     servo = servo_model(limits.time_constant, limits.rate_max)
-    setup = SampleSetup(times, h, servo, u, drag)
+    setup = SampleSetup(times, h, servo, drag)
     plain = (
         not (servo.on_s or servo.on_b)
         and limits.delay[0] == 0

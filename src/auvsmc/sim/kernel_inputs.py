@@ -72,10 +72,9 @@ class LawInputs(NamedTuple):
 class NominalInputs(NamedTuple):
     """The controller's nominal plant model (eq. (18)) and the plant's initial state."""
 
-    #: Nominal coefficients ``a11 ... b22`` (the controller's model, eq. (18)).
+    #: Nominal coefficients ``a11 ... b22`` (the controller's model, eq. (18); its surge speed
+    #: is the time tables' u(t) at each sample).
     coef_nominal: NDArray[np.float64]
-    #: Surge speed u.
-    u: float
     #: Initial state ``[v, r, psi, x_n, y]``.
     x0: NDArray[np.float64]
     #: The true plant's cross-flow drag and the controller's view of it, packed
@@ -181,9 +180,7 @@ class SampleSetup(NamedTuple):
     times: TimeInputs
     #: The RK4 step ``Ts / n_sub``.
     h: float
-    #: The rudders' servos.
+    #: The rudders' servos (the surge speed u(t) is a column of the time tables).
     servo: Servo
-    #: Surge speed u.
-    u: float
     #: The plant's packed drag (:class:`NominalInputs`; None: no drag, compiled to nothing).
     drag: DragTuple | None = NO_DRAG

@@ -59,7 +59,7 @@ def _rudders_and_plant(
     no_noise = (0.0, 0.0, 0.0, 0.0, 0.0)
     servo = servo_model(limits.time_constant, limits.rate_max)
     n_sub = times.n_sub
-    setup = SampleSetup(times, times.ts / n_sub, servo, plant.u, plant.drag)
+    setup = SampleSetup(times, times.ts / n_sub, servo, plant.drag)
     z = integrate_sample(setup, k * 2 * n_sub, z, (held_s, held_b), no_noise, plant_only())
     for i in range(5):
         x[i] = z[i]
@@ -81,8 +81,8 @@ class PaperEpisode(Episode):
         self._held = np.zeros(2)
         self._queue = np.zeros((max(scenario.rudders.delay) + 1, 2))
         self._times = TimeInputs(p.table, p.ref_table, self._noise, p.ts, p.n_sub)
-        # The surge speed and the drag (the coefficients and start are not read here).
-        self._plant = NominalInputs(p.coef_nominal, p.u, p.x0, p.drag)
+        # The drag (the coefficients and start are not read here; u(t) is in the tables).
+        self._plant = NominalInputs(p.coef_nominal, p.x0, p.drag)
         self.k = 0
 
     @property

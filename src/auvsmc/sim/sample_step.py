@@ -147,10 +147,9 @@ def servo_model(time_constant: NDArray[np.float64], max_rate: NDArray[np.float64
 
 
 class StagePlant(NamedTuple):
-    """What an RK4 stage needs of the plant besides the time tables: numbers only."""
+    """What an RK4 stage needs of the plant besides the time tables (which hold the surge
+    speed u(t)): numbers only."""
 
-    #: Surge speed u.
-    u: float
     #: The packed drag (None: no drag, compiled to nothing).
     drag: DragTuple | None
 
@@ -245,7 +244,7 @@ def integrate_sample(
     # from the numbers they need (StagePlant): binding a tuple that holds arrays in every stage
     # costs reference counting, which kept the loop about 10 % slower.
     servo = setup.servo
-    plant = StagePlant(setup.u, setup.drag)
+    plant = StagePlant(setup.drag)
     if servo.on_s or servo.on_b:
         table, ref_table = setup.times.table, setup.times.ref_table
         for j in range(n_sub):
