@@ -22,7 +22,6 @@ from auvsmc.errors import InputError, InputTypeError
 from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.coefficients import (
     CoefficientSource,
-    HydrodynamicCoefficients,
     PlantCoefficients,
     plant_coefficients,
 )
@@ -75,24 +74,14 @@ def _control() -> Any:
 
 
 def _coefficients(coefficients: CoefficientSource | PlantCoefficients) -> CoefficientTuple:
-    plant = (
-        coefficients
-        if isinstance(coefficients, PlantCoefficients)
-        else plant_coefficients(coefficients)
-    )
-    a = [float(c) for c in plant.as_array()]
-    return (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7])
+    return plant_coefficients(coefficients).as_tuple()
 
 
 def _drag(
     drag: CrossFlowDrag | None, coefficients: CoefficientSource | PlantCoefficients
 ) -> DragTuple | None:
-    """The packed drag, solved through the mass matrix of ``coefficients`` when they are a
-    :class:`HydrodynamicCoefficients` set, else Table 1's (as a scenario does)."""
-    if drag is None:
-        return None
-    hydro = coefficients if isinstance(coefficients, HydrodynamicCoefficients) else None
-    return drag.packed(hydro)
+    """The packed drag, solved through the mass matrix of ``coefficients`` (as a scenario)."""
+    return None if drag is None else drag.packed(coefficients)
 
 
 def _plant_arguments(

@@ -189,7 +189,7 @@ class RealTimeController:
         #: The rudders' actuator model.
         self.rudders = rudders
         #: The nominal coefficients as a tuple (a11 ... b22), for a caller's plant model.
-        self.coefficients = tuple(float(c) for c in plant_coefficients(coefficients).as_array())
+        self.coefficients = plant_coefficients(coefficients).as_tuple()
         self._tol = float(singular_tol)
         self._n_state = len(controller.state_names)
         if self._n_state > N_STATE:

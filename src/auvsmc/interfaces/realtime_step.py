@@ -33,7 +33,6 @@ from auvsmc.model.coefficients import (
     plant_coefficients,
 )
 from auvsmc.model.drag import DRAG_CONTROLLER, CrossFlowDrag, DragTuple
-from auvsmc.model.plant import CoefficientTuple
 from auvsmc.sim.kernel import (
     STATUS_OK,
     LimitInputs,
@@ -94,11 +93,6 @@ class StepArrays(NamedTuple):
     queue: NDArray[np.float64]
 
 
-def _coefficient_tuple(plant: PlantCoefficients) -> CoefficientTuple:
-    a = [float(c) for c in plant.as_array()]
-    return (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7])
-
-
 def _controller_drag(
     drag: CrossFlowDrag | None,
     coefficients: CoefficientSource | PlantCoefficients | HydrodynamicCoefficients,
@@ -108,10 +102,7 @@ def _controller_drag(
     # ("unmodelled", or scale 0) is None here: the step is then the one without drag, compiled
     # once and bit-identical to it, instead of a second compilation that would skip the drag
     # at run time.
-    if drag is None:
-        return None
-    hydro = coefficients if isinstance(coefficients, HydrodynamicCoefficients) else None
-    return modelled_drag(drag.packed(hydro))
+    return None if drag is None else modelled_drag(drag.packed(coefficients))
 
 
 def modelled_drag(packed: DragTuple | None) -> DragTuple | None:
@@ -151,7 +142,7 @@ def step_inputs(
         The cross-flow drag; it enters the equivalent control only if its ``controller`` is
         ``"nominal"`` (and its ``scale > 0``), as in the simulation.
     """
-    nominal = NominalModel(_coefficient_tuple(plant_coefficients(coefficients)), float(surge_speed))
+    nominal = NominalModel(plant_coefficients(coefficients).as_tuple(), float(surge_speed))
     law_id = LAW_NONE if controller.law_id is None else controller.law_id
     lam1, lam2 = controller.lam
     law = StageLaw(law_id, controller._params(), 0, (float(lam1), float(lam2)))

@@ -26,11 +26,17 @@ __all__ = [
     "HYDRODYNAMIC_NAMES",
     "MATRIX_NAMES",
     "TABLE1",
+    "CoefficientForm",
+    "CoefficientTuple",
     "HydrodynamicCoefficients",
     "PlantCoefficients",
     "matrices_from_hydrodynamic",
     "plant_coefficients",
 ]
+
+#: The eight plant coefficients as plain numbers, ``(a11, a12, a21, a22, b11, b12, b21, b22)``:
+#: the form the compiled loop passes around (numba keeps tuples in registers).
+CoefficientTuple = tuple[float, float, float, float, float, float, float, float]
 
 #: Order of the eight plant coefficients in every packed array.
 MATRIX_NAMES = ("a11", "a12", "a21", "a22", "b11", "b12", "b21", "b22")
@@ -228,6 +234,16 @@ class PlantCoefficients(BaseModel):
         """The eight values in the order of :data:`MATRIX_NAMES`."""
         return np.array([*self.A[0], *self.A[1], *self.B[0], *self.B[1]], dtype=np.float64)
 
+    def as_tuple(self) -> CoefficientTuple:
+        """The eight values in the order of :data:`MATRIX_NAMES`, as plain floats (the form the
+        compiled functions take)."""
+        (a11, a12), (a21, a22) = self.A
+        (b11, b12), (b21, b22) = self.B
+        return (
+            float(a11), float(a12), float(a21), float(a22),
+            float(b11), float(b12), float(b21), float(b22),
+        )  # fmt: skip
+
     def dimensional(self, length: float) -> PlantCoefficients:
         """These prime matrices for a hull of ``length`` L (m): ``a11, a22, b1j`` over L,
         ``a21, b2j`` over L², ``a12`` as it is (SPEC §10b; :mod:`auvsmc.model.units`).
@@ -247,6 +263,8 @@ class PlantCoefficients(BaseModel):
 
 
 CoefficientSource = Literal["printed", "table1"]
+#: Every form a scenario takes its coefficients in (a named source or a set of values).
+CoefficientForm = CoefficientSource | PlantCoefficients | HydrodynamicCoefficients
 
 
 def plant_coefficients(

@@ -55,7 +55,7 @@ from pydantic import Field, model_validator
 from auvsmc._jit import interpreted, jit, jit_inline
 from auvsmc.errors import InputError
 from auvsmc.model.bounds import FromList, StrictModel
-from auvsmc.model.coefficients import TABLE1, HydrodynamicCoefficients
+from auvsmc.model.coefficients import TABLE1, CoefficientForm, HydrodynamicCoefficients
 
 __all__ = [
     "DRAG_CONTROLLER",
@@ -201,14 +201,18 @@ class CrossFlowDrag(StrictModel):
         return self.scale > 0.0
 
     def packed(
-        self, hydrodynamic: HydrodynamicCoefficients | None = None, force_scale: float = 1.0
+        self,
+        coefficients: CoefficientForm | None = None,
+        force_scale: float = 1.0,
     ) -> DragTuple | None:
         """The drag as the compiled loop reads it (:data:`NO_DRAG` when off).
 
         Parameters
         ----------
-        hydrodynamic : HydrodynamicCoefficients, optional
-            The set whose mass matrix ``M`` the drag is solved through (default Table 1).
+        coefficients : HydrodynamicCoefficients or any coefficient form, optional
+            The plant's coefficients: the drag is solved through the mass matrix ``M`` of a
+            :class:`HydrodynamicCoefficients` set, else (matrices, a named source, None) through
+            Table 1's, which the matrices carry none of.
         force_scale : float
             The factor of the force ``Cd ∫ h w|w| dx``: 1 in the prime system, ``rho / 2``
             (kg/m³) in SI (SPEC §10b).
@@ -219,7 +223,8 @@ class CrossFlowDrag(StrictModel):
         out[DRAG_SCALE] = self.scale
         out[DRAG_CONTROLLER] = self.scale if self.controller == "nominal" else 0.0
         out[_CD] = self.cd
-        out[_MINV : _MINV + 4] = force_scale * mass_matrix_inverse(hydrodynamic or TABLE1).ravel()
+        hydro = coefficients if isinstance(coefficients, HydrodynamicCoefficients) else TABLE1
+        out[_MINV : _MINV + 4] = force_scale * mass_matrix_inverse(hydro).ravel()
         out[_X_TAIL], out[_X_NOSE], out[_H] = self.x_tail, self.x_nose, self.h
         if self.h_table is not None:
             table = np.array(self.h_table, dtype=np.float64)

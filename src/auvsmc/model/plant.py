@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc._jit import jit_inline
-from auvsmc.model.coefficients import matrices_from_hydrodynamic
+from auvsmc.model.coefficients import CoefficientTuple, matrices_from_hydrodynamic
 from auvsmc.model.spec import ModelSpec, register_spec
 
 __all__ = [
@@ -35,9 +35,6 @@ __all__ = [
     "plant_derivative",
 ]
 
-#: The eight plant coefficients as plain numbers, ``(a11, a12, a21, a22, b11, b12, b21, b22)``:
-#: the form the compiled loop passes around (numba keeps tuples in registers).
-CoefficientTuple = tuple[float, float, float, float, float, float, float, float]
 
 #: A float64 array (the variation's nominal values, amplitudes, offsets, frequencies, phases).
 FloatArray = NDArray[np.float64]
