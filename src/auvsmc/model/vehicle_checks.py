@@ -85,14 +85,8 @@ def check_vehicle(
     """
     if hydrodynamic is not None:
         _check_mass(hydrodynamic)
-        for j in thrusters:
-            _check_arm(hydrodynamic, j)
-    for j in thrusters if hydrodynamic is None else ():
-        if plant.B[1][j] == 0.0:
-            raise InputError(
-                f"coefficients.B: the thruster's column {j + 1} has no yaw moment (b2{j + 1} = 0): "
-                "a thruster at the origin cannot turn the vehicle"
-            )
+    for j in thrusters:
+        _check_arm(plant, hydrodynamic, j)
     b = np.array(plant.B, dtype=np.float64) * np.array(prime_rows)[:, None]
     if plant.b_determinant == 0.0:
         raise InputError("coefficients: b11 b22 - b12 b21 = 0, the inputs cannot steer")
@@ -118,7 +112,14 @@ def _check_mass(h: HydrodynamicCoefficients) -> None:
         )
 
 
-def _check_arm(h: HydrodynamicCoefficients, j: int) -> None:
+def _check_arm(plant: PlantCoefficients, h: HydrodynamicCoefficients | None, j: int) -> None:
+    if h is None:  # matrices given directly: the thruster's column of B
+        if plant.B[1][j] == 0.0:
+            raise InputError(
+                f"coefficients.B: the thruster's column {j + 1} has no yaw moment (b2{j + 1} = 0): "
+                "a thruster at the origin cannot turn the vehicle"
+            )
+        return
     force, moment = ("Yds", "Nds") if j == 0 else ("Ydb", "Ndb")
     if getattr(h, force) == 0.0:
         raise InputError(f"coefficients.{force}: a thruster must push (got 0)")

@@ -62,19 +62,15 @@ def equivalent_control(scenario: Scenario) -> tuple[NDArray[np.float64], NDArray
     for k in range(n):  # the compiled function, called from Python: about 1 us a sample
         reference_at(float(t[k]), terms, row)
         ref[k] = row
-    # The surge speed at each sample (u(t), SPEC §10c; the constant u without a profile).
-    u = (
-        scenario.packed.table[:: 2 * scenario.n_sub, TABLE_U][:n]
-        if scenario.surge_profile
-        else float(scenario.surge_speed)
-    )
+    # The surge speed at each sample, as the loop reads it (u(t), SPEC §10c; the constant u
+    # without a profile).
+    u = scenario.packed.table[:: 2 * scenario.n_sub, TABLE_U][:n]
     psi, psi_dot = ref[:, 3], ref[:, 4]
     cos = np.cos(psi)
     singular = np.abs(cos) < 1e-9
     # y' = u sin psi + v cos psi = y_d' (eq. (7)) gives the sway speed on the reference.
     v = (ref[:, 1] - u * np.sin(psi)) / np.where(singular, 1.0, cos)
-    a = [float(c) for c in scenario.plant_coefficients.as_array()]
-    coef = (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7])
+    coef = scenario.plant_coefficients.as_tuple()
     # The laws' own function, on whole arrays: numpy's sin and cos for math's.
     on_arrays = interpreted(control_from_reaching, math=cast(Any, np))
     refs = tuple(ref[:, i] for i in range(6))
