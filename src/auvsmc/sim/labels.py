@@ -18,6 +18,10 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from functools import cache
+from types import MappingProxyType
+
 from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.spec import ModelSpec
 
@@ -94,9 +98,10 @@ def _short(unit: str) -> str:
     return _SHORT_UNITS.get(unit, unit)
 
 
-def metric_labels(spec: ModelSpec = PAPER_SPEC) -> dict[str, tuple[str, str]]:
+@cache
+def metric_labels(spec: ModelSpec = PAPER_SPEC) -> Mapping[str, tuple[str, str]]:
     """Metric key -> (name, unit) for every metric of :func:`auvsmc.sim.metrics.summary` of a
-    family, named and measured by its spec."""
+    family, named and measured by its spec (built once per spec, read-only)."""
     labels: dict[str, tuple[str, str]] = {"status": ("status", "")}
     t = "t" if spec.unit("t") == "normalized" else _short(spec.unit("t"))
     for ch in spec.outputs:
@@ -128,13 +133,13 @@ def metric_labels(spec: ModelSpec = PAPER_SPEC) -> dict[str, tuple[str, str]]:
     for i in range(1, len(spec.surfaces) + 1):
         labels[f"k_hat_{i}_final"] = (f"final K̂{i}", gain)
         labels[f"k_hat_{i}_max"] = (f"max K̂{i}", gain)
-    return labels
+    return MappingProxyType(labels)
 
 
 #: Metric key -> (name, unit) of the paper's family. The chattering *amplitude* (RMS above the
 #: cutoff, rad) and the chattering *index* (total variation per unit time, rad/t) are two
 #: metrics with two names.
-METRIC_LABELS: dict[str, tuple[str, str]] = metric_labels(PAPER_SPEC)
+METRIC_LABELS: Mapping[str, tuple[str, str]] = metric_labels(PAPER_SPEC)
 
 
 def metric_label(
@@ -150,7 +155,7 @@ def metric_label(
     >>> metric_label("max_abs_b", actuated=True), metric_label("max_abs_b_act")
     ('max abs δb command (rad)', 'max abs δb applied (rad)')
     """
-    labels = METRIC_LABELS if spec is PAPER_SPEC else metric_labels(spec)
+    labels = metric_labels(spec)
     name, symbol = labels.get(key, (key, ""))
     base, _, short = key.rpartition("_")
     if actuated and base in _COMMAND_METRICS and short in spec.input_keys:
