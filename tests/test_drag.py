@@ -206,6 +206,8 @@ BAD = {
     "h = 0.2\nh_table = [[-0.5, 0.1], [0.5, 0.1]]": "drag.h: give the constant h or h_table",
     "x_nose = -0.6": "drag.x_nose: must be greater than x_tail = -0.5, got -0.6",
     'controller = "full"': "drag.controller: Input should be 'unmodelled' or 'nominal'",
+    # the default hull is the paper's vehicle's: a normalized file names the hull it means
+    "scale = 2.0": "drag.h: a normalized file that turns the drag on gives its hull",
 }
 
 
@@ -269,7 +271,9 @@ def test_the_python_engine_runs_the_same_drag(view: str) -> None:
 
 def test_validate_says_when_the_drag_is_on(tmp_path) -> None:
     on, off = tmp_path / "on.toml", tmp_path / "off.toml"
-    on.write_text('duration = 1.0\n[controllers.blc]\n[drag]\nscale = 2\ncontroller = "nominal"\n')
+    on.write_text(
+        'duration = 1.0\n[controllers.blc]\n[drag]\nscale = 2\nh = 0.1\ncontroller = "nominal"\n'
+    )
     off.write_text("duration = 1.0\n[controllers.blc]\n")
     code, out, err = cli("validate", str(on))
     assert code == 0 and "cross-flow drag x2, nominal by the controller" in out + err

@@ -83,18 +83,6 @@ def test_a_speed_change_during_the_manoeuvre_is_tracked():
     ("fields", "message"),
     [
         ({"surge_profile": (SmoothStepTerm(height=-3.5, start=1.0, rise=1.0),)}, "must stay > 0"),
-        (
-            {
-                "surge_profile": WAVE,
-                "vehicle": {
-                    "units": "SI",
-                    "length": 2.0,
-                    "speed": 3.0,
-                    "inputs": ["rudder", "thruster"],
-                },
-            },
-            "not with a thruster yet",
-        ),
     ],
 )
 def test_bad_profiles_are_refused_with_the_field_named(fields, message):
@@ -102,8 +90,90 @@ def test_bad_profiles_are_refused_with_the_field_named(fields, message):
         paper_scenario(**fields)
 
 
-def test_the_real_time_controller_refuses_a_profile():
-    from auvsmc.interfaces.realtime import RealTimeController
+#: The paper's vehicle in SI (2 m, 3 m/s) with a bow tunnel thruster (SPEC §10b-c).
+THRUSTER = {"units": "SI", "length": 2.0, "speed": 3.0, "inputs": ["rudder", "thruster"]}
+#: u(t) = 3 + sin(t / 2) m/s: from 2 to 4 m/s.
+SLOW_WAVE = (SinusoidTerm(amplitude=1.0, omega=0.5),)
 
-    with pytest.raises(ValueError, match="surge_profile"):
-        RealTimeController.from_scenario(controller("blc"), paper_scenario(surge_profile=WAVE))
+
+def test_a_thruster_keeps_its_force_while_the_speed_changes():
+    # The plant multiplies B by u(t)²; a thruster's column is stored over u(t)² at every RK4
+    # node, so u² b is the thruster's own b (the SI matrices before the fold), whatever u.
+    from auvsmc.model.coefficients import PlantCoefficients
+    from auvsmc.model.inputs import TABLE_COEF, TABLE_U
+
+    sc = paper_scenario(vehicle=THRUSTER, variation=False, surge_profile=SLOW_WAVE)
+    table = sc.packed.table
+    u = table[:, TABLE_U]
+    assert u.min() < 2.01 and u.max() > 3.99
+    folded = sc.plant_coefficients.B  # the bow column over U² = 9
+    b_bow = (folded[0][1] * 9.0, folded[1][1] * 9.0)
+    np.testing.assert_allclose(table[:, TABLE_COEF + 5] * u * u, b_bow[0], rtol=1e-14)
+    np.testing.assert_allclose(table[:, TABLE_COEF + 7] * u * u, b_bow[1], rtol=1e-14)
+    # the stern rudder's column is as it was: its force grows with u²
+    assert np.ptp(table[:, TABLE_COEF + 4]) == 0.0 and np.ptp(table[:, TABLE_COEF + 6]) == 0.0
+    assert isinstance(sc.plant_coefficients, PlantCoefficients)
+
+
+def test_the_sliding_dynamics_of_a_thruster_vehicle_while_the_speed_changes():
+    # The controller moves the thruster's column to the measured u(t_k) as the plant does, so
+    # its inversion of r' is exact and S_2' = R(S_2) (BLC, k = 8, phi = 0.1) to O(Ts); a
+    # controller left at the fold speed would be off by (u/U)² on the thruster's share.
+    errors = []
+    for ts in (1e-3, 1e-4):
+        sc = paper_scenario(
+            vehicle=THRUSTER,
+            variation=False,
+            disturbance=False,
+            noise=False,
+            surge_profile=SLOW_WAVE,
+            ts=ts,
+            duration=2.0,
+        )
+        res = simulate(sc, controller("blc"))
+        assert res.status == "ok", res.message
+        errors.append(np.max(np.abs(res.s_2 - blc_sliding(res.t, res.s_2[0], 8.0, 0.1))))
+    coarse, fine = errors
+    assert fine < 2e-3
+    assert coarse / fine > 5.0
+
+
+def test_the_real_time_controller_inverts_its_model_at_the_measured_speed():
+    # Fed the simulation's own states and u(t_k), the real-time step gives the simulation's
+    # commands (SPEC §10c), thruster moved to each speed; without a speed it refuses.
+    from auvsmc.interfaces.realtime import RealTimeController
+    from auvsmc.model.inputs import TABLE_U
+
+    sc = paper_scenario(
+        vehicle=THRUSTER,
+        variation=False,
+        disturbance=False,
+        noise=False,
+        surge_profile=SLOW_WAVE,
+        duration=2.0,
+    )
+    res = simulate(sc, controller("asmc"), seed=0)
+    u = sc.packed.table[:: 2 * sc.n_sub, TABLE_U]
+    rt = RealTimeController.from_scenario(controller("asmc"), sc, rudders=False)
+    ref = sc.packed.ref_grid
+    commands = np.array(
+        [
+            rt.step(res.t[k], (res.v[k], res.r[k], res.psi[k], res.y[k]), ref[k], surge_speed=u[k])
+            for k in range(len(res))
+        ]
+    )
+    np.testing.assert_allclose(commands[:, 0], res.delta_s, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(commands[:, 1], res.delta_b, rtol=0, atol=1e-9)
+    rt.reset()
+    with pytest.raises(ValueError, match="surge_speed: the scenario's u follows surge_profile"):
+        rt.step(0.0, (0.0, 0.0, 0.0, 0.0), ref[0])
+    with pytest.raises(ValueError, match="surge_speed"):
+        rt.step(0.0, (0.0, 0.0, 0.0, 0.0), ref[0], surge_speed=-1.0)
+
+
+def test_python_control_refuses_a_profile_with_the_field_named():
+    pytest.importorskip("control")
+    from auvsmc.interfaces.pycontrol import plant_system
+
+    with pytest.raises(ValueError, match=r"scenario\.surge_profile: python-control"):
+        plant_system(scenario=paper_scenario(surge_profile=WAVE))

@@ -95,7 +95,8 @@ def test_the_trials_of_a_file_with_drag_run_with_the_drag(tmp_path: Path) -> Non
     # the same, the metrics are not, and best.toml keeps the section.
     plain = _file(tmp_path)
     dragged = tmp_path / "drag.toml"
-    dragged.write_text(plain.read_text().replace("[tune]\n", "[drag]\nscale = 2.0\n[tune]\n"))
+    drag = "[drag]\nscale = 2.0\nh = 0.1\n[tune]\n"
+    dragged.write_text(plain.read_text().replace("[tune]\n", drag))
     assert _tune(plain, tmp_path / "plain", "--trials", "2", "--holdout", "0") == 0
     assert _tune(dragged, tmp_path / "drag", "--trials", "2", "--holdout", "0") == 0
     a = pd.read_csv(tmp_path / "plain" / "trials.csv")

@@ -162,6 +162,30 @@ def _controller_errors(sections: Any) -> tuple[dict[str, SlidingModeController],
     return built, errors
 
 
+def _hull_errors(document: Mapping[str, Any]) -> list[str]:
+    """A normalized file that turns the drag on must say which hull it means (SPEC §10a).
+
+    The default hull (h = 0.1, Cd = 0.5 on [-0.5, 0.5]) is the paper's vehicle at L = 1: on
+    another vehicle's coefficients it would be a silent guess. An SI file's hull defaults to
+    those proportions of its own length ([vehicle] length), which the file states.
+    """
+    drag, vehicle = document.get("drag"), document.get("vehicle", {})
+    if not isinstance(drag, dict) or (isinstance(vehicle, dict) and vehicle.get("units") == "SI"):
+        return []
+    scale = drag.get("scale", 0.0)
+    varied = [document.get(part) for part in ("sweep", "uncertainty")]
+    on = (isinstance(scale, int | float) and not isinstance(scale, bool) and scale > 0.0) or any(
+        isinstance(part, dict) and "drag.scale" in part for part in varied
+    )
+    if not on or "h" in drag or "h_table" in drag:
+        return []
+    return [
+        "drag.h: a normalized file that turns the drag on gives its hull: h (a number in "
+        "0..1000, vehicle lengths) or h_table, e.g. h = 0.1 with cd = 0.5 for the paper's "
+        "vehicle (SPEC §10a)"
+    ]
+
+
 def _scenario_type(name: object) -> tuple[type[BaseModel], list[str]]:
     """The scenario class of the file's ``family`` (the paper's if it names none we know)."""
     known = [f.spec.family for f in families()]
@@ -199,7 +223,7 @@ def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
         # Every stage at once: the checks the first errors stopped, on the other fields.
         checked, more = errors_past_fields(scenario_type, body, [loc for loc, _ in found])
         errors += [e for e in more if e not in errors]
-    errors += ctrl_errors
+    errors += ctrl_errors + _hull_errors(document)
     study, study_errors = parse_settings(document.get("study", {}))
     errors += study_errors
     if checked is None or ctrl_errors:

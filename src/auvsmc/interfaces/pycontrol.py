@@ -96,6 +96,12 @@ def _plant_arguments(
         return _coefficients(coefficients), float(surge_speed), _drag(drag, coefficients)
     if not isinstance(scenario, Scenario):
         raise InputTypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
+    if scenario.surge_profile:
+        # The systems are at one surge speed; u(t) would silently be its constant part.
+        raise InputError(
+            "scenario.surge_profile: python-control's systems are at a constant surge speed; "
+            "give the scenario a constant surge_speed (or pass surge_speed=)"
+        )
     coef = _coefficients(scenario.plant_coefficients)
     return coef, float(scenario.surge_speed), scenario.packed.drag
 

@@ -43,9 +43,10 @@ from typing import Any
 
 import numpy as np
 
+from auvsmc._jit import interpreted
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.control.laws import ADAPT_EULER, N_STATE
-from auvsmc.control.surfaces import Measured
+from auvsmc.control.surfaces import Measured, NominalModel
 from auvsmc.errors import InputError, InputTypeError, NonFiniteControlError, SingularControlError
 from auvsmc.interfaces.arguments import check_finite, check_pair, check_positive, is_number
 from auvsmc.interfaces.realtime_step import (
@@ -71,8 +72,9 @@ from auvsmc.model.coefficients import (
     plant_coefficients,
 )
 from auvsmc.model.drag import CrossFlowDrag
-from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.plant import PAPER_SPEC, at_surge_speed
 from auvsmc.model.scenario import Scenario
+from auvsmc.model.units import thruster_fold
 from auvsmc.sim.kernel import STATUS_OK, STATUS_SINGULAR_COS
 
 __all__ = ["NonFiniteControlError", "RealTimeController", "SingularControlError"]
@@ -82,6 +84,10 @@ __all__ = ["NonFiniteControlError", "RealTimeController", "SingularControlError"
 _REFERENCE_NAMES = tuple(
     f"{PAPER_SPEC.desired(o)}{d}" for o in PAPER_SPEC.outputs for d in ("", "'", "''")
 )
+
+
+# In the interpreter: a step's few multiplications, no compilation on a loop's first speed.
+_AT_SURGE_SPEED = interpreted(at_surge_speed)
 
 
 class RealTimeController:
@@ -98,7 +104,8 @@ class RealTimeController:
         The controller's model of the vehicle (its nominal A, B), in any form a
         :class:`~auvsmc.model.scenario.Scenario` takes (:func:`auvsmc.plant_coefficients`).
     surge_speed : float
-        Surge speed u (> 0).
+        Surge speed u (> 0): the controller's model is at this speed unless a :meth:`step`
+        gives the measured one.
     max_angle, max_rate : (float, float)
         Rudder limits (rad, rad per unit time); ``inf``: none. Ignored if ``rudders`` is given.
     singular_tol : float
@@ -118,6 +125,11 @@ class RealTimeController:
         without drag, bit for bit. ``M`` is that of ``coefficients`` when they are a
         :class:`~auvsmc.model.coefficients.HydrodynamicCoefficients` set, else Table 1's, as
         in a scenario. The drag on the vehicle itself is the outside loop's plant.
+    thrusters : tuple of int, optional
+        The inputs (0 stern, 1 bow) that are tunnel thrusters, whose column of B in
+        ``coefficients`` is over ``surge_speed²`` (SPEC §10c, as a scenario's
+        ``plant_coefficients`` are): at a measured speed ``u`` the controller moves it to
+        ``u²`` so that the thruster's force stays independent of the speed.
 
     Raises
     ------
@@ -156,6 +168,7 @@ class RealTimeController:
         singular_tol: float = 1e-3,
         rudders: RudderLimits | None = None,
         drag: CrossFlowDrag | None = None,
+        thrusters: tuple[int, ...] = (),
     ) -> None:
         if not isinstance(controller, SlidingModeController):
             raise InputTypeError(
@@ -199,6 +212,12 @@ class RealTimeController:
         self._ctrl = step_inputs(
             controller, self.ts, coefficients, surge_speed, singular_tol, rudders, drag
         )
+        if not (isinstance(thrusters, tuple) and set(thrusters) <= {0, 1}):
+            raise InputError(f"thrusters: a tuple of input indices 0 and 1, got {thrusters!r}")
+        #: What a measured surge speed moves (:func:`~auvsmc.model.plant.at_surge_speed`).
+        self._fold = thruster_fold(thrusters, float(surge_speed))
+        #: A scenario with a speed profile needs the measured speed at every step.
+        self._needs_speed = False
         self._measurement = np.empty(4)
         self._ref = np.empty(6)
         self._memory = np.zeros(MEMORY)
@@ -226,11 +245,6 @@ class RealTimeController:
         """
         if not isinstance(scenario, Scenario):
             raise InputTypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
-        if scenario.surge_profile:
-            raise InputError(
-                "scenario.surge_profile: the real-time controller keeps a constant surge speed; "
-                "give the scenario a constant surge_speed"
-            )
         rt = cls(
             controller,
             ts=scenario.ts,
@@ -238,7 +252,10 @@ class RealTimeController:
             surge_speed=scenario.surge_speed,
             singular_tol=scenario.singular_tol,
             rudders=scenario.rudders if rudders else None,
+            thrusters=scenario.vehicle.thrusters,
         )
+        # u(t) of a profile is the vehicle's to measure: each step must give it (SPEC §10c).
+        rt._needs_speed = bool(scenario.surge_profile)
         # The drag as the scenario packs it (its hull, mass matrix and units), not re-packed
         # from the matrices, which carry no mass matrix.
         rt.drag = scenario.drag
@@ -340,8 +357,28 @@ class RealTimeController:
             )
         return out[0], out[1]
 
+    def _at_speed(self, surge_speed: float | None) -> None:
+        # The nominal model at the measured speed (SPEC §10c): A_n u and B_n u² are formed in
+        # the step from u; a thruster's column of B moves with it (at_surge_speed).
+        if surge_speed is None:
+            if self._needs_speed:
+                raise InputError(
+                    "surge_speed: the scenario's u follows surge_profile; give the measured "
+                    "surge speed at every step"
+                )
+            return
+        check_positive("surge_speed", surge_speed)
+        u = float(surge_speed)
+        if u != self._ctrl.nominal.u:
+            coef = _AT_SURGE_SPEED(self.coefficients, self._fold, u)
+            self._ctrl = self._ctrl._replace(nominal=NominalModel(coef, u))
+
     def step(
-        self, t: float, measurement: Sequence[float], reference: Sequence[float]
+        self,
+        t: float,
+        measurement: Sequence[float],
+        reference: Sequence[float],
+        surge_speed: float | None = None,
     ) -> tuple[float, float]:
         """One sample: what to hold until the next one.
 
@@ -356,6 +393,11 @@ class RealTimeController:
             Measured ``v, r, psi, y``.
         reference : sequence of 6 float
             ``y_d, y_d', y_d'', psi_d, psi_d', psi_d''``.
+        surge_speed : float, optional
+            The measured surge speed u (> 0) at this sample: the controller inverts its
+            model at it (SPEC §10c), as the simulation's does at u(t_k). None: the speed of
+            the last step that gave one, else the constructor's; a controller built from a
+            scenario whose speed follows ``surge_profile`` needs it at every step.
 
         Raises
         ------
@@ -378,6 +420,7 @@ class RealTimeController:
             )
         check_finite("measurement", measurement, Measured._fields)
         check_finite("reference", reference, _REFERENCE_NAMES)
+        self._at_speed(surge_speed)
         self._measurement[:] = measurement
         self._ref[:] = reference
         arrays = StepArrays(self._measurement, self._ref, self._memory, self._queue)

@@ -210,6 +210,9 @@ class SurgeProfile(NamedTuple):
     u: float
     #: Reference terms on channel 0 (the layout of the module docstring), shape (n, 6).
     terms: NDArray[np.float64]
+    #: Per input, a thruster's fold speed² ``u²`` (0 for a rudder): its column of B is moved
+    #: to u(t) at every node (:func:`auvsmc.model.plant.at_surge_speed`).
+    fold: tuple[float, float]
 
 
 #: Columns of the plant time table: coefficients, disturbance components, ocean current and
@@ -235,7 +238,7 @@ def time_tables(
     """Every time-dependent input of the loop, evaluated at every RK4 node time.
 
     The surge speed is ``speed.u + Σ speed.terms(t)`` (:class:`SurgeProfile`; no terms: the
-    constant ``u``, stored as it is).
+    constant ``u``, stored as it is); with terms, a thruster's column of B is moved to it.
 
     Row ``k (2 n_sub) + q`` holds time ``t_k + q h / 2`` (``h = Ts / n_sub``,
     ``q = 0 .. 2 n_sub - 1``); the last row holds ``t_N``. None of these inputs depends on the
@@ -259,7 +262,7 @@ def time_tables(
     reference = np.empty((rows, 6))
     scratch = np.empty(variation.omega.shape[0] + 15)
     coef = np.empty(8)
-    u, u_terms = speed
+    u, u_terms, fold = speed
     u_now = np.empty(6)
     profile = u_terms.shape[0] > 0
     for row in range(rows):
@@ -271,6 +274,10 @@ def time_tables(
         if profile:
             reference_at(t, u_terms, u_now)
             u_t = u + u_now[0]
+            for j in range(2):  # a thruster's b_j / u² at this u (SPEC §10c), before the
+                if fold[j] > 0.0:  # disturbance reads B
+                    coef[4 + j] *= fold[j] / (u_t * u_t)
+                    coef[6 + j] *= fold[j] / (u_t * u_t)
         plant[row, TABLE_U] = u_t
         d = disturbance_components(t, dist_terms, coef, u_t)
         for i in range(8):

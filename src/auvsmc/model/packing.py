@@ -16,7 +16,15 @@ from numpy.typing import NDArray
 
 from auvsmc.model.inputs import SurgeProfile, time_tables
 from auvsmc.model.parts import OceanCurrent
-from auvsmc.model.plant import STATE_NAMES, VARY_HYDRODYNAMIC, VARY_MATRICES, VariationTables
+from auvsmc.model.plant import (
+    NO_FOLD,
+    STATE_NAMES,
+    VARY_HYDRODYNAMIC,
+    VARY_MATRICES,
+    ThrusterFold,
+    VariationTables,
+)
+from auvsmc.model.units import thruster_fold
 
 if TYPE_CHECKING:
     from auvsmc.model.parts import ReferenceTerm
@@ -57,6 +65,12 @@ class PackedScenario:
         self.ref_terms = sc.reference.terms()
         #: The surge speed's time profile u(t) - u as reference terms (none: constant u).
         self.u_terms = surge_terms(sc.surge_profile)
+        #: Per input, the fold speed² of a thruster's column of B when the surge speed
+        #: follows a profile (:func:`~auvsmc.model.plant.at_surge_speed`; a constant speed or
+        #: two rudders: :data:`~auvsmc.model.plant.NO_FOLD`, the columns as they are).
+        self.thruster_fold: ThrusterFold = (
+            thruster_fold(sc.vehicle.thrusters, self.u) if sc.surge_profile else NO_FOLD
+        )
         rows = [row for d in sc.disturbances for row in d.rows()]
         self.dist_terms = np.array(rows, dtype=np.float64).reshape(-1, 9)
         #: The variation of eq. (39) as :func:`~auvsmc.model.plant.effective_coefficients`
@@ -70,7 +84,7 @@ class PackedScenario:
             sc.n_steps,
             self.ts,
             self.n_sub,
-            SurgeProfile(self.u, self.u_terms),
+            SurgeProfile(self.u, self.u_terms, self.thruster_fold),
             self.variation_tables,
             self.dist_terms,
             self.ref_terms,

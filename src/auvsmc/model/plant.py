@@ -18,6 +18,7 @@ from auvsmc.model.coefficients import CoefficientTuple, matrices_from_hydrodynam
 from auvsmc.model.spec import ModelSpec, register_spec
 
 __all__ = [
+    "NO_FOLD",
     "NO_FORCING",
     "PAPER_SPEC",
     "PSI",
@@ -28,9 +29,11 @@ __all__ = [
     "CoefficientTuple",
     "Forcing",
     "R",
+    "ThrusterFold",
     "V",
     "VariationTables",
     "Y",
+    "at_surge_speed",
     "effective_coefficients",
     "plant_derivative",
 ]
@@ -236,6 +239,50 @@ def plant_derivative(
     r_dot = coef[2] * u * v + coef[3] * u * r + coef[6] * uu * delta_s + coef[7] * uu * delta_b
     sn, cs = math.sin(psi), math.cos(psi)
     return (v_dot + d_v, r_dot + d_r, r, u * cs - v * sn + current_x, u * sn + v * cs + current_y)
+
+
+#: Per input, the fold speed squared ``U²`` of a thruster's column of B (SPEC §10c), 0 for a
+#: rudder's: what :func:`at_surge_speed` needs to move the column to another surge speed.
+ThrusterFold = tuple[float, float]
+
+#: Two rudders (or a constant surge speed): nothing to move.
+NO_FOLD: ThrusterFold = (0.0, 0.0)
+
+
+@jit_inline
+def at_surge_speed(coef: CoefficientTuple, fold: ThrusterFold, u: float) -> CoefficientTuple:
+    """The coefficients with each thruster's column of B moved from its fold speed to ``u``.
+
+    Eqs. (3)-(4) multiply B by ``u²``, which a rudder's force follows and a tunnel thruster's
+    does not; a thruster's column is therefore stored over the square of the speed it was
+    folded at, ``b_j / U²`` (:func:`auvsmc.model.units.fold_thrusters`). When the surge speed
+    follows a profile, ``b_j / u²`` at the current ``u`` keeps ``u² (b_j / u²) = b_j``: the
+    thruster's force stays independent of the speed (SPEC §10c).
+
+    Parameters
+    ----------
+    coef : tuple of 8 float
+        ``a11 .. b22`` with the thrusters' columns over ``U²``.
+    fold : (float, float)
+        ``U²`` for a thruster, 0 for a rudder (:data:`NO_FOLD`: the coefficients as they are).
+    u : float
+        The surge speed now (or an array of speeds, in the interpreted form).
+    """
+    fold_s, fold_b = fold
+    if fold_s == 0.0 and fold_b == 0.0:
+        return coef
+    g_s = fold_s / (u * u) if fold_s > 0.0 else 1.0
+    g_b = fold_b / (u * u) if fold_b > 0.0 else 1.0
+    return (
+        coef[0],
+        coef[1],
+        coef[2],
+        coef[3],
+        coef[4] * g_s,
+        coef[5] * g_b,
+        coef[6] * g_s,
+        coef[7] * g_b,
+    )
 
 
 @jit_inline

@@ -218,18 +218,13 @@ class Scenario(StrictModel):
 
     def _check_surge_profile(self) -> None:
         # u(t) > 0 on every RK4 node (eqs. (3)-(7) divide by nothing, but B_n is u² B: a zero
-        # speed is a singular controller), and the thruster's u² fold needs a constant u.
+        # speed is a singular controller; a thruster's column is moved to u(t) over u(t)²).
         u = self.packed.table[:, TABLE_U]
         if not (u > 0.0).all():
             at = int(np.argmin(u))
             raise InputError(
                 f"surge_profile: the surge speed u(t) must stay > 0; it reaches {u[at]:.4g} at "
                 f"t = {at * 0.5 * self.ts / self.n_sub:g}"
-            )
-        if self.vehicle.thrusters:
-            raise InputError(
-                "surge_profile: not with a thruster yet (its force is folded into B at the "
-                "constant surge speed); give a constant surge_speed"
             )
 
     @cached_property

@@ -38,6 +38,7 @@ __all__ = [
     "fold_thrusters",
     "si_defaults",
     "spec_view",
+    "thruster_fold",
 ]
 
 UnitSystem = Literal["normalized", "SI"]
@@ -171,6 +172,12 @@ def fold_thrusters(
         b[0][j] /= u * u
         b[1][j] /= u * u
     return PlantCoefficients(A=plant.A, B=((b[0][0], b[0][1]), (b[1][0], b[1][1])))
+
+
+def thruster_fold(thrusters: tuple[int, ...], u: float) -> tuple[float, float]:
+    """Per input, ``u²`` for a thruster and 0 for a rudder: the fold that
+    :func:`auvsmc.model.plant.at_surge_speed` undoes at another surge speed."""
+    return (u * u if 0 in thrusters else 0.0, u * u if 1 in thrusters else 0.0)
 
 
 def fold_thruster_derivatives(

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from auvsmc._jit import interpreted
 from auvsmc.control.surfaces import Measured, NominalModel, control_from_reaching
 from auvsmc.model.inputs import TABLE_U, reference_at
-from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.plant import PAPER_SPEC, at_surge_speed
 from auvsmc.model.units import spec_view
 
 if TYPE_CHECKING:
@@ -70,7 +70,10 @@ def equivalent_control(scenario: Scenario) -> tuple[NDArray[np.float64], NDArray
     singular = np.abs(cos) < 1e-9
     # y' = u sin psi + v cos psi = y_d' (eq. (7)) gives the sway speed on the reference.
     v = (ref[:, 1] - u * np.sin(psi)) / np.where(singular, 1.0, cos)
-    coef = scenario.plant_coefficients.as_tuple()
+    # A thruster's column of B at each sample's u, as the loop's controller has it (SPEC §10c).
+    coef = interpreted(at_surge_speed)(
+        scenario.plant_coefficients.as_tuple(), scenario.packed.thruster_fold, u
+    )
     # The laws' own function, on whole arrays: numpy's sin and cos for math's.
     on_arrays = interpreted(control_from_reaching, math=cast(Any, np))
     refs = tuple(ref[:, i] for i in range(6))

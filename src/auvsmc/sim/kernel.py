@@ -43,7 +43,7 @@ from auvsmc.control.surfaces import (
 from auvsmc.model.actuators import apply_rate_limit, saturate
 from auvsmc.model.drag import DragTuple, controller_drag
 from auvsmc.model.inputs import TABLE_DIST, TABLE_U, disturbance_on_plant
-from auvsmc.model.plant import CoefficientTuple
+from auvsmc.model.plant import CoefficientTuple, at_surge_speed
 from auvsmc.sim import kernel_inputs
 from auvsmc.sim.kernel_inputs import (
     STATUS_CODES,  # noqa: F401 (re-exported: __all__ += kernel_inputs.__all__)
@@ -249,8 +249,9 @@ def closed_loop(
         )
 
         # Controller: measured state, surfaces, reaching term, equivalent control; its model
-        # at the measured surge speed u(t_k) (SPEC §10c).
-        nominal = NominalModel(coef_nominal, table[row, TABLE_U])
+        # at the measured surge speed u(t_k), a thruster's column moved to it (SPEC §10c).
+        u_k = table[row, TABLE_U]
+        nominal = NominalModel(at_surge_speed(coef_nominal, plant.thruster_fold, u_k), u_k)
         noise_k = (noise[k, 0], noise[k, 1], noise[k, 2], noise[k, 3], noise[k, 4])
         measured = measure(z, noise_k)
         ref_k = controller_reference(reference_sample(times.ref_table, row), measured, drag)

@@ -81,6 +81,9 @@ class NominalInputs(NamedTuple):
     #: (:meth:`auvsmc.model.drag.CrossFlowDrag.packed`; :data:`~auvsmc.model.drag.NO_DRAG`:
     #: none, the paper's model).
     drag: DragTuple | None
+    #: Per input, a thruster's fold speed² (:func:`auvsmc.model.plant.at_surge_speed`;
+    #: :data:`~auvsmc.model.plant.NO_FOLD`: two rudders, or a constant surge speed).
+    thruster_fold: tuple[float, float]
 
 
 class TimeInputs(NamedTuple):

@@ -127,7 +127,9 @@ def pack_run(
     times = TimeInputs(p.table, p.ref_table, measurement_noise(p, sequence), p.ts, p.n_sub)
     limits = kernel_limits(p)
     out = (workspace or Workspace()).get(("paper", p.n_samples, n_state), _outputs(p, n_state))
-    return PackedRun(law, NominalInputs(p.coef_nominal, p.x0, p.drag), times, limits, out)
+    return PackedRun(
+        law, NominalInputs(p.coef_nominal, p.x0, p.drag, p.thruster_fold), times, limits, out
+    )
 
 
 def _outputs(p: PackedScenario, n_state: int) -> Callable[[], Outputs]:

@@ -82,7 +82,7 @@ class PaperEpisode(Episode):
         self._queue = np.zeros((max(scenario.rudders.delay) + 1, 2))
         self._times = TimeInputs(p.table, p.ref_table, self._noise, p.ts, p.n_sub)
         # The drag (the coefficients and start are not read here; u(t) is in the tables).
-        self._plant = NominalInputs(p.coef_nominal, p.x0, p.drag)
+        self._plant = NominalInputs(p.coef_nominal, p.x0, p.drag, p.thruster_fold)
         self.k = 0
 
     @property
