@@ -279,7 +279,11 @@ def heading_command(
 
 
 class AutopilotState(NamedTuple):
-    """A baseline autopilot's state between samples: integral and reference model."""
+    """A baseline autopilot's state between samples: integral and reference model.
+
+    Build it (and the parameter tuples) outside compiled code: numba does not apply a
+    NamedTuple's defaults, so ``AutopilotState()`` inside a kernel fails to type.
+    """
 
     #: ``∫ ssa(psi - psi_d) dt`` (rad s), forward Euler.
     e_int: float = 0.0
