@@ -152,7 +152,10 @@ def run_open_loop(
     rudder_limit: float | None = None,
     current: tuple[float, float] = (0.0, 0.0),
 ) -> Trajectory:
-    """Integrate from straight running at ``vehicle.speed`` (see :func:`_integrate` for ``law``).
+    """Integrate from straight running at ``vehicle.speed`` through the water, heading 0.
+
+    See :func:`_integrate` for ``law``. In a current the start is the same equilibrium in the
+    water, so a manoeuvre in a current is the calm one carried by the current.
 
     Parameters
     ----------
@@ -170,7 +173,9 @@ def run_open_loop(
     if not (h > 0.0 and duration > 0.0):
         raise InputError(f"need h > 0 and duration > 0, got h={h}, duration={duration}")
     limit = vehicle.rudder_limit if rudder_limit is None else rudder_limit
-    x0 = (vehicle.speed, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    # straight running through the water, heading north: over ground u = U + u_c, v = v_c
+    u_c, v_c = current[0] * math.cos(current[1]), current[0] * math.sin(current[1])
+    x0 = (vehicle.speed + u_c, v_c, 0.0, 0.0, 0.0, 0.0, 0.0)
     n_steps = round(duration / h)
     servo = (vehicle.servo_time_constant, limit)
     out = _integrate(x0, vehicle.coeffs, current, servo, law, h, n_steps)
