@@ -28,6 +28,7 @@ from auvsmc.control.guidance import (
     ilos_heading,
     leg_geometry,
     los_heading,
+    los_observer_step,
     path_complete,
     reference_model_step,
     wrap_angle,
@@ -118,6 +119,18 @@ def mss_ref_model(x_d, v_d, a_d, x_ref, v_max, zeta_d, w_d, h):
     if abs(v_d) > v_max:
         v_d = math.copysign(1.0, v_d) * v_max
     return x_d, v_d, a_d
+
+
+def mss_los_observer(LOSangle, LOSrate, LOScommand, h, K_f):
+    """``GNC/LOSobserver.m`` lines 49-67."""
+    T_f = 1 / (K_f + 2 * math.sqrt(K_f) + 1)
+    LOSangle_k = LOSangle
+    xi = LOSangle_k - LOSrate
+    LOSangle = LOSangle_k + h * (LOSrate + K_f * mss_ssa(LOScommand - LOSangle_k))
+    PHI = math.exp(-h / T_f)
+    xi = PHI * xi + (1 - PHI) * LOSangle_k
+    LOSrate = LOSangle - xi
+    return LOSangle, LOSrate
 
 
 # --- a compiled closed loop: a kinematic vehicle that turns instantly to psi_ref ----------
@@ -231,6 +244,19 @@ def test_reference_model_matches_refmodel_m() -> None:
         target = float(targets[i // 500])
         state = reference_model_step(state, target, 0.1, 1.0, math.radians(5.0), 0.05)
         mss = mss_ref_model(*mss, target, math.radians(5.0), 1.0, 0.1, 0.05)
+        np.testing.assert_allclose(state, mss, rtol=1e-12, atol=1e-12)
+
+
+def test_los_observer_matches_losobserver_m() -> None:
+    rng = np.random.default_rng(2)
+    state = mss = (0.2, 0.0)
+    r_max = math.radians(5.0)
+    commands = rng.uniform(-math.pi, math.pi, 10)
+    for i in range(3000):
+        command = float(commands[i // 300])
+        state = los_observer_step(state, command, 0.5, r_max, 0.05)
+        angle, rate = mss_los_observer(*mss, command, 0.05, 0.5)
+        mss = (angle, min(max(rate, -r_max), r_max))  # SIMremus100.m line 283
         np.testing.assert_allclose(state, mss, rtol=1e-12, atol=1e-12)
 
 

@@ -56,6 +56,7 @@ __all__ = [
     "ilos_heading",
     "leg_geometry",
     "los_heading",
+    "los_observer_step",
     "path_complete",
     "reference_model_jerk",
     "reference_model_step",
@@ -391,3 +392,46 @@ def reference_model_step(
     if abs(r_d) > r_max:
         r_d = math.copysign(r_max, r_d)
     return psi_d, r_d, a_d
+
+
+@jit_inline
+def los_observer_step(
+    state: tuple[float, float], psi_ref: float, k_f: float, r_max: float, h: float
+) -> tuple[float, float]:
+    """MSS's LOS observer one sample on, then ``|r_d| <= r_max``: ``(psi_d, r_d)`` at ``t + h``.
+
+    The alternative to :func:`reference_model_step` that MSS itself runs after ALOS/ILOS in
+    its path-following examples (``CRAFT/AUV/SIMremus100.m`` lines 282-283, ``CRAFT/USV/
+    SIMotter.m`` 162-167), transcribed from ``GNC/LOSobserver.m`` lines 49-67::
+
+        T_f = 1 / (K_f + 2 sqrt(K_f) + 1);  xi = psi_d - r_d
+        psi_d' = psi_d + h (r_d + K_f wrap(psi_ref - psi_d))
+        xi' = exp(-h / T_f) xi + (1 - exp(-h / T_f)) psi_d;  r_d' = psi_d' - xi'
+
+    Note, as found in MSS: the "rate" is the output of ``T_f s / (T_f s + 1)`` applied to
+    ``psi_d``, i.e. ``T_f`` times a filtered derivative, not a rate in rad/s; and it gives no
+    ``r_d'`` (MSS passes the yaw ``a_d`` left at its initial 0).
+
+    Parameters
+    ----------
+    state : tuple of 2 floats
+        ``(psi_d, r_d)`` at ``t`` (rad, and MSS's rate estimate).
+    psi_ref : float
+        The LOS command (rad).
+    k_f : float
+        Observer gain (1/s, > 0; MSS: 0.5 for the REMUS 100, ``SIMremus100.m`` line 170).
+    r_max : float
+        Limit of ``|r_d|`` (``SIMremus100.m`` line 283: ``r_d = sat(r_d, r_max)``).
+    h : float
+        Sample time (s).
+    """
+    psi_d, r_d = state
+    t_f = 1.0 / (k_f + 2.0 * math.sqrt(k_f) + 1.0)
+    xi = psi_d - r_d
+    psi_next = psi_d + h * (r_d + k_f * wrap_angle(psi_ref - psi_d))
+    phi = math.exp(-h / t_f)
+    xi = phi * xi + (1.0 - phi) * psi_d
+    r_next = psi_next - xi
+    if abs(r_next) > r_max:
+        r_next = math.copysign(r_max, r_next)
+    return psi_next, r_next
