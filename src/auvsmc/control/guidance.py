@@ -26,7 +26,13 @@ One controller sample, in MSS's order (``ILOSpsi.m`` lines 101-122)::
 
 MSS evaluates the law with the geometry of the leg that was active when the sample began (the
 switch, tested on the same ``x_e``, takes effect from the next sample); :func:`guidance_step`
-does these first three lines in this order.
+does these first two lines in this order.
+
+The smoothing filter. SPEC §11 feeds the LOS command to the third-order reference model
+(``GNC/refModel.m``), which gives ``r_d'`` too. MSS's own path-following examples instead run
+``GNC/LOSobserver.m`` after ALOS/ILOS (``CRAFT/AUV/SIMremus100.m`` lines 282-283) and keep
+``refModel`` for heading steps (line 253); :func:`los_observer_step` is that observer, for
+comparison with MSS runs.
 
 Angles. Errors and commands are wrapped to ``(-pi, pi]`` by :func:`wrap_angle` (MSS's ``ssa``
 maps to ``[-pi, pi)``; the two differ only at exactly ``+-pi``). The reference model's own

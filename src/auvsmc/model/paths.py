@@ -193,6 +193,11 @@ def lawnmower(
     Returns
     -------
     ndarray, shape (2 n_legs, 2)
+
+    Examples
+    --------
+    >>> lawnmower((0.0, 0.0), 0.0, 100.0, 20.0, 2).tolist()
+    [[0.0, 0.0], [100.0, 0.0], [100.0, 20.0], [0.0, 20.0]]
     """
     p0 = _pair("start", start)
     if not (isinstance(heading, int | float) and math.isfinite(heading)):
@@ -203,8 +208,10 @@ def lawnmower(
     if side not in ("starboard", "port"):
         raise InputError(f"side: must be 'starboard' or 'port' (got {side!r})")
     along = np.array([math.cos(heading), math.sin(heading)])
-    turn = heading + (math.pi / 2 if side == "starboard" else -math.pi / 2)
-    across = np.array([math.cos(turn), math.sin(turn)])
+    # Starboard of the heading is heading + 90 deg: (-sin, cos), exact for cardinal headings.
+    across = np.array([-math.sin(heading), math.cos(heading)])
+    if side == "port":
+        across = -across
     out = np.empty((2 * n, 2))
     for i in range(n):
         a = p0 + i * step * across
