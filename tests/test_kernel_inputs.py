@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 import textwrap
@@ -79,10 +80,10 @@ def test_status_codes_are_distinct_and_public_names_kept() -> None:
     assert set(kernel.STATUS_CODES.values()) == {"ok", "singular", "diverged"}
 
 
-def test_a_second_process_loads_the_compiled_loop_from_the_cache() -> None:
-    # This process compiles (or loads) the loop, which writes the on-disk cache; a fresh
-    # interpreter must then load it (a cache hit) instead of compiling it again.
-    simulate(paper_scenario(duration=0.01), controller("asmc"), seed=0)
+def test_a_second_process_loads_the_compiled_loop_from_the_cache(tmp_path) -> None:
+    # A fresh interpreter compiles the loop into an empty cache directory of its own (no other
+    # test process writes there: the suite's workers share theirs), and a second one must then
+    # load it (a cache hit) instead of compiling it again.
     script = textwrap.dedent(
         """
         from auvsmc import Scenario, controller, paper_scenario, simulate
@@ -92,7 +93,12 @@ def test_a_second_process_loads_the_compiled_loop_from_the_cache() -> None:
         print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))
         """
     )
-    out = subprocess.run(
-        [sys.executable, "-c", script], capture_output=True, text=True, check=True
-    ).stdout.split()
-    assert out == ["1", "0"]
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+
+    def run() -> list[str]:
+        return subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, check=True, env=env
+        ).stdout.split()
+
+    assert run() == ["0", "1"]  # compiled and written
+    assert run() == ["1", "0"]  # loaded

@@ -84,17 +84,35 @@ def validate(
     code (plug-in laws, module:Class paths) running the file would import."""
     for line in code_sources(file, allow_import):
         say(f"code: {line}")
+    from auvsmc.model.scenario import Scenario
+
     spec = load_file(file, allow_import)
     sc = spec.scenario
+    say(f"{file}: valid")
+    if isinstance(sc, Scenario):
+        _paper_lines(sc, spec.seed)
+    else:  # another family says what it is itself
+        for line in sc.summary_lines():
+            say(f"  {line}")
+    say("  controllers: " + (", ".join(spec.controllers) or "none"))
+    for ctrl in spec.controllers.values():
+        for reason in ctrl.sampling_warnings(sc.ts):
+            say(f"warning: {reason}", style="yellow")
+    for reason in window_warnings(spec.metrics, sc.duration):
+        say(f"warning: {reason}", style="yellow")
+    feasibility_warnings(sc)
+
+
+def _paper_lines(sc: Any, seed: int) -> None:
+    # What `validate` says of a paper-family scenario: sampling, parts, drag, vehicle.
     parts = [
         ("variation", sc.variation is not None),
         ("disturbances", bool(sc.disturbances)),
         ("current", sc.current is not None),
         ("noise", sc.noise is not None),
     ]
-    say(f"{file}: valid")
     say(
-        f"  T = {sc.duration:g}, Ts = {sc.ts:g}, n_sub = {sc.n_sub}, seed {spec.seed}; "
+        f"  T = {sc.duration:g}, Ts = {sc.ts:g}, n_sub = {sc.n_sub}, seed {seed}; "
         + ", ".join(f"{name} {'on' if on else 'off'}" for name, on in parts)
     )
     if sc.drag.scale > 0:  # the paper's model has none (Remark 1): said only when it is on
@@ -107,13 +125,6 @@ def validate(
             say(f"  {line}")
     for reason in sc.vehicle_check.warnings():
         say(f"warning: {reason}", style="yellow")
-    say("  controllers: " + (", ".join(spec.controllers) or "none"))
-    for ctrl in spec.controllers.values():
-        for reason in ctrl.sampling_warnings(sc.ts):
-            say(f"warning: {reason}", style="yellow")
-    for reason in window_warnings(spec.metrics, sc.duration):
-        say(f"warning: {reason}", style="yellow")
-    feasibility_warnings(sc)
 
 
 def feasibility_warnings(scenario: Any) -> None:

@@ -186,6 +186,13 @@ def _hull_errors(document: Mapping[str, Any]) -> list[str]:
     ]
 
 
+def _implied_family(document: Mapping[str, Any]) -> str:
+    """The family a file without ``family`` means: a vehicle named by a string
+    (``vehicle = "remus100"``, a torpedo preset, SPEC §11), else the paper's ([vehicle] is the
+    paper family's units table)."""
+    return "torpedo" if isinstance(document.get("vehicle"), str) else PAPER_SPEC.family
+
+
 def _scenario_type(name: object) -> tuple[type[BaseModel], list[str]]:
     """The scenario class of the file's ``family`` (the paper's if it names none we know)."""
     known = [f.spec.family for f in families()]
@@ -213,7 +220,7 @@ def validate(document: Mapping[str, Any], source: str = "") -> ScenarioFile:
             for loc, e in user_errors(MetricSettings, exc.errors())
         ]
     scenario = checked = None
-    scenario_type, family_errors = _scenario_type(document.get("family", PAPER_SPEC.family))
+    scenario_type, family_errors = _scenario_type(document.get("family", _implied_family(document)))
     errors += family_errors
     try:
         scenario = checked = scenario_type.model_validate(body)

@@ -231,13 +231,22 @@ def _path_figure(
         )
         handles.append(line)
     longest = max(runs, key=len)
+    guidance = getattr(longest.scenario, "guidance", None)
+    if model.desired(east) in longest.signals:  # a desired cross-track position over time
+        along, across, what = longest[north], longest[model.desired(east)], model.desired(east)
+    else:  # a guided family: its waypoints (SPEC §11)
+        assert guidance is not None, "a path figure needs a desired position or waypoints"
+        points = guidance.waypoint_array()
+        along, across, what = points[:, 0], points[:, 1], "waypoints"
     (desired,) = ax.plot(
-        longest[north],
-        longest[model.desired(east)],
+        along,
+        across,
         color="black",
         linestyle="--",
+        marker="o" if what == "waypoints" else None,
+        markersize=3,
         linewidth=1.1,
-        label=f"desired {model.desired(east)}",
+        label=f"desired {what}" if what != "waypoints" else what,
         zorder=10,
     )
     ax.grid(True, linewidth=0.4, alpha=0.5)

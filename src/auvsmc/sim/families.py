@@ -141,10 +141,12 @@ _FAMILIES: dict[str, Family] = {}
 
 
 def _builtin() -> dict[str, Family]:
-    # The registered families, the paper's always among them: its module registers it on
-    # import, and it imports this one, so it is imported here on first use.
+    # The registered families, the paper's and the torpedo's always among them: their modules
+    # register them on import, and they import this one, so they are imported on first use.
     if "paper" not in _FAMILIES:
-        import auvsmc.sim.paper_family  # noqa: F401
+        import auvsmc.sim.paper_family
+    if "torpedo" not in _FAMILIES:
+        import auvsmc.sim.torpedo_family  # noqa: F401
     return _FAMILIES
 
 

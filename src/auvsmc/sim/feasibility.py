@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,10 +23,8 @@ from auvsmc._jit import interpreted
 from auvsmc.control.surfaces import Measured, NominalModel, control_from_reaching
 from auvsmc.model.inputs import TABLE_U, reference_at
 from auvsmc.model.plant import PAPER_SPEC, at_surge_speed
+from auvsmc.model.scenario import Scenario
 from auvsmc.model.units import spec_view
-
-if TYPE_CHECKING:
-    from auvsmc.model.scenario import Scenario
 
 __all__ = ["Demand", "actuators_modelled", "equivalent_control", "reference_feasibility"]
 
@@ -38,6 +36,8 @@ def actuators_modelled(scenario: Scenario | None) -> bool:
     ``max_angle`` or ``max_rate``, a servo, a delay, a dead band or a quantum (SPEC §9)."""
     if scenario is None:
         return False
+    if not isinstance(scenario, Scenario):  # another family: its own actuator, always limited
+        return True
     rudders = scenario.rudders
     limited = any(math.isfinite(x) for x in (*rudders.max_angle, *rudders.max_rate))
     return limited or not rudders.ideal
@@ -127,8 +127,11 @@ def reference_feasibility(scenario: Scenario) -> list[Demand]:
     ``max_rate`` (an empty list: the equivalent control is within both everywhere).
 
     The rate is the change between two samples over ``Ts``, as an ideal rudder's per-sample
-    limit reads ``max_rate``.
+    limit reads ``max_rate``. Only the paper family's reference is a time function to check
+    beforehand (another family's, e.g. a guidance law's, depends on the run): empty there.
     """
+    if not isinstance(scenario, Scenario):
+        return []
     rudders = scenario.rudders
     if not any(math.isfinite(x) for x in (*rudders.max_angle, *rudders.max_rate)):
         return []  # nothing to exceed: no need to evaluate anything

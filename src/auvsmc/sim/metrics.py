@@ -334,6 +334,17 @@ def adaptive_gain(res: SimulationResult, index: int) -> dict[str, float]:
     return {"final": float(k[-1]), "max": float(np.max(k))}
 
 
+#: A family's own metrics (SPEC §11: the path of a guided vehicle): family -> (column names,
+#: ``fn(result) -> {name: value}``), added after the SPEC §6 metrics of every row.
+_FAMILY_METRICS: dict[str, tuple[tuple[str, ...], Any]] = {}
+
+
+def register_family_metrics(family: str, names: tuple[str, ...], fn: Any) -> None:
+    """Add the metrics ``names`` that ``fn(result)`` computes to every summary row of a family
+    (its study columns too): done once, by the family's module."""
+    _FAMILY_METRICS[family] = (tuple(names), fn)
+
+
 def summary_columns(spec: ModelSpec = PAPER_SPEC) -> tuple[str, ...]:
     """The keys of :func:`summary` for a family, in its order (the columns of a study's
     results): per output, per surface, per input, per adaptive gain, per input position."""
@@ -355,6 +366,7 @@ def summary_columns(spec: ModelSpec = PAPER_SPEC) -> tuple[str, ...]:
     for short in spec.input_keys:
         names += [f"chattering_{short}_act", f"hf_share_{short}_act", f"hf_amplitude_{short}_act"]
     names += [f"saturated_{short}" for short in spec.input_keys]
+    names += list(_FAMILY_METRICS.get(spec.family, ((), None))[0])
     return tuple(names)
 
 
@@ -409,6 +421,10 @@ def summary(
         row[spec.saturated(rudder)] = (
             float(np.mean(flags)) if flags is not None and flags.size else math.nan
         )
+    if spec.family in _FAMILY_METRICS:
+        names, fn = _FAMILY_METRICS[spec.family]
+        values = fn(res)
+        row.update({name: values.get(name, math.nan) for name in names})
     return row
 
 

@@ -16,7 +16,7 @@ from auvsmc._jit import jit_inline
 from auvsmc.model.actuators import apply_rate_limit, command_to_input, saturate
 from auvsmc.sim.kernel_inputs import LimitInputs
 
-__all__ = ["actuator_step"]
+__all__ = ["actuator_step", "one_rudder"]
 
 
 @jit_inline
@@ -36,7 +36,7 @@ def _rudder_input(
 
 
 @jit_inline
-def _one_rudder(
+def one_rudder(
     command: float,
     k: int,
     queue: NDArray[np.float64],
@@ -89,10 +89,6 @@ def actuator_step(
         What is held over the sample (an ideal rudder's angle; a servo's input ``u_k``), the
         rudder positions at ``t_k``, and whether a limit acts on each rudder.
     """
-    held_s, act_s, lim_s = _one_rudder(
-        command[0], k, queue, 0, limits, previous[0], position[0], ts
-    )
-    held_b, act_b, lim_b = _one_rudder(
-        command[1], k, queue, 1, limits, previous[1], position[1], ts
-    )
+    held_s, act_s, lim_s = one_rudder(command[0], k, queue, 0, limits, previous[0], position[0], ts)
+    held_b, act_b, lim_b = one_rudder(command[1], k, queue, 1, limits, previous[1], position[1], ts)
     return held_s, held_b, act_s, act_b, lim_s, lim_b

@@ -144,11 +144,13 @@ def single_run_metrics(
     for res in results.values():
         row = settings.summary(res)
         applied = {}
-        for short in ("s", "b"):
-            position = res.signals.get(f"delta_{short}_act")
+        keys = res.spec.input_keys
+        for name, short in zip(res.spec.inputs, keys, strict=True):
+            position = res.signals.get(res.spec.position(name))
             finite = position[np.isfinite(position)] if position is not None else np.empty(0)
             applied[f"max_abs_{short}_act"] = float(np.abs(finite).max()) if finite.size else nan
-        at = list(row).index("chattering_s_act") if "chattering_s_act" in row else len(row)
+        first = f"chattering_{keys[0]}_act"
+        at = list(row).index(first) if first in row else len(row)
         items = list(row.items())
         rows.append(dict(items[:at] + list(applied.items()) + items[at:]))
     frame = pd.DataFrame(rows, index=list(results))

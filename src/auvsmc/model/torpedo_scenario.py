@@ -1,0 +1,182 @@
+"""The torpedo family's test condition (SPEC §11): vehicle preset, guidance, rudder, current.
+
+:class:`TorpedoScenario` is what a scenario file with ``vehicle = "remus100"`` (or
+``family = "torpedo"``) validates into: a preset of :mod:`auvsmc.model.torpedo` at a nominal
+speed, the waypoint guidance of :class:`~auvsmc.model.paths.GuidanceSpec`, the heading
+controller's surface and nominal model (:class:`HeadingSettings`), the one rudder's actuator
+model (:class:`OneRudder`, the channels of SPEC §9 for one input), an ocean current, the
+measurement noise and the sampling. Everything is in SI: s, m, rad, m/s.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import warnings
+from functools import cached_property
+from typing import Any, Literal
+
+from pydantic import Field, model_validator
+
+from auvsmc.errors import InputError
+from auvsmc.model.bounds import BIG, Finite, StrictModel
+from auvsmc.model.paths import GuidanceSpec
+from auvsmc.model.torpedo import PRESETS, TorpedoPreset, preset
+
+__all__ = ["HeadingSettings", "OneRudder", "TorpedoCurrent", "TorpedoScenario", "TorpedoStart"]
+
+
+class OneRudder(StrictModel):
+    """The rudder as an actuator (SPEC §9, one channel): the preset's limit and servo unless
+    given. The chain is the paper's: quantum, dead band, delay, saturation, then an ideal
+    rudder's rate limit or a first-order servo."""
+
+    max_angle: float | None = Field(
+        None, gt=0, le=math.pi / 2, description="rudder limit (rad, > 0; default: the preset's)"
+    )
+    max_rate: float = Field(math.inf, gt=0, description="rudder rate limit (rad/s; inf: none)")
+    time_constant: float | None = Field(
+        None, ge=0, le=BIG, description="servo time constant (s, >= 0; default: the preset's)"
+    )
+    delay: int = Field(0, ge=0, le=10_000, description="transport delay (whole samples)")
+    dead_band: float = Field(0.0, ge=0, le=math.pi, description="dead band (rad)")
+    quantum: float = Field(0.0, ge=0, le=math.pi, description="command resolution (rad; 0: none)")
+
+
+class HeadingSettings(StrictModel):
+    """The heading controller (SPEC §11): surface, nominal model, or a baseline autopilot."""
+
+    autopilot: Literal["smc", "integral-smc", "mss-pid"] = Field(
+        "smc",
+        description=(
+            "'smc': the run's reaching law on the heading surface; 'integral-smc': "
+            "PythonVehicleSimulator's integralSMC; 'mss-pid': MSS SIMremus100's heading PID"
+        ),
+    )
+    surface: Literal["plain", "integral"] = Field(
+        "plain", description="s = r~ + lam psi~, or sigma = r~ + 2 lam psi~ + lam² ∫psi~"
+    )
+    nominal: Literal["nomoto", "sway_yaw"] = Field(
+        "nomoto", description="the controller's model: first-order Nomoto or sway-yaw linear"
+    )
+
+
+class TorpedoCurrent(StrictModel):
+    """A constant, irrotational ocean current in the earth frame."""
+
+    speed: float = Field(0.0, ge=0, le=50, description="current speed V_c (m/s)")
+    direction: Finite = Field(0.0, description="direction the current flows to (rad from north)")
+
+
+class TorpedoStart(StrictModel):
+    """Where the run starts: on a straight line at the nominal speed through the water."""
+
+    north: Finite = Field(0.0, description="north position (m)")
+    east: Finite = Field(0.0, description="east position (m)")
+    psi: Finite = Field(0.0, description="heading (rad)")
+
+
+class TorpedoScenario(StrictModel):
+    """One run of a torpedo AUV following waypoints (SPEC §11). SI units throughout."""
+
+    vehicle: str = Field("remus100", description="preset: 'remus100' or 'npsauv'")
+    speed: float | None = Field(
+        None, gt=0, le=20, description="nominal speed U (m/s; default: the preset's)"
+    )
+    guidance: GuidanceSpec = Field(default_factory=GuidanceSpec, description="waypoint guidance")
+    heading: HeadingSettings = Field(default_factory=HeadingSettings, description="controller")
+    rudder: OneRudder = Field(default_factory=OneRudder, description="the rudder's actuator")
+    current: TorpedoCurrent = Field(default_factory=TorpedoCurrent, description="ocean current")
+    start: TorpedoStart = Field(default_factory=TorpedoStart, description="initial pose")
+    noise_psi: float = Field(0.0, ge=0, le=1, description="std of the heading noise (rad)")
+    noise_r: float = Field(0.0, ge=0, le=1, description="std of the yaw-rate noise (rad/s)")
+    noise_position: float = Field(0.0, ge=0, le=100, description="std of the position noise (m)")
+    ts: float = Field(0.02, gt=0, le=1, description="controller sample time (s)")
+    duration: float = Field(300.0, gt=0, le=1e5, description="duration (s)")
+    n_sub: int = Field(1, ge=1, le=100, description="RK4 steps per sample")
+    divergence_bound: float = Field(1e6, gt=0, description="|state| that stops a run (SI)")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _top_level_waypoints(cls, data: Any) -> Any:
+        # `[[waypoints]]` at the top of a file is the guidance's (SPEC §11's file form).
+        if isinstance(data, dict) and "waypoints" in data:
+            data = dict(data)
+            guidance = dict(data.get("guidance") or {})
+            if "waypoints" in guidance:
+                raise InputError("waypoints: give them at the top or in [guidance], not both")
+            guidance["waypoints"] = data.pop("waypoints")
+            data["guidance"] = guidance
+        return data
+
+    @model_validator(mode="after")
+    def _known_preset(self) -> TorpedoScenario:
+        if self.vehicle not in PRESETS:
+            near = difflib.get_close_matches(self.vehicle, list(PRESETS), n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            raise InputError(
+                f"vehicle: unknown preset {self.vehicle!r} (known: {', '.join(PRESETS)}){hint}"
+            )
+        if round(self.duration / self.ts) < 1:
+            raise InputError(f"duration: must be at least one sample ts = {self.ts:g} s")
+        speed = self.vessel.speed
+        if self.current.speed >= speed:
+            warnings.warn(
+                f"current.speed: {self.current.speed:g} m/s is not below the vehicle's "
+                f"{speed:g} m/s; it cannot hold a path across the current",
+                UserWarning,
+                stacklevel=2,
+            )
+        return self
+
+    @cached_property
+    def vessel(self) -> TorpedoPreset:
+        """The preset at the scenario's speed (its thrust balanced there)."""
+        return preset(self.vehicle, self.speed)
+
+    @property
+    def n_steps(self) -> int:
+        """Number of controller samples after t = 0."""
+        return round(self.duration / self.ts)
+
+    @property
+    def n_samples(self) -> int:
+        return self.n_steps + 1
+
+    def summary_lines(self) -> list[str]:
+        """What ``auvsmc validate`` says of the scenario, a line each."""
+        v, g, hd = self.vessel, self.guidance, self.heading
+        n = len(g.waypoint_array())
+        controller = (
+            f"{hd.surface} surface, {hd.nominal} nominal model"
+            if hd.autopilot == "smc"
+            else f"baseline {hd.autopilot}"
+        )
+        return [
+            f"T = {self.duration:g} s, Ts = {self.ts:g} s, n_sub = {self.n_sub}",
+            f"vehicle {v.name} (L = {v.length:g} m) at U = {v.speed:g} m/s; rudder "
+            f"±{math.degrees(self.max_angle):g}°, servo {self.time_constant:g} s",
+            f"guidance {g.law.upper()}: {n} waypoints, lookahead {g.lookahead:g} m, "
+            f"switching radius {g.switching_radius:g} m",
+            f"heading: {controller}; current {self.current.speed:g} m/s",
+        ]
+
+    @property
+    def max_angle(self) -> float:
+        """The rudder limit (rad): the file's, else the preset's."""
+        given = self.rudder.max_angle
+        return self.vessel.rudder_limit if given is None else given
+
+    @property
+    def time_constant(self) -> float:
+        """The rudder servo's time constant (s): the file's, else the preset's."""
+        given = self.rudder.time_constant
+        return self.vessel.servo_time_constant if given is None else given
+
+    # The cached preset is not part of the scenario: a copy with other fields recomputes it.
+    def model_copy(
+        self, *, update: Any = None, deep: bool = False
+    ) -> TorpedoScenario:  # pragma: no cover - pydantic's, without the cache
+        copy = super().model_copy(update=update, deep=deep)
+        copy.__dict__.pop("vessel", None)
+        return copy

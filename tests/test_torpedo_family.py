@@ -1,0 +1,173 @@
+"""The torpedo family (SPEC §11): REMUS 100 and NPS AUV II with heading control and LOS
+guidance, run through `simulate`, scenario files and the CLI."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from tests.in_process import cli
+
+from auvsmc import controller, simulate
+from auvsmc.model.torpedo_scenario import TorpedoScenario
+from auvsmc.sim.metrics import summary
+
+#: A straight north-going leg from the start, 400 m long; LOS with a 20 m lookahead and a
+#: reference model faster than the guidance loop (MSS's omega_n = 0.1 rad/s, made for heading
+#: steps, makes the LOS loop oscillate: the reference lags the lookahead's U / Delta).
+STRAIGHT = {
+    "law": "los",
+    "lookahead": 20.0,
+    "omega_n": 0.5,
+    "r_max": 0.1,
+    "waypoints": [[0.0, 0.0], [400.0, 0.0]],
+}
+#: Heading gains for REMUS 100 at 1.5 m/s (its yaw authority K/T delta_max is 0.22 rad/s²).
+BLC = {"lam": 0.5, "k": 0.1, "phi": 0.05}
+
+
+def _quiet(**fields: object) -> TorpedoScenario:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        return TorpedoScenario(**fields)
+
+
+def test_a_vehicle_started_on_the_leg_stays_on_it_at_its_speed():
+    # On the path, at U through still water: the thrust balances the drag, the rudder stays
+    # at 0 and nothing moves off the leg (an equilibrium of the model and the guidance).
+    sc = _quiet(speed=1.5, duration=60.0, guidance=STRAIGHT)
+    res = simulate(sc, controller("blc", **BLC), seed=0)
+    assert res.status == "ok", res.message
+    np.testing.assert_allclose(res.u, 1.5, rtol=1e-9)
+    np.testing.assert_allclose(res.cross_track, 0.0, atol=1e-9)
+    np.testing.assert_allclose(res.x_n[-1], 1.5 * 60.0, rtol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["asmc", "blc", "exponential"])
+def test_an_offset_start_converges_to_the_leg(name: str):
+    # 20 m east of the leg, heading along it: LOS turns the vehicle onto the leg; at the end
+    # the cross-track error is a small fraction of the offset and the heading is the leg's.
+    sc = _quiet(speed=1.5, duration=200.0, guidance=STRAIGHT, start={"east": 20.0})
+    gains = {"asmc": {"lam": 0.5, "eps": 0.01}, "blc": BLC, "exponential": {"lam": 0.5, "k": 0.05}}
+    res = simulate(sc, controller(name, **gains[name]), seed=0)
+    assert res.status == "ok", res.message
+    assert abs(res.cross_track[0]) == pytest.approx(20.0)
+    assert np.max(np.abs(res.cross_track[-500:])) < 0.5  # 2.5 % of the offset
+    assert abs(res.psi[-1]) < 0.02
+
+
+def test_ilos_holds_the_leg_in_a_cross_current_where_los_drifts():
+    # A 0.3 m/s current across a north-going leg: plain LOS keeps a steady offset
+    # Delta tan(asin(Vc / U)) (the crab angle it lacks), ILOS integrates it away.
+    def end_offset(law: str) -> float:
+        g = {**STRAIGHT, "law": law, "kappa": 1.0, "waypoints": [[0.0, 0.0], [1500.0, 0.0]]}
+        sc = _quiet(
+            speed=1.5, duration=600.0, guidance=g, current={"speed": 0.3, "direction": math.pi / 2}
+        )
+        res = simulate(sc, controller("blc", **BLC), seed=0)
+        assert res.status == "ok", res.message
+        return float(np.mean(res.cross_track[-2500:]))
+
+    los, ilos = end_offset("los"), end_offset("ilos")
+    expected = 20.0 * math.tan(math.asin(0.3 / 1.5))  # the kinematic offset, downstream
+    assert los == pytest.approx(expected, rel=0.01)
+    assert abs(ilos) < 0.1 * abs(los)
+
+
+@pytest.mark.parametrize("autopilot", ["integral-smc", "mss-pid"])
+def test_the_baselines_follow_the_path(autopilot: str):
+    sc = _quiet(
+        speed=1.5,
+        duration=200.0,
+        guidance=STRAIGHT,
+        start={"east": 20.0},
+        heading={"autopilot": autopilot},
+    )
+    res = simulate(sc, controller("blc", **BLC), seed=0)
+    assert res.status == "ok", res.message
+    assert np.max(np.abs(res.cross_track[-500:])) < 1.0
+
+
+def test_npsauv_steers_with_its_opposite_rudder_sign():
+    # NPS AUV II: a positive rudder turns to port; the controller works in steering
+    # coordinates, so the same law converges, with rudder angles of the other sign.
+    sc = _quiet(vehicle="npsauv", duration=200.0, guidance=STRAIGHT, start={"east": 20.0})
+    res = simulate(sc, controller("blc", lam=0.3, k=0.02, phi=0.02), seed=0)
+    assert res.status == "ok", res.message
+    assert np.max(np.abs(res.cross_track[-500:])) < 1.0
+    # 20 m east of a north-going leg: it must turn to port (psi < 0) first, a positive rudder
+    assert res.psi[: len(res) // 4].min() < -0.1
+    assert res.delta[1] > 0.0
+
+
+def test_a_rudder_limit_holds_and_the_metrics_have_the_path():
+    sc = _quiet(speed=1.5, duration=100.0, guidance=STRAIGHT, start={"east": 30.0})
+    res = simulate(sc, controller("blc", lam=0.5, k=1.0, phi=0.05), seed=0)
+    limit = math.radians(15.0)
+    assert np.max(np.abs(res.delta_act)) <= limit + 1e-12
+    row = summary(res)
+    assert 0.0 < row["saturated_r"] < 1.0
+    assert row["cte_max"] == pytest.approx(30.0, rel=1e-3)  # at the start
+    assert row["cte_rms"] < row["cte_max"]
+    assert 0.0 < row["progress"] < 1.0 and row["complete"] == 0.0
+
+
+def test_both_engines_give_the_same_torpedo_run():
+    sc = _quiet(speed=1.5, duration=4.0, guidance=STRAIGHT, start={"east": 5.0}, noise_psi=0.01)
+    a = simulate(sc, controller("asmc", lam=0.5), seed=3)
+    b = simulate(sc, controller("asmc", lam=0.5), seed=3, engine="python")
+    for name in ("u", "v", "r", "psi", "y_e", "delta", "k_hat_1"):
+        np.testing.assert_allclose(b.signals[name], a.signals[name], rtol=1e-12, atol=1e-12)
+
+
+def test_a_non_positive_nominal_gain_stops_the_run_with_a_reason(monkeypatch):
+    import auvsmc.sim.torpedo_family as family
+    from auvsmc.control.heading import nomoto_nominal
+
+    monkeypatch.setattr(family, "heading_nominal", lambda sc: nomoto_nominal(-0.5, 1.0))
+    sc = _quiet(speed=1.5, duration=10.0, guidance=STRAIGHT)
+    res = simulate(sc, controller("blc", **BLC), seed=0)
+    assert res.status == "singular"
+    assert "input gain is not positive" in res.message
+    assert res.failure_time == pytest.approx(0.02)
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"vehicle": "remus10"}, "vehicle: unknown preset 'remus10'.*did you mean 'remus100'"),
+        ({"guidance": {"lookahead": 0.0}}, "lookahead"),
+        ({"guidance": {"waypoints": [[0.0, 0.0]]}}, "at least 2"),
+        ({"guidance": {"waypoints": [[0.0, 0.0], [2.0, 0.0]]}}, "switching radius"),
+    ],
+)
+def test_bad_input_names_the_field(fields: dict, message: str):
+    with pytest.raises(ValueError, match=message):
+        TorpedoScenario(**fields)
+
+
+def test_a_current_faster_than_the_vehicle_is_a_warning():
+    with pytest.warns(UserWarning, match="current.speed"):
+        TorpedoScenario(speed=1.0, current={"speed": 1.2})
+
+
+def test_a_remus_file_runs_from_the_cli(tmp_path):
+    path = tmp_path / "remus.toml"
+    path.write_text(
+        'vehicle = "remus100"\nspeed = 1.5\nduration = 20.0\n'
+        "[[waypoints]]\nnorth = 0.0\neast = 0.0\n[[waypoints]]\nnorth = 200.0\neast = 0.0\n"
+        "[controllers.blc]\nlam = 0.5\nk = 0.1\nphi = 0.05\n"
+    )
+    code, out, err = cli("validate", str(path))
+    assert code == 0, err
+    assert "vehicle remus100" in out + err and "2 waypoints" in out + err
+    code, out, err = cli("run", str(path), "--out", str(tmp_path / "run.csv"))
+    assert code == 0, err
+    assert (tmp_path / "run.csv").exists()
+    bad = tmp_path / "bad.toml"
+    bad.write_text('vehicle = "remus"\n[controllers.blc]\n')
+    code, _, err = cli("run", str(bad), "--out", str(tmp_path / "bad.csv"))
+    assert code == 2 and "did you mean 'remus100'" in err
+    assert not (tmp_path / "bad.csv").exists()
