@@ -15,6 +15,8 @@ from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
+from auvsmc.model.paths import PATH_KINDS
+
 __all__ = [
     "errors_past_fields",
     "format_error",
@@ -127,10 +129,18 @@ def user_errors(model: type[BaseModel], raw: list[Any]) -> list[tuple[tuple[Any,
     return out
 
 
+def _without_tags(loc: tuple[Any, ...]) -> tuple[Any, ...]:
+    # pydantic puts a tagged union's tag in the location (`guidance.path.lawnmower.spacing`):
+    # it is the value of the file's `kind`, not a key of the file.
+    return tuple(
+        p for i, p in enumerate(loc) if not (i > 0 and loc[i - 1] == "path" and p in PATH_KINDS)
+    )
+
+
 def format_error(
     loc: tuple[Any, ...], err: Mapping[str, Any], prefix: tuple[Any, ...], model: type[BaseModel]
 ) -> str:
-    path = ".".join(str(p) for p in (*prefix, *loc))
+    path = ".".join(str(p) for p in _without_tags((*prefix, *loc)))
     msg = str(err["msg"]).removeprefix("Value error, ")
     if err["type"] == "extra_forbidden":
         allowed = keys_at(model, loc[:-1])

@@ -50,6 +50,7 @@ from auvsmc.model.bounds import BIG, Finite, FromList, StrictModel
 
 __all__ = [
     "MSS_REMUS100_WAYPOINTS",
+    "PATH_KINDS",
     "CirclePath",
     "GuidanceSpec",
     "LawnmowerPath",
@@ -328,6 +329,8 @@ class CirclePath(StrictModel):
 
 
 PathKind = Annotated[LegsPath | LawnmowerPath | CirclePath, Field(discriminator="kind")]
+#: The ``kind`` of each path (the tags of :data:`PathKind`).
+PATH_KINDS = ("legs", "lawnmower", "circle")
 
 
 class GuidanceSpec(StrictModel):
