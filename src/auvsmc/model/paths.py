@@ -329,7 +329,7 @@ class CirclePath(StrictModel):
 
 
 PathKind = Annotated[LegsPath | LawnmowerPath | CirclePath, Field(discriminator="kind")]
-#: The ``kind`` of each path (the tags of :data:`PathKind`).
+#: The ``kind`` of each path (the tags of the ``path`` union of :class:`GuidanceSpec`).
 PATH_KINDS = ("legs", "lawnmower", "circle")
 
 

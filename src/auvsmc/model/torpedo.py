@@ -14,7 +14,7 @@ positive clockwise seen from above. With ``nu_r = nu - nu_c`` the velocity throu
 for a constant irrotational current (Fossen 2021, Property 10.1: the rigid-body terms may then
 be written in ``nu_r``; PVS ``remus100.dynamics`` integrates exactly ``nu' = nu_c' + M^-1(...)``).
 The general form covers both presets (every term below is one field of
-:class:`TorpedoCoefficients`; ``U_r = |(u_r, v_r)|``, ``U_d² = u_r² + s_v v_r²``):
+:class:`TorpedoCoefficients`; ``U_r = |(u_r, v_r)|``, ``U_d² = u_r² + s_v v_r²``)::
 
     X = T + T_U U_r - X_uu u_r|u_r| + X_vv v_r² + X_vr v_r r + X_rr r² - d_u e^(-k U_r) u_r
         + m (v_r r + x_g r²) + g_A (A22 v_r + A26 r) r
@@ -24,7 +24,7 @@ The general form covers both presets (every term below is one field of
         + N_cf + x_d Y_d U_d² δ                                                            (T2)
 
 ``g_A`` scales the added-mass Coriolis terms of surge and sway, ``g_M`` the yaw row of ``C_A``
-(the Munk moment). The cross-flow drag is the strip sum
+(the Munk moment). The cross-flow drag is the strip sum::
 
     Y_cf = -c_cf Σ_i w_i|w_i| Δx,  N_cf = -c_cf Σ_i x_i w_i|w_i| Δx,  w_i = v_r + x_i r,
     x_i = -L/2 + i Δx,  Δx = L/(n - 1),  i = 0..n-1                                     (T3)

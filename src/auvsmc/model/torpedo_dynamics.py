@@ -152,7 +152,7 @@ def sway_yaw_linear(
     """The sway-yaw model linearised about straight running: ``[v, r]' = A [v, r] + b δ``.
 
     About ``u = U``, ``v = r = δ = 0`` (no current) the cross-flow drag (quadratic) and the
-    speed's dependence on ``v`` (second order) drop out; the sway and yaw rows of eq. (T2) give
+    speed's dependence on ``v`` (second order) drop out; the sway and yaw rows of eq. (T2) give::
 
         M2 [v, r]' = [[Y_uv U - d_v e^(-kU) ,  Y_ur U - m U - g_A A11 U],
                       [N_uv U - g_M (A22 - A11) U ,  N_ur U - m x_g U - g_M A26 U - d_r]] [v, r]

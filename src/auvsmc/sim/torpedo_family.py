@@ -475,6 +475,7 @@ def run_torpedo(request: RunRequest) -> SimulationResult:
     )
 
 
+#: The torpedo family's registration (:func:`auvsmc.sim.families.register_family`).
 TORPEDO_FAMILY = register_family(
     Family(spec=TORPEDO_SPEC, scenario_type=TorpedoScenario, run=run_torpedo)
 )
