@@ -12,6 +12,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -310,9 +311,9 @@ BAD = [
     ),
     (
         SINGLE,
-        SPACE + '"noise.y.snr_db" = { low = 10.0, high = 40.0 }\n',
+        SPACE + '"noise.y.snr_db" = { low = 10.0, high = -40.0 }\n',
         "",
-        "only the tuned controller",
+        "inverted range",
         "tune.space.noise.y.snr_db",
     ),
     ("objective = { rms_yy = 1.0 }\n", SPACE, "", "tune.objective.rms_yy", "did you mean 'rms_y'"),
@@ -419,3 +420,19 @@ def test_cma_es_is_selectable_and_a_locked_directory_is_refused(
     with exclusive_writer(tmp_path / "busy"):
         assert _tune(_file(tmp_path), tmp_path / "busy") == 2
     assert "is being written by" in capsys.readouterr().err
+
+
+def test_a_scenario_field_is_tuned_and_written_into_the_best_file(tmp_path: Path) -> None:
+    # Beside the controller's gains, a scenario field (here the noise's SNR; on a torpedo AUV
+    # the guidance's lookahead, SPEC §11) is a tuned parameter: every trial's scenario has the
+    # trial's value, and best.toml writes it at its place.
+    path = _file(tmp_path)
+    text = path.read_text().replace(
+        "[tune.space]\n", '[tune.space]\n"noise.y.snr_db" = { low = 20.0, high = 40.0 }\n'
+    )
+    path.write_text(text)
+    assert _tune(path, tmp_path / "out", "--trials", "3", "--holdout", "0") == 0
+    trials = pd.read_csv(tmp_path / "out" / "trials.csv")
+    assert trials["noise.y.snr_db"].between(20.0, 40.0).all()
+    best = (tmp_path / "out" / "best.toml").read_text()
+    assert float(tomllib.loads(best)["noise"]["y"]["snr_db"]) in set(trials["noise.y.snr_db"])

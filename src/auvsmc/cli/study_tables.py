@@ -15,24 +15,37 @@ if TYPE_CHECKING:
 
 __all__ = ["failures_table", "ranking_table", "study_table"]
 
-_STUDY_SHOWN = ("rms_y", "rms_psi", "chattering_s", "chattering_b", "hf_amplitude_b")
-#: Where the applied rudder differs from the command: the rudder first, then the command.
-_STUDY_SHOWN_ACTUATED = (
-    "rms_y",
-    "rms_psi",
-    "hf_amplitude_b_act",
-    "saturated_b",
-    "chattering_b",
-    "hf_amplitude_b",
-)
+
+def _shown(spec: ModelSpec | None, actuated: bool, frame: Any) -> tuple[str, ...]:
+    """The headline columns of a family: each output's RMS, then the inputs' chattering and
+    the last input's high-frequency amplitude (the paper's: rms_y, rms_psi, chattering_s,
+    chattering_b, hf_amplitude_b); where the applied rudder differs from the command, the
+    last input's applied amplitude and saturated share first; then a family's own headline
+    metric (the torpedo's cross-track RMS) when the table has it."""
+    from auvsmc.model.plant import PAPER_SPEC
+
+    spec = spec or PAPER_SPEC
+    rms = [f"rms_{o}" for o in spec.outputs]
+    last = spec.input_keys[-1]
+    if actuated:
+        keys = [*rms, f"hf_amplitude_{last}_act", f"saturated_{last}", f"chattering_{last}"]
+        keys.append(f"hf_amplitude_{last}")
+    else:
+        keys = [*rms, *(f"chattering_{k}" for k in spec.input_keys), f"hf_amplitude_{last}"]
+    keys += [name for name in ("cte_rms",) if name in frame]
+    return tuple(keys)
 
 
-def _actuated(frame: Any) -> bool:
+def _actuated(frame: Any, spec: ModelSpec | None) -> bool:
     """Runs where a rudder limit acted, or whose rudder position differs from the command."""
-    if "saturated_b" not in frame or "hf_amplitude_b_act" not in frame:
+    from auvsmc.model.plant import PAPER_SPEC
+
+    keys = (spec or PAPER_SPEC).input_keys
+    last = keys[-1]
+    if f"saturated_{last}" not in frame or f"hf_amplitude_{last}_act" not in frame:
         return False
-    moved = (frame["hf_amplitude_b_act"] - frame["hf_amplitude_b"]).abs().gt(0).any()
-    return bool(moved or frame[["saturated_s", "saturated_b"]].gt(0).any(axis=None))
+    moved = (frame[f"hf_amplitude_{last}_act"] - frame[f"hf_amplitude_{last}"]).abs().gt(0).any()
+    return bool(moved or frame[[f"saturated_{k}" for k in keys]].gt(0).any(axis=None))
 
 
 def study_table(
@@ -59,8 +72,8 @@ def study_table(
     table.add_column("controller", no_wrap=True)
     table.add_column("runs", justify="right")
     table.add_column("failed", justify="right", no_wrap=True)
-    actuated = _actuated(frame)
-    shown_keys = _STUDY_SHOWN_ACTUATED if actuated else _STUDY_SHOWN
+    actuated = _actuated(frame, spec)
+    shown_keys = _shown(spec, actuated, frame)
     for key in shown_keys:
         table.add_column(escape(header(key, actuated, spec)), justify="right", overflow="fold")
     keys = ["point", "controller"] if per_point else ["controller"]

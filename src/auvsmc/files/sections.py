@@ -37,6 +37,7 @@ from auvsmc.files.distributions import Choice, Normal, TruncatedNormal, Uniform
 from auvsmc.files.fieldpaths import PathError, assign, controller_label, is_number, lookup, split
 from auvsmc.files.validation import format_error, shown, user_errors
 from auvsmc.model.scenario import Scenario
+from auvsmc.sim.families import family_named
 
 __all__ = ["StudySettings", "SweepAxis", "parse_set", "parse_sweep", "parse_uncertainty"]
 
@@ -110,13 +111,16 @@ def check_values(
                 for loc, e in user_errors(cls, exc.errors())
             ]
     if None in labels:
-        body = {k: v for k, v in updated.items() if k != "controllers"}
+        # The document's family decides the scenario type (a paper document has no "family").
+        family = updated.get("family")
+        kind = Scenario if family is None else family_named(str(family)).scenario_type
+        body = {k: v for k, v in updated.items() if k not in ("controllers", "family")}
         try:
-            Scenario.model_validate(body)
+            kind.model_validate(body)
         except ValidationError as exc:
             errors += [
-                f"{where}: " + format_error(loc, e, (), Scenario)
-                for loc, e in user_errors(Scenario, exc.errors())
+                f"{where}: " + format_error(loc, e, (), kind)
+                for loc, e in user_errors(kind, exc.errors())
             ]
     return errors
 

@@ -19,7 +19,7 @@ from typing import Any, Literal
 from pydantic import Field, model_validator
 
 from auvsmc.errors import InputError
-from auvsmc.model.bounds import BIG, Finite, StrictModel
+from auvsmc.model.bounds import BIG, Finite, PositiveOrInfinite, StrictModel
 from auvsmc.model.paths import GuidanceSpec
 from auvsmc.model.torpedo import PRESETS, TorpedoPreset, preset
 
@@ -31,12 +31,17 @@ class OneRudder(StrictModel):
     given. The chain is the paper's: quantum, dead band, delay, saturation, then an ideal
     rudder's rate limit or a first-order servo."""
 
-    max_angle: float | None = Field(
-        None, gt=0, le=math.pi / 2, description="rudder limit (rad, > 0; default: the preset's)"
+    max_angle: float = Field(
+        math.radians(15.0),
+        gt=0,
+        le=math.pi / 2,
+        description="rudder limit (rad, > 0; in a scenario: default the preset's)",
     )
-    max_rate: float = Field(math.inf, gt=0, description="rudder rate limit (rad/s; inf: none)")
-    time_constant: float | None = Field(
-        None, ge=0, le=BIG, description="servo time constant (s, >= 0; default: the preset's)"
+    max_rate: PositiveOrInfinite = Field(
+        math.inf, description="rudder rate limit (rad/s, > 0; inf: none)"
+    )
+    time_constant: float = Field(
+        0.1, ge=0, le=BIG, description="servo time constant (s, >= 0; in a scenario: the preset's)"
     )
     delay: int = Field(0, ge=0, le=10_000, description="transport delay (whole samples)")
     dead_band: float = Field(0.0, ge=0, le=math.pi, description="dead band (rad)")
@@ -76,6 +81,20 @@ class TorpedoStart(StrictModel):
     psi: Finite = Field(0.0, description="heading (rad)")
 
 
+def _preset_rudder(data: Any) -> Any:
+    # The rudder's limit and servo default to the preset's, written into the scenario (so
+    # that a study can draw or sweep them as numbers, and the file says what ran).
+    if not isinstance(data, dict):
+        return data
+    name = data.get("vehicle", "remus100")
+    rudder = data.get("rudder", {})
+    if not isinstance(name, str) or name not in PRESETS or not isinstance(rudder, dict):
+        return data  # the field validators name what is wrong
+    vessel = PRESETS[name]()
+    filled = {"max_angle": vessel.rudder_limit, "time_constant": vessel.servo_time_constant}
+    return {**data, "rudder": {**filled, **rudder}}
+
+
 class TorpedoScenario(StrictModel):
     """One run of a torpedo AUV following waypoints (SPEC §11). SI units throughout."""
 
@@ -100,6 +119,7 @@ class TorpedoScenario(StrictModel):
     @classmethod
     def _top_level_waypoints(cls, data: Any) -> Any:
         # `[[waypoints]]` at the top of a file is the guidance's (SPEC §11's file form).
+        data = _preset_rudder(data)
         if isinstance(data, dict) and "waypoints" in data:
             data = dict(data)
             guidance = dict(data.get("guidance") or {})
@@ -164,14 +184,12 @@ class TorpedoScenario(StrictModel):
     @property
     def max_angle(self) -> float:
         """The rudder limit (rad): the file's, else the preset's."""
-        given = self.rudder.max_angle
-        return self.vessel.rudder_limit if given is None else given
+        return self.rudder.max_angle
 
     @property
     def time_constant(self) -> float:
         """The rudder servo's time constant (s): the file's, else the preset's."""
-        given = self.rudder.time_constant
-        return self.vessel.servo_time_constant if given is None else given
+        return self.rudder.time_constant
 
     # The cached preset is not part of the scenario: a copy with other fields recomputes it.
     def model_copy(

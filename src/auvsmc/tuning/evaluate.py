@@ -28,7 +28,7 @@ from auvsmc.sim.batch import worker_pool
 from auvsmc.studies.chunks import ChunkContext, run_chunk
 from auvsmc.studies.plan import Study
 from auvsmc.studies.planned_run import PlannedRun
-from auvsmc.tuning.settings import METRICS, TuneSettings
+from auvsmc.tuning.settings import TuneSettings
 
 __all__ = ["HOLDOUT_START", "Evaluator", "PendingRows", "PendingScore", "Score"]
 
@@ -199,7 +199,7 @@ class Evaluator:
             m: _statistic(
                 np.array([float(row[m]) for row in ok], dtype=float), self.settings.statistic
             )
-            for m in METRICS
+            for m in self.settings.metric_columns
         }
         values = tuple(o.value(stats) for o in self.settings.objectives)
         values = tuple(v if math.isfinite(v) else math.nan for v in values)

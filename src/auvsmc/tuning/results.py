@@ -19,9 +19,9 @@ import pandas as pd
 import tomlkit
 from optuna.trial import TrialState
 
-from auvsmc.files.fieldpaths import assign, split
+from auvsmc.files.fieldpaths import assign, lookup, split
 from auvsmc.tuning.runner import counted, index_of, result_of
-from auvsmc.tuning.settings import METRICS, TuneSettings
+from auvsmc.tuning.settings import TuneSettings
 
 __all__ = [
     "all_failed",
@@ -58,7 +58,7 @@ def trials_frame(study: optuna.Study, settings: TuneSettings) -> pd.DataFrame:
         values = trial.values if trial.state == TrialState.COMPLETE and trial.values else None
         row.update({c: values[i] if values else math.nan for i, c in enumerate(columns)})
         stats = result.get("stats", {})
-        row.update({m: stats.get(m, math.nan) for m in METRICS})
+        row.update({m: stats.get(m, math.nan) for m in settings.metric_columns})
         row["failure_rate"] = result.get("failure_rate", math.nan)
         row["reason"] = result.get("reason", "")
         row["optuna_trial"] = trial.number
@@ -142,6 +142,16 @@ def tuned_values(params: Mapping[str, float], settings: TuneSettings) -> dict[st
     return {path: float(params[p.name]) for p in settings.space for path in p.paths}
 
 
+def _set_field(toml: Any, parts: tuple[str | int, ...], value: Any) -> None:
+    # A scenario field's value in the file, its tables made where the file has none.
+    node = toml
+    for part in parts[:-1]:
+        if isinstance(part, str) and part not in node:
+            node[part] = tomlkit.table()
+        node = node[part]
+    node[parts[-1]] = value
+
+
 def write_best(
     text: str,
     doc: Mapping[str, Any],
@@ -149,15 +159,20 @@ def write_best(
     params: Mapping[str, float],
     note: str,
 ) -> str:
-    """The scenario file ``text`` with the tuned gains written into its controller's section.
+    """The scenario file ``text`` with the tuned gains written into its controller's section
+    and a tuned scenario field (e.g. ``guidance.lookahead``) at its place.
 
     Comments and every other key are kept; a pair is written whole (both channels).
     """
     updated = assign(doc, tuned_values(params, settings))
     toml = tomlkit.parse(text)
     section: Any = toml["controllers"][settings.controller]
-    for name in dict.fromkeys(str(split(path)[2]) for p in settings.space for path in p.paths):
+    paths = [split(path) for p in settings.space for path in p.paths]
+    for name in dict.fromkeys(str(parts[2]) for parts in paths if parts[0] == "controllers"):
         section[name] = updated["controllers"][settings.controller][name]
+    for parts in paths:
+        if parts[0] != "controllers":
+            _set_field(toml, parts, lookup(updated, ".".join(map(str, parts))))
     header = tomlkit.document()
     for line in note.splitlines():
         header.add(tomlkit.comment(line))

@@ -36,12 +36,22 @@ from auvsmc.files.fieldpaths import PathError, is_number, lookup, split
 from auvsmc.files.scenario_file import ScenarioFile
 from auvsmc.files.sections import check_values
 from auvsmc.files.validation import format_error, shown, user_errors
+from auvsmc.model.plant import PAPER_SPEC
+from auvsmc.model.spec import ModelSpec
+from auvsmc.sim.families import spec_for
 from auvsmc.sim.metrics import summary_columns
 
-__all__ = ["METRICS", "Objective", "Parameter", "TuneSettings", "parse_tune"]
+__all__ = ["METRICS", "Objective", "Parameter", "TuneSettings", "metric_names", "parse_tune"]
 
-#: Metric names an objective may use: the numeric keys of :func:`auvsmc.sim.metrics.summary`.
-METRICS = tuple(name for name in summary_columns() if name != "status")
+
+def metric_names(spec: ModelSpec = PAPER_SPEC) -> tuple[str, ...]:
+    """Metric names an objective may use on a family: the numeric keys of
+    :func:`auvsmc.sim.metrics.summary` (with the family's own, e.g. the torpedo's cte_rms)."""
+    return tuple(name for name in summary_columns(spec) if name != "status")
+
+
+#: Metric names an objective may use on the paper's family.
+METRICS = metric_names()
 
 
 class _Section(BaseModel):
@@ -117,6 +127,8 @@ class TuneSettings:
     sampler: str
     population: int
     space: tuple[Parameter, ...]
+    #: Every metric of the family's summary rows (a trial's statistics cover them all).
+    metric_columns: tuple[str, ...] = METRICS
 
     @property
     def multi(self) -> bool:
@@ -145,24 +157,26 @@ class TuneSettings:
         }
 
 
-def _metric_errors(weights: Mapping[str, Any], where: str) -> list[str]:
+def _metric_errors(weights: Mapping[str, Any], where: str, metrics: tuple[str, ...]) -> list[str]:
     errors = []
     if not weights:
         errors.append(f"{where}: give at least one metric = weight")
     for metric, weight in weights.items():
-        if metric not in METRICS:
-            hint = difflib.get_close_matches(metric, METRICS, n=1, cutoff=0.5)
+        if metric not in metrics:
+            hint = difflib.get_close_matches(metric, metrics, n=1, cutoff=0.5)
             errors.append(
                 f"{where}.{metric}: unknown metric"
                 + (f"; did you mean {hint[0]!r}?" if hint else "")
-                + f" (metrics: {', '.join(METRICS)})"
+                + f" (metrics: {', '.join(metrics)})"
             )
         elif not math.isfinite(weight) or weight == 0:
             errors.append(f"{where}.{metric}: the weight must be a finite non-zero number")
     return errors
 
 
-def _objectives(section: _Section) -> tuple[tuple[Objective, ...], list[str]]:
+def _objectives(
+    section: _Section, metrics: tuple[str, ...]
+) -> tuple[tuple[Objective, ...], list[str]]:
     if section.objective is not None and section.objectives is not None:
         return (), ["tune: give objective (a weighted sum) or objectives (a front), not both"]
     if section.objective is None and section.objectives is None:
@@ -180,7 +194,7 @@ def _objectives(section: _Section) -> tuple[tuple[Objective, ...], list[str]]:
             (f"tune.objectives.{i}", {e: 1.0} if isinstance(e, str) else e)
             for i, e in enumerate(section.objectives)
         ]
-    errors = [e for where, weights in entries for e in _metric_errors(weights, where)]
+    errors = [e for where, weights in entries for e in _metric_errors(weights, where, metrics)]
     return tuple(Objective(tuple(w.items())) for _, w in entries), errors
 
 
@@ -224,12 +238,12 @@ def _parameter(
     unknown = sorted(set(table) - {"low", "high", "log"})
     if unknown:
         return None, [f"{where}.{unknown[0]}: unknown key (allowed: low, high, log)"]
+    # A controller's parameter (of the tuned one), or a scenario field (e.g. a guidance law's
+    # lookahead, SPEC §11): every trial's scenario then has the trial's value.
     owner = path.split(".")[1] if path.startswith("controllers.") and "." in path[12:] else None
-    if owner is None:
-        return None, [
-            f"{where}: only the tuned controller's parameters are tuned (controllers.{label}.NAME)"
-        ]
-    if owner != label:
+    if owner is None and path.startswith("controllers"):
+        return None, [f"{where}: a controller's parameter is controllers.{label}.NAME"]
+    if owner is not None and owner != label:
         hint = "" if owner in spec.controllers else " (and the file has no such controller)"
         return None, [f"{where}: belongs to controller {owner!r}{hint}; the tuned one is {label!r}"]
     paths, errors = _fields(path, doc, where)
@@ -305,7 +319,8 @@ def parse_tune(
             for loc, e in user_errors(_Section, exc.errors())
         ]
     label, errors = _label(parsed, spec)
-    objectives, objective_errors = _objectives(parsed)
+    metrics = metric_names(spec_for(spec.scenario))
+    objectives, objective_errors = _objectives(parsed, metrics)
     errors += objective_errors
     space: list[Parameter] = []
     if label:
@@ -341,4 +356,5 @@ def parse_tune(
         sampler=sampler,
         population=parsed.population,
         space=tuple(space),
+        metric_columns=metrics,
     ), []
