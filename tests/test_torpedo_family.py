@@ -171,3 +171,59 @@ def test_a_remus_file_runs_from_the_cli(tmp_path):
     code, _, err = cli("run", str(bad), "--out", str(tmp_path / "bad.csv"))
     assert code == 2 and "did you mean 'remus100'" in err
     assert not (tmp_path / "bad.csv").exists()
+
+
+def _trajectory(res):
+    from auvsmc.sim.manoeuvres import Trajectory
+
+    psi = np.unwrap(res.psi)
+    return Trajectory(res.t, res.u, res.v, res.r, res.x_n, res.y_e, psi, res.delta_act)
+
+
+def test_the_fixed_rudder_run_is_the_turning_circle_of_the_manoeuvres():
+    # The family's loop (rudder chain and servo, RK4 at Ts) and sim.manoeuvres' own
+    # integrator of the same model give the same 15° turning circle of REMUS 100 at 1525 rpm.
+    from auvsmc.sim.manoeuvres import circle_measures, turning_circle
+
+    heading = {"autopilot": "fixed-rudder", "rudder_angle": math.radians(15.0)}
+    sc = _quiet(duration=300.0, heading=heading, guidance=STRAIGHT)
+    res = simulate(sc, controller("blc", **BLC), seed=0)
+    assert res.status == "ok"
+    ours = circle_measures(_trajectory(res))
+    anchor = turning_circle("remus100", math.radians(15.0))
+    assert ours.steady_yaw_rate == pytest.approx(anchor.steady_yaw_rate, rel=1e-3)
+    assert ours.tactical_diameter == pytest.approx(anchor.tactical_diameter, rel=1e-3)
+    assert ours.advance == pytest.approx(anchor.advance, rel=1e-3)
+    # PythonVehicleSimulator's 6-DOF REMUS 100 (commit c717e073, docs/validation): 7.767 °/s
+    assert math.degrees(ours.steady_yaw_rate) == pytest.approx(7.767, rel=0.05)
+    assert ours.tactical_diameter == pytest.approx(36.82, rel=0.05)
+
+
+def test_the_zigzag_run_is_the_zigzag_of_the_manoeuvres():
+    from auvsmc.sim.manoeuvres import zigzag, zigzag_measures
+
+    rudder = {"max_angle": math.radians(20.0)}
+    heading = {
+        "autopilot": "zigzag",
+        "rudder_angle": math.radians(20.0),
+        "switch_heading": math.radians(20.0),
+    }
+    sc = _quiet(duration=60.0, heading=heading, rudder=rudder, guidance=STRAIGHT, ts=0.005)
+    res = simulate(sc, controller("blc", **BLC), seed=0)
+    ours = zigzag_measures(_trajectory(res), math.radians(20.0), 1.0)
+    anchor = zigzag(
+        "remus100", math.radians(20.0), math.radians(20.0), duration=60.0, h=0.005,
+        rudder_limit=math.radians(20.0),
+    )  # fmt: skip
+    assert ours.switch_times[:3] == pytest.approx(anchor.switch_times[:3], abs=0.006)
+    assert ours.first_overshoot == pytest.approx(anchor.first_overshoot, rel=0.02)
+    assert ours.period == pytest.approx(anchor.period, rel=0.01)
+    # PythonVehicleSimulator at h = 0.005 (docs/user_guide/torpedo_validation.md): 8.115 s
+    assert ours.period == pytest.approx(8.115, rel=0.05)
+
+
+def test_a_baselines_gains_are_the_published_ones_unless_given():
+    sc = _quiet(heading={"autopilot": "mss-pid"})
+    assert sc.heading.baseline.k_sigma == 0.0 and sc.heading.baseline.k_d == 0.5
+    sc = _quiet(heading={"autopilot": "integral-smc", "baseline": {"k_d": 0.8}})
+    assert sc.heading.baseline.k_sigma == 0.05 and sc.heading.baseline.k_d == 0.8

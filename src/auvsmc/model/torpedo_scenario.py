@@ -48,15 +48,50 @@ class OneRudder(StrictModel):
     quantum: float = Field(0.0, ge=0, le=math.pi, description="command resolution (rad; 0: none)")
 
 
-class HeadingSettings(StrictModel):
-    """The heading controller (SPEC §11): surface, nominal model, or a baseline autopilot."""
+#: The baselines' published gains (control/heading.py cites the code and lines):
+#: PythonVehicleSimulator's integralSMC, and MSS SIMremus100's heading autopilot (K_sigma = 0).
+PUBLISHED_GAINS = {
+    "integral-smc": {"gain": 0.25, "time_constant": 1.0, "lam": 0.1, "phi_b": 0.1, "k_d": 0.5,
+                     "k_sigma": 0.05},
+    "mss-pid": {"gain": 0.25, "time_constant": 1.0, "lam": 0.1, "phi_b": 0.1, "k_d": 0.5,
+                "k_sigma": 0.0},
+}  # fmt: skip
 
-    autopilot: Literal["smc", "integral-smc", "mss-pid"] = Field(
+
+class BaselineGains(StrictModel):
+    """A baseline autopilot's gains (Fossen 2021 eq. 16.479; in a scenario: default the
+    published ones of its ``autopilot``): Nomoto ``K, T``, ``lam``, ``phi_b``, ``K_d``,
+    ``K_sigma``."""
+
+    gain: float = Field(0.25, gt=0, le=BIG, description="the autopilot's Nomoto gain K (1/s)")
+    time_constant: float = Field(1.0, gt=0, le=BIG, description="its Nomoto T (s)")
+    lam: float = Field(0.1, gt=0, le=BIG, description="surface slope lam (1/s)")
+    phi_b: float = Field(0.1, gt=0, le=BIG, description="boundary layer phi_b (rad/s)")
+    k_d: float = Field(0.5, ge=0, le=BIG, description="gain K_d on sigma (1/s)")
+    k_sigma: float = Field(0.05, ge=0, le=BIG, description="switching gain K_sigma (rad/s²)")
+
+
+class HeadingSettings(StrictModel):
+    """The heading controller (SPEC §11): surface, nominal model, a baseline autopilot, or an
+    open-loop manoeuvre (the validation's turning circle and zig-zag)."""
+
+    autopilot: Literal["smc", "integral-smc", "mss-pid", "fixed-rudder", "zigzag"] = Field(
         "smc",
         description=(
             "'smc': the run's reaching law on the heading surface; 'integral-smc': "
-            "PythonVehicleSimulator's integralSMC; 'mss-pid': MSS SIMremus100's heading PID"
+            "PythonVehicleSimulator's integralSMC; 'mss-pid': MSS SIMremus100's heading PID; "
+            "'fixed-rudder': rudder_angle held (a turning circle); 'zigzag': rudder_angle "
+            "reversed at ±switch_heading"
         ),
+    )
+    baseline: BaselineGains = Field(
+        default_factory=BaselineGains, description="the baseline autopilot's gains"
+    )
+    rudder_angle: float = Field(
+        0.0, ge=-math.pi / 2, le=math.pi / 2, description="a manoeuvre's (first) rudder (rad)"
+    )
+    switch_heading: float = Field(
+        math.radians(20.0), gt=0, le=math.pi, description="a zig-zag's heading change (rad)"
     )
     surface: Literal["plain", "integral"] = Field(
         "plain", description="s = r~ + lam psi~, or sigma = r~ + 2 lam psi~ + lam² ∫psi~"
@@ -79,6 +114,19 @@ class TorpedoStart(StrictModel):
     north: Finite = Field(0.0, description="north position (m)")
     east: Finite = Field(0.0, description="east position (m)")
     psi: Finite = Field(0.0, description="heading (rad)")
+
+
+def _published_gains(data: Any) -> Any:
+    # A baseline's gains default to the published ones of the scenario's autopilot.
+    heading = data.get("heading", {}) if isinstance(data, dict) else None
+    if not isinstance(heading, dict):
+        return data
+    autopilot = heading.get("autopilot", "smc")
+    published = PUBLISHED_GAINS.get(autopilot, PUBLISHED_GAINS["integral-smc"])
+    baseline = heading.get("baseline", {})
+    if not isinstance(baseline, dict):
+        return data
+    return {**data, "heading": {**heading, "baseline": {**published, **baseline}}}
 
 
 def _preset_rudder(data: Any) -> Any:
@@ -119,7 +167,7 @@ class TorpedoScenario(StrictModel):
     @classmethod
     def _top_level_waypoints(cls, data: Any) -> Any:
         # `[[waypoints]]` at the top of a file is the guidance's (SPEC §11's file form).
-        data = _preset_rudder(data)
+        data = _published_gains(_preset_rudder(data))
         if isinstance(data, dict) and "waypoints" in data:
             data = dict(data)
             guidance = dict(data.get("guidance") or {})

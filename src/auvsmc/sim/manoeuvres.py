@@ -32,7 +32,16 @@ from auvsmc.errors import InputError
 from auvsmc.model.torpedo import TorpedoCoefficients, TorpedoPreset, preset, thrust_for_speed
 from auvsmc.model.torpedo_dynamics import torpedo_derivative
 
-__all__ = ["Trajectory", "TurningCircle", "ZigZag", "run_open_loop", "turning_circle", "zigzag"]
+__all__ = [
+    "Trajectory",
+    "TurningCircle",
+    "ZigZag",
+    "circle_measures",
+    "run_open_loop",
+    "turning_circle",
+    "zigzag",
+    "zigzag_measures",
+]
 
 FloatArray = NDArray[np.float64]
 State7 = tuple[float, float, float, float, float, float, float]
@@ -234,6 +243,12 @@ def turning_circle(
     """
     veh = _resolve(vehicle, speed)
     traj = run_open_loop(veh, (delta, 0.0, 1.0, 0.0), duration, h, rudder_limit, current)
+    return circle_measures(traj, steady_window)
+
+
+def circle_measures(traj: Trajectory, steady_window: float = 60.0) -> TurningCircle:
+    """The turning circle's measures of a trajectory that holds the rudder from its start
+    (this module's docstring; e.g. a torpedo run with ``autopilot = "fixed-rudder"``)."""
     psi0 = traj.psi[0]
     dx, dy = traj.x_n - traj.x_n[0], traj.y_e - traj.y_e[0]
     along = dx * math.cos(psi0) + dy * math.sin(psi0)
@@ -304,7 +319,12 @@ def zigzag(
     direction = math.copysign(1.0, delta) * veh.rudder_sign  # +1: the heading first increases
     law = (delta, psi_switch, direction, 1.0)
     traj = run_open_loop(veh, law, duration, h, rudder_limit, current)
-    # the reversals again, by the loop's own rule on the same samples
+    return zigzag_measures(traj, psi_switch, direction)
+
+
+def zigzag_measures(traj: Trajectory, psi_switch: float, direction: float) -> ZigZag:
+    """The zig-zag's overshoots and period of a trajectory (``direction`` +1 if the heading
+    first increases), its reversals found again by the loop's rule on the same samples."""
     dpsi = direction * (traj.psi - traj.psi[0])
     switches: list[int] = []
     sense = 1.0

@@ -120,8 +120,14 @@ TORPEDO_SPEC = ModelSpec(
 
 STATUS_OK, STATUS_SINGULAR, STATUS_DIVERGED, STATUS_NOT_FINITE = 0, 1, 2, 3
 _STATUS = {0: "ok", 1: "singular", 2: "diverged", 3: "not_finite"}
-AUTOPILOT_SMC, AUTOPILOT_ISMC, AUTOPILOT_PID = 0, 1, 2
-_AUTOPILOTS = {"smc": AUTOPILOT_SMC, "integral-smc": AUTOPILOT_ISMC, "mss-pid": AUTOPILOT_PID}
+AUTOPILOT_SMC, AUTOPILOT_ISMC, AUTOPILOT_PID, AUTOPILOT_FIXED, AUTOPILOT_ZIGZAG = 0, 1, 2, 3, 4
+_AUTOPILOTS = {
+    "smc": AUTOPILOT_SMC,
+    "integral-smc": AUTOPILOT_ISMC,
+    "mss-pid": AUTOPILOT_PID,
+    "fixed-rudder": AUTOPILOT_FIXED,
+    "zigzag": AUTOPILOT_ZIGZAG,
+}
 
 State6 = tuple[float, float, float, float, float, float]
 State7 = tuple[float, float, float, float, float, float, float]
@@ -139,6 +145,10 @@ class HeadingLaw(NamedTuple):
     nominal: HeadingNominal
     #: +1 if a positive rudder turns to starboard, -1 if to port (the preset's).
     sign: float
+    #: A manoeuvre's (first) rudder angle (rad, the vehicle's sign) and a zig-zag's heading
+    #: change that reverses it (rad).
+    angle: float
+    switch: float
 
 
 class Baselines(NamedTuple):
@@ -231,6 +241,23 @@ def _rk4(x: State7, held: float, plant: TorpedoPlant, h: float) -> State7:
 
 
 @jit_inline
+def _manoeuvre(
+    law: HeadingLaw, psi: float, ap: AutopilotState
+) -> tuple[float, float, float, float, AutopilotState]:
+    # The validation's open-loop rudder, in steering coordinates (the loop multiplies by the
+    # sign): a turning circle holds it; a zig-zag reverses it when the heading change from the
+    # start reaches the switch in the turn's direction (tested at every sample, as the PVS
+    # anchor's rule). The state: e_int the rudder's direction (±1), psi_d the start heading.
+    first = law.sign * law.angle
+    if law.autopilot == AUTOPILOT_FIXED:
+        return 0.0, first, 0.0, 0.0, ap
+    direction = ap.e_int if ap.e_int != 0.0 else math.copysign(1.0, first)
+    if direction * (psi - ap.psi_d) >= law.switch:
+        direction = -direction
+    return 0.0, direction * abs(first), 0.0, 0.0, AutopilotState(direction, ap.psi_d, 0.0, 0.0)
+
+
+@jit_inline
 def _command(
     law: HeadingLaw,
     baselines: Baselines,
@@ -242,6 +269,8 @@ def _command(
 ) -> tuple[float, float, float, float, AutopilotState]:
     # ``(s, delta'_c, c0', z', baseline state')`` in steering coordinates.
     z, c0, ap = memory
+    if law.autopilot >= AUTOPILOT_FIXED:
+        return _manoeuvre(law, measured[2], ap)
     if law.autopilot == AUTOPILOT_SMC:
         p = params_tuple(law.params)
         s, cmd, rate0, z_rate = heading_command(
@@ -387,6 +416,8 @@ def _inputs(
         SURFACE_INTEGRAL if sc.heading.surface == "integral" else SURFACE_PLAIN,
         heading_nominal(sc),
         float(sc.vessel.rudder_sign),
+        sc.heading.rudder_angle,
+        sc.heading.switch_heading,
     )
     g = sc.guidance
     guidance = Guidance(
@@ -421,7 +452,10 @@ def _inputs(
     # The baselines' published gains, their reference model the scenario's ([guidance]
     # omega_n, zeta, r_max): every autopilot follows the same desired heading.
     ref_model = {"wn_d": g.omega_n, "zeta_d": g.zeta, "r_max": g.r_max}
-    baselines = Baselines(IntegralSMCParams(**ref_model), MssPIDParams(**ref_model))
+    gains = sc.heading.baseline.model_dump()
+    baselines = Baselines(
+        IntegralSMCParams(**gains, **ref_model), MssPIDParams(**gains, **ref_model)
+    )
     return law, baselines, guidance, plant, limits
 
 
