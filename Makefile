@@ -84,6 +84,7 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_engine.py
 	$(BIN)/python benchmarks/bench_study.py
+	$(BIN)/python benchmarks/bench_torpedo.py
 
 bench-quick: $(STAMP)
 	$(BIN)/python benchmarks/bench_engine.py --quick

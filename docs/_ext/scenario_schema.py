@@ -10,6 +10,7 @@ description, so that the reference cannot drift from the code.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import types
@@ -26,6 +27,7 @@ from auvsmc.control.controllers import CONTROLLERS
 from auvsmc.files.distributions import Choice, Normal, TruncatedNormal, Uniform
 from auvsmc.files.sections import StudySettings
 from auvsmc.model.scenario import Scenario
+from auvsmc.model.torpedo_scenario import TorpedoScenario
 from auvsmc.sim.metrics import MetricSettings
 from auvsmc.tuning.settings import _Section as TuneSection
 
@@ -245,6 +247,14 @@ def _walk(
 def sections() -> list[Section]:
     """Every section of a scenario file, top level first, then controllers and studies."""
     out = _walk(Scenario, "", set())
+    # The torpedo family's file (SPEC §11: a file whose vehicle names a preset): its own
+    # top-level keys and sections, titled as its.
+    out += [
+        dataclasses.replace(s, title=f"Torpedo family ({s.title})")
+        if not s.key
+        else dataclasses.replace(s, title=f"{s.title} (torpedo family)")
+        for s in _walk(TorpedoScenario, "", set())
+    ]
     out += _walk(MetricSettings, "metrics", set())
     for name, (cls, preset) in CONTROLLERS.items():
         note = (cls.__doc__ or "").strip().split("\n\n")[0].replace("\n", " ")

@@ -44,6 +44,7 @@ from .model.scenario import SmoothRampTerm as SmoothRampTerm
 from .model.scenario import SmoothStepTerm as SmoothStepTerm
 from .model.scenario import StepDisturbance as StepDisturbance
 from .model.scenario import paper_scenario as paper_scenario
+from .model.torpedo_scenario import TorpedoScenario as TorpedoScenario
 from .model.units import Vehicle as Vehicle
 from .sim.batch import simulate_many as simulate_many
 from .sim.engine import simulate as simulate
