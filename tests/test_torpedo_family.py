@@ -227,3 +227,24 @@ def test_a_baselines_gains_are_the_published_ones_unless_given():
     assert sc.heading.baseline.k_sigma == 0.0 and sc.heading.baseline.k_d == 0.5
     sc = _quiet(heading={"autopilot": "integral-smc", "baseline": {"k_d": 0.8}})
     assert sc.heading.baseline.k_sigma == 0.05 and sc.heading.baseline.k_d == 0.8
+
+
+def test_compare_draws_the_path_over_the_waypoints_and_the_cross_track_error(tmp_path):
+    path = tmp_path / "remus.toml"
+    path.write_text(
+        'vehicle = "remus100"\nspeed = 1.5\nduration = 30.0\n'
+        "[guidance]\nwaypoints = [[0.0, 0.0], [100.0, 0.0]]\n[start]\neast = 5.0\n"
+        "[metrics]\nsteady_start = 5.0\nchattering_start = 5.0\n"
+        "[controllers.blc]\nlam = 0.5\nk = 0.1\nphi = 0.05\n"
+        "[controllers.asmc]\nlam = 0.5\neps = 0.01\n"
+    )
+    code, _, err = cli("compare", str(path), "--out", str(tmp_path / "out"), "--format", "png")
+    assert code == 0, err
+    for stem in ("path", "cross_track", "delta", "outputs"):
+        assert (tmp_path / "out" / f"{stem}.png").stat().st_size > 1000, stem
+    import csv
+
+    with (tmp_path / "out" / "metrics.csv").open() as table:
+        rows = list(csv.DictReader(table))
+    assert {row["controller"] for row in rows} == {"blc", "asmc"}
+    assert all(float(row["cte_max"]) == pytest.approx(5.0, rel=1e-3) for row in rows)

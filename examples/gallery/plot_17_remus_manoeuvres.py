@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import auvsmc
-from auvsmc.sim.manoeuvres import Trajectory, circle_measures, zigzag_measures
+from auvsmc import Trajectory, circle_measures, zigzag_measures
 
 EXAMPLES = Path("..") if Path("../remus_zigzag.toml").exists() else Path("examples")
 

@@ -48,6 +48,11 @@ from .model.torpedo_scenario import TorpedoScenario as TorpedoScenario
 from .model.units import Vehicle as Vehicle
 from .sim.batch import simulate_many as simulate_many
 from .sim.engine import simulate as simulate
+from .sim.manoeuvres import Trajectory as Trajectory
+from .sim.manoeuvres import circle_measures as circle_measures
+from .sim.manoeuvres import turning_circle as turning_circle
+from .sim.manoeuvres import zigzag as zigzag
+from .sim.manoeuvres import zigzag_measures as zigzag_measures
 from .sim.result import SimulationResult as SimulationResult
 from .studies import Study as Study
 from .studies import read_results as read_results

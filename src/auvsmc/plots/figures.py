@@ -175,6 +175,8 @@ def comparison_figure_names(spec: ModelSpec) -> dict[str, str]:
     if spec.path is not None:
         north, east = spec.path
         names["path"] = f"Path in the horizontal plane: {east} against {north}, and desired"
+    if "cross_track" in spec.units:  # a guided family (SPEC §11)
+        names["cross_track"] = "Cross-track error to the active leg, every controller"
     return names
 
 
@@ -309,4 +311,8 @@ def comparison_figures(
         figures["gains"] = _overlay_figure(adaptive, gains, "Adaptive gains", palette, labels)
     if model.path is not None:
         figures["path"] = _path_figure(results, palette, labels)
+    if "cross_track" in model.units:
+        figures["cross_track"] = _overlay_figure(
+            results, ("cross_track",), "Cross-track error", palette, labels
+        )
     return figures
