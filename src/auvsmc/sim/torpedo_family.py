@@ -213,7 +213,7 @@ def _axpy(x: State7, a: float, k: State7) -> State7:
 
 
 @jit_inline
-def _rk4(x: State7, held: float, plant: TorpedoPlant, h: float) -> State7:
+def rk4_step(x: State7, held: float, plant: TorpedoPlant, h: float) -> State7:
     k1 = _derivative7(x, held, plant)
     k2 = _derivative7(_axpy(x, 0.5 * h, k1), held, plant)
     k3 = _derivative7(_axpy(x, 0.5 * h, k2), held, plant)
@@ -231,7 +231,7 @@ def _rk4(x: State7, held: float, plant: TorpedoPlant, h: float) -> State7:
 
 
 @jit_inline
-def _command(
+def autopilot_command(
     law: HeadingLaw,
     baselines: Baselines,
     measured: tuple[float, float, float],
@@ -303,7 +303,7 @@ def torpedo_loop(
             guidance.switching_radius,
             g_state,
         )
-        s, cmd, rate0, z_rate, next_ap = _command(
+        s, cmd, rate0, z_rate, next_ap = autopilot_command(
             law, baselines, measured, ref, psi_target, (z, c0, ap), times.ts
         )
         out.log[k, 0] = s
@@ -333,7 +333,7 @@ def torpedo_loop(
             ref, psi_target, guidance.omega_n, guidance.zeta, guidance.r_max, times.ts
         )
         for _ in range(times.n_sub):
-            x = _rk4(x, held, plant, h)
+            x = rk4_step(x, held, plant, h)
         big = max(abs(x[0]), abs(x[1]), abs(x[2]), abs(x[3]), abs(x[4]), abs(c0))
         if not big <= plant.bound:
             return STATUS_NOT_FINITE if math.isnan(big) else STATUS_DIVERGED, k
@@ -352,7 +352,7 @@ def heading_nominal(sc: TorpedoScenario) -> HeadingNominal:
     return sway_yaw_nominal(a, sign * np.asarray(b))
 
 
-def _noise(sc: TorpedoScenario, sequence: np.random.SeedSequence) -> NDArray[np.float64]:
+def torpedo_noise(sc: TorpedoScenario, sequence: np.random.SeedSequence) -> NDArray[np.float64]:
     # Channels r, psi, north, east, each from its own child of the run's seed sequence.
     stds = (sc.noise_r, sc.noise_psi, sc.noise_position, sc.noise_position)
     noise = np.zeros((sc.n_samples, 4))
@@ -374,7 +374,7 @@ def _start(sc: TorpedoScenario) -> NDArray[np.float64]:
     return np.array([u0, v0, 0.0, sc.start.north, sc.start.east, psi])
 
 
-def _inputs(
+def loop_inputs(
     sc: TorpedoScenario, ctrl: SlidingModeController
 ) -> tuple[HeadingLaw, Baselines, Guidance, TorpedoPlant, LimitInputs]:
     n_state = min(len(ctrl.state_names), 1)
@@ -428,8 +428,8 @@ def _inputs(
 def run_torpedo(request: RunRequest) -> SimulationResult:
     """One simulation of the torpedo family, its signals named by :data:`TORPEDO_SPEC`."""
     sc, ctrl, sequence, _, use_python = request
-    law, baselines, guidance, plant, limits = _inputs(sc, ctrl)
-    noise = _noise(sc, sequence)
+    law, baselines, guidance, plant, limits = loop_inputs(sc, ctrl)
+    noise = torpedo_noise(sc, sequence)
     n, n_state = sc.n_samples, law.state0.shape[0]
     out = TorpedoOutputs(np.empty((n, 6)), np.empty((n, len(_LOG))), np.empty((n, n_state)))
     kernel = interpreted(torpedo_loop) if use_python else torpedo_loop
