@@ -57,7 +57,7 @@ from auvsmc.model.spec import ModelSpec
 from auvsmc.model.torpedo import TorpedoCoefficients
 from auvsmc.model.torpedo_dynamics import nomoto, sway_yaw_linear, torpedo_derivative
 from auvsmc.model.torpedo_scenario import TorpedoScenario
-from auvsmc.sim.families import Family, RunRequest, register_family
+from auvsmc.sim.families import Episode, Family, RunRequest, register_family
 from auvsmc.sim.kernel import params_tuple
 from auvsmc.sim.kernel_inputs import LimitInputs
 from auvsmc.sim.metrics import register_family_metrics
@@ -475,9 +475,16 @@ def run_torpedo(request: RunRequest) -> SimulationResult:
     )
 
 
+def _episode(scenario: TorpedoScenario, sequence: np.random.SeedSequence) -> Episode:
+    # The Gymnasium environment's episode; imported here, as it imports this module.
+    from auvsmc.sim.torpedo_episode import TorpedoEpisode
+
+    return TorpedoEpisode(scenario, sequence)
+
+
 #: The torpedo family's registration (:func:`auvsmc.sim.families.register_family`).
 TORPEDO_FAMILY = register_family(
-    Family(spec=TORPEDO_SPEC, scenario_type=TorpedoScenario, run=run_torpedo)
+    Family(spec=TORPEDO_SPEC, scenario_type=TorpedoScenario, run=run_torpedo, episode=_episode)
 )
 
 #: The path metrics of every torpedo run's summary row (SPEC §11; per leg and per waypoint:
