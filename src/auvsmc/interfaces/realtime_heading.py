@@ -1,14 +1,14 @@
 """The torpedo family's heading controller one sample at a time, for an outside fixed-rate loop.
 
 :class:`HeadingRealTimeController` is the controller side of the torpedo loop
-(:func:`~auvsmc.sim.torpedo_family.torpedo_loop`, SPEC §11) on measurements that come from
+(``auvsmc.sim.torpedo_family.torpedo_loop``, SPEC §11) on measurements that come from
 outside (a vehicle, another simulator): at each sample the guidance on the active leg
 (:func:`~auvsmc.control.guidance.guidance_step`) and its leg switch, the heading law or the
-scenario's baseline autopilot (:func:`~auvsmc.sim.torpedo_family.autopilot_command`), the
+scenario's baseline autopilot (``auvsmc.sim.torpedo_family.autopilot_command``), the
 one-rudder actuator chain (:func:`~auvsmc.sim.rudders.one_rudder`), then the forward-Euler
 updates of the controller's, the guidance's and the reference model's states
 (:func:`~auvsmc.control.guidance.reference_model_step`), in the loop's order and with the
-loop's own functions and packing (:func:`~auvsmc.sim.torpedo_family.loop_inputs`). Fed a
+loop's own functions and packing (``auvsmc.sim.torpedo_family.loop_inputs``). Fed a
 simulation's own states it returns that simulation's ``delta`` (tested to 1e-9).
 
 This module owns the controller's memory between samples (:data:`MEMORY` floats updated in
@@ -23,9 +23,10 @@ Examples
 >>> from auvsmc.model.torpedo_scenario import TorpedoScenario
 >>> sc = TorpedoScenario(speed=1.5, guidance={"waypoints": [[0, 0], [200, 0]]})
 >>> rt = HeadingRealTimeController.from_scenario(controller("blc", lam=0.5, k=0.1), sc)
->>> delta = rt.step(0.0, (1.5, 0.0, 0.0, 0.0, 5.0, 0.0))  # 5 m east of a north-going leg
->>> delta < 0.0                                           # turn to port, back to the leg
-True
+>>> at = (1.5, 0.0, 0.0, 0.0, 5.0, 0.0)  # 5 m east of a north-going leg, heading north
+>>> delta = [rt.step(k * sc.ts, at) for k in range(50)]
+>>> delta[0], delta[-1] < 0.0  # the reference model starts at rest, then: turn to port
+(0.0, True)
 """
 
 from __future__ import annotations
