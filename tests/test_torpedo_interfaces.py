@@ -153,6 +153,7 @@ def _fed_back(rt: HeadingRealTimeController, sc: TorpedoScenario, res, seed: int
         ("smc", "blc", {"vehicle": "npsauv", "rudder": {"max_rate": 0.2, "time_constant": 0.0}}),
         ("integral-smc", "blc", {"rudder": RUDDER}),
         ("mss-pid", "blc", {}),
+        ("zigzag", "blc", {"heading": {"rudder_angle": 0.2, "switch_heading": 0.2}}),
     ],
 )
 def test_realtime_commands_equal_simulate_on_its_own_states(
@@ -163,7 +164,8 @@ def test_realtime_commands_equal_simulate_on_its_own_states(
     ctrl = controller(name, **GAINS[name])
     res = simulate(sc, ctrl, seed=5)
     assert res.status == "ok", res.message
-    assert res.leg.max() == 1
+    if autopilot != "zigzag":  # an open-loop rudder leaves the path
+        assert res.leg.max() == 1
     rt = HeadingRealTimeController.from_scenario(ctrl, sc)
     delta = _fed_back(rt, sc, res, seed=5)
     np.testing.assert_allclose(delta, res.delta, rtol=0, atol=1e-9)
