@@ -7,6 +7,7 @@ that the layers above ``model`` take its names and sizes from its spec.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -105,7 +106,13 @@ def test_a_bad_family_name_is_one_line_naming_the_known_ones() -> None:
 
     with pytest.raises(ConfigError) as info:
         validate({"family": "submarine"})
-    assert "family: must be one of paper, toy-heading" in str(info.value)
+    # Every registered family, the paper's first, the others in the order their modules were
+    # imported (which depends on the test modules collected before this one).
+    found = re.search(
+        r"family: must be one of paper, ([\w, -]+) \(got 'submarine'\)", str(info.value)
+    )
+    assert found is not None, str(info.value)
+    assert sorted(found.group(1).split(", ")) == ["torpedo", "toy-heading"]
 
 
 def test_the_gymnasium_env_steps_the_toy_with_a_built_in_law() -> None:
