@@ -248,3 +248,24 @@ def test_compare_draws_the_path_over_the_waypoints_and_the_cross_track_error(tmp
         rows = list(csv.DictReader(table))
     assert {row["controller"] for row in rows} == {"blc", "asmc"}
     assert all(float(row["cte_max"]) == pytest.approx(5.0, rel=1e-3) for row in rows)
+
+
+def test_a_plug_in_law_steers_the_torpedo_as_its_built_in_twin():
+    # A law written in plain Python (the power-rate law, also built in) runs in the torpedo
+    # loop through the interpreted path with its own reach: it equals the compiled built-in.
+    from auvsmc import SlidingModeController
+
+    class PowerRate(SlidingModeController):
+        k: float = 0.1
+        a: float = 0.5
+
+        def reach(self, s, state):
+            return tuple(-self.k * abs(si) ** self.a * math.copysign(1.0, si) for si in s)
+
+    sc = _quiet(speed=1.5, duration=3.0, guidance=STRAIGHT, start={"east": 5.0})
+    mine = simulate(sc, PowerRate(lam=0.5), seed=0)
+    builtin = simulate(sc, controller("power-rate", lam=0.5, k=0.1, a=0.5), seed=0)
+    assert mine.engine == "python" and builtin.engine == "compiled"
+    np.testing.assert_allclose(mine.delta, builtin.delta, rtol=0, atol=1e-12)
+    plain = simulate(sc, controller("blc", **BLC), seed=0)
+    assert np.max(np.abs(plain.delta - mine.delta)) > 1e-4  # the law matters here

@@ -466,7 +466,12 @@ def run_torpedo(request: RunRequest) -> SimulationResult:
     noise = torpedo_noise(sc, sequence)
     n, n_state = sc.n_samples, law.state0.shape[0]
     out = TorpedoOutputs(np.empty((n, 6)), np.empty((n, len(_LOG))), np.empty((n, n_state)))
-    kernel = interpreted(torpedo_loop) if use_python else torpedo_loop
+    if not use_python:
+        kernel = torpedo_loop
+    elif ctrl.has_own_law:  # a plug-in law: its own terms in place of the built-in dispatcher
+        kernel = interpreted(torpedo_loop, law_terms=ctrl.plugin_law_terms)
+    else:
+        kernel = interpreted(torpedo_loop)
     code, last = kernel(
         law, baselines, guidance, plant, limits, TorpedoTimes(noise, sc.ts, sc.n_sub), out
     )
