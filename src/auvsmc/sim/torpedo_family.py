@@ -24,7 +24,7 @@ preset's ``rudder_sign``, so that a positive ``delta'`` turns to starboard on ev
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -466,6 +466,7 @@ def run_torpedo(request: RunRequest) -> SimulationResult:
     noise = torpedo_noise(sc, sequence)
     n, n_state = sc.n_samples, law.state0.shape[0]
     out = TorpedoOutputs(np.empty((n, 6)), np.empty((n, len(_LOG))), np.empty((n, n_state)))
+    kernel: Any
     if not use_python:
         kernel = torpedo_loop
     elif ctrl.has_own_law:  # a plug-in law: its own terms in place of the built-in dispatcher
