@@ -257,6 +257,11 @@ def spec_of(family: str) -> ModelSpec:
     ValueError
         Naming the family and the known ones.
     """
+    if family not in _SPECS:
+        # The built-in families' specs live in the model layer: loaded on first use (a study
+        # table read in a fresh process names its family before any scenario is built).
+        import auvsmc.model.plant
+        import auvsmc.model.torpedo_scenario  # noqa: F401
     try:
         return _SPECS[family]
     except KeyError:

@@ -1,4 +1,5 @@
-"""The torpedo family's test condition (SPEC §11): vehicle preset, guidance, rudder, current.
+"""The torpedo family's spec and test condition (SPEC §11): names and units, vehicle preset,
+guidance, rudder, current.
 
 :class:`TorpedoScenario` is what a scenario file with ``vehicle = "remus100"`` (or
 ``family = "torpedo"``) validates into: a preset of :mod:`auvsmc.model.torpedo` at a nominal
@@ -21,9 +22,75 @@ from pydantic import Field, model_validator
 from auvsmc.errors import InputError
 from auvsmc.model.bounds import BIG, Finite, PositiveOrInfinite, StrictModel
 from auvsmc.model.paths import GuidanceSpec
+from auvsmc.model.spec import ModelSpec, register_spec
 from auvsmc.model.torpedo import PRESETS, TorpedoPreset, preset
 
-__all__ = ["HeadingSettings", "OneRudder", "TorpedoCurrent", "TorpedoScenario", "TorpedoStart"]
+__all__ = [
+    "PUBLISHED_GAINS",
+    "TORPEDO_SPEC",
+    "BaselineGains",
+    "HeadingSettings",
+    "OneRudder",
+    "TorpedoCurrent",
+    "TorpedoScenario",
+    "TorpedoStart",
+]
+
+
+_UNITS = {
+    "t": "s",
+    "u": "m/s",
+    "v": "m/s",
+    "r": "rad/s",
+    "x_n": "m",
+    "y_e": "m",
+    "psi": "rad",
+    "s": "rad/s",
+    "delta": "rad",
+    "psi_ref": "rad",
+    "r_d": "rad/s",
+    "cross_track": "m",
+    "leg": "1",
+}
+
+#: The torpedo family's names, units and checks (SPEC §10-11), registered with the model
+#: layer so that a study's table names its family in any process.
+TORPEDO_SPEC = register_spec(
+    ModelSpec(
+        family="torpedo",
+        title="3-DOF torpedo AUV with one rudder, heading control and LOS guidance (SPEC §11)",
+        states=("u", "v", "r", "x_n", "y_e", "psi"),
+        inputs=("delta",),
+        input_keys=("r",),
+        outputs=("psi",),
+        surfaces=("s",),
+        disturbances=(),
+        units=_UNITS,
+        labels={
+            "u": "u (m/s)",
+            "v": "v (m/s)",
+            "r": "r (rad/s)",
+            "x_n": "north (m)",
+            "y_e": "east (m)",
+            "psi": "ψ (rad)",
+            "s": "s (rad/s)",
+            "delta": "δ (rad)",
+            "cross_track": "cross-track error (m)",
+        },
+        symbols={"psi": "ψ", "delta": "δ"},
+        descriptions={
+            "psi_ref": "heading commanded by the guidance law",
+            "cross_track": "cross-track error to the active leg",
+            "leg": "active leg (0: first waypoint to the second)",
+        },
+        titles={"delta": "Rudder δ"},
+        path=("x_n", "y_e"),
+        time_label="t (s)",
+        divergence_bound=1e6,
+        singular_checks=("the nominal model's input gain is zero or negative",),
+        unit_system="SI",
+    )
+)
 
 
 class OneRudder(StrictModel):

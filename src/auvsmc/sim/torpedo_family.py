@@ -1,7 +1,8 @@
 """The torpedo family (SPEC §11): heading control with LOS guidance of a one-rudder AUV.
 
-Owns the family's :class:`~auvsmc.model.spec.ModelSpec`, its compiled closed loop and its
-registration. One controller sample ``t_k`` (sample time ``Ts``, SI):
+Owns the family's compiled closed loop, its result and its registration (its
+:class:`~auvsmc.model.spec.ModelSpec`, :data:`~auvsmc.model.torpedo_scenario.TORPEDO_SPEC`,
+is the model layer's). One controller sample ``t_k`` (sample time ``Ts``, SI):
 
 1. the measurement (state plus noise on heading, yaw rate and position);
 2. the guidance on the active leg (:func:`~auvsmc.control.guidance.guidance_step`: LOS, ILOS
@@ -53,10 +54,9 @@ from auvsmc.control.heading import (
 )
 from auvsmc.control.laws import LAW_NONE
 from auvsmc.model.actuators import servo_rate
-from auvsmc.model.spec import ModelSpec
 from auvsmc.model.torpedo import TorpedoCoefficients
 from auvsmc.model.torpedo_dynamics import nomoto, sway_yaw_linear, torpedo_derivative
-from auvsmc.model.torpedo_scenario import TorpedoScenario
+from auvsmc.model.torpedo_scenario import TORPEDO_SPEC, TorpedoScenario
 from auvsmc.sim.families import Episode, Family, RunRequest, register_family
 from auvsmc.sim.kernel import params_tuple
 from auvsmc.sim.kernel_inputs import LimitInputs
@@ -66,57 +66,6 @@ from auvsmc.sim.result import SimulationResult
 from auvsmc.sim.rudders import one_rudder
 
 __all__ = ["TORPEDO_FAMILY", "TORPEDO_SPEC", "run_torpedo"]
-
-_UNITS = {
-    "t": "s",
-    "u": "m/s",
-    "v": "m/s",
-    "r": "rad/s",
-    "x_n": "m",
-    "y_e": "m",
-    "psi": "rad",
-    "s": "rad/s",
-    "delta": "rad",
-    "psi_ref": "rad",
-    "r_d": "rad/s",
-    "cross_track": "m",
-    "leg": "1",
-}
-
-TORPEDO_SPEC = ModelSpec(
-    family="torpedo",
-    title="3-DOF torpedo AUV with one rudder, heading control and LOS guidance (SPEC §11)",
-    states=("u", "v", "r", "x_n", "y_e", "psi"),
-    inputs=("delta",),
-    input_keys=("r",),
-    outputs=("psi",),
-    surfaces=("s",),
-    disturbances=(),
-    units=_UNITS,
-    labels={
-        "u": "u (m/s)",
-        "v": "v (m/s)",
-        "r": "r (rad/s)",
-        "x_n": "north (m)",
-        "y_e": "east (m)",
-        "psi": "ψ (rad)",
-        "s": "s (rad/s)",
-        "delta": "δ (rad)",
-        "cross_track": "cross-track error (m)",
-    },
-    symbols={"psi": "ψ", "delta": "δ"},
-    descriptions={
-        "psi_ref": "heading commanded by the guidance law",
-        "cross_track": "cross-track error to the active leg",
-        "leg": "active leg (0: first waypoint to the second)",
-    },
-    titles={"delta": "Rudder δ"},
-    path=("x_n", "y_e"),
-    time_label="t (s)",
-    divergence_bound=1e6,
-    singular_checks=("the nominal model's input gain is zero or negative",),
-    unit_system="SI",
-)
 
 STATUS_OK, STATUS_SINGULAR, STATUS_DIVERGED, STATUS_NOT_FINITE = 0, 1, 2, 3
 _STATUS = {0: "ok", 1: "singular", 2: "diverged", 3: "not_finite"}
