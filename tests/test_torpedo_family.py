@@ -269,3 +269,25 @@ def test_a_plug_in_law_steers_the_torpedo_as_its_built_in_twin():
     np.testing.assert_allclose(mine.delta, builtin.delta, rtol=0, atol=1e-12)
     plain = simulate(sc, controller("blc", **BLC), seed=0)
     assert np.max(np.abs(plain.delta - mine.delta)) > 1e-4  # the law matters here
+
+
+def test_a_torpedo_study_is_read_back_in_a_fresh_process(tmp_path):
+    # A study's table names its family; a fresh interpreter (no scenario built yet) reads it.
+    import subprocess
+    import sys
+
+    path = tmp_path / "mc.toml"
+    path.write_text(
+        'vehicle = "remus100"\nspeed = 1.5\nduration = 10.0\n'
+        "[guidance]\nwaypoints = [[0.0, 0.0], [100.0, 0.0]]\n"
+        "[metrics]\nsteady_start = 2.0\nchattering_start = 2.0\n"
+        '[uncertainty]\n"start.east" = { dist = "uniform", low = -5.0, high = 5.0 }\n'
+        "[controllers.blc]\nlam = 0.5\nk = 0.1\nphi = 0.05\n"
+    )
+    out = tmp_path / "mc.parquet"
+    code, _, err = cli("montecarlo", str(path), "--runs", "3", "--out", str(out))
+    assert code == 0, err
+    script = f"from auvsmc import read_results; print(len(read_results({str(out)!r})))"
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split()[-1] == "3"

@@ -366,6 +366,10 @@ def summary_columns(spec: ModelSpec = PAPER_SPEC) -> tuple[str, ...]:
     for short in spec.input_keys:
         names += [f"chattering_{short}_act", f"hf_share_{short}_act", f"hf_amplitude_{short}_act"]
     names += [f"saturated_{short}" for short in spec.input_keys]
+    if spec.family not in _FAMILY_METRICS:  # a built-in family registers them on import
+        from auvsmc.sim.families import families
+
+        families()
     names += list(_FAMILY_METRICS.get(spec.family, ((), None))[0])
     return tuple(names)
 
