@@ -291,3 +291,20 @@ def test_a_torpedo_study_is_read_back_in_a_fresh_process(tmp_path):
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split()[-1] == "3"
+
+
+@pytest.mark.parametrize("suffix", [".parquet", ".csv"])
+def test_a_torpedo_result_file_plots(tmp_path, suffix: str):
+    # The result's metadata names its family (or, in a CSV, its columns do): `plot` reads
+    # the run back as a torpedo run and draws its heading, rudder and sliding variable.
+    path = tmp_path / "remus.toml"
+    path.write_text(
+        'vehicle = "remus100"\nspeed = 1.5\nduration = 10.0\n'
+        "[guidance]\nwaypoints = [[0.0, 0.0], [100.0, 0.0]]\n"
+        "[controllers.blc]\nlam = 0.5\nk = 0.1\nphi = 0.05\n"
+    )
+    result = tmp_path / f"run{suffix}"
+    assert cli("run", str(path), "--out", str(result))[0] == 0
+    code, _, err = cli("plot", str(result), "--out", str(tmp_path / "fig"))
+    assert code == 0, err
+    assert (tmp_path / "fig" / "run.png").stat().st_size > 1000

@@ -290,3 +290,27 @@ def test_the_linearisation_at_straight_running_is_sway_yaw_linear(
     np.testing.assert_allclose(lin.A[3], [c, -s, 0, 0, 0, -speed * s], atol=1e-9)
     np.testing.assert_allclose(lin.A[4], [s, c, 0, 0, 0, speed * c], atol=1e-9)
     np.testing.assert_allclose(lin.A[5], [0, 0, 1, 0, 0, 0], atol=1e-12)
+
+
+@pytest.mark.gym
+@pytest.mark.parametrize("autopilot", ["smc", "mss-pid"])
+def test_controller_policy_drives_the_torpedo_env_as_simulate(autopilot: str) -> None:
+    # ControllerPolicy on a torpedo env: the scenario's heading controller on the observation,
+    # the env's rudder chain; the episode is the simulation's run.
+    from auvsmc.interfaces.envs import ControllerPolicy, HorizontalPlaneTrackingEnv
+
+    sc = _scenario(heading={"autopilot": autopilot}, rudder=RUDDER, duration=30.0)
+    ctrl = controller("blc", **GAINS["blc"])
+    res = simulate(sc, ctrl, seed=4)
+    env = HorizontalPlaneTrackingEnv(sc, max_angle=sc.max_angle, lam=(0.5,))
+    policy = ControllerPolicy(ctrl, env)
+    obs, info = env.reset(seed=4)
+    states = [info["state"]]
+    terminated = truncated = False
+    while not (terminated or truncated):
+        obs, _, terminated, truncated, info = env.step(policy(obs, info))
+        states.append(info["state"])
+    assert not terminated
+    got = np.array(states)
+    for i, name in enumerate(STATES):
+        np.testing.assert_allclose(got[:, i], res[name], rtol=0, atol=1e-9, err_msg=name)

@@ -278,6 +278,7 @@ def _read_result(path: Path) -> Any:
     the Parquet metadata holds it, for the disturbance windows)."""
     from auvsmc.control.controllers import law_class
     from auvsmc.model.scenario import Scenario
+    from auvsmc.sim.families import family_named, spec_for
     from auvsmc.sim.result import SimulationResult
 
     suffix = path.suffix.lower()
@@ -287,8 +288,13 @@ def _read_result(path: Path) -> Any:
         raise UserError(f"RESULT_FILE: no such file {str(path)!r}")
     frame, meta = _read_frame(path)
     scenario = None
+    # The family: the metadata's (a torpedo run's settings name it), else the columns'.
+    family = "torpedo" if {"y_e", "cross_track"} <= set(frame.columns) else "paper"
     try:
-        scenario = Scenario.model_validate(meta["settings"]["scenario"])
+        settings = dict(meta["settings"]["scenario"])
+        family = str(settings.pop("family", "paper"))
+        kind = Scenario if family == "paper" else family_named(family).scenario_type
+        scenario = kind.model_validate(settings)
     except (KeyError, TypeError, ValueError):
         pass  # a CSV, or settings this version cannot read: the signals still plot
     ctrl = None
@@ -299,7 +305,10 @@ def _read_result(path: Path) -> Any:
         pass  # the title then says "run"
     signals = {str(c): frame[c].to_numpy(dtype=float) for c in frame.columns}
     status, message = meta.get("status", "ok"), meta.get("message", "")
-    return SimulationResult(signals, str(status), str(message), scenario=scenario, controller=ctrl)
+    spec = spec_for(scenario) if scenario is not None else family_named(family).spec
+    return SimulationResult(
+        signals, str(status), str(message), scenario=scenario, controller=ctrl, spec=spec
+    )
 
 
 @app.command()

@@ -215,6 +215,11 @@ class ControllerPolicy:
     normalized by the environment's ``max_angle`` (and clipped to it). The controller models
     the scenario's cross-flow drag when its ``controller`` is ``"nominal"``, as in the
     simulation. A singular measurement gives the previous action.
+
+    On a torpedo scenario (SPEC §11) it is the scenario's heading controller (the guidance,
+    the reference model and the law or the baseline autopilot,
+    :class:`~auvsmc.interfaces.realtime_heading.HeadingRealTimeController`) on the measured
+    ``u, v, r, x_n, y_e, psi`` of the observation; the environment applies the rudder chain.
     """
 
     def __init__(
@@ -223,6 +228,17 @@ class ControllerPolicy:
         base = env.unwrapped
         if not isinstance(base, HorizontalPlaneTrackingEnv):
             raise InputTypeError("env: expected an auvsmc HorizontalPlaneTrackingEnv")
+        self._scale = base.max_angle
+        self._heading: Any = None
+        if base.model_spec.family == "torpedo":
+            from auvsmc.interfaces.realtime_heading import HeadingRealTimeController
+
+            # The law's command, the rudder chain being the environment's (as the loop's).
+            self._heading = HeadingRealTimeController.from_scenario(
+                controller, base.scenario, rudder=False
+            )
+            self._last = np.zeros(1)
+            return
         if base.model_spec.family != PAPER_SPEC.family:
             raise InputTypeError(
                 f"env: ControllerPolicy runs RealTimeController, which drives the paper's "
@@ -235,16 +251,26 @@ class ControllerPolicy:
         # the same mass matrix as in the simulation.
         self._rt = RealTimeController.from_scenario(controller, sc, rudders=False)
         self._last = np.zeros(2)
-        self._scale = base.max_angle
 
     def reset(self) -> None:
         """Start a new episode (controller state at its initial value)."""
+        if self._heading is not None:
+            self._heading.reset()
+            self._last = np.zeros(1)
+            return
         self._rt.reset()
         self._last = np.zeros(2)
 
     def __call__(
         self, observation: NDArray[np.float64], info: dict[str, Any]
     ) -> NDArray[np.float64]:
+        if self._heading is not None:  # observation: e_psi, s, then u, v, r, x_n, y_e, psi
+            try:
+                rudder = self._heading.step(info["t"], tuple(observation[2:8]))
+                self._last = np.clip(np.array([rudder]) / self._scale, -1.0, 1.0)
+            except SingularControlError:
+                pass
+            return self._last
         v, r, psi, y = (observation[i] for i in _MEASURED_AT)
         try:
             rudders = self._rt.step(info["t"], (v, r, psi, y), info["reference"])

@@ -278,6 +278,11 @@ class TorpedoScenario(StrictModel):
     def n_samples(self) -> int:
         return self.n_steps + 1
 
+    def settings(self) -> dict[str, Any]:
+        """Every field as plain data (JSON-compatible), with the family's name (a result
+        file's metadata: ``auvsmc plot`` reads the scenario back by it)."""
+        return {"family": TORPEDO_SPEC.family, **self.model_dump(mode="json")}
+
     def summary_lines(self) -> list[str]:
         """What ``auvsmc validate`` says of the scenario, a line each."""
         v, g, hd = self.vessel, self.guidance, self.heading
