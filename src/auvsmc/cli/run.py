@@ -287,7 +287,7 @@ def _read_result(path: Path) -> Any:
     if not path.is_file():
         raise UserError(f"RESULT_FILE: no such file {str(path)!r}")
     frame, meta = _read_frame(path)
-    scenario = None
+    scenario: Any = None
     # The family: the metadata's (a torpedo run's settings name it), else the columns'.
     family = "torpedo" if {"y_e", "cross_track"} <= set(frame.columns) else "paper"
     try:

@@ -232,7 +232,9 @@ class ControllerPolicy:
         self._heading: Any = None
         if base.model_spec.family == "torpedo":
             from auvsmc.interfaces.realtime_heading import HeadingRealTimeController
+            from auvsmc.model.torpedo_scenario import TorpedoScenario
 
+            assert isinstance(base.scenario, TorpedoScenario)
             # The law's command, the rudder chain being the environment's (as the loop's).
             self._heading = HeadingRealTimeController.from_scenario(
                 controller, base.scenario, rudder=False
