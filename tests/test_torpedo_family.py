@@ -308,3 +308,26 @@ def test_a_torpedo_result_file_plots(tmp_path, suffix: str):
     code, _, err = cli("plot", str(result), "--out", str(tmp_path / "fig"))
     assert code == 0, err
     assert (tmp_path / "fig" / "run.png").stat().st_size > 1000
+
+
+def test_a_baseline_run_has_no_warnings_of_the_unused_law():
+    # The file names a controller (every file does); a baseline autopilot does not run it, so
+    # the law's sampling warning (BLC's paper gains at Ts = 0.02: k Ts / phi = 1.6) is not said.
+    sc = _quiet(speed=1.5, duration=1.0, guidance=STRAIGHT, heading={"autopilot": "mss-pid"})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert simulate(sc, controller("blc"), seed=0).status == "ok"
+    with pytest.warns(UserWarning, match="discrete loop gain"):
+        simulate(_quiet(speed=1.5, duration=1.0, guidance=STRAIGHT), controller("blc"), seed=0)
+
+
+def test_the_papers_current_components_are_a_speed_and_direction():
+    sc = _quiet(current={"x": 0.0, "y": 0.3})
+    assert sc.current.speed == pytest.approx(0.3) and sc.current.direction == pytest.approx(
+        math.pi / 2
+    )
+    assert TorpedoScenario.model_validate(sc.model_dump()) == sc  # a study re-validates it
+    with pytest.raises(ValueError, match="current: give speed and direction, or x and y"):
+        TorpedoScenario(current={"x": 0.1, "speed": 0.2})
+    with pytest.raises(ValueError, match="omega"):
+        TorpedoScenario(current={"x": 0.1, "omega": 0.2})

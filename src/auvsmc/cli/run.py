@@ -95,7 +95,7 @@ def validate(
         for line in sc.summary_lines():
             say(f"  {line}")
     say("  controllers: " + (", ".join(spec.controllers) or "none"))
-    for ctrl in spec.controllers.values():
+    for ctrl in spec.controllers.values() if getattr(sc, "runs_law", True) else ():
         for reason in ctrl.sampling_warnings(sc.ts):
             say(f"warning: {reason}", style="yellow")
     for reason in window_warnings(spec.metrics, sc.duration):

@@ -169,10 +169,33 @@ class HeadingSettings(StrictModel):
 
 
 class TorpedoCurrent(StrictModel):
-    """A constant, irrotational ocean current in the earth frame."""
+    """A constant, irrotational ocean current in the earth frame: its speed and the direction
+    it flows to (MSS's form), or the paper's ``[current]`` components ``x`` (north) and ``y``
+    (east) in m/s (constant: the torpedo loop has no oscillating current)."""
 
     speed: float = Field(0.0, ge=0, le=50, description="current speed V_c (m/s)")
     direction: Finite = Field(0.0, description="direction the current flows to (rad from north)")
+    x: float | None = Field(
+        None, ge=-50, le=50, description="or: north component (m/s), with y; sets speed, direction"
+    )
+    y: float | None = Field(
+        None, ge=-50, le=50, description="or: east component (m/s), with x; sets speed, direction"
+    )
+
+    @model_validator(mode="after")
+    def _components(self) -> TorpedoCurrent:
+        if self.x is None and self.y is None:
+            return self
+        if "speed" in self.model_fields_set or "direction" in self.model_fields_set:
+            raise InputError("current: give speed and direction, or x and y, not both")
+        north, east = self.x or 0.0, self.y or 0.0
+        # Frozen: the derived fields set once, here; the components then become speed and
+        # direction (x, y None), so that the scenario's document validates again as it is.
+        object.__setattr__(self, "speed", math.hypot(north, east))
+        object.__setattr__(self, "direction", math.atan2(east, north))
+        object.__setattr__(self, "x", None)
+        object.__setattr__(self, "y", None)
+        return self
 
 
 class TorpedoStart(StrictModel):
@@ -282,6 +305,12 @@ class TorpedoScenario(StrictModel):
         """Every field as plain data (JSON-compatible), with the family's name (a result
         file's metadata: ``auvsmc plot`` reads the scenario back by it)."""
         return {"family": TORPEDO_SPEC.family, **self.model_dump(mode="json")}
+
+    @property
+    def runs_law(self) -> bool:
+        """Whether the run's controller steers (``autopilot = "smc"``): a baseline autopilot
+        or a manoeuvre does not use it, so its sampling warnings are not the run's."""
+        return self.heading.autopilot == "smc"
 
     def summary_lines(self) -> list[str]:
         """What ``auvsmc validate`` says of the scenario, a line each."""

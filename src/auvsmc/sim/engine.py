@@ -109,8 +109,16 @@ def _check_run(
             f"engine: 'compiled' needs a built-in law; {type(controller).__name__} writes its "
             "own reach/rate in plain Python, use engine='python' or 'auto'"
         )
-    for reason in controller.sampling_warnings(scenario.ts):
+    # A scenario whose controller does not steer (a torpedo's baseline autopilot or
+    # manoeuvre, ``runs_law``) has no warnings of the controller's sampling.
+    law_warnings = controller.sampling_warnings(scenario.ts) if _runs_law(scenario) else []
+    for reason in law_warnings:
         warnings.warn(reason, SamplingWarning, stacklevel=3)
     for reason in family.sampling_warnings(scenario):
         warnings.warn(reason, SamplingWarning, stacklevel=3)
     return engine == "python" or own_law
+
+
+def _runs_law(scenario: object) -> bool:
+    """False for a scenario whose controller does not steer (its ``runs_law``)."""
+    return bool(getattr(scenario, "runs_law", True))

@@ -196,6 +196,8 @@ class Study:
     def sampling_warnings(self) -> list[str]:
         """Sampling-time warnings of the nominal controllers at every grid point's Ts."""
         out: list[str] = []
+        if not getattr(self.source.scenario, "runs_law", True):  # a baseline or manoeuvre
+            return out
         doc = self.definition.document
         for point in self.points:
             ts = point.get("ts", self.source.scenario.ts)
