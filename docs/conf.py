@@ -42,7 +42,7 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "README.md", "tune_fronts.md", "**/GALLERY_HEADER.rst"]
+exclude_patterns = ["_build", "README.md", "tune_fronts.md", "remus_tune_fronts.md", "**/GALLERY_HEADER.rst"]
 templates_path = ["_templates"]
 nitpicky = True
 
