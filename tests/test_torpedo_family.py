@@ -7,6 +7,7 @@ import math
 import warnings
 
 import numpy as np
+import pandas as pd
 import pytest
 from tests.in_process import cli
 
@@ -331,3 +332,28 @@ def test_the_papers_current_components_are_a_speed_and_direction():
         TorpedoScenario(current={"x": 0.1, "speed": 0.2})
     with pytest.raises(ValueError, match="omega"):
         TorpedoScenario(current={"x": 0.1, "omega": 0.2})
+
+
+def test_tune_on_a_torpedo_tunes_a_law_and_the_lookahead_on_the_path_metrics(tmp_path):
+    import tomllib
+
+    path = tmp_path / "tune.toml"
+    path.write_text(
+        'vehicle = "remus100"\nspeed = 1.5\nduration = 20.0\n'
+        "[guidance]\nlookahead = 20.0\nomega_n = 0.5\nr_max = 0.1\n"
+        "waypoints = [[0.0, 0.0], [100.0, 0.0]]\n[start]\neast = 5.0\n"
+        "[metrics]\nsteady_start = 5.0\nchattering_start = 5.0\n"
+        '[uncertainty]\n"current.direction" = { dist = "uniform", low = 0.0, high = 6.28 }\n'
+        "[controllers.blc]\nlam = 0.5\nk = 0.1\nphi = 0.05\n"
+        '[tune]\ncontroller = "blc"\ntrials = 3\nsamples = 2\nholdout = 0\n'
+        'objectives = ["cte_rms", "chattering_r"]\n[tune.space]\n'
+        '"controllers.blc.k" = { low = 0.02, high = 0.5, log = true }\n'
+        '"guidance.lookahead" = { low = 10.0, high = 40.0 }\n'
+    )
+    code, _, err = cli("tune", str(path), "--out", str(tmp_path / "out"))
+    assert code == 0, err
+    trials = pd.read_csv(tmp_path / "out" / "trials.csv")
+    assert trials["guidance.lookahead"].between(10.0, 40.0).all()
+    assert trials["cte_rms"].notna().all() and (trials["cte_rms"] > 0).all()
+    best = tomllib.loads((tmp_path / "out" / "best.toml").read_text())
+    assert 10.0 <= best["guidance"]["lookahead"] <= 40.0
