@@ -48,14 +48,13 @@ from auvsmc.model.actuators import servo_rate
 from auvsmc.model.torpedo_scenario import TorpedoScenario
 from auvsmc.sim.kernel_inputs import LimitInputs
 from auvsmc.sim.rudders import one_rudder
-from auvsmc.sim.torpedo_family import (
+from auvsmc.sim.torpedo_family import TORPEDO_SPEC, loop_inputs
+from auvsmc.sim.torpedo_kernel import (
     AUTOPILOT_SMC,
-    TORPEDO_SPEC,
     Baselines,
     Guidance,
     HeadingLaw,
     autopilot_command,
-    loop_inputs,
 )
 
 __all__ = [

@@ -39,14 +39,8 @@ from auvsmc.model.torpedo_scenario import TorpedoScenario
 from auvsmc.sim.families import Episode
 from auvsmc.sim.kernel_inputs import LimitInputs
 from auvsmc.sim.rudders import one_rudder
-from auvsmc.sim.torpedo_family import (
-    Guidance,
-    State7,
-    TorpedoPlant,
-    loop_inputs,
-    rk4_step,
-    torpedo_noise,
-)
+from auvsmc.sim.torpedo_family import loop_inputs, torpedo_noise
+from auvsmc.sim.torpedo_kernel import Guidance, State7, TorpedoPlant, rk4_step
 
 __all__ = ["EpisodeMemory", "TorpedoEpisode", "TorpedoStepInputs", "episode_sample"]
 
