@@ -166,17 +166,7 @@ def path_metrics(
     x = _series("x_n", x_n, time.size)
     y = _series("y_e", y_e, time.size)
     heading_error = _series("psi", psi, time.size) - _series("psi_d", psi_d, time.size)
-    if leg is None:
-        if switching_radius is None:
-            raise InputError("leg: not given, so switching_radius is needed to replay it")
-        legs = replay_legs(wp, x, y, switching_radius)
-    else:
-        legs = np.asarray(leg)
-        if legs.shape != time.shape or not np.issubdtype(legs.dtype, np.integer):
-            raise InputError(f"leg: must be an integer array of the length of t, {time.size}")
-        if legs.min() < 0 or legs.max() > n - 1:
-            raise InputError(f"leg: every index must be in 0..{n - 1}")
-        legs = legs.astype(np.int64)
+    legs = _legs(wp, x, y, time.size, leg, switching_radius)
     cte, along = _track(wp, x, y, legs)
 
     out: dict[str, float] = {}
@@ -189,14 +179,44 @@ def path_metrics(
         later = np.flatnonzero(legs >= j)
         out[f"t_wp{j}"] = float(time[later[0]]) if later.size else math.nan
 
-    lengths = np.hypot(*np.diff(wp, axis=0).T)
-    start = np.concatenate([[0.0], np.cumsum(lengths)])
-    k = int(legs[-1])
-    covered = max(along[-1], 0.0)
-    covered = min(covered, lengths[k]) if k < n - 1 else covered
-    out["path_length"] = float(start[-1])
-    out["along_track"] = float(start[k] + covered)
-    out["progress"] = min(out["along_track"] / out["path_length"], 1.0)
-    out["complete"] = 1.0 if k == n - 1 else 0.0
+    out.update(_progress(wp, int(legs[-1]), float(along[-1])))
     out["t_complete"] = out[f"t_wp{n - 1}"]
     return out
+
+
+def _legs(
+    wp: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    size: int,
+    leg: ArrayLike | None,
+    switching_radius: float | None,
+) -> NDArray[np.int64]:
+    # The logged leg index, checked, or the replayed one.
+    n = wp.shape[0]
+    if leg is None:
+        if switching_radius is None:
+            raise InputError("leg: not given, so switching_radius is needed to replay it")
+        return replay_legs(wp, x, y, switching_radius)
+    legs = np.asarray(leg)
+    if legs.shape != (size,) or not np.issubdtype(legs.dtype, np.integer):
+        raise InputError(f"leg: must be an integer array of the length of t, {size}")
+    if legs.min() < 0 or legs.max() > n - 1:
+        raise InputError(f"leg: every index must be in 0..{n - 1}")
+    return legs.astype(np.int64)
+
+
+def _progress(wp: NDArray[np.float64], k: int, along: float) -> dict[str, float]:
+    # Distance covered along the path at the last sample (on leg k, `along` into it).
+    n = wp.shape[0]
+    lengths = np.hypot(*np.diff(wp, axis=0).T)
+    start = np.concatenate([[0.0], np.cumsum(lengths)])
+    covered = max(along, 0.0)
+    covered = min(covered, lengths[k]) if k < n - 1 else covered
+    along_track = float(start[k] + covered)
+    return {
+        "path_length": float(start[-1]),
+        "along_track": along_track,
+        "progress": min(along_track / float(start[-1]), 1.0),
+        "complete": 1.0 if k == n - 1 else 0.0,
+    }
