@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import SlidingModeController
-from auvsmc.control.guidance import guidance_step, path_complete, reference_model_step
+from auvsmc.control.guidance import path_complete
 from auvsmc.control.heading import AutopilotState
 from auvsmc.errors import InputError, InputTypeError, NonFiniteControlError, SingularControlError
 from auvsmc.interfaces.arguments import check_finite, is_number
@@ -55,6 +55,8 @@ from auvsmc.sim.torpedo_kernel import (
     Guidance,
     HeadingLaw,
     autopilot_command,
+    guide,
+    next_reference,
 )
 
 __all__ = [
@@ -123,17 +125,7 @@ def heading_realtime_step(
     v, r, psi = measurement[1], measurement[2], measurement[5]
     north, east = measurement[3], measurement[4]
     leg = int(memory[LEG])
-    psi_target, g_rate, next_leg = guidance_step(
-        guidance.law,
-        guidance.waypoints,
-        leg,
-        north,
-        east,
-        guidance.lookahead,
-        guidance.gain,
-        guidance.switching_radius,
-        memory[G_STATE],
-    )
+    psi_target, g_rate, next_leg = guide(guidance, leg, north, east, memory[G_STATE])
     ref = (memory[PSI_D], memory[R_D], memory[A_D])
     ap = AutopilotState(memory[E_INT], memory[AP_PSI_D], memory[AP_R_D], memory[AP_A_D])
     s, cmd, rate0, z_rate, next_ap = autopilot_command(
@@ -149,7 +141,7 @@ def heading_realtime_step(
     c0 = memory[C0] + ts * rate0
     z = memory[Z] + ts * z_rate
     g_state = memory[G_STATE] + ts * g_rate
-    nxt = reference_model_step(ref, psi_target, guidance.omega_n, guidance.zeta, guidance.r_max, ts)
+    nxt = next_reference(guidance, ref, psi_target, ts)
     finite = (
         math.isfinite(command)
         and math.isfinite(held)

@@ -34,6 +34,7 @@ __all__ = [
     "SampleSetup",
     "StagePlant",
     "State",
+    "axpy7",
     "integrate_sample",
     "measure",
     "plant_only",
@@ -60,7 +61,8 @@ NoiseSample = tuple[float, float, float, float, float]
 
 
 @jit_inline
-def _axpy7(z: PlantState, a: float, k: PlantState) -> PlantState:
+def axpy7(z: PlantState, a: float, k: PlantState) -> PlantState:
+    """``z + a k`` of two 7-tuples (an RK4 stage of a 7-entry state)."""
     return (
         z[0] + a * k[0],
         z[1] + a * k[1],
@@ -278,8 +280,8 @@ def integrate_sample(
             kst7 = _derivative(
                 table, ref_table, row + 2 * j + _RK_HALF_STEPS[stage], ys, held, noise, law, plant
             )
-            acc7 = _axpy7(acc7, _RK_WEIGHTS[stage], kst7)
+            acc7 = axpy7(acc7, _RK_WEIGHTS[stage], kst7)
             if stage < 3:
-                ys = _axpy7(y, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst7)
-        y = _axpy7(y, h / 6.0, acc7)
+                ys = axpy7(y, 0.5 * h * _RK_HALF_STEPS[stage + 1], kst7)
+        y = axpy7(y, h / 6.0, acc7)
     return (y[0], y[1], y[2], y[3], y[4], y[5], y[6], z[7], z[8])

@@ -34,13 +34,20 @@ from numpy.typing import NDArray
 
 from auvsmc._jit import interpreted, jit
 from auvsmc.control.controllers import controller
-from auvsmc.control.guidance import guidance_step, reference_model_step, wrap_angle
+from auvsmc.control.guidance import wrap_angle
 from auvsmc.model.torpedo_scenario import TorpedoScenario
 from auvsmc.sim.families import Episode
 from auvsmc.sim.kernel_inputs import LimitInputs
 from auvsmc.sim.rudders import one_rudder
 from auvsmc.sim.torpedo_family import loop_inputs, torpedo_noise
-from auvsmc.sim.torpedo_kernel import Guidance, State7, TorpedoPlant, rk4_step
+from auvsmc.sim.torpedo_kernel import (
+    Guidance,
+    State7,
+    TorpedoPlant,
+    guide,
+    next_reference,
+    rk4_step,
+)
 
 __all__ = ["EpisodeMemory", "TorpedoEpisode", "TorpedoStepInputs", "episode_sample"]
 
@@ -108,21 +115,10 @@ def episode_sample(
     """
     guidance, plant, limits, ts, n_sub = inputs
     x = memory.x
-    psi_target, g_rate, next_leg = guidance_step(
-        guidance.law,
-        guidance.waypoints,
-        memory.leg,
-        x[3] + noise[2],
-        x[4] + noise[3],
-        guidance.lookahead,
-        guidance.gain,
-        guidance.switching_radius,
-        memory.g_state,
-    )
+    north, east = x[3] + noise[2], x[4] + noise[3]
+    psi_target, g_rate, next_leg = guide(guidance, memory.leg, north, east, memory.g_state)
     held, _, _ = one_rudder(command, k, queue, 0, limits, memory.previous, x[6], ts)
-    ref = reference_model_step(
-        memory.ref, psi_target, guidance.omega_n, guidance.zeta, guidance.r_max, ts
-    )
+    ref = next_reference(guidance, memory.ref, psi_target, ts)
     h = ts / n_sub
     for _ in range(n_sub):
         x = rk4_step(x, held, plant, h)

@@ -50,6 +50,7 @@ from auvsmc.model.torpedo_dynamics import torpedo_derivative
 from auvsmc.sim.kernel import params_tuple
 from auvsmc.sim.kernel_inputs import LimitInputs
 from auvsmc.sim.rudders import one_rudder
+from auvsmc.sim.sample_step import axpy7
 
 __all__ = [
     "AUTOPILOTS",
@@ -68,6 +69,8 @@ __all__ = [
     "TorpedoPlant",
     "TorpedoTimes",
     "autopilot_command",
+    "guide",
+    "next_reference",
     "rk4_step",
     "torpedo_loop",
 ]
@@ -164,24 +167,11 @@ def _derivative7(x: State7, held: float, plant: TorpedoPlant) -> State7:
 
 
 @jit_inline
-def _axpy(x: State7, a: float, k: State7) -> State7:
-    return (
-        x[0] + a * k[0],
-        x[1] + a * k[1],
-        x[2] + a * k[2],
-        x[3] + a * k[3],
-        x[4] + a * k[4],
-        x[5] + a * k[5],
-        x[6] + a * k[6],
-    )
-
-
-@jit_inline
 def rk4_step(x: State7, held: float, plant: TorpedoPlant, h: float) -> State7:
     k1 = _derivative7(x, held, plant)
-    k2 = _derivative7(_axpy(x, 0.5 * h, k1), held, plant)
-    k3 = _derivative7(_axpy(x, 0.5 * h, k2), held, plant)
-    k4 = _derivative7(_axpy(x, h, k3), held, plant)
+    k2 = _derivative7(axpy7(x, 0.5 * h, k1), held, plant)
+    k3 = _derivative7(axpy7(x, 0.5 * h, k2), held, plant)
+    k4 = _derivative7(axpy7(x, h, k3), held, plant)
     k = (
         k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0],
         k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1],
@@ -191,7 +181,36 @@ def rk4_step(x: State7, held: float, plant: TorpedoPlant, h: float) -> State7:
         k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5],
         k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6],
     )
-    return _axpy(x, h / 6.0, k)
+    return axpy7(x, h / 6.0, k)
+
+
+@jit_inline
+def guide(
+    guidance: Guidance, leg: int, north: float, east: float, state: float
+) -> tuple[float, float, int]:
+    """The guidance law on the active leg at the measured position, then the leg switch:
+    ``(psi_target, state', next_leg)`` (:func:`~auvsmc.control.guidance.guidance_step`)."""
+    return guidance_step(
+        guidance.law,
+        guidance.waypoints,
+        leg,
+        north,
+        east,
+        guidance.lookahead,
+        guidance.gain,
+        guidance.switching_radius,
+        state,
+    )
+
+
+@jit_inline
+def next_reference(
+    guidance: Guidance, ref: tuple[float, float, float], psi_target: float, ts: float
+) -> tuple[float, float, float]:
+    """The reference model's ``(psi_d, r_d, r_d')`` one sample on, towards ``psi_target``."""
+    return reference_model_step(
+        ref, psi_target, guidance.omega_n, guidance.zeta, guidance.r_max, ts
+    )
 
 
 @jit_inline
@@ -275,17 +294,7 @@ def torpedo_loop(
         noise = times.noise[k]
         north, east = x[3] + noise[2], x[4] + noise[3]
         measured = (x[1], x[2] + noise[0], x[5] + noise[1])
-        psi_target, g_rate, next_leg = guidance_step(
-            guidance.law,
-            guidance.waypoints,
-            leg,
-            north,
-            east,
-            guidance.lookahead,
-            guidance.gain,
-            guidance.switching_radius,
-            g_state,
-        )
+        psi_target, g_rate, next_leg = guide(guidance, leg, north, east, g_state)
         s, cmd, rate0, z_rate, next_ap = autopilot_command(
             law, baselines, measured, ref, psi_target, (z, c0, ap), times.ts
         )
@@ -312,9 +321,7 @@ def torpedo_loop(
         g_state += times.ts * g_rate
         leg = next_leg
         ap = next_ap
-        ref = reference_model_step(
-            ref, psi_target, guidance.omega_n, guidance.zeta, guidance.r_max, times.ts
-        )
+        ref = next_reference(guidance, ref, psi_target, times.ts)
         for _ in range(times.n_sub):
             x = rk4_step(x, held, plant, h)
         big = max(abs(x[0]), abs(x[1]), abs(x[2]), abs(x[3]), abs(x[4]), abs(c0))
