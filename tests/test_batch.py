@@ -18,10 +18,20 @@ from auvsmc.sim.metrics import summary
 SHORT = auvsmc.paper_scenario(duration=1.0)
 
 
-def test_rows_match_single_runs() -> None:
+@pytest.mark.parametrize("engine", ["scalar", "lanes"])
+def test_rows_match_single_runs(engine: str) -> None:
+    # The scalar engine's rows are the single runs' summaries to the bit; the lane engine's
+    # sum the same samples in another order (tests/test_lanes.py): 1e-10.
     controllers = [auvsmc.controller("asmc"), auvsmc.controller("bartoszewicz-2")]
     scenarios = [SHORT, auvsmc.paper_scenario(duration=1.0, noise=False)]
-    frame = auvsmc.simulate_many(scenarios, controllers, seeds=[3, 5], workers=1)
+    frame = auvsmc.simulate_many(
+        scenarios,
+        controllers,
+        seeds=[3, 5],
+        workers=1,
+        engine=engine,  # type: ignore[arg-type]
+    )
+    rel = 0.0 if engine == "scalar" else 1e-10
     assert len(frame) == 2 * 2 * 2
     assert list(frame["run"]) == list(range(8))
     expected = [(si, c.display_name, seed) for si in (0, 1) for c in controllers for seed in (3, 5)]
@@ -36,9 +46,12 @@ def test_rows_match_single_runs() -> None:
         )
         for key, value in single.items():
             got = getattr(row, key)
-            assert got == value or (
-                isinstance(value, float) and math.isnan(value) and math.isnan(got)
-            ), key
+            if isinstance(value, str) or not rel:
+                assert got == value or (
+                    isinstance(value, float) and math.isnan(value) and math.isnan(got)
+                ), key
+            else:
+                assert got == pytest.approx(value, rel=rel, abs=1e-14, nan_ok=True), key
 
 
 def test_bit_identical_whatever_the_workers() -> None:

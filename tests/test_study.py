@@ -228,10 +228,12 @@ def test_study_refuses_unknown_controllers_and_bad_counts():
 # --- running -----------------------------------------------------------------------------------
 
 
-def test_a_row_is_the_run_it_describes(tmp_path):
-    """Rebuild one run from its row with the models directly, and compare every metric."""
+@pytest.mark.parametrize("engine", ["scalar", "lanes"])
+def test_a_row_is_the_run_it_describes(engine, tmp_path):
+    """Rebuild one run from its row with the models directly, and compare every metric: to
+    the bit on the scalar engine, to 1e-10 on lanes (their sums, tests/test_lanes.py)."""
     study = _study(runs=3)
-    run_study(study, tmp_path / "r.parquet", workers=1)
+    run_study(study, tmp_path / "r.parquet", workers=1, engine=engine)
     frame = read_results(tmp_path / "r.parquet")
     assert len(frame) == study.n_runs and frame["run"].tolist() == list(range(study.n_runs))
     spec = loads(UNCERTAIN)
@@ -248,6 +250,9 @@ def test_a_row_is_the_run_it_describes(tmp_path):
         res = simulate(scenario, ctrl, seed=int(row["noise_seed"]))
         expected = spec.metrics.summary(res)
         for key, value in expected.items():
+            if engine == "lanes" and isinstance(value, float) and math.isfinite(value):
+                assert row[key] == pytest.approx(value, rel=1e-10, abs=1e-14), key
+                continue
             assert row[key] == value or (
                 isinstance(value, float) and math.isnan(value) and math.isnan(row[key])
             ), key

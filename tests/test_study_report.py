@@ -110,7 +110,9 @@ def test_simulate_many_takes_the_metric_windows():
     windows = MetricSettings(steady_start=2.0, chattering_start=2.0)
     frame = auvsmc.simulate_many(short, ctrl, seeds=1, workers=1, metrics=windows)
     expected = windows.summary(auvsmc.simulate(short, ctrl, seed=0))
-    assert frame["rms_y"].iloc[0] == expected["rms_y"] and np.isfinite(expected["rms_y"])
+    # The lane engine sums what summary() reduces: equal to 1e-10 (tests/test_lanes.py).
+    assert frame["rms_y"].iloc[0] == pytest.approx(expected["rms_y"], rel=1e-10)
+    assert np.isfinite(expected["rms_y"])
 
 
 def test_set_accepts_a_scalar_for_a_pair_as_the_file_does(tmp_path):
@@ -128,27 +130,35 @@ def test_set_accepts_a_scalar_for_a_pair_as_the_file_does(tmp_path):
     again = auvsmc.simulate(
         spec.scenario, auvsmc.controller("blc", k=(8.0, 8.0)), seed=int(row["noise_seed"])
     )
-    assert row["rms_y"] == spec.metrics.summary(again)["rms_y"] and res.status == "ok"
+    assert row["rms_y"] == pytest.approx(spec.metrics.summary(again)["rms_y"], rel=1e-10)
+    assert res.status == "ok"
     assert one.paths == ("controllers.blc.k.0",)
 
 
-def test_a_sweep_of_one_controllers_parameter_runs_the_others_once(monkeypatch, tmp_path):
+@pytest.mark.parametrize("engine", ["scalar", "lanes"])
+def test_a_sweep_of_one_controllers_parameter_runs_the_others_once(engine, monkeypatch, tmp_path):
     from auvsmc.files.sections import parse_set
     from auvsmc.studies import chunks
 
     calls = []
     real = chunks.simulate
+    real_lanes = chunks.run_lanes
 
     def counting(scenario, ctrl, **kwargs):
         calls.append(ctrl.display_name)
         return real(scenario, ctrl, **kwargs)
 
+    def counting_lanes(runs, *args):
+        calls.extend(run.controller.display_name for run in runs)
+        return real_lanes(runs, *args)
+
     monkeypatch.setattr(chunks, "simulate", counting)
+    monkeypatch.setattr(chunks, "run_lanes", counting_lanes)
     spec = loads(FILE)
     axis = parse_set("controllers.blc.phi=0.05,0.1,0.2", spec.document(), spec.controllers)
     study = Study(spec, runs=2, axes=[axis])
     out = tmp_path / "d.parquet"
-    run_study(study, out, workers=1)
+    run_study(study, out, workers=1, engine=engine)
     frame = read_results(out)
     assert len(frame) == 2 * 3 * 2  # every row is there
     asmc_calls = [c for c in calls if "ASMC" in c.upper()]
@@ -162,9 +172,10 @@ def test_a_sweep_of_one_controllers_parameter_runs_the_others_once(monkeypatch, 
         update={"initial_state": sc.initial_state.model_copy(update={"y": row["initial_state.y"]})}
     )
     res = real(scenario, auvsmc.controller("asmc"), seed=int(row["noise_seed"]))
-    assert row["rms_y"] == spec.metrics.summary(res)["rms_y"]
+    expected = spec.metrics.summary(res)["rms_y"]
+    assert row["rms_y"] == pytest.approx(expected, rel=0 if engine == "scalar" else 1e-10)
     one_by_one = tmp_path / "one.parquet"  # chunks of one run: nothing to copy, all computed
-    run_study(study, one_by_one, workers=1, chunk_size=1)
+    run_study(study, one_by_one, workers=1, chunk_size=1, engine=engine)
     pd.testing.assert_frame_equal(read_results(one_by_one), frame)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -37,7 +38,7 @@ from auvsmc.cli.options import ALLOW_IMPORT, FORMATS, OUT_DIR, OVERWRITE, STYLE
 from auvsmc.cli.study_plan import StudyOptions, plan_study
 from auvsmc.cli.study_tables import failures_table, ranking_table, study_table
 from auvsmc.errors import AuvsmcError
-from auvsmc.sim.defaults import CHUNK_SIZE
+from auvsmc.sim.defaults import CHUNK_SIZE, DEFAULT_LANES
 
 __all__ = ["StudyOptions", "montecarlo", "report", "sweep"]
 
@@ -78,6 +79,8 @@ def _execute(
     options: dict[str, Any] = {
         "workers": opts.workers,
         "chunk_size": opts.chunk_size,
+        "engine": opts.engine,
+        "lanes": opts.lanes,
         "resume": opts.resume,
         "force": opts.force,
         "trajectories": opts.trajectory_store,
@@ -193,6 +196,23 @@ _DASK = Annotated[
     ),
 ]
 _CHUNK = Annotated[int, typer.Option(help="Runs per task.")]
+
+
+class EngineChoice(StrEnum):
+    """``--engine``: the lane engine for metric-only runs, or every run on its own."""
+
+    lanes = "lanes"
+    scalar = "scalar"
+
+
+_ENGINE = Annotated[
+    EngineChoice,
+    typer.Option(
+        help="lanes: the paper's runs with built-in laws and ideal rudders, LANES at a time, "
+        "their metrics in the loop; scalar: every run on its own (tables agree to 1e-10)."
+    ),
+]
+_LANES = Annotated[int, typer.Option(help="Runs per lane batch (--engine lanes).")]
 _RESUME = Annotated[bool, typer.Option(help="Continue the study in OUT: run only what is missing.")]
 _FORCE = Annotated[bool, typer.Option(help="Replace existing results.")]
 _TRAJ = Annotated[
@@ -228,6 +248,8 @@ def montecarlo(
     workers: _WORKERS = None,
     dask: _DASK = None,
     chunk_size: _CHUNK = CHUNK_SIZE,
+    engine: _ENGINE = EngineChoice.lanes,
+    lanes: _LANES = DEFAULT_LANES,
     resume: _RESUME = False,
     force: _FORCE = False,
     trajectories: _TRAJ = None,
@@ -250,6 +272,8 @@ def montecarlo(
             workers=workers,
             dask=dask,
             chunk_size=chunk_size,
+            engine=engine.value,
+            lanes=lanes,
             resume=resume,
             force=force,
             trajectories=trajectories,
@@ -284,6 +308,8 @@ def sweep(
     workers: _WORKERS = None,
     dask: _DASK = None,
     chunk_size: _CHUNK = CHUNK_SIZE,
+    engine: _ENGINE = EngineChoice.lanes,
+    lanes: _LANES = DEFAULT_LANES,
     resume: _RESUME = False,
     force: _FORCE = False,
     trajectories: _TRAJ = None,
@@ -305,6 +331,8 @@ def sweep(
             workers=workers,
             dask=dask,
             chunk_size=chunk_size,
+            engine=engine.value,
+            lanes=lanes,
             resume=resume,
             force=force,
             trajectories=trajectories,

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from auvsmc.cli.common import UserError, load_file
-from auvsmc.sim.defaults import CHUNK_SIZE
+from auvsmc.sim.defaults import CHUNK_SIZE, DEFAULT_LANES
 
 __all__ = ["StudyOptions", "plan_study"]
 
@@ -63,6 +63,9 @@ class StudyOptions:
     workers: int | None = None
     dask: str | None = None
     chunk_size: int = CHUNK_SIZE
+    #: ``--engine`` and ``--lanes`` (:func:`auvsmc.studies.runner.run_study`'s).
+    engine: str = "lanes"
+    lanes: int = DEFAULT_LANES
     resume: bool = False
     force: bool = False
     trajectories: str | None = None
@@ -96,6 +99,8 @@ class StudyOptions:
             raise UserError(f"--workers: must be >= 1, got {self.workers}")
         if self.chunk_size < 1:
             raise UserError(f"--chunk-size: must be >= 1, got {self.chunk_size}")
+        if self.lanes < 1:
+            raise UserError(f"--lanes: must be >= 1, got {self.lanes}")
         self.limits()
 
 

@@ -19,13 +19,14 @@ import os
 import signal
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.errors import InputError, InputTypeError
 from auvsmc.model.scenario import Scenario
-from auvsmc.sim.defaults import CHUNK_SIZE
+from auvsmc.sim.defaults import CHUNK_SIZE, DEFAULT_LANES
 from auvsmc.sim.engine import simulate
+from auvsmc.sim.lanes import LaneRun, MetricRow, lane_ready, run_lanes
 from auvsmc.sim.metrics import MetricSettings, summary
 from auvsmc.sim.pool_lifetime import POOL_OWNER, arm_worker
 from auvsmc.sim.result import SimulationResult
@@ -36,6 +37,9 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CHUNK_SIZE",
+    "DEFAULT_LANES",
+    "BatchEngine",
+    "check_engine",
     "check_parallelism",
     "gc_paused",
     "ignore_interrupts",
@@ -53,6 +57,20 @@ def _is_integer(value: object) -> bool:
     # An integer (Python's or numpy's), not a bool: 1.5 or True as a count or a seed is a
     # caller's mistake, not something to round.
     return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def check_engine(engine: object, lanes: object) -> None:
+    """Check a batch engine's name and its lanes per batch.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument and its allowed values.
+    """
+    if engine not in ("lanes", "scalar"):
+        raise InputError(f"engine: must be 'lanes' or 'scalar', got {engine!r}")
+    if not (_is_integer(lanes) and lanes >= 1):  # type: ignore[operator]
+        raise InputError(f"lanes: must be a positive integer, got {lanes!r}")
 
 
 def check_parallelism(workers: int | None, chunk_size: int) -> None:
@@ -269,31 +287,55 @@ def _drive(
 
 #: One run of simulate_many: (run id, scenario index, controller index, seed).
 _Run = tuple[int, int, int, int]
-#: What every chunk of simulate_many needs: scenarios, controllers, windows, keep results.
-_Context = tuple[list[Scenario], list[SlidingModeController], MetricSettings | None, bool]
+#: What every chunk of simulate_many needs: scenarios, controllers, windows, keep results,
+#: the engine ("lanes" or "scalar") and the lanes per batch.
+_Context = tuple[list[Scenario], list[SlidingModeController], MetricSettings | None, bool, str, int]
+#: The engines of :func:`simulate_many` and the studies: the lane engine for metric-only
+#: runs a lane can hold (:mod:`auvsmc.sim.lanes`), or every run on its own.
+BatchEngine = Literal["lanes", "scalar"]
 
 
 def _run_chunk(
     context: _Context, runs: Sequence[_Run]
 ) -> list[tuple[int, dict[str, Any], SimulationResult | None]]:
-    scenarios, controllers, metrics, trajectories = context
-    out = []
+    scenarios, controllers, metrics, trajectories, engine, lanes = context
+    out: list[tuple[int, dict[str, Any], SimulationResult | None]] = []
     workspace = None if trajectories else Workspace()
+    on_lanes = [
+        run
+        for run in runs
+        if engine == "lanes"
+        and not trajectories
+        and lane_ready(scenarios[run[1]], controllers[run[2]])
+    ]
     with gc_paused():
+        lane_rows = run_lanes(
+            [LaneRun(scenarios[si], controllers[ci], seed) for _, si, ci, seed in on_lanes],
+            metrics,
+            lanes,
+        )
+        for (run, si, ci, seed), result in zip(on_lanes, lane_rows, strict=True):
+            head = _head(run, si, controllers[ci], seed)
+            out.append((run, {**head, **result.metrics, **_tail(result)}, None))
+        on_lane_ids = {run[0] for run in on_lanes}
         for run, si, ci, seed in runs:
+            if run in on_lane_ids:
+                continue
             ctrl = controllers[ci]
             res = simulate(scenarios[si], ctrl, seed=seed, workspace=workspace)
-            row: dict[str, Any] = {
-                "run": run,
-                "scenario": si,
-                "controller": ctrl.display_name,
-                "seed": seed,
-            }
+            row = _head(run, si, ctrl, seed)
             row.update(summary(res) if metrics is None else metrics.summary(res))
-            row["message"] = res.message
-            row["failure_time"] = res.failure_time
+            row.update(_tail(res))
             out.append((run, row, res if trajectories else None))
     return out
+
+
+def _head(run: int, si: int, ctrl: SlidingModeController, seed: int) -> dict[str, Any]:
+    return {"run": run, "scenario": si, "controller": ctrl.display_name, "seed": seed}
+
+
+def _tail(result: SimulationResult | MetricRow) -> dict[str, Any]:
+    return {"message": result.message, "failure_time": result.failure_time}
 
 
 def simulate_many(
@@ -304,6 +346,8 @@ def simulate_many(
     trajectories: bool = False,
     chunk_size: int = CHUNK_SIZE,
     metrics: MetricSettings | None = None,
+    engine: BatchEngine = "lanes",
+    lanes: int = DEFAULT_LANES,
 ) -> pd.DataFrame:
     """Run every scenario with every controller and every seed; one metrics row per run.
 
@@ -328,6 +372,14 @@ def simulate_many(
         Metric windows and tolerances (a scenario file's ``[metrics]``); ``None``: SPEC §6's
         defaults (RMS over ``[15, T]``, chattering over ``[12, T]``), which are empty for a
         run shorter than 12 s: give ``MetricSettings(steady_start=..., chattering_start=...)``.
+    engine : {"lanes", "scalar"}
+        ``lanes`` (default): the runs whose signals are not kept and that a lane can hold
+        (:func:`auvsmc.sim.lanes.lane_ready`: the paper's vehicle with a built-in law and ideal
+        rudders) run ``lanes`` at a time on the lane engine, their metrics accumulated in the
+        loop; every other run, and every run with ``scalar``, runs with
+        :func:`auvsmc.simulate`. The two agree to 1e-10 (tests), not to the bit.
+    lanes : int
+        Runs per lane batch (docs/performance.md has the measured sweep).
 
     Notes
     -----
@@ -347,6 +399,7 @@ def simulate_many(
     controller_list = _as_list(controllers, SlidingModeController, "controllers")
     seed_list = _seeds(seeds)
     check_parallelism(workers, chunk_size)
+    check_engine(engine, lanes)
     if metrics is not None and not isinstance(metrics, MetricSettings):
         raise InputTypeError(f"metrics: expected MetricSettings, got {type(metrics).__name__}")
     runs: list[_Run] = [
@@ -360,7 +413,7 @@ def simulate_many(
     ]
     chunks = [runs[i : i + chunk_size] for i in range(0, len(runs), chunk_size)]
     results: list[tuple[int, dict[str, Any], SimulationResult | None]] = []
-    context: _Context = (scenario_list, controller_list, metrics, trajectories)
+    context: _Context = (scenario_list, controller_list, metrics, trajectories, engine, lanes)
     run_chunks(_run_chunk, context, chunks, results.extend, n_chunks=len(chunks), workers=workers)
     results.sort(key=lambda item: item[0])
     import pandas as pd  # here, not with ``import auvsmc`` (about half a second)

@@ -28,6 +28,7 @@ from auvsmc.sim.workspace import Workspace
 __all__ = [
     "PackedRun",
     "Workspace",
+    "check_run",
     "kernel_limits",
     "measurement_noise",
     "pack_run",
@@ -88,12 +89,12 @@ def simulate(
     ('ok', 20001, 20.0)
     """
     family = family_of(scenario)
-    use_python = _check_run(family, scenario, controller, engine)
+    use_python = check_run(family, scenario, controller, engine)
     request = RunRequest(scenario, controller, seed_sequence(seed), workspace, use_python)
     return family.run(request)
 
 
-def _check_run(
+def check_run(
     family: Family, scenario: Any, controller: SlidingModeController, engine: Engine
 ) -> bool:
     """Validate the arguments of :func:`simulate`, warn about the sampling; True: interpreted."""

@@ -25,6 +25,7 @@ __all__ = [
     "HighFrequencyContent",
     "MetricSettings",
     "adaptive_gain",
+    "band_content",
     "chattering_index",
     "control_effort",
     "convergence_time",
@@ -34,6 +35,7 @@ __all__ = [
     "ise",
     "itae",
     "noise_sensitivity",
+    "periodogram",
     "reaching_time",
     "rms",
     "summary",
@@ -261,16 +263,23 @@ def _spectrum(
     m = _window(res, window)
     d = _rudder(res, rudder)[m]
     t = res["t"][m]
-    n = d.size
-    if n < 4:
+    if d.size < 4:
         return None
+    return periodogram(d, 1.0 / float(t[1] - t[0]))
+
+
+def periodogram(
+    d: NDArray[np.float64], fs: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    """``(freqs, psd, df)`` of :func:`_spectrum` for samples ``d`` at rate ``fs``, along the
+    last axis (one rudder window, or one row per run: the lane engine's batch)."""
     from scipy.fft import rfft, rfftfreq
 
-    fs = 1.0 / float(t[1] - t[0])
+    n = d.shape[-1]
     w = _hann(n)
-    psd = np.abs(rfft((d - d.mean()) * w)) ** 2 / (fs * float(np.dot(w, w)))
+    psd = np.abs(rfft((d - d.mean(axis=-1, keepdims=True)) * w)) ** 2 / (fs * float(np.dot(w, w)))
     # One-sided: double every bin but DC (and Nyquist for an even length).
-    psd[1 : n // 2 + 1 if n % 2 else n // 2] *= 2.0
+    psd[..., 1 : n // 2 + 1 if n % 2 else n // 2] *= 2.0
     freqs = rfftfreq(n, 1.0 / fs)
     return freqs, psd, fs / n
 
@@ -306,10 +315,19 @@ def _content(
 ) -> HighFrequencyContent:
     if spec is None:
         return HighFrequencyContent(math.nan, math.nan)
+    share, amplitude = band_content(spec, cutoff)
+    return HighFrequencyContent(float(share), float(amplitude))
+
+
+def band_content(
+    spec: tuple[NDArray[np.float64], NDArray[np.float64], float], cutoff: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The share of the power above ``cutoff`` and its RMS, per row of a :func:`periodogram`."""
     freqs, psd, df = spec
-    total = float(psd.sum())
-    high = float(psd[freqs > cutoff].sum())
-    return HighFrequencyContent(high / total if total > 0 else 0.0, math.sqrt(high * df))
+    total = psd.sum(axis=-1)
+    high = psd[..., freqs > cutoff].sum(axis=-1)
+    share = np.divide(high, total, out=np.zeros_like(total), where=total > 0)
+    return share, np.sqrt(high * df)
 
 
 def noise_sensitivity(

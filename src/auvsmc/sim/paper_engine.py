@@ -40,11 +40,15 @@ from auvsmc.sim.workspace import Workspace
 
 __all__ = [
     "PackedRun",
+    "StopRecord",
+    "fill_measurement_noise",
     "kernel_limits",
     "measurement_noise",
     "pack_run",
+    "run_outcome",
     "run_paper",
     "sampling_warnings",
+    "saturation_note",
 ]
 
 # The measurement model of the loop, run by numpy on whole signals (the same additions, so the
@@ -60,8 +64,17 @@ def measurement_noise(packed: PackedScenario, seed: SeedLike) -> NDArray[np.floa
     """
     # One contiguous row per channel (drawn and scaled in place), returned transposed.
     noise = np.zeros((5, packed.n_samples))
+    fill_measurement_noise(packed, seed, noise)
+    return noise.T
+
+
+def fill_measurement_noise(
+    packed: PackedScenario, seed: SeedLike, out: NDArray[np.float64]
+) -> None:
+    """:func:`measurement_noise` into ``out``, shape (5, N+1), zeros on entry (a lane's rows
+    of the lane engine's noise array)."""
     if not packed.noise_std.any():
-        return noise.T
+        return
     parent = seed_sequence(seed)
     for i, std in enumerate(packed.noise_std):
         if std > 0.0:
@@ -70,9 +83,8 @@ def measurement_noise(packed: PackedScenario, seed: SeedLike) -> NDArray[np.floa
             child = np.random.SeedSequence(
                 parent.entropy, spawn_key=(*parent.spawn_key, i), pool_size=parent.pool_size
             )
-            np.random.default_rng(child).standard_normal(packed.n_samples, out=noise[i])
-            noise[i] *= std
-    return noise.T
+            np.random.default_rng(child).standard_normal(packed.n_samples, out=out[i])
+            out[i] *= std
 
 
 def _python_kernel(ctrl: SlidingModeController) -> Any:
@@ -237,25 +249,63 @@ def _outcome(
 ) -> tuple[str, float | None, dict[str, float] | None, str]:
     """``(status, failure_time, failure_state, message)`` of the kernel's status ``code``.
 
-    ``x`` is the kernel's state array (its row ``last + 1`` holds a diverged state); ``t`` and
-    ``psi_m`` are read from ``signals``.
+    ``x`` is the kernel's state array (its row ``last + 1`` holds a diverged state); ``psi_m``
+    is read from ``signals``.
     """
-    t, psi_m = signals["t"], signals[PAPER_SPEC.measured("psi")]
+    psi_m = signals[PAPER_SPEC.measured("psi")]
+    return run_outcome(
+        label,
+        p,
+        StopRecord(
+            code,
+            last,
+            x[last],
+            x[last + 1] if code == STATUS_DIVERGED else x[last],
+            float(psi_m[-1]),
+            float(psi_m[-2]) if len(psi_m) > 1 else math.nan,
+        ),
+    )
+
+
+class StopRecord(NamedTuple):
+    """How a run ended, as its message needs it (the scalar kernel's arrays or a lane's)."""
+
+    #: The kernel's stop code.
+    code: int
+    #: Index of the last complete sample.
+    last: int
+    #: The state ``[v, r, psi, x_n, y]`` at the last sample.
+    x_last: NDArray[np.float64]
+    #: The diverged state after it (:data:`STATUS_DIVERGED`; else unused).
+    x_diverged: NDArray[np.float64]
+    #: The measured heading at the last sample and at the one before.
+    psi_m_last: float
+    psi_m_before: float
+
+
+def run_outcome(
+    label: str, p: PackedScenario, stop: StopRecord
+) -> tuple[str, float | None, dict[str, float] | None, str]:
+    """``(status, failure_time, failure_state, message)`` of a run's :class:`StopRecord`."""
+    code, last = stop.code, stop.last
+    t_last = float(last * p.ts)  # the result's t[-1], np.arange(m) * ts
     if code == STATUS_OK:
-        return "ok", None, None, f"{label}: reached t = {t[-1]:g}"
+        return "ok", None, None, f"{label}: reached t = {t_last:g}"
     if code == STATUS_DIVERGED:
         failure_time = float((last + 1) * p.ts)
-        state = {name: float(x[last + 1, i]) for i, name in enumerate(STATE_NAMES)}
+        state = {name: float(stop.x_diverged[i]) for i, name in enumerate(STATE_NAMES)}
         return (
             "diverged",
             failure_time,
             state,
             f"{label}: diverged at t = {failure_time:g}: state not finite or beyond "
-            f"{p.divergence_bound:g}; state {_listing(state)}; samples up to t = {t[-1]:g} kept",
+            f"{p.divergence_bound:g}; state {_listing(state)}; samples up to t = {t_last:g} "
+            "kept",
         )
-    failure_time = float(t[-1])
-    state = {name: float(x[last, i]) for i, name in enumerate(STATE_NAMES)}
-    if not math.isfinite(float(psi_m[-1])):
+    failure_time = t_last
+    state = {name: float(stop.x_last[i]) for i, name in enumerate(STATE_NAMES)}
+    psi_m = stop.psi_m_last
+    if not math.isfinite(psi_m):
         # cos of a non-finite measured heading is NaN, which the |cos| check catches: the
         # measurement (state plus noise) diverged, B_n is not the problem.
         return (
@@ -263,19 +313,17 @@ def _outcome(
             failure_time,
             state,
             f"{label}: diverged at t = {failure_time:g}: measured heading psi_m = "
-            f"{float(psi_m[-1])} is not finite; state {_listing(state)}; samples up to "
-            f"t = {t[-1]:g} kept",
+            f"{psi_m} is not finite; state {_listing(state)}; samples up to "
+            f"t = {t_last:g} kept",
         )
     if code == STATUS_SINGULAR_COS:
         # The code says which check fired; the value is shown for the reader.
-        cos_psi = abs(math.cos(float(psi_m[-1])))
-        reason = (
-            f"|cos psi_m| = {cos_psi:.6g} < {p.singular_tol:g} at psi_m = {float(psi_m[-1]):.6g}"
-        )
+        cos_psi = abs(math.cos(psi_m))
+        reason = f"|cos psi_m| = {cos_psi:.6g} < {p.singular_tol:g} at psi_m = {psi_m:.6g}"
     else:
         reason = (
             f"cos psi_m changed sign since t = {failure_time - p.ts:g} (psi_m "
-            f"{float(psi_m[-2]):.6g} -> {float(psi_m[-1]):.6g} crossed +-pi/2)"
+            f"{stop.psi_m_before:.6g} -> {psi_m:.6g} crossed +-pi/2)"
         )
     return (
         "singular",
@@ -294,7 +342,11 @@ def _saturation_note(saturated: NDArray[np.float64]) -> str:
     """The message's warning when a rudder sits at a limit for most of the run (else empty)."""
     if saturated.shape[0] == 0:
         return ""
-    share = saturated.mean(axis=0)
+    return saturation_note(saturated.mean(axis=0))
+
+
+def saturation_note(share: NDArray[np.float64]) -> str:
+    """:func:`_saturation_note` of each rudder's share of samples at a limit."""
     rudders = [
         f"{name} {100 * value:.0f} %"
         for name, value in zip(PAPER_SPEC.inputs, share, strict=True)

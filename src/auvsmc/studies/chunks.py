@@ -28,8 +28,10 @@ from auvsmc.model.plant import PAPER_SPEC
 from auvsmc.model.scenario import Scenario
 from auvsmc.model.spec import spec_of
 from auvsmc.sim.batch import gc_paused
+from auvsmc.sim.defaults import DEFAULT_LANES
 from auvsmc.sim.engine import simulate
 from auvsmc.sim.families import family_named
+from auvsmc.sim.lanes import LaneRun, lane_ready, run_lanes
 from auvsmc.sim.metrics import MetricSettings, summary_columns
 from auvsmc.sim.result import SimulationResult
 from auvsmc.sim.workspace import Workspace
@@ -57,6 +59,10 @@ class ChunkContext:
     owners: Mapping[str, str | None]
     text_columns: frozenset[str] = field(default_factory=frozenset)
     keep: frozenset[int] = field(default_factory=frozenset)
+    #: ``lanes``: metric-only runs on the lane engine (:mod:`auvsmc.sim.lanes`), ``lanes``
+    #: at a time; ``scalar``: every run with :func:`auvsmc.simulate`.
+    engine: str = "lanes"
+    lanes: int = DEFAULT_LANES
 
 
 #: Scenarios built by this process, by study id and scenario values (a worker process runs
@@ -122,27 +128,76 @@ def run_chunk(
 
     A run whose values make an invalid scenario or controller is a row with status
     ``invalid``; an unexpected error in a run is a row with status ``error``. Neither stops
-    the chunk.
+    the chunk. With ``context.engine == "lanes"`` the runs a lane can hold (and whose signals
+    are not kept) run on the lane engine (:mod:`auvsmc.sim.lanes`), the others one by one.
     """
-    rows: list[dict[str, Any]] = []
+    rows: list[dict[str, Any] | None] = [None] * len(planned)
     kept: list[tuple[int, SimulationResult]] = []
     workspace = Workspace()
     # A controller's run depends only on the scenario values and its own parameters: at grid
     # points that differ only in another controller's parameters, its run is the same, so it
     # runs once and its row is copied (the table is the same either way).
-    done: dict[tuple[str, int, str], dict[str, Any]] = {}
+    done: dict[tuple[str, int, str], int] = {}
+    copies: list[tuple[int, int]] = []
+    on_lanes: list[tuple[int, dict[str, Any], LaneRun]] = []
     with gc_paused(), warnings.catch_warnings():
         # Sampling warnings are reported once by the caller, not once per run.
         warnings.simplefilter("ignore", SamplingWarning)
-        for item in planned:
+        for index, item in enumerate(planned):
             key = _depends_on(context, item)
             if key in done and item.run not in context.keep:
-                rows.append({**done[key], **_key_row(context, item)})
+                copies.append((index, done[key]))
                 continue
-            row = _run_one(context, item, workspace, kept)
-            done[key] = row
-            rows.append(row)
-    return rows, kept
+            done[key] = index
+            prepared = _prepare(context, item)
+            if isinstance(prepared, dict):
+                rows[index] = prepared
+                continue
+            head, scenario, ctrl = prepared
+            keep = item.run in context.keep
+            if context.engine == "lanes" and not keep and lane_ready(scenario, ctrl):
+                on_lanes.append((index, head, LaneRun(scenario, ctrl, item.noise_seed)))
+            else:
+                rows[index] = _run_scalar(head, scenario, ctrl, item, context, workspace, kept)
+        for index, row in _lane_rows(context, on_lanes):
+            rows[index] = row
+    for index, source in copies:
+        rows[index] = {**_filled(rows[source]), **_key_row(context, planned[index])}
+    return [_filled(row) for row in rows], kept
+
+
+def _filled(row: dict[str, Any] | None) -> dict[str, Any]:
+    assert row is not None  # every planned run has its row by now
+    return row
+
+
+def _lane_rows(
+    context: ChunkContext, on_lanes: Sequence[tuple[int, dict[str, Any], LaneRun]]
+) -> list[tuple[int, dict[str, Any]]]:
+    """The rows of the runs for the lane engine. Should a batch fail unexpectedly, its runs
+    go one by one on the scalar engine, where each error is its own run's row."""
+    if not on_lanes:
+        return []
+    try:
+        results = run_lanes([run for _, _, run in on_lanes], context.metrics, context.lanes)
+    except Exception:  # each run of the batch then gets its own row, error or not
+        workspace = Workspace()
+        return [
+            (index, _run_scalar(head, run.scenario, run.controller, None, context, workspace))
+            for index, head, run in on_lanes
+        ]
+    return [
+        (
+            index,
+            {
+                **head,
+                **result.metrics,
+                "message": result.message,
+                "failure_time": math.nan if result.failure_time is None else result.failure_time,
+            },
+        )
+        for (index, head, _), result in zip(on_lanes, results, strict=True)
+    ]
 
 
 def _depends_on(context: ChunkContext, item: PlannedRun) -> tuple[str, int, str]:
@@ -171,12 +226,10 @@ def _key_row(context: ChunkContext, item: PlannedRun) -> dict[str, Any]:
     return head
 
 
-def _run_one(
-    context: ChunkContext,
-    item: PlannedRun,
-    workspace: Workspace,
-    kept: list[tuple[int, SimulationResult]],
-) -> dict[str, Any]:
+def _prepare(
+    context: ChunkContext, item: PlannedRun
+) -> dict[str, Any] | tuple[dict[str, Any], Scenario, SlidingModeController]:
+    """A run's key row, scenario and controller; or its ``invalid`` row."""
     head = _key_row(context, item)
     scenario = _scenario(context, item.values)
     ctrl = controller_at(
@@ -189,15 +242,27 @@ def _run_one(
     if isinstance(scenario, str) or isinstance(ctrl, str):
         reason = "; ".join(x for x in (scenario, ctrl) if isinstance(x, str))
         return {**head, **_failed_row(context.doc, "invalid", f"invalid values: {reason}")}
-    keep = item.run in context.keep
+    return head, scenario, ctrl
+
+
+def _run_scalar(
+    head: dict[str, Any],
+    scenario: Any,
+    ctrl: SlidingModeController,
+    item: PlannedRun | None,
+    context: ChunkContext,
+    workspace: Workspace,
+    kept: list[tuple[int, SimulationResult]] | None = None,
+) -> dict[str, Any]:
+    """A run on the scalar engine: its row (``item`` None: a lane batch's run, never kept)."""
+    keep = item is not None and item.run in context.keep
+    seed = item.noise_seed if item is not None else head["noise_seed"]
     try:
-        result = simulate(
-            scenario, ctrl, seed=item.noise_seed, workspace=None if keep else workspace
-        )
+        result = simulate(scenario, ctrl, seed=seed, workspace=None if keep else workspace)
         metrics = context.metrics.summary(result)
     except Exception as exc:  # a study never stops for one run; the row says what happened
         return {**head, **_failed_row(context.doc, "error", f"{type(exc).__name__}: {exc}")}
-    if keep:
+    if keep and kept is not None and item is not None:
         kept.append((item.run, result))
     failure = result.failure_time
     return {

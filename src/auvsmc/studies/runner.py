@@ -22,7 +22,14 @@ from typing import Any
 from auvsmc.errors import InputError
 from auvsmc.io import exclusive_writer
 from auvsmc.provenance import provenance
-from auvsmc.sim.batch import CHUNK_SIZE, check_parallelism, run_chunks
+from auvsmc.sim.batch import (
+    CHUNK_SIZE,
+    DEFAULT_LANES,
+    BatchEngine,
+    check_engine,
+    check_parallelism,
+    run_chunks,
+)
 from auvsmc.sim.result import SimulationResult
 from auvsmc.studies.budget import Estimate, check_budget
 from auvsmc.studies.chunks import ChunkContext, run_chunk
@@ -148,6 +155,8 @@ def run_study(
     progress: Callable[[int, int], None] | None = None,
     max_pending: int | None = None,
     notice: Callable[[str], None] | None = None,
+    engine: BatchEngine = "lanes",
+    lanes: int = DEFAULT_LANES,
 ) -> StudyOutcome:
     """Run a study and store every finished chunk in ``out`` (a Parquet dataset directory).
 
@@ -173,6 +182,10 @@ def run_study(
         with each message about the stored results (default: standard error).
     max_pending : int, optional
         Chunks submitted ahead of the finished ones (default: twice the workers).
+    engine, lanes : {"lanes", "scalar"}, int
+        The runs' engine (:func:`auvsmc.sim.batch.simulate_many`'s): ``lanes`` runs the
+        metric-only runs a lane can hold ``lanes`` at a time. The table is bit-identical for
+        any number of workers and for resume with one engine; the two engines agree to 1e-10.
 
     Returns
     -------
@@ -197,6 +210,7 @@ def run_study(
         "max_disk": max_disk,
     }
     check_study_run(study, out, **options)
+    check_engine(engine, lanes)
     # The trajectory store is an output as the results are: one writer (and one study) only.
     # Checked again under the locks: the directories may have changed since.
     store_lock = exclusive_writer(trajectories) if trajectories and samples else nullcontext()
@@ -210,6 +224,7 @@ def run_study(
             progress=progress,
             max_pending=max_pending,
             notice=notice or (lambda text: print(f"auvsmc: {text}", file=sys.stderr)),
+            engine=(engine, lanes),
         )
 
 
@@ -222,6 +237,7 @@ def _run_locked(
     progress: Callable[[int, int], None] | None,
     max_pending: int | None,
     notice: Callable[[str], None],
+    engine: tuple[str, int],
 ) -> StudyOutcome:
     """The body of :func:`run_study`, with the writer lock held."""
     definition, total, resume = study.definition, study.n_runs, options["resume"]
@@ -242,6 +258,7 @@ def _run_locked(
         definition.owners,
         definition.text_columns,
         keep,
+        *engine,
     )
     schema = definition.schema()
     if progress:

@@ -1,0 +1,154 @@
+"""The lane engine's measurements, for ``bench_engine.py``: the L sweep, the 10,000-run batch
+and what the kernel's time goes to.
+
+* :func:`sweep`: runs/s of ``simulate_many`` (metrics only, one process) for every law on the
+  paper scenario, on the scalar engine and on lanes of L = 1 ... 128, all in this run;
+* :func:`big_batch`: 10,000 paper runs on 2 workers, scalar against lanes, with the peak
+  memory of each pool;
+* :func:`transcendental_share`: the scalar kernel against the same kernel compiled with
+  ``math.sin``/``cos``/``exp`` replaced by cheap polynomials (wrong values, the same loop):
+  what the libm calls cost, which lanes cannot vectorize without a vector math library.
+"""
+
+from __future__ import annotations
+
+import math
+import resource
+import time
+import types
+from typing import Any
+
+import numba
+
+import auvsmc
+from auvsmc.sim.families import seed_sequence
+from auvsmc.sim.paper_engine import closed_loop, pack_run
+
+LANES = (1, 4, 16, 32, 64, 128)
+
+
+def _rate(n: int, **kwargs: Any) -> float:
+    start = time.perf_counter()
+    frame = auvsmc.simulate_many(**kwargs)
+    elapsed = time.perf_counter() - start
+    assert len(frame) == n
+    return n / elapsed
+
+
+def sweep(quick: bool) -> None:
+    """The L sweep: one process, every law, runs/s and the ratio to the scalar engine."""
+    n = 16 if quick else 128
+    duration = 1.0 if quick else 20.0
+    sc = auvsmc.paper_scenario(duration=duration)
+    settings = auvsmc.sim.metrics.MetricSettings(
+        steady_start=min(15.0, duration / 2), chattering_start=min(12.0, duration / 2)
+    )
+    head = " | ".join(f"L = {lanes}" for lanes in LANES)
+    print(f"\n| law (runs/s, 1 process, {n} runs of {duration:g} s) | scalar | {head} |")
+    print("|---|" + "---|" * (len(LANES) + 1))
+    for name in auvsmc.controller_names():
+        ctrl = auvsmc.controller(name)
+        common = {"scenarios": sc, "controllers": ctrl, "seeds": n, "workers": 1}
+        common["metrics"] = settings
+        _rate(2, **{**common, "seeds": 2})  # warm-up: compile or load both kernels
+        _rate(2, **{**common, "seeds": 2, "engine": "scalar"})
+        scalar = _rate(n, **common, engine="scalar")
+        cells = []
+        for lanes in LANES:
+            rate = _rate(n, **common, lanes=lanes)
+            cells.append(f"{rate:.0f} ({rate / scalar:.2f}x)")
+        print(f"| {name} | {scalar:.0f} | " + " | ".join(cells) + " |")
+    print("\nThe torpedo family has no lane kernel yet: its studies run on the scalar engine.")
+
+
+def big_batch(quick: bool) -> None:
+    """10,000 paper runs (ASMC, seeds 0 ..) on 2 workers, scalar and lanes, and peak memory."""
+    n = 200 if quick else 10_000
+    sc = auvsmc.paper_scenario()
+    ctrl = auvsmc.controller("asmc")
+    print(f"\n| {n} paper runs, 2 workers, metrics only | time | runs/s | ratio |")
+    print("|---|---|---|---|")
+    rates = {}
+    for engine in ("scalar", "lanes"):
+        start = time.perf_counter()
+        frame = auvsmc.simulate_many(sc, ctrl, seeds=n, workers=2, engine=engine)
+        elapsed = time.perf_counter() - start
+        assert len(frame) == n and (frame["status"] == "ok").all()
+        rates[engine] = n / elapsed
+        ratio = rates[engine] / rates["scalar"]
+        print(f"| {engine} | {elapsed:.1f} s | {rates[engine]:.0f} | {ratio:.2f}x |")
+    child_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    self_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(
+        f"\npeak memory: this process {self_mb:.0f} MB, largest worker {child_mb:.0f} MB "
+        f"(at most {self_mb + 2 * child_mb:.0f} MB together)"
+    )
+
+
+def _cheap_math() -> types.ModuleType:
+    """``math`` with sin, cos and exp replaced by cheap polynomials (wrong, but branch-free)."""
+    cheap = types.ModuleType("cheap_math")
+    for name in dir(math):
+        setattr(cheap, name, getattr(math, name))
+
+    @numba.njit(inline="always")
+    def sin(x: float) -> float:
+        return x - x * x * x / 6.0
+
+    @numba.njit(inline="always")
+    def cos(x: float) -> float:
+        return 1.0 - 0.5 * x * x
+
+    @numba.njit(inline="always")
+    def exp(x: float) -> float:
+        return 1.0 + x + 0.5 * x * x
+
+    cheap.sin, cheap.cos, cheap.exp = sin, cos, exp
+    return cheap
+
+
+def _variant(fn: Any, replacements: dict[str, Any], memo: dict[int, Any]) -> Any:
+    """``fn`` (a numba dispatcher) compiled again with some globals replaced, in it and in
+    every dispatcher it calls (not cached)."""
+    py = fn.py_func
+    if id(py) in memo:
+        return memo[id(py)]
+    scope = dict(py.__globals__)
+    for name in py.__code__.co_names:
+        obj = scope.get(name)
+        if name in replacements:
+            scope[name] = replacements[name]
+        elif isinstance(obj, numba.core.registry.CPUDispatcher):
+            scope[name] = _variant(obj, replacements, memo)
+    clone = types.FunctionType(py.__code__, scope, py.__name__, py.__defaults__, py.__closure__)
+    skip = ("cache", "boundscheck", "nopython")
+    options = {k: v for k, v in fn.targetoptions.items() if k not in skip}
+    memo[id(py)] = numba.njit(**options)(clone)
+    return memo[id(py)]
+
+
+def _best(fn: Any, args: Any, repeats: int) -> float:
+    fn(*args)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn(*args)
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def transcendental_share(quick: bool) -> None:
+    """The scalar kernel with and without its libm calls (ASMC and BLC, the paper scenario
+    without noise so that the cheap variant stays on a comparable path)."""
+    repeats = 3 if quick else 21
+    sc = auvsmc.paper_scenario(duration=1.0 if quick else 20.0, noise=False)
+    cheap = _variant(closed_loop, {"math": _cheap_math()}, {})
+    print("\n| kernel, one 20 s run | libm sin/cos/exp | cheap polynomials | libm share |")
+    print("|---|---|---|---|")
+    for name in ("asmc", "blc"):
+        ctrl = auvsmc.controller(name)
+        args = pack_run(sc, ctrl, seed_sequence(0))
+        real = _best(closed_loop, args, repeats)
+        fake = _best(cheap, pack_run(sc, ctrl, seed_sequence(0)), repeats)
+        share = 1.0 - fake / real
+        print(f"| {name} | {real * 1e3:.2f} ms | {fake * 1e3:.2f} ms | {100 * share:.0f} % |")

@@ -1,0 +1,629 @@
+"""The lane kernel: L paper runs in lockstep, their SPEC §6 metrics accumulated in the loop.
+
+:func:`lanes_loop` advances L runs of the paper family (SPEC §4-§5) one controller sample at a
+time, lane after lane: what a study runs when it asks only for metrics. It writes no signal
+arrays. Each lane's sample is the scalar kernel's own step (:func:`auvsmc.sim.kernel.
+controller_step`, :func:`auvsmc.sim.sample_step.integrate_sample`), so a lane computes the
+same operations in the same order as :func:`auvsmc.sim.kernel.closed_loop`; the metrics are
+sums over the samples instead of numpy's reductions over the signals (pairwise sums), which
+is where the two engines' numbers may differ in their last bits.
+
+A lane holds one run: its law and gains, nominal model, start, noise, time tables (shared by
+the lanes that share a scenario, through :attr:`LaneTimes.table_of`) and rudder limits. A lane
+that stops (singular, diverged) is masked from then on and keeps its stop sample and the
+states its message needs; the others go on.
+
+The runs a lane can hold are those of the scalar kernel's plain path: built-in laws (Euler,
+static or continuous adaptation), ideal rudders with magnitude and rate limits, no cross-flow
+drag and no thruster on a speed profile (:func:`auvsmc.sim.lanes.lane_ready`); the engine
+runs every other run on the scalar kernel.
+
+What the loop accumulates per lane (:class:`Streams`), sample ``k`` entering a metric when it
+lies in that metric's window of sample indices (:class:`Windows`):
+
+* per output ``j`` (``y``, ``psi``), from ``e = x - x_d``: the trapezoidal sums of ``|e|``,
+  ``e^2`` and ``t |e|`` over ``[0, T]`` and the sum of ``e^2`` over the steady window, and the
+  last sample before the convergence limit with ``|e| > tol``;
+* per surface: the first sample at which ``s_i`` is within ``tol`` or left the sign of
+  ``s_i(0)``;
+* per rudder: the sums of ``delta^2`` and the largest ``|delta|`` and ``|delta_k -
+  delta_k-1|`` without the last one or two samples (a singular run's last command is NaN and
+  is left out, as :func:`auvsmc.sim.metrics.control_effort` does), the total variation over
+  the chattering window, the samples at a limit; and the rudder over the chattering window,
+  kept for its spectrum (computed after the loop, all lanes in one FFT);
+* per controller-state entry: its last and largest value.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from auvsmc._jit import jit, jit_inline
+from auvsmc.control.laws import ADAPT_CONTINUOUS
+from auvsmc.control.surfaces import NominalModel
+from auvsmc.model.actuators import apply_rate_limit, saturate
+from auvsmc.model.drag import NO_DRAG
+from auvsmc.model.inputs import TABLE_U
+from auvsmc.model.plant import NO_FOLD, at_surge_speed
+from auvsmc.sim.kernel import controller_step, nominal_tuple, params_tuple
+from auvsmc.sim.kernel_inputs import (
+    STATUS_DIVERGED,
+    STATUS_OK,
+    SampleSetup,
+    Servo,
+    StageLaw,
+    TimeInputs,
+)
+from auvsmc.sim.sample_step import integrate_sample, measure, reference_sample
+
+__all__ = [
+    "LANE_RUNNING",
+    "LaneLaws",
+    "LaneLimits",
+    "LanePlants",
+    "LaneStops",
+    "LaneTimes",
+    "Streams",
+    "Windows",
+    "lanes_loop",
+    "new_streams",
+]
+
+#: Status of a lane that has not stopped yet (the kernel's stop codes are >= 0).
+LANE_RUNNING = -1
+
+# The ideal rudders of every lane: no servo (their limits are LaneLimits').
+_NO_SERVO = Servo(False, False, 0.0, 0.0, math.inf, math.inf)
+
+
+class LaneLaws(NamedTuple):
+    """The controllers of the lanes, one row each."""
+
+    #: Reaching-law id per lane (a built-in law's ``LAW_*``), int64.
+    law: NDArray[np.int64]
+    #: Law parameters, (L, N_PARAMS).
+    params: NDArray[np.float64]
+    #: Initial controller state, zero-padded to 2 entries, (L, 2).
+    state0: NDArray[np.float64]
+    #: Controller-state entries per lane (0, 1 or 2), int64.
+    n_state: NDArray[np.int64]
+    #: Adaptation mode per lane (ADAPT_EULER or ADAPT_CONTINUOUS), int64.
+    adapt_mode: NDArray[np.int64]
+    #: Surface slopes ``[lam1, lam2]``, (L, 2).
+    lam: NDArray[np.float64]
+
+
+class LanePlants(NamedTuple):
+    """The controllers' nominal models and the plants' initial states, one row per lane."""
+
+    #: Nominal coefficients ``a11 ... b22``, (L, 8).
+    coef_nominal: NDArray[np.float64]
+    #: Initial state ``[v, r, psi, x_n, y]``, (L, 5).
+    x0: NDArray[np.float64]
+
+
+class LaneTimes(NamedTuple):
+    """The time tables and the noise of the lanes."""
+
+    #: The distinct scenarios' time tables (:attr:`auvsmc.model.packing.PackedScenario.table`),
+    #: stacked: (scenarios, RK4 nodes, columns).
+    tables: NDArray[np.float64]
+    #: Their reference tables, in the same order.
+    ref_tables: NDArray[np.float64]
+    #: Index into ``tables`` of each lane's scenario, int64 (L,).
+    table_of: NDArray[np.int64]
+    #: Measurement noise, (L, 5, N+1): channel ``[v, r, psi, x_n, y]``, then sample.
+    noise: NDArray[np.float64]
+    #: Controller sample time Ts (shared by the lanes).
+    ts: float
+    #: RK4 steps per sample (shared).
+    n_sub: int
+
+
+class LaneLimits(NamedTuple):
+    """The rudders' limits and the stop criteria, one row per lane."""
+
+    #: Magnitude limit per rudder, (L, 2) (``inf``: none).
+    delta_max: NDArray[np.float64]
+    #: Rate limit per rudder, (L, 2) (``inf``: none).
+    rate_max: NDArray[np.float64]
+    #: ``|cos psi_m|`` below which a lane stops as singular, (L,).
+    singular_tol: NDArray[np.float64]
+    #: State magnitude beyond which a lane stops as diverged, (L,).
+    divergence_bound: NDArray[np.float64]
+
+
+class Windows(NamedTuple):
+    """The metrics' windows as half-open ranges of sample indices (SPEC §6)."""
+
+    #: ``[0, T]``: the integrals IAE, ISE, ITAE.
+    whole: tuple[int, int]
+    #: The steady window of the RMS error.
+    steady: tuple[int, int]
+    #: The chattering window (total variation, spectrum).
+    chattering: tuple[int, int]
+    #: Per lane, the samples before the convergence limit (``t < until``), int64 (L,).
+    before: NDArray[np.int64]
+    #: Convergence tolerance on ``|e|``.
+    tol: float
+    #: Reaching tolerance on ``|s_i|`` (:func:`auvsmc.sim.metrics.reaching_time`).
+    reach_tol: float
+    #: The sample time Ts: the trapezoid's step.
+    ts: float
+
+
+class Spans(NamedTuple):
+    """:class:`Windows` without its array: what every sample's sums read (numbers only, so
+    that passing it costs no reference counting)."""
+
+    whole: tuple[int, int]
+    steady: tuple[int, int]
+    chattering: tuple[int, int]
+    tol: float
+    reach_tol: float
+    ts: float
+
+
+class Streams(NamedTuple):
+    """The metrics' sums of every lane at its end (:func:`new_streams`); a lane keeps them in
+    registers while it runs (:class:`LaneSums`). Indices: lane, then channel (output,
+    surface, rudder or state entry)."""
+
+    #: Trapezoidal sums of ``|e|``, ``e^2``, ``t |e|`` over the whole window (L, 2) each.
+    iae: NDArray[np.float64]
+    ise: NDArray[np.float64]
+    itae: NDArray[np.float64]
+    #: Sum of ``e^2`` over the steady window.
+    steady_sq: NDArray[np.float64]
+    #: Last sample before the convergence limit with ``|e| > tol`` (-1: none), int64.
+    last_outside: NDArray[np.int64]
+    #: The first sample at which ``s_i`` reached (-1: never), int64.
+    reached: NDArray[np.int64]
+    #: Per rudder: the sum of ``delta^2`` over all but the last sample (``sq_1``) and all but
+    #: the last two (``sq_2``).
+    sq_1: NDArray[np.float64]
+    sq_2: NDArray[np.float64]
+    #: Largest ``|delta|``: over every sample, and over all but the last.
+    max_abs: NDArray[np.float64]
+    max_abs_1: NDArray[np.float64]
+    #: Largest ``|delta_k - delta_k-1|``: over every sample, and without the last.
+    max_step: NDArray[np.float64]
+    max_step_1: NDArray[np.float64]
+    #: Total variation over the chattering window.
+    variation: NDArray[np.float64]
+    #: Samples at which a limit acts.
+    at_limit: NDArray[np.float64]
+    #: The rudders over the chattering window, (L, 2, window length).
+    window: NDArray[np.float64]
+    #: Per controller-state entry: its value at the last sample, and its largest.
+    state_last: NDArray[np.float64]
+    state_max: NDArray[np.float64]
+
+
+class LaneStops(NamedTuple):
+    """How each lane ended, and what its message needs."""
+
+    #: The kernel's stop code (STATUS_OK ...), int64 (L,).
+    status: NDArray[np.int64]
+    #: Index of the last complete sample, int64 (L,).
+    last: NDArray[np.int64]
+    #: The state at the last complete sample, (L, 5).
+    x_last: NDArray[np.float64]
+    #: The heading one sample before (for the sign-change message), (L,).
+    psi_before: NDArray[np.float64]
+    #: The diverged state after the last sample (NaN unless diverged), (L, 5).
+    x_diverged: NDArray[np.float64]
+
+
+def new_streams(lanes: int, window: int) -> Streams:
+    """Empty running sums for ``lanes`` lanes and a chattering window of ``window`` samples."""
+
+    def zeros() -> NDArray[np.float64]:
+        return np.zeros((lanes, 2))
+
+    def filled(value: float) -> NDArray[np.float64]:
+        return np.full((lanes, 2), value)
+
+    return Streams(
+        iae=zeros(),
+        ise=zeros(),
+        itae=zeros(),
+        steady_sq=zeros(),
+        last_outside=np.full((lanes, 2), -1, dtype=np.int64),
+        reached=np.full((lanes, 2), -1, dtype=np.int64),
+        sq_1=zeros(),
+        sq_2=zeros(),
+        max_abs=filled(-math.inf),
+        max_abs_1=filled(-math.inf),
+        max_step=filled(-math.inf),
+        max_step_1=filled(-math.inf),
+        variation=zeros(),
+        at_limit=zeros(),
+        window=np.zeros((lanes, 2, window)),
+        state_last=filled(math.nan),
+        state_max=filled(-math.inf),
+    )
+
+
+def new_stops(lanes: int) -> LaneStops:
+    """The stop record of ``lanes`` lanes, none stopped."""
+    return LaneStops(
+        np.full(lanes, LANE_RUNNING, dtype=np.int64),
+        np.zeros(lanes, dtype=np.int64),
+        np.zeros((lanes, 5)),
+        np.zeros(lanes),
+        np.full((lanes, 5), math.nan),
+    )
+
+
+@jit_inline
+def _sign(value: float) -> float:
+    # numpy's sign: 0 at 0, NaN for NaN.
+    if value > 0.0:
+        return 1.0
+    if value < 0.0:
+        return -1.0
+    return value
+
+
+@jit_inline
+def _larger(current: float, value: float) -> float:
+    # max that propagates NaN, as np.max does: once NaN, NaN.
+    if value > current or value != value:
+        return value
+    return current
+
+
+@jit_inline
+def _inside(k: int, window: tuple[int, int]) -> bool:
+    return window[0] <= k < window[1]
+
+
+class ErrorSums(NamedTuple):
+    """The running sums of one output's tracking error ``e`` (numbers: kept in registers)."""
+
+    iae: float
+    ise: float
+    itae: float
+    #: ``|e|``, ``e^2``, ``t |e|`` at the previous sample (the trapezoid's left ends).
+    prev_abs: float
+    prev_sq: float
+    prev_tabs: float
+    steady_sq: float
+    last_outside: int
+
+
+class SurfaceSums(NamedTuple):
+    """The sign of ``s_i(0)`` and the first sample that reached (-1: none yet)."""
+
+    sign0: float
+    reached: int
+
+
+class RudderSums(NamedTuple):
+    """The running sums of one rudder (see :class:`Streams`)."""
+
+    sq_1: float
+    sq_2: float
+    max_abs: float
+    max_abs_1: float
+    max_step: float
+    max_step_1: float
+    prev: float
+    variation: float
+    at_limit: float
+
+
+_NO_ERROR = ErrorSums(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1)
+_NO_RUDDER = RudderSums(0.0, 0.0, -math.inf, -math.inf, -math.inf, -math.inf, 0.0, 0.0, 0.0)
+
+
+@jit_inline
+def _error_step(a: ErrorSums, k: int, e: float, before: int, w: Spans) -> ErrorSums:
+    """``a`` with sample ``k`` of the error ``e`` (``before``: the samples before the
+    convergence limit)."""
+    t = k * w.ts  # the result's t_k (np.arange(m) * ts)
+    f_abs = abs(e)
+    f_sq = e**2
+    f_tabs = t * f_abs
+    iae, ise, itae = a.iae, a.ise, a.itae
+    prev_abs, prev_sq, prev_tabs = a.prev_abs, a.prev_sq, a.prev_tabs
+    if _inside(k, w.whole):
+        if k > w.whole[0]:
+            # np.trapezoid's terms, dx (f_k + f_k-1) / 2, summed in order.
+            iae += w.ts * (f_abs + prev_abs) / 2.0
+            ise += w.ts * (f_sq + prev_sq) / 2.0
+            itae += w.ts * (f_tabs + prev_tabs) / 2.0
+        prev_abs, prev_sq, prev_tabs = f_abs, f_sq, f_tabs
+    steady_sq = a.steady_sq + f_sq if _inside(k, w.steady) else a.steady_sq
+    last_outside = k if k < before and f_abs > w.tol else a.last_outside
+    return ErrorSums(iae, ise, itae, prev_abs, prev_sq, prev_tabs, steady_sq, last_outside)
+
+
+@jit_inline
+def _surface_step(a: SurfaceSums, k: int, s: float, w: Spans) -> SurfaceSums:
+    """``a`` with sample ``k`` of a sliding variable."""
+    sign0 = _sign(s) if k == 0 else a.sign0
+    if a.reached < 0 and (abs(s) <= w.reach_tol or _sign(s) != sign0):
+        return SurfaceSums(sign0, k)
+    return SurfaceSums(sign0, a.reached)
+
+
+@jit_inline
+def _rudder_step(a: RudderSums, k: int, d: float, limited: bool, w: Spans) -> RudderSums:
+    """``a`` with sample ``k`` of a held rudder ``d`` (``limited``: a limit acts on it)."""
+    sq_1, sq_2 = a.sq_1, a.sq_2
+    max_abs_1, max_step, max_step_1 = a.max_abs_1, a.max_step, a.max_step_1
+    variation = a.variation
+    if k > 0:
+        # The sums and maxima without the newest sample (a singular run's last is NaN).
+        sq_2 = sq_1
+        sq_1 += a.prev**2
+        max_abs_1 = a.max_abs
+        max_step_1 = max_step
+        max_step = _larger(max_step, abs(d - a.prev))
+        if _inside(k - 1, w.chattering) and _inside(k, w.chattering):
+            variation += abs(d - a.prev)
+    at_limit = a.at_limit + 1.0 if limited else a.at_limit
+    return RudderSums(
+        sq_1,
+        sq_2,
+        _larger(a.max_abs, abs(d)),
+        max_abs_1,
+        max_step,
+        max_step_1,
+        d,
+        variation,
+        at_limit,
+    )
+
+
+@jit_inline
+def _store_output(st: Streams, lane: int, j: int, a: ErrorSums) -> None:
+    st.iae[lane, j] = a.iae
+    st.ise[lane, j] = a.ise
+    st.itae[lane, j] = a.itae
+    st.steady_sq[lane, j] = a.steady_sq
+    st.last_outside[lane, j] = a.last_outside
+
+
+@jit_inline
+def _store_rudder(st: Streams, lane: int, i: int, a: RudderSums) -> None:
+    st.sq_1[lane, i] = a.sq_1
+    st.sq_2[lane, i] = a.sq_2
+    st.max_abs[lane, i] = a.max_abs
+    st.max_abs_1[lane, i] = a.max_abs_1
+    st.max_step[lane, i] = a.max_step
+    st.max_step_1[lane, i] = a.max_step_1
+    st.variation[lane, i] = a.variation
+    st.at_limit[lane, i] = a.at_limit
+
+
+class LaneSums(NamedTuple):
+    """Every running sum of a lane: the two outputs' errors, the two surfaces, the two
+    rudders, and the controller state's last and largest values."""
+
+    error_y: ErrorSums
+    error_psi: ErrorSums
+    surface_1: SurfaceSums
+    surface_2: SurfaceSums
+    rudder_s: RudderSums
+    rudder_b: RudderSums
+    state_last: tuple[float, float]
+    state_max: tuple[float, float]
+
+
+_NO_SUMS = LaneSums(
+    _NO_ERROR,
+    _NO_ERROR,
+    SurfaceSums(0.0, -1),
+    SurfaceSums(0.0, -1),
+    _NO_RUDDER,
+    _NO_RUDDER,
+    (math.nan, math.nan),
+    (-math.inf, -math.inf),
+)
+
+
+@jit_inline
+def _sample_sums(
+    a: LaneSums,
+    k: int,
+    before: int,
+    errors: tuple[float, float],
+    s: tuple[float, float],
+    state: tuple[float, float],
+    n_state: int,
+    w: Spans,
+) -> LaneSums:
+    """``a`` with sample ``k`` of the errors ``(e_y, e_psi)``, the surfaces and the
+    controller state (the rudders follow with :func:`_rudder_sums`)."""
+    state_last, state_max = a.state_last, a.state_max
+    if n_state > 0:
+        state_last = (state[0], state_last[1])
+        state_max = (_larger(state_max[0], state[0]), state_max[1])
+    if n_state > 1:
+        state_last = (state_last[0], state[1])
+        state_max = (state_max[0], _larger(state_max[1], state[1]))
+    return LaneSums(
+        _error_step(a.error_y, k, errors[0], before, w),
+        _error_step(a.error_psi, k, errors[1], before, w),
+        _surface_step(a.surface_1, k, s[0], w),
+        _surface_step(a.surface_2, k, s[1], w),
+        a.rudder_s,
+        a.rudder_b,
+        state_last,
+        state_max,
+    )
+
+
+@jit_inline
+def _rudder_sums(
+    a: LaneSums, k: int, rudders: tuple[float, float], limited: tuple[bool, bool], w: Spans
+) -> LaneSums:
+    """``a`` with sample ``k`` of the held rudders."""
+    return LaneSums(
+        a.error_y,
+        a.error_psi,
+        a.surface_1,
+        a.surface_2,
+        _rudder_step(a.rudder_s, k, rudders[0], limited[0], w),
+        _rudder_step(a.rudder_b, k, rudders[1], limited[1], w),
+        a.state_last,
+        a.state_max,
+    )
+
+
+@jit_inline
+def _store(st: Streams, lane: int, a: LaneSums) -> None:
+    """A finished lane's sums into the streams' rows."""
+    _store_output(st, lane, 0, a.error_y)
+    _store_output(st, lane, 1, a.error_psi)
+    st.reached[lane, 0] = a.surface_1.reached
+    st.reached[lane, 1] = a.surface_2.reached
+    _store_rudder(st, lane, 0, a.rudder_s)
+    _store_rudder(st, lane, 1, a.rudder_b)
+    for i in range(2):
+        st.state_last[lane, i] = a.state_last[i]
+        st.state_max[lane, i] = a.state_max[i]
+
+
+@jit_inline
+def _run_lane(
+    laws: LaneLaws,
+    plants: LanePlants,
+    limits: LaneLimits,
+    w: Windows,
+    st: Streams,
+    stops: LaneStops,
+    lane: int,
+    lane_times: TimeInputs,
+) -> tuple[int, int]:
+    """One lane from start to stop: :func:`auvsmc.sim.kernel.closed_loop`'s plain path step
+    for step, each sample entering the lane's sums. Returns ``(code, last)``."""
+    ts, n_sub = lane_times.ts, lane_times.n_sub
+    table, ref_table, noise = lane_times.table, lane_times.ref_table, lane_times.noise
+    n = noise.shape[0]
+    per_step = 2 * n_sub
+    n_state = laws.n_state[lane]
+    n_int = n_state if laws.adapt_mode[lane] == ADAPT_CONTINUOUS else 0
+    stage_law = StageLaw(
+        laws.law[lane],
+        params_tuple(laws.params[lane]),
+        n_int,
+        (laws.lam[lane, 0], laws.lam[lane, 1]),
+    )
+    setup = SampleSetup(lane_times, ts / n_sub, _NO_SERVO, NO_DRAG)
+    coef_nominal = nominal_tuple(plants.coef_nominal[lane])
+    max_s, max_b = limits.delta_max[lane, 0], limits.delta_max[lane, 1]
+    rate_s, rate_b = limits.rate_max[lane, 0], limits.rate_max[lane, 1]
+    singular_tol, bound = limits.singular_tol[lane], limits.divergence_bound[lane]
+    before = w.before[lane]
+    spans = Spans(w.whole, w.steady, w.chattering, w.tol, w.reach_tol, w.ts)
+    # The rudders over the chattering window, kept for their spectrum.
+    window, window_start = st.window[lane], w.chattering[0]
+    x0 = plants.x0[lane]
+    c0, c1 = laws.state0[lane, 0], laws.state0[lane, 1]
+    z = (x0[0], x0[1], x0[2], x0[3], x0[4], c0, c1, 0.0, 0.0)
+    delta_s = delta_b = 0.0  # rudders at rest before t = 0, for the rate limiter
+    cos_prev = 1.0 if math.cos(x0[2] + noise[0, 2]) >= 0.0 else -1.0
+    psi_before = z[2]
+    sums = _NO_SUMS
+    for k in range(n):
+        row = k * per_step
+        if n_int > 0:
+            c0, c1 = z[5], z[6]
+        u_k = table[row, TABLE_U]
+        nominal = NominalModel(at_surge_speed(coef_nominal, NO_FOLD, u_k), u_k)
+        noise_k = (noise[k, 0], noise[k, 1], noise[k, 2], noise[k, 3], noise[k, 4])
+        measured = measure(z, noise_k)
+        ref_k = reference_sample(ref_table, row)
+        code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_prev = controller_step(
+            stage_law, nominal, measured, ref_k, (c0, c1), singular_tol, cos_prev
+        )
+        errors = (z[4] - ref_k[0], z[2] - ref_k[3])
+        sums = _sample_sums(sums, k, before, errors, (s1, s2), (c0, c1), n_state, spans)
+        if code != STATUS_OK:
+            sums = _rudder_sums(sums, k, (math.nan, math.nan), (False, False), spans)
+            if _inside(k, spans.chattering):
+                window[0, k - window_start] = window[1, k - window_start] = math.nan
+            _store(st, lane, sums)
+            _stop_state(stops, lane, z, psi_before)
+            return code, k
+        delta_s = apply_rate_limit(saturate(cmd_s, max_s), delta_s, rate_s, ts)
+        delta_b = apply_rate_limit(saturate(cmd_b, max_b), delta_b, rate_b, ts)
+        limited = (delta_s != cmd_s, delta_b != cmd_b)
+        sums = _rudder_sums(sums, k, (delta_s, delta_b), limited, spans)
+        if _inside(k, spans.chattering):
+            window[0, k - window_start] = delta_s
+            window[1, k - window_start] = delta_b
+        if k == n - 1:
+            break
+        if n_int == 0 and n_state > 0:
+            c0 += ts * rate0
+            if n_state > 1:
+                c1 += ts * rate1
+        psi_before = z[2]
+        z_next = integrate_sample(setup, row, z, (delta_s, delta_b), noise_k, stage_law)
+        if not (
+            abs(z_next[0]) <= bound
+            and abs(z_next[1]) <= bound
+            and abs(z_next[2]) <= bound
+            and abs(z_next[3]) <= bound
+            and abs(z_next[4]) <= bound
+            and abs(z_next[5]) <= bound
+            and abs(z_next[6]) <= bound
+            and abs(z_next[7]) <= bound
+            and abs(z_next[8]) <= bound
+        ):
+            _store(st, lane, sums)
+            _stop_state(stops, lane, z, psi_before)
+            for i in range(5):
+                stops.x_diverged[lane, i] = z_next[i]
+            return STATUS_DIVERGED, k
+        z = z_next
+    _store(st, lane, sums)
+    _stop_state(stops, lane, z, psi_before)
+    return STATUS_OK, n - 1
+
+
+@jit_inline
+def _stop_state(stops: LaneStops, lane: int, z: Any, psi_before: float) -> None:
+    # The state at the last complete sample, and the heading one sample before it.
+    for i in range(5):
+        stops.x_last[lane, i] = z[i]
+    stops.psi_before[lane] = psi_before
+
+
+@jit
+def lanes_loop(
+    laws: LaneLaws,
+    plants: LanePlants,
+    times: LaneTimes,
+    limits: LaneLimits,
+    windows: Windows,
+    streams: Streams,
+    stops: LaneStops,
+) -> None:
+    """Run every lane to its end or its stop; fill ``streams`` and ``stops``.
+
+    A lane is :func:`auvsmc.sim.kernel.closed_loop`'s plain path (ideal rudders with
+    magnitude and rate limits) step for step; see the module docstring for what is
+    accumulated, and why the lanes run one after another.
+    """
+    for lane in range(laws.law.shape[0]):
+        scenario = times.table_of[lane]
+        lane_times = TimeInputs(
+            times.tables[scenario],
+            times.ref_tables[scenario],
+            times.noise[lane].T,
+            times.ts,
+            times.n_sub,
+        )
+        code, last = _run_lane(laws, plants, limits, windows, streams, stops, lane, lane_times)
+        stops.status[lane] = code
+        stops.last[lane] = last
