@@ -13,10 +13,14 @@ Rows (per 20 s paper run unless said):
   controller evaluated continuously (neither can hold a zero-order hold); their right-hand
   side calls auvsmc's compiled plant and law functions, which favours them.
 
-Then ``simulate_many`` throughput at 1 and 2 workers and the peak memory of the batch.
+Then ``simulate_many`` throughput at 1 and 2 workers and the peak memory of the batch, and the
+lane engine's measurements (``benchmarks/lane_sweep.py``): runs/s for L = 1 ... 128 lanes per
+batch against the scalar engine, for every law; 10,000 runs on 2 workers, scalar against lanes,
+with peak memory; and the kernel's share of time in libm's sin/cos/exp.
 
-Usage: ``python benchmarks/bench_engine.py [--quick]`` (``--quick``: tiny sizes, to prove the
-script works; the README table comes from a full run).
+Usage: ``python benchmarks/bench_engine.py [--quick] [--lanes]`` (``--quick``: tiny sizes, to
+prove the script works; ``--lanes``: the lane engine's tables only; docs/performance.md comes
+from a full run).
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 import auvsmc
+import lane_sweep
 from auvsmc.control.laws import law_terms
 from auvsmc.control.surfaces import (
     Measured,
@@ -151,8 +156,12 @@ def batch_rate(n_runs: int, workers: int) -> tuple[float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="tiny sizes (CI smoke test)")
+    parser.add_argument("--lanes", action="store_true", help="the lane engine's tables only")
     args = parser.parse_args()
     quick = args.quick
+    if args.lanes:
+        lanes(quick)
+        return
     duration = 0.5 if quick else 20.0
     repeats = 3 if quick else 31
     scenario = auvsmc.paper_scenario(duration=duration)
@@ -226,6 +235,20 @@ def main() -> None:
         f"\npeak memory: this process {self_mb:.0f} MB, largest worker {child_mb:.0f} MB "
         f"(2 workers: at most {self_mb + 2 * child_mb:.0f} MB together)"
     )
+    lane_sweep.sweep(quick)
+    lane_sweep.transcendental_share(quick)
+    lane_sweep.big_batch(quick)
+
+
+def lanes(quick: bool) -> None:
+    """The lane engine's tables (benchmarks/lane_sweep.py), with the machine's header."""
+    print(
+        f"# auvsmc lane engine, {datetime.date.today()}, {platform.machine()}, "
+        f"{platform.processor() or platform.platform()}, Python {platform.python_version()}"
+    )
+    lane_sweep.sweep(quick)
+    lane_sweep.transcendental_share(quick)
+    lane_sweep.big_batch(quick)
 
 
 if __name__ == "__main__":

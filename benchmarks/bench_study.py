@@ -3,13 +3,16 @@
 Every number is measured in this run, on the same study (the paper scenario, SPEC §4, with
 its four controllers, 2,500 noise samples each), with the same number of workers:
 
-* ``simulate_many``: the batch API without storage (the baseline of the study overhead);
+* ``simulate_many``: the batch API without storage (the baseline of the study overhead), on
+  the scalar engine (every run with its signals, then ``summary``) and on the lane engine
+  (the default: metrics summed in the loop);
 * ``run_study`` on the default process pool: chunks stored to a Parquet dataset as they finish;
 * ``run_study`` on a local ``dask.distributed`` cluster (``--dask``), its start-up counted
   separately.
 
-Ratios: study / simulate_many (what storing and resumability cost) and Dask / process pool
-(the Dask overhead). The tables must also be identical; the script checks it.
+Ratios: study / simulate_many (what storing and resumability cost), lanes / scalar and Dask /
+process pool (the Dask overhead); and the peak memory of this process and of the largest
+worker. The tables of the pool and of Dask must be identical; the script checks it.
 
 Usage: ``python benchmarks/bench_study.py [--quick] [--workers N]`` (``--quick``: 200 runs).
 """
@@ -19,6 +22,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import platform
+import resource
 import sys
 import tempfile
 import time
@@ -53,15 +57,19 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         # Warm the kernel cache of this machine (first-use compilation is not the subject).
         auvsmc.simulate_many(spec.scenario, list(spec.controllers.values()), seeds=2, workers=1)
-        start = time.perf_counter()
-        auvsmc.simulate_many(
-            spec.scenario,
-            list(spec.controllers.values()),
-            seeds=range(samples),
-            workers=workers,
-            chunk_size=chunk,
-        )
-        t_batch = time.perf_counter() - start
+        batch = {}
+        for engine in ("scalar", "lanes"):
+            start = time.perf_counter()
+            auvsmc.simulate_many(
+                spec.scenario,
+                list(spec.controllers.values()),
+                seeds=range(samples),
+                workers=workers,
+                chunk_size=chunk,
+                engine=engine,
+            )
+            batch[engine] = time.perf_counter() - start
+        t_batch = batch["lanes"]
 
         start = time.perf_counter()
         run_study(study, Path(tmp) / "pool.parquet", workers=workers, chunk_size=chunk)
@@ -85,6 +93,7 @@ def main() -> None:
 
     n = study.n_runs
     rows = [
+        ("simulate_many, scalar engine", batch["scalar"], f"{batch['scalar'] / t_batch:.2f}"),
         ("simulate_many (no storage)", t_batch, "1.00"),
         ("run_study, process pool", t_pool, f"{t_pool / t_batch:.2f}"),
         ("run_study, local Dask", t_dask, f"{t_dask / t_batch:.2f}"),
@@ -98,6 +107,13 @@ def main() -> None:
         f"(plus {t_up:.1f} s to start the cluster)"
     )
     print("tables of the process pool and of Dask: identical")
+    print(f"lanes: {batch['scalar'] / t_batch:.2f}x the scalar engine's throughput")
+    self_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    child_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    print(
+        f"peak memory: this process {self_mb:.0f} MB, largest worker {child_mb:.0f} MB "
+        f"(at most {self_mb + workers * child_mb:.0f} MB together)"
+    )
     sys.stdout.flush()
 
 

@@ -141,9 +141,11 @@ def transcendental_share(quick: bool) -> None:
     """The scalar kernel with and without its libm calls (ASMC and BLC, the paper scenario
     without noise so that the cheap variant stays on a comparable path)."""
     repeats = 3 if quick else 21
-    sc = auvsmc.paper_scenario(duration=1.0 if quick else 20.0, noise=False)
+    duration = 1.0 if quick else 20.0
+    sc = auvsmc.paper_scenario(duration=duration, noise=False)
     cheap = _variant(closed_loop, {"math": _cheap_math()}, {})
-    print("\n| kernel, one 20 s run | libm sin/cos/exp | cheap polynomials | libm share |")
+    head = f"kernel, one {duration:g} s run | libm sin/cos/exp | cheap polynomials | libm share"
+    print(f"\n| {head} |")
     print("|---|---|---|---|")
     for name in ("asmc", "blc"):
         ctrl = auvsmc.controller(name)

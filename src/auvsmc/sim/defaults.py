@@ -14,4 +14,4 @@ CHUNK_SIZE = 250
 #: Runs per batch of the lane engine (:mod:`auvsmc.sim.lanes`) when the caller does not say:
 #: beyond a few lanes the batch's cost per run is flat (docs/performance.md, the L sweep of
 #: benchmarks/bench_engine.py), and a smaller batch wastes less of a chunk's last one.
-DEFAULT_LANES = 32
+DEFAULT_LANES = 16

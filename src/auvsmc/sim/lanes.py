@@ -205,8 +205,8 @@ def _run_batch(runs: Sequence[LaneRun], settings: MetricSettings | None) -> list
     for lane, (run, p) in enumerate(zip(runs, packed, strict=True)):
         fill_measurement_noise(p, seed_sequence(run.seed), noise[lane])
     times = LaneTimes(
-        np.stack([p.table for p in distinct]),
-        np.stack([p.ref_table for p in distinct]),
+        _stacked([p.table for p in distinct]),
+        _stacked([p.ref_table for p in distinct]),
         table_of,
         noise,
         packed[0].ts,
@@ -227,6 +227,16 @@ def _run_batch(runs: Sequence[LaneRun], settings: MetricSettings | None) -> list
         _row(run, p, lane, streams, stops, plan, spectra, noise[lane])
         for lane, (run, p) in enumerate(zip(runs, packed, strict=True))
     ]
+
+
+def _stacked(tables: list[NDArray[np.float64]]) -> NDArray[np.float64]:
+    """The scenarios' tables as one read-only (scenarios, rows, columns) array: a view of a
+    lone scenario's (every lane of simulate_many's batch shares it), else a copy."""
+    if len(tables) == 1:
+        return tables[0][np.newaxis]
+    stacked = np.stack(tables)
+    stacked.setflags(write=False)  # the lone table's view is read-only: one kernel signature
+    return stacked
 
 
 def _laws(controllers: Sequence[SlidingModeController]) -> LaneLaws:
