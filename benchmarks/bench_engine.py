@@ -42,6 +42,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import auvsmc
 import lane_sweep
+import soa_rk4
 from auvsmc.control.laws import law_terms
 from auvsmc.control.surfaces import (
     Measured,
@@ -235,9 +236,7 @@ def main() -> None:
         f"\npeak memory: this process {self_mb:.0f} MB, largest worker {child_mb:.0f} MB "
         f"(2 workers: at most {self_mb + 2 * child_mb:.0f} MB together)"
     )
-    lane_sweep.sweep(quick)
-    lane_sweep.transcendental_share(quick)
-    lane_sweep.big_batch(quick)
+    lanes(quick)
 
 
 def lanes(quick: bool) -> None:
@@ -248,6 +247,7 @@ def lanes(quick: bool) -> None:
     )
     lane_sweep.sweep(quick)
     lane_sweep.transcendental_share(quick)
+    soa_rk4.measure(quick)
     lane_sweep.big_batch(quick)
 
 

@@ -58,7 +58,41 @@ def sweep(quick: bool) -> None:
             rate = _rate(n, **common, lanes=lanes)
             cells.append(f"{rate:.0f} ({rate / scalar:.2f}x)")
         print(f"| {name} | {scalar:.0f} | " + " | ".join(cells) + " |")
+    _mixed(n, sc, settings)
     print("\nThe torpedo family has no lane kernel yet: its studies run on the scalar engine.")
+
+
+def _mixed(n: int, sc: auvsmc.Scenario, settings: Any) -> None:
+    """Batches that mix the nine laws, and lanes that each have a scenario of their own (no
+    table shared), against ASMC's uniform batches: what divergence between lanes and unshared
+    tables cost."""
+    from auvsmc.model.parts import InitialState
+
+    names = auvsmc.controller_names()
+    laws = [auvsmc.controller(names[i % len(names)]) for i in range(n)]
+    own = [
+        sc.model_copy(update={"initial_state": InitialState(y=0.8 + 1e-3 * i)}) for i in range(n)
+    ]
+    for s in own:
+        _ = s.packed  # build the tables before the clock starts, as a study's cache has them
+    print("\n| batch of 16 lanes (1 process) | runs/s |")
+    print("|---|---|")
+    for label, scenarios, controllers in (
+        ("asmc, one shared scenario", sc, auvsmc.controller("asmc")),
+        ("the nine laws mixed in every batch", sc, laws),
+        ("asmc, every lane its own scenario", own, auvsmc.controller("asmc")),
+    ):
+        seeds = 1 if isinstance(scenarios, list) or isinstance(controllers, list) else n
+        rate = _rate(
+            n,
+            scenarios=scenarios,
+            controllers=controllers,
+            seeds=seeds,
+            workers=1,
+            metrics=settings,
+            lanes=16,
+        )
+        print(f"| {label} | {rate:.0f} |")
 
 
 def big_batch(quick: bool) -> None:
