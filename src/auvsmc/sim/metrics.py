@@ -237,13 +237,15 @@ def chattering_index(
 
 
 @functools.lru_cache(maxsize=8)
-def _hann(n: int) -> NDArray[np.float64]:
-    # scipy.signal is imported here, on the first spectrum, not with auvsmc (about 1 s).
+def _hann(n: int) -> tuple[NDArray[np.float64], float]:
+    # The window and its energy w . w. scipy.signal is imported here, on the first spectrum,
+    # not with auvsmc (about 1 s). The energy is computed once: np.dot is a BLAS call, whose
+    # threads then spin beside every run of a process that computes spectra.
     from scipy.signal import get_window
 
     window = get_window("hann", n)
     window.setflags(write=False)
-    return window
+    return window, float(np.dot(window, window))
 
 
 def _spectrum(
@@ -276,8 +278,8 @@ def periodogram(
     from scipy.fft import rfft, rfftfreq
 
     n = d.shape[-1]
-    w = _hann(n)
-    psd = np.abs(rfft((d - d.mean(axis=-1, keepdims=True)) * w)) ** 2 / (fs * float(np.dot(w, w)))
+    w, energy = _hann(n)
+    psd = np.abs(rfft((d - d.mean(axis=-1, keepdims=True)) * w)) ** 2 / (fs * energy)
     # One-sided: double every bin but DC (and Nyquist for an even length).
     psd[..., 1 : n // 2 + 1 if n % 2 else n // 2] *= 2.0
     freqs = rfftfreq(n, 1.0 / fs)

@@ -14,6 +14,7 @@ import contextlib
 import hashlib
 import json
 import math
+import os
 from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import Executor, Future
 from dataclasses import dataclass, replace
@@ -238,4 +239,8 @@ def executor_for(workers: int) -> Iterator[Executor | None]:
         yield None
         return
     with worker_pool(workers) as pool:
+        # Start the workers now (the fork server loads the kernels), while this process opens
+        # the storage and asks the first trials: their runs then find the pool ready.
+        for _ in range(workers):
+            pool.submit(os.getpid)
         yield pool
