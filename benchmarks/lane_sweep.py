@@ -27,12 +27,20 @@ from auvsmc.sim.paper_engine import closed_loop, pack_run
 LANES = (1, 4, 16, 32, 64, 128)
 
 
-def _rate(n: int, **kwargs: Any) -> float:
-    start = time.perf_counter()
-    frame = auvsmc.simulate_many(**kwargs)
-    elapsed = time.perf_counter() - start
-    assert len(frame) == n
-    return n / elapsed
+#: Each cell of the sweep is the best of this many measurements (the machine is shared).
+REPEATS = 3
+
+
+def _rate(n: int, repeats: int = 1, **kwargs: Any) -> float:
+    """Runs per second of one simulate_many call, the best of ``repeats``."""
+    best = 0.0
+    for _ in range(repeats):
+        start = time.perf_counter()
+        frame = auvsmc.simulate_many(**kwargs)
+        elapsed = time.perf_counter() - start
+        assert len(frame) == n
+        best = max(best, n / elapsed)
+    return best
 
 
 def sweep(quick: bool) -> None:
@@ -44,7 +52,8 @@ def sweep(quick: bool) -> None:
         steady_start=min(15.0, duration / 2), chattering_start=min(12.0, duration / 2)
     )
     head = " | ".join(f"L = {lanes}" for lanes in LANES)
-    print(f"\n| law (runs/s, 1 process, {n} runs of {duration:g} s) | scalar | {head} |")
+    best = f"best of {1 if quick else REPEATS}"
+    print(f"\n| law (runs/s, 1 process, {n} runs of {duration:g} s, {best}) | scalar | {head} |")
     print("|---|" + "---|" * (len(LANES) + 1))
     for name in auvsmc.controller_names():
         ctrl = auvsmc.controller(name)
@@ -52,10 +61,11 @@ def sweep(quick: bool) -> None:
         common["metrics"] = settings
         _rate(2, **{**common, "seeds": 2})  # warm-up: compile or load both kernels
         _rate(2, **{**common, "seeds": 2, "engine": "scalar"})
-        scalar = _rate(n, **common, engine="scalar")
+        repeats = 1 if quick else REPEATS
+        scalar = _rate(n, repeats, **common, engine="scalar")
         cells = []
         for lanes in LANES:
-            rate = _rate(n, **common, lanes=lanes)
+            rate = _rate(n, repeats, **common, lanes=lanes)
             cells.append(f"{rate:.0f} ({rate / scalar:.2f}x)")
         print(f"| {name} | {scalar:.0f} | " + " | ".join(cells) + " |")
     _mixed(n, sc, settings)
@@ -85,6 +95,7 @@ def _mixed(n: int, sc: auvsmc.Scenario, settings: Any) -> None:
         seeds = 1 if isinstance(scenarios, list) or isinstance(controllers, list) else n
         rate = _rate(
             n,
+            REPEATS,
             scenarios=scenarios,
             controllers=controllers,
             seeds=seeds,

@@ -172,15 +172,25 @@ def test_a_stopped_lane_leaves_the_others_running() -> None:
 
 
 def test_a_lane_does_not_depend_on_its_batch() -> None:
-    # Same machine: a run alone and among others (other laws, gains, scenarios, seeds, in
-    # batches of 1, 3 and 8) gives the same bits.
+    # Lanes differ in all a study draws (start, variation, disturbance, noise, law and
+    # gains): each equals its scalar run, and (same machine) a run alone and among others, in
+    # batches of 1, 3 and 8, gives the same bits.
+    base = _short()
+    assert base.variation is not None and base.disturbances
+    step = base.disturbances[0]
     scenarios = [
-        _short(),
+        base,
         _short(initial_state=InitialState(y=0.5, psi=0.2)),
         _short(noise=False),
+        base.model_copy(update={"variation": base.variation.model_copy(update={"phase": 1.0})}),
+        base.model_copy(update={"disturbances": (step.model_copy(update={"start": 2.0}),)}),
     ]
-    runs = [LaneRun(scenarios[i % 3], controller(LAWS[i % len(LAWS)]), 10 + i) for i in range(11)]
+    gains = [controller(name) for name in LAWS] + [controller("blc", phi=0.2)]
+    runs = [LaneRun(scenarios[i % 5], gains[i % len(gains)], 10 + i) for i in range(13)]
     reference = [run_lanes([run], SHORT_WINDOWS)[0] for run in runs]
+    for run, alone in zip(runs, reference, strict=True):
+        res = simulate(run.scenario, run.controller, seed=run.seed)
+        _assert_same_row(alone, res, SHORT_WINDOWS)
     for lanes in (3, 8):
         rows = run_lanes(runs, SHORT_WINDOWS, lanes=lanes)
         for alone, together in zip(reference, rows, strict=True):
