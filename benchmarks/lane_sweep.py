@@ -52,8 +52,8 @@ def sweep(quick: bool) -> None:
         steady_start=min(15.0, duration / 2), chattering_start=min(12.0, duration / 2)
     )
     head = " | ".join(f"L = {lanes}" for lanes in LANES)
-    best = f"best of {1 if quick else REPEATS}"
-    print(f"\n| law (runs/s, 1 process, {n} runs of {duration:g} s, {best}) | scalar | {head} |")
+    rounds = f"best of {1 if quick else REPEATS} interleaved rounds"
+    print(f"\n| law (runs/s, 1 process, {n} runs of {duration:g} s, {rounds}) | scalar | {head} |")
     print("|---|" + "---|" * (len(LANES) + 1))
     for name in auvsmc.controller_names():
         ctrl = auvsmc.controller(name)
@@ -61,12 +61,15 @@ def sweep(quick: bool) -> None:
         common["metrics"] = settings
         _rate(2, **{**common, "seeds": 2})  # warm-up: compile or load both kernels
         _rate(2, **{**common, "seeds": 2, "engine": "scalar"})
-        repeats = 1 if quick else REPEATS
-        scalar = _rate(n, repeats, **common, engine="scalar")
-        cells = []
-        for lanes in LANES:
-            rate = _rate(n, repeats, **common, lanes=lanes)
-            cells.append(f"{rate:.0f} ({rate / scalar:.2f}x)")
+        # Interleaved rounds (scalar, then each L, then again), the best of each: a change of
+        # the machine's load falls on every column alike.
+        configs: list[dict[str, Any]] = [{"engine": "scalar"}] + [{"lanes": k} for k in LANES]
+        best = [0.0] * len(configs)
+        for _ in range(1 if quick else REPEATS):
+            for i, config in enumerate(configs):
+                best[i] = max(best[i], _rate(n, **common, **config))
+        scalar = best[0]
+        cells = [f"{rate:.0f} ({rate / scalar:.2f}x)" for rate in best[1:]]
         print(f"| {name} | {scalar:.0f} | " + " | ".join(cells) + " |")
     _mixed(n, sc, settings)
     print("\nThe torpedo family has no lane kernel yet: its studies run on the scalar engine.")

@@ -30,7 +30,7 @@ from auvsmc.model.spec import spec_of
 from auvsmc.sim.batch import gc_paused
 from auvsmc.sim.defaults import DEFAULT_LANES
 from auvsmc.sim.engine import simulate
-from auvsmc.sim.families import family_named
+from auvsmc.sim.families import SeedLike, family_named
 from auvsmc.sim.lanes import LaneRun, lane_ready, run_lanes
 from auvsmc.sim.metrics import MetricSettings, summary_columns
 from auvsmc.sim.result import SimulationResult
@@ -157,8 +157,10 @@ def run_chunk(
             keep = item.run in context.keep
             if context.engine == "lanes" and not keep and lane_ready(scenario, ctrl):
                 on_lanes.append((index, head, LaneRun(scenario, ctrl, item.noise_seed)))
-            else:
-                rows[index] = _run_scalar(head, scenario, ctrl, item, context, workspace, kept)
+                continue
+            rows[index] = _run_scalar(
+                head, scenario, ctrl, item.noise_seed, context, workspace, kept if keep else None
+            )
         for index, row in _lane_rows(context, on_lanes):
             rows[index] = row
     for index, source in copies:
@@ -183,7 +185,7 @@ def _lane_rows(
     except Exception:  # each run of the batch then gets its own row, error or not
         workspace = Workspace()
         return [
-            (index, _run_scalar(head, run.scenario, run.controller, None, context, workspace))
+            (index, _run_scalar(head, run.scenario, run.controller, run.seed, context, workspace))
             for index, head, run in on_lanes
         ]
     return [
@@ -249,21 +251,22 @@ def _run_scalar(
     head: dict[str, Any],
     scenario: Any,
     ctrl: SlidingModeController,
-    item: PlannedRun | None,
+    seed: SeedLike,
     context: ChunkContext,
     workspace: Workspace,
     kept: list[tuple[int, SimulationResult]] | None = None,
 ) -> dict[str, Any]:
-    """A run on the scalar engine: its row (``item`` None: a lane batch's run, never kept)."""
-    keep = item is not None and item.run in context.keep
-    seed = item.noise_seed if item is not None else head["noise_seed"]
+    """A run on the scalar engine: its row. With ``kept`` given, its result is appended there
+    (a run whose signals are stored) as ``(run, result)``."""
     try:
-        result = simulate(scenario, ctrl, seed=seed, workspace=None if keep else workspace)
+        result = simulate(
+            scenario, ctrl, seed=seed, workspace=None if kept is not None else workspace
+        )
         metrics = context.metrics.summary(result)
     except Exception as exc:  # a study never stops for one run; the row says what happened
         return {**head, **_failed_row(context.doc, "error", f"{type(exc).__name__}: {exc}")}
-    if keep and kept is not None and item is not None:
-        kept.append((item.run, result))
+    if kept is not None:
+        kept.append((head["run"], result))
     failure = result.failure_time
     return {
         **head,
