@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import os
 import platform
 import resource
 import statistics
@@ -36,6 +37,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+# This process single-threaded, as the workers are: an OpenBLAS thread woken by one BLAS call
+# spins for a while, and on 2 cores it takes one from the runs being timed (before numpy).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))

@@ -21,19 +21,74 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import os
 import platform
-import resource
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
+# This process single-threaded, as the workers are: an OpenBLAS thread woken by one BLAS call
+# spins for a while, and on 2 cores it takes one from the runs being timed (before numpy).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 import pandas as pd
 
 import auvsmc
 from auvsmc.files.scenario_file import loads, paper_file
 from auvsmc.studies.storage import read_results
 from auvsmc.studies.study import Study, dask_executor, run_study
+
+
+class PeakMemory:
+    """The largest memory this process and all its descendants (the fork server and the
+    workers) take together: the sum of their proportional set sizes, sampled every 0.2 s from
+    /proc while the block runs (Linux)."""
+
+    def __init__(self) -> None:
+        self.peak_mb = 0.0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._sample, daemon=True)
+
+    def __enter__(self) -> PeakMemory:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join()
+
+    def _sample(self) -> None:
+        while not self._stop.wait(0.2):
+            total = sum(_pss_kb(pid) for pid in _family(os.getpid()))
+            self.peak_mb = max(self.peak_mb, total / 1024)
+
+
+def _family(pid: int) -> list[int]:
+    """``pid`` and its descendants, from /proc/PID/task/*/children."""
+    out, todo = [], [pid]
+    while todo:
+        current = todo.pop()
+        out.append(current)
+        for task in Path(f"/proc/{current}/task").glob("*"):
+            try:
+                todo += [int(c) for c in (task / "children").read_text().split()]
+            except OSError:
+                continue
+    return out
+
+
+def _pss_kb(pid: int) -> int:
+    # The proportional set size: a page shared by n processes counts 1/n in each, so the sum
+    # over the processes is the memory they take together.
+    try:
+        for line in Path(f"/proc/{pid}/smaps_rollup").read_text().splitlines():
+            if line.startswith("Pss:"):
+                return int(line.split()[1])
+    except OSError:
+        pass
+    return 0
 
 
 def main() -> None:
@@ -72,7 +127,8 @@ def main() -> None:
         t_batch = batch["lanes"]
 
         start = time.perf_counter()
-        run_study(study, Path(tmp) / "pool.parquet", workers=workers, chunk_size=chunk)
+        with PeakMemory() as memory:
+            run_study(study, Path(tmp) / "pool.parquet", workers=workers, chunk_size=chunk)
         t_pool = time.perf_counter() - start
 
         start = time.perf_counter()
@@ -108,11 +164,9 @@ def main() -> None:
     )
     print("tables of the process pool and of Dask: identical")
     print(f"lanes: {batch['scalar'] / t_batch:.2f}x the scalar engine's throughput")
-    self_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    child_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     print(
-        f"peak memory: this process {self_mb:.0f} MB, largest worker {child_mb:.0f} MB "
-        f"(at most {self_mb + workers * child_mb:.0f} MB together)"
+        f"peak memory of run_study on the process pool: {memory.peak_mb:.0f} MB, this process, "
+        f"its fork server and its {workers} workers together (the sum of their PSS)"
     )
     sys.stdout.flush()
 

@@ -1,17 +1,26 @@
-"""The lane kernel: L paper runs in lockstep, their SPEC §6 metrics accumulated in the loop.
+"""The lane kernel: L paper runs in one call, their SPEC §6 metrics accumulated in the loop.
 
-:func:`lanes_loop` advances L runs of the paper family (SPEC §4-§5) one controller sample at a
-time, lane after lane: what a study runs when it asks only for metrics. It writes no signal
-arrays. Each lane's sample is the scalar kernel's own step (:func:`auvsmc.sim.kernel.
-controller_step`, :func:`auvsmc.sim.sample_step.integrate_sample`), so a lane computes the
-same operations in the same order as :func:`auvsmc.sim.kernel.closed_loop`; the metrics are
-sums over the samples instead of numpy's reductions over the signals (pairwise sums), which
-is where the two engines' numbers may differ in their last bits.
+:func:`lanes_loop` runs L runs of the paper family (SPEC §4-§5), what a study runs when it
+asks only for metrics. It writes no signal arrays. Each lane's sample is the scalar kernel's
+own step (:func:`auvsmc.sim.kernel.controller_step`,
+:func:`auvsmc.sim.sample_step.integrate_sample`), so a lane computes the same operations in
+the same order as :func:`auvsmc.sim.kernel.closed_loop`; the metrics are sums over the samples
+instead of numpy's reductions over the signals (pairwise sums), which is where the two
+engines' numbers may differ in their last bits.
+
+The lanes run one after another, each with its state and its running sums in registers
+(:class:`LaneSums`). Two lockstep layouts were measured and left out (docs/performance.md):
+stepping every lane one sample at a time through the same scalar step took 15 ms a run
+instead of 4.4, because every lane's array views at every sample cost numba's reference
+counting more than the sample itself; and a structure-of-arrays RK4, the lanes' sin/cos in
+one loop and the arithmetic vectorized across lanes in another
+(``benchmarks/soa_rk4.py``), gains under 10 %: the sin/cos calls, which numba cannot vectorize
+without a vector math library, are most of the RK4's time.
 
 A lane holds one run: its law and gains, nominal model, start, noise, time tables (shared by
 the lanes that share a scenario, through :attr:`LaneTimes.table_of`) and rudder limits. A lane
-that stops (singular, diverged) is masked from then on and keeps its stop sample and the
-states its message needs; the others go on.
+that stops (singular, diverged) keeps its stop code, its last sample and the states its
+message needs (:class:`LaneStops`); the other lanes do not depend on it.
 
 The runs a lane can hold are those of the scalar kernel's plain path: built-in laws (Euler,
 static or continuous adaptation), ideal rudders with magnitude and rate limits, no cross-flow
@@ -109,8 +118,8 @@ class LanePlants(NamedTuple):
 class LaneTimes(NamedTuple):
     """The time tables and the noise of the lanes."""
 
-    #: The distinct scenarios' time tables (:attr:`auvsmc.model.packing.PackedScenario.table`),
-    #: stacked: (scenarios, RK4 nodes, columns).
+    #: The distinct scenarios' time tables (``PackedScenario.table`` of
+    #: :mod:`auvsmc.model.packing`), stacked: (scenarios, RK4 nodes, columns).
     tables: NDArray[np.float64]
     #: Their reference tables, in the same order.
     ref_tables: NDArray[np.float64]

@@ -276,7 +276,7 @@ class StopRecord(NamedTuple):
     last: int
     #: The state ``[v, r, psi, x_n, y]`` at the last sample.
     x_last: NDArray[np.float64]
-    #: The diverged state after it (:data:`STATUS_DIVERGED`; else unused).
+    #: The diverged state after it (:data:`~auvsmc.sim.kernel.STATUS_DIVERGED`; else unused).
     x_diverged: NDArray[np.float64]
     #: The measured heading at the last sample and at the one before.
     psi_m_last: float
