@@ -71,14 +71,20 @@ from auvsmc.sim.sample_step import integrate_sample, measure, reference_sample
 
 __all__ = [
     "LANE_RUNNING",
+    "ErrorSums",
     "LaneLaws",
     "LaneLimits",
     "LanePlants",
     "LaneStops",
+    "LaneSums",
     "LaneTimes",
+    "RudderSums",
+    "Spans",
     "Streams",
+    "SurfaceSums",
     "Windows",
     "lanes_loop",
+    "new_stops",
     "new_streams",
 ]
 

@@ -1,18 +1,20 @@
-"""The lane engine: many paper runs in lockstep, one metrics row each (SPEC §6), no signals.
+"""The lane engine: many paper runs in one compiled call, one metrics row each (SPEC §6), no
+signals.
 
-:func:`metric_rows` is what a study's chunk calls when it wants only each run's metrics
-(``simulate_many`` without trajectories, ``montecarlo``, ``sweep``, ``compare``, ``tune``): it
-runs the runs a lane can hold (:func:`lane_ready`) on the lane kernel
-(:func:`auvsmc.sim.lane_kernel.lanes_loop`), ``lanes`` at a time, and every other run with
-:func:`auvsmc.simulate` and :func:`auvsmc.sim.metrics.summary`, and returns the rows in the
-runs' order. A row is the same whichever engine ran it, to the tolerance the tests state
-(1e-12 relative for the run, 1e-10 for a metric): the lane kernel steps each lane exactly as
-the scalar kernel steps a run, and its metrics are running sums where
-:mod:`auvsmc.sim.metrics` reduces whole signals.
+:func:`run_lanes` takes runs a lane can hold (:func:`lane_ready`) and returns each run's
+metrics row, message and failure time, as :func:`auvsmc.simulate` followed by
+:func:`auvsmc.sim.metrics.summary` gives them, to the tolerance the tests state (1e-12
+relative for the run, 1e-10 for a metric): the lane kernel
+(:func:`auvsmc.sim.lane_kernel.lanes_loop`) steps each lane exactly as the scalar kernel steps
+a run, and its metrics are running sums where :mod:`auvsmc.sim.metrics` reduces whole
+signals. The batch runners (:func:`auvsmc.simulate_many`, the study chunks of
+:mod:`auvsmc.studies.chunks`) send it their metric-only, lane-ready runs and run every other
+run with :func:`auvsmc.simulate`.
 
-Lanes are grouped by what they must share to run in lockstep: the sample time, the RK4 steps
-and the number of samples. Lanes of one scenario share its time tables; the noise is drawn
-per lane from the run's seed, exactly as :func:`auvsmc.sim.engine.measurement_noise` draws it.
+Lanes are grouped by what they must share in one call: the sample time, the RK4 steps, the
+number of samples and the duration. Lanes of one scenario share its time tables; the noise is
+drawn per lane from the run's seed, exactly as :func:`auvsmc.sim.engine.measurement_noise`
+draws it.
 """
 
 from __future__ import annotations
