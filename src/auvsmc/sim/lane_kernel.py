@@ -80,6 +80,7 @@ __all__ = [
     "LaneTimes",
     "RudderSums",
     "Spans",
+    "StateSums",
     "Streams",
     "SurfaceSums",
     "Windows",
@@ -418,9 +419,17 @@ def _store_rudder(st: Streams, lane: int, i: int, a: RudderSums) -> None:
     st.at_limit[lane, i] = a.at_limit
 
 
+class StateSums(NamedTuple):
+    """The controller state's entries at the last sample and their largest values."""
+
+    last: tuple[float, float]
+    largest: tuple[float, float]
+
+
 class LaneSums(NamedTuple):
-    """Every running sum of a lane: the two outputs' errors, the two surfaces, the two
-    rudders, and the controller state's last and largest values."""
+    """Every running sum of a lane at its end: the two outputs' errors, the two surfaces, the
+    two rudders and the controller state (while the lane runs, each is a variable of its
+    own, updated by its step function)."""
 
     error_y: ErrorSums
     error_psi: ErrorSums
@@ -428,69 +437,25 @@ class LaneSums(NamedTuple):
     surface_2: SurfaceSums
     rudder_s: RudderSums
     rudder_b: RudderSums
-    state_last: tuple[float, float]
-    state_max: tuple[float, float]
+    state: StateSums
 
 
-_NO_SUMS = LaneSums(
-    _NO_ERROR,
-    _NO_ERROR,
-    SurfaceSums(0.0, -1),
-    SurfaceSums(0.0, -1),
-    _NO_RUDDER,
-    _NO_RUDDER,
-    (math.nan, math.nan),
-    (-math.inf, -math.inf),
-)
+_NOT_REACHED = SurfaceSums(0.0, -1)
+_NO_STATE = StateSums((math.nan, math.nan), (-math.inf, -math.inf))
 
 
 @jit_inline
-def _sample_sums(
-    a: LaneSums,
-    k: int,
-    before: int,
-    errors: tuple[float, float],
-    s: tuple[float, float],
-    state: tuple[float, float],
-    n_state: int,
-    w: Spans,
-) -> LaneSums:
-    """``a`` with sample ``k`` of the errors ``(e_y, e_psi)``, the surfaces and the
-    controller state (the rudders follow with :func:`_rudder_sums`)."""
-    state_last, state_max = a.state_last, a.state_max
+def _state_step(a: StateSums, state: tuple[float, float], n_state: int) -> StateSums:
+    """``a`` with the controller state ``(c0, c1)`` of a sample (its first ``n_state``
+    entries)."""
+    last, largest = a.last, a.largest
     if n_state > 0:
-        state_last = (state[0], state_last[1])
-        state_max = (_larger(state_max[0], state[0]), state_max[1])
+        last = (state[0], last[1])
+        largest = (_larger(largest[0], state[0]), largest[1])
     if n_state > 1:
-        state_last = (state_last[0], state[1])
-        state_max = (state_max[0], _larger(state_max[1], state[1]))
-    return LaneSums(
-        _error_step(a.error_y, k, errors[0], before, w),
-        _error_step(a.error_psi, k, errors[1], before, w),
-        _surface_step(a.surface_1, k, s[0], w),
-        _surface_step(a.surface_2, k, s[1], w),
-        a.rudder_s,
-        a.rudder_b,
-        state_last,
-        state_max,
-    )
-
-
-@jit_inline
-def _rudder_sums(
-    a: LaneSums, k: int, rudders: tuple[float, float], limited: tuple[bool, bool], w: Spans
-) -> LaneSums:
-    """``a`` with sample ``k`` of the held rudders."""
-    return LaneSums(
-        a.error_y,
-        a.error_psi,
-        a.surface_1,
-        a.surface_2,
-        _rudder_step(a.rudder_s, k, rudders[0], limited[0], w),
-        _rudder_step(a.rudder_b, k, rudders[1], limited[1], w),
-        a.state_last,
-        a.state_max,
-    )
+        last = (last[0], state[1])
+        largest = (largest[0], _larger(largest[1], state[1]))
+    return StateSums(last, largest)
 
 
 @jit_inline
@@ -503,8 +468,8 @@ def _store(st: Streams, lane: int, a: LaneSums) -> None:
     _store_rudder(st, lane, 0, a.rudder_s)
     _store_rudder(st, lane, 1, a.rudder_b)
     for i in range(2):
-        st.state_last[lane, i] = a.state_last[i]
-        st.state_max[lane, i] = a.state_max[i]
+        st.state_last[lane, i] = a.state.last[i]
+        st.state_max[lane, i] = a.state.largest[i]
 
 
 @jit_inline
@@ -547,7 +512,10 @@ def _run_lane(
     delta_s = delta_b = 0.0  # rudders at rest before t = 0, for the rate limiter
     cos_prev = 1.0 if math.cos(x0[2] + noise[0, 2]) >= 0.0 else -1.0
     psi_before = z[2]
-    sums = _NO_SUMS
+    error_y = error_psi = _NO_ERROR
+    surface_1 = surface_2 = _NOT_REACHED
+    rudder_s = rudder_b = _NO_RUDDER
+    state_sums = _NO_STATE
     for k in range(n):
         row = k * per_step
         if n_int > 0:
@@ -560,19 +528,27 @@ def _run_lane(
         code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_prev = controller_step(
             stage_law, nominal, measured, ref_k, (c0, c1), singular_tol, cos_prev
         )
-        errors = (z[4] - ref_k[0], z[2] - ref_k[3])
-        sums = _sample_sums(sums, k, before, errors, (s1, s2), (c0, c1), n_state, spans)
+        error_y = _error_step(error_y, k, z[4] - ref_k[0], before, spans)
+        error_psi = _error_step(error_psi, k, z[2] - ref_k[3], before, spans)
+        surface_1 = _surface_step(surface_1, k, s1, spans)
+        surface_2 = _surface_step(surface_2, k, s2, spans)
+        state_sums = _state_step(state_sums, (c0, c1), n_state)
         if code != STATUS_OK:
-            sums = _rudder_sums(sums, k, (math.nan, math.nan), (False, False), spans)
+            rudder_s = _rudder_step(rudder_s, k, math.nan, False, spans)
+            rudder_b = _rudder_step(rudder_b, k, math.nan, False, spans)
             if _inside(k, spans.chattering):
                 window[0, k - window_start] = window[1, k - window_start] = math.nan
-            _store(st, lane, sums)
+            _store(
+                st,
+                lane,
+                LaneSums(error_y, error_psi, surface_1, surface_2, rudder_s, rudder_b, state_sums),
+            )
             _stop_state(stops, lane, z, psi_before)
             return code, k
         delta_s = apply_rate_limit(saturate(cmd_s, max_s), delta_s, rate_s, ts)
         delta_b = apply_rate_limit(saturate(cmd_b, max_b), delta_b, rate_b, ts)
-        limited = (delta_s != cmd_s, delta_b != cmd_b)
-        sums = _rudder_sums(sums, k, (delta_s, delta_b), limited, spans)
+        rudder_s = _rudder_step(rudder_s, k, delta_s, delta_s != cmd_s, spans)
+        rudder_b = _rudder_step(rudder_b, k, delta_b, delta_b != cmd_b, spans)
         if _inside(k, spans.chattering):
             window[0, k - window_start] = delta_s
             window[1, k - window_start] = delta_b
@@ -595,13 +571,19 @@ def _run_lane(
             and abs(z_next[7]) <= bound
             and abs(z_next[8]) <= bound
         ):
-            _store(st, lane, sums)
+            _store(
+                st,
+                lane,
+                LaneSums(error_y, error_psi, surface_1, surface_2, rudder_s, rudder_b, state_sums),
+            )
             _stop_state(stops, lane, z, psi_before)
             for i in range(5):
                 stops.x_diverged[lane, i] = z_next[i]
             return STATUS_DIVERGED, k
         z = z_next
-    _store(st, lane, sums)
+    _store(
+        st, lane, LaneSums(error_y, error_psi, surface_1, surface_2, rudder_s, rudder_b, state_sums)
+    )
     _stop_state(stops, lane, z, psi_before)
     return STATUS_OK, n - 1
 
