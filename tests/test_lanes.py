@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -292,3 +293,46 @@ def test_montecarlo_engines_agree_from_the_command_line(tmp_path: Any) -> None:
         frames[engine] = read_results(out).sort_values("run").reset_index(drop=True)
     _frames_agree(frames["lanes"], frames["scalar"])
     assert main(["montecarlo", str(path), "--out", str(tmp_path / "x"), "--lanes", "0"]) == 2
+
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+#: The shipped files whose runs a lane can hold (the others have a servo, drag, a thruster
+#: profile, or are torpedo files): SI units, an ocean current, Table 1's variation, rudder
+#: limits, a heading step and the tuning files all reach the lanes.
+LANE_FILES = sorted(
+    path.name
+    for path in EXAMPLES.glob("*.toml")
+    if path.name
+    not in {
+        "drag_sweep.toml",
+        "own_vehicle.toml",
+        "realistic_rudders.toml",
+        "servo_sweep.toml",
+    }
+    and not path.name.startswith(("remus_", "npsauv_"))
+)
+
+
+@pytest.mark.parametrize("name", LANE_FILES)
+def test_every_lane_ready_example_equals_its_scalar_runs(name: str) -> None:
+    spec = auvsmc.load(EXAMPLES / name)
+    controllers = list(spec.controllers.values())
+    runs = [LaneRun(spec.scenario, ctrl, 0) for ctrl in controllers]
+    assert all(lane_ready(run.scenario, run.controller) for run in runs)
+    for run, row in zip(runs, run_lanes(runs, spec.metrics), strict=True):
+        _assert_same_row(row, simulate(run.scenario, run.controller, seed=0), spec.metrics)
+
+
+def test_the_lane_ready_examples_are_the_ones_listed() -> None:
+    # A new example that a lane can hold joins the test above by its name; one that it
+    # cannot hold must be named in the exclusions (so none is left out silently).
+    held = {
+        path.name
+        for path in EXAMPLES.glob("*.toml")
+        if isinstance(auvsmc.load(path).scenario, auvsmc.Scenario)
+        and all(
+            lane_ready(auvsmc.load(path).scenario, c)
+            for c in auvsmc.load(path).controllers.values()
+        )
+    }
+    assert held == set(LANE_FILES)
