@@ -9,7 +9,9 @@ instead of numpy's reductions over the signals (pairwise sums), which is where t
 engines' numbers may differ in their last bits.
 
 The lanes run one after another, each with its state and its running sums in registers
-(:class:`LaneSums`). Two lockstep layouts were measured and left out (docs/performance.md):
+(:class:`LaneSums`). The sums' step functions are compiled once each and called, not inlined
+at their call sites: inlined, they took 9 of the kernel's 22 s of compiling for 3 % of a run.
+Two lockstep layouts were measured and left out (docs/performance.md):
 stepping every lane one sample at a time through the same scalar step took 15 ms a run
 instead of 4.4, because every lane's array views at every sample cost numba's reference
 counting more than the sample itself; and a structure-of-arrays RK4, the lanes' sin/cos in
@@ -338,7 +340,7 @@ _NO_ERROR = ErrorSums(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1)
 _NO_RUDDER = RudderSums(0.0, 0.0, -math.inf, -math.inf, -math.inf, -math.inf, 0.0, 0.0, 0.0)
 
 
-@jit_inline
+@jit
 def _error_step(a: ErrorSums, k: int, e: float, before: int, w: Spans) -> ErrorSums:
     """``a`` with sample ``k`` of the error ``e`` (``before``: the samples before the
     convergence limit)."""
@@ -360,7 +362,7 @@ def _error_step(a: ErrorSums, k: int, e: float, before: int, w: Spans) -> ErrorS
     return ErrorSums(iae, ise, itae, prev_abs, prev_sq, prev_tabs, steady_sq, last_outside)
 
 
-@jit_inline
+@jit
 def _surface_step(a: SurfaceSums, k: int, s: float, w: Spans) -> SurfaceSums:
     """``a`` with sample ``k`` of a sliding variable."""
     sign0 = _sign(s) if k == 0 else a.sign0
@@ -369,7 +371,7 @@ def _surface_step(a: SurfaceSums, k: int, s: float, w: Spans) -> SurfaceSums:
     return SurfaceSums(sign0, a.reached)
 
 
-@jit_inline
+@jit
 def _rudder_step(a: RudderSums, k: int, d: float, limited: bool, w: Spans) -> RudderSums:
     """``a`` with sample ``k`` of a held rudder ``d`` (``limited``: a limit acts on it)."""
     sq_1, sq_2 = a.sq_1, a.sq_2
@@ -444,7 +446,7 @@ _NOT_REACHED = SurfaceSums(0.0, -1)
 _NO_STATE = StateSums((math.nan, math.nan), (-math.inf, -math.inf))
 
 
-@jit_inline
+@jit
 def _state_step(a: StateSums, state: tuple[float, float], n_state: int) -> StateSums:
     """``a`` with the controller state ``(c0, c1)`` of a sample (its first ``n_state``
     entries)."""
