@@ -3,8 +3,7 @@ and what the kernel's time goes to.
 
 * :func:`sweep`: runs/s of ``simulate_many`` (metrics only, one process) for every law on the
   paper scenario, on the scalar engine and on lanes of L = 1 ... 128, all in this run;
-* :func:`big_batch`: 10,000 paper runs on 2 workers, scalar against lanes, with the peak
-  memory of each pool;
+* :func:`big_batch`: 10,000 paper runs on 2 workers, scalar against lanes;
 * :func:`transcendental_share`: the scalar kernel against the same kernel compiled with
   ``math.sin``/``cos``/``exp`` replaced by cheap polynomials (wrong values, the same loop):
   what the libm calls cost, which lanes cannot vectorize without a vector math library.
@@ -13,7 +12,6 @@ and what the kernel's time goes to.
 from __future__ import annotations
 
 import math
-import resource
 import time
 import types
 from typing import Any
@@ -125,12 +123,9 @@ def big_batch(quick: bool) -> None:
         rates[engine] = n / elapsed
         ratio = rates[engine] / rates["scalar"]
         print(f"| {engine} | {elapsed:.1f} s | {rates[engine]:.0f} | {ratio:.2f}x |")
-    child_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    self_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(
-        f"\npeak memory: this process {self_mb:.0f} MB, largest worker {child_mb:.0f} MB "
-        f"(at most {self_mb + 2 * child_mb:.0f} MB together)"
-    )
+    # Memory: bench_study.py samples a study's processes (this process's own peak is the
+    # sweep's, and the pool's workers are not its children but the fork server's).
+    print("\npeak memory of a 10,000-run study: benchmarks/bench_study.py")
 
 
 def _cheap_math() -> types.ModuleType:
@@ -198,7 +193,11 @@ def transcendental_share(quick: bool) -> None:
     for name in ("asmc", "blc"):
         ctrl = auvsmc.controller(name)
         args = pack_run(sc, ctrl, seed_sequence(0))
-        real = _best(closed_loop, args, repeats)
-        fake = _best(cheap, pack_run(sc, ctrl, seed_sequence(0)), repeats)
+        cheap_args = pack_run(sc, ctrl, seed_sequence(0))
+        # Interleaved: the least of each over the same stretch of the machine's load.
+        real = fake = math.inf
+        for _ in range(3):
+            real = min(real, _best(closed_loop, args, repeats // 3))
+            fake = min(fake, _best(cheap, cheap_args, repeats // 3))
         share = 1.0 - fake / real
         print(f"| {name} | {real * 1e3:.2f} ms | {fake * 1e3:.2f} ms | {100 * share:.0f} % |")
