@@ -21,6 +21,21 @@ from numba import njit
 
 
 @njit(cache=False, inline="always")
+def coefficients(table: np.ndarray, node: int) -> tuple[float, ...]:
+    """The eight plant coefficients ``a11 .. b22`` of a table row."""
+    return (
+        table[node, 0],
+        table[node, 1],
+        table[node, 2],
+        table[node, 3],
+        table[node, 4],
+        table[node, 5],
+        table[node, 6],
+        table[node, 7],
+    )
+
+
+@njit(cache=False, inline="always")
 def deriv(v, r, psi, ds, db, c, u, dv, dr, cx, cy):  # type: ignore[no-untyped-def]
     """eqs. (3)-(7) at one stage (plant_derivative's arithmetic)."""
     uu = u * u
@@ -42,16 +57,7 @@ def scalar(table: np.ndarray, n: int, h: float, lanes: int, z0: np.ndarray) -> f
             acc = (0.0, 0.0, 0.0, 0.0, 0.0)
             for st in range(4):
                 node = row + (0, 1, 1, 2)[st]
-                c = (
-                    table[node, 0],
-                    table[node, 1],
-                    table[node, 2],
-                    table[node, 3],
-                    table[node, 4],
-                    table[node, 5],
-                    table[node, 6],
-                    table[node, 7],
-                )
+                c = coefficients(table, node)
                 d = deriv(
                     y[0],
                     y[1],
@@ -114,16 +120,7 @@ def soa(table: np.ndarray, n: int, h: float, lanes: int, z0: np.ndarray) -> floa
             for j in range(lanes):
                 sn[j] = math.sin(y[2, j])
                 cs[j] = math.cos(y[2, j])
-            c0, c1, c2, c3, c4, c5, c6, c7 = (
-                table[node, 0],
-                table[node, 1],
-                table[node, 2],
-                table[node, 3],
-                table[node, 4],
-                table[node, 5],
-                table[node, 6],
-                table[node, 7],
-            )
+            c0, c1, c2, c3, c4, c5, c6, c7 = coefficients(table, node)
             dv, dr, cx, cy = table[node, 8], table[node, 9], table[node, 12], table[node, 13]
             u = 3.0
             uu = u * u

@@ -67,6 +67,7 @@ from auvsmc.sim.sample_step import (
     plant_only,
     reference_sample,
     servo_model,
+    within_bound,
 )
 
 __all__ = [
@@ -306,17 +307,7 @@ def closed_loop(
                 c1 += ts * rate1
 
         z = integrate_sample(setup, row, z, (delta_s, delta_b), noise_k, stage_law)
-        if not (
-            abs(z[0]) <= bound
-            and abs(z[1]) <= bound
-            and abs(z[2]) <= bound
-            and abs(z[3]) <= bound
-            and abs(z[4]) <= bound
-            and abs(z[5]) <= bound
-            and abs(z[6]) <= bound
-            and abs(z[7]) <= bound
-            and abs(z[8]) <= bound
-        ):
+        if not within_bound(z, bound):
             # Keep the offending state one row past the last complete sample, for the message.
             x_out[k + 1, 0] = z[0]
             x_out[k + 1, 1] = z[1]

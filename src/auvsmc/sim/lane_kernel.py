@@ -69,7 +69,7 @@ from auvsmc.sim.kernel_inputs import (
     StageLaw,
     TimeInputs,
 )
-from auvsmc.sim.sample_step import integrate_sample, measure, reference_sample
+from auvsmc.sim.sample_step import integrate_sample, measure, reference_sample, within_bound
 
 __all__ = [
     "LANE_RUNNING",
@@ -562,17 +562,7 @@ def _run_lane(
                 c1 += ts * rate1
         psi_before = z[2]
         z_next = integrate_sample(setup, row, z, (delta_s, delta_b), noise_k, stage_law)
-        if not (
-            abs(z_next[0]) <= bound
-            and abs(z_next[1]) <= bound
-            and abs(z_next[2]) <= bound
-            and abs(z_next[3]) <= bound
-            and abs(z_next[4]) <= bound
-            and abs(z_next[5]) <= bound
-            and abs(z_next[6]) <= bound
-            and abs(z_next[7]) <= bound
-            and abs(z_next[8]) <= bound
-        ):
+        if not within_bound(z_next, bound):
             _store(
                 st,
                 lane,

@@ -48,11 +48,13 @@ from auvsmc.sim.lane_kernel import (
     new_streams,
 )
 from auvsmc.sim.metrics import (
-    CHATTERING_START,
-    STEADY_START,
+    REACHING_TOL,
     MetricSettings,
     band_content,
+    covers,
     periodogram,
+    scenario_onset,
+    window_slice,
 )
 from auvsmc.sim.paper_engine import (
     StopRecord,
@@ -154,39 +156,35 @@ class _Plan(NamedTuple):
 
 
 def _indices(t: NDArray[np.float64], window: tuple[float, float]) -> tuple[int, int]:
-    # metrics._window's slice on the full time grid.
-    lo, hi = window
-    return (
-        int(np.searchsorted(t, lo - 1e-9, "left")),
-        int(np.searchsorted(t, hi + 1e-9, "right")),
-    )
+    # The window's samples on the full time grid, as metrics' slice of a run's signals.
+    m = window_slice(t, window)
+    return m.start, m.stop
 
 
 def _plan(runs: Sequence[LaneRun], settings: MetricSettings | None) -> _Plan:
-    first = runs[0].scenario
-    p = first.packed
-    end = float(first.duration)
+    # No settings: summary()'s defaults, which are MetricSettings' (SPEC §6).
+    settings = settings if settings is not None else MetricSettings()
+    p = runs[0].scenario.packed
+    end = float(runs[0].scenario.duration)
     t = (np.arange(p.n_samples) * p.ts).astype(np.float64)
-    steady_start = STEADY_START if settings is None else settings.steady_start
-    chattering_start = CHATTERING_START if settings is None else settings.chattering_start
-    tol = 0.05 if settings is None else settings.tolerance
-    cutoff = 1.0 if settings is None else settings.cutoff
-    onset = None if settings is None else settings.disturbance_onset
-    until = []
-    for run in runs:
-        if onset is not None:
-            until.append(float(onset))
-        else:
-            starts = [d.start for d in run.scenario.disturbances]
-            until.append(min(starts) if starts else end)
+    onset = settings.disturbance_onset
+    until = [
+        float(onset) if onset is not None else scenario_onset(run.scenario, end) for run in runs
+    ]
     whole = (0.0, end)
-    steady = (steady_start, max(steady_start, end))
-    chattering = (chattering_start, max(chattering_start, end))
+    steady = (settings.steady_start, max(settings.steady_start, end))
+    chattering = (settings.chattering_start, max(settings.chattering_start, end))
     before = np.array([np.searchsorted(t, u - 1e-9, "left") for u in until], dtype=np.int64)
     windows = Windows(
-        _indices(t, whole), _indices(t, steady), _indices(t, chattering), before, tol, 1e-3, p.ts
+        _indices(t, whole),
+        _indices(t, steady),
+        _indices(t, chattering),
+        before,
+        settings.tolerance,
+        REACHING_TOL,
+        p.ts,
     )
-    return _Plan(whole, steady, chattering, until, windows, cutoff)
+    return _Plan(whole, steady, chattering, until, windows, settings.cutoff)
 
 
 def _run_batch(runs: Sequence[LaneRun], settings: MetricSettings | None) -> list[MetricRow]:
@@ -265,11 +263,6 @@ def _laws(controllers: Sequence[SlidingModeController]) -> LaneLaws:
     )
 
 
-def _covers(last: int, ts: float, window: tuple[float, float]) -> bool:
-    # metrics._covers of a run whose last sample is `last`.
-    return window[1] > window[0] and last * ts >= window[1] - 1e-9
-
-
 def _spectra(
     streams: Streams, stops: LaneStops, plan: _Plan, ts: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -278,7 +271,7 @@ def _spectra(
     n_lanes = stops.last.shape[0]
     share = np.full((n_lanes, 2), math.nan)
     amplitude = np.full((n_lanes, 2), math.nan)
-    covered = np.array([_covers(int(last), ts, plan.chattering) for last in stops.last])
+    covered = np.array([covers(int(last) * ts, plan.chattering) for last in stops.last])
     if streams.window.shape[2] >= 4 and covered.any():
         s, a = band_content(periodogram(streams.window[covered], 1.0 / ts), plan.cutoff)
         share[covered], amplitude[covered] = s, a
@@ -312,8 +305,8 @@ def _row(
     status, failure_time, _, message = run_outcome(ctrl.display_name, p, stop)
     w = plan.windows
     row: dict[str, Any] = {"status": status}
-    whole_ok = _covers(last, ts, plan.whole)
-    steady_ok = _covers(last, ts, plan.steady)
+    whole_ok = covers(last * ts, plan.whole)
+    steady_ok = covers(last * ts, plan.steady)
     for j, ch in enumerate(PAPER_SPEC.outputs):
         row[f"iae_{ch}"] = float(st.iae[lane, j]) if whole_ok else math.nan
         row[f"ise_{ch}"] = float(st.ise[lane, j]) if whole_ok else math.nan
@@ -330,7 +323,7 @@ def _row(
         row[f"reaching_time_s{i + 1}"] = reached * ts if reached >= 0 else math.inf
     singular = status == "singular"
     kept = m - 1 if singular else m
-    chattering_ok = _covers(last, ts, plan.chattering)
+    chattering_ok = covers(last * ts, plan.chattering)
     span = plan.chattering[1] - plan.chattering[0]
     share, amplitude = spectra
     for i, short in enumerate(PAPER_SPEC.input_keys):
@@ -370,7 +363,7 @@ def _row(
 
 def _convergence(last_outside: int, count: int, until: float, last: int, ts: float) -> float:
     # metrics.convergence_time from the last sample before `until` with |e| > tol.
-    if not _covers(last, ts, (0.0, until)):
+    if not covers(last * ts, (0.0, until)):
         return math.nan
     if last_outside < 0:
         return 0.0

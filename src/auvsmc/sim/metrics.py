@@ -29,6 +29,7 @@ __all__ = [
     "chattering_index",
     "control_effort",
     "convergence_time",
+    "covers",
     "disturbance_onset",
     "high_frequency_content",
     "iae",
@@ -38,13 +39,17 @@ __all__ = [
     "periodogram",
     "reaching_time",
     "rms",
+    "scenario_onset",
     "summary",
+    "window_slice",
 ]
 
 #: Start of the steady window [15, T] of the RMS error (SPEC §6).
 STEADY_START = 15.0
 #: Start of the window [12, T] of the chattering measures (SPEC §6).
 CHATTERING_START = 12.0
+#: ``|s_i|`` within which a surface counts as reached (:func:`reaching_time`).
+REACHING_TOL = 1e-3
 
 
 def _window(res: SimulationResult, window: tuple[float, float] | None) -> slice:
@@ -55,6 +60,13 @@ def _window(res: SimulationResult, window: tuple[float, float] | None) -> slice:
     lo, hi = window
     if lo > hi:
         raise InputError(f"window: start must not exceed end, got {window}")
+    return window_slice(t, window)
+
+
+def window_slice(t: NDArray[np.float64], window: tuple[float, float]) -> slice:
+    """The samples of the time grid ``t`` with ``lo <= t <= hi`` (to 1e-9), as a slice (a
+    run's signals, or the lane engine's sample indices on the full grid)."""
+    lo, hi = window
     return slice(
         int(np.searchsorted(t, lo - 1e-9, "left")), int(np.searchsorted(t, hi + 1e-9, "right"))
     )
@@ -80,7 +92,13 @@ def _chattering(res: SimulationResult, window: tuple[float, float] | None) -> tu
 def _covers(res: SimulationResult, window: tuple[float, float] | None) -> bool:
     if window is None:
         return True
-    return len(res) > 0 and window[1] > window[0] and res.duration >= window[1] - 1e-9
+    return len(res) > 0 and covers(res.duration, window)
+
+
+def covers(duration: float, window: tuple[float, float]) -> bool:
+    """True if a run whose last sample is at ``duration`` covers ``window`` (a metric over a
+    window the run does not reach is NaN)."""
+    return window[1] > window[0] and duration >= window[1] - 1e-9
 
 
 def _error(res: SimulationResult, channel: str) -> NDArray[np.float64]:
@@ -170,12 +188,17 @@ def convergence_time(
 
 def disturbance_onset(res: SimulationResult) -> float:
     """t_dist of SPEC §6: the earliest disturbance start of the run's scenario, else T."""
+    return scenario_onset(res.scenario, _end(res))
+
+
+def scenario_onset(scenario: object, end: float) -> float:
+    """t_dist of a scenario: its earliest disturbance start, else ``end`` (T)."""
     # A family without disturbances (no such field) has its window up to T.
-    starts = [d.start for d in getattr(res.scenario, "disturbances", ())]
-    return min(starts) if starts else _end(res)
+    starts = [d.start for d in getattr(scenario, "disturbances", ())]
+    return min(starts) if starts else end
 
 
-def reaching_time(res: SimulationResult, index: int, tol: float = 1e-3) -> float:
+def reaching_time(res: SimulationResult, index: int, tol: float = REACHING_TOL) -> float:
     """First ``t`` at which ``s_i`` changes sign from ``s_i(0)``, or ``|s_i| <= tol``.
 
     ``index`` counts the run's surfaces from 1 (1 or 2 for the paper's); returns ``inf`` if

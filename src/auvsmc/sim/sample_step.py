@@ -40,6 +40,7 @@ __all__ = [
     "plant_only",
     "reference_sample",
     "servo_model",
+    "within_bound",
 ]
 
 
@@ -86,6 +87,23 @@ def _axpy9(z: State, a: float, k: State) -> State:
         z[6] + a * k[6],
         z[7] + a * k[7],
         z[8] + a * k[8],
+    )
+
+
+@jit_inline
+def within_bound(z: State, bound: float) -> bool:
+    """True if every entry of the integrated state is finite and within ``bound`` in magnitude
+    (else the run stops as diverged)."""
+    return (
+        abs(z[0]) <= bound
+        and abs(z[1]) <= bound
+        and abs(z[2]) <= bound
+        and abs(z[3]) <= bound
+        and abs(z[4]) <= bound
+        and abs(z[5]) <= bound
+        and abs(z[6]) <= bound
+        and abs(z[7]) <= bound
+        and abs(z[8]) <= bound
     )
 
 

@@ -189,17 +189,17 @@ def _lane_rows(
             for index, head, run in on_lanes
         ]
     return [
-        (
-            index,
-            {
-                **head,
-                **result.metrics,
-                "message": result.message,
-                "failure_time": math.nan if result.failure_time is None else result.failure_time,
-            },
-        )
+        (index, _full_row(head, result.metrics, result.message, result.failure_time))
         for (index, head, _), result in zip(on_lanes, results, strict=True)
     ]
+
+
+def _full_row(
+    head: dict[str, Any], metrics: dict[str, Any], message: str, failure_time: float | None
+) -> dict[str, Any]:
+    """A run's row: its key columns, metrics, message and failure time (NaN: none)."""
+    failure = math.nan if failure_time is None else float(failure_time)
+    return {**head, **metrics, "message": message, "failure_time": failure}
 
 
 def _depends_on(context: ChunkContext, item: PlannedRun) -> tuple[str, int, str]:
@@ -267,10 +267,4 @@ def _run_scalar(
         return {**head, **_failed_row(context.doc, "error", f"{type(exc).__name__}: {exc}")}
     if kept is not None:
         kept.append((head["run"], result))
-    failure = result.failure_time
-    return {
-        **head,
-        **metrics,
-        "message": result.message,
-        "failure_time": math.nan if failure is None else float(failure),
-    }
+    return _full_row(head, metrics, result.message, result.failure_time)
