@@ -23,13 +23,18 @@ from auvsmc.errors import InputError, InputTypeError
 from auvsmc.model.spec import ModelSpec, register_spec, spec_of
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from auvsmc.control.controllers import SlidingModeController
+    from auvsmc.sim.lanes import LaneRun, MetricRow
+    from auvsmc.sim.metrics import MetricSettings
     from auvsmc.sim.result import SimulationResult
     from auvsmc.sim.workspace import Workspace
 
 __all__ = [
     "Episode",
     "Family",
+    "LaneEngine",
     "RunRequest",
     "SeedLike",
     "families",
@@ -110,6 +115,29 @@ class Episode(ABC):
 
 
 @dataclass(frozen=True, eq=False)
+class LaneEngine:
+    """A family's lane engine (:mod:`auvsmc.sim.lanes`): its metric-only runs in batches.
+
+    Attributes
+    ----------
+    ready : callable
+        ``ready(scenario, controller) -> bool``: a lane can hold this run (what it cannot
+        hold runs on :attr:`Family.run`).
+    batch_key : callable
+        ``batch_key(scenario) -> tuple``: runs with equal keys may share a batch (the same
+        sample grid and duration, so the same metric windows).
+    run : callable
+        ``run(runs: Sequence[LaneRun], settings: MetricSettings | None) -> list[MetricRow]``:
+        one batch, each run's row as :func:`auvsmc.sim.metrics.summary` of its result gives
+        it, with its message and failure time.
+    """
+
+    ready: Callable[[Any, SlidingModeController], bool]
+    batch_key: Callable[[Any], tuple[Any, ...]]
+    run: Callable[[Sequence[LaneRun], MetricSettings | None], list[MetricRow]]
+
+
+@dataclass(frozen=True, eq=False)
 class Family:
     """A registered vehicle family.
 
@@ -128,6 +156,8 @@ class Family:
     episode : callable or None
         ``episode(scenario, sequence) -> Episode`` for the Gymnasium environment; None if the
         family does not provide one.
+    lanes : LaneEngine or None
+        The family's lane engine; None: its runs go one by one (:attr:`run`).
     """
 
     spec: ModelSpec
@@ -135,6 +165,7 @@ class Family:
     run: Callable[[RunRequest], SimulationResult]
     sampling_warnings: Callable[[Any], list[str]] = lambda scenario: []
     episode: Callable[[Any, np.random.SeedSequence], Episode] | None = None
+    lanes: LaneEngine | None = None
 
 
 _FAMILIES: dict[str, Family] = {}

@@ -1,4 +1,5 @@
-"""The paper's vehicle family, registered: its spec, scenario, engine, warnings and episode.
+"""The paper's vehicle family, registered: its spec, scenario, engine, warnings, episode and
+lane engine.
 
 The one registration of the family (:func:`auvsmc.sim.families.register_family`), imported by
 :mod:`auvsmc.sim.engine` so that the paper's model is always known.
@@ -11,6 +12,7 @@ from auvsmc.model.scenario import Scenario
 from auvsmc.sim.families import Family, register_family
 from auvsmc.sim.paper_engine import run_paper, sampling_warnings
 from auvsmc.sim.paper_episode import PaperEpisode
+from auvsmc.sim.paper_lanes import PAPER_LANES
 
 __all__ = ["PAPER_FAMILY"]
 
@@ -22,5 +24,6 @@ PAPER_FAMILY = register_family(
         run=run_paper,
         sampling_warnings=sampling_warnings,
         episode=PaperEpisode,
+        lanes=PAPER_LANES,
     )
 )
