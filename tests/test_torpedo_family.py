@@ -124,7 +124,7 @@ def test_both_engines_give_the_same_torpedo_run():
 
 
 def test_a_non_positive_nominal_gain_stops_the_run_with_a_reason(monkeypatch):
-    import auvsmc.sim.torpedo_family as family
+    import auvsmc.sim.torpedo_inputs as family
     from auvsmc.control.heading import nomoto_nominal
 
     monkeypatch.setattr(family, "heading_nominal", lambda sc: nomoto_nominal(-0.5, 1.0))

@@ -15,7 +15,8 @@ from auvsmc.interfaces.realtime_heading import HeadingRealTimeController
 from auvsmc.model.torpedo_dynamics import sway_yaw_linear
 from auvsmc.model.torpedo_scenario import TorpedoScenario
 from auvsmc.sim.kernel import params_tuple
-from auvsmc.sim.torpedo_family import TORPEDO_SPEC, loop_inputs, torpedo_noise
+from auvsmc.sim.torpedo_family import TORPEDO_SPEC
+from auvsmc.sim.torpedo_inputs import loop_inputs, torpedo_noise
 
 STATES = TORPEDO_SPEC.states
 #: Two legs (the switch at the corner happens within the runs below), ILOS, a reference

@@ -37,7 +37,8 @@ from auvsmc.errors import InputTypeError
 from auvsmc.interfaces.pycontrol import _control
 from auvsmc.model.torpedo_dynamics import torpedo_derivative
 from auvsmc.model.torpedo_scenario import TorpedoScenario
-from auvsmc.sim.torpedo_family import TORPEDO_SPEC, loop_inputs
+from auvsmc.sim.torpedo_family import TORPEDO_SPEC
+from auvsmc.sim.torpedo_inputs import loop_inputs
 
 __all__ = [
     "straight_running",

@@ -1,14 +1,14 @@
 """The torpedo family's heading controller one sample at a time, for an outside fixed-rate loop.
 
 :class:`HeadingRealTimeController` is the controller side of the torpedo loop
-(``auvsmc.sim.torpedo_family.torpedo_loop``, SPEC §11) on measurements that come from
+(``auvsmc.sim.torpedo_kernel.torpedo_loop``, SPEC §11) on measurements that come from
 outside (a vehicle, another simulator): at each sample the guidance on the active leg
 (:func:`~auvsmc.control.guidance.guidance_step`) and its leg switch, the heading law or the
 scenario's baseline autopilot (``auvsmc.sim.torpedo_family.autopilot_command``), the
 one-rudder actuator chain (:func:`~auvsmc.sim.rudders.one_rudder`), then the forward-Euler
 updates of the controller's, the guidance's and the reference model's states
 (:func:`~auvsmc.control.guidance.reference_model_step`), in the loop's order and with the
-loop's own functions and packing (``auvsmc.sim.torpedo_family.loop_inputs``). Fed a
+loop's own functions and packing (``auvsmc.sim.torpedo_inputs.loop_inputs``). Fed a
 simulation's own states it returns that simulation's ``delta`` (tested to 1e-9).
 
 This module owns the controller's memory between samples (:data:`MEMORY` floats updated in
@@ -48,7 +48,8 @@ from auvsmc.model.actuators import servo_rate
 from auvsmc.model.torpedo_scenario import TorpedoScenario
 from auvsmc.sim.kernel_inputs import LimitInputs
 from auvsmc.sim.rudders import one_rudder
-from auvsmc.sim.torpedo_family import TORPEDO_SPEC, loop_inputs
+from auvsmc.sim.torpedo_family import TORPEDO_SPEC
+from auvsmc.sim.torpedo_inputs import loop_inputs
 from auvsmc.sim.torpedo_kernel import (
     AUTOPILOT_SMC,
     Baselines,

@@ -3,13 +3,13 @@
 What the Gymnasium environment (:mod:`auvsmc.interfaces.envs`) drives for a one-rudder
 torpedo AUV (SPEC §11). Owns the episode's state between samples (plant, servo, guidance,
 reference model, rudder delay line) and :func:`episode_sample`, one sample of the family's
-closed loop ``auvsmc.sim.torpedo_family.torpedo_loop`` without its heading controller:
+closed loop ``auvsmc.sim.torpedo_kernel.torpedo_loop`` without its heading controller:
 the same guidance (:func:`~auvsmc.control.guidance.guidance_step` on the measured position),
 the same rudder chain (:func:`~auvsmc.sim.rudders.one_rudder`), the same reference model
 (:func:`~auvsmc.control.guidance.reference_model_step`) and the same RK4 steps
-(``auvsmc.sim.torpedo_family.rk4_step``), in the loop's order; the scenario is packed
-by the loop's own ``auvsmc.sim.torpedo_family.loop_inputs`` and its noise drawn by
-``auvsmc.sim.torpedo_family.torpedo_noise``. Fed the built-in law's command, an episode
+(``auvsmc.sim.torpedo_kernel.rk4_step``), in the loop's order; the scenario is packed
+by the loop's own ``auvsmc.sim.torpedo_inputs.loop_inputs`` and its noise drawn by
+``auvsmc.sim.torpedo_inputs.torpedo_noise``. Fed the built-in law's command, an episode
 reproduces :func:`auvsmc.simulate` (tested to 1e-9).
 
 The command is the rudder angle (rad) in the preset's own sign convention, the one the
@@ -39,7 +39,7 @@ from auvsmc.model.torpedo_scenario import TorpedoScenario
 from auvsmc.sim.families import Episode
 from auvsmc.sim.kernel_inputs import LimitInputs
 from auvsmc.sim.rudders import one_rudder
-from auvsmc.sim.torpedo_family import loop_inputs, torpedo_noise
+from auvsmc.sim.torpedo_inputs import loop_inputs, torpedo_noise
 from auvsmc.sim.torpedo_kernel import (
     Guidance,
     State7,
