@@ -251,6 +251,7 @@ def lanes(quick: bool) -> None:
         f"{platform.processor() or platform.platform()}, Python {platform.python_version()}"
     )
     lane_sweep.sweep(quick)
+    lane_sweep.torpedo_sweep(quick)
     lane_sweep.transcendental_share(quick)
     soa_rk4.measure(quick)
     lane_sweep.big_batch(quick)

@@ -3,6 +3,8 @@ and what the kernel's time goes to.
 
 * :func:`sweep`: runs/s of ``simulate_many`` (metrics only, one process) for every law on the
   paper scenario, on the scalar engine and on lanes of L = 1 ... 128, all in this run;
+* :func:`torpedo_sweep`: the same for the torpedo family, on the REMUS 100 lawnmower survey of
+  ``examples/remus_lawnmower.toml`` (every law and both baseline autopilots);
 * :func:`big_batch`: 10,000 paper runs on 2 workers, scalar against lanes;
 * :func:`transcendental_share`: the scalar kernel against the same kernel compiled with
   ``math.sin``/``cos``/``exp`` replaced by cheap polynomials (wrong values, the same loop):
@@ -57,20 +59,65 @@ def sweep(quick: bool) -> None:
         ctrl = auvsmc.controller(name)
         common = {"scenarios": sc, "controllers": ctrl, "seeds": n, "workers": 1}
         common["metrics"] = settings
-        _rate(2, **{**common, "seeds": 2})  # warm-up: compile or load both kernels
-        _rate(2, **{**common, "seeds": 2, "engine": "scalar"})
-        # Interleaved rounds (scalar, then each L, then again), the best of each: a change of
-        # the machine's load falls on every column alike.
         configs: list[dict[str, Any]] = [{"engine": "scalar"}] + [{"lanes": k} for k in LANES]
-        best = [0.0] * len(configs)
-        for _ in range(1 if quick else REPEATS):
-            for i, config in enumerate(configs):
-                best[i] = max(best[i], _rate(n, **common, **config))
+        best = _interleaved(common, configs, n, 1 if quick else REPEATS)
         scalar = best[0]
         cells = [f"{rate:.0f} ({rate / scalar:.2f}x)" for rate in best[1:]]
         print(f"| {name} | {scalar:.0f} | " + " | ".join(cells) + " |")
     _mixed(n, sc, settings)
-    print("\nThe torpedo family has no lane kernel yet: its studies run on the scalar engine.")
+
+
+def _interleaved(
+    common: dict[str, Any], configs: list[dict[str, Any]], n: int, rounds: int
+) -> list[float]:
+    """The best runs/s of each config over interleaved rounds (a change of the machine's load
+    falls on every column alike), after a warm-up of each."""
+    for config in configs:
+        _rate(2, **{**common, "seeds": 2, **config})  # compile or load the kernels
+    best = [0.0] * len(configs)
+    for _ in range(rounds):
+        for i, config in enumerate(configs):
+            best[i] = max(best[i], _rate(n, **common, **config))
+    return best
+
+
+TORPEDO_LANES = (1, 4, 16, 32)
+
+
+def torpedo_sweep(quick: bool) -> None:
+    """The torpedo family's sweep: one process, REMUS 100's lawnmower survey (600 s at Ts =
+    0.02 s; 60 s with ``quick``), every law and the two baselines, scalar against lanes."""
+    import warnings
+    from pathlib import Path
+
+    warnings.simplefilter("ignore")
+    spec = auvsmc.load(Path(__file__).resolve().parent.parent / "examples" / "remus_lawnmower.toml")
+    sc = spec.scenario
+    if quick:
+        sc = sc.model_copy(update={"duration": 60.0})
+    n = 4 if quick else 32
+    rounds = 1 if quick else REPEATS
+    head = " | ".join(f"L = {lanes}" for lanes in TORPEDO_LANES)
+    print(
+        f"\n| REMUS 100 lawnmower (runs/s, 1 process, {n} runs of {sc.duration:g} s, best of "
+        f"{rounds} interleaved rounds) | scalar | {head} |"
+    )
+    print("|---|" + "---|" * (len(TORPEDO_LANES) + 1))
+    rows = [(name, sc, ctrl) for name, ctrl in spec.controllers.items()]
+    for autopilot in ("integral-smc", "mss-pid"):
+        baseline = sc.model_copy(
+            update={"heading": sc.heading.model_copy(update={"autopilot": autopilot})}
+        )
+        rows.append((autopilot, baseline, spec.controllers["blc"]))
+    configs: list[dict[str, Any]] = [{"engine": "scalar"}] + [{"lanes": k} for k in TORPEDO_LANES]
+    for name, scenario, ctrl in rows:
+        common = {
+            "scenarios": scenario, "controllers": ctrl, "seeds": n, "workers": 1,
+            "metrics": spec.metrics,
+        }  # fmt: skip
+        best = _interleaved(common, configs, n, rounds)
+        cells = [f"{rate:.1f} ({rate / best[0]:.2f}x)" for rate in best[1:]]
+        print(f"| {name} | {best[0]:.1f} | " + " | ".join(cells) + " |")
 
 
 def _mixed(n: int, sc: auvsmc.Scenario, settings: Any) -> None:

@@ -73,6 +73,10 @@ from auvsmc.sim.sample_step import integrate_sample, measure, reference_sample, 
 
 __all__ = [
     "LANE_RUNNING",
+    "NOT_REACHED",
+    "NO_ERROR",
+    "NO_RUDDER",
+    "NO_STATE",
     "ErrorSums",
     "LaneLaws",
     "LaneLimits",
@@ -86,9 +90,14 @@ __all__ = [
     "Streams",
     "SurfaceSums",
     "Windows",
+    "error_step",
     "lanes_loop",
+    "larger",
     "new_stops",
     "new_streams",
+    "rudder_step",
+    "state_step",
+    "surface_step",
 ]
 
 #: Status of a lane that has not stopped yet (the kernel's stop codes are >= 0).
@@ -289,7 +298,7 @@ def _sign(value: float) -> float:
 
 
 @jit_inline
-def _larger(current: float, value: float) -> float:
+def larger(current: float, value: float) -> float:
     # max that propagates NaN, as np.max does: once NaN, NaN.
     if value > current or value != value:
         return value
@@ -336,12 +345,12 @@ class RudderSums(NamedTuple):
     at_limit: float
 
 
-_NO_ERROR = ErrorSums(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1)
-_NO_RUDDER = RudderSums(0.0, 0.0, -math.inf, -math.inf, -math.inf, -math.inf, 0.0, 0.0, 0.0)
+NO_ERROR = ErrorSums(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1)
+NO_RUDDER = RudderSums(0.0, 0.0, -math.inf, -math.inf, -math.inf, -math.inf, 0.0, 0.0, 0.0)
 
 
 @jit
-def _error_step(a: ErrorSums, k: int, e: float, before: int, w: Spans) -> ErrorSums:
+def error_step(a: ErrorSums, k: int, e: float, before: int, w: Spans) -> ErrorSums:
     """``a`` with sample ``k`` of the error ``e`` (``before``: the samples before the
     convergence limit)."""
     t = k * w.ts  # the result's t_k (np.arange(m) * ts)
@@ -363,7 +372,7 @@ def _error_step(a: ErrorSums, k: int, e: float, before: int, w: Spans) -> ErrorS
 
 
 @jit
-def _surface_step(a: SurfaceSums, k: int, s: float, w: Spans) -> SurfaceSums:
+def surface_step(a: SurfaceSums, k: int, s: float, w: Spans) -> SurfaceSums:
     """``a`` with sample ``k`` of a sliding variable."""
     sign0 = _sign(s) if k == 0 else a.sign0
     if a.reached < 0 and (abs(s) <= w.reach_tol or _sign(s) != sign0):
@@ -372,7 +381,7 @@ def _surface_step(a: SurfaceSums, k: int, s: float, w: Spans) -> SurfaceSums:
 
 
 @jit
-def _rudder_step(a: RudderSums, k: int, d: float, limited: bool, w: Spans) -> RudderSums:
+def rudder_step(a: RudderSums, k: int, d: float, limited: bool, w: Spans) -> RudderSums:
     """``a`` with sample ``k`` of a held rudder ``d`` (``limited``: a limit acts on it)."""
     sq_1, sq_2 = a.sq_1, a.sq_2
     max_abs_1, max_step, max_step_1 = a.max_abs_1, a.max_step, a.max_step_1
@@ -383,14 +392,14 @@ def _rudder_step(a: RudderSums, k: int, d: float, limited: bool, w: Spans) -> Ru
         sq_1 += a.prev**2
         max_abs_1 = a.max_abs
         max_step_1 = max_step
-        max_step = _larger(max_step, abs(d - a.prev))
+        max_step = larger(max_step, abs(d - a.prev))
         if _inside(k - 1, w.chattering) and _inside(k, w.chattering):
             variation += abs(d - a.prev)
     at_limit = a.at_limit + 1.0 if limited else a.at_limit
     return RudderSums(
         sq_1,
         sq_2,
-        _larger(a.max_abs, abs(d)),
+        larger(a.max_abs, abs(d)),
         max_abs_1,
         max_step,
         max_step_1,
@@ -442,21 +451,21 @@ class LaneSums(NamedTuple):
     state: StateSums
 
 
-_NOT_REACHED = SurfaceSums(0.0, -1)
-_NO_STATE = StateSums((math.nan, math.nan), (-math.inf, -math.inf))
+NOT_REACHED = SurfaceSums(0.0, -1)
+NO_STATE = StateSums((math.nan, math.nan), (-math.inf, -math.inf))
 
 
 @jit
-def _state_step(a: StateSums, state: tuple[float, float], n_state: int) -> StateSums:
+def state_step(a: StateSums, state: tuple[float, float], n_state: int) -> StateSums:
     """``a`` with the controller state ``(c0, c1)`` of a sample (its first ``n_state``
     entries)."""
     last, largest = a.last, a.largest
     if n_state > 0:
         last = (state[0], last[1])
-        largest = (_larger(largest[0], state[0]), largest[1])
+        largest = (larger(largest[0], state[0]), largest[1])
     if n_state > 1:
         last = (last[0], state[1])
-        largest = (largest[0], _larger(largest[1], state[1]))
+        largest = (largest[0], larger(largest[1], state[1]))
     return StateSums(last, largest)
 
 
@@ -514,10 +523,10 @@ def _run_lane(
     delta_s = delta_b = 0.0  # rudders at rest before t = 0, for the rate limiter
     cos_prev = 1.0 if math.cos(x0[2] + noise[0, 2]) >= 0.0 else -1.0
     psi_before = z[2]
-    error_y = error_psi = _NO_ERROR
-    surface_1 = surface_2 = _NOT_REACHED
-    rudder_s = rudder_b = _NO_RUDDER
-    state_sums = _NO_STATE
+    error_y = error_psi = NO_ERROR
+    surface_1 = surface_2 = NOT_REACHED
+    rudder_s = rudder_b = NO_RUDDER
+    state_sums = NO_STATE
     for k in range(n):
         row = k * per_step
         if n_int > 0:
@@ -530,14 +539,14 @@ def _run_lane(
         code, s1, s2, cmd_s, cmd_b, rate0, rate1, cos_prev = controller_step(
             stage_law, nominal, measured, ref_k, (c0, c1), singular_tol, cos_prev
         )
-        error_y = _error_step(error_y, k, z[4] - ref_k[0], before, spans)
-        error_psi = _error_step(error_psi, k, z[2] - ref_k[3], before, spans)
-        surface_1 = _surface_step(surface_1, k, s1, spans)
-        surface_2 = _surface_step(surface_2, k, s2, spans)
-        state_sums = _state_step(state_sums, (c0, c1), n_state)
+        error_y = error_step(error_y, k, z[4] - ref_k[0], before, spans)
+        error_psi = error_step(error_psi, k, z[2] - ref_k[3], before, spans)
+        surface_1 = surface_step(surface_1, k, s1, spans)
+        surface_2 = surface_step(surface_2, k, s2, spans)
+        state_sums = state_step(state_sums, (c0, c1), n_state)
         if code != STATUS_OK:
-            rudder_s = _rudder_step(rudder_s, k, math.nan, False, spans)
-            rudder_b = _rudder_step(rudder_b, k, math.nan, False, spans)
+            rudder_s = rudder_step(rudder_s, k, math.nan, False, spans)
+            rudder_b = rudder_step(rudder_b, k, math.nan, False, spans)
             if _inside(k, spans.chattering):
                 window[0, k - window_start] = window[1, k - window_start] = math.nan
             _store(
@@ -549,8 +558,8 @@ def _run_lane(
             return code, k
         delta_s = apply_rate_limit(saturate(cmd_s, max_s), delta_s, rate_s, ts)
         delta_b = apply_rate_limit(saturate(cmd_b, max_b), delta_b, rate_b, ts)
-        rudder_s = _rudder_step(rudder_s, k, delta_s, delta_s != cmd_s, spans)
-        rudder_b = _rudder_step(rudder_b, k, delta_b, delta_b != cmd_b, spans)
+        rudder_s = rudder_step(rudder_s, k, delta_s, delta_s != cmd_s, spans)
+        rudder_b = rudder_step(rudder_b, k, delta_b, delta_b != cmd_b, spans)
         if _inside(k, spans.chattering):
             window[0, k - window_start] = delta_s
             window[1, k - window_start] = delta_b

@@ -25,7 +25,7 @@ from auvsmc.control.guidance import active_leg, leg_geometry
 from auvsmc.errors import InputError
 from auvsmc.model.paths import straight_legs
 
-__all__ = ["path_metrics", "replay_legs"]
+__all__ = ["path_metrics", "path_progress", "replay_legs"]
 
 
 @jit
@@ -179,7 +179,7 @@ def path_metrics(
         later = np.flatnonzero(legs >= j)
         out[f"t_wp{j}"] = float(time[later[0]]) if later.size else math.nan
 
-    out.update(_progress(wp, int(legs[-1]), float(along[-1])))
+    out.update(path_progress(wp, int(legs[-1]), float(along[-1])))
     out["t_complete"] = out[f"t_wp{n - 1}"]
     return out
 
@@ -206,8 +206,9 @@ def _legs(
     return legs.astype(np.int64)
 
 
-def _progress(wp: NDArray[np.float64], k: int, along: float) -> dict[str, float]:
-    # Distance covered along the path at the last sample (on leg k, `along` into it).
+def path_progress(wp: NDArray[np.float64], k: int, along: float) -> dict[str, float]:
+    """``path_length``, ``along_track``, ``progress`` and ``complete`` of :func:`path_metrics`
+    for a run whose last sample is on guidance leg ``k``, ``along`` (m) into it."""
     n = wp.shape[0]
     lengths = np.hypot(*np.diff(wp, axis=0).T)
     start = np.concatenate([[0.0], np.cumsum(lengths)])

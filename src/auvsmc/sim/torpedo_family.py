@@ -28,6 +28,7 @@ from auvsmc.sim.torpedo_kernel import (
     TorpedoTimes,
     torpedo_loop,
 )
+from auvsmc.sim.torpedo_lanes import TORPEDO_LANES
 
 __all__ = ["TORPEDO_FAMILY", "TORPEDO_SPEC", "run_torpedo"]
 
@@ -90,7 +91,13 @@ def _episode(scenario: TorpedoScenario, sequence: np.random.SeedSequence) -> Epi
 
 #: The torpedo family's registration (:func:`auvsmc.sim.families.register_family`).
 TORPEDO_FAMILY = register_family(
-    Family(spec=TORPEDO_SPEC, scenario_type=TorpedoScenario, run=run_torpedo, episode=_episode)
+    Family(
+        spec=TORPEDO_SPEC,
+        scenario_type=TorpedoScenario,
+        run=run_torpedo,
+        episode=_episode,
+        lanes=TORPEDO_LANES,
+    )
 )
 
 #: The path metrics of every torpedo run's summary row (SPEC §11; per leg and per waypoint:
