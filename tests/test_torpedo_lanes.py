@@ -266,3 +266,29 @@ def test_every_torpedo_example_equals_its_scalar_runs(name: str) -> None:
     runs = [LaneRun(sc, ctrl, 0) for ctrl in spec.controllers.values()]
     assert all(lane_ready(run.scenario, run.controller) for run in runs)
     _check(runs, spec.metrics)
+
+
+def test_simulate_many_runs_torpedo_scenarios_on_both_engines() -> None:
+    # A torpedo scenario and a paper one in one call, on 2 workers: lanes and scalar agree to
+    # 1e-10; the torpedo rows carry the path metrics, the paper rows leave them empty.
+    scenarios = [_scenario(duration=20.0), auvsmc.paper_scenario(duration=3.0)]
+    settings = MetricSettings(steady_start=2.0, chattering_start=1.5)
+    kwargs: dict[str, Any] = {"seeds": 2, "workers": 2, "metrics": settings}
+    ctrl = controller("blc", **GAINS["blc"])
+    lanes = auvsmc.simulate_many(scenarios, ctrl, **kwargs)
+    scalar = auvsmc.simulate_many(scenarios, ctrl, engine="scalar", **kwargs)
+    assert list(lanes.columns) == list(scalar.columns)
+    for column in lanes.columns:
+        a, b = lanes[column].to_numpy(), scalar[column].to_numpy()
+        if a.dtype.kind == "f":
+            np.testing.assert_allclose(a, b, rtol=METRIC_RTOL, atol=METRIC_ATOL, err_msg=column)
+        else:
+            assert a.tolist() == b.tolist(), column
+    torpedo = lanes["scenario"] == 0
+    assert lanes.loc[torpedo, "cte_rms"].notna().all()
+    assert lanes.loc[~torpedo, "cte_rms"].isna().all()
+
+
+def test_simulate_many_names_a_scenario_of_no_family() -> None:
+    with pytest.raises(auvsmc.InputTypeError, match=r"scenarios\[1\]: expected a Scenario or"):
+        auvsmc.simulate_many([_scenario(), "paper.toml"], controller("blc"), workers=1)

@@ -23,9 +23,9 @@ from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.errors import InputError, InputTypeError
-from auvsmc.model.scenario import Scenario
 from auvsmc.sim.defaults import CHUNK_SIZE, DEFAULT_LANES
 from auvsmc.sim.engine import simulate
+from auvsmc.sim.families import families
 from auvsmc.sim.lanes import LaneRun, MetricRow, lane_ready, run_lanes
 from auvsmc.sim.metrics import MetricSettings, summary
 from auvsmc.sim.pool_lifetime import POOL_OWNER, arm_worker
@@ -87,6 +87,22 @@ def check_parallelism(workers: int | None, chunk_size: int) -> None:
         )
     if not (_is_integer(chunk_size) and chunk_size >= 1):
         raise InputError(f"chunk_size: must be a positive integer, got {chunk_size!r}")
+
+
+def _scenario_list(value: Any) -> list[Any]:
+    """The scenarios of a batch: one or a sequence, each of a registered family (a batch may
+    mix families; each run's row has its family's metrics)."""
+    kinds = tuple(family.scenario_type for family in families())
+    items = [value] if isinstance(value, kinds) else list(value)
+    if not items:
+        raise InputError("scenarios: give at least one")
+    for index, item in enumerate(items):
+        if not isinstance(item, kinds):
+            names = " or ".join(kind.__name__ for kind in kinds)
+            raise InputTypeError(
+                f"scenarios[{index}]: expected a {names}, got {type(item).__name__}"
+            )
+    return items
 
 
 def _as_list(value: Any, kind: type, name: str) -> list[Any]:
@@ -289,7 +305,7 @@ def _drive(
 _Run = tuple[int, int, int, int]
 #: What every chunk of simulate_many needs: scenarios, controllers, windows, keep results,
 #: the engine ("lanes" or "scalar") and the lanes per batch.
-_Context = tuple[list[Scenario], list[SlidingModeController], MetricSettings | None, bool, str, int]
+_Context = tuple[list[Any], list[SlidingModeController], MetricSettings | None, bool, str, int]
 #: The engines of :func:`simulate_many` and the studies: the lane engine for metric-only
 #: runs a lane can hold (:mod:`auvsmc.sim.lanes`), or every run on its own.
 BatchEngine = Literal["lanes", "scalar"]
@@ -339,7 +355,7 @@ def _tail(result: SimulationResult | MetricRow) -> dict[str, Any]:
 
 
 def simulate_many(
-    scenarios: Scenario | Sequence[Scenario],
+    scenarios: Any,
     controllers: SlidingModeController | Sequence[SlidingModeController],
     seeds: int | Iterable[int] = 1,
     workers: int | None = None,
@@ -353,8 +369,9 @@ def simulate_many(
 
     Parameters
     ----------
-    scenarios : Scenario or sequence of Scenario
-        Test conditions; the row's ``scenario`` column is the index in this list.
+    scenarios : Scenario, TorpedoScenario, or a sequence of them
+        Test conditions, of any registered family (the rows of a torpedo run add its path
+        metrics); the row's ``scenario`` column is the index in this list.
     controllers : SlidingModeController or sequence of them
         Controllers; the row's ``controller`` column is the ``display_name``.
     seeds : int or iterable of int
@@ -374,9 +391,9 @@ def simulate_many(
         run shorter than 12 s: give ``MetricSettings(steady_start=..., chattering_start=...)``.
     engine : {"lanes", "scalar"}
         ``lanes`` (default): the runs whose signals are not kept and that a lane can hold
-        (:func:`auvsmc.sim.lanes.lane_ready`: the paper's vehicle with a built-in law and ideal
-        rudders) run ``lanes`` at a time on the lane engine, their metrics accumulated in the
-        loop; every other run, and every run with ``scalar``, runs with
+        (:func:`auvsmc.sim.lanes.lane_ready`: a built-in law, on the paper's vehicle with ideal
+        rudders or on a torpedo AUV) run ``lanes`` at a time on the lane engine, their metrics
+        accumulated in the loop; every other run, and every run with ``scalar``, runs with
         :func:`auvsmc.simulate`. The two agree to 1e-10 (tests), not to the bit.
     lanes : int
         Runs per lane batch (docs/performance.md has the measured sweep).
@@ -395,7 +412,7 @@ def simulate_many(
         :func:`auvsmc.sim.metrics.summary`, ``message``, ``failure_time`` (and ``result``).
         Failed runs (``singular``, ``diverged``) are rows with their status, never dropped.
     """
-    scenario_list = _as_list(scenarios, Scenario, "scenarios")
+    scenario_list = _scenario_list(scenarios)
     controller_list = _as_list(controllers, SlidingModeController, "controllers")
     seed_list = _seeds(seeds)
     check_parallelism(workers, chunk_size)
