@@ -118,6 +118,23 @@ def torpedo_sweep(quick: bool) -> None:
         best = _interleaved(common, configs, n, rounds)
         cells = [f"{rate:.1f} ({rate / best[0]:.2f}x)" for rate in best[1:]]
         print(f"| {name} | {best[0]:.1f} | " + " | ".join(cells) + " |")
+    _torpedo_wide(spec, sc, 8 if quick else 128, rounds)
+
+
+def _torpedo_wide(spec: Any, sc: Any, n: int, rounds: int) -> None:
+    """ASMC on the survey with more runs than the sweep, for batches of 64 and 128 lanes."""
+    wide = (16, 64, 128)
+    configs: list[dict[str, Any]] = [{"engine": "scalar"}] + [{"lanes": k} for k in wide]
+    common = {
+        "scenarios": sc, "controllers": spec.controllers["asmc"], "seeds": n, "workers": 1,
+        "metrics": spec.metrics,
+    }  # fmt: skip
+    best = _interleaved(common, configs, n, rounds)
+    head = " | ".join(f"L = {k}" for k in wide)
+    print(f"\n| asmc, {n} runs of {sc.duration:g} s (runs/s) | scalar | {head} |")
+    print("|---|" + "---|" * (len(wide) + 1))
+    cells = [f"{rate:.1f} ({rate / best[0]:.2f}x)" for rate in best[1:]]
+    print(f"| asmc | {best[0]:.1f} | " + " | ".join(cells) + " |")
 
 
 def _mixed(n: int, sc: auvsmc.Scenario, settings: Any) -> None:
