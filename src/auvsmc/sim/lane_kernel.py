@@ -26,7 +26,7 @@ message needs (:class:`LaneStops`); the other lanes do not depend on it.
 
 The runs a lane can hold are those of the scalar kernel's plain path: built-in laws (Euler,
 static or continuous adaptation), ideal rudders with magnitude and rate limits, no cross-flow
-drag and no thruster on a speed profile (:func:`auvsmc.sim.lanes.lane_ready`); the engine
+drag and no thruster on a speed profile (:func:`auvsmc.sim.paper_lanes.lane_ready`); the engine
 runs every other run on the scalar kernel.
 
 What the loop accumulates per lane (:class:`Streams`), sample ``k`` entering a metric when it
