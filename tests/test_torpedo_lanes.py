@@ -240,6 +240,7 @@ def test_what_a_torpedo_lane_can_hold() -> None:
     assert lane_ready(_scenario(), controller("asmc", **GAINS["asmc"]))
     assert lane_ready(_scenario(heading={"autopilot": "zigzag"}), controller("blc"))
     assert not lane_ready(_scenario(), Relay(lam=(0.5, 0.5)))
+    assert not lane_ready("remus_lawnmower.toml", controller("blc"))  # no family's scenario
     with pytest.raises(auvsmc.InputError, match=r"runs\[0\]: not lane-ready"):
         run_lanes([LaneRun(_scenario(), Relay(lam=(0.5, 0.5)), 0)])
 

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvsmc.control.controllers import SlidingModeController
-from auvsmc.errors import InputError
+from auvsmc.errors import InputError, InputTypeError
 from auvsmc.sim.defaults import DEFAULT_LANES
 from auvsmc.sim.families import family_of
 from auvsmc.sim.lane_kernel import Windows
@@ -84,7 +84,7 @@ def lane_ready(scenario: object, controller: SlidingModeController) -> bool:
     law or autopilot; see each family's ``lane_ready``)."""
     try:
         engine = family_of(scenario).lanes
-    except InputError:
+    except InputTypeError:  # no family's scenario
         return False
     return engine is not None and engine.ready(scenario, controller)
 
