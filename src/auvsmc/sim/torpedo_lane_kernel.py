@@ -77,7 +77,7 @@ __all__ = ["PathSums", "TorpedoLaneSums", "torpedo_lane"]
 
 
 class PathSums(NamedTuple):
-    """The running sums of the path metrics (:data:`auvsmc.sim.torpedo_family.PATH_COLUMNS`)."""
+    """The running sums of the path metrics (``auvsmc.sim.torpedo_family.PATH_COLUMNS``)."""
 
     #: Sum of the squared cross-track error and its largest magnitude (m², m).
     cte_sq: float
