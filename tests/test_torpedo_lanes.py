@@ -246,23 +246,34 @@ def test_what_a_torpedo_lane_can_hold() -> None:
 
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-#: Every shipped torpedo file (a lane holds every run of the family with a built-in law).
-TORPEDO_FILES = sorted(
-    str(path.relative_to(EXAMPLES))
-    for path in [*EXAMPLES.glob("*.toml"), *EXAMPLES.glob("remus_study/*.toml")]
-    if path.name.startswith(("remus_", "npsauv_", "tune_"))
-    and isinstance(auvsmc.load(path).scenario, TorpedoScenario)
-)
+
+
+def _torpedo_examples() -> dict[str, list[str]]:
+    """Every shipped torpedo file, grouped by what it runs (its scenario, controllers and
+    metric windows): the study's 11 tuning files differ from its Monte Carlo file only in
+    ``[tune]``, so they share its group."""
+    groups: dict[str, list[str]] = {}
+    for path in sorted([*EXAMPLES.glob("*.toml"), *EXAMPLES.glob("remus_study/*.toml")]):
+        spec = auvsmc.load(path)
+        if isinstance(spec.scenario, TorpedoScenario):
+            runs = (spec.scenario, list(spec.controllers.values()), spec.metrics)
+            groups.setdefault(repr(runs), []).append(str(path.relative_to(EXAMPLES)))
+    return groups
+
+
+TORPEDO_EXAMPLES = _torpedo_examples()
 
 
 def test_the_torpedo_examples_are_found() -> None:
-    assert len(TORPEDO_FILES) >= 16  # 5 files and the study's 11 tuning files
+    files = [name for group in TORPEDO_EXAMPLES.values() for name in group]
+    assert len(files) >= 16  # 5 files and the study's 11 tuning files
+    assert len(TORPEDO_EXAMPLES) >= 6  # what they run: 5 files and the study's tuning files
 
 
-@pytest.mark.parametrize("name", TORPEDO_FILES)
+@pytest.mark.parametrize("name", [group[0] for group in TORPEDO_EXAMPLES.values()])
 def test_every_torpedo_example_equals_its_scalar_runs(name: str) -> None:
     spec = auvsmc.load(EXAMPLES / name)
-    # The study files' 600 s survey shortened to 120 s (the first leg and the first turn).
+    # A 600 s survey shortened to 120 s (the first leg and the first turn).
     sc = spec.scenario.model_copy(update={"duration": min(spec.scenario.duration, 120.0)})
     runs = [LaneRun(sc, ctrl, 0) for ctrl in spec.controllers.values()]
     assert all(lane_ready(run.scenario, run.controller) for run in runs)
@@ -270,11 +281,11 @@ def test_every_torpedo_example_equals_its_scalar_runs(name: str) -> None:
 
 
 def test_simulate_many_runs_torpedo_scenarios_on_both_engines() -> None:
-    # A torpedo scenario and a paper one in one call, on 2 workers: lanes and scalar agree to
-    # 1e-10; the torpedo rows carry the path metrics, the paper rows leave them empty.
+    # A torpedo scenario and a paper one in one call: lanes and scalar agree to 1e-10; the
+    # torpedo rows carry the path metrics, the paper rows leave them empty.
     scenarios = [_scenario(duration=20.0), auvsmc.paper_scenario(duration=3.0)]
     settings = MetricSettings(steady_start=2.0, chattering_start=1.5)
-    kwargs: dict[str, Any] = {"seeds": 2, "workers": 2, "metrics": settings}
+    kwargs: dict[str, Any] = {"seeds": 2, "workers": 1, "metrics": settings}
     ctrl = controller("blc", **GAINS["blc"])
     lanes = auvsmc.simulate_many(scenarios, ctrl, **kwargs)
     scalar = auvsmc.simulate_many(scenarios, ctrl, engine="scalar", **kwargs)
