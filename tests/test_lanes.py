@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pytest
+from tests.lane_checks import METRIC_ATOL, METRIC_RTOL, assert_same_row, nan_safe
 
 import auvsmc
 from auvsmc import (
@@ -29,14 +30,10 @@ from auvsmc import (
 )
 from auvsmc.model.actuators import RudderLimits
 from auvsmc.model.parts import InitialState
-from auvsmc.sim.lanes import LaneRun, MetricRow, lane_ready, run_lanes
-from auvsmc.sim.metrics import MetricSettings, summary
+from auvsmc.sim.lanes import LaneRun, lane_ready, run_lanes
+from auvsmc.sim.metrics import MetricSettings
 
 LAWS = auvsmc.controller_names()
-STATE = ("v", "r", "psi", "x_n", "y")
-#: Metric agreement: relative, with an absolute floor for values near 0 (a sum of squares
-#: of errors of 1e-9 differs in its last bits by 1e-25).
-METRIC_RTOL, METRIC_ATOL = 1e-10, 1e-14
 
 
 def _short(**fields: Any) -> auvsmc.Scenario:
@@ -48,31 +45,13 @@ def _short(**fields: Any) -> auvsmc.Scenario:
 SHORT_WINDOWS = MetricSettings(steady_start=2.0, chattering_start=1.5)
 
 
-def _assert_same_row(lane: MetricRow, res: auvsmc.SimulationResult, settings: Any) -> None:
-    """The lane's row equals the scalar run's summary, status, message and final state."""
-    expected = summary(res) if settings is None else settings.summary(res)
-    assert list(lane.metrics) == list(expected), "the same columns in the same order"
-    assert lane.message == res.message
-    assert lane.failure_time == res.failure_time
-    for key, value in expected.items():
-        got = lane.metrics[key]
-        if isinstance(value, str):
-            assert got == value, key
-        elif math.isnan(value) or math.isinf(value):
-            assert got == value or (math.isnan(got) and math.isnan(value)), (key, got, value)
-        else:
-            assert got == pytest.approx(value, rel=METRIC_RTOL, abs=METRIC_ATOL), key
-    final = [float(res[name][-1]) for name in STATE]
-    np.testing.assert_allclose(lane.final_state, final, rtol=1e-12, atol=1e-300)
-
-
 @pytest.mark.parametrize("name", LAWS)
 def test_every_law_on_lanes_equals_the_scalar_engine(name: str) -> None:
     sc = _short()
     runs = [LaneRun(sc, controller(name), seed) for seed in (0, 1, 2)]
     rows = run_lanes(runs, SHORT_WINDOWS, lanes=2)
     for run, row in zip(runs, rows, strict=True):
-        _assert_same_row(row, simulate(run.scenario, run.controller, seed=run.seed), SHORT_WINDOWS)
+        assert_same_row(row, simulate(run.scenario, run.controller, seed=run.seed), SHORT_WINDOWS)
 
 
 @pytest.mark.parametrize("name", ["asmc", "blc", "bartoszewicz-1", "bartoszewicz-2"])
@@ -80,7 +59,7 @@ def test_the_paper_runs_on_lanes_with_spec_windows(name: str) -> None:
     # The paper's 20 s scenario with SPEC §6's default windows (no settings).
     sc = paper_scenario()
     (row,) = run_lanes([LaneRun(sc, controller(name), 7)])
-    _assert_same_row(row, simulate(sc, controller(name), seed=7), None)
+    assert_same_row(row, simulate(sc, controller(name), seed=7), None)
     assert row.metrics["status"] == "ok" and math.isfinite(row.metrics["hf_share_s"])
 
 
@@ -88,7 +67,7 @@ def test_continuous_adaptation_on_lanes() -> None:
     ctrl = controller("asmc", adaptation="continuous")
     sc = _short()
     (row,) = run_lanes([LaneRun(sc, ctrl, 3)], SHORT_WINDOWS)
-    _assert_same_row(row, simulate(sc, ctrl, seed=3), SHORT_WINDOWS)
+    assert_same_row(row, simulate(sc, ctrl, seed=3), SHORT_WINDOWS)
 
 
 def test_rudder_limits_on_lanes_count_the_saturated_samples() -> None:
@@ -97,7 +76,7 @@ def test_rudder_limits_on_lanes_count_the_saturated_samples() -> None:
     ctrl = controller("asmc")
     (row,) = run_lanes([LaneRun(sc, ctrl, 0)], SHORT_WINDOWS)
     res = simulate(sc, ctrl, seed=0)
-    _assert_same_row(row, res, SHORT_WINDOWS)
+    assert_same_row(row, res, SHORT_WINDOWS)
     assert 0.0 < row.metrics["saturated_s"] <= 1.0
     assert row.metrics["saturated_s"] == float(np.mean(res["saturated_s"]))
 
@@ -109,7 +88,7 @@ def test_metric_settings_reach_the_lanes() -> None:
     sc = _short()
     runs = [LaneRun(sc, controller(name), 0) for name in ("asmc", "super-twisting")]
     for run, row in zip(runs, run_lanes(runs, settings), strict=True):
-        _assert_same_row(row, simulate(sc, run.controller, seed=0), settings)
+        assert_same_row(row, simulate(sc, run.controller, seed=0), settings)
 
 
 def _stop_scenario(**fields: Any) -> auvsmc.Scenario:
@@ -153,7 +132,7 @@ def test_every_stop_reason_on_lanes(case: str) -> None:
     with pytest.warns(SamplingWarning) if overflow else contextlib.nullcontext():
         res = simulate(sc, ctrl, seed=1)
     assert res.status != "ok"
-    _assert_same_row(row, res, None)
+    assert_same_row(row, res, None)
 
 
 def test_a_stopped_lane_leaves_the_others_running() -> None:
@@ -169,7 +148,7 @@ def test_a_stopped_lane_leaves_the_others_running() -> None:
     assert [r.metrics["status"] for r in rows] == ["ok", "singular", "diverged", "ok"]
     for run, row in zip(runs, rows, strict=True):
         res = simulate(run.scenario, run.controller, seed=run.seed)
-        _assert_same_row(row, res, SHORT_WINDOWS)
+        assert_same_row(row, res, SHORT_WINDOWS)
 
 
 def test_a_lane_does_not_depend_on_its_batch() -> None:
@@ -191,20 +170,12 @@ def test_a_lane_does_not_depend_on_its_batch() -> None:
     reference = [run_lanes([run], SHORT_WINDOWS)[0] for run in runs]
     for run, alone in zip(runs, reference, strict=True):
         res = simulate(run.scenario, run.controller, seed=run.seed)
-        _assert_same_row(alone, res, SHORT_WINDOWS)
+        assert_same_row(alone, res, SHORT_WINDOWS)
     for lanes in (3, 8):
         rows = run_lanes(runs, SHORT_WINDOWS, lanes=lanes)
         for alone, together in zip(reference, rows, strict=True):
-            assert together.metrics == _nan_safe(alone.metrics, together.metrics)
+            assert together.metrics == nan_safe(alone.metrics, together.metrics)
             assert together.final_state == alone.final_state
-
-
-def _nan_safe(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
-    # a with its NaNs replaced by b's NaNs where both are NaN (NaN != NaN).
-    return {
-        k: b[k] if isinstance(v, float) and math.isnan(v) and math.isnan(b[k]) else v
-        for k, v in a.items()
-    }
 
 
 def test_lanes_group_runs_of_different_lengths() -> None:
@@ -212,7 +183,7 @@ def test_lanes_group_runs_of_different_lengths() -> None:
     runs = [LaneRun(short, controller("asmc"), 0), LaneRun(longer, controller("asmc"), 0)]
     rows = run_lanes(runs, SHORT_WINDOWS)
     for run, row in zip(runs, rows, strict=True):
-        _assert_same_row(row, simulate(run.scenario, run.controller, seed=0), SHORT_WINDOWS)
+        assert_same_row(row, simulate(run.scenario, run.controller, seed=0), SHORT_WINDOWS)
 
 
 def test_what_a_lane_can_hold() -> None:
@@ -320,7 +291,7 @@ def test_every_lane_ready_example_equals_its_scalar_runs(name: str) -> None:
     runs = [LaneRun(spec.scenario, ctrl, 0) for ctrl in controllers]
     assert all(lane_ready(run.scenario, run.controller) for run in runs)
     for run, row in zip(runs, run_lanes(runs, spec.metrics), strict=True):
-        _assert_same_row(row, simulate(run.scenario, run.controller, seed=0), spec.metrics)
+        assert_same_row(row, simulate(run.scenario, run.controller, seed=0), spec.metrics)
 
 
 def test_the_lane_ready_examples_are_the_ones_listed() -> None:

@@ -18,16 +18,15 @@ from typing import Any
 
 import numpy as np
 import pytest
+from tests.lane_checks import METRIC_ATOL, METRIC_RTOL, assert_same_row, nan_safe
 
 import auvsmc
 from auvsmc import SamplingWarning, controller, simulate
 from auvsmc.model.torpedo_scenario import TorpedoScenario
 from auvsmc.sim.lanes import LaneRun, MetricRow, lane_ready, run_lanes
-from auvsmc.sim.metrics import MetricSettings, summary
+from auvsmc.sim.metrics import MetricSettings
 
 LAWS = auvsmc.controller_names()
-STATE = ("u", "v", "r", "x_n", "y_e", "psi")
-METRIC_RTOL, METRIC_ATOL = 1e-10, 1e-14
 
 #: A two-leg path with a turn, LOS, a reference model faster than the guidance loop.
 DOGLEG = {
@@ -69,28 +68,10 @@ def _scenario(**fields: Any) -> TorpedoScenario:
     return TorpedoScenario(**{**base, **fields})
 
 
-def _assert_same_row(lane: MetricRow, res: auvsmc.SimulationResult, settings: Any) -> None:
-    """The lane's row equals the scalar run's summary, status, message and final state."""
-    expected = settings.summary(res) if settings is not None else summary(res)
-    assert list(lane.metrics) == list(expected), "the same columns in the same order"
-    assert lane.message == res.message
-    assert lane.failure_time == res.failure_time
-    for key, value in expected.items():
-        got = lane.metrics[key]
-        if isinstance(value, str):
-            assert got == value, key
-        elif math.isnan(value) or math.isinf(value):
-            assert got == value or (math.isnan(got) and math.isnan(value)), (key, got, value)
-        else:
-            assert got == pytest.approx(value, rel=METRIC_RTOL, abs=METRIC_ATOL), key
-    final = [float(res[name][-1]) for name in STATE]
-    np.testing.assert_allclose(lane.final_state, final, rtol=1e-12, atol=1e-300)
-
-
 def _check(runs: list[LaneRun], settings: Any = WINDOWS, lanes: int = 16) -> list[MetricRow]:
     rows = run_lanes(runs, settings, lanes=lanes)
     for run, row in zip(runs, rows, strict=True):
-        _assert_same_row(row, simulate(run.scenario, run.controller, seed=run.seed), settings)
+        assert_same_row(row, simulate(run.scenario, run.controller, seed=run.seed), settings)
     return rows
 
 
@@ -203,16 +184,8 @@ def test_a_torpedo_lane_does_not_depend_on_its_batch(monkeypatch: pytest.MonkeyP
     assert {row.metrics["status"] for row in reference} == {"ok", "diverged"}
     for lanes in (3, 8):
         for alone, together in zip(reference, run_lanes(runs, WINDOWS, lanes=lanes), strict=True):
-            assert together.metrics == _nan_safe(alone.metrics, together.metrics)
+            assert together.metrics == nan_safe(alone.metrics, together.metrics)
             assert together.final_state == alone.final_state
-
-
-def _nan_safe(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
-    # a with its NaNs replaced by b's NaNs where both are NaN (NaN != NaN).
-    return {
-        k: b[k] if isinstance(v, float) and math.isnan(v) and math.isnan(b[k]) else v
-        for k, v in a.items()
-    }
 
 
 def test_paper_and_torpedo_runs_share_one_call() -> None:

@@ -17,7 +17,9 @@ Runs are grouped by family and by what a batch must share (the family's
 metric windows). This module also owns what the families' batches share: the windows as
 sample indices (:func:`metric_plan`), the convergence time from the last sample outside the
 tolerance (:func:`convergence_from`) and the rudders' spectra from their window buffers
-(:func:`window_spectra`).
+(:func:`window_spectra`), and the metrics of an output and of a rudder from their sums
+(:func:`error_columns`, :func:`rudder_columns`, :func:`chattering_from`,
+:func:`reaching_from`).
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from auvsmc.control.controllers import SlidingModeController
 from auvsmc.errors import InputError, InputTypeError
 from auvsmc.sim.defaults import DEFAULT_LANES
 from auvsmc.sim.families import family_of
-from auvsmc.sim.lane_kernel import Windows
+from auvsmc.sim.lane_kernel import ErrorSums, RudderSums, Windows
 from auvsmc.sim.metrics import (
     REACHING_TOL,
     MetricSettings,
@@ -49,9 +51,13 @@ __all__ = [
     "LaneRun",
     "MetricPlan",
     "MetricRow",
+    "chattering_from",
     "convergence_from",
+    "error_columns",
     "lane_ready",
     "metric_plan",
+    "reaching_from",
+    "rudder_columns",
     "run_lanes",
     "window_spectra",
 ]
@@ -205,3 +211,59 @@ def convergence_from(last_outside: int, count: int, until: float, last: int, ts:
     if last_outside + 1 >= count:
         return math.inf
     return (last_outside + 1) * ts
+
+
+def error_columns(
+    ch: str, e: ErrorSums, before: int, until: float, last: int, plan: MetricPlan, ts: float
+) -> dict[str, float]:
+    """``iae_<ch>`` ... ``convergence_time_<ch>`` of :func:`auvsmc.sim.metrics.summary` from
+    an output's sums ``e``, for a run whose last sample is ``last`` (``before``: the samples
+    before its convergence limit ``until``). NaN for a window the run does not cover."""
+    m = last + 1
+    whole_ok = covers(last * ts, plan.whole)
+    count = min(plan.windows.steady[1], m) - plan.windows.steady[0]
+    steady_ok = covers(last * ts, plan.steady) and count > 0
+    return {
+        f"iae_{ch}": float(e.iae) if whole_ok else math.nan,
+        f"ise_{ch}": float(e.ise) if whole_ok else math.nan,
+        f"itae_{ch}": float(e.itae) if whole_ok else math.nan,
+        f"rms_{ch}": math.sqrt(float(e.steady_sq) / count) if steady_ok else math.nan,
+        f"convergence_time_{ch}": convergence_from(
+            int(e.last_outside), min(before, m), until, last, ts
+        ),
+    }
+
+
+def rudder_columns(
+    short: str, r: RudderSums, singular: bool, last: int, plan: MetricPlan, ts: float
+) -> dict[str, float]:
+    """``effort_<short>``, ``max_abs_``, ``max_rate_`` and ``chattering_<short>`` of
+    :func:`auvsmc.sim.metrics.summary` from a rudder's sums ``r``: a singular run's last
+    command (NaN) is left out, as :func:`~auvsmc.sim.metrics.control_effort` does."""
+    kept = last if singular else last + 1
+    if kept < 2:
+        effort = max_abs = max_rate = math.nan
+    else:
+        effort = float(r.sq_2 if singular else r.sq_1) * ts
+        max_abs = float(r.max_abs_1 if singular else r.max_abs)
+        max_rate = float(r.max_step_1 if singular else r.max_step) / ts
+    return {
+        f"effort_{short}": effort,
+        f"max_abs_{short}": max_abs,
+        f"max_rate_{short}": max_rate,
+        f"chattering_{short}": chattering_from(r.variation, last, plan, ts),
+    }
+
+
+def chattering_from(variation: float, last: int, plan: MetricPlan, ts: float) -> float:
+    """:func:`auvsmc.sim.metrics.chattering_index` from the total variation over the
+    chattering window (NaN if the run, its last sample ``last``, does not cover it)."""
+    if not covers(last * ts, plan.chattering):
+        return math.nan
+    return float(variation) / (plan.chattering[1] - plan.chattering[0])
+
+
+def reaching_from(reached: int, ts: float) -> float:
+    """:func:`auvsmc.sim.metrics.reaching_time` from the first sample that reached (-1:
+    none)."""
+    return reached * ts if reached >= 0 else math.inf

@@ -28,11 +28,13 @@ from auvsmc.model.scenario import Scenario
 from auvsmc.sim.families import LaneEngine, seed_sequence
 from auvsmc.sim.kernel_inputs import STATUS_DIVERGED
 from auvsmc.sim.lane_kernel import (
+    ErrorSums,
     LaneLaws,
     LaneLimits,
     LanePlants,
     LaneStops,
     LaneTimes,
+    RudderSums,
     Streams,
     lanes_loop,
     new_stops,
@@ -42,11 +44,13 @@ from auvsmc.sim.lanes import (
     LaneRun,
     MetricPlan,
     MetricRow,
-    convergence_from,
+    error_columns,
     metric_plan,
+    reaching_from,
+    rudder_columns,
     window_spectra,
 )
-from auvsmc.sim.metrics import MetricSettings, covers
+from auvsmc.sim.metrics import MetricSettings
 from auvsmc.sim.paper_engine import (
     StopRecord,
     fill_measurement_noise,
@@ -191,43 +195,16 @@ def _row(
     )
     ctrl = run.controller
     status, failure_time, _, message = run_outcome(ctrl.display_name, p, stop)
-    w = plan.windows
     row: dict[str, Any] = {"status": status}
-    whole_ok = covers(last * ts, plan.whole)
-    steady_ok = covers(last * ts, plan.steady)
+    before, until = int(plan.windows.before[lane]), plan.until[lane]
     for j, ch in enumerate(PAPER_SPEC.outputs):
-        row[f"iae_{ch}"] = float(st.iae[lane, j]) if whole_ok else math.nan
-        row[f"ise_{ch}"] = float(st.ise[lane, j]) if whole_ok else math.nan
-        row[f"itae_{ch}"] = float(st.itae[lane, j]) if whole_ok else math.nan
-        count = min(w.steady[1], m) - w.steady[0]
-        row[f"rms_{ch}"] = (
-            math.sqrt(float(st.steady_sq[lane, j]) / count) if steady_ok and count > 0 else math.nan
-        )
-        row[f"convergence_time_{ch}"] = convergence_from(
-            int(st.last_outside[lane, j]), min(int(w.before[lane]), m), plan.until[lane], last, ts
-        )
+        row.update(error_columns(ch, _error_sums(st, lane, j), before, until, last, plan, ts))
     for i in range(len(PAPER_SPEC.surfaces)):
-        reached = int(st.reached[lane, i])
-        row[f"reaching_time_s{i + 1}"] = reached * ts if reached >= 0 else math.inf
+        row[f"reaching_time_s{i + 1}"] = reaching_from(int(st.reached[lane, i]), ts)
     singular = status == "singular"
-    kept = m - 1 if singular else m
-    chattering_ok = covers(last * ts, plan.chattering)
-    span = plan.chattering[1] - plan.chattering[0]
     share, amplitude = spectra
     for i, short in enumerate(PAPER_SPEC.input_keys):
-        if kept < 2:
-            effort = max_abs = max_rate = math.nan
-        else:
-            effort = float(st.sq_2[lane, i] if singular else st.sq_1[lane, i]) * ts
-            max_abs = float(st.max_abs_1[lane, i] if singular else st.max_abs[lane, i])
-            step = float(st.max_step_1[lane, i] if singular else st.max_step[lane, i])
-            max_rate = step / ts
-        row[f"effort_{short}"] = effort
-        row[f"max_abs_{short}"] = max_abs
-        row[f"max_rate_{short}"] = max_rate
-        row[f"chattering_{short}"] = (
-            float(st.variation[lane, i]) / span if chattering_ok else math.nan
-        )
+        row.update(rudder_columns(short, _rudder_sums(st, lane, i), singular, last, plan, ts))
         row[f"hf_share_{short}"] = float(share[lane, i])
         row[f"hf_amplitude_{short}"] = float(amplitude[lane, i])
     for i in range(1, len(PAPER_SPEC.surfaces) + 1):
@@ -247,6 +224,35 @@ def _row(
     if min(*rudders.max_angle, *rudders.max_rate) < math.inf:
         message += saturation_note(at_limit)
     return MetricRow(row, message, failure_time, tuple(float(x) for x in x_last))
+
+
+def _error_sums(st: Streams, lane: int, j: int) -> ErrorSums:
+    # A lane's stored sums of output j (the trapezoid's left ends are not stored: not needed).
+    return ErrorSums(
+        st.iae[lane, j],
+        st.ise[lane, j],
+        st.itae[lane, j],
+        math.nan,
+        math.nan,
+        math.nan,
+        st.steady_sq[lane, j],
+        int(st.last_outside[lane, j]),
+    )
+
+
+def _rudder_sums(st: Streams, lane: int, i: int) -> RudderSums:
+    # A lane's stored sums of rudder i (its last value is not stored: not needed).
+    return RudderSums(
+        st.sq_1[lane, i],
+        st.sq_2[lane, i],
+        st.max_abs[lane, i],
+        st.max_abs_1[lane, i],
+        st.max_step[lane, i],
+        st.max_step_1[lane, i],
+        math.nan,
+        st.variation[lane, i],
+        st.at_limit[lane, i],
+    )
 
 
 #: The paper family's lane engine, registered with the family.

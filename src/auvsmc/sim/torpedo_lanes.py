@@ -28,11 +28,14 @@ from auvsmc.sim.lanes import (
     LaneRun,
     MetricPlan,
     MetricRow,
-    convergence_from,
+    chattering_from,
+    error_columns,
     metric_plan,
+    reaching_from,
+    rudder_columns,
     window_spectra,
 )
-from auvsmc.sim.metrics import MetricSettings, covers
+from auvsmc.sim.metrics import MetricSettings
 from auvsmc.sim.path_metrics import path_progress
 from auvsmc.sim.torpedo_inputs import loop_inputs, run_outcome, torpedo_noise
 from auvsmc.sim.torpedo_kernel import TorpedoTimes
@@ -101,51 +104,28 @@ def _row(
     ts, last = sc.ts, int(a.last)
     m = last + 1
     status, message, failure_time = run_outcome(sc, ctrl, int(a.code), m)
-    w = plan.windows
     spec = TORPEDO_SPEC
-    row: dict[str, Any] = {"status": status}
-    (ch,) = spec.outputs
-    whole_ok = covers(last * ts, plan.whole)
-    e = a.error
-    row[f"iae_{ch}"] = e.iae if whole_ok else math.nan
-    row[f"ise_{ch}"] = e.ise if whole_ok else math.nan
-    row[f"itae_{ch}"] = e.itae if whole_ok else math.nan
-    count = min(w.steady[1], m) - w.steady[0]
-    steady_ok = covers(last * ts, plan.steady) and count > 0
-    row[f"rms_{ch}"] = math.sqrt(e.steady_sq / count) if steady_ok else math.nan
-    row[f"convergence_time_{ch}"] = convergence_from(
-        e.last_outside, min(int(w.before[lane]), m), plan.until[lane], last, ts
-    )
-    reached = a.surface.reached
-    row["reaching_time_s1"] = reached * ts if reached >= 0 else math.inf
     singular = status == "singular"
-    kept = m - 1 if singular else m
-    chattering_ok = covers(last * ts, plan.chattering)
-    span = plan.chattering[1] - plan.chattering[0]
-    share, amplitude = spectra
+    (ch,) = spec.outputs
     (short,) = spec.input_keys
-    r = a.rudder
-    if kept < 2:
-        effort = max_abs = max_rate = math.nan
-    else:
-        effort = (r.sq_2 if singular else r.sq_1) * ts
-        max_abs = r.max_abs_1 if singular else r.max_abs
-        max_rate = (r.max_step_1 if singular else r.max_step) / ts
-    row[f"effort_{short}"] = effort
-    row[f"max_abs_{short}"] = max_abs
-    row[f"max_rate_{short}"] = max_rate
-    row[f"chattering_{short}"] = r.variation / span if chattering_ok else math.nan
+    share, amplitude = spectra
+    row: dict[str, Any] = {"status": status}
+    row.update(
+        error_columns(ch, a.error, int(plan.windows.before[lane]), plan.until[lane], last, plan, ts)
+    )
+    row["reaching_time_s1"] = reaching_from(a.surface.reached, ts)
+    row.update(rudder_columns(short, a.rudder, singular, last, plan, ts))
     row[f"hf_share_{short}"] = float(share[lane, 0])
     row[f"hf_amplitude_{short}"] = float(amplitude[lane, 0])
     # The run logs its first controller state (k_hat_1 of an adaptive law) and no other.
     logged = ctrl.state_names[:1]
     row["k_hat_1_final"] = a.state.last[0] if "k_hat_1" in logged else math.nan
     row["k_hat_1_max"] = a.state.largest[0] if "k_hat_1" in logged else math.nan
-    row[f"chattering_{short}_act"] = a.position.variation / span if chattering_ok else math.nan
+    row[f"chattering_{short}_act"] = chattering_from(a.position.variation, last, plan, ts)
     row[f"hf_share_{short}_act"] = float(share[lane, 1])
     row[f"hf_amplitude_{short}_act"] = float(amplitude[lane, 1])
     # A singular run's last sample flags NaN, and so does its mean.
-    row[f"saturated_{short}"] = math.nan if singular else r.at_limit / m
+    row[f"saturated_{short}"] = math.nan if singular else a.rudder.at_limit / m
     row.update(_path_row(sc, a, m))
     return MetricRow(row, message, failure_time, tuple(float(v) for v in a.x_last))
 
