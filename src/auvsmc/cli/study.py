@@ -208,8 +208,9 @@ class EngineChoice(StrEnum):
 _ENGINE = Annotated[
     EngineChoice,
     typer.Option(
-        help="lanes: the paper's runs with built-in laws and ideal rudders, LANES at a time, "
-        "their metrics in the loop; scalar: every run on its own (tables agree to 1e-10)."
+        help="lanes: the runs a lane can hold (built-in laws; the paper's vehicle with ideal "
+        "rudders, or a torpedo AUV), LANES at a time, their metrics in the loop; scalar: every "
+        "run on its own (tables agree to 1e-10)."
     ),
 ]
 _LANES = Annotated[int, typer.Option(help="Runs per lane batch (--engine lanes).")]

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from auvsmc.control.controllers import SlidingModeController
 from auvsmc.errors import InputError, InputTypeError
 from auvsmc.sim.defaults import DEFAULT_LANES
-from auvsmc.sim.families import family_of
+from auvsmc.sim.families import LaneEngine, family_of
 from auvsmc.sim.lane_kernel import ErrorSums, RudderSums, Windows
 from auvsmc.sim.metrics import (
     REACHING_TOL,
@@ -112,7 +112,7 @@ def run_lanes(
 
     if not (isinstance(lanes, int) and not isinstance(lanes, bool) and lanes >= 1):
         raise InputError(f"lanes: must be a positive integer, got {lanes!r}")
-    groups: dict[tuple[Any, ...], list[int]] = {}
+    groups: dict[tuple[Any, ...], tuple[LaneEngine, list[int]]] = {}
     for index, run in enumerate(runs):
         if not lane_ready(run.scenario, run.controller):
             raise InputError(
@@ -124,11 +124,9 @@ def run_lanes(
         check_run(family, run.scenario, run.controller, "compiled")
         assert family.lanes is not None  # lane_ready checked it
         key = (family.spec.family, *family.lanes.batch_key(run.scenario))
-        groups.setdefault(key, []).append(index)
+        groups.setdefault(key, (family.lanes, []))[1].append(index)
     rows: list[MetricRow | None] = [None] * len(runs)
-    for members in groups.values():
-        engine = family_of(runs[members[0]].scenario).lanes
-        assert engine is not None
+    for engine, members in groups.values():
         for start in range(0, len(members), lanes):
             batch = members[start : start + lanes]
             done = engine.run([runs[i] for i in batch], settings)
