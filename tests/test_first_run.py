@@ -10,7 +10,6 @@ import json
 import re
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -124,15 +123,22 @@ def test_the_deep_import_pattern_catches_what_it_should():
 
 
 def test_throughput_is_runs_over_the_time_since_its_start():
-    rate = Throughput()
+    now = [100.0]  # a clock the test moves: nothing waits, whatever the machine's load
+    rate = Throughput(clock=lambda: now[0])
     assert rate.text() == "…" and rate.rate == 0.0
-    time.sleep(0.05)
+    now[0] = 100.5
     rate.update(10)
-    assert rate.elapsed >= 0.05
-    assert rate.rate == pytest.approx(10 / rate.elapsed)
-    assert rate.text() == f"{10 / rate.elapsed:,.0f}"
+    assert rate.elapsed == 0.5
+    assert rate.rate == 20.0
+    assert rate.text() == "20"
+    now[0] = 101.0
+    rate.update(2510)
+    assert rate.rate == 2510.0 and rate.text() == "2,510"
     rate.restart()
     assert rate.runs == 0 and rate.text() == "…"
+    now[0] = 101.25
+    rate.update(5)
+    assert rate.elapsed == 0.25 and rate.rate == 20.0
 
 
 def test_the_bar_and_the_summary_of_a_study_give_one_rate(tmp_path, capsys):

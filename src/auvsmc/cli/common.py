@@ -13,7 +13,7 @@ import signal
 import sys
 import time
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -286,23 +286,25 @@ class Throughput:
     said 42 runs/s over the whole command).
 
     The rate is the runs computed since :meth:`restart` (or creation) over the time since
-    then, both taken at the last :meth:`update`.
+    then, both taken at the last :meth:`update`. ``clock`` gives the time in seconds
+    (:func:`time.perf_counter`; a test passes its own, so that nothing waits).
     """
 
-    def __init__(self) -> None:
-        self.start = time.perf_counter()
+    def __init__(self, clock: Callable[[], float] = time.perf_counter) -> None:
+        self.clock = clock
+        self.start = clock()
         self.runs = 0
         self.elapsed = 0.0
 
     def restart(self) -> None:
         """Count from now (e.g. once the command's checks passed)."""
-        self.start = time.perf_counter()
+        self.start = self.clock()
         self.runs, self.elapsed = 0, 0.0
 
     def update(self, runs: int) -> None:
         """``runs`` runs computed so far (s)."""
         self.runs = runs
-        self.elapsed = time.perf_counter() - self.start
+        self.elapsed = self.clock() - self.start
 
     @property
     def rate(self) -> float:
