@@ -1,6 +1,7 @@
 """The study commands: montecarlo, sweep and report, a killed study resumed, and the report's
 numbers against the results computed directly."""
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -194,32 +195,43 @@ def _uninterrupted(path, runs, out):
     return read_results(out)
 
 
-def test_a_killed_study_resumed_equals_the_uninterrupted_one(long_file, tmp_path):
-    """SIGKILL the study and its worker processes mid-way; --resume finishes it exactly."""
-    out = tmp_path / "k.parquet"
-    args = [
-        "montecarlo",
-        str(long_file),
-        "--runs",
-        "150",
-        "--out",
-        str(out),
-        "--workers",
-        "2",
-        "--chunk-size",
-        "10",
-    ]
+def _kill_after_parts(args, out: Path, n: int) -> None:
+    """Start the study of ``args`` and SIGKILL it and its workers once ``n`` chunks are stored
+    (an event on disk, polled). A study that ends first is left to end: a loaded machine can
+    keep the test from looking for as long as the rest of the study takes."""
     proc = _cli(*args)
-    _wait_for_parts(out, 2, proc)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.communicate()
-    partial = read_results(out)  # readable: every stored chunk is whole
-    assert 20 <= len(partial) < 300 and partial["run"].is_unique
+    guard = time.monotonic() + 120.0  # against a hung study; not a timing the test needs
+    while len(list(out.glob("part-*.parquet"))) < n and proc.poll() is None:
+        assert time.monotonic() < guard, "no chunk stored in 120 s"
+        time.sleep(0.01)
+    with contextlib.suppress(ProcessLookupError):  # it may have ended, workers and all
+        os.killpg(proc.pid, signal.SIGKILL)
+    _, err = proc.communicate()
+    assert proc.returncode in (0, -signal.SIGKILL), err
+
+
+def test_a_killed_study_resumed_equals_the_uninterrupted_one(long_file, tmp_path):
+    """SIGKILL the study and its worker processes mid-way; --resume finishes it exactly.
+
+    The kill follows the second stored chunk. A study that stored every chunk before the
+    signal is run again with twice the samples, so the kill lands mid-way however fast or
+    loaded the machine, and the test's result does not depend on it."""
+    runs = 150
+    while True:
+        out = tmp_path / f"k{runs}.parquet"
+        args = ["montecarlo", str(long_file), "--runs", str(runs), "--out", str(out)]
+        args += ["--workers", "2", "--chunk-size", "10"]
+        _kill_after_parts(args, out, 2)
+        partial = read_results(out)  # readable: every stored chunk is whole
+        if len(partial) < 2 * runs:
+            break
+        runs *= 2
+    assert 20 <= len(partial) and partial["run"].is_unique
     proc = _cli(*args, "--resume")
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
-    assert f"computed {300 - len(partial)} runs" in " ".join(err.split())
-    expected = _uninterrupted(long_file, 150, tmp_path / "u.parquet")
+    assert f"computed {2 * runs - len(partial)} runs" in " ".join(err.split())
+    expected = _uninterrupted(long_file, runs, tmp_path / "u.parquet")
     pd.testing.assert_frame_equal(read_results(out), expected)
 
 
