@@ -198,7 +198,7 @@ def test_what_a_lane_can_hold() -> None:
         run_lanes([LaneRun(_short(rudders=RudderLimits(delay=(1, 0))), controller("blc"), 0)])
 
 
-@pytest.mark.parametrize("lanes", [0, -1, 1.5, True])
+@pytest.mark.parametrize("lanes", [0, -1, 1.5, True, np.int64(0)])
 def test_lanes_must_be_a_positive_integer(lanes: Any) -> None:
     with pytest.raises(InputError, match="lanes: must be a positive integer"):
         run_lanes([LaneRun(_short(), controller("asmc"), 0)], lanes=lanes)
@@ -244,6 +244,14 @@ def test_simulate_many_on_lanes_and_on_the_scalar_engine() -> None:
 def test_simulate_many_refuses_a_bad_engine(kwargs: dict[str, Any], message: str) -> None:
     with pytest.raises(InputError, match=message):
         auvsmc.simulate_many(_short(), controller("asmc"), workers=1, **kwargs)
+
+
+def test_a_numpy_integer_is_a_number_of_lanes() -> None:
+    # simulate_many's check took numpy's integers and run_lanes', in the workers, refused them.
+    kwargs: dict[str, Any] = {"seeds": 3, "workers": 1, "metrics": SHORT_WINDOWS}
+    numpy_lanes = auvsmc.simulate_many(_short(), controller("asmc"), lanes=np.int64(2), **kwargs)
+    int_lanes = auvsmc.simulate_many(_short(), controller("asmc"), lanes=2, **kwargs)
+    pd.testing.assert_frame_equal(numpy_lanes, int_lanes, check_exact=True)  # one machine
 
 
 def test_montecarlo_engines_agree_from_the_command_line(tmp_path: Any) -> None:

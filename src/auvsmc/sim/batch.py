@@ -26,7 +26,7 @@ from auvsmc.errors import InputError, InputTypeError
 from auvsmc.sim.defaults import CHUNK_SIZE, DEFAULT_LANES
 from auvsmc.sim.engine import simulate
 from auvsmc.sim.families import families
-from auvsmc.sim.lanes import LaneRun, MetricRow, lane_ready, run_lanes
+from auvsmc.sim.lanes import LaneRun, MetricRow, check_lanes, lane_ready, run_lanes
 from auvsmc.sim.metrics import MetricSettings, summary
 from auvsmc.sim.pool_lifetime import POOL_OWNER, arm_worker
 from auvsmc.sim.result import SimulationResult
@@ -64,13 +64,12 @@ def check_engine(engine: object, lanes: object) -> None:
 
     Raises
     ------
-    ValueError
+    InputError
         Naming the argument and its allowed values.
     """
     if engine not in ("lanes", "scalar"):
         raise InputError(f"engine: must be 'lanes' or 'scalar', got {engine!r}")
-    if not (_is_integer(lanes) and lanes >= 1):  # type: ignore[operator]
-        raise InputError(f"lanes: must be a positive integer, got {lanes!r}")
+    check_lanes(lanes)
 
 
 def check_parallelism(workers: int | None, chunk_size: int) -> None:

@@ -25,6 +25,7 @@ tolerance (:func:`convergence_from`) and the rudders' spectra from their window 
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
@@ -52,6 +53,7 @@ __all__ = [
     "MetricPlan",
     "MetricRow",
     "chattering_from",
+    "check_lanes",
     "convergence_from",
     "error_columns",
     "lane_ready",
@@ -95,6 +97,18 @@ def lane_ready(scenario: object, controller: SlidingModeController) -> bool:
     return engine is not None and engine.ready(scenario, controller)
 
 
+def check_lanes(lanes: object) -> None:
+    """Check a number of runs per lane batch: a positive integer (numpy's too, not a bool).
+
+    Raises
+    ------
+    InputError
+        Naming ``lanes`` and its allowed values.
+    """
+    if isinstance(lanes, bool) or not (isinstance(lanes, numbers.Integral) and int(lanes) >= 1):
+        raise InputError(f"lanes: must be a positive integer, got {lanes!r}")
+
+
 def run_lanes(
     runs: Sequence[LaneRun], settings: MetricSettings | None = None, lanes: int = DEFAULT_LANES
 ) -> list[MetricRow]:
@@ -110,8 +124,7 @@ def run_lanes(
     # Imported here: the engine imports the paper's family, whose lane engine imports this.
     from auvsmc.sim.engine import check_run
 
-    if not (isinstance(lanes, int) and not isinstance(lanes, bool) and lanes >= 1):
-        raise InputError(f"lanes: must be a positive integer, got {lanes!r}")
+    check_lanes(lanes)
     groups: dict[tuple[Any, ...], tuple[LaneEngine, list[int]]] = {}
     for index, run in enumerate(runs):
         if not lane_ready(run.scenario, run.controller):
