@@ -287,7 +287,7 @@ class Throughput:
 
     The rate is the runs computed since :meth:`restart` (or creation) over the time since
     then, both taken at the last :meth:`update`. ``clock`` gives the time in seconds
-    (:func:`time.perf_counter`; a test passes its own, so that nothing waits).
+    (``time.perf_counter``; a test passes its own, so that nothing waits).
     """
 
     def __init__(self, clock: Callable[[], float] = time.perf_counter) -> None:
